@@ -1,0 +1,1 @@
+target_sources(shellsmooth_core PRIVATE brep.cc topology.cc)

@@ -1,0 +1,1 @@
+target_sources(shellsmooth_core PRIVATE shell_mesh.cc)

@@ -1,0 +1,72 @@
+// Quality report of a whole mesh (DESIGN §5, §12): per metric count/min/max/mean/threshold/
+// failing and a histogram; counts of elements and of inverted elements.
+//
+// This is the core's plain struct; proto/convert turns it into shellsmooth.v1.QualityReport,
+// whose JSON is the CLI's `quality --json` output.
+#pragma once
+
+#include <array>
+#include <optional>
+#include <vector>
+
+#include "absl/status/statusor.h"
+#include "core/quality/metrics.h"
+
+namespace shellsmooth {
+struct ShellMesh;
+struct Brep;
+}  // namespace shellsmooth
+
+namespace shellsmooth::quality {
+
+// Threshold per metric; an element fails when worse than it (see MetricDirection). The
+// DESIGN §12 defaults: distortion 0.3, taper 0.5, skew 30, warp 0.05, min_angle 30 (quads) /
+// 20 (triangles), max_angle 150 (quads) / 120 (triangles), aspect_ratio 5, scaled_jacobian 0.3,
+// min_edge_length 0 (no limit). Setting min/max_angle overrides both element kinds.
+struct Thresholds {
+  std::array<double, kNumMetrics> value = DefaultValues();
+  // Triangle-specific angle limits (used unless the angle threshold was set explicitly).
+  double min_angle_triangles = 20.0;
+  double max_angle_triangles = 120.0;
+  bool angle_overridden = false;
+
+  static std::array<double, kNumMetrics> DefaultValues();
+  // Sets one threshold; marks angles overridden when m is min/max angle.
+  void Set(Metric m, double v);
+  double Get(Metric m) const { return value[static_cast<int>(m)]; }
+  // The threshold in force for element kind (3 or 4 corners).
+  double For(Metric m, int corners) const;
+  bool Fails(Metric m, double v, int corners) const;
+};
+
+struct Histogram {
+  double lo = 0.0, hi = 0.0;  // range of the bins (the metric's min..max, or a fixed range)
+  std::vector<int> counts;     // equal-width bins
+};
+
+struct MetricSummary {
+  Metric metric = Metric::kDistortion;
+  int count = 0;  // elements the metric applies to
+  double min = 0.0, max = 0.0, mean = 0.0;
+  double threshold = 0.0;
+  int failing = 0;
+  Histogram histogram;
+};
+
+struct QualityReport {
+  int elements = 0, quads = 0, triangles = 0;
+  std::optional<int> inverted;  // only with a geometry
+  std::vector<MetricSummary> metrics;  // in kAllMetrics order
+};
+
+// Per-element metrics and report for a mesh. With `geometry` (may be null) the reference
+// normals come from the geometry's facets and `inverted` is filled. Errors: an element whose
+// face tag is not a face of the geometry (names element and face).
+struct MeshQuality {
+  std::vector<ElementMetrics> elements;  // #E
+  QualityReport report;
+};
+absl::StatusOr<MeshQuality> EvaluateMesh(const ShellMesh& mesh, const Brep* geometry,
+                                         const Thresholds& thresholds, int histogram_bins = 10);
+
+}  // namespace shellsmooth::quality

@@ -1,0 +1,1 @@
+# wire schema: see shellsmooth/v1

@@ -1,0 +1,36 @@
+include(GoogleTest)
+
+# Where the real cases live (../shared/data beside the checkout). Tests skip with a message
+# when it is absent; SHELLSMOOTH_DATA_DIR in the environment overrides it at run time.
+set(SHELLSMOOTH_SHARED_DATA_DIR "${PROJECT_SOURCE_DIR}/../shared/data" CACHE PATH
+    "Folder with the shared test cases")
+
+add_library(shellsmooth_test_support INTERFACE)
+target_include_directories(shellsmooth_test_support INTERFACE ${PROJECT_SOURCE_DIR})
+target_compile_definitions(shellsmooth_test_support INTERFACE
+  SHELLSMOOTH_SHARED_DATA_DIR="${SHELLSMOOTH_SHARED_DATA_DIR}"
+  SHELLSMOOTH_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+  SHELLSMOOTH_BINARY_DIR="${PROJECT_BINARY_DIR}")
+target_link_libraries(shellsmooth_test_support INTERFACE GTest::gtest_main GTest::gmock)
+
+# shellsmooth_add_test(NAME src... [LABELS l...] [LIBS lib...])
+# One GoogleTest binary; every TEST becomes one ctest test. Label slow sweeps "slow"
+# (excluded from the default run: ctest -LE slow).
+function(shellsmooth_add_test name)
+  cmake_parse_arguments(ARG "" "" "LABELS;LIBS" ${ARGN})
+  add_executable(${name} ${ARG_UNPARSED_ARGUMENTS})
+  target_link_libraries(${name} PRIVATE shellsmooth_core shellsmooth_test_support
+                        shellsmooth_warnings ${ARG_LIBS})
+  set(labels unit)
+  if(ARG_LABELS)
+    set(labels ${ARG_LABELS})
+  endif()
+  gtest_discover_tests(${name} DISCOVERY_MODE PRE_TEST DISCOVERY_TIMEOUT 60
+                       PROPERTIES LABELS "${labels}")
+endfunction()
+
+foreach(dir common brep mesh io quality param smooth optimise proto client server fuzz)
+  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/CMakeLists.txt)
+    add_subdirectory(${dir})
+  endif()
+endforeach()
