@@ -1,16 +1,32 @@
-# shellsmooth_core: geometry, mesh, metrics, parametrisation, smoothers, file formats.
+# The core: geometry, mesh, metrics, parametrisation, smoothers, file formats.
 # Depends on Eigen, SuperLU, oneTBB and Abseil only — never on gRPC or protobuf.
-add_library(shellsmooth_core)
-target_include_directories(shellsmooth_core PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(shellsmooth_core
-  PUBLIC Eigen3::Eigen superlu::superlu TBB::tbb
-         absl::status absl::statusor absl::strings absl::str_format absl::flat_hash_map
-         absl::span Threads::Threads
-  PRIVATE shellsmooth_warnings)
+#
+# One static library per module (shellsmooth_<module>, created with shellsmooth_core_module);
+# `shellsmooth_core` links them all.
 
-# Each module adds its sources with target_sources(shellsmooth_core PRIVATE ...).
-foreach(module common brep mesh io quality param smooth optimise)
+# shellsmooth_core_module(NAME SOURCES src... [DEPS target...])
+function(shellsmooth_core_module name)
+  cmake_parse_arguments(ARG "" "" "SOURCES;DEPS" ${ARGN})
+  add_library(${name} STATIC ${ARG_SOURCES})
+  target_include_directories(${name} PUBLIC ${PROJECT_SOURCE_DIR})
+  target_link_libraries(${name}
+    PUBLIC shellsmooth_common ${ARG_DEPS}
+    PRIVATE shellsmooth_warnings)
+  set_property(GLOBAL APPEND PROPERTY SHELLSMOOTH_CORE_MODULES ${name})
+endfunction()
+
+add_library(shellsmooth_common INTERFACE)
+target_include_directories(shellsmooth_common INTERFACE ${PROJECT_SOURCE_DIR})
+target_link_libraries(shellsmooth_common INTERFACE
+  Eigen3::Eigen absl::status absl::statusor absl::strings absl::str_format
+  absl::flat_hash_map absl::span Threads::Threads)
+
+foreach(module common brep mesh io quality spatial param smooth optimise)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${module}/CMakeLists.txt)
     add_subdirectory(${module})
   endif()
 endforeach()
+
+get_property(modules GLOBAL PROPERTY SHELLSMOOTH_CORE_MODULES)
+add_library(shellsmooth_core INTERFACE)
+target_link_libraries(shellsmooth_core INTERFACE ${modules})

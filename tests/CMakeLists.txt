@@ -13,13 +13,15 @@ target_compile_definitions(shellsmooth_test_support INTERFACE
   SHELLSMOOTH_BINARY_DIR="${PROJECT_BINARY_DIR}")
 target_link_libraries(shellsmooth_test_support INTERFACE GTest::gtest_main GTest::gmock)
 
-# shellsmooth_add_test(NAME src... [LABELS l...] [LIBS lib...])
+# shellsmooth_add_test(NAME src... [LABELS l...] [LIBS lib...]) — link only the module
+# libraries the test needs (e.g. LIBS shellsmooth_quality), so one module cannot break another.
+# Tests that need real data use SHELLSMOOTH_REQUIRE_CASE (tests/common/test_data.h).
 # One GoogleTest binary; every TEST becomes one ctest test. Label slow sweeps "slow"
 # (excluded from the default run: ctest -LE slow).
 function(shellsmooth_add_test name)
   cmake_parse_arguments(ARG "" "" "LABELS;LIBS" ${ARGN})
   add_executable(${name} ${ARG_UNPARSED_ARGUMENTS})
-  target_link_libraries(${name} PRIVATE shellsmooth_core shellsmooth_test_support
+  target_link_libraries(${name} PRIVATE shellsmooth_test_support
                         shellsmooth_warnings ${ARG_LIBS})
   set(labels unit)
   if(ARG_LABELS)
@@ -29,8 +31,10 @@ function(shellsmooth_add_test name)
                        PROPERTIES LABELS "${labels}")
 endfunction()
 
-foreach(dir common brep mesh io quality param smooth optimise proto client server fuzz)
-  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/CMakeLists.txt)
+# Every folder of tests/ with a CMakeLists.txt (one per module, mirroring the source tree).
+file(GLOB test_dirs LIST_DIRECTORIES true ${CMAKE_CURRENT_SOURCE_DIR}/*)
+foreach(dir ${test_dirs})
+  if(IS_DIRECTORY ${dir} AND EXISTS ${dir}/CMakeLists.txt)
     add_subdirectory(${dir})
   endif()
 endforeach()

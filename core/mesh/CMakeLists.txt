@@ -1,1 +1,0 @@
-target_sources(shellsmooth_core PRIVATE shell_mesh.cc)
