@@ -3,6 +3,7 @@
 // msh_convert.h for Brep / ShellMesh built from it).
 #pragma once
 
+#include <array>
 #include <cstdint>
 #include <optional>
 #include <string>
@@ -36,12 +37,24 @@ struct MshElementBlock {
 };
 
 // One surface parametrisation of `$Parametrizations` (gmsh 4.1): a triangulation of the
-// surface's parameter domain with xyz and uv per node. Curve parametrisations are kept too.
+// surface's parameter domain with xyz and uv per node. Curve parametrisations are parsed and
+// dropped by the reader (msh_reader.h); only surface ones are kept.
 struct MshSurfaceParametrization {
   int surface_tag = 0;
   std::vector<Vec3> xyz;
   std::vector<Vec2> uv;
+  // Principal curvature directions per node as stored by gmsh (curvMax, curvMin), kept so the
+  // section can be written back unchanged. Same length as `xyz`.
+  std::vector<Vec3> curvature_max;
+  std::vector<Vec3> curvature_min;
   std::vector<std::array<int32_t, 3>> triangles;  // 0-based node indices of this block
+};
+
+// One `$PhysicalNames` entry: physical group (dim, tag) and its name (without quotes).
+struct MshPhysicalName {
+  int dim = 0;
+  int tag = 0;
+  std::string name;
 };
 
 struct MshDocument {
@@ -51,6 +64,7 @@ struct MshDocument {
   std::vector<MshNodeBlock> node_blocks;
   std::vector<MshElementBlock> element_blocks;
   std::vector<MshSurfaceParametrization> surface_parametrizations;
+  std::vector<MshPhysicalName> physical_names;  // `$PhysicalNames`, in file order
   // Names of sections present in the file that we do not model and skipped (for diagnostics).
   std::vector<std::string> skipped_sections;
 };
