@@ -1,0 +1,12 @@
+# Tests of core/param: synthetic faces built in code, then every face of the real cases.
+add_library(shellsmooth_param_test_patches STATIC patch_brep.cc)
+target_link_libraries(shellsmooth_param_test_patches
+  PUBLIC shellsmooth_model PRIVATE shellsmooth_warnings)
+
+shellsmooth_add_test(param_test parametrize_face_test.cc
+  LIBS shellsmooth_param shellsmooth_param_test_patches)
+
+if(TARGET shellsmooth_build AND TARGET shellsmooth_msh)
+  shellsmooth_add_test(param_real_data_test param_real_data_test.cc
+    LIBS shellsmooth_param shellsmooth_build shellsmooth_msh)
+endif()
