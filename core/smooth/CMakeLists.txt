@@ -1,0 +1,2 @@
+include(${CMAKE_CURRENT_SOURCE_DIR}/face.cmake OPTIONAL)
+include(${CMAKE_CURRENT_SOURCE_DIR}/edge.cmake OPTIONAL)

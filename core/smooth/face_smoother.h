@@ -1,0 +1,116 @@
+// Knupp variational smoothing of one face's mesh patch in its 2D parameter (uv) space
+// (paper §4.4, Eqs. 9–14, Table 1; ALGORITHMS.md §2; DESIGN.md §6 step 4).
+//
+// The patch's free nodes are moved so that the discrete Euler–Lagrange equations
+//     T11 x_ξξ + T12 x_ξη + T22 x_ηη = 0                                       (Eq. 14)
+// of the weighted functional H = w_L trG + w_A detG + w_O g12² + w_W trG/√detG + w_AO g11 g22
+// hold at every free node (Winslow as trG/√detG, not the literal Table 1 trG/detG — see
+// ALGORITHMS §0.3). The derivatives come from the ideal-reference-position stencils of
+// knupp_stencil.h; T11/T12/T22 (ALGORITHMS §2.3) are frozen per Picard iteration. Winslow is used
+// in its uncoupled scalar form (g22, −2g12, g11) · 4/(g11+g22), scaled so that it equals Length
+// on an isotropic map; at a node with x_ξ × x_η ≤ 0 it falls back to Length for that sweep.
+//
+// Scale: uv is non-dimensionalised by a reference length L (explicit, or the patch's mean edge
+// length) before the T matrices are formed, so Area/Orthogonality (∝ L⁴) keep the same weight
+// relative to Length (∝ L²) whatever the model units: scaling the patch by any factor scales
+// the result by the same factor (to rounding). The paper quotes its weights (1.0/0.01/0.01)
+// "at a reference length of 100" without saying what that length is; here the weights act on
+// uv / L, i.e. at a reference length of one element edge by default — pass reference_length
+// to reproduce any other convention.
+//
+// Valid in, valid out: an element is valid when its signed uv area is positive (quads: all four
+// corner triangles), and the optional ElementValidityFn accepts it. No move ever makes a valid
+// element invalid. Local scheme: a node's step is halved up to max_step_halvings times, then
+// refused. Global scheme: after each solve, the free nodes of elements that became invalid are
+// moved back toward their previous positions (halving the step, finally restoring them exactly)
+// until every previously valid element is valid again. Elements already invalid on input do not
+// block moves (an element that becomes valid is protected from then on), but nothing is
+// guaranteed for them.
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <functional>
+#include <span>
+#include <string_view>
+#include <vector>
+
+#include "absl/status/statusor.h"
+#include "core/common/cancellation.h"
+#include "core/common/types.h"
+#include "core/smooth/knupp_principles.h"
+
+namespace shellsmooth {
+
+// One face's mesh patch in uv space. Node indices are local to the patch.
+struct FacePatch {
+  std::vector<Vec2> uv;  // #V node positions in the face's uv space, model length units
+  // #E elements: local node indices, counter-clockwise in uv; [3] = -1 for triangles.
+  std::vector<std::array<int32_t, 4>> elements;
+  std::vector<uint8_t> fixed;  // #V; 1 = Dirichlet (edge and vertex nodes), 0 = may move
+};
+
+enum class FaceSmoothScheme : uint8_t {
+  kLocalGaussSeidel,  // node by node 2×2 solves, each move checked immediately
+  kGlobalSystem,      // one sparse solve per Picard iteration, then validity backtracking
+};
+
+// Options of SmoothFace. Lengths are in model units (the units of FacePatch::uv).
+struct FaceSmoothOptions {
+  KnuppWeights weights;             // principle weights, applied to uv / reference length
+  double reference_length = 0.0;    // L for non-dimensionalising uv; <= 0: mean edge length
+  FaceSmoothScheme scheme = FaceSmoothScheme::kLocalGaussSeidel;  // solution scheme
+  int picard_iterations = 10;       // maximum Picard iterations (sweeps / global solves)
+  double tolerance = 0.04;          // converged when every move < tolerance × local size
+  double relaxation = 1.0;          // ω in x ← x + ω (x_new − x); (0, 2) local, (0, 1] global
+  int free_layers = -1;             // free nodes: within k edge-layers of a fixed node; -1 all
+  double free_distance = 0.0;       // > 0: also within this edge-path distance of a fixed node
+  int max_step_halvings = 4;        // local: halvings before a move is refused; global: before
+                                    // a node is restored to its previous position
+  int64_t direct_solver_max_nonzeros = 1'000'000;  // SuperLU up to this nnz, else BiCGSTAB
+  double iterative_tolerance = 1e-10;  // BiCGSTAB relative residual
+  int iterative_max_iterations = 2000; // BiCGSTAB iteration cap
+};
+
+// Which criterion ended SmoothFace.
+enum class FaceSmoothStop : uint8_t {
+  kConverged,      // the last iteration's largest relative move was below tolerance
+  kMaxIterations,  // picard_iterations reached
+  kNoFreeNodes,    // the free set is empty (all fixed, or free_layers == 0)
+  kCancelled,      // the cancellation token fired (between iterations)
+  kSolverFailed,   // global scheme: the sparse factorisation/solve failed; uv of that
+                   // iteration left unchanged
+};
+std::string_view FaceSmoothStopName(FaceSmoothStop stop);
+
+struct FaceSmoothResult {
+  double max_move = 0.0;      // largest node displacement in the last iteration, model units
+  double max_move_rel = 0.0;  // same, relative to the node's local element size (mean
+                              // incident edge length of the input)
+  int moved_nodes = 0;        // nodes whose final uv differs from the input
+  int free_nodes = 0;         // size of the free set
+  int rejected_moves = 0;     // over all iterations: moves refused (local) / nodes restored to
+                              // their previous position (global) by the validity check
+  int shortened_moves = 0;    // over all iterations: moves accepted only after step halving
+  int iterations = 0;         // Picard iterations performed
+  int stencil_topologies = 0; // distinct fan topologies (stencils computed)
+  FaceSmoothStop stop = FaceSmoothStop::kMaxIterations;
+};
+
+// Extra per-element validity test (e.g. a 3D check by the driver). Called with the candidate
+// positions already written into FacePatch::uv; return false to reject. May be empty.
+using ElementValidityFn = std::function<bool(int32_t element)>;
+
+// True when `element` has positive signed area in `uv` (quads: all four corner triangles).
+bool IsElementValidInUv(std::span<const Vec2> uv, const std::array<int32_t, 4>& element);
+
+// Smooths the free nodes of `patch` in place (only uv changes).
+// Errors (patch unchanged): InvalidArgument for inconsistent sizes, out-of-range or repeated
+// node indices, non-finite uv, bad options, a free node not connected to any fixed node;
+// FailedPrecondition for a free node whose fan is open or non-manifold (it must be fixed).
+// Not converging is not an error: see FaceSmoothResult::stop.
+absl::StatusOr<FaceSmoothResult> SmoothFace(FacePatch& patch, const FaceSmoothOptions& options,
+                                            const ElementValidityFn& extra_validity = {},
+                                            const CancellationToken* cancel = nullptr);
+
+}  // namespace shellsmooth
