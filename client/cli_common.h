@@ -1,0 +1,35 @@
+// Shared pieces of the `shellsmooth` CLI: exit codes (DESIGN §12), error reporting, parsing of
+// metric=value options.
+#pragma once
+
+#include <iosfwd>
+#include <string>
+#include <string_view>
+
+#include "absl/status/status.h"
+#include "absl/status/statusor.h"
+#include "core/quality/quality_report.h"
+
+namespace shellsmooth::cli {
+
+// Process exit codes — a stable contract for scripts (DESIGN §12).
+enum ExitCode : int {
+  kExitOk = 0,
+  kExitUsage = 2,        // bad command line
+  kExitBadInput = 3,     // a file or request is malformed (one-line message names the place)
+  kExitGuarantee = 4,    // smoothing could not meet a requested guarantee
+  kExitUnreachable = 5,  // server unreachable
+  kExitInternal = 70,    // a bug (an invariant broke); please report
+};
+
+// Maps a status to an exit code: INVALID_ARGUMENT/NOT_FOUND/OUT_OF_RANGE/FAILED_PRECONDITION
+// (bad input) → 3, UNAVAILABLE/DEADLINE_EXCEEDED → 5, everything else non-OK → 70.
+int ExitCodeFor(const absl::Status& status);
+
+// Prints "shellsmooth: error: <message>" as one line on stderr and returns ExitCodeFor(status).
+int ReportError(const absl::Status& status);
+
+// Parses "name=value" (e.g. "taper=0.4") into a threshold; names as quality::MetricName.
+absl::Status ApplyThreshold(std::string_view spec, quality::Thresholds* thresholds);
+
+}  // namespace shellsmooth::cli

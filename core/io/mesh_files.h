@@ -1,0 +1,47 @@
+// Reading and writing mesh and geometry files by extension (DESIGN §4, §9):
+//   .msh              Gmsh MSH 4.1 (ASCII or binary in; ASCII out) — keeps tags + classification
+//   .bdf .nas .dat    Nastran bulk data (GRID / CTRIA3 / CQUAD4) — no classification
+//   .vtu              VTK XML unstructured grid (out only), with every quality metric as cell data
+#pragma once
+
+#include <filesystem>
+#include <optional>
+
+#include "absl/status/statusor.h"
+#include "core/brep/brep.h"
+#include "core/mesh/shell_mesh.h"
+#include "core/quality/quality_report.h"
+
+namespace shellsmooth {
+
+enum class MeshFileFormat { kMsh, kNastran, kVtu };
+
+// The format named by the file's extension (case-insensitive); error names the extension.
+absl::StatusOr<MeshFileFormat> MeshFileFormatFromPath(const std::filesystem::path& path);
+
+// Reads a shell mesh (.msh or Nastran). Errors name the file and line / node / element.
+absl::StatusOr<ShellMesh> ReadMeshFile(const std::filesystem::path& path);
+
+// Reads a faceted B-rep geometry (.msh only).
+absl::StatusOr<Brep> ReadGeometryFile(const std::filesystem::path& path);
+
+struct WriteMeshOptions {
+  // Geometry for the VTU quality cell data (reference normals, `inverted`); may be null.
+  const Brep* geometry = nullptr;
+  quality::Thresholds thresholds;  // VTU: thresholds for the `failing_*` cell arrays
+  bool vtu_ascii = false;          // VTU: ASCII instead of raw appended binary
+  bool nastran_free_field = false;  // Nastran: free field instead of large field
+};
+
+// Writes `mesh` in the format of the extension, atomically (temporary file + rename): on error
+// no partial output is left. A mesh without entities written as .msh gets one surface entity per
+// element face tag and its nodes classified on the first face that uses them.
+absl::Status WriteMeshFile(const ShellMesh& mesh, const std::filesystem::path& path,
+                           const WriteMeshOptions& options = {});
+
+// Gives a mesh without classification (e.g. from Nastran) one surface entity per element face
+// tag; each node is classified on the lowest face tag among its elements. No-op when the mesh
+// already has entities.
+void ClassifyOnElementFaces(ShellMesh& mesh);
+
+}  // namespace shellsmooth
