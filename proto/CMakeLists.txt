@@ -36,8 +36,10 @@ target_include_directories(shellsmooth_proto PUBLIC ${proto_gen_dir})
 target_link_libraries(shellsmooth_proto PUBLIC protobuf::libprotobuf gRPC::grpc++)
 
 # Core <-> proto conversion and JSON printing (DESIGN §12 JSON conventions).
-add_library(shellsmooth_proto_convert STATIC convert/quality_convert.cc convert/json.cc)
+add_library(shellsmooth_proto_convert STATIC
+  convert/quality_convert.cc convert/json.cc convert/smoothing_convert.cc)
 target_include_directories(shellsmooth_proto_convert PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(shellsmooth_proto_convert
-  PUBLIC shellsmooth_proto shellsmooth_common
+  PUBLIC shellsmooth_proto shellsmooth_common shellsmooth_quality shellsmooth_msh
+         shellsmooth_geometry shellsmooth_face_smoother shellsmooth_edge_smoother
   PRIVATE shellsmooth_warnings)

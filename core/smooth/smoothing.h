@@ -1,0 +1,116 @@
+// The whole smoothing job (DESIGN §6, §7): global smoothing (paper §4, Algorithm 1) and/or local
+// optimisation smoothing (paper §5, Algorithms 2–3) of a shell mesh on a prepared geometry, with
+// progress reported through a callback and cancellation through a token. This is the single
+// entry point the CLI (in-process) and the server (jobs) call; it knows nothing of gRPC.
+#pragma once
+
+#include <functional>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "absl/status/statusor.h"
+#include "core/common/cancellation.h"
+#include "core/geometry/prepared_geometry.h"
+#include "core/mesh/shell_mesh.h"
+#include "core/quality/quality_report.h"
+#include "core/smooth/edge_smoother.h"
+#include "core/smooth/face_smoother.h"
+
+namespace shellsmooth {
+
+enum class SmoothStage { kGlobal, kLocal, kBoth };
+enum class SmoothScheme { kLocal, kGlobal };  // Gauss–Seidel node by node / one sparse system
+
+// A bound on a quality metric: metric < value (kLess) or metric > value (kGreater) must hold.
+struct MetricBound {
+  quality::Metric metric = quality::Metric::kTaper;
+  enum class Comparison { kLess, kGreater } comparison = Comparison::kLess;
+  double value = 0.5;
+  bool Holds(double v) const { return comparison == Comparison::kLess ? v < value : v > value; }
+};
+
+struct GlobalSmoothOptions {
+  SmoothScheme scheme = SmoothScheme::kLocal;  // the paper's recommendation for body panels
+  int max_iterations = 10;                     // Algorithm 1 outer iterations
+  // A curve / face is converged when its largest node move in the last iteration is below this
+  // fraction of the local element size (paper: 4 %).
+  double convergence = 0.04;
+  double theta_max_deg = 80.0;  // edge nodes with angle prev–node–next below this stay fixed
+  double beta = 0.0005;         // relative regularisation of the edge Laplacian (paper Eq. 1)
+  KnuppWeights principle;       // face variational principle (default 1 / 0.01 / 0.01)
+  // Face smoothing subset: nodes within `layers` element layers of the face's edges (0 = all
+  // interior nodes), or within `distance` (model units, 0 = unused) of them.
+  int layers = 0;
+  double distance = 0.0;
+  bool hermite_lift = true;  // lift edge nodes onto the cubic Hermite curve at the end
+  // Refuse moves that make an element edge shorter than this (model units; 0 = off).
+  double min_edge_length = 0.0;
+  // Edge-stage Laplacian weights (neighbours: all element-edge neighbours, face nodes fixed).
+  // Default: the paper's α = 1/ℓ0² (see global_smoother.h for the measurement).
+  EdgeWeights edge_weights = EdgeWeights::kInverseInitialLengthSquared;
+  // Face stage: Picard iterations of SmoothFace per outer iteration.
+  int face_picard_iterations = 10;
+};
+
+struct LocalSmoothOptions {
+  MetricBound target{quality::Metric::kTaper, MetricBound::Comparison::kLess, 0.5};
+  // Default constraints of the paper's Table 3: min angle, max angle, min edge length.
+  std::vector<MetricBound> constraints = {
+      {quality::Metric::kMinAngle, MetricBound::Comparison::kGreater, 30.0},
+      {quality::Metric::kMaxAngle, MetricBound::Comparison::kLess, 150.0}};
+  int max_iterations = 12;  // n_max of Algorithm 2
+};
+
+struct SmoothOptions {
+  SmoothStage stage = SmoothStage::kGlobal;
+  GlobalSmoothOptions global;
+  LocalSmoothOptions local;
+  quality::Thresholds thresholds;  // for the before/after quality reports
+};
+
+// One row of progress (also the per-iteration rows of the report).
+struct ProgressEvent {
+  std::string stage;  // "init", "global", "local", "done"
+  int iteration = 0;
+  int active_curves = 0;
+  int active_faces = 0;
+  int failing = 0;  // local: elements failing the target; global: distortion below threshold
+  double max_move_rel = 0.0;
+  double min_distortion = 0.0;
+  double mean_distortion = 0.0;
+  double elapsed_s = 0.0;
+};
+using ProgressSink = std::function<void(const ProgressEvent&)>;
+
+// Paper Table 2 / Table 3 figures, seconds.
+struct SmoothTimings {
+  double t_init = 0.0, t_edge = 0.0, t_face = 0.0, t_proj = 0.0, t_local = 0.0, t_total = 0.0;
+  int n_edge = 0, n_face = 0;  // nodes smoothed on edges / faces
+  int edge_optimisations = 0, face_optimisations = 0;
+  double t_edge_optimisation = 0.0, t_face_optimisation = 0.0;
+};
+
+struct SmoothResult {
+  ShellMesh mesh;  // smoothed; same tags, classification and connectivity as the input
+  quality::QualityReport before, after;
+  std::vector<ProgressEvent> iterations;
+  SmoothTimings timings;
+  std::string stop_reason;        // global: "converged", "max_iterations", "cancelled", ""
+  std::string local_stop_reason;  // local: "no_failures", "max_iterations", "no_progress", ""
+  double max_lift_deviation = 0.0;  // largest distance of a lifted edge node from its polyline
+};
+
+// Smooths `mesh` on `geometry`. `t_init_s` (the caller's geometry initialisation time, for the
+// report) is added to timings.t_init. Errors: bad input naming node/element/entity (mesh not on
+// the geometry), CANCELLED when `cancel` fires. A valid input mesh gives a valid output mesh:
+// no element inverted (in uv or 3D), every node on its entity, vertex nodes unmoved.
+absl::StatusOr<SmoothResult> SmoothMesh(const ShellMesh& mesh,
+                                        std::shared_ptr<const PreparedGeometry> geometry,
+                                        const SmoothOptions& options,
+                                        const ProgressSink& progress = {},
+                                        const CancellationToken* cancel = nullptr,
+                                        double t_init_s = 0.0);
+
+}  // namespace shellsmooth

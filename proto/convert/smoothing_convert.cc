@@ -1,0 +1,325 @@
+#include "proto/convert/smoothing_convert.h"
+
+#include <cmath>
+#include <string>
+
+#include "absl/strings/str_cat.h"
+#include "core/common/status_macros.h"
+#include "core/io/msh_reader.h"
+#include "proto/convert/quality_convert.h"
+
+namespace shellsmooth {
+namespace {
+
+absl::Status RequireFinite(double v, const char* field) {
+  if (!std::isfinite(v)) {
+    return absl::InvalidArgumentError(absl::StrCat("options.", field, " is not finite"));
+  }
+  return absl::OkStatus();
+}
+
+}  // namespace
+
+absl::StatusOr<MetricBound> FromProto(const v1::MetricBound& in) {
+  auto metric = quality::MetricFromName(in.metric());
+  if (!metric.has_value()) {
+    return absl::InvalidArgumentError(
+        absl::StrCat("unknown metric '", in.metric(), "' in a metric bound"));
+  }
+  MetricBound out;
+  out.metric = *metric;
+  switch (in.comparison()) {
+    case v1::MetricBound::COMPARISON_LESS: out.comparison = MetricBound::Comparison::kLess; break;
+    case v1::MetricBound::COMPARISON_GREATER:
+      out.comparison = MetricBound::Comparison::kGreater;
+      break;
+    default:
+      return absl::InvalidArgumentError(
+          absl::StrCat("metric bound on '", in.metric(), "' has no comparison"));
+  }
+  if (!std::isfinite(in.value())) {
+    return absl::InvalidArgumentError(
+        absl::StrCat("metric bound on '", in.metric(), "' has a non-finite value"));
+  }
+  out.value = in.value();
+  return out;
+}
+
+void ToProto(const MetricBound& in, v1::MetricBound* out) {
+  out->set_metric(std::string(quality::MetricName(in.metric)));
+  out->set_comparison(in.comparison == MetricBound::Comparison::kLess
+                          ? v1::MetricBound::COMPARISON_LESS
+                          : v1::MetricBound::COMPARISON_GREATER);
+  out->set_value(in.value);
+}
+
+absl::StatusOr<SmoothOptions> FromProto(const v1::SmoothOptions& in) {
+  SmoothOptions out;
+  switch (in.stage()) {
+    case v1::STAGE_UNSPECIFIED:
+    case v1::STAGE_GLOBAL: out.stage = SmoothStage::kGlobal; break;
+    case v1::STAGE_LOCAL: out.stage = SmoothStage::kLocal; break;
+    case v1::STAGE_BOTH: out.stage = SmoothStage::kBoth; break;
+    default: return absl::InvalidArgumentError("options.stage: unknown value");
+  }
+  switch (in.scheme()) {
+    case v1::SCHEME_UNSPECIFIED:
+    case v1::SCHEME_LOCAL: out.global.scheme = SmoothScheme::kLocal; break;
+    case v1::SCHEME_GLOBAL: out.global.scheme = SmoothScheme::kGlobal; break;
+    default: return absl::InvalidArgumentError("options.scheme: unknown value");
+  }
+  if (in.has_principle()) {
+    const v1::Principle& p = in.principle();
+    for (double w : {p.length(), p.area(), p.orthogonality(), p.winslow(),
+                     p.area_orthogonality()}) {
+      if (!std::isfinite(w) || w < 0) {
+        return absl::InvalidArgumentError("options.principle: weights must be finite and >= 0");
+      }
+    }
+    if (p.length() + p.area() + p.orthogonality() + p.winslow() + p.area_orthogonality() <= 0) {
+      return absl::InvalidArgumentError("options.principle: all weights are zero");
+    }
+    out.global.principle = {p.length(), p.area(), p.orthogonality(), p.winslow(),
+                            p.area_orthogonality()};
+  }
+  if (in.iterations() < 0 || in.layers() < 0 || in.local_iterations() < 0) {
+    return absl::InvalidArgumentError(
+        "options: iterations, layers and local_iterations must be >= 0");
+  }
+  if (in.iterations() > 0) out.global.max_iterations = in.iterations();
+  out.global.layers = in.layers();
+  RETURN_IF_ERROR(RequireFinite(in.distance(), "distance"));
+  RETURN_IF_ERROR(RequireFinite(in.convergence(), "convergence"));
+  RETURN_IF_ERROR(RequireFinite(in.theta_max_deg(), "theta_max_deg"));
+  if (in.distance() < 0 || in.convergence() < 0 || in.theta_max_deg() < 0 ||
+      in.theta_max_deg() > 180) {
+    return absl::InvalidArgumentError(
+        "options: distance and convergence must be >= 0, theta_max_deg in [0, 180]");
+  }
+  out.global.distance = in.distance();
+  out.global.hermite_lift = !in.no_lift();
+  if (in.convergence() > 0) out.global.convergence = in.convergence();
+  if (in.theta_max_deg() > 0) out.global.theta_max_deg = in.theta_max_deg();
+  if (in.has_target()) {
+    auto target = FromProto(in.target());
+    if (!target.ok()) return target.status();
+    out.local.target = *target;
+  }
+  if (in.constraints_size() > 0) {
+    out.local.constraints.clear();
+    for (const v1::MetricBound& c : in.constraints()) {
+      auto bound = FromProto(c);
+      if (!bound.ok()) return bound.status();
+      out.local.constraints.push_back(*bound);
+      if (bound->metric == quality::Metric::kMinEdgeLength &&
+          bound->comparison == MetricBound::Comparison::kGreater) {
+        out.global.min_edge_length = bound->value;
+      }
+    }
+  }
+  if (in.local_iterations() > 0) out.local.max_iterations = in.local_iterations();
+  for (const v1::MetricBound& t : in.thresholds()) {
+    auto bound = FromProto(t);
+    if (!bound.ok()) return bound.status();
+    out.thresholds.Set(bound->metric, bound->value);
+  }
+  return out;
+}
+
+void ToProto(const SmoothOptions& in, v1::SmoothOptions* out) {
+  out->Clear();
+  out->set_stage(in.stage == SmoothStage::kGlobal  ? v1::STAGE_GLOBAL
+                 : in.stage == SmoothStage::kLocal ? v1::STAGE_LOCAL
+                                                   : v1::STAGE_BOTH);
+  out->set_scheme(in.global.scheme == SmoothScheme::kLocal ? v1::SCHEME_LOCAL
+                                                           : v1::SCHEME_GLOBAL);
+  v1::Principle* p = out->mutable_principle();
+  p->set_length(in.global.principle.length);
+  p->set_area(in.global.principle.area);
+  p->set_orthogonality(in.global.principle.orthogonality);
+  p->set_winslow(in.global.principle.winslow);
+  p->set_area_orthogonality(in.global.principle.area_orthogonality);
+  out->set_iterations(in.global.max_iterations);
+  out->set_layers(in.global.layers);
+  out->set_distance(in.global.distance);
+  out->set_no_lift(!in.global.hermite_lift);
+  out->set_convergence(in.global.convergence);
+  out->set_theta_max_deg(in.global.theta_max_deg);
+  ToProto(in.local.target, out->mutable_target());
+  for (const MetricBound& c : in.local.constraints) ToProto(c, out->add_constraints());
+  out->set_local_iterations(in.local.max_iterations);
+  for (quality::Metric m : quality::kAllMetrics) {
+    const double v = in.thresholds.Get(m);
+    if (v == quality::Thresholds::DefaultValues()[static_cast<int>(m)]) continue;
+    MetricBound b{m,
+                  quality::MetricDirection(m) == quality::Direction::kHigherIsBetter
+                      ? MetricBound::Comparison::kGreater
+                      : MetricBound::Comparison::kLess,
+                  v};
+    ToProto(b, out->add_thresholds());
+  }
+}
+
+void ToProto(const ProgressEvent& in, v1::Progress* out) {
+  out->set_stage(in.stage);
+  out->set_iteration(in.iteration);
+  out->set_active_curves(in.active_curves);
+  out->set_active_faces(in.active_faces);
+  out->set_failing(in.failing);
+  out->set_max_move_rel(in.max_move_rel);
+  out->set_min_distortion(in.min_distortion);
+  out->set_mean_distortion(in.mean_distortion);
+  out->set_elapsed_s(in.elapsed_s);
+}
+
+void ToProto(const SmoothResult& result, const SmoothOptions& options,
+             v1::SmoothingReport* out) {
+  out->Clear();
+  ToProto(options, out->mutable_options());
+  ToProto(result.before, out->mutable_before());
+  ToProto(result.after, out->mutable_after());
+  for (const ProgressEvent& e : result.iterations) ToProto(e, out->add_iterations());
+  v1::Timings* t = out->mutable_timings();
+  const SmoothTimings& s = result.timings;
+  t->set_t_init(s.t_init);
+  t->set_t_edge(s.t_edge);
+  t->set_t_face(s.t_face);
+  t->set_t_proj(s.t_proj);
+  t->set_t_local(s.t_local);
+  t->set_t_total(s.t_total);
+  t->set_n_edge(s.n_edge);
+  t->set_n_face(s.n_face);
+  t->set_edge_optimisations(s.edge_optimisations);
+  t->set_face_optimisations(s.face_optimisations);
+  t->set_t_edge_optimisation(s.t_edge_optimisation);
+  t->set_t_face_optimisation(s.t_face_optimisation);
+  out->set_stop_reason(result.stop_reason);
+  out->set_local_stop_reason(result.local_stop_reason);
+}
+
+absl::StatusOr<MshDocument> FromProto(const v1::MeshDocument& in) {
+  MshDocument doc;
+  for (const v1::PointEntity& p : in.entities().points()) {
+    PointEntity e;
+    e.tag = p.tag();
+    e.xyz = Vec3(p.x(), p.y(), p.z());
+    if (!e.xyz.allFinite()) {
+      return absl::InvalidArgumentError(
+          absl::StrCat("entities: point ", p.tag(), " has non-finite coordinates"));
+    }
+    doc.entities.points.push_back(e);
+  }
+  for (const v1::CurveEntity& c : in.entities().curves()) {
+    CurveEntity e;
+    e.tag = c.tag();
+    e.bounding_points.assign(c.bounding_points().begin(), c.bounding_points().end());
+    doc.entities.curves.push_back(std::move(e));
+  }
+  for (const v1::SurfaceEntity& s : in.entities().surfaces()) {
+    SurfaceEntity e;
+    e.tag = s.tag();
+    e.bounding_curves.assign(s.bounding_curves().begin(), s.bounding_curves().end());
+    doc.entities.surfaces.push_back(std::move(e));
+  }
+  EntityRef duplicate;
+  if (!doc.entities.BuildIndex(&duplicate)) {
+    return absl::InvalidArgumentError(absl::StrCat(
+        "entities: tag ", duplicate.tag, " declared twice (dimension ",
+        static_cast<int>(duplicate.dim), ")"));
+  }
+  int b = 0;
+  for (const v1::NodeBlock& block : in.node_blocks()) {
+    if (block.xyz_size() != 3 * block.tags_size()) {
+      return absl::InvalidArgumentError(absl::StrCat(
+          "node block ", b, " (entity ", block.entity_dim(), ":", block.entity_tag(), ") has ",
+          block.tags_size(), " tags but ", block.xyz_size(), " coordinates (expected 3 each)"));
+    }
+    MshNodeBlock nb;
+    nb.entity_dim = block.entity_dim();
+    nb.entity_tag = block.entity_tag();
+    nb.tags.assign(block.tags().begin(), block.tags().end());
+    nb.xyz.resize(block.tags_size());
+    for (int i = 0; i < block.tags_size(); ++i) {
+      nb.xyz[i] = Vec3(block.xyz(3 * i), block.xyz(3 * i + 1), block.xyz(3 * i + 2));
+      if (!nb.xyz[i].allFinite()) {
+        return absl::InvalidArgumentError(
+            absl::StrCat("node ", block.tags(i), " has non-finite coordinates"));
+      }
+    }
+    doc.node_blocks.push_back(std::move(nb));
+    ++b;
+  }
+  b = 0;
+  for (const v1::ElementBlock& block : in.element_blocks()) {
+    const int per = MshNodesPerElement(block.element_type());
+    if (per <= 0) {
+      return absl::InvalidArgumentError(absl::StrCat("element block ", b, " has unknown gmsh type ",
+                                                     block.element_type()));
+    }
+    if (block.node_tags_size() != per * block.tags_size()) {
+      return absl::InvalidArgumentError(absl::StrCat(
+          "element block ", b, " (entity ", block.entity_dim(), ":", block.entity_tag(), ") has ",
+          block.tags_size(), " elements of ", per, " nodes but ", block.node_tags_size(),
+          " node tags"));
+    }
+    MshElementBlock eb;
+    eb.entity_dim = block.entity_dim();
+    eb.entity_tag = block.entity_tag();
+    eb.element_type = block.element_type();
+    eb.nodes_per_element = per;
+    eb.tags.assign(block.tags().begin(), block.tags().end());
+    eb.node_tags.assign(block.node_tags().begin(), block.node_tags().end());
+    doc.element_blocks.push_back(std::move(eb));
+    ++b;
+  }
+  return doc;
+}
+
+v1::MeshDocument ToProto(const MshDocument& in) {
+  v1::MeshDocument out;
+  for (const PointEntity& p : in.entities.points) {
+    v1::PointEntity* e = out.mutable_entities()->add_points();
+    e->set_tag(p.tag);
+    e->set_x(p.xyz.x());
+    e->set_y(p.xyz.y());
+    e->set_z(p.xyz.z());
+  }
+  for (const CurveEntity& c : in.entities.curves) {
+    v1::CurveEntity* e = out.mutable_entities()->add_curves();
+    e->set_tag(c.tag);
+    for (int t : c.bounding_points) e->add_bounding_points(t);
+  }
+  for (const SurfaceEntity& s : in.entities.surfaces) {
+    v1::SurfaceEntity* e = out.mutable_entities()->add_surfaces();
+    e->set_tag(s.tag);
+    for (int t : s.bounding_curves) e->add_bounding_curves(t);
+  }
+  for (const MshNodeBlock& nb : in.node_blocks) {
+    v1::NodeBlock* b = out.add_node_blocks();
+    b->set_entity_dim(nb.entity_dim);
+    b->set_entity_tag(nb.entity_tag);
+    for (int64_t t : nb.tags) b->add_tags(t);
+    for (const Vec3& x : nb.xyz) {
+      b->add_xyz(x.x());
+      b->add_xyz(x.y());
+      b->add_xyz(x.z());
+    }
+  }
+  for (const MshElementBlock& eb : in.element_blocks) {
+    v1::ElementBlock* b = out.add_element_blocks();
+    b->set_entity_dim(eb.entity_dim);
+    b->set_entity_tag(eb.entity_tag);
+    b->set_element_type(eb.element_type);
+    for (int64_t t : eb.tags) b->add_tags(t);
+    for (int64_t t : eb.node_tags) b->add_node_tags(t);
+  }
+  return out;
+}
+
+void AppendChunk(const v1::MeshDocument& in, v1::MeshDocument* out) {
+  if (in.has_entities()) out->mutable_entities()->MergeFrom(in.entities());
+  for (const v1::NodeBlock& b : in.node_blocks()) *out->add_node_blocks() = b;
+  for (const v1::ElementBlock& b : in.element_blocks()) *out->add_element_blocks() = b;
+}
+
+}  // namespace shellsmooth
