@@ -1,0 +1,2 @@
+shellsmooth_add_test(geometry_binding_test mesh_binding_test.cc
+  LIBS shellsmooth_geometry shellsmooth_files)
