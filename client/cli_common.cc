@@ -21,6 +21,8 @@ int ExitCodeFor(const absl::Status& status) {
     case absl::StatusCode::kFailedPrecondition:
     case absl::StatusCode::kAlreadyExists:
     case absl::StatusCode::kResourceExhausted:
+    case absl::StatusCode::kPermissionDenied:  // an output that cannot be written
+    case absl::StatusCode::kDataLoss:
       return kExitBadInput;
     case absl::StatusCode::kUnavailable:
     case absl::StatusCode::kDeadlineExceeded:

@@ -22,7 +22,8 @@ enum ExitCode : int {
   kExitInternal = 70,    // a bug (an invariant broke); please report
 };
 
-// Maps a status to an exit code: INVALID_ARGUMENT/NOT_FOUND/OUT_OF_RANGE/FAILED_PRECONDITION
+// Maps a status to an exit code: INVALID_ARGUMENT/NOT_FOUND/OUT_OF_RANGE/FAILED_PRECONDITION/
+// PERMISSION_DENIED/DATA_LOSS
 // (bad input) → 3, UNAVAILABLE/DEADLINE_EXCEEDED → 5, everything else non-OK → 70.
 int ExitCodeFor(const absl::Status& status);
 

@@ -1,3 +1,4 @@
+#include "core/common/atomic_file.h"
 #include "core/io/msh_writer.h"
 
 #include <algorithm>
@@ -7,7 +8,6 @@
 #include <cstring>
 #include <fstream>
 #include <limits>
-#include <random>
 #include <system_error>
 
 #include "absl/strings/str_cat.h"
@@ -377,34 +377,10 @@ absl::Status WriteMsh(const MshDocument& doc, std::ostream& out, const MshWriteO
 absl::Status WriteMshFile(const MshDocument& doc, const std::filesystem::path& path,
                           const MshWriteOptions& options) {
   ASSIGN_OR_RETURN(const std::string image, WriteMshToString(doc, options));
-  std::random_device random;
-  const std::filesystem::path temp =
-      path.parent_path() /
-      absl::StrFormat(".%s.tmp-%08x%08x", path.filename().string(), random(), random());
-  {
-    std::ofstream out(temp, std::ios::binary | std::ios::trunc);
-    if (!out) {
-      return absl::InternalError(
-          absl::StrCat("cannot write MSH: cannot create temporary file ", temp.string()));
-    }
+  return WriteFileAtomically(path, [&](std::ostream& out) {
     out.write(image.data(), static_cast<std::streamsize>(image.size()));
-    out.close();
-    if (!out) {
-      std::error_code ignored;
-      std::filesystem::remove(temp, ignored);
-      return absl::InternalError(
-          absl::StrCat("cannot write MSH: writing ", temp.string(), " failed"));
-    }
-  }
-  std::error_code ec;
-  std::filesystem::rename(temp, path, ec);
-  if (ec) {
-    std::error_code ignored;
-    std::filesystem::remove(temp, ignored);
-    return absl::InternalError(absl::StrCat("cannot write MSH: renaming ", temp.string(),
-                                            " to ", path.string(), " failed: ", ec.message()));
-  }
-  return absl::OkStatus();
+    return absl::OkStatus();
+  });
 }
 
 }  // namespace shellsmooth

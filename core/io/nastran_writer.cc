@@ -1,3 +1,4 @@
+#include "core/common/atomic_file.h"
 #include "core/io/nastran_writer.h"
 
 #include <algorithm>
@@ -6,7 +7,6 @@
 #include <cstdlib>
 #include <fstream>
 #include <limits>
-#include <random>
 #include <string_view>
 #include <system_error>
 
@@ -365,32 +365,8 @@ absl::Status WriteNastran(const ShellMesh& mesh, std::ostream& out, NastranForma
 
 absl::Status WriteNastranFile(const ShellMesh& mesh, const std::filesystem::path& path,
                               NastranFormat format) {
-  std::random_device random;
-  std::filesystem::path temp = path;
-  temp += absl::StrFormat(".tmp-%08x", random());
-  absl::Status status;
-  {
-    std::ofstream out(temp, std::ios::binary | std::ios::trunc);
-    if (!out) {
-      return absl::PermissionDeniedError(
-          absl::StrCat("cannot create ", temp.string(), " for writing ", path.string()));
-    }
-    status = WriteNastran(mesh, out, format);
-    out.close();
-    if (status.ok() && !out) {
-      status = absl::DataLossError(absl::StrCat("error writing ", temp.string()));
-    }
-  }
-  std::error_code ec;
-  if (status.ok()) {
-    std::filesystem::rename(temp, path, ec);
-    if (ec) {
-      status = absl::PermissionDeniedError(absl::StrCat("cannot rename ", temp.string(), " to ",
-                                                        path.string(), ": ", ec.message()));
-    }
-  }
-  if (!status.ok()) std::filesystem::remove(temp, ec);
-  return status;
+  return WriteFileAtomically(
+      path, [&](std::ostream& out) { return WriteNastran(mesh, out, format); });
 }
 
 }  // namespace shellsmooth

@@ -1,3 +1,4 @@
+#include "core/common/atomic_file.h"
 #include "core/io/vtu_writer.h"
 
 #include <bit>
@@ -6,7 +7,6 @@
 #include <cstdint>
 #include <cstring>
 #include <fstream>
-#include <random>
 #include <string_view>
 #include <type_traits>
 
@@ -264,32 +264,8 @@ absl::Status WriteVtu(const ShellMesh& mesh, std::span<const VtuCellArray> cell_
 absl::Status WriteVtu(const ShellMesh& mesh, std::span<const VtuCellArray> cell_data,
                       const std::filesystem::path& path, VtuEncoding encoding) {
   RETURN_IF_ERROR(CheckInput(mesh, cell_data, encoding));
-  std::random_device random;
-  std::filesystem::path temp = path;
-  temp += absl::StrFormat(".tmp-%08x", random());
-  absl::Status status;
-  {
-    std::ofstream out(temp, std::ios::binary | std::ios::trunc);
-    if (!out) {
-      return absl::PermissionDeniedError(
-          absl::StrCat("cannot create ", temp.string(), " for writing ", path.string()));
-    }
-    status = WriteVtu(mesh, cell_data, out, encoding);
-    out.close();
-    if (status.ok() && !out) {
-      status = absl::DataLossError(absl::StrCat("error writing ", temp.string()));
-    }
-  }
-  std::error_code ec;
-  if (status.ok()) {
-    std::filesystem::rename(temp, path, ec);
-    if (ec) {
-      status = absl::PermissionDeniedError(absl::StrCat("cannot rename ", temp.string(), " to ",
-                                                        path.string(), ": ", ec.message()));
-    }
-  }
-  if (!status.ok()) std::filesystem::remove(temp, ec);
-  return status;
+  return WriteFileAtomically(
+      path, [&](std::ostream& out) { return WriteVtu(mesh, cell_data, out, encoding); });
 }
 
 }  // namespace shellsmooth

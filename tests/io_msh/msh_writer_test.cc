@@ -146,7 +146,7 @@ TEST(MshWriterTest, WriteFileReplacesAtomically) {
 
   // A folder that does not exist: an error naming the path, nothing created.
   const absl::Status missing = WriteMshFile(doc, dir / "no_such_dir" / "x.msh");
-  EXPECT_EQ(missing.code(), absl::StatusCode::kInternal);
+  EXPECT_EQ(missing.code(), absl::StatusCode::kPermissionDenied);
   EXPECT_THAT(std::string(missing.message()), HasSubstr("no_such_dir"));
   EXPECT_FALSE(std::filesystem::exists(dir / "no_such_dir"));
 }
