@@ -1,2 +1,3 @@
 include(${CMAKE_CURRENT_SOURCE_DIR}/face.cmake OPTIONAL)
 include(${CMAKE_CURRENT_SOURCE_DIR}/edge.cmake OPTIONAL)
+include(${CMAKE_CURRENT_SOURCE_DIR}/driver.cmake OPTIONAL)

@@ -48,8 +48,9 @@ struct GlobalSmoothOptions {
   // Refuse moves that make an element edge shorter than this (model units; 0 = off).
   double min_edge_length = 0.0;
   // Edge-stage Laplacian weights (neighbours: all element-edge neighbours, face nodes fixed).
-  // Default: the paper's α = 1/ℓ0² (see global_smoother.h for the measurement).
-  EdgeWeights edge_weights = EdgeWeights::kInverseInitialLengthSquared;
+  // Default α = 1 (kUniform): measured on the shared cases it beats the paper's 1/ℓ0², which
+  // keeps uneven spacing and does not converge in 10 iterations (see global_smoother.h).
+  EdgeWeights edge_weights = EdgeWeights::kUniform;
   // Face stage: Picard iterations of SmoothFace per outer iteration.
   int face_picard_iterations = 10;
 };

@@ -1,0 +1,81 @@
+// Global smoothing driver (paper §4, Algorithm 1; DESIGN §6; ALGORITHMS §3): outer iterations of
+//   1. tangent-constrained Laplacian smoothing of the nodes on geometry edges (EdgeSmoother),
+//   2. projection of every moved edge node back onto its curve polyline (CurveLocator::
+//      ClosestNear around the node's previous segment, jump tolerance = local element size),
+//      keeping the order of the nodes along the curve,
+//   3. (uv of edge nodes on the adjacent faces follow from their new curve locations),
+//   4. Knupp variational smoothing of every active face in uv (SmoothFace, faces in parallel
+//      with oneTBB), moved face nodes mapped back to 3D through the face's UvLocator,
+//   5. per-curve / per-face convergence: the largest node move of the iteration is below
+//      `convergence` × local element size (mean length of the node's element edges in the
+//      input mesh),
+// and, after the last iteration, 6. the optional cubic Hermite lift of the edge nodes.
+//
+// Valid in, valid out: an element that is valid on input (not inverted in 3D against its
+// reference normal, positive signed area in its face's uv) stays valid. The edge smoother's
+// validity callback refuses moves that invert an incident element in 3D; after every stage the
+// nodes of any element that became invalid (3D or uv), and the nodes of any pair of consecutive
+// curve nodes whose order along the curve flipped, are restored to their positions before the
+// stage, until no such element / pair remains (this always terminates: the state before the
+// stage was valid). The Hermite lift is undone node by node for elements it would invert, and
+// is capped at 0.5 % of the node's shortest element edge (half MeshBinding's default location
+// tolerance), so a lifted output mesh can be bound and smoothed again.
+//
+// Edge weights (GlobalSmoothOptions::edge_weights), measured with shellsmooth-bench (local
+// scheme, distortion < 0.3 count before → after, outer iterations): α = 1/ℓ0² (paper) —
+// linkrods_fillets 470 → 95 (10, not converged), plate_hole_annuli 565 → 183 (7),
+// sweep_channel 606 → 70 (10, not converged); α = 1 — 470 → 44 (9), 565 → 7 (7), 606 → 4 (9),
+// all converged, higher mean and min distortion. Hence the default α = 1.
+//
+// Edge solver: the global edge scheme uses Eigen's simplicial LDLᵀ (symbolic factorisation kept
+// between iterations), measured ~40× faster than SuperLU on these meshes (SuperLU spends its
+// time allocating workspace per call), see edge_smoother.h.
+#pragma once
+
+#include <chrono>
+#include <span>
+#include <string>
+#include <vector>
+
+#include "absl/status/statusor.h"
+#include "core/common/cancellation.h"
+#include "core/geometry/mesh_binding.h"
+#include "core/mesh/shell_mesh.h"
+#include "core/quality/quality_report.h"
+#include "core/smooth/smoothing.h"
+
+namespace shellsmooth {
+
+struct GlobalSmoothStats {
+  int iterations = 0;
+  std::string stop_reason;  // "converged", "max_iterations"
+  double t_edge = 0.0, t_face = 0.0, t_proj = 0.0;  // seconds (Table 2)
+  int n_edge = 0;  // distinct edge nodes the edge smoother may move (first iteration)
+  int n_face = 0;  // face nodes the face smoother may move (first iteration)
+  double max_lift_deviation = 0.0;  // largest |lifted − polyline point| of an edge node
+  int lift_undone = 0;              // edge nodes whose lift was undone to keep elements valid
+  int restored_nodes = 0;           // node moves undone by the stage repairs (all iterations)
+  int face_errors = 0;              // face-stage calls that failed (face left unchanged)
+  std::string first_face_error;     // message of the first, naming the face
+  std::vector<ProgressEvent> events;  // one per iteration
+};
+
+// Runs Algorithm 1 on `mesh` (positions updated in place; connectivity, tags, classification
+// untouched) bound by `binding` (locations updated in place). `reference_normals`: #E unit
+// normals (quality::ComputeReferenceNormals). `start`: the job's start time for
+// ProgressEvent::elapsed_s. Errors: InvalidArgument for inconsistent sizes / options (named),
+// the edge smoother's errors, CANCELLED when `cancel` fires (mesh then holds the valid state of
+// the last completed stage).
+absl::StatusOr<GlobalSmoothStats> RunGlobalSmoothing(
+    ShellMesh& mesh, MeshBinding& binding, const GlobalSmoothOptions& options,
+    const quality::Thresholds& thresholds, std::span<const Vec3> reference_normals,
+    const ProgressSink& progress, const CancellationToken* cancel,
+    std::chrono::steady_clock::time_point start);
+
+// Elements of `mesh` that are inverted in 3D (quality::IsInverted against reference_normals)
+// or have non-positive signed area in their face's uv (per binding's patches). For the final
+// valid-out assertion and the tests.
+std::vector<int32_t> InvalidElements(const ShellMesh& mesh, const MeshBinding& binding,
+                                     std::span<const Vec3> reference_normals);
+
+}  // namespace shellsmooth

@@ -1,0 +1,142 @@
+#include "core/smooth/smoothing.h"
+
+#include <algorithm>
+#include <chrono>
+#include <utility>
+
+#include "absl/strings/str_cat.h"
+#include "core/geometry/mesh_binding.h"
+#include "core/quality/reference_normals.h"
+#include "core/smooth/global_smoother.h"
+#ifdef SHELLSMOOTH_HAVE_LOCAL_SMOOTHER
+#include "core/optimise/local_smoother.h"
+#endif
+
+namespace shellsmooth {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+double Since(Clock::time_point t) {
+  return std::chrono::duration<double>(Clock::now() - t).count();
+}
+
+}  // namespace
+
+absl::StatusOr<SmoothResult> SmoothMesh(const ShellMesh& mesh,
+                                        std::shared_ptr<const PreparedGeometry> geometry,
+                                        const SmoothOptions& options,
+                                        const ProgressSink& progress,
+                                        const CancellationToken* cancel, double t_init_s) {
+  const Clock::time_point start = Clock::now();
+  if (geometry == nullptr) return absl::InvalidArgumentError("SmoothMesh: no geometry");
+#ifndef SHELLSMOOTH_HAVE_LOCAL_SMOOTHER
+  if (options.stage != SmoothStage::kGlobal) {
+    // The local optimisation smoother (paper §5, core/optimise) is not in this build.
+    return absl::UnimplementedError(
+        "SmoothMesh: the local optimisation stage (stage local / both) is not available in "
+        "this build; use stage global");
+  }
+#endif
+  SmoothResult result;
+  result.mesh = mesh;
+  ShellMesh& work = result.mesh;
+  auto binding = MeshBinding::Bind(work, geometry);
+  if (!binding.ok()) return binding.status();
+  auto normals = quality::ComputeReferenceNormals(work, geometry->brep);
+  if (!normals.ok()) return normals.status();
+  auto before = quality::EvaluateMesh(work, &geometry->brep, options.thresholds);
+  if (!before.ok()) return before.status();
+  result.before = std::move(before->report);
+  const std::vector<int32_t> invalid_before = InvalidElements(work, *binding, *normals);
+  const std::vector<NodeLocation> locations0 = binding->locations();
+  result.timings.t_init = Since(start) + t_init_s;
+  {
+    ProgressEvent ev;
+    ev.stage = "init";
+    ev.elapsed_s = Since(start);
+    if (progress) progress(ev);
+  }
+  if (IsCancelled(cancel)) return absl::CancelledError("smoothing cancelled");
+
+  GlobalSmoothStats global;
+  if (options.stage != SmoothStage::kLocal) {
+    auto stats = RunGlobalSmoothing(work, *binding, options.global, options.thresholds, *normals,
+                                    progress, cancel, start);
+    if (!stats.ok()) return stats.status();
+    global = std::move(*stats);
+  }
+#ifdef SHELLSMOOTH_HAVE_LOCAL_SMOOTHER
+  if (options.stage != SmoothStage::kGlobal) {
+    const auto t_local = Clock::now();
+    auto local = RunLocalSmoothing(work, *binding, options.local, options.thresholds, progress,
+                                   cancel);
+    if (!local.ok()) return local.status();
+    result.local_stop_reason = local->stop_reason;
+    result.timings.t_local = Since(t_local);
+    result.timings.edge_optimisations = local->edge_optimisations;
+    result.timings.face_optimisations = local->face_optimisations;
+    result.timings.t_edge_optimisation = local->t_edge_optimisation;
+    result.timings.t_face_optimisation = local->t_face_optimisation;
+    global.events.insert(global.events.end(), local->iterations.begin(), local->iterations.end());
+  }
+#endif
+  GlobalSmoothStats* stats = &global;
+
+  // Valid in, valid out: undo every move of an element that is invalid now but was not on
+  // input (the driver's repairs should leave none; this is the last line of defence).
+  for (int pass = 0; pass < 100; ++pass) {
+    // Both with the input's reference normals and with those of the output (the normal of an
+    // element near a feature depends on where the element is, and EvaluateMesh uses the
+    // output's).
+    std::vector<int32_t> invalid = InvalidElements(work, *binding, *normals);
+    auto normals_now = quality::ComputeReferenceNormals(work, geometry->brep);
+    if (!normals_now.ok()) return normals_now.status();
+    for (int32_t e : InvalidElements(work, *binding, *normals_now)) invalid.push_back(e);
+    std::sort(invalid.begin(), invalid.end());
+    invalid.erase(std::unique(invalid.begin(), invalid.end()), invalid.end());
+    std::vector<int32_t> offending;
+    std::set_difference(invalid.begin(), invalid.end(), invalid_before.begin(),
+                        invalid_before.end(), std::back_inserter(offending));
+    if (offending.empty()) break;
+    for (int32_t e : offending) {
+      for (int c = 0; c < work.NumCorners(e); ++c) {
+        const int32_t v = work.element_nodes[e][c];
+        work.xyz[v] = mesh.xyz[v];
+        binding->mutable_locations()[v] = locations0[v];
+      }
+    }
+    if (pass == 99) {
+      return absl::InternalError("SmoothMesh: could not restore a valid mesh");
+    }
+  }
+
+  auto after = quality::EvaluateMesh(work, &geometry->brep, options.thresholds);
+  if (!after.ok()) return after.status();
+  result.after = std::move(after->report);
+  result.iterations = std::move(stats->events);
+  result.stop_reason = stats->stop_reason;
+  result.max_lift_deviation = stats->max_lift_deviation;
+  result.timings.t_edge = stats->t_edge;
+  result.timings.t_face = stats->t_face;
+  result.timings.t_proj = stats->t_proj;
+  result.timings.n_edge = stats->n_edge;
+  result.timings.n_face = stats->n_face;
+  result.timings.t_total = Since(start) + t_init_s;
+  {
+    ProgressEvent ev;
+    ev.stage = "done";
+    ev.iteration = stats->iterations;
+    if (!result.iterations.empty()) {
+      const ProgressEvent& last = result.iterations.back();
+      ev.min_distortion = last.min_distortion;
+      ev.mean_distortion = last.mean_distortion;
+      ev.failing = last.failing;
+    }
+    ev.elapsed_s = Since(start);
+    if (progress) progress(ev);
+  }
+  return result;
+}
+
+}  // namespace shellsmooth

@@ -1,0 +1,8 @@
+# shellsmooth-bench [DATA_DIR]: Table 2 timings and quality of global smoothing on every case.
+if(TARGET shellsmooth_smoothing AND TARGET shellsmooth_files)
+  add_executable(shellsmooth-bench shellsmooth_bench.cc)
+  target_link_libraries(shellsmooth-bench PRIVATE shellsmooth_smoothing shellsmooth_files
+    shellsmooth_warnings)
+  set_target_properties(shellsmooth-bench PROPERTIES
+    RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
+endif()
