@@ -1,0 +1,7 @@
+# shellsmooth_optimise: local optimisation smoothing (paper §5, Algorithms 2–3; DESIGN §7;
+# ALGORITHMS §4): bounded Brent, Powell with exact feasible intervals, an NLopt wrapper for
+# comparison, and the local smoother driver.
+find_package(NLopt CONFIG REQUIRED)
+shellsmooth_core_module(shellsmooth_optimise
+  SOURCES brent.cc powell.cc search_polygon.cc nlopt_minimiser.cc local_smoother.cc
+  DEPS shellsmooth_geometry shellsmooth_quality NLopt::nlopt TBB::tbb)

@@ -1,0 +1,124 @@
+// Local optimisation smoothing (paper §5, Algorithms 2–3; DESIGN §7; ALGORITHMS §4): moves the
+// nodes of elements failing a target metric, one node at a time, to minimise the target over
+// the node's one-ring under constraints, keeping every node on its geometry entity.
+//
+// Algorithm 2 (outer loop, up to options.max_iterations): collect the elements failing
+// options.target (MetricBound::Holds false; a quad-only target such as taper applies to quads
+// only); stop when none; optimise every node of the failing elements — face nodes first, then
+// curve nodes; nodes on B-rep vertices never move.
+//
+// Algorithm 3 (one node):
+// * face node: tangent plane from the angle-weighted normal of the one-ring (each element's
+//   corner normal at the node, weighted by the corner angle, oriented by the element's reference
+//   normal); orthographic projection of the one-ring; search space = the projected one-ring
+//   (a fan of triangles around the node, quads split at the node); Powell in (u, v) with the
+//   exact feasible λ-interval of each line; a candidate (u, v) → barycentric in its fan triangle
+//   → 3D → closest point on the node's face facets (FaceLocator, previous facet as hint).
+// * curve node: the straight line prev → next when the three nodes are nearly collinear
+//   (|a×b|/(|a||b|) < 1e-3), else the circle through prev / node / next (ALGORITHMS §4.3);
+//   Brent on t ∈ (ε, T − ε); the candidate is put back on the curve polyline
+//   (CurveLocator::ClosestNear, the node's segment as hint, jump tolerance = local size) and is
+//   refused unless it stays strictly between prev and next along the curve.
+//
+// Objective. The "badness" of an element is b = v − I for a lower-is-better target and I − v
+// for a higher-is-better one, with I the metric's ideal value (taper, warp: 0; aspect ratio,
+// distortion, scaled Jacobian: 1; skew: 90; min/max angle: 90 for quads, 60 for triangles);
+// min_edge_length (no ideal) uses b = threshold / v. So b ≥ 0 and decreases as the element
+// improves. Iterations minimise Σ_ring b² (eq. 16; for taper exactly
+// Σ taper²); the last iteration (options.max_iterations − 1) and every iteration after one
+// that did not reduce the failing count minimise max_ring b (eq. 17; for taper the worst
+// taper) — measured: the worst-value objective fixes elements the sum no longer reaches
+// (casting_ribs_large 215 → 187 in one iteration). The loop stops with "no_progress" when a
+// worst-value iteration moves no node.
+//
+// Constraints (extreme barrier: the objective is 1e30 for a refused candidate): a candidate is
+// refused if a one-ring element becomes inverted (quality::IsInverted with its reference normal
+// from ComputeReferenceNormals, computed once), a constraint bound that held on a one-ring
+// element before the move now fails (constraints never regress), or a one-ring element that
+// passed the target now fails it. Angle constraints on triangles use the triangle angle limits
+// of `thresholds` (Thresholds::For(metric, 3)) unless that angle threshold was overridden; a
+// min_edge_length bound is an ordinary constraint. A move is accepted only if the objective
+// decreased (relative 1e-9). Hence (with LocalOptimiserSettings::keep_passing, the default)
+// the number of failing elements never increases from one iteration to the next.
+//
+// Consistency: every moved node gets its new NodeLocation (curve segment / τ, or facet /
+// barycentric λ, distance 0) and mesh.xyz = the located point.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "absl/status/statusor.h"
+#include "core/common/cancellation.h"
+#include "core/geometry/mesh_binding.h"
+#include "core/mesh/shell_mesh.h"
+#include "core/optimise/brent.h"
+#include "core/optimise/nlopt_minimiser.h"
+#include "core/optimise/powell.h"
+#include "core/quality/quality_report.h"
+#include "core/smooth/smoothing.h"
+
+namespace shellsmooth {
+
+struct LocalSmoothStats {
+  int edge_optimisations = 0, face_optimisations = 0;  // node optimisations run
+  int edge_moves = 0, face_moves = 0;                  // of those, accepted moves
+  double t_edge_optimisation = 0.0, t_face_optimisation = 0.0, t_total = 0.0;  // s
+  long long evaluations = 0;  // objective evaluations over all optimisations
+  std::vector<ProgressEvent> iterations;  // stage "local": iteration 0 = before, then one per
+                                          // iteration with the failing count after it
+  std::string stop_reason;  // "no_failures", "max_iterations", "no_progress"
+  int failing_before = 0, failing_after = 0;  // elements failing the target
+};
+
+// The optimiser used per node. Chosen by measurement (tests/optimise/local_bench.cc, all shared
+// cases on their input meshes, default target/constraints, thread CPU time on a loaded 2-core
+// machine): failing quads after / CPU ms per optimisation / evaluations per optimisation —
+//   casting_ribs_large (1730): Powell-Brent 184 / 0.069 / 38, BOBYQA 192 / 0.042 / 19,
+//                              COBYLA 190 / 0.043 / 23, PRAXIS 170 / 0.138 / 100;
+//   plate_hole_annuli (187):   11 / 0.066, 11 / 0.040, 13 / 0.041, 7 / 0.122;
+//   linkrods_fillets (207):    7 / 0.086, 7 / 0.060, 8 / 0.057, 6 / 0.160;
+//   sweep_channel (26):        2 / 0.080, 6 / 0.030, 3 / 0.038, 2 / 0.091;
+//   the others reach 0 with every method.
+// Powell-Brent (default) has fewer failures than BOBYQA / COBYLA everywhere, within the time
+// target (≤ 0.16 ms); PRAXIS removes a few more failures for 2× the time and is kept as the
+// thorough option; BOBYQA / COBYLA are kept only for reproducing this comparison.
+enum class LocalOptimiser { kPowellBrent, kNloptBobyqa, kNloptCobyla, kNloptPraxis };
+
+struct LocalOptimiserSettings {
+  LocalOptimiser optimiser = LocalOptimiser::kPowellBrent;
+  // Powell/Brent: λ is in units of the local element size (initial directions = the tangent
+  // axes scaled by it; the curve parameter is scaled likewise).
+  optimise::PowellOptions powell{4, 1e-4, 120, optimise::BrentOptions{1e-3, 0.0, 30}};
+  optimise::BrentOptions brent{1e-3, 0.0, 40};
+  optimise::NloptOptions nlopt{1e-3, 1e-4, 120, 0.0};
+  // Refuse candidates that make a one-ring element fail the target that passed before (the
+  // failing count then never increases). Measured off: plate_hole_annuli 187 → 0 instead of 11,
+  // but casting_ribs_large 1730 → 206 instead of 184 and non-monotone counts.
+  bool keep_passing = true;
+};
+
+// Runs Algorithm 2 on `mesh` (bound by `binding`, which must have been made from this mesh).
+// Errors: InvalidArgument when the mesh and binding disagree in size or the reference normals
+// cannot be computed (named element / face); CANCELLED when `cancel` fires (the mesh is then
+// valid, partially optimised).
+absl::StatusOr<LocalSmoothStats> RunLocalSmoothing(ShellMesh& mesh, MeshBinding& binding,
+                                                   const LocalSmoothOptions& options,
+                                                   const quality::Thresholds& thresholds,
+                                                   const ProgressSink& progress,
+                                                   const CancellationToken* cancel);
+absl::StatusOr<LocalSmoothStats> RunLocalSmoothing(ShellMesh& mesh, MeshBinding& binding,
+                                                   const LocalSmoothOptions& options,
+                                                   const quality::Thresholds& thresholds,
+                                                   const ProgressSink& progress,
+                                                   const CancellationToken* cancel,
+                                                   const LocalOptimiserSettings& settings);
+
+// Value of metric m of one element (the quality/metrics.h functions).
+double MetricValue(quality::Metric m, quality::Corners p, const Vec3& n_ref);
+
+// Number of elements of `mesh` failing `target` (only elements it applies to).
+int CountFailing(const ShellMesh& mesh, const MetricBound& target,
+                 const std::vector<Vec3>& reference_normals);
+
+}  // namespace shellsmooth

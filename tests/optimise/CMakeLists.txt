@@ -1,0 +1,23 @@
+shellsmooth_add_test(optimiser_test optimiser_test.cc LIBS shellsmooth_optimise)
+shellsmooth_add_test(local_smoother_test local_smoother_test.cc
+  LIBS shellsmooth_optimise shellsmooth_files)
+shellsmooth_add_test(local_smoother_large_test local_smoother_large_test.cc
+  LIBS shellsmooth_optimise shellsmooth_files LABELS slow)
+
+# Optimiser comparison on the shared cases (not a ctest).
+add_executable(local_bench local_bench.cc)
+target_link_libraries(local_bench PRIVATE shellsmooth_optimise shellsmooth_files
+                      shellsmooth_test_support shellsmooth_warnings)
+
+# After global smoothing (SmoothMesh), when the driver module exists: the acceptance tests of
+# issue #5 and the same benchmark (not a ctest).
+if(TARGET shellsmooth_smoothing)
+  shellsmooth_add_test(local_after_global_test local_after_global_test.cc
+    LIBS shellsmooth_optimise shellsmooth_smoothing shellsmooth_files)
+  shellsmooth_add_test(local_after_global_large_test local_after_global_test.cc
+    LIBS shellsmooth_optimise shellsmooth_smoothing shellsmooth_files LABELS slow)
+  target_compile_definitions(local_after_global_large_test PRIVATE SHELLSMOOTH_LARGE_CASE)
+  add_executable(local_after_global_bench local_after_global_bench.cc)
+  target_link_libraries(local_after_global_bench PRIVATE shellsmooth_optimise shellsmooth_smoothing
+                        shellsmooth_files shellsmooth_test_support shellsmooth_warnings)
+endif()

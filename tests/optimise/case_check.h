@@ -1,0 +1,168 @@
+// Helpers for the local-smoothing tests on real cases: load + bind a case, and check the
+// invariants of issue #5 after RunLocalSmoothing.
+#pragma once
+
+#include <cstdio>
+#include <filesystem>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "absl/status/statusor.h"
+#include "core/geometry/mesh_binding.h"
+#include "core/geometry/prepared_geometry.h"
+#include "core/io/mesh_files.h"
+#include "core/mesh/shell_mesh.h"
+#include "core/optimise/local_smoother.h"
+#include "core/quality/metrics.h"
+#include "core/quality/reference_normals.h"
+#include "gtest/gtest.h"
+#include "tests/common/test_data.h"
+
+namespace shellsmooth::testing {
+
+struct LoadedCase {
+  ShellMesh mesh;
+  std::shared_ptr<const PreparedGeometry> geometry;
+};
+
+inline absl::StatusOr<LoadedCase> LoadCase(const std::filesystem::path& dir) {
+  absl::StatusOr<Brep> brep = ReadGeometryFile(dir / "geometry.msh");
+  if (!brep.ok()) return brep.status();
+  absl::StatusOr<ShellMesh> mesh = ReadMeshFile(dir / "mesh.msh");
+  if (!mesh.ok()) return mesh.status();
+  absl::StatusOr<std::shared_ptr<const PreparedGeometry>> geometry =
+      PrepareGeometry(*std::move(brep));
+  if (!geometry.ok()) return geometry.status();
+  return LoadedCase{*std::move(mesh), *std::move(geometry)};
+}
+
+// Per element: which constraint bounds hold (bit i), in force as RunLocalSmoothing applies them.
+inline std::vector<uint32_t> HeldConstraints(const ShellMesh& mesh,
+                                             const LocalSmoothOptions& options,
+                                             const quality::Thresholds& thresholds,
+                                             const std::vector<Vec3>& normals) {
+  std::vector<uint32_t> held(mesh.NumElements(), 0);
+  for (int32_t e = 0; e < mesh.NumElements(); ++e) {
+    const int nc = mesh.NumCorners(e);
+    std::array<Vec3, 4> c;
+    for (int k = 0; k < nc; ++k) c[k] = mesh.xyz[mesh.element_nodes[e][k]];
+    const quality::Corners p(c.data(), nc);
+    for (size_t i = 0; i < options.constraints.size(); ++i) {
+      MetricBound b = options.constraints[i];
+      if (nc == 3 && !quality::AppliesToTriangles(b.metric)) continue;
+      if (nc == 3 && ((b.metric == quality::Metric::kMinAngle && !thresholds.min_angle_overridden) ||
+                      (b.metric == quality::Metric::kMaxAngle && !thresholds.max_angle_overridden))) {
+        b.value = thresholds.For(b.metric, 3);
+      }
+      if (b.Holds(MetricValue(b.metric, p, normals[e]))) held[e] |= 1u << i;
+    }
+  }
+  return held;
+}
+
+// Checks the invariants of a smoothed mesh against its input: no constraint that held on an
+// element fails after, zero inverted elements (reference normals of the input), every face /
+// curve node the smoother moved within 1e-6 × diagonal of its entity and at its stored
+// location, vertex nodes unmoved.
+inline void ExpectLocalInvariants(const ShellMesh& before, const ShellMesh& after,
+                                  const MeshBinding& binding, const LocalSmoothOptions& options,
+                                  const quality::Thresholds& thresholds,
+                                  const std::vector<Vec3>& normals) {
+  const std::vector<uint32_t> held_before = HeldConstraints(before, options, thresholds, normals);
+  const std::vector<uint32_t> held_after = HeldConstraints(after, options, thresholds, normals);
+  int regressed = 0, inverted_before = 0, inverted = 0, newly_inverted = 0;
+  auto is_inverted = [&](const ShellMesh& m, int32_t e) {
+    const int nc = m.NumCorners(e);
+    std::array<Vec3, 4> c;
+    for (int k = 0; k < nc; ++k) c[k] = m.xyz[m.element_nodes[e][k]];
+    return quality::IsInverted(quality::Corners(c.data(), nc), normals[e]);
+  };
+  for (int32_t e = 0; e < after.NumElements(); ++e) {
+    if ((held_before[e] & ~held_after[e]) != 0) ++regressed;
+    const bool was = is_inverted(before, e), is = is_inverted(after, e);
+    inverted_before += was;
+    inverted += is;
+    newly_inverted += is && !was;
+  }
+  EXPECT_EQ(regressed, 0) << "elements with a constraint that held before and fails after";
+  // Zero inverted when the start is valid; a start with inverted elements (the global smoother's
+  // output can have one, see the report) must not get worse.
+  EXPECT_EQ(newly_inverted, 0);
+  EXPECT_LE(inverted, inverted_before);
+  if (inverted_before == 0) {
+    EXPECT_EQ(inverted, 0);
+  }
+  if (inverted_before > 0) {
+    std::printf("  note: %d element(s) inverted already in the start mesh, %d after\n",
+                inverted_before, inverted);
+  }
+  const PreparedGeometry& g = binding.geometry();
+  const double tol = 1e-6 * g.diagonal;
+  int off = 0, vertex_moved = 0, inconsistent = 0;
+  for (int32_t i = 0; i < after.NumNodes(); ++i) {
+    const NodeLocation& loc = binding.locations()[i];
+    const Vec3& x = after.xyz[i];
+    if (loc.dim == EntityDim::kVertex && x != before.xyz[i]) ++vertex_moved;
+    // Nodes the local smoother did not move keep the start mesh's positions (after global
+    // smoothing, Hermite-lifted curve nodes lie slightly off their polylines by design).
+    if (x == before.xyz[i]) continue;
+    if ((binding.PointOf(i) - x).norm() > tol) ++inconsistent;
+    if (loc.dim == EntityDim::kFace) {
+      if (g.index.face(loc.entity)->Closest(x).distance > tol) ++off;
+    } else if (loc.dim == EntityDim::kCurve) {
+      if (g.index.curve(loc.entity)->Closest(x).distance > tol) ++off;
+    }
+  }
+  EXPECT_EQ(off, 0) << "nodes off their geometry entity";
+  EXPECT_EQ(vertex_moved, 0);
+  EXPECT_EQ(inconsistent, 0) << "nodes whose xyz differs from their stored location";
+}
+
+// RunLocalSmoothing on `start` (a mesh of case `name` on `geometry`) with the default target
+// taper < 0.5 and default constraints: failures reduced by >= min_reduction or to zero, the
+// failing count never grows, and the invariants of ExpectLocalInvariants.
+inline void CheckLocalSmoothing(const std::string& name, const ShellMesh& start,
+                                std::shared_ptr<const PreparedGeometry> geometry,
+                                double min_reduction) {
+  ShellMesh mesh = start;
+  const ShellMesh& input = start;
+  auto binding = MeshBinding::Bind(mesh, geometry);
+  ASSERT_TRUE(binding.ok()) << binding.status();
+  const LocalSmoothOptions options;
+  const quality::Thresholds thresholds;
+  auto normals = quality::ComputeReferenceNormals(mesh, geometry->brep);
+  ASSERT_TRUE(normals.ok());
+  auto stats = RunLocalSmoothing(mesh, *binding, options, thresholds, {}, nullptr);
+  ASSERT_TRUE(stats.ok()) << stats.status();
+  const int ops = stats->edge_optimisations + stats->face_optimisations;
+  const double t_opt = stats->t_edge_optimisation + stats->t_face_optimisation;
+  std::printf("%s: failing %d -> %d, %d face + %d edge optimisations, %.3f s (%.4f ms each), "
+              "stop %s\n",
+              name.c_str(), stats->failing_before, stats->failing_after,
+              stats->face_optimisations, stats->edge_optimisations, t_opt,
+              ops > 0 ? 1e3 * t_opt / ops : 0.0, stats->stop_reason.c_str());
+  EXPECT_EQ(stats->failing_before, CountFailing(input, options.target, *normals));
+  EXPECT_EQ(stats->failing_after, CountFailing(mesh, options.target, *normals));
+  EXPECT_LE(stats->failing_after, stats->failing_before);
+  for (size_t i = 1; i < stats->iterations.size(); ++i) {
+    EXPECT_EQ(stats->iterations[i].stage, "local");
+    EXPECT_EQ(stats->iterations[i].iteration, static_cast<int>(i));
+    EXPECT_LE(stats->iterations[i].failing, stats->iterations[i - 1].failing)
+        << "failing count grew in iteration " << i;
+  }
+  EXPECT_TRUE(stats->failing_after == 0 ||
+              stats->failing_after <= (1.0 - min_reduction) * stats->failing_before)
+      << name << ": " << stats->failing_before << " -> " << stats->failing_after;
+  testing::ExpectLocalInvariants(input, mesh, *binding, options, thresholds, *normals);
+}
+
+// One shared case on its input mesh (see CheckLocalSmoothing); default min_reduction 90 %.
+inline void RunLocalCase(const std::string& name, double min_reduction = 0.9) {
+  SHELLSMOOTH_REQUIRE_CASE(dir, name);
+  auto loaded = LoadCase(dir);
+  ASSERT_TRUE(loaded.ok()) << loaded.status();
+  CheckLocalSmoothing(name, loaded->mesh, loaded->geometry, min_reduction);
+}
+
+}  // namespace shellsmooth::testing

@@ -1,0 +1,81 @@
+// Benchmark (not a ctest): global smoothing (SmoothMesh, stage global, default options) then
+// RunLocalSmoothing with each optimiser, on every shared case: failures before/after,
+// optimisations, thread CPU time per optimisation, and the invariants (inverted, off-geometry).
+// Usage: local_after_global_bench [case ...]
+#include <time.h>
+
+#include <cstdio>
+#include <cstdlib>
+#include <string>
+#include <vector>
+
+#include "core/optimise/local_smoother.h"
+#include "core/smooth/smoothing.h"
+#include "tests/common/test_data.h"
+#include "tests/optimise/case_check.h"
+
+int main(int argc, char** argv) {
+  using namespace shellsmooth;
+  std::vector<std::string> cases;
+  for (int i = 1; i < argc; ++i) cases.push_back(argv[i]);
+  if (cases.empty()) cases = shellsmooth::testing::AllCases();
+  const char* only = std::getenv("LOCAL_BENCH_METHOD");
+  const std::pair<LocalOptimiser, const char*> methods[] = {
+      {LocalOptimiser::kPowellBrent, "powell_brent"},
+      {LocalOptimiser::kNloptBobyqa, "bobyqa"},
+      {LocalOptimiser::kNloptCobyla, "cobyla"},
+      {LocalOptimiser::kNloptPraxis, "praxis"}};
+  for (const std::string& name : cases) {
+    auto loaded = shellsmooth::testing::LoadCase(shellsmooth::testing::CaseDir(name));
+    if (!loaded.ok()) {
+      std::printf("%s: %s\n", name.c_str(), std::string(loaded.status().message()).c_str());
+      continue;
+    }
+    SmoothOptions so;
+    so.stage = SmoothStage::kGlobal;
+    auto global = SmoothMesh(loaded->mesh, loaded->geometry, so);
+    if (!global.ok()) {
+      std::printf("%s: global: %s\n", name.c_str(),
+                  std::string(global.status().message()).c_str());
+      continue;
+    }
+    for (const auto& [method, label] : methods) {
+      if (only != nullptr && std::string(only) != label) continue;
+      ShellMesh mesh = global->mesh;
+      auto binding = MeshBinding::Bind(mesh, loaded->geometry);
+      if (!binding.ok()) {
+        std::printf("%s: bind: %s\n", name.c_str(),
+                    std::string(binding.status().message()).c_str());
+        break;
+      }
+      LocalOptimiserSettings settings;
+      settings.optimiser = method;
+      timespec c0{}, c1{};
+      clock_gettime(CLOCK_THREAD_CPUTIME_ID, &c0);
+      auto stats = RunLocalSmoothing(mesh, *binding, LocalSmoothOptions{}, quality::Thresholds{},
+                                     {}, nullptr, settings);
+      clock_gettime(CLOCK_THREAD_CPUTIME_ID, &c1);
+      if (!stats.ok()) {
+        std::printf("%s: %s\n", name.c_str(), std::string(stats.status().message()).c_str());
+        continue;
+      }
+      const double cpu = (c1.tv_sec - c0.tv_sec) + 1e-9 * (c1.tv_nsec - c0.tv_nsec);
+      const int ops = stats->face_optimisations + stats->edge_optimisations;
+      std::string per_iteration;
+      for (const ProgressEvent& ev : stats->iterations) {
+        per_iteration += std::to_string(ev.failing) + " ";
+      }
+      std::printf("%-20s %-13s taper failing (after global) %5d -> %5d  %5d face + %5d edge "
+                  "optimisations  wall %.3f s  cpu %.4f ms/opt  %.1f evals/opt  %s\n"
+                  "    per iteration: %s\n",
+                  name.c_str(), label, stats->failing_before, stats->failing_after,
+                  stats->face_optimisations, stats->edge_optimisations,
+                  stats->t_edge_optimisation + stats->t_face_optimisation,
+                  ops > 0 ? 1e3 * cpu / ops : 0.0,
+                  ops > 0 ? static_cast<double>(stats->evaluations) / ops : 0.0,
+                  stats->stop_reason.c_str(), per_iteration.c_str());
+      std::fflush(stdout);
+    }
+  }
+  return 0;
+}
