@@ -1,1 +1,17 @@
+# shellsmooth-server (DESIGN §8): the gRPC service. The implementation is a library so the
+# tests can run it behind an in-process channel.
+find_package(CLI11 CONFIG REQUIRED)
 
+add_library(shellsmooth_service STATIC
+  sha256.cc status_mapping.cc auth.cc job_runner.cc geometry_cache.cc upload.cc job.cc
+  result_encoding.cc job_manager.cc smoothing_service.cc server_setup.cc)
+target_include_directories(shellsmooth_service PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(shellsmooth_service
+  PUBLIC shellsmooth_proto shellsmooth_proto_convert shellsmooth_build shellsmooth_msh
+         shellsmooth_formats shellsmooth_files shellsmooth_quality shellsmooth_geometry
+         shellsmooth_smoothing gRPC::grpc++ gRPC::grpc++_reflection absl::time
+         absl::synchronization absl::cleanup
+  PRIVATE shellsmooth_warnings)
+
+add_executable(shellsmooth-server main.cc)
+target_link_libraries(shellsmooth-server PRIVATE shellsmooth_service CLI11::CLI11 shellsmooth_warnings)

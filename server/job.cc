@@ -1,0 +1,112 @@
+#include "server/job.h"
+
+#include "absl/strings/str_cat.h"
+
+namespace shellsmooth::server {
+
+Job::Job(std::string name, std::string label, v1::FileFormat result_format)
+    : name_(std::move(name)),
+      label_(std::move(label)),
+      result_format_(result_format),
+      created_unix_s_(absl::ToDoubleSeconds(absl::Now() - absl::UnixEpoch())) {}
+
+void Job::MarkRunning() {
+  std::lock_guard<std::mutex> lock(mu_);
+  if (state_ == v1::JOB_STATE_QUEUED) state_ = v1::JOB_STATE_RUNNING;
+  cv_.notify_all();
+}
+
+void Job::AddProgress(const v1::Progress& progress) {
+  std::lock_guard<std::mutex> lock(mu_);
+  history_.push_back(progress);
+  cv_.notify_all();
+}
+
+void Job::Succeed(v1::SmoothingReport report, std::string result) {
+  std::lock_guard<std::mutex> lock(mu_);
+  report_ = std::move(report);
+  result_ = std::move(result);
+  state_ = v1::JOB_STATE_SUCCEEDED;
+  finished_at_ = absl::Now();
+  cv_.notify_all();
+}
+
+void Job::Fail(const absl::Status& status) {
+  std::lock_guard<std::mutex> lock(mu_);
+  const bool cancelled = absl::IsCancelled(status) || cancel_.IsCancelled();
+  error_ = cancelled && !absl::IsCancelled(status)
+               ? absl::CancelledError(absl::StrCat("job ", name_, " was cancelled"))
+               : status;
+  state_ = cancelled ? v1::JOB_STATE_CANCELLED : v1::JOB_STATE_FAILED;
+  finished_at_ = absl::Now();
+  cv_.notify_all();
+}
+
+void Job::RequestCancel() { cancel_.Cancel(); }
+
+v1::Job Job::Snapshot() const {
+  std::lock_guard<std::mutex> lock(mu_);
+  v1::Job out;
+  out.set_name(name_);
+  out.set_state(state_);
+  out.set_done(state_ == v1::JOB_STATE_SUCCEEDED || state_ == v1::JOB_STATE_FAILED ||
+               state_ == v1::JOB_STATE_CANCELLED);
+  out.set_label(label_);
+  if (!history_.empty()) *out.mutable_progress() = history_.back();
+  out.set_error_code(error_.raw_code());
+  out.set_error_message(std::string(error_.message()));
+  out.set_created_unix_s(created_unix_s_);
+  if (finished_at_ != absl::InfiniteFuture()) {
+    out.set_finished_unix_s(absl::ToDoubleSeconds(finished_at_ - absl::UnixEpoch()));
+  }
+  out.set_result_bytes(static_cast<int64_t>(result_.size()));
+  return out;
+}
+
+bool Job::done() const {
+  std::lock_guard<std::mutex> lock(mu_);
+  return finished_at_ != absl::InfiniteFuture();
+}
+
+int64_t Job::result_bytes() const {
+  std::lock_guard<std::mutex> lock(mu_);
+  return static_cast<int64_t>(result_.size());
+}
+
+absl::Time Job::finished_at() const {
+  std::lock_guard<std::mutex> lock(mu_);
+  return finished_at_;
+}
+
+absl::Status Job::error() const {
+  std::lock_guard<std::mutex> lock(mu_);
+  return error_;
+}
+
+bool Job::WaitProgress(size_t* next, std::vector<v1::Progress>* out,
+                       absl::Duration timeout) const {
+  std::unique_lock<std::mutex> lock(mu_);
+  cv_.wait_for(lock, absl::ToChronoNanoseconds(timeout), [&] {
+    return *next < history_.size() || finished_at_ != absl::InfiniteFuture();
+  });
+  for (; *next < history_.size(); ++*next) out->push_back(history_[*next]);
+  return finished_at_ != absl::InfiniteFuture();
+}
+
+bool Job::WaitDone(absl::Duration timeout) const {
+  std::unique_lock<std::mutex> lock(mu_);
+  return cv_.wait_for(lock, absl::ToChronoNanoseconds(timeout),
+                      [&] { return finished_at_ != absl::InfiniteFuture(); });
+}
+
+v1::SmoothingReport Job::report() const {
+  std::lock_guard<std::mutex> lock(mu_);
+  return report_;
+}
+
+const std::string* Job::result() const {
+  std::lock_guard<std::mutex> lock(mu_);
+  return &result_;
+}
+
+}  // namespace shellsmooth::server

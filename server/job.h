@@ -1,0 +1,75 @@
+// One smoothing job: its state machine (queued → running → succeeded / failed / cancelled),
+// the history of progress events (replayed to late watchers), the cancellation token the core
+// polls, and the finished report and result bytes. Thread-safe: the worker writes, any number of
+// RPC handlers read and wait.
+#pragma once
+
+#include <condition_variable>
+#include <cstdint>
+#include <mutex>
+#include <string>
+#include <vector>
+
+#include "absl/status/status.h"
+#include "absl/time/time.h"
+#include "core/common/cancellation.h"
+#include "shellsmooth/v1/service.pb.h"
+
+namespace shellsmooth::server {
+
+class Job {
+ public:
+  Job(std::string name, std::string label, v1::FileFormat result_format);
+
+  const std::string& name() const { return name_; }
+  v1::FileFormat result_format() const { return result_format_; }
+  const CancellationToken* cancel_token() const { return &cancel_; }
+
+  // Worker side.
+  void MarkRunning();
+  void AddProgress(const v1::Progress& progress);
+  void Succeed(v1::SmoothingReport report, std::string result);
+  // Stores the failure; CANCELLED statuses (or a fired token) end as JOB_STATE_CANCELLED.
+  void Fail(const absl::Status& status);
+
+  // Client side. Sets the token; a queued job ends as cancelled when a worker picks it up, a
+  // running one when the core next polls. No effect on a finished job.
+  void RequestCancel();
+
+  // Snapshot of the operation (name, state, latest progress, error).
+  v1::Job Snapshot() const;
+  bool done() const;
+  int64_t result_bytes() const;
+  absl::Time finished_at() const;
+  // The error of a failed / cancelled job (OK otherwise).
+  absl::Status error() const;
+
+  // Copies progress events [*next, end) into `out`, advancing *next; waits up to `timeout`
+  // when there are none and the job is not done. Returns done().
+  bool WaitProgress(size_t* next, std::vector<v1::Progress>* out, absl::Duration timeout) const;
+  // Waits until the job is done, up to `timeout`; returns done().
+  bool WaitDone(absl::Duration timeout) const;
+
+  // Finished report and result (valid once done() with SUCCEEDED; empty otherwise).
+  v1::SmoothingReport report() const;
+  // The result bytes are immutable once set; the pointer stays valid while the Job lives.
+  const std::string* result() const;
+
+ private:
+  const std::string name_;
+  const std::string label_;
+  const v1::FileFormat result_format_;
+  const double created_unix_s_;
+  CancellationToken cancel_;
+
+  mutable std::mutex mu_;
+  mutable std::condition_variable cv_;
+  v1::JobState state_ = v1::JOB_STATE_QUEUED;
+  std::vector<v1::Progress> history_;
+  absl::Status error_;
+  v1::SmoothingReport report_;
+  std::string result_;
+  absl::Time finished_at_ = absl::InfiniteFuture();
+};
+
+}  // namespace shellsmooth::server

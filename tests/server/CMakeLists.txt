@@ -1,0 +1,23 @@
+# Service tests: in-process (every RPC) and smoke tests of the real binary on loopback.
+if(TARGET shellsmooth_service AND TARGET shellsmooth_remote)
+  shellsmooth_add_test(server_service_test service_test.cc
+    LIBS shellsmooth_service shellsmooth_remote)
+endif()
+if(TARGET shellsmooth_service)
+  shellsmooth_add_test(server_service_slow_test service_slow_test.cc
+    LIBS shellsmooth_service LABELS slow)
+endif()
+
+# Smoke tests of the real binary (127.0.0.1, free port), driven by /usr/bin/python3.
+if(TARGET shellsmooth-server)
+  if(NOT TARGET shellsmooth_python_stubs)
+    add_subdirectory(${PROJECT_SOURCE_DIR}/client/python ${CMAKE_BINARY_DIR}/client_python)
+  endif()
+  foreach(mode basic tls load)
+    add_test(NAME server_smoke_${mode}
+             COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/smoke_test.py
+                     ${CMAKE_BINARY_DIR} ${PROJECT_SOURCE_DIR} ${mode})
+    set_tests_properties(server_smoke_${mode} PROPERTIES TIMEOUT 600 LABELS smoke)
+  endforeach()
+  set_tests_properties(server_smoke_load PROPERTIES LABELS "smoke;slow")
+endif()

@@ -1,0 +1,371 @@
+// In-process tests of every RPC of shellsmooth.v1.SmoothingService (DESIGN §8).
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <thread>
+
+#include "client/remote/remote_client.h"
+#include "core/brep/brep_builder.h"
+#include "core/io/msh_reader.h"
+#include "core/mesh/mesh_builder.h"
+#include "core/smooth/smoothing.h"
+#include "google/protobuf/util/message_differencer.h"
+#include "proto/convert/quality_convert.h"
+#include "proto/convert/smoothing_convert.h"
+#include "server/sha256.h"
+#include "tests/server/service_test_support.h"
+
+namespace shellsmooth::server::testing {
+namespace {
+
+using ::shellsmooth::testing::BundledSampleDir;
+
+std::string SampleGeometry() { return ReadBytes(BundledSampleDir() / "geometry.msh"); }
+std::string SampleMesh() { return ReadBytes(BundledSampleDir() / "mesh.msh"); }
+
+v1::UploadSpec DefaultSpec() {
+  v1::UploadSpec spec;
+  spec.set_label("smoke");
+  return spec;
+}
+
+ServiceOptions SmallOptions() {
+  ServiceOptions options;
+  options.threads = 2;
+  options.max_queue = 8;
+  options.max_upload_bytes = int64_t{200} << 20;
+  return options;
+}
+
+ShellMesh ParseMesh(const std::string& bytes) {
+  auto doc = ReadMsh(bytes, "result");
+  EXPECT_TRUE(doc.ok()) << doc.status();
+  auto mesh = BuildShellMesh(*doc, "result");
+  EXPECT_TRUE(mesh.ok()) << mesh.status();
+  return *mesh;
+}
+
+TEST(Sha256, KnownVectors) {
+  EXPECT_EQ(Sha256Hex(""), "e3b0c44298fc1c149afbf4c8996fb92427ae41e4649b934ca495991b7852b855");
+  EXPECT_EQ(Sha256Hex("abc"), "ba7816bf8f01cfea414140de5dae2223b00361a396177a9cb410ff61f20015ad");
+  EXPECT_EQ(Sha256Hex("abcdbcdecdefdefgefghfghighijhijkijkljklmklmnlmnomnopnopq"),
+            "248d6a61d20638b8e5c026930c3e6039a33ce45964ff2167f6ecedd419db06c1");
+  Sha256 incremental;  // same digest when fed in odd pieces
+  const std::string million(1000000, 'a');
+  for (size_t i = 0; i < million.size(); i += 777) incremental.Update(million.substr(i, 777));
+  EXPECT_EQ(incremental.HexDigest(),
+            "cdc76e5c9914fb9281a1c7e284d73e67f1809a48a497200e046d39ccc7112cd0");
+}
+
+TEST(Service, EvaluateQualityMatchesLocalReport) {
+  InProcessServer server(SmallOptions());
+  v1::EvaluateQualityResponse response;
+  grpc::Status status =
+      Evaluate(server.stub(), MakeParts(nullptr, SampleGeometry(), SampleMesh()), &response);
+  ASSERT_TRUE(status.ok()) << status.error_message();
+  auto brep = BuildBrep(*ReadMsh(SampleGeometry(), "g"), "g");
+  auto mesh = BuildShellMesh(*ReadMsh(SampleMesh(), "m"), "m");
+  ASSERT_TRUE(brep.ok() && mesh.ok());
+  auto local = quality::EvaluateMesh(*mesh, &*brep, quality::Thresholds());
+  ASSERT_TRUE(local.ok());
+  v1::QualityReport expected;
+  ToProto(local->report, &expected);
+  EXPECT_TRUE(google::protobuf::util::MessageDifferencer::Equals(expected, response.report()));
+  EXPECT_EQ(response.report().elements(), mesh->NumElements());
+  EXPECT_TRUE(response.report().has_inverted());
+}
+
+TEST(Service, SmoothMatchesLocalModeNodeForNode) {
+  InProcessServer server(SmallOptions());
+  v1::UploadSpec spec = DefaultSpec();
+  SmoothCall call = CallSmooth(server.stub(), MakeParts(&spec, SampleGeometry(), SampleMesh()));
+  ASSERT_TRUE(call.status.ok()) << call.status.error_message();
+  EXPECT_TRUE(call.accepted);
+  EXPECT_GT(call.progress_events, 0);
+  ASSERT_FALSE(call.result.empty());
+  // Local mode: the same core calls in-process.
+  auto brep = BuildBrep(*ReadMsh(SampleGeometry(), "g"), "g");
+  auto mesh = BuildShellMesh(*ReadMsh(SampleMesh(), "m"), "m");
+  ASSERT_TRUE(brep.ok() && mesh.ok());
+  auto prepared = PrepareGeometry(std::move(*brep));
+  ASSERT_TRUE(prepared.ok());
+  auto options = FromProto(v1::SmoothOptions());
+  ASSERT_TRUE(options.ok());
+  auto local = SmoothMesh(*mesh, *prepared, *options);
+  ASSERT_TRUE(local.ok()) << local.status();
+  const ShellMesh remote = ParseMesh(call.result);
+  ASSERT_EQ(remote.NumNodes(), local->mesh.NumNodes());
+  int moved = 0;
+  for (int32_t i = 0; i < remote.NumNodes(); ++i) {
+    EXPECT_EQ(remote.node_tags[i], local->mesh.node_tags[i]);
+    EXPECT_EQ(remote.xyz[i], local->mesh.xyz[i]) << "node " << remote.node_tags[i];
+    if (remote.xyz[i] != mesh->xyz[i]) ++moved;
+  }
+  EXPECT_GT(moved, 0) << "smoothing moved no node";
+  EXPECT_EQ(call.report.after().elements(), mesh->NumElements());
+  EXPECT_EQ(call.report.iterations_size(), static_cast<int>(local->iterations.size()));
+}
+
+TEST(Service, JobLifecycleWithSeveralWatchers) {
+  InProcessServer server(SmallOptions());
+  v1::UploadSpec spec = DefaultSpec();
+  v1::Job job;
+  grpc::Status status =
+      Submit(server.stub(), MakeParts(&spec, SampleGeometry(), SampleMesh()), &job);
+  ASSERT_TRUE(status.ok()) << status.error_message();
+  ASSERT_EQ(job.name().rfind("jobs/", 0), 0u);
+  EXPECT_EQ(job.label(), "smoke");
+
+  auto watch = [&](std::vector<std::string>* seen, bool* got_report) {
+    grpc::ClientContext context;
+    v1::WatchJobRequest request;
+    request.set_name(job.name());
+    auto reader = server.stub().WatchJob(&context, request);
+    v1::WatchJobResponse response;
+    while (reader->Read(&response)) {
+      if (response.event().has_progress()) seen->push_back(response.event().progress().SerializeAsString());
+      if (response.event().has_report()) *got_report = true;
+    }
+    return reader->Finish();
+  };
+  std::vector<std::vector<std::string>> seen(3);
+  bool reports[3] = {false, false, false};
+  std::vector<std::thread> watchers;
+  for (int i = 0; i < 3; ++i) {
+    watchers.emplace_back([&, i] { EXPECT_TRUE(watch(&seen[i], &reports[i]).ok()); });
+  }
+  for (std::thread& t : watchers) t.join();
+  // A late watcher (the job is done) gets the whole history.
+  std::vector<std::string> late;
+  bool late_report = false;
+  ASSERT_TRUE(watch(&late, &late_report).ok());
+  EXPECT_FALSE(late.empty());
+  for (int i = 0; i < 3; ++i) {
+    EXPECT_EQ(seen[i], late) << "watcher " << i;
+    EXPECT_TRUE(reports[i]);
+  }
+  EXPECT_TRUE(late_report);
+
+  grpc::ClientContext get_context;
+  v1::GetJobRequest get;
+  get.set_name(job.name());
+  v1::GetJobResponse got;
+  ASSERT_TRUE(server.stub().GetJob(&get_context, get, &got).ok());
+  EXPECT_EQ(got.job().state(), v1::JOB_STATE_SUCCEEDED);
+  EXPECT_TRUE(got.job().done());
+  EXPECT_GT(got.job().result_bytes(), 0);
+
+  grpc::ClientContext result_context;
+  v1::GetResultRequest result_request;
+  result_request.set_name(job.name());
+  auto reader = server.stub().GetResult(&result_context, result_request);
+  v1::GetResultResponse part;
+  std::string result;
+  bool report = false;
+  while (reader->Read(&part)) {
+    if (part.event().has_report()) report = true;
+    if (part.event().has_result()) result += part.event().result().file_bytes();
+  }
+  ASSERT_TRUE(reader->Finish().ok());
+  EXPECT_TRUE(report);
+  EXPECT_EQ(static_cast<int64_t>(result.size()), got.job().result_bytes());
+  // Same bytes as the stateless call.
+  SmoothCall call = CallSmooth(server.stub(), MakeParts(&spec, SampleGeometry(), SampleMesh()));
+  EXPECT_EQ(call.result, result);
+
+  grpc::ClientContext list_context;
+  v1::ListJobsResponse list;
+  ASSERT_TRUE(server.stub().ListJobs(&list_context, v1::ListJobsRequest(), &list).ok());
+  ASSERT_EQ(list.jobs_size(), 1);  // the Smooth call is stateless: not listed
+  EXPECT_EQ(list.jobs(0).name(), job.name());
+
+  grpc::ClientContext delete_context;
+  v1::DeleteJobRequest del;
+  del.set_name(job.name());
+  v1::DeleteJobResponse deleted;
+  ASSERT_TRUE(server.stub().DeleteJob(&delete_context, del, &deleted).ok());
+  grpc::ClientContext again;
+  EXPECT_EQ(server.stub().GetJob(&again, get, &got).error_code(), grpc::StatusCode::NOT_FOUND);
+}
+
+TEST(Service, CacheHitSkipsGeometryInit) {
+  InProcessServer server(SmallOptions());
+  const std::string geometry = SampleGeometry();
+  v1::UploadGeometryResponse first, second;
+  ASSERT_TRUE(Upload(server.stub(), MakeParts(nullptr, geometry, ""), &first).ok());
+  EXPECT_EQ(first.geometry_hash(), Sha256Hex(geometry));
+  EXPECT_FALSE(first.cached());
+  EXPECT_GT(first.t_init(), 0.0);
+  ASSERT_TRUE(Upload(server.stub(), MakeParts(nullptr, geometry, ""), &second).ok());
+  EXPECT_TRUE(second.cached());
+  EXPECT_EQ(second.t_init(), 0.0);
+  const int64_t hits_before = server.service().cache_stats().hits;
+
+  // A job naming the hash: no geometry sent, init skipped.
+  v1::UploadSpec spec = DefaultSpec();
+  spec.set_geometry_hash(first.geometry_hash());
+  SmoothCall by_hash = CallSmooth(server.stub(), MakeParts(&spec, "", SampleMesh()));
+  ASSERT_TRUE(by_hash.status.ok()) << by_hash.status.error_message();
+  EXPECT_EQ(server.service().cache_stats().hits, hits_before + 1);
+  // t_init of the report = geometry init (0 on a hit) + the core's own binding time.
+  v1::UploadSpec inline_spec = DefaultSpec();
+  InProcessServer cold(SmallOptions());
+  SmoothCall miss = CallSmooth(cold.stub(), MakeParts(&inline_spec, geometry, SampleMesh()));
+  ASSERT_TRUE(miss.status.ok());
+  SmoothCall hit = CallSmooth(cold.stub(), MakeParts(&inline_spec, geometry, SampleMesh()));
+  ASSERT_TRUE(hit.status.ok());
+  EXPECT_EQ(cold.service().cache_stats().hits, 1);
+  EXPECT_LT(hit.report.timings().t_init(), miss.report.timings().t_init());
+  EXPECT_LT(by_hash.report.timings().t_init(), first.t_init());
+  EXPECT_EQ(hit.result, miss.result);
+
+  v1::UploadSpec unknown = DefaultSpec();
+  unknown.set_geometry_hash(std::string(64, '0'));
+  EXPECT_EQ(CallSmooth(server.stub(), MakeParts(&unknown, "", SampleMesh())).status.error_code(),
+            grpc::StatusCode::NOT_FOUND);
+}
+
+TEST(Service, LargeGeometryInChunks) {
+  // >= 50 MB: the sample geometry followed by an unknown section the MSH reader skips.
+  std::string geometry = SampleGeometry();
+  geometry += "$ShellsmoothPadding\n";
+  const std::string line(99, 'x');
+  while (geometry.size() < (size_t{52} << 20)) geometry += line + "\n";
+  geometry += "$EndShellsmoothPadding\n";
+  InProcessServer server(SmallOptions());
+  v1::UploadSpec spec = DefaultSpec();
+  SmoothCall call =
+      CallSmooth(server.stub(), MakeParts(&spec, geometry, SampleMesh(), size_t{1} << 20));
+  ASSERT_TRUE(call.status.ok()) << call.status.error_message();
+  EXPECT_GT(call.progress_events, 0);
+  EXPECT_FALSE(call.result.empty());
+}
+
+TEST(Service, MalformedRequestsGetTheRightCode) {
+  ServiceOptions options = SmallOptions();
+  options.max_upload_bytes = 1 << 20;
+  InProcessServer server(options);
+  v1::UploadSpec spec = DefaultSpec();
+  const std::string geometry = SampleGeometry(), mesh = SampleMesh();
+  auto code = [&](const std::vector<v1::UploadPart>& parts) {
+    v1::Job job;
+    return Submit(server.stub(), parts, &job);
+  };
+  // Missing spec.
+  grpc::Status s = code(MakeParts(nullptr, geometry, mesh));
+  EXPECT_EQ(s.error_code(), grpc::StatusCode::INVALID_ARGUMENT);
+  EXPECT_NE(s.error_message().find("spec"), std::string::npos) << s.error_message();
+  // Missing mesh.
+  EXPECT_EQ(code(MakeParts(&spec, geometry, "")).error_code(), grpc::StatusCode::INVALID_ARGUMENT);
+  // Missing geometry.
+  EXPECT_EQ(code(MakeParts(&spec, "", mesh)).error_code(), grpc::StatusCode::INVALID_ARGUMENT);
+  // First chunk without a format.
+  std::vector<v1::UploadPart> no_format = MakeParts(&spec, geometry, mesh);
+  no_format[1].mutable_geometry()->clear_format();
+  EXPECT_EQ(code(no_format).error_code(), grpc::StatusCode::INVALID_ARGUMENT);
+  // An empty part.
+  std::vector<v1::UploadPart> empty = MakeParts(&spec, geometry, mesh);
+  empty.insert(empty.begin() + 1, v1::UploadPart());
+  EXPECT_EQ(code(empty).error_code(), grpc::StatusCode::INVALID_ARGUMENT);
+  // Truncated mesh stream: the last chunks never arrive.
+  s = code(MakeParts(&spec, geometry, mesh.substr(0, mesh.size() / 2)));
+  EXPECT_EQ(s.error_code(), grpc::StatusCode::INVALID_ARGUMENT);
+  EXPECT_NE(s.error_message().find("mesh upload"), std::string::npos) << s.error_message();
+  // Oversized upload.
+  EXPECT_EQ(code(MakeParts(&spec, std::string(2 << 20, ' '), mesh)).error_code(),
+            grpc::StatusCode::RESOURCE_EXHAUSTED);
+  // Bad options (unknown metric).
+  v1::UploadSpec bad = spec;
+  bad.mutable_options()->mutable_target()->set_metric("no_such_metric");
+  EXPECT_EQ(code(MakeParts(&bad, geometry, mesh)).error_code(),
+            grpc::StatusCode::INVALID_ARGUMENT);
+  // Packed document: NaN coordinate and an element node out of range.
+  auto doc = ReadMsh(mesh, "m");
+  ASSERT_TRUE(doc.ok());
+  v1::MeshDocument packed = ToProto(*doc);
+  auto with_document = [&](const v1::MeshDocument& d) {
+    std::vector<v1::UploadPart> parts = MakeParts(&spec, geometry, "");
+    *parts.emplace_back().mutable_mesh()->mutable_document() = d;
+    return code(parts);
+  };
+  EXPECT_TRUE(with_document(packed).ok());
+  v1::MeshDocument nan = packed;
+  nan.mutable_node_blocks(0)->set_xyz(0, std::nan(""));
+  EXPECT_EQ(with_document(nan).error_code(), grpc::StatusCode::INVALID_ARGUMENT);
+  v1::MeshDocument out_of_range = packed;
+  v1::ElementBlock* block = out_of_range.mutable_element_blocks(out_of_range.element_blocks_size() - 1);
+  block->set_node_tags(0, 99999999);
+  s = with_document(out_of_range);
+  EXPECT_EQ(s.error_code(), grpc::StatusCode::INVALID_ARGUMENT);
+  EXPECT_NE(s.error_message().find("element"), std::string::npos) << s.error_message();
+  // Unknown jobs.
+  grpc::ClientContext context;
+  v1::GetResultRequest request;
+  request.set_name("jobs/nope");
+  auto reader = server.stub().GetResult(&context, request);
+  v1::GetResultResponse ignored;
+  while (reader->Read(&ignored)) {
+  }
+  EXPECT_EQ(reader->Finish().error_code(), grpc::StatusCode::NOT_FOUND);
+  // The server keeps serving.
+  v1::EvaluateQualityResponse quality;
+  EXPECT_TRUE(Evaluate(server.stub(), MakeParts(nullptr, geometry, mesh), &quality).ok());
+}
+
+TEST(Service, BearerToken) {
+  ServiceOptions options = SmallOptions();
+  options.auth_token = "s3cret";
+  InProcessServer server(options);
+  const auto parts = MakeParts(nullptr, SampleGeometry(), SampleMesh());
+  v1::EvaluateQualityResponse response;
+  EXPECT_EQ(Evaluate(server.stub(), parts, &response).error_code(),
+            grpc::StatusCode::UNAUTHENTICATED);
+  EXPECT_EQ(Evaluate(server.stub(), parts, &response, "wrong").error_code(),
+            grpc::StatusCode::UNAUTHENTICATED);
+  EXPECT_TRUE(Evaluate(server.stub(), parts, &response, "s3cret").ok());
+  grpc::ClientContext context;
+  v1::ListJobsResponse list;
+  EXPECT_EQ(server.stub().ListJobs(&context, v1::ListJobsRequest(), &list).error_code(),
+            grpc::StatusCode::UNAUTHENTICATED);
+}
+
+TEST(Service, DisconnectMidUploadLeavesServerServing) {
+  InProcessServer server(SmallOptions());
+  {
+    grpc::ClientContext context;
+    auto stream = server.stub().Smooth(&context);
+    v1::SmoothRequest request;
+    *request.mutable_upload()->mutable_spec() = DefaultSpec();
+    ASSERT_TRUE(stream->Write(request));
+    auto parts = MakeParts(nullptr, SampleGeometry(), "");
+    *request.mutable_upload() = parts[0];
+    ASSERT_TRUE(stream->Write(request));
+    context.TryCancel();  // the client goes away mid-upload
+    EXPECT_EQ(stream->Finish().error_code(), grpc::StatusCode::CANCELLED);
+  }
+  v1::UploadSpec spec = DefaultSpec();
+  EXPECT_TRUE(CallSmooth(server.stub(), MakeParts(&spec, SampleGeometry(), SampleMesh())).status.ok());
+  grpc::ClientContext list_context;
+  v1::ListJobsResponse list;
+  ASSERT_TRUE(server.stub().ListJobs(&list_context, v1::ListJobsRequest(), &list).ok());
+  EXPECT_EQ(list.jobs_size(), 0);
+}
+
+TEST(Service, RemoteClientLibraryOnInProcessChannel) {
+  InProcessServer server(SmallOptions());
+  remote::RemoteOptions options;
+  int progress = 0;
+  auto outcome = remote::SmoothOnChannel(
+      server.channel(), options, BundledSampleDir() / "geometry.msh", "",
+      BundledSampleDir() / "mesh.msh", v1::SmoothOptions(), v1::FILE_FORMAT_VTU,
+      [&](const v1::Progress&) { ++progress; });
+  ASSERT_TRUE(outcome.ok()) << outcome.status();
+  EXPECT_GT(progress, 0);
+  EXPECT_EQ(outcome->result_format, v1::FILE_FORMAT_VTU);
+  EXPECT_NE(outcome->result.find("<VTKFile"), std::string::npos);
+  EXPECT_NE(outcome->result.find("failing_taper"), std::string::npos);
+  EXPECT_FALSE(outcome->job_name.empty());
+}
+
+}  // namespace
+}  // namespace shellsmooth::server::testing

@@ -1,0 +1,152 @@
+// In-process server fixture and upload helpers for the service tests.
+#pragma once
+
+#include <fstream>
+#include <memory>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "gtest/gtest.h"
+#include "grpcpp/grpcpp.h"
+#include "server/server_setup.h"
+#include "server/smoothing_service.h"
+#include "shellsmooth/v1/service.grpc.pb.h"
+#include "tests/common/test_data.h"
+
+namespace shellsmooth::server::testing {
+
+inline std::string ReadBytes(const std::filesystem::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::ostringstream out;
+  out << in.rdbuf();
+  return out.str();
+}
+
+// A service behind an in-process channel.
+class InProcessServer {
+ public:
+  explicit InProcessServer(const ServiceOptions& options) : service_(options) {
+    TransportOptions transport;
+    transport.listen = "";
+    auto server = StartServer(transport, &service_, nullptr);
+    EXPECT_TRUE(server.ok()) << server.status();
+    server_ = std::move(*server);
+    channel_ = server_->InProcessChannel(grpc::ChannelArguments());
+    stub_ = v1::SmoothingService::NewStub(channel_);
+  }
+  ~InProcessServer() { server_->Shutdown(); }
+
+  SmoothingServiceImpl& service() { return service_; }
+  v1::SmoothingService::Stub& stub() { return *stub_; }
+  std::shared_ptr<grpc::Channel> channel() { return channel_; }
+
+ private:
+  SmoothingServiceImpl service_;
+  std::unique_ptr<grpc::Server> server_;
+  std::shared_ptr<grpc::Channel> channel_;
+  std::unique_ptr<v1::SmoothingService::Stub> stub_;
+};
+
+// Upload parts: the spec (when given), then geometry and mesh file bytes in `chunk` sized parts.
+inline std::vector<v1::UploadPart> MakeParts(const v1::UploadSpec* spec,
+                                             const std::string& geometry,
+                                             const std::string& mesh, size_t chunk = 64 << 10,
+                                             v1::FileFormat mesh_format = v1::FILE_FORMAT_MSH) {
+  std::vector<v1::UploadPart> parts;
+  if (spec != nullptr) *parts.emplace_back().mutable_spec() = *spec;
+  auto add = [&](const std::string& bytes, bool is_geometry, v1::FileFormat format) {
+    for (size_t offset = 0; offset < bytes.size(); offset += chunk) {
+      v1::UploadPart& part = parts.emplace_back();
+      v1::DataChunk* c = is_geometry ? part.mutable_geometry() : part.mutable_mesh();
+      c->set_file_bytes(bytes.substr(offset, chunk));
+      if (offset == 0) c->set_format(format);
+    }
+  };
+  add(geometry, true, v1::FILE_FORMAT_MSH);
+  add(mesh, false, mesh_format);
+  return parts;
+}
+
+// Sends `parts` on a client-streaming call and returns its status.
+template <typename Request, typename Response, typename StartFn>
+grpc::Status ClientStream(const std::vector<v1::UploadPart>& parts, Response* response,
+                          const StartFn& start, const std::string& token = "") {
+  grpc::ClientContext context;
+  if (!token.empty()) context.AddMetadata("authorization", "Bearer " + token);
+  auto writer = start(&context, response);
+  for (const v1::UploadPart& part : parts) {
+    Request request;
+    *request.mutable_upload() = part;
+    if (!writer->Write(request)) break;
+  }
+  writer->WritesDone();
+  return writer->Finish();
+}
+
+inline grpc::Status Submit(v1::SmoothingService::Stub& stub,
+                           const std::vector<v1::UploadPart>& parts, v1::Job* job,
+                           const std::string& token = "") {
+  v1::SubmitJobResponse response;
+  grpc::Status status = ClientStream<v1::SubmitJobRequest>(
+      parts, &response,
+      [&](grpc::ClientContext* c, v1::SubmitJobResponse* r) { return stub.SubmitJob(c, r); },
+      token);
+  *job = response.job();
+  return status;
+}
+
+inline grpc::Status Evaluate(v1::SmoothingService::Stub& stub,
+                             const std::vector<v1::UploadPart>& parts,
+                             v1::EvaluateQualityResponse* response,
+                             const std::string& token = "") {
+  return ClientStream<v1::EvaluateQualityRequest>(
+      parts, response,
+      [&](grpc::ClientContext* c, v1::EvaluateQualityResponse* r) {
+        return stub.EvaluateQuality(c, r);
+      },
+      token);
+}
+
+inline grpc::Status Upload(v1::SmoothingService::Stub& stub,
+                           const std::vector<v1::UploadPart>& parts,
+                           v1::UploadGeometryResponse* response) {
+  return ClientStream<v1::UploadGeometryRequest>(
+      parts, response, [&](grpc::ClientContext* c, v1::UploadGeometryResponse* r) {
+        return stub.UploadGeometry(c, r);
+      });
+}
+
+// Result of one Smooth call.
+struct SmoothCall {
+  grpc::Status status;
+  int progress_events = 0;
+  bool accepted = false;
+  v1::SmoothingReport report;
+  std::string result;
+};
+
+inline SmoothCall CallSmooth(v1::SmoothingService::Stub& stub,
+                             const std::vector<v1::UploadPart>& parts) {
+  SmoothCall call;
+  grpc::ClientContext context;
+  auto stream = stub.Smooth(&context);
+  for (const v1::UploadPart& part : parts) {
+    v1::SmoothRequest request;
+    *request.mutable_upload() = part;
+    if (!stream->Write(request)) break;
+  }
+  stream->WritesDone();
+  v1::SmoothResponse response;
+  while (stream->Read(&response)) {
+    const v1::SmoothEvent& e = response.event();
+    if (e.has_accepted()) call.accepted = true;
+    if (e.has_progress()) ++call.progress_events;
+    if (e.has_report()) call.report = e.report();
+    if (e.has_result()) call.result += e.result().file_bytes();
+  }
+  call.status = stream->Finish();
+  return call;
+}
+
+}  // namespace shellsmooth::server::testing
