@@ -1,6 +1,6 @@
 find_package(CLI11 CONFIG REQUIRED)
 
-# The CLI's commands as a library, so tests can drive them in-process.
+# The CLI's in-process commands as a library, so tests can drive them.
 add_library(shellsmooth_cli STATIC
   cli_common.cc report_table.cc quality_command.cc convert_command.cc inspect_command.cc)
 target_include_directories(shellsmooth_cli PUBLIC ${PROJECT_SOURCE_DIR})
@@ -8,5 +8,17 @@ target_link_libraries(shellsmooth_cli
   PUBLIC CLI11::CLI11 shellsmooth_core shellsmooth_proto_convert
   PRIVATE shellsmooth_warnings)
 
+# Remote mode: the gRPC client library and the job commands (submit, watch, fetch, ...).
+add_subdirectory(remote)
+# Python client (stubs generated into the build tree).
+add_subdirectory(python)
+
+# Commands that run locally or remotely: smooth and batch.
+add_library(shellsmooth_cli_smoothing STATIC smooth_command.cc batch_command.cc)
+target_include_directories(shellsmooth_cli_smoothing PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(shellsmooth_cli_smoothing
+  PUBLIC shellsmooth_cli shellsmooth_remote shellsmooth_smoothing shellsmooth_proto_convert
+  PRIVATE shellsmooth_warnings)
+
 add_executable(shellsmooth main.cc)
-target_link_libraries(shellsmooth PRIVATE shellsmooth_cli shellsmooth_warnings)
+target_link_libraries(shellsmooth PRIVATE shellsmooth_cli_smoothing shellsmooth_warnings)

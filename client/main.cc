@@ -3,9 +3,12 @@
 
 #include "CLI/CLI.hpp"
 #include "client/cli_common.h"
+#include "client/batch_command.h"
 #include "client/convert_command.h"
 #include "client/inspect_command.h"
+#include "client/smooth_command.h"
 #include "client/quality_command.h"
+#include "client/remote/job_commands.h"
 
 int main(int argc, char** argv) {
   CLI::App app{
@@ -17,6 +20,9 @@ int main(int argc, char** argv) {
   shellsmooth::cli::AddQualityCommand(app, &exit_code);
   shellsmooth::cli::AddConvertCommand(app, &exit_code);
   shellsmooth::cli::AddInspectCommand(app, &exit_code);
+  shellsmooth::cli::AddSmoothCommand(app, &exit_code);
+  shellsmooth::cli::AddBatchCommand(app, &exit_code);
+  shellsmooth::remote::AddRemoteCommands(app, &exit_code);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

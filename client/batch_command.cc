@@ -1,0 +1,419 @@
+#include "client/batch_command.h"
+
+#include <unistd.h>
+
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <fstream>
+#include <iostream>
+#include <memory>
+#include <mutex>
+#include <set>
+#include <sstream>
+#include <thread>
+
+#include "absl/strings/str_cat.h"
+#include "absl/strings/str_format.h"
+#include "absl/strings/str_split.h"
+#include "client/cli_common.h"
+#include "core/io/mesh_files.h"
+#include "proto/convert/json.h"
+#include "proto/convert/smoothing_convert.h"
+#include "shellsmooth/v1/smoothing.pb.h"
+
+namespace shellsmooth::cli {
+namespace fs = std::filesystem;
+
+namespace {
+
+constexpr char kMeshName[] = "smoothed.msh";
+constexpr char kReportName[] = "report.json";
+constexpr char kErrorName[] = "error.txt";
+
+std::string Trim(const std::string& s) {
+  const auto b = s.find_first_not_of(" \t\r");
+  if (b == std::string::npos) return "";
+  const auto e = s.find_last_not_of(" \t\r");
+  return s.substr(b, e - b + 1);
+}
+
+// Writes `text` to `path` atomically: a temporary file beside it, then rename.
+absl::Status WriteFileAtomically(const fs::path& path, const std::string& text) {
+  std::ostringstream tmp_name;
+  tmp_name << path.filename().string() << ".tmp." << getpid() << "."
+           << std::hash<std::thread::id>{}(std::this_thread::get_id());
+  const fs::path tmp = path.parent_path() / tmp_name.str();
+  {
+    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
+    out << text;
+    out.flush();
+    if (!out) {
+      std::error_code ignored;
+      fs::remove(tmp, ignored);
+      return absl::InternalError(absl::StrCat("cannot write ", tmp.string()));
+    }
+  }
+  std::error_code ec;
+  fs::rename(tmp, path, ec);
+  if (ec) {
+    fs::remove(tmp, ec);
+    return absl::InternalError(absl::StrCat("cannot rename to ", path.string()));
+  }
+  return absl::OkStatus();
+}
+
+int FailingOf(const quality::QualityReport& report, quality::Metric metric) {
+  for (const quality::MetricSummary& m : report.metrics) {
+    if (m.metric == metric) return m.failing;
+  }
+  return 0;
+}
+
+// The failing counts of a finished case's report; nullopt when the report is unreadable.
+std::optional<std::pair<int, int>> ReadFinishedCounts(const fs::path& report_path,
+                                                      const std::string& metric) {
+  std::ifstream in(report_path, std::ios::binary);
+  if (!in) return std::nullopt;
+  std::stringstream ss;
+  ss << in.rdbuf();
+  v1::SmoothingReport report;
+  if (!FromJson(ss.str(), &report).ok()) return std::nullopt;
+  const auto& before = report.before().metrics();
+  const auto& after = report.after().metrics();
+  const auto b = before.find(metric), a = after.find(metric);
+  return std::make_pair(b == before.end() ? 0 : b->second.failing(),
+                        a == after.end() ? 0 : a->second.failing());
+}
+
+std::string CsvField(const std::string& s) {
+  if (s.find_first_of(",\"\n") == std::string::npos) return s;
+  std::string out = "\"";
+  for (char c : s) {
+    if (c == '"') out += '"';
+    out += c == '\n' ? ' ' : c;
+  }
+  return out + "\"";
+}
+
+}  // namespace
+
+absl::StatusOr<std::vector<BatchCase>> ReadCaseList(const fs::path& list_path) {
+  std::ifstream in(list_path);
+  if (!in) return absl::NotFoundError(absl::StrCat("cannot read case list ", list_path.string()));
+  const fs::path base = list_path.has_parent_path() ? list_path.parent_path() : fs::path(".");
+  std::vector<BatchCase> cases;
+  std::set<std::string> names;
+  std::string raw;
+  int line_no = 0;
+  while (std::getline(in, raw)) {
+    ++line_no;
+    std::string line = raw;
+    if (const auto hash = line.find('#'); hash != std::string::npos) line.resize(hash);
+    line = Trim(line);
+    if (line.empty()) continue;
+    std::vector<std::string> fields = absl::StrSplit(line, absl::ByAnyChar(" \t"), absl::SkipEmpty());
+    const std::string where = absl::StrCat(list_path.string(), ":", line_no);
+    if (fields.size() != 2 && fields.size() != 3) {
+      return absl::InvalidArgumentError(absl::StrCat(
+          where, ": expected 'NAME GEOMETRY MESH' or 'GEOMETRY MESH', got ", fields.size(),
+          " fields"));
+    }
+    BatchCase c;
+    c.line = line_no;
+    c.geometry = fields[fields.size() - 2];
+    c.mesh = fields[fields.size() - 1];
+    if (c.geometry.is_relative()) c.geometry = base / c.geometry;
+    if (c.mesh.is_relative()) c.mesh = base / c.mesh;
+    c.name = fields.size() == 3 ? fields[0]
+                                : c.mesh.lexically_normal().parent_path().filename().string();
+    if (c.name.empty() || c.name[0] == '.' || c.name.find('/') != std::string::npos) {
+      return absl::InvalidArgumentError(
+          absl::StrCat(where, ": bad case name '", c.name,
+                       "' (names the output folder: no '/', not starting with '.')"));
+    }
+    if (!names.insert(c.name).second) {
+      return absl::InvalidArgumentError(
+          absl::StrCat(where, ": duplicate case name '", c.name, "'"));
+    }
+    c.index = static_cast<int>(cases.size());
+    cases.push_back(std::move(c));
+  }
+  return cases;
+}
+
+std::vector<BatchCase> SelectShard(const std::vector<BatchCase>& cases, int shard, int shards) {
+  std::vector<BatchCase> out;
+  for (const BatchCase& c : cases) {
+    if (c.index % shards == shard) out.push_back(c);
+  }
+  return out;
+}
+
+CaseSmoother InProcessSmoother(const SmoothOptions& options) {
+  return [options](const BatchCase& c) -> absl::StatusOr<SmoothedCase> {
+    auto mesh = ReadMeshFile(c.mesh);  // first: a broken mesh fails before the costly part
+    if (!mesh.ok()) return mesh.status();
+    const auto t0 = std::chrono::steady_clock::now();
+    auto brep = ReadGeometryFile(c.geometry);
+    if (!brep.ok()) return brep.status();
+    auto geometry = PrepareGeometry(std::move(*brep));
+    if (!geometry.ok()) return geometry.status();
+    const double t_init =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    auto result = SmoothMesh(*mesh, *geometry, options, {}, nullptr, t_init);
+    if (!result.ok()) return result.status();
+    v1::SmoothingReport report;
+    ToProto(*result, options, &report);
+    auto json = ToJson(report, /*pretty=*/true);
+    if (!json.ok()) return json.status();
+    SmoothedCase out;
+    out.failing_before = FailingOf(result->before, options.local.target.metric);
+    out.failing_after = FailingOf(result->after, options.local.target.metric);
+    out.mesh = std::move(result->mesh);
+    out.report_json = std::move(*json);
+    return out;
+  };
+}
+
+CaseSmoother RemoteSmoother(const remote::RemoteOptions& remote, const SmoothOptions& options) {
+  v1::SmoothOptions wire;
+  ToProto(options, &wire);
+  const std::string metric(quality::MetricName(options.local.target.metric));
+  return [remote, wire, metric](const BatchCase& c) -> absl::StatusOr<SmoothedCase> {
+    auto outcome = remote::SmoothRemote(remote, c.geometry, c.mesh, wire, v1::FILE_FORMAT_MSH, {});
+    if (!outcome.ok()) return outcome.status();
+    if (outcome->result.empty()) {
+      return absl::InternalError(absl::StrCat("server ", remote.server, " sent no result mesh"));
+    }
+    auto json = ToJson(outcome->report, /*pretty=*/true);
+    if (!json.ok()) return json.status();
+    SmoothedCase out;
+    const auto& before = outcome->report.before().metrics();
+    const auto& after = outcome->report.after().metrics();
+    if (auto it = before.find(metric); it != before.end()) out.failing_before = it->second.failing();
+    if (auto it = after.find(metric); it != after.end()) out.failing_after = it->second.failing();
+    out.mesh_bytes = std::move(outcome->result);
+    out.report_json = std::move(*json);
+    return out;
+  };
+}
+
+std::string_view BatchStatusName(BatchCaseOutcome::Status status) {
+  switch (status) {
+    case BatchCaseOutcome::Status::kOk:
+      return "ok";
+    case BatchCaseOutcome::Status::kDone:
+      return "done";
+    case BatchCaseOutcome::Status::kFailed:
+      return "failed";
+  }
+  return "failed";
+}
+
+absl::StatusOr<std::vector<BatchCaseOutcome>> RunBatch(const std::vector<BatchCase>& cases,
+                                                       const CaseSmoother& smoother,
+                                                       const BatchRunOptions& options,
+                                                       std::ostream* progress) {
+  std::error_code ec;
+  fs::create_directories(options.output_dir, ec);
+  if (ec) {
+    return absl::InvalidArgumentError(
+        absl::StrCat("cannot create output folder ", options.output_dir.string(), ": ",
+                     ec.message()));
+  }
+  std::vector<BatchCaseOutcome> outcomes(cases.size());
+  std::atomic<size_t> next{0};
+  std::mutex progress_mutex;
+  size_t finished = 0;
+  const auto start = std::chrono::steady_clock::now();
+
+  auto run_one = [&](const BatchCase& c) {
+    BatchCaseOutcome outcome;
+    outcome.name = c.name;
+    const fs::path dir = options.output_dir / c.name;
+    const fs::path mesh_out = dir / kMeshName, report_out = dir / kReportName;
+    if (fs::exists(mesh_out) && fs::exists(report_out)) {
+      if (auto counts = ReadFinishedCounts(report_out, options.target_metric)) {
+        outcome.status = BatchCaseOutcome::Status::kDone;
+        outcome.failing_before = counts->first;
+        outcome.failing_after = counts->second;
+        return outcome;
+      }
+    }
+    const auto t0 = std::chrono::steady_clock::now();
+    absl::Status status = absl::OkStatus();
+    std::error_code dir_ec;
+    fs::create_directories(dir, dir_ec);
+    if (dir_ec) {
+      status = absl::InternalError(absl::StrCat("cannot create ", dir.string()));
+    } else {
+      // Temporary files left by an interrupted run.
+      for (const auto& entry : fs::directory_iterator(dir, dir_ec)) {
+        if (entry.path().filename().string().find(".tmp.") != std::string::npos) {
+          std::error_code ignored;
+          fs::remove(entry.path(), ignored);
+        }
+      }
+      dir_ec.clear();
+    }
+    if (status.ok()) {
+      auto smoothed = smoother(c);
+      if (!smoothed.ok()) {
+        status = smoothed.status();
+      } else {
+        status = smoothed->mesh_bytes.empty()
+                     ? WriteMeshFile(smoothed->mesh, mesh_out)
+                     : WriteFileAtomically(mesh_out, smoothed->mesh_bytes);
+        if (status.ok()) status = WriteFileAtomically(report_out, smoothed->report_json);
+        outcome.failing_before = smoothed->failing_before;
+        outcome.failing_after = smoothed->failing_after;
+      }
+    }
+    outcome.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    if (status.ok()) {
+      outcome.status = BatchCaseOutcome::Status::kOk;
+      fs::remove(dir / kErrorName, dir_ec);
+    } else {
+      outcome.status = BatchCaseOutcome::Status::kFailed;
+      outcome.failing_before = outcome.failing_after = -1;
+      outcome.message = std::string(status.message());
+      if (!dir_ec) {
+        (void)WriteFileAtomically(dir / kErrorName, status.ToString() + "\n");
+      }
+    }
+    return outcome;
+  };
+
+  auto worker = [&] {
+    for (size_t i = next++; i < cases.size(); i = next++) {
+      outcomes[i] = run_one(cases[i]);
+      std::lock_guard<std::mutex> lock(progress_mutex);
+      ++finished;
+      if (progress != nullptr) {
+        const double elapsed =
+            std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+        const double eta = elapsed / static_cast<double>(finished) *
+                           static_cast<double>(cases.size() - finished);
+        *progress << absl::StrFormat("[%d/%d] %s %s %.2f s  (elapsed %.1f s, eta %.1f s)",
+                                     finished, cases.size(), outcomes[i].name,
+                                     std::string(BatchStatusName(outcomes[i].status)),
+                                     outcomes[i].seconds, elapsed, eta);
+        if (!outcomes[i].message.empty()) *progress << ": " << outcomes[i].message;
+        *progress << std::endl;
+      }
+    }
+  };
+  const int jobs = std::clamp<int>(options.jobs, 1, std::max<int>(1, static_cast<int>(cases.size())));
+  std::vector<std::thread> threads;
+  for (int j = 1; j < jobs; ++j) threads.emplace_back(worker);
+  worker();
+  for (std::thread& t : threads) t.join();
+
+  std::ostringstream csv;
+  csv << "case,seconds,failing_before,failing_after,status,message\n";
+  for (const BatchCaseOutcome& o : outcomes) {
+    csv << CsvField(o.name) << "," << absl::StrFormat("%.3f", o.seconds) << ","
+        << o.failing_before << "," << o.failing_after << "," << BatchStatusName(o.status) << ","
+        << CsvField(o.message) << "\n";
+  }
+  if (absl::Status s = WriteFileAtomically(options.output_dir / options.summary_name, csv.str());
+      !s.ok()) {
+    return s;
+  }
+  return outcomes;
+}
+
+void PrintBatchTable(const std::vector<BatchCaseOutcome>& outcomes, std::ostream& out) {
+  size_t width = 4;
+  for (const auto& o : outcomes) width = std::max(width, o.name.size());
+  const int w = static_cast<int>(width);
+  out << absl::StrFormat("%-*s  %9s  %14s  %13s  %s\n", w, "case", "time [s]", "failing before",
+                         "failing after", "status");
+  int ok = 0, done = 0, failed = 0;
+  double total = 0.0;
+  for (const auto& o : outcomes) {
+    auto count = [](int v) { return v < 0 ? std::string("-") : absl::StrCat(v); };
+    out << absl::StrFormat("%-*s  %9.2f  %14s  %13s  %s", w, o.name, o.seconds,
+                           count(o.failing_before), count(o.failing_after),
+                           std::string(BatchStatusName(o.status)));
+    if (!o.message.empty()) out << "  (" << o.message << ")";
+    out << "\n";
+    total += o.seconds;
+    switch (o.status) {
+      case BatchCaseOutcome::Status::kOk: ++ok; break;
+      case BatchCaseOutcome::Status::kDone: ++done; break;
+      case BatchCaseOutcome::Status::kFailed: ++failed; break;
+    }
+  }
+  out << absl::StrFormat("%d cases: %d ok, %d done before, %d failed; %.2f s smoothing\n",
+                         outcomes.size(), ok, done, failed, total);
+}
+
+int BatchExitCode(const std::vector<BatchCaseOutcome>& outcomes) {
+  const auto failed = std::count_if(outcomes.begin(), outcomes.end(), [](const auto& o) {
+    return o.status == BatchCaseOutcome::Status::kFailed;
+  });
+  if (failed == 0) return kExitOk;
+  return 10 + static_cast<int>(std::min<long>(failed, 50));
+}
+
+void AddBatchCommand(CLI::App& app, int* exit_code) {
+  auto options = std::make_shared<BatchCommandOptions>();
+  CLI::App* cmd = app.add_subcommand(
+      "batch",
+      "Smooth every case of a list (resumable; one report per case, summary CSV + table).\n"
+      "Exit: 0 all ok, 2 usage, 3 bad list, 5 server unreachable, 10+F (F<=50) when F cases "
+      "failed");
+  cmd->add_option("--list", options->list_path,
+                  "Case list: lines 'NAME GEOMETRY MESH' or 'GEOMETRY MESH', # comments")
+      ->required();
+  cmd->add_option("--output-dir", options->output_dir, "Output folder (OUT/NAME/...)")
+      ->required();
+  cmd->add_option("--server", options->server, "HOST:PORT of a shellsmooth-server");
+  cmd->add_option("--shard", options->shard, "This shard (0-based)")->capture_default_str();
+  cmd->add_option("--shards", options->shards, "Number of shards (case index % N)")
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
+  cmd->add_option("--jobs", options->jobs, "Cases smoothed at once")
+      ->check(CLI::Range(1, 256))
+      ->capture_default_str();
+  cmd->callback([options, exit_code] { *exit_code = RunBatchCommand(*options); });
+}
+
+int RunBatchCommand(const BatchCommandOptions& options) {
+  if (options.shards < 1 || options.shard < 0 || options.shard >= options.shards) {
+    std::cerr << "shellsmooth: error: --shard must be in [0, --shards)\n";
+    return kExitUsage;
+  }
+  auto cases = ReadCaseList(options.list_path);
+  if (!cases.ok()) return ReportError(cases.status());
+  const std::vector<BatchCase> mine = SelectShard(*cases, options.shard, options.shards);
+  BatchRunOptions run;
+  run.output_dir = options.output_dir;
+  run.jobs = options.jobs;
+  if (options.shards > 1) {
+    run.summary_name = absl::StrCat("summary-shard-", options.shard, "-of-", options.shards, ".csv");
+  }
+  const SmoothOptions smooth_options;
+  run.target_metric = std::string(quality::MetricName(smooth_options.local.target.metric));
+  CaseSmoother smoother = InProcessSmoother(smooth_options);
+  if (!options.server.empty()) {
+    remote::RemoteOptions remote_options;
+    remote_options.server = options.server;
+    // Unreachable server: exit 5 before touching any case (not one failure per case).
+    auto serving = remote::HealthRemote(remote_options);
+    if (!serving.ok()) return ReportError(serving.status());
+    if (!*serving) {
+      return ReportError(
+          absl::UnavailableError(absl::StrCat("server ", options.server, " is not serving")));
+    }
+    smoother = RemoteSmoother(remote_options, smooth_options);
+  }
+  auto outcomes = RunBatch(mine, smoother, run, &std::cerr);
+  if (!outcomes.ok()) return ReportError(outcomes.status());
+  PrintBatchTable(*outcomes, std::cout);
+  return BatchExitCode(*outcomes);
+}
+
+}  // namespace shellsmooth::cli

@@ -1,0 +1,117 @@
+// `shellsmooth batch --list CASES.txt --output-dir OUT [--server HOST:PORT] [--shard I --shards N]
+// [--jobs J]` — smooths many cases, one after another (or J at a time), resumably (DESIGN §9).
+//
+// Case list: one case per line, `NAME GEOMETRY MESH` or `GEOMETRY MESH` (name = the mesh's folder
+// name); blank lines and `#` comments are ignored; relative paths are relative to the list file's
+// folder. Names must be unique (they name the output folders).
+//
+// Outputs, per case: OUT/NAME/smoothed.msh and OUT/NAME/report.json (v1::SmoothingReport as
+// JSON), each written atomically (temporary file + rename; the report last, so a report implies a
+// finished mesh). A case whose two outputs exist is skipped ("done") — rerunning an interrupted
+// batch resumes it. A failing case writes OUT/NAME/error.txt and does not stop the batch.
+// Summary: OUT/summary.csv (OUT/summary-shard-I-of-N.csv when sharded) and a readable table on
+// stdout: case, time, failures before/after (elements failing the local target metric, taper by
+// default), status (ok / done / failed). Progress for the whole batch on stderr.
+//
+// Sharding: shard I of N takes the cases whose 0-based list index % N == I.
+//
+// Exit codes (client/cli_common.h kept): 0 every case ok or done; 2 bad usage; 3 the list file is
+// unreadable or malformed (names file:line); 5 server unreachable; 11..60 = 10 + number of failed
+// cases (60 means 50 or more failed).
+#pragma once
+
+#include <filesystem>
+#include <functional>
+#include <iosfwd>
+#include <string>
+#include <vector>
+
+#include "CLI/CLI.hpp"
+#include "absl/status/statusor.h"
+#include "client/remote/remote_client.h"
+#include "core/mesh/shell_mesh.h"
+#include "core/smooth/smoothing.h"
+
+namespace shellsmooth::cli {
+
+struct BatchCase {
+  std::string name;
+  std::filesystem::path geometry, mesh;  // absolute or relative to the working directory
+  int line = 0;                          // 1-based line of the list file
+  int index = 0;                         // 0-based position among the list's cases
+};
+
+// Parses a case list (format above). Errors (InvalidArgument / NotFound) name file:line: wrong
+// field count, duplicate name, name with '/' or starting with '.'; NotFound when unreadable.
+// Files named in the list are not opened here (a missing one fails only its case).
+absl::StatusOr<std::vector<BatchCase>> ReadCaseList(const std::filesystem::path& list_path);
+
+// The cases of shard `shard` of `shards` (index % shards == shard), in list order.
+// Requires 0 <= shard < shards.
+std::vector<BatchCase> SelectShard(const std::vector<BatchCase>& cases, int shard, int shards);
+
+// What smoothing one case produced: the smoothed mesh (in-process: `mesh`; remote: the MSH file
+// bytes the server sent, `mesh_bytes` non-empty), the report (JSON text) and the counts for the
+// summary.
+struct SmoothedCase {
+  ShellMesh mesh;
+  std::string mesh_bytes;
+  std::string report_json;
+  int failing_before = 0, failing_after = 0;
+};
+// Smooths one case (reads its files itself). Must be callable from several threads at once.
+using CaseSmoother = std::function<absl::StatusOr<SmoothedCase>(const BatchCase&)>;
+
+// In-process smoother: ReadGeometryFile → PrepareGeometry → ReadMeshFile → SmoothMesh with
+// `options`; failures counted on options.local.target.metric.
+CaseSmoother InProcessSmoother(const SmoothOptions& options);
+
+// Remote smoother: remote::SmoothRemote (client/remote/remote_client.h) on `remote.server` with
+// `options`, result in MSH; failures counted on options.local.target.metric.
+CaseSmoother RemoteSmoother(const remote::RemoteOptions& remote, const SmoothOptions& options);
+
+struct BatchCaseOutcome {
+  std::string name;
+  enum class Status { kOk, kDone, kFailed } status = Status::kFailed;
+  double seconds = 0.0;  // 0 for kDone
+  int failing_before = -1, failing_after = -1;  // -1 unknown (failed)
+  std::string message;                          // error message when kFailed
+};
+std::string_view BatchStatusName(BatchCaseOutcome::Status status);
+
+struct BatchRunOptions {
+  std::filesystem::path output_dir;
+  int jobs = 1;  // cases smoothed at once (>= 1)
+  std::string summary_name = "summary.csv";
+  std::string target_metric = "taper";  // metric whose failing counts a "done" report is read for
+};
+
+// Runs `cases` (skipping finished ones), writes outputs and the summary CSV, prints progress lines
+// to `progress` (may be null). Returns one outcome per case, in list order. Errors only when the
+// output folder or summary cannot be written (case failures are outcomes).
+absl::StatusOr<std::vector<BatchCaseOutcome>> RunBatch(const std::vector<BatchCase>& cases,
+                                                       const CaseSmoother& smoother,
+                                                       const BatchRunOptions& options,
+                                                       std::ostream* progress);
+
+// The readable summary table (case, time, failing before/after, status) and a totals line.
+void PrintBatchTable(const std::vector<BatchCaseOutcome>& outcomes, std::ostream& out);
+
+// Process exit code for a finished batch: 0 when nothing failed, else 10 + min(failed, 50).
+int BatchExitCode(const std::vector<BatchCaseOutcome>& outcomes);
+
+struct BatchCommandOptions {
+  std::string list_path;
+  std::string output_dir;
+  std::string server;  // HOST:PORT; empty = in-process
+  int shard = 0, shards = 1;
+  int jobs = 1;
+};
+
+// Registers the sub-command; its callback stores the process exit code in `*exit_code`.
+void AddBatchCommand(CLI::App& app, int* exit_code);
+
+// Runs the command; returns the process exit code.
+int RunBatchCommand(const BatchCommandOptions& options);
+
+}  // namespace shellsmooth::cli

@@ -1,0 +1,243 @@
+// `shellsmooth batch` machinery: case list parsing, shard split, a batch with a broken case,
+// resume after an interrupted run, exit codes. Smoothing runs in-process on the bundled sample
+// and two small shared cases.
+#include <gtest/gtest.h>
+
+#include <fstream>
+#include <map>
+#include <set>
+#include <sstream>
+
+#include "client/batch_command.h"
+#include "core/io/mesh_files.h"
+#include "proto/convert/json.h"
+#include "shellsmooth/v1/smoothing.pb.h"
+#include "tests/common/test_data.h"
+
+namespace shellsmooth::cli {
+namespace {
+namespace fs = std::filesystem;
+using Status = BatchCaseOutcome::Status;
+
+fs::path Scratch(const std::string& name) {
+  const fs::path dir = fs::temp_directory_path() / ("shellsmooth_batch_" + name + "_" +
+                                                    std::to_string(::getpid()));
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  return dir;
+}
+
+std::string ReadText(const fs::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+void WriteText(const fs::path& p, const std::string& text) {
+  std::ofstream out(p, std::ios::binary);
+  out << text;
+}
+
+std::map<std::string, BatchCaseOutcome> ByName(const std::vector<BatchCaseOutcome>& outcomes) {
+  std::map<std::string, BatchCaseOutcome> m;
+  for (const auto& o : outcomes) m[o.name] = o;
+  return m;
+}
+
+TEST(ReadCaseListTest, ParsesNamesCommentsAndRelativePaths) {
+  const fs::path dir = Scratch("list");
+  WriteText(dir / "cases.txt",
+            "# a comment line\n"
+            "\n"
+            "first a/geometry.msh a/mesh.msh   # trailing comment\n"
+            "  /abs/b/geometry.msh\t/abs/b/mesh.msh\n");
+  auto cases = ReadCaseList(dir / "cases.txt");
+  ASSERT_TRUE(cases.ok()) << cases.status();
+  ASSERT_EQ(cases->size(), 2u);
+  EXPECT_EQ((*cases)[0].name, "first");
+  EXPECT_EQ((*cases)[0].geometry, dir / "a/geometry.msh");
+  EXPECT_EQ((*cases)[0].mesh, dir / "a/mesh.msh");
+  EXPECT_EQ((*cases)[0].line, 3);
+  EXPECT_EQ((*cases)[0].index, 0);
+  EXPECT_EQ((*cases)[1].name, "b");  // from the mesh's folder
+  EXPECT_EQ((*cases)[1].mesh, fs::path("/abs/b/mesh.msh"));
+  EXPECT_EQ((*cases)[1].line, 4);
+  EXPECT_EQ((*cases)[1].index, 1);
+}
+
+TEST(ReadCaseListTest, ErrorsNameFileAndLine) {
+  const fs::path dir = Scratch("list_errors");
+  WriteText(dir / "fields.txt", "a g.msh m.msh\nonly_one_field\n");
+  auto fields = ReadCaseList(dir / "fields.txt");
+  ASSERT_FALSE(fields.ok());
+  EXPECT_NE(fields.status().message().find("fields.txt:2"), std::string::npos)
+      << fields.status();
+
+  WriteText(dir / "dup.txt", "x/geometry.msh x/mesh.msh\nx y/geometry.msh y/mesh.msh\n");
+  auto dup = ReadCaseList(dir / "dup.txt");
+  ASSERT_FALSE(dup.ok());
+  EXPECT_NE(dup.status().message().find("dup.txt:2"), std::string::npos) << dup.status();
+  EXPECT_NE(dup.status().message().find("duplicate"), std::string::npos) << dup.status();
+
+  auto missing = ReadCaseList(dir / "nope.txt");
+  EXPECT_EQ(missing.status().code(), absl::StatusCode::kNotFound);
+}
+
+TEST(SelectShardTest, ShardsCoverEveryCaseExactlyOnce) {
+  std::vector<BatchCase> cases(23);
+  for (int i = 0; i < 23; ++i) {
+    cases[i].index = i;
+    cases[i].name = "c" + std::to_string(i);
+  }
+  for (int shards = 1; shards <= 7; ++shards) {
+    std::multiset<int> seen;
+    for (int s = 0; s < shards; ++s) {
+      const auto mine = SelectShard(cases, s, shards);
+      // Balanced: sizes differ by at most one.
+      EXPECT_LE(mine.size(), cases.size() / shards + 1);
+      EXPECT_GE(mine.size(), cases.size() / shards);
+      for (const auto& c : mine) {
+        EXPECT_EQ(c.index % shards, s);
+        seen.insert(c.index);
+      }
+    }
+    ASSERT_EQ(seen.size(), cases.size()) << shards << " shards";
+    for (int i = 0; i < 23; ++i) EXPECT_EQ(seen.count(i), 1u) << "case " << i;
+  }
+}
+
+TEST(BatchExitCodeTest, CountsFailures) {
+  std::vector<BatchCaseOutcome> outcomes(3);
+  outcomes[0].status = Status::kOk;
+  outcomes[1].status = Status::kDone;
+  outcomes[2].status = Status::kOk;
+  EXPECT_EQ(BatchExitCode(outcomes), 0);
+  outcomes[2].status = Status::kFailed;
+  EXPECT_EQ(BatchExitCode(outcomes), 11);
+  std::vector<BatchCaseOutcome> many(70);  // default status: failed
+  EXPECT_EQ(BatchExitCode(many), 60);
+  EXPECT_EQ(BatchExitCode({}), 0);
+}
+
+// The bundled sample, two small shared cases (when present) and a broken case.
+fs::path WriteFastList(const fs::path& dir) {
+  std::ostringstream list;
+  const fs::path sample = testing::BundledSampleDir();
+  list << "sample " << (sample / "geometry.msh").string() << " " << (sample / "mesh.msh").string()
+       << "\n";
+  for (const char* name : {"sweep_channel", "s_offset_strip"}) {
+    const fs::path d = testing::CaseDir(name);
+    if (!d.empty()) list << (d / "geometry.msh").string() << " " << (d / "mesh.msh").string() << "\n";
+  }
+  fs::create_directories(dir / "broken");
+  WriteText(dir / "broken" / "mesh.msh", "$MeshFormat\n4.1 0 8\n$EndMeshFormat\n$Nodes\ngarbage\n");
+  list << "broken " << (sample / "geometry.msh").string() << " broken/mesh.msh\n";
+  WriteText(dir / "cases.txt", list.str());
+  return dir / "cases.txt";
+}
+
+TEST(RunBatchTest, BrokenCaseFailsAloneAndOutputsAreComplete) {
+  const fs::path dir = Scratch("run");
+  auto cases = ReadCaseList(WriteFastList(dir));
+  ASSERT_TRUE(cases.ok()) << cases.status();
+  BatchRunOptions run;
+  run.output_dir = dir / "out";
+  run.jobs = 2;
+  std::ostringstream progress;
+  auto outcomes = RunBatch(*cases, InProcessSmoother(SmoothOptions{}), run, &progress);
+  ASSERT_TRUE(outcomes.ok()) << outcomes.status();
+  ASSERT_EQ(outcomes->size(), cases->size());
+  EXPECT_EQ(BatchExitCode(*outcomes), 11);
+  for (size_t i = 0; i < cases->size(); ++i) {
+    const BatchCaseOutcome& o = (*outcomes)[i];
+    EXPECT_EQ(o.name, (*cases)[i].name);  // list order kept
+    const fs::path case_dir = run.output_dir / o.name;
+    if (o.name == "broken") {
+      EXPECT_EQ(o.status, Status::kFailed);
+      EXPECT_NE(o.message.find("mesh.msh"), std::string::npos) << o.message;
+      EXPECT_FALSE(fs::exists(case_dir / "report.json"));
+      EXPECT_TRUE(fs::exists(case_dir / "error.txt"));
+      continue;
+    }
+    ASSERT_EQ(o.status, Status::kOk) << o.name << ": " << o.message;
+    EXPECT_GT(o.seconds, 0.0);
+    EXPECT_GE(o.failing_before, 0);
+    EXPECT_GE(o.failing_after, 0);
+    // The smoothed mesh has the input's elements; the report parses and matches the counts.
+    auto in = ReadMeshFile((*cases)[i].mesh);
+    auto out = ReadMeshFile(case_dir / "smoothed.msh");
+    ASSERT_TRUE(in.ok() && out.ok());
+    EXPECT_EQ(in->NumElements(), out->NumElements());
+    v1::SmoothingReport report;
+    ASSERT_TRUE(FromJson(ReadText(case_dir / "report.json"), &report).ok());
+    EXPECT_EQ(report.before().metrics().at("taper").failing(), o.failing_before);
+    EXPECT_EQ(report.after().metrics().at("taper").failing(), o.failing_after);
+    EXPECT_EQ(report.after().elements(), in->NumElements());
+  }
+  // No temporary files left behind.
+  for (const auto& e : fs::recursive_directory_iterator(run.output_dir)) {
+    EXPECT_EQ(e.path().string().find(".tmp."), std::string::npos) << e.path();
+  }
+  // Summary CSV: header + one row per case; progress counts to N/N.
+  const std::string csv = ReadText(run.output_dir / "summary.csv");
+  EXPECT_EQ(std::count(csv.begin(), csv.end(), '\n'), static_cast<long>(cases->size()) + 1);
+  EXPECT_NE(csv.find("broken,"), std::string::npos);
+  const std::string total = "[" + std::to_string(cases->size()) + "/" +
+                            std::to_string(cases->size()) + "]";
+  EXPECT_NE(progress.str().find(total), std::string::npos) << progress.str();
+  std::ostringstream table;
+  PrintBatchTable(*outcomes, table);
+  EXPECT_NE(table.str().find("1 failed"), std::string::npos) << table.str();
+}
+
+TEST(RunBatchTest, ResumesAnInterruptedRun) {
+  const fs::path dir = Scratch("resume");
+  const fs::path sample = testing::BundledSampleDir();
+  std::ostringstream list;
+  for (const char* name : {"one", "two", "three"}) {
+    list << name << " " << (sample / "geometry.msh").string() << " "
+         << (sample / "mesh.msh").string() << "\n";
+  }
+  WriteText(dir / "cases.txt", list.str());
+  auto cases = ReadCaseList(dir / "cases.txt");
+  ASSERT_TRUE(cases.ok());
+  BatchRunOptions run;
+  run.output_dir = dir / "out";
+  // First run: only case "one" (as if the batch had been killed after it).
+  auto first = RunBatch({(*cases)[0]}, InProcessSmoother(SmoothOptions{}), run, nullptr);
+  ASSERT_TRUE(first.ok());
+  ASSERT_EQ((*first)[0].status, Status::kOk) << (*first)[0].message;
+  // Interrupted case "two": mesh written, report not (plus a stale temporary file).
+  fs::create_directories(run.output_dir / "two");
+  fs::copy_file(run.output_dir / "one" / "smoothed.msh", run.output_dir / "two" / "smoothed.msh");
+  WriteText(run.output_dir / "two" / "report.json.tmp.1.2", "{\"trunc");
+  const auto one_time = fs::last_write_time(run.output_dir / "one" / "report.json");
+
+  std::vector<int> calls(3, 0);
+  const CaseSmoother real = InProcessSmoother(SmoothOptions{});
+  CaseSmoother counting = [&](const BatchCase& c) {
+    ++calls[c.index];
+    return real(c);
+  };
+  auto second = RunBatch(*cases, counting, run, nullptr);
+  ASSERT_TRUE(second.ok());
+  auto by = ByName(*second);
+  EXPECT_EQ(by["one"].status, Status::kDone);
+  EXPECT_EQ(by["one"].failing_before, (*first)[0].failing_before);  // read back from the report
+  EXPECT_EQ(by["one"].failing_after, (*first)[0].failing_after);
+  EXPECT_EQ(by["two"].status, Status::kOk);
+  EXPECT_EQ(by["three"].status, Status::kOk);
+  EXPECT_EQ(calls, (std::vector<int>{0, 1, 1}));
+  EXPECT_FALSE(fs::exists(run.output_dir / "two" / "report.json.tmp.1.2"));  // stale temp removed
+  EXPECT_EQ(fs::last_write_time(run.output_dir / "one" / "report.json"), one_time);
+  EXPECT_EQ(BatchExitCode(*second), 0);
+  // A third run does nothing.
+  auto third = RunBatch(*cases, counting, run, nullptr);
+  ASSERT_TRUE(third.ok());
+  for (const auto& o : *third) EXPECT_EQ(o.status, Status::kDone) << o.name;
+  EXPECT_EQ(calls, (std::vector<int>{0, 1, 1}));
+}
+
+}  // namespace
+}  // namespace shellsmooth::cli
