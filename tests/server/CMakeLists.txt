@@ -17,7 +17,8 @@ if(TARGET shellsmooth-server)
     add_test(NAME server_smoke_${mode}
              COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/smoke_test.py
                      ${CMAKE_BINARY_DIR} ${PROJECT_SOURCE_DIR} ${mode})
-    set_tests_properties(server_smoke_${mode} PROPERTIES TIMEOUT 600 LABELS smoke)
+    set_tests_properties(server_smoke_${mode} PROPERTIES TIMEOUT 600 LABELS smoke
+                         RESOURCE_LOCK build_tree_npm)
   endforeach()
   set_tests_properties(server_smoke_load PROPERTIES LABELS "smoke;slow")
 endif()
