@@ -8,6 +8,7 @@
 #include "absl/container/flat_hash_set.h"
 #include "absl/strings/str_cat.h"
 #include "core/brep/brep_builder.h"
+#include "core/common/atomic_file.h"
 #include "core/common/status_macros.h"
 #include "core/io/msh_reader.h"
 #include "core/io/msh_writer.h"
@@ -137,29 +138,38 @@ void ClassifyOnElementFaces(ShellMesh& mesh) {
   }
 }
 
-absl::Status WriteMeshFile(const ShellMesh& mesh, const std::filesystem::path& path,
-                           const WriteMeshOptions& options) {
-  ASSIGN_OR_RETURN(MeshFileFormat format, MeshFileFormatFromPath(path));
+absl::Status WriteMesh(const ShellMesh& mesh, MeshFileFormat format, std::ostream& out,
+                       const WriteMeshOptions& options) {
   switch (format) {
     case MeshFileFormat::kMsh: {
       if (mesh.topology.empty()) {
         ShellMesh classified = mesh;
         ClassifyOnElementFaces(classified);
-        return WriteMshFile(ShellMeshToMsh(classified), path);
+        return WriteMsh(ShellMeshToMsh(classified), out);
       }
-      return WriteMshFile(ShellMeshToMsh(mesh), path);
+      return WriteMsh(ShellMeshToMsh(mesh), out);
     }
     case MeshFileFormat::kNastran:
-      return WriteNastranFile(mesh, path,
-                              options.nastran_free_field ? NastranFormat::kFreeField
-                                                         : NastranFormat::kLargeField);
+      return WriteNastran(mesh, out,
+                          options.nastran_free_field ? NastranFormat::kFreeField
+                                                     : NastranFormat::kLargeField);
     case MeshFileFormat::kVtu: {
       ASSIGN_OR_RETURN(std::vector<VtuCellArray> cells, QualityCellData(mesh, options));
-      return WriteVtu(mesh, cells, path,
+      return WriteVtu(mesh, cells, out,
                       options.vtu_ascii ? VtuEncoding::kAscii : VtuEncoding::kBinaryAppended);
     }
   }
   return absl::InternalError("unreachable mesh format");
+}
+
+absl::Status WriteMeshFile(const ShellMesh& mesh, const std::filesystem::path& path,
+                           const WriteMeshOptions& options) {
+  ASSIGN_OR_RETURN(MeshFileFormat format, MeshFileFormatFromPath(path));
+  // The MSH writer validates the whole document before writing; Nastran and VTU check their
+  // input first too, so a failed write leaves nothing behind (atomic rename).
+  return WriteFileAtomically(path, [&](std::ostream& out) {
+    return WriteMesh(mesh, format, out, options);
+  });
 }
 
 }  // namespace shellsmooth

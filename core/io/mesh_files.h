@@ -5,6 +5,7 @@
 #pragma once
 
 #include <filesystem>
+#include <ostream>
 #include <optional>
 
 #include "absl/status/statusor.h"
@@ -32,6 +33,12 @@ struct WriteMeshOptions {
   bool vtu_ascii = false;          // VTU: ASCII instead of raw appended binary
   bool nastran_free_field = false;  // Nastran: free field instead of large field
 };
+
+// Writes `mesh` in `format` to a stream (the server encodes results with it; WriteMeshFile
+// below wraps it). VTU cell data: every metric, a 0/1 `failing_<metric>` flag per metric, and
+// `inverted` when options.geometry is set.
+absl::Status WriteMesh(const ShellMesh& mesh, MeshFileFormat format, std::ostream& out,
+                       const WriteMeshOptions& options = {});
 
 // Writes `mesh` in the format of the extension, atomically (temporary file + rename): on error
 // no partial output is left. A mesh without entities written as .msh gets one surface entity per
