@@ -10,10 +10,12 @@ Job::Job(std::string name, std::string label, v1::FileFormat result_format)
       result_format_(result_format),
       created_unix_s_(absl::ToDoubleSeconds(absl::Now() - absl::UnixEpoch())) {}
 
-void Job::MarkRunning() {
+bool Job::MarkRunning() {
   std::lock_guard<std::mutex> lock(mu_);
-  if (state_ == v1::JOB_STATE_QUEUED) state_ = v1::JOB_STATE_RUNNING;
+  if (state_ != v1::JOB_STATE_QUEUED) return false;
+  state_ = v1::JOB_STATE_RUNNING;
   cv_.notify_all();
+  return true;
 }
 
 void Job::AddProgress(const v1::Progress& progress) {
@@ -24,6 +26,7 @@ void Job::AddProgress(const v1::Progress& progress) {
 
 void Job::Succeed(v1::SmoothingReport report, std::string result) {
   std::lock_guard<std::mutex> lock(mu_);
+  if (finished_at_ != absl::InfiniteFuture()) return;  // already finished (cancelled queued)
   report_ = std::move(report);
   result_ = std::move(result);
   state_ = v1::JOB_STATE_SUCCEEDED;
@@ -33,6 +36,7 @@ void Job::Succeed(v1::SmoothingReport report, std::string result) {
 
 void Job::Fail(const absl::Status& status) {
   std::lock_guard<std::mutex> lock(mu_);
+  if (finished_at_ != absl::InfiniteFuture()) return;  // already finished (cancelled queued)
   const bool cancelled = absl::IsCancelled(status) || cancel_.IsCancelled();
   error_ = cancelled && !absl::IsCancelled(status)
                ? absl::CancelledError(absl::StrCat("job ", name_, " was cancelled"))
@@ -42,7 +46,17 @@ void Job::Fail(const absl::Status& status) {
   cv_.notify_all();
 }
 
-void Job::RequestCancel() { cancel_.Cancel(); }
+void Job::RequestCancel() {
+  cancel_.Cancel();
+  std::lock_guard<std::mutex> lock(mu_);
+  if (state_ != v1::JOB_STATE_QUEUED) return;
+  // Not started yet: nothing to stop, so it ends now (the worker that later picks the task up
+  // finds it finished and skips it).
+  error_ = absl::CancelledError(absl::StrCat("job ", name_, " was cancelled while queued"));
+  state_ = v1::JOB_STATE_CANCELLED;
+  finished_at_ = absl::Now();
+  cv_.notify_all();
+}
 
 v1::Job Job::Snapshot() const {
   std::lock_guard<std::mutex> lock(mu_);

@@ -25,15 +25,17 @@ class Job {
   v1::FileFormat result_format() const { return result_format_; }
   const CancellationToken* cancel_token() const { return &cancel_; }
 
-  // Worker side.
-  void MarkRunning();
+  // Worker side. MarkRunning moves QUEUED → RUNNING and returns true; false when the job is no
+  // longer queued (cancelled while waiting), in which case the worker must skip it.
+  bool MarkRunning();
   void AddProgress(const v1::Progress& progress);
+  // Succeed and Fail have no effect on a job that has already finished.
   void Succeed(v1::SmoothingReport report, std::string result);
   // Stores the failure; CANCELLED statuses (or a fired token) end as JOB_STATE_CANCELLED.
   void Fail(const absl::Status& status);
 
-  // Client side. Sets the token; a queued job ends as cancelled when a worker picks it up, a
-  // running one when the core next polls. No effect on a finished job.
+  // Client side. Sets the token; a queued job ends as JOB_STATE_CANCELLED at once (done, with a
+  // CANCELLED error), a running one when the core next polls. No effect on a finished job.
   void RequestCancel();
 
   // Snapshot of the operation (name, state, latest progress, error).

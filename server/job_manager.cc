@@ -55,11 +55,8 @@ absl::StatusOr<std::shared_ptr<Job>> JobManager::Start(JobInput input, bool list
 }
 
 void JobManager::Run(Job& job, JobInput& input, GeometryCache& cache) {
-  if (job.cancel_token()->IsCancelled()) {
-    job.Fail(absl::CancelledError(absl::StrCat("job ", job.name(), " was cancelled")));
-    return;
-  }
-  job.MarkRunning();
+  // A job cancelled while queued is already finished (CANCELLED): skip it.
+  if (!job.MarkRunning()) return;
   std::shared_ptr<const PreparedGeometry> geometry = input.prepared;
   double t_init = 0.0;
   if (geometry == nullptr) {

@@ -1,6 +1,10 @@
 #include "server/smoothing_service.h"
 
 #include <algorithm>
+#include <chrono>
+#include <exception>
+#include <future>
+#include <optional>
 #include <string_view>
 #include <vector>
 
@@ -347,25 +351,51 @@ grpc::Status SmoothingServiceImpl::EvaluateQuality(
   }
   absl::StatusOr<ShellMesh> mesh = DecodeMesh(upload->mesh);
   if (!mesh.ok()) return ToGrpcStatus(mesh.status());
-  // Optional geometry: named by hash (cache) or sent as chunks.
-  std::shared_ptr<const PreparedGeometry> prepared;
-  std::optional<Brep> brep;
-  const Brep* geometry = nullptr;
+  // Optional geometry: named by hash (cache) or sent as chunks. The task owns everything it
+  // reads (shared), so it may outlive a handler whose client went away.
+  struct Evaluation {
+    ShellMesh mesh;
+    std::shared_ptr<const PreparedGeometry> prepared;
+    std::optional<Brep> brep;
+    quality::Thresholds thresholds;
+    std::promise<absl::StatusOr<quality::MeshQuality>> done;
+  };
+  auto work = std::make_shared<Evaluation>();
+  work->mesh = std::move(*mesh);
+  work->thresholds = thresholds;
   if (!upload->spec.geometry_hash().empty()) {
-    prepared = cache_.Find(upload->spec.geometry_hash());
-    if (prepared == nullptr) {
+    work->prepared = cache_.Find(upload->spec.geometry_hash());
+    if (work->prepared == nullptr) {
       return ToGrpcStatus(absl::NotFoundError(
           absl::StrCat("geometry ", upload->spec.geometry_hash(), " is not in the cache")));
     }
-    geometry = &prepared->brep;
   } else if (upload->geometry.kind != UploadPayload::Kind::kNone) {
     absl::StatusOr<Brep> decoded = DecodeGeometry(upload->geometry);
     if (!decoded.ok()) return ToGrpcStatus(decoded.status());
-    brep = std::move(*decoded);
-    geometry = &*brep;
+    work->brep = std::move(*decoded);
   }
-  absl::StatusOr<quality::MeshQuality> evaluated =
-      quality::EvaluateMesh(*mesh, geometry, thresholds);
+  std::future<absl::StatusOr<quality::MeshQuality>> future = work->done.get_future();
+  // On the bounded pool like the jobs: a full pool answers RESOURCE_EXHAUSTED.
+  absl::Status queued = runner_.Submit([work] {
+    const Brep* geometry = work->prepared != nullptr ? &work->prepared->brep
+                           : work->brep.has_value()  ? &*work->brep
+                                                     : nullptr;
+    try {
+      work->done.set_value(quality::EvaluateMesh(work->mesh, geometry, work->thresholds));
+    } catch (const std::exception& e) {
+      work->done.set_value(
+          absl::InternalError(absl::StrCat("internal error evaluating quality: ", e.what())));
+    }
+  });
+  if (!queued.ok()) return ToGrpcStatus(queued);
+  while (future.wait_for(std::chrono::milliseconds(50)) != std::future_status::ready) {
+    // The evaluation cannot be interrupted; the handler stops waiting and the task's result
+    // is dropped when it finishes.
+    if (context->IsCancelled()) {
+      return ToGrpcStatus(absl::CancelledError("the client cancelled during the evaluation"));
+    }
+  }
+  absl::StatusOr<quality::MeshQuality> evaluated = future.get();
   if (!evaluated.ok()) return ToGrpcStatus(evaluated.status());
   ToProto(evaluated->report, response->mutable_report());
   return grpc::Status::OK;

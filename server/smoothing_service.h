@@ -56,6 +56,9 @@ class SmoothingServiceImpl final : public v1::SmoothingService::Service {
   grpc::Status UploadGeometry(grpc::ServerContext* context,
                               grpc::ServerReader<v1::UploadGeometryRequest>* reader,
                               v1::UploadGeometryResponse* response) override;
+  // Report only. The evaluation runs on the bounded job pool (RESOURCE_EXHAUSTED when it is
+  // full, UNAVAILABLE while shutting down); a client that goes away gets CANCELLED at once, the
+  // running evaluation finishes on its worker and its result is dropped.
   grpc::Status EvaluateQuality(grpc::ServerContext* context,
                                grpc::ServerReader<v1::EvaluateQualityRequest>* reader,
                                v1::EvaluateQualityResponse* response) override;
@@ -66,6 +69,8 @@ class SmoothingServiceImpl final : public v1::SmoothingService::Service {
 
   GeometryCacheStats cache_stats() const { return cache_.stats(); }
   JobManager& jobs() { return jobs_; }
+  // The bounded pool that runs jobs, geometry initialisation and quality evaluations.
+  JobRunner& runner() { return runner_; }
 
  private:
   const ServiceOptions options_;

@@ -2,6 +2,7 @@
 #include <atomic>
 #include <chrono>
 #include <cmath>
+#include <future>
 #include <thread>
 
 #include "client/remote/remote_client.h"
@@ -57,6 +58,41 @@ TEST(Sha256, KnownVectors) {
             "cdc76e5c9914fb9281a1c7e284d73e67f1809a48a497200e046d39ccc7112cd0");
 }
 
+// A job cancelled while it waits in the queue ends CANCELLED at once, without waiting for a
+// worker; the worker that later pops it skips it.
+TEST(JobManager, CancelledQueuedJobEndsCancelledAtOnce) {
+  JobRunner runner(/*threads=*/1, /*max_queue=*/2);
+  GeometryCache cache(int64_t{1} << 20);
+  JobManager jobs(&runner, &cache, JobManagerOptions{});
+  std::promise<void> release;
+  std::shared_future<void> gate = release.get_future().share();
+  std::atomic<bool> blocker_started{false};
+  ASSERT_TRUE(runner.Submit([&blocker_started, gate] {
+                      blocker_started = true;
+                      gate.wait();
+                    }).ok());
+  while (!blocker_started) std::this_thread::sleep_for(std::chrono::milliseconds(1));
+
+  absl::StatusOr<std::shared_ptr<Job>> job = jobs.Start(JobInput(), /*listed=*/true);
+  ASSERT_TRUE(job.ok()) << job.status();
+  EXPECT_EQ((*job)->Snapshot().state(), v1::JOB_STATE_QUEUED);
+  EXPECT_FALSE((*job)->done());
+  (*job)->RequestCancel();
+  const v1::Job snapshot = (*job)->Snapshot();  // no wait: the worker is still blocked
+  EXPECT_TRUE(snapshot.done());
+  EXPECT_EQ(snapshot.state(), v1::JOB_STATE_CANCELLED);
+  EXPECT_EQ(snapshot.error_code(), static_cast<int>(absl::StatusCode::kCancelled));
+  EXPECT_NE(snapshot.error_message().find((*job)->name()), std::string::npos);
+  EXPECT_EQ(runner.queued(), 1);
+
+  release.set_value();
+  ASSERT_TRUE(runner.WaitIdle(absl::Seconds(10)));
+  // Running the job (it has no geometry) would have ended it FAILED / INTERNAL.
+  EXPECT_EQ((*job)->Snapshot().state(), v1::JOB_STATE_CANCELLED);
+  EXPECT_EQ((*job)->error().code(), absl::StatusCode::kCancelled);
+  EXPECT_FALSE((*job)->MarkRunning());
+}
+
 TEST(Service, EvaluateQualityMatchesLocalReport) {
   InProcessServer server(SmallOptions());
   v1::EvaluateQualityResponse response;
@@ -73,6 +109,33 @@ TEST(Service, EvaluateQualityMatchesLocalReport) {
   EXPECT_TRUE(google::protobuf::util::MessageDifferencer::Equals(expected, response.report()));
   EXPECT_EQ(response.report().elements(), mesh->NumElements());
   EXPECT_TRUE(response.report().has_inverted());
+}
+
+// EvaluateQuality runs on the bounded job pool, not on the handler thread: with the only worker
+// busy and no queue it is refused RESOURCE_EXHAUSTED; once the worker is free it answers.
+TEST(Service, EvaluateQualityRunsOnTheBoundedPool) {
+  ServiceOptions options = SmallOptions();
+  options.threads = 1;
+  options.max_queue = 0;
+  InProcessServer server(options);
+  std::promise<void> release;
+  std::shared_future<void> gate = release.get_future().share();
+  std::atomic<bool> blocker_started{false};
+  ASSERT_TRUE(server.service().runner().Submit([&blocker_started, gate] {
+    blocker_started = true;
+    gate.wait();
+  }).ok());
+  while (!blocker_started) std::this_thread::sleep_for(std::chrono::milliseconds(1));
+  const auto parts = MakeParts(nullptr, SampleGeometry(), SampleMesh());
+  v1::EvaluateQualityResponse refused;
+  grpc::Status busy = Evaluate(server.stub(), parts, &refused);
+  EXPECT_EQ(busy.error_code(), grpc::StatusCode::RESOURCE_EXHAUSTED) << busy.error_message();
+  release.set_value();
+  ASSERT_TRUE(server.service().runner().WaitIdle(absl::Seconds(10)));
+  v1::EvaluateQualityResponse answered;
+  grpc::Status ok = Evaluate(server.stub(), parts, &answered);
+  ASSERT_TRUE(ok.ok()) << ok.error_message();
+  EXPECT_GT(answered.report().elements(), 0);
 }
 
 TEST(Service, SmoothMatchesLocalModeNodeForNode) {

@@ -7,7 +7,9 @@ usage: smoke_test.py BUILD_DIR SOURCE_DIR {basic|tls|load}
          SIGTERM drains and exits 0.
   tls:   TLS and mutual TLS with throwaway certificates (openssl).
   load:  32 concurrent clients x 20 jobs: accepted jobs complete, the excess is
-         RESOURCE_EXHAUSTED, nothing lost; prints jobs per second with --threads 2.
+         RESOURCE_EXHAUSTED, nothing lost; prints jobs per second with --threads 2; the
+         server's RSS (VmRSS) is sampled throughout and stays below RSS_PEAK_BOUND, and after
+         the run within RSS_AFTER_MARGIN of its post-warm-up level.
 Exits 0 on success, 1 on a failed check; prints SKIP lines for missing optional tools.
 """
 
@@ -32,6 +34,8 @@ SAMPLE = os.path.join(SOURCE, "tests", "data", "smoke_bent_strip")
 GEOMETRY, MESH = os.path.join(SAMPLE, "geometry.msh"), os.path.join(SAMPLE, "mesh.msh")
 SERVER_BIN = os.path.join(BUILD, "bin", "shellsmooth-server")
 FAILURES = []
+RSS_PEAK_BOUND = 512 << 20   # bytes: the server's VmRSS must stay below this under load
+RSS_AFTER_MARGIN = 96 << 20   # bytes: after the run, at most this above the post-warm-up RSS
 
 
 def check(cond, what):
@@ -256,6 +260,41 @@ def tls():
         server.stop()
 
 
+def rss_bytes(pid):
+    """VmRSS of process `pid` in bytes, from /proc/PID/status."""
+    with open(f"/proc/{pid}/status") as f:
+        for line in f:
+            if line.startswith("VmRSS:"):
+                value, unit = line.split()[1:3]
+                if unit != "kB":
+                    raise RuntimeError(f"/proc/{pid}/status: unexpected VmRSS unit {unit}")
+                return int(value) * 1024
+    raise RuntimeError(f"/proc/{pid}/status has no VmRSS line")
+
+
+class RssSampler:
+    """Samples a process's VmRSS every `period` seconds in a thread; keeps the peak."""
+
+    def __init__(self, pid, period=0.05):
+        self.pid, self.period, self.peak, self.samples = pid, period, 0, 0
+        self._stop = threading.Event()
+        self._thread = threading.Thread(target=self._run)
+
+    def _run(self):
+        while not self._stop.is_set():
+            self.peak = max(self.peak, rss_bytes(self.pid))
+            self.samples += 1
+            self._stop.wait(self.period)
+
+    def __enter__(self):
+        self._thread.start()
+        return self
+
+    def __exit__(self, *exc):
+        self._stop.set()
+        self._thread.join()
+
+
 def load():
     server = Server("--threads", "2", "--max-queue", "4")
     clients, jobs_per_client = 32, 20
@@ -296,6 +335,15 @@ def load():
                         else:
                             counts["other"].append(f"{e.code()}: {e.details()}")
 
+    # Warm-up: a few jobs so allocator pools, thread stacks and gRPC buffers exist.
+    with grpc.insecure_channel(server.address) as ch:
+        stub = service_pb2_grpc.SmoothingServiceStub(ch)
+        for _ in range(4):
+            list(stub.Smooth(requests(), timeout=120))
+    rss_warm = rss_bytes(server.proc.pid)
+    sampler = RssSampler(server.proc.pid)
+    sampler.__enter__()
+
     start = time.monotonic()
     threads = [threading.Thread(target=client) for _ in range(clients)]
     for t in threads:
@@ -329,6 +377,17 @@ def load():
     elapsed = time.monotonic() - start
     print(f"throughput: {seq['n']} jobs in {elapsed:.2f} s -> {seq['n'] / elapsed:.1f} jobs/s "
           f"(smoke case, --threads 2, 2 clients)")
+    sampler.__exit__(None, None, None)
+    time.sleep(1.0)  # let handler threads wind down
+    rss_after = rss_bytes(server.proc.pid)
+    mib = 1 << 20
+    print(f"rss: post-warm-up {rss_warm / mib:.1f} MiB, peak under load {sampler.peak / mib:.1f} "
+          f"MiB ({sampler.samples} samples), after the run {rss_after / mib:.1f} MiB")
+    check(sampler.samples > 0 and sampler.peak < RSS_PEAK_BOUND,
+          f"load: server RSS peak {sampler.peak / mib:.1f} MiB < {RSS_PEAK_BOUND / mib:.0f} MiB")
+    check(rss_after <= rss_warm + RSS_AFTER_MARGIN,
+          f"load: server RSS after the run {rss_after / mib:.1f} MiB <= post-warm-up "
+          f"{rss_warm / mib:.1f} + {RSS_AFTER_MARGIN / mib:.0f} MiB")
     check(server.stop() == 0, "server exits 0 after load")
 
 
