@@ -112,19 +112,38 @@ bool Valid3d(const ShellMesh& mesh, int32_t e, std::span<const Vec3> xyz,
   return floor.empty() || quality::Distortion(corners, normals[e]) >= floor[e];
 }
 
+double CrossUv(const Vec2& a, const Vec2& b) { return a.x() * b.y() - a.y() * b.x(); }
+
+// Positive signed area in the face's uv of every corner triangle (prev, corner, next) of
+// element e (a triangle: the element itself) that has at least one free (face) node. A corner
+// triangle made only of boundary nodes (on curves / vertices) is skipped: its uv shape is set
+// by the boundary polygon, not by the smoother, and is often degenerate — three nodes on a
+// curve that is straight in uv (a 180° quad corner) or a boundary-only triangle, whose area is
+// 0 up to rounding, so its sign flips when a node is re-located. Only the 3D check (Valid3d)
+// is meaningful for those corners.
 bool ValidUv(const MeshBinding& binding, const MeshTopo& topo, int32_t e) {
   const auto [f, k] = topo.elem_patch[e];
   if (f < 0) return true;
   const FaceMeshPatch& patch = binding.patches()[f];
   const auto& corners = patch.corners[k];
   std::array<Vec2, 4> uv;
-  std::array<int32_t, 4> local{0, 1, 2, corners[3] >= 0 ? 3 : -1};
+  std::array<bool, 4> fixed{};
   const int nc = corners[3] >= 0 ? 4 : 3;
   for (int c = 0; c < nc; ++c) {
     const PatchNode& pn = patch.nodes[corners[c]];
     uv[c] = binding.UvOnFace(pn.node, f).uv[pn.side];
+    fixed[c] = patch.fixed[corners[c]] != 0;
   }
-  return IsElementValidInUv(std::span<const Vec2>(uv.data(), static_cast<size_t>(nc)), local);
+  if (nc == 3) {
+    if (fixed[0] && fixed[1] && fixed[2]) return true;
+    return CrossUv(uv[1] - uv[0], uv[2] - uv[0]) > 0.0;
+  }
+  for (int c = 0; c < 4; ++c) {
+    const int next = (c + 1) % 4, prev = (c + 3) % 4;
+    if (fixed[prev] && fixed[c] && fixed[next]) continue;
+    if (!(CrossUv(uv[next] - uv[c], uv[prev] - uv[c]) > 0.0)) return false;
+  }
+  return true;
 }
 
 // A pair of consecutive chain nodes whose order along the curve must be kept.

@@ -12,7 +12,8 @@
 // and, after the last iteration, 6. the optional cubic Hermite lift of the edge nodes.
 //
 // Valid in, valid out: an element that is valid on input (not inverted in 3D against its
-// reference normal, positive signed area in its face's uv) stays valid. The edge smoother's
+// reference normal, positive signed area in its face's uv for every corner triangle that has
+// a face node — see InvalidElements) stays valid. The edge smoother's
 // validity callback refuses moves that invert an incident element in 3D; after every stage the
 // nodes of any element that became invalid (3D or uv), and the nodes of any pair of consecutive
 // curve nodes whose order along the curve flipped, are restored to their positions before the
@@ -73,8 +74,14 @@ absl::StatusOr<GlobalSmoothStats> RunGlobalSmoothing(
     std::chrono::steady_clock::time_point start);
 
 // Elements of `mesh` that are inverted in 3D (quality::IsInverted against reference_normals)
-// or have non-positive signed area in their face's uv (per binding's patches). For the final
-// valid-out assertion and the tests.
+// or have a non-positive signed area in their face's uv (per binding's patches) for a corner
+// triangle (prev, corner, next; a triangle element: itself) that has at least one face node.
+// Corner triangles made only of boundary nodes (curves / vertices) are not checked in uv: their
+// uv shape is fixed by the boundary polygon and often degenerate (three nodes on a curve that
+// is straight in uv, a 180° corner; a triangle with all corners on the boundary), so the sign
+// of their area is rounding noise that changes when the nodes are re-located (MeshBinding::
+// Bind on the output); for them only the 3D check counts. For the final valid-out assertion
+// and the tests.
 std::vector<int32_t> InvalidElements(const ShellMesh& mesh, const MeshBinding& binding,
                                      std::span<const Vec3> reference_normals);
 

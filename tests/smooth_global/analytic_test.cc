@@ -1,0 +1,294 @@
+// Driver-level analytic tests of global smoothing (issue #4 acceptance): small meshes and
+// faceted B-reps built in code (MshDocument → BuildBrep / BuildShellMesh → PrepareGeometry →
+// SmoothMesh) whose smoothed result is known in closed form:
+// - nodes on a straight curve equalise their spacing;
+// - nodes on a circular arc (the boundary of a quarter-cylinder strip, a fine polyline)
+//   equalise their arc length and stay on the arc;
+// - a perturbed structured quad patch on a plane returns to the grid;
+// - the θ_max rule holds a sharp corner (a 60° turn of a curve that is not a B-rep vertex);
+// - the local and global schemes agree on a linear (planar) case.
+//
+// Every model is one four-sided surface (points 1..4, curves 1: bottom 1→2, 2: right 2→3,
+// 3: top 3→4, 4: left 4→1), a structured grid of gx × gy cells mapped into 3D by a function.
+// The geometry is that grid triangulated; the mesh is an nx × ny quad grid whose nodes sit on
+// nodes of the geometry grid (so they lie exactly on the facets and on the curve polylines),
+// chosen by a function (perturbations are offsets in geometry grid steps).
+#include <algorithm>
+#include <cmath>
+#include <functional>
+#include <numbers>
+#include <utility>
+#include <vector>
+
+#include "core/brep/brep_builder.h"
+#include "core/geometry/prepared_geometry.h"
+#include "core/mesh/mesh_builder.h"
+#include "core/smooth/smoothing.h"
+#include "gtest/gtest.h"
+#include "tests/build/msh_fixtures.h"
+
+namespace shellsmooth {
+namespace {
+
+using testing::AddGrid;
+using testing::DocBuilder;
+using testing::Grid;
+using testing::GridLine;
+using testing::kPoint;
+
+using GridMap = std::function<Vec3(int, int)>;            // geometry grid node → xyz
+using NodePlace = std::function<std::pair<int, int>(int, int)>;  // mesh (i, j) → grid (I, J)
+
+struct Model {
+  std::shared_ptr<const PreparedGeometry> geometry;
+  ShellMesh mesh;
+  int nx = 0, ny = 0;
+  // Mesh node index of grid node (i, j).
+  int32_t Node(int i, int j) const {
+    return mesh.node_index.at(static_cast<int64_t>(1 + i + j * (nx + 1)));
+  }
+};
+
+Grid FourSidedGrid(int nx, int ny, std::function<Vec3(int, int)> xyz) {
+  Grid g;
+  g.nx = nx;
+  g.ny = ny;
+  g.xyz = std::move(xyz);
+  g.tag = [nx](int i, int j) { return static_cast<int64_t>(1 + i + j * (nx + 1)); };
+  g.on = [nx, ny](int i, int j) -> EntityRef {
+    const bool left = i == 0, right = i == nx, bottom = j == 0, top = j == ny;
+    if (bottom && left) return {EntityDim::kVertex, 1};
+    if (bottom && right) return {EntityDim::kVertex, 2};
+    if (top && right) return {EntityDim::kVertex, 3};
+    if (top && left) return {EntityDim::kVertex, 4};
+    if (bottom) return {EntityDim::kCurve, 1};
+    if (right) return {EntityDim::kCurve, 2};
+    if (top) return {EntityDim::kCurve, 3};
+    if (left) return {EntityDim::kCurve, 4};
+    return {EntityDim::kFace, 1};
+  };
+  return g;
+}
+
+MshDocument FourSidedDocument(const Grid& g, bool quads) {
+  DocBuilder b;
+  b.Point(1, g.xyz(0, 0));
+  b.Point(2, g.xyz(g.nx, 0));
+  b.Point(3, g.xyz(g.nx, g.ny));
+  b.Point(4, g.xyz(0, g.ny));
+  b.Curve(1, {1, -2});
+  b.Curve(2, {2, -3});
+  b.Curve(3, {3, -4});
+  b.Curve(4, {4, -1});
+  b.Surface(1, {1, 2, 3, 4});
+  AddGrid(b, 1, g, quads);
+  b.Element(0, 1, kPoint, {g.tag(0, 0)});
+  b.Element(0, 2, kPoint, {g.tag(g.nx, 0)});
+  b.Element(0, 3, kPoint, {g.tag(g.nx, g.ny)});
+  b.Element(0, 4, kPoint, {g.tag(0, g.ny)});
+  b.Lines(1, GridLine(g, 0, 0, 1, 0, g.nx + 1));
+  b.Lines(2, GridLine(g, g.nx, 0, 0, 1, g.ny + 1));
+  b.Lines(3, GridLine(g, g.nx, g.ny, -1, 0, g.nx + 1));
+  b.Lines(4, GridLine(g, 0, g.ny, 0, -1, g.ny + 1));
+  return b.Build();
+}
+
+// Geometry: gx × gy grid of `map`, triangulated. Mesh: nx × ny quads, node (i, j) at grid
+// node place(i, j).
+Model BuildModel(int gx, int gy, const GridMap& map, int nx, int ny, const NodePlace& place) {
+  Model m;
+  m.nx = nx;
+  m.ny = ny;
+  auto brep = BuildBrep(FourSidedDocument(FourSidedGrid(gx, gy, map), false), "geometry");
+  EXPECT_TRUE(brep.ok()) << brep.status();
+  if (!brep.ok()) return m;
+  auto geometry = PrepareGeometry(std::move(*brep));
+  EXPECT_TRUE(geometry.ok()) << geometry.status();
+  if (!geometry.ok()) return m;
+  m.geometry = *geometry;
+  const Grid mesh_grid = FourSidedGrid(nx, ny, [&](int i, int j) {
+    const auto [I, J] = place(i, j);
+    return map(I, J);
+  });
+  auto mesh = BuildShellMesh(FourSidedDocument(mesh_grid, true), "mesh");
+  EXPECT_TRUE(mesh.ok()) << mesh.status();
+  if (mesh.ok()) m.mesh = std::move(*mesh);
+  return m;
+}
+
+SmoothOptions TightOptions(SmoothScheme scheme) {
+  SmoothOptions o;
+  o.global.scheme = scheme;
+  o.global.hermite_lift = false;
+  o.global.convergence = 1e-4;
+  o.global.max_iterations = 60;
+  o.global.face_picard_iterations = 20;
+  return o;
+}
+
+// Planar map of the unit square, grid spacing 1/gx × 1/gy.
+GridMap Plane(int gx, int gy) {
+  return [gx, gy](int I, int J) { return Vec3(double(I) / gx, double(J) / gy, 0.0); };
+}
+
+TEST(GlobalSmoothingAnalytic, StraightCurveEqualisesSpacing) {
+  // A strip of 8 × 1 quads (no interior nodes): the bottom curve's nodes are bunched towards
+  // its start, the top curve's are uniform. The fixed point is uniform spacing on both.
+  constexpr int kN = 8, kRefine = 8;
+  const int shifts[kN + 1] = {0, -3, -5, -6, -6, -5, -3, -2, 0};
+  Model m = BuildModel(kN * kRefine, 1, Plane(kN * kRefine, 1), kN, 1, [&](int i, int j) {
+    return std::pair<int, int>{i * kRefine + (j == 0 ? shifts[i] : 0), j};
+  });
+  ASSERT_FALSE(::testing::Test::HasFailure());
+  for (SmoothScheme scheme : {SmoothScheme::kLocal, SmoothScheme::kGlobal}) {
+    auto r = SmoothMesh(m.mesh, m.geometry, TightOptions(scheme));
+    ASSERT_TRUE(r.ok()) << r.status();
+    const double h = 1.0 / kN;
+    double worst_before = 0.0, worst = 0.0;
+    for (int i = 0; i < kN; ++i) {
+      const int32_t a = m.Node(i, 0), b = m.Node(i + 1, 0);
+      worst_before = std::max(worst_before, std::abs((m.mesh.xyz[b] - m.mesh.xyz[a]).norm() - h));
+      worst = std::max(worst, std::abs((r->mesh.xyz[b] - r->mesh.xyz[a]).norm() - h));
+      EXPECT_NEAR(r->mesh.xyz[a].y(), 0.0, 1e-12) << "left the straight curve";
+    }
+    EXPECT_GT(worst_before, 0.3 * h);
+    EXPECT_LT(worst, 0.01 * h) << (scheme == SmoothScheme::kLocal ? "local" : "global");
+    EXPECT_EQ(r->stop_reason, "converged");
+  }
+}
+
+TEST(GlobalSmoothingAnalytic, CircularArcEqualisesArcLengthAndStaysOnTheArc) {
+  // Quarter cylinder of radius 1, height 0.5: x = cos φ, y = sin φ, φ = π/2 · I / gx. The
+  // bottom curve is the arc, a polyline of 96 segments; 8 mesh segments, bunched.
+  constexpr int kN = 8, kRefine = 12, kGx = kN * kRefine;
+  constexpr double kHeight = 0.5;
+  const GridMap map = [](int I, int J) {
+    const double phi = 0.5 * std::numbers::pi * I / kGx;
+    return Vec3(std::cos(phi), std::sin(phi), kHeight * J);
+  };
+  const int shifts[kN + 1] = {0, 4, 7, 8, 8, 7, 5, 3, 0};
+  Model m = BuildModel(kGx, 1, map, kN, 1, [&](int i, int j) {
+    return std::pair<int, int>{i * kRefine + (j == 0 ? shifts[i] : 0), j};
+  });
+  ASSERT_FALSE(::testing::Test::HasFailure());
+  const double dphi = 0.5 * std::numbers::pi / kN;  // equal arc angle of the result
+  // The polyline's chords lie inside the circle by at most the sagitta 1 - cos(δ/2).
+  const double sagitta = 1.0 - std::cos(0.25 * std::numbers::pi / kGx);
+  for (SmoothScheme scheme : {SmoothScheme::kLocal, SmoothScheme::kGlobal}) {
+    auto r = SmoothMesh(m.mesh, m.geometry, TightOptions(scheme));
+    ASSERT_TRUE(r.ok()) << r.status();
+    double worst_before = 0.0, worst = 0.0;
+    auto angle = [](const Vec3& p) { return std::atan2(p.y(), p.x()); };
+    for (int i = 0; i < kN; ++i) {
+      const int32_t a = m.Node(i, 0), b = m.Node(i + 1, 0);
+      worst_before = std::max(
+          worst_before, std::abs(angle(m.mesh.xyz[b]) - angle(m.mesh.xyz[a]) - dphi));
+      worst = std::max(worst, std::abs(angle(r->mesh.xyz[b]) - angle(r->mesh.xyz[a]) - dphi));
+      const Vec3& p = r->mesh.xyz[a];
+      EXPECT_NEAR(p.z(), 0.0, 1e-12) << "node " << i << " left the arc's plane";
+      const double radius = std::hypot(p.x(), p.y());
+      EXPECT_LE(radius, 1.0 + 1e-12) << "node " << i;
+      EXPECT_GE(radius, 1.0 - sagitta - 1e-12) << "node " << i << " left the arc";
+    }
+    EXPECT_GT(worst_before, 0.3 * dphi);
+    EXPECT_LT(worst, 0.02 * dphi) << (scheme == SmoothScheme::kLocal ? "local" : "global");
+    EXPECT_EQ(r->stop_reason, "converged");
+  }
+}
+
+// 6 × 6 quads on the unit square, geometry grid 8× finer; interior and curve nodes displaced
+// by up to 3 fine steps (< half a mesh cell) in a fixed pseudo-random pattern.
+Model PerturbedSquare() {
+  constexpr int kN = 6, kRefine = 8, kG = kN * kRefine;
+  return BuildModel(kG, kG, Plane(kG, kG), kN, kN, [](int i, int j) {
+    const bool on_x = i == 0 || i == kN, on_y = j == 0 || j == kN;
+    const int dx = on_x ? 0 : ((i * 7 + j * 3) % 7) - 3;
+    const int dy = on_y ? 0 : ((i * 5 + j * 11) % 7) - 3;
+    return std::pair<int, int>{i * kRefine + dx, j * kRefine + dy};
+  });
+}
+
+TEST(GlobalSmoothingAnalytic, PerturbedPlanarPatchReturnsToTheGrid) {
+  Model m = PerturbedSquare();
+  ASSERT_FALSE(::testing::Test::HasFailure());
+  constexpr double h = 1.0 / 6;
+  for (SmoothScheme scheme : {SmoothScheme::kLocal, SmoothScheme::kGlobal}) {
+    auto r = SmoothMesh(m.mesh, m.geometry, TightOptions(scheme));
+    ASSERT_TRUE(r.ok()) << r.status();
+    double worst_before = 0.0, worst = 0.0;
+    for (int j = 0; j <= 6; ++j) {
+      for (int i = 0; i <= 6; ++i) {
+        const Vec3 grid(i * h, j * h, 0.0);
+        const int32_t v = m.Node(i, j);
+        worst_before = std::max(worst_before, (m.mesh.xyz[v] - grid).norm());
+        worst = std::max(worst, (r->mesh.xyz[v] - grid).norm());
+        EXPECT_NEAR(r->mesh.xyz[v].z(), 0.0, 1e-12);
+      }
+    }
+    EXPECT_GT(worst_before, 0.2 * h);
+    EXPECT_LT(worst, 0.01 * h) << (scheme == SmoothScheme::kLocal ? "local" : "global");
+    EXPECT_EQ(r->stop_reason, "converged");
+    ASSERT_TRUE(r->after.inverted.has_value());
+    EXPECT_EQ(*r->after.inverted, 0);
+  }
+}
+
+TEST(GlobalSmoothingAnalytic, LocalAndGlobalSchemesAgreeOnAPlanarPatch) {
+  Model m = PerturbedSquare();
+  ASSERT_FALSE(::testing::Test::HasFailure());
+  auto local = SmoothMesh(m.mesh, m.geometry, TightOptions(SmoothScheme::kLocal));
+  auto global = SmoothMesh(m.mesh, m.geometry, TightOptions(SmoothScheme::kGlobal));
+  ASSERT_TRUE(local.ok()) << local.status();
+  ASSERT_TRUE(global.ok()) << global.status();
+  double worst = 0.0, moved = 0.0;
+  for (size_t v = 0; v < m.mesh.xyz.size(); ++v) {
+    worst = std::max(worst, (local->mesh.xyz[v] - global->mesh.xyz[v]).norm());
+    moved = std::max(moved, (local->mesh.xyz[v] - m.mesh.xyz[v]).norm());
+  }
+  EXPECT_GT(moved, 0.05);     // both really moved the nodes ...
+  EXPECT_LT(worst, 1e-3 / 6);  // ... to the same place (1e-3 of the element size)
+}
+
+// A vertical ribbon over an L-shaped base polyline with a 60° turn at x = 0 (the corner is a
+// node of the curve, not a B-rep vertex): base (-1 + s, 0) for s ≤ 1, then
+// (-0.5 t, 0.866 t) for the second leg; height 0.5. Mesh: 4 + 4 segments along the base,
+// corner node (4, 0); the nodes of the first leg are bunched so that a free corner node would
+// slide.
+TEST(GlobalSmoothingAnalytic, ThetaMaxHoldsASharpCorner) {
+  constexpr int kLeg = 4, kRefine = 8, kGx = 2 * kLeg * kRefine;
+  const Vec3 second(-0.5, std::sqrt(3.0) / 2, 0.0);  // 60° from the first leg's backward dir
+  const GridMap map = [&](int I, int J) {
+    const double s = double(I) / (kLeg * kRefine);  // 0..2
+    const Vec3 base = s <= 1.0 ? Vec3(-1.0 + s, 0.0, 0.0) : Vec3((s - 1.0) * second);
+    return Vec3(base + Vec3(0.0, 0.0, 0.5 * J));
+  };
+  const int shifts[2 * kLeg + 1] = {0, 5, 6, 6, 0, 0, 0, 0, 0};
+  Model m = BuildModel(kGx, 1, map, 2 * kLeg, 1, [&](int i, int j) {
+    return std::pair<int, int>{i * kRefine + (j == 0 ? shifts[i] : 0), j};
+  });
+  ASSERT_FALSE(::testing::Test::HasFailure());
+  const int32_t corner = m.Node(kLeg, 0);
+  ASSERT_NEAR(m.mesh.xyz[corner].norm(), 0.0, 1e-15);
+  for (SmoothScheme scheme : {SmoothScheme::kLocal, SmoothScheme::kGlobal}) {
+    SmoothOptions options = TightOptions(scheme);
+    auto r = SmoothMesh(m.mesh, m.geometry, options);
+    ASSERT_TRUE(r.ok()) << r.status();
+    EXPECT_EQ(r->mesh.xyz[corner], m.mesh.xyz[corner]) << "the 60° corner node moved";
+    double moved = 0.0;  // the bunched nodes of the first leg did move
+    for (int i = 1; i < kLeg; ++i) {
+      moved = std::max(moved, (r->mesh.xyz[m.Node(i, 0)] - m.mesh.xyz[m.Node(i, 0)]).norm());
+    }
+    EXPECT_GT(moved, 0.05);
+    // Control: with θ_max below the turn's 60° the corner node is free and moves (only
+    // slightly, ~1e-4: sliding off the fold bends the two quads across it, which the
+    // distortion floor soon refuses), whereas the rule above keeps it bit-identical.
+    options.global.theta_max_deg = 50.0;
+    auto free = SmoothMesh(m.mesh, m.geometry, options);
+    ASSERT_TRUE(free.ok()) << free.status();
+    EXPECT_GT((free->mesh.xyz[corner] - m.mesh.xyz[corner]).norm(), 1e-5)
+        << "corner node not released by theta_max = 50°";
+  }
+}
+
+}  // namespace
+}  // namespace shellsmooth
