@@ -25,7 +25,7 @@
 #include "core/mesh/mesh_builder.h"
 #include "core/smooth/smoothing.h"
 #include "gtest/gtest.h"
-#include "tests/build/msh_fixtures.h"
+#include "tests/model_builder/msh_fixtures.h"
 
 namespace shellsmooth {
 namespace {

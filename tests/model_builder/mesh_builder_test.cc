@@ -11,8 +11,8 @@
 #include <vector>
 
 #include "core/brep/brep_builder.h"
-#include "tests/build/build_checks.h"
-#include "tests/build/msh_fixtures.h"
+#include "tests/model_builder/build_checks.h"
+#include "tests/model_builder/msh_fixtures.h"
 
 namespace shellsmooth {
 namespace {

@@ -18,7 +18,7 @@
 #include "core/io/msh_reader.h"
 #include "core/io/msh_writer.h"
 #include "core/mesh/mesh_builder.h"
-#include "tests/build/build_checks.h"
+#include "tests/model_builder/build_checks.h"
 #include "tests/common/test_data.h"
 
 namespace shellsmooth {

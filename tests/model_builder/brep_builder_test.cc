@@ -1,4 +1,4 @@
-// BuildBrep on MSH documents built in code (tests/build/msh_fixtures.h): chains, loops,
+// BuildBrep on MSH documents built in code (tests/model_builder/msh_fixtures.h): chains, loops,
 // curve kinds, and one broken input per check with the names the error must carry.
 #include "core/brep/brep_builder.h"
 
@@ -12,8 +12,8 @@
 #include <string>
 #include <vector>
 
-#include "tests/build/build_checks.h"
-#include "tests/build/msh_fixtures.h"
+#include "tests/model_builder/build_checks.h"
+#include "tests/model_builder/msh_fixtures.h"
 
 namespace shellsmooth {
 namespace {
