@@ -251,6 +251,16 @@ bool IsInverted(Corners p, const Vec3& n_ref) {
   return IsInvertedOf(g, n_ref, IsQuad(p) ? CornerAlphas(g, n_ref) : std::array<double, 4>{});
 }
 
+InversionAndDistortion InvertedAndDistortion(Corners p, const Vec3& n_ref) {
+  if (!IsElement(p)) return {};
+  const Geometry g = Analyse(p);
+  if (g.n == 3) {
+    return {IsInvertedOf(g, n_ref, {}), SignedAlpha(p[0], p[1], p[2], n_ref, g.area_tol)};
+  }
+  const std::array<double, 4> alpha = CornerAlphas(g, n_ref);
+  return {IsInvertedOf(g, n_ref, alpha), QuadDistortion(alpha)};
+}
+
 ElementMetrics EvaluateElement(Corners p, const Vec3& n_ref) {
   ElementMetrics out;
   out.values.fill(std::numeric_limits<double>::quiet_NaN());

@@ -118,6 +118,14 @@ Vec3 DefaultReferenceNormal(Corners p);
 // triangle whose own normal points against n_ref (strictly).
 bool IsInverted(Corners p, const Vec3& n_ref);
 
+// IsInverted and Distortion of one element from a single analysis of its corners (the
+// smoothers test both for every trial move; computing them apart analyses the element twice).
+struct InversionAndDistortion {
+  bool inverted = false;    // == IsInverted(p, n_ref)
+  double distortion = 0.0;  // == Distortion(p, n_ref)
+};
+InversionAndDistortion InvertedAndDistortion(Corners p, const Vec3& n_ref);
+
 // All metrics of one element. Metrics that do not apply (quad-only on a triangle) are NaN in
 // `values` and `applies[m]` is false; every applying value is finite.
 struct ElementMetrics {

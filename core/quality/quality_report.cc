@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <limits>
 
+#include "absl/strings/str_format.h"
 #include "core/brep/brep.h"
 #include "core/common/status_macros.h"
 #include "core/mesh/shell_mesh.h"
@@ -110,13 +111,11 @@ QualityReport SummariseElements(const std::vector<ElementMetrics>& elements,
   return report;
 }
 
-absl::StatusOr<MeshQuality> EvaluateMesh(const ShellMesh& mesh, const Brep* geometry,
-                                         const Thresholds& thresholds, int histogram_bins) {
-  RETURN_IF_ERROR(CheckMeshElements(mesh));
-  std::vector<Vec3> normals;
-  if (geometry != nullptr) {
-    ASSIGN_OR_RETURN(normals, ComputeReferenceNormals(mesh, *geometry));
-  }
+namespace {
+
+// `normals`: #E reference normals when `with_geometry`, else unused (DefaultReferenceNormal).
+MeshQuality Evaluate(const ShellMesh& mesh, bool with_geometry, std::span<const Vec3> normals,
+                     const Thresholds& thresholds, int histogram_bins) {
   const int32_t num_elements = mesh.NumElements();
   MeshQuality out;
   out.elements.resize(num_elements);
@@ -126,14 +125,39 @@ absl::StatusOr<MeshQuality> EvaluateMesh(const ShellMesh& mesh, const Brep* geom
     std::array<Vec3, 4> p;
     for (int k = 0; k < corners; ++k) p[k] = mesh.xyz[nodes[k]];
     const Corners c(p.data(), corners);
-    const Vec3 n_ref = geometry != nullptr ? normals[e] : DefaultReferenceNormal(c);
+    const Vec3 n_ref = with_geometry ? normals[e] : DefaultReferenceNormal(c);
     out.elements[e] = EvaluateElement(c, n_ref);
   });
   std::vector<bool> is_quad(num_elements);
   for (int32_t e = 0; e < num_elements; ++e) is_quad[e] = mesh.IsQuad(e);
   out.report = SummariseElements(out.elements, is_quad, thresholds, histogram_bins,
-                                 geometry != nullptr);
+                                 with_geometry);
   return out;
+}
+
+}  // namespace
+
+absl::StatusOr<MeshQuality> EvaluateMesh(const ShellMesh& mesh, const Brep* geometry,
+                                         const Thresholds& thresholds, int histogram_bins) {
+  RETURN_IF_ERROR(CheckMeshElements(mesh));
+  std::vector<Vec3> normals;
+  if (geometry != nullptr) {
+    ASSIGN_OR_RETURN(normals, ComputeReferenceNormals(mesh, *geometry));
+  }
+  return Evaluate(mesh, geometry != nullptr, normals, thresholds, histogram_bins);
+}
+
+absl::StatusOr<MeshQuality> EvaluateMeshWithNormals(const ShellMesh& mesh,
+                                                    std::span<const Vec3> reference_normals,
+                                                    const Thresholds& thresholds,
+                                                    int histogram_bins) {
+  RETURN_IF_ERROR(CheckMeshElements(mesh));
+  if (reference_normals.size() != static_cast<size_t>(mesh.NumElements())) {
+    return absl::InvalidArgumentError(absl::StrFormat(
+        "quality: %d reference normals for %d elements", reference_normals.size(),
+        mesh.NumElements()));
+  }
+  return Evaluate(mesh, true, reference_normals, thresholds, histogram_bins);
 }
 
 }  // namespace shellsmooth::quality

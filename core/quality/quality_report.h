@@ -7,6 +7,7 @@
 
 #include <array>
 #include <optional>
+#include <span>
 #include <vector>
 
 #include "absl/status/statusor.h"
@@ -78,6 +79,15 @@ struct MeshQuality {
 };
 absl::StatusOr<MeshQuality> EvaluateMesh(const ShellMesh& mesh, const Brep* geometry,
                                          const Thresholds& thresholds, int histogram_bins = 10);
+
+// As EvaluateMesh with a geometry, with its reference normals already computed
+// (`reference_normals`: #E unit vectors, ComputeReferenceNormals of this mesh and geometry), so a
+// caller that needs the normals anyway does not compute them twice. Errors as EvaluateMesh, and
+// InvalidArgument when the count of normals is not #E.
+absl::StatusOr<MeshQuality> EvaluateMeshWithNormals(const ShellMesh& mesh,
+                                                    std::span<const Vec3> reference_normals,
+                                                    const Thresholds& thresholds,
+                                                    int histogram_bins = 10);
 
 // The report of already evaluated elements (`is_quad` per element, same length; missing
 // entries count as triangles). Used by EvaluateMesh; `with_inverted` fills

@@ -259,13 +259,14 @@ Vec3 FacetGrid::ReferenceNormal(const Vec3& centre, double radius) const {
   return closest >= 0 ? Normalised(weighted_normal_[closest]) : Vec3::Zero();
 }
 
-absl::StatusOr<std::vector<Vec3>> ComputeReferenceNormals(const ShellMesh& mesh,
-                                                          const Brep& geometry) {
+absl::StatusOr<ReferenceNormalIndex> ReferenceNormalIndex::Build(const ShellMesh& mesh,
+                                                                  const Brep& geometry) {
   RETURN_IF_ERROR(CheckMeshElements(mesh));
   const int32_t num_elements = mesh.NumElements();
   const int num_faces = static_cast<int>(geometry.faces.size());
-  std::vector<int> face_of(num_elements);
-  std::vector<ElementBall> balls(num_elements);
+  ReferenceNormalIndex index;
+  index.geometry_ = &geometry;
+  index.face_of_.resize(num_elements);
   std::vector<double> radius_sum(num_faces, 0.0);
   std::vector<int32_t> first_element(num_faces, -1), count(num_faces, 0);
   for (int32_t e = 0; e < num_elements; ++e) {
@@ -278,9 +279,8 @@ absl::StatusOr<std::vector<Vec3>> ComputeReferenceNormals(const ShellMesh& mesh,
           absl::StrFormat("element %d: face tag %d is not a face of the geometry",
                           mesh.element_tags[e], mesh.element_face[e]));
     }
-    face_of[e] = face;
-    balls[e] = ElementBallOf(Corners(p.data(), corners));
-    radius_sum[face] += balls[e].radius;
+    index.face_of_[e] = face;
+    radius_sum[face] += ElementBallOf(Corners(p.data(), corners)).radius;
     if (first_element[face] < 0) first_element[face] = e;
     ++count[face];
   }
@@ -289,13 +289,13 @@ absl::StatusOr<std::vector<Vec3>> ComputeReferenceNormals(const ShellMesh& mesh,
   for (int f = 0; f < num_faces; ++f) {
     if (count[f] > 0) used.push_back(f);
   }
-  std::vector<std::optional<FacetGrid>> grids(num_faces);
+  index.grids_.resize(num_faces);
   std::vector<absl::Status> errors(used.size());
   internal::ParallelFor(static_cast<int64_t>(used.size()), 1, [&](int64_t i) {
     const int f = used[i];
     absl::StatusOr<FacetGrid> grid = FacetGrid::Build(geometry, f, radius_sum[f] / count[f]);
     if (grid.ok()) {
-      grids[f].emplace(*std::move(grid));
+      index.grids_[f].emplace(*std::move(grid));
     } else {
       errors[i] = grid.status();
     }
@@ -307,12 +307,39 @@ absl::StatusOr<std::vector<Vec3>> ComputeReferenceNormals(const ShellMesh& mesh,
                           errors[i].message()));
     }
   }
+  return index;
+}
 
+absl::StatusOr<std::vector<Vec3>> ReferenceNormalIndex::Compute(const ShellMesh& mesh) const {
+  RETURN_IF_ERROR(CheckMeshElements(mesh));
+  const int32_t num_elements = mesh.NumElements();
+  if (static_cast<size_t>(num_elements) != face_of_.size()) {
+    return absl::InvalidArgumentError(
+        absl::StrFormat("reference normals: the index was built for %d elements, the mesh has %d",
+                        face_of_.size(), num_elements));
+  }
+  for (int32_t e = 0; e < num_elements; ++e) {
+    if (geometry_->FaceIndex(mesh.element_face[e]) != face_of_[e]) {
+      return absl::InvalidArgumentError(absl::StrFormat(
+          "element %d: face tag %d differs from the mesh the reference-normal index was built for",
+          mesh.element_tags[e], mesh.element_face[e]));
+    }
+  }
   std::vector<Vec3> normals(num_elements);
   internal::ParallelFor(num_elements, 1024, [&](int64_t e) {
-    normals[e] = grids[face_of[e]]->ReferenceNormal(balls[e].centre, balls[e].radius);
+    const int corners = mesh.NumCorners(static_cast<int32_t>(e));
+    std::array<Vec3, 4> p;
+    for (int k = 0; k < corners; ++k) p[k] = mesh.xyz[mesh.element_nodes[e][k]];
+    const ElementBall ball = ElementBallOf(Corners(p.data(), corners));
+    normals[e] = grids_[face_of_[e]]->ReferenceNormal(ball.centre, ball.radius);
   });
   return normals;
+}
+
+absl::StatusOr<std::vector<Vec3>> ComputeReferenceNormals(const ShellMesh& mesh,
+                                                          const Brep& geometry) {
+  ASSIGN_OR_RETURN(ReferenceNormalIndex index, ReferenceNormalIndex::Build(mesh, geometry));
+  return index.Compute(mesh);
 }
 
 }  // namespace shellsmooth::quality

@@ -21,6 +21,7 @@
 
 #include <array>
 #include <cstdint>
+#include <optional>
 #include <utility>
 #include <vector>
 
@@ -86,6 +87,27 @@ class FacetGrid {
 
 // Squared distance from p to the triangle (a, b, c) (to its closest vertex when degenerate).
 double PointTriangleDistanceSquared(const Vec3& p, const Vec3& a, const Vec3& b, const Vec3& c);
+
+// The facet grids of the faces a mesh uses, built once and queried for any positions of that
+// mesh (the grid cell size only affects speed and the order of the normal sum, i.e. the last
+// bits of a normal): a smoother that needs the
+// normals of its input and of its output builds the grids once. Holds a pointer to the
+// geometry, which must outlive it.
+class ReferenceNormalIndex {
+ public:
+  // Errors as ComputeReferenceNormals.
+  static absl::StatusOr<ReferenceNormalIndex> Build(const ShellMesh& mesh, const Brep& geometry);
+
+  // n_ref of every element of `mesh`, which must have the elements (count, faces) of the mesh
+  // given to Build; positions may differ. Errors (InvalidArgument): another element count or
+  // face, a node index out of range.
+  absl::StatusOr<std::vector<Vec3>> Compute(const ShellMesh& mesh) const;
+
+ private:
+  const Brep* geometry_ = nullptr;
+  std::vector<int> face_of_;                   // per element: face index
+  std::vector<std::optional<FacetGrid>> grids_;  // per face; empty for unused faces
+};
 
 // n_ref of every element of `mesh` (#E unit vectors) from `geometry`.
 // Errors (InvalidArgument): an element whose face tag is not a face of the geometry ("element

@@ -123,6 +123,15 @@ absl::StatusOr<EdgeSmoother> EdgeSmoother::Create(std::vector<EdgeChain> chains,
     return absl::InvalidArgumentError(absl::StrCat(
         "edge smoothing: min_edge_length must be finite and >= 0, got ", options.min_edge_length));
   }
+  if (!(options.gauss_seidel_relaxation > 0.0 && options.gauss_seidel_relaxation < 2.0)) {
+    return absl::InvalidArgumentError(
+        absl::StrCat("edge smoothing: gauss_seidel_relaxation must be in (0, 2), got ",
+                     options.gauss_seidel_relaxation));
+  }
+  if (!(options.face_follow >= 0.0 && options.face_follow < 1.0)) {
+    return absl::InvalidArgumentError(absl::StrCat(
+        "edge smoothing: face_follow must be in [0, 1), got ", options.face_follow));
+  }
   if (options.max_step_halvings < 0 || options.max_step_halvings > 60) {
     return absl::InvalidArgumentError(absl::StrCat(
         "edge smoothing: max_step_halvings must be in [0, 60], got ", options.max_step_halvings));
@@ -273,6 +282,9 @@ absl::StatusOr<EdgeSmoother> EdgeSmoother::Create(std::vector<EdgeChain> chains,
         }
         smoother.nbr_node_.push_back(j);
         smoother.nbr_alpha_.push_back(alpha);
+        smoother.nbr_diag_.push_back(occurrences[static_cast<size_t>(j)] > 0
+                                         ? alpha
+                                         : (1.0 - opt.face_follow) * alpha);
       }
       smoother.nbr_offset_.push_back(static_cast<int32_t>(smoother.nbr_node_.size()));
     }
@@ -440,14 +452,16 @@ absl::StatusOr<EdgeSmoothResult> EdgeSmoother::Smooth(std::span<const Vec3> xyz,
         const Vec3& x0 = xyz[node];
         const Vec3& t = tangent[si];
         double sum_alpha = 0.0;
+        double sum_diag = 0.0;
         double num = 0.0;
         for (int32_t k = nbr_offset_[si]; k < nbr_offset_[si + 1]; ++k) {
           const double alpha = nbr_alpha_[static_cast<size_t>(k)];
           sum_alpha += alpha;
+          sum_diag += nbr_diag_[static_cast<size_t>(k)];
           num += alpha * t.dot(work[static_cast<size_t>(nbr_node_[static_cast<size_t>(k)])] - x0);
         }
-        const double step_s = num / (sum_alpha * (1.0 + opt.beta));
-        const Vec3 step = x0 + step_s * t - work[node];
+        const double step_s = num / (sum_diag + opt.beta * sum_alpha);
+        const Vec3 step = opt.gauss_seidel_relaxation * (x0 + step_s * t - work[node]);
         if (step.squaredNorm() == 0.0) continue;
         double factor = 1.0;
         bool accepted = !checks || acceptable(si, work[node] + step, std::span<const Vec3>(work));
@@ -525,12 +539,14 @@ absl::StatusOr<EdgeSmoothResult> EdgeSmoother::Smooth(std::span<const Vec3> xyz,
       const Vec3& x0 = xyz[static_cast<size_t>(slot_node_[si])];
       const Vec3& t = tangent[si];
       double sum_alpha = 0.0;
+      double sum_diag = 0.0;
       double b = 0.0;
       int32_t e = cache.row_nbr_begin[static_cast<size_t>(r)];
       for (int32_t k = nbr_offset_[si]; k < nbr_offset_[si + 1]; ++k, ++e) {
         const size_t j = static_cast<size_t>(nbr_node_[static_cast<size_t>(k)]);
         const double alpha = nbr_alpha_[static_cast<size_t>(k)];
         sum_alpha += alpha;
+        sum_diag += nbr_diag_[static_cast<size_t>(k)];
         b += alpha * t.dot(xyz[j] - x0);
         const int32_t entry = cache.nbr_entry[static_cast<size_t>(e)];
         if (entry >= 0) {
@@ -539,7 +555,7 @@ absl::StatusOr<EdgeSmoothResult> EdgeSmoother::Smooth(std::span<const Vec3> xyz,
               alpha * t.dot(tangent[static_cast<size_t>(free_slots[static_cast<size_t>(u)])]);
         }
       }
-      values[cache.diag_entry[static_cast<size_t>(r)]] += sum_alpha * (1.0 + opt.beta);
+      values[cache.diag_entry[static_cast<size_t>(r)]] += sum_diag + opt.beta * sum_alpha;
       rhs[r] = b;
     }
     stats.nonzeros = matrix.nonZeros();

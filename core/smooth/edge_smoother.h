@@ -117,8 +117,21 @@ struct EdgeSmoothOptions {
   EdgeNeighbours neighbours = EdgeNeighbours::kAllElementEdges;
   // α weights.
   EdgeWeights weights = EdgeWeights::kInverseInitialLengthSquared;
+  // Anticipated following γ ∈ [0, 1) of the neighbours that are on no chain (face nodes): the
+  // driver's next face stage moves them along with the edge nodes, which makes the plain outer
+  // iteration (edge stage with face nodes held, then face stage with edge nodes held) a block
+  // Gauss–Seidel that converges slowly on long curves (every curve mode is damped by the face
+  // nodes "holding" it: measured ≈ 0.88 per iteration on casting_ribs_large). With γ the
+  // Laplacian term of such a neighbour j becomes α (x_j0 + γ (x_i − x_i0) − x_i): its diagonal
+  // weight is (1 − γ)α while the right-hand side t·α(x_j0 − x_i0) is unchanged, so the outer
+  // fixed point (no node moves: Σ_j α_ij t_i·(x_j − x_i) = 0) is exactly that of γ = 0 — only
+  // the speed of reaching it changes. β_i keeps using the full Σ_j α_ij.
+  double face_follow = 0.0;
   // Local scheme: Gauss–Seidel sweeps per call (x_i0 and t_i stay those of the call start).
   int gauss_seidel_sweeps = 1;
+  // Local scheme: over-relaxation ω ∈ (0, 2) of each Gauss–Seidel move, x ← x + ω (x_gs − x)
+  // (SOR; the fixed point is unchanged).
+  double gauss_seidel_relaxation = 1.0;
   // Local scheme: stop sweeping early when no node moved more than this × its shortest
   // neighbour distance in a sweep (0 = always run gauss_seidel_sweeps).
   double gauss_seidel_rel_tolerance = 0.0;
@@ -241,6 +254,7 @@ class EdgeSmoother {
   std::vector<int32_t> nbr_offset_;
   std::vector<int32_t> nbr_node_;
   std::vector<double> nbr_alpha_;
+  std::vector<double> nbr_diag_;  // α, or (1 − face_follow)·α for a neighbour on no chain
   // Element-edge adjacency (copied), empty when not given.
   std::vector<int32_t> adj_offset_;
   std::vector<int32_t> adj_index_;

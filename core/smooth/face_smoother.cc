@@ -9,7 +9,7 @@
 #include <Eigen/Dense>
 #include <Eigen/IterativeLinearSolvers>
 #include <Eigen/Sparse>
-#include <Eigen/SuperLUSupport>
+#include <Eigen/SparseLU>
 
 #include "absl/status/status.h"
 #include "absl/strings/str_format.h"
@@ -287,21 +287,30 @@ absl::StatusOr<Prepared> Prepare(const FacePatch& patch, const FaceSmoothOptions
   return p;
 }
 
+// Largest matrix the LU fallback of a non-converged BiCGSTAB solve factorises.
+constexpr int64_t kMaxFallbackNonzeros = 4'000'000;
+
+enum class IterativeOutcome : uint8_t { kConverged, kNotConverged, kFailed };
+
 // Solves A X = B column by column with Jacobi-preconditioned BiCGSTAB started from `guess`
-// (the current positions, so the Picard correction is all that must be resolved). A
-// non-converged iterate is still returned: validity backtracking keeps the mesh valid.
-bool SolveIterative(const Eigen::SparseMatrix<double>& a, const Eigen::MatrixXd& rhs,
-                    const Eigen::MatrixXd& guess, double tolerance, int max_iterations,
-                    Eigen::MatrixXd& sol) {
-  if (a.outerIndexPtr() == nullptr || a.rows() == 0) return false;
+// (the current positions, so the Picard correction is all that must be resolved). On
+// kNotConverged `sol` holds the last iterate.
+IterativeOutcome SolveIterative(const Eigen::SparseMatrix<double>& a, const Eigen::MatrixXd& rhs,
+                                const Eigen::MatrixXd& guess, double tolerance,
+                                int max_iterations, Eigen::MatrixXd& sol) {
+  if (a.outerIndexPtr() == nullptr || a.rows() == 0) return IterativeOutcome::kFailed;
   Eigen::BiCGSTAB<Eigen::SparseMatrix<double>, Eigen::DiagonalPreconditioner<double>> it;
   it.setTolerance(tolerance);
   it.setMaxIterations(max_iterations);
   it.compute(a);
-  if (it.info() != Eigen::Success) return false;
+  if (it.info() != Eigen::Success) return IterativeOutcome::kFailed;
   sol.resize(rhs.rows(), rhs.cols());
-  for (int c = 0; c < rhs.cols(); ++c) sol.col(c) = it.solveWithGuess(rhs.col(c), guess.col(c));
-  return true;
+  bool converged = true;
+  for (int c = 0; c < rhs.cols(); ++c) {
+    sol.col(c) = it.solveWithGuess(rhs.col(c), guess.col(c));
+    converged = converged && it.info() == Eigen::Success;
+  }
+  return converged ? IterativeOutcome::kConverged : IterativeOutcome::kNotConverged;
 }
 
 // The smoothing state shared by both schemes.
@@ -350,6 +359,11 @@ class FaceSmoothRun {
   std::vector<Mat2> blocks_;       // scratch: B_m of the current node
   std::vector<uint32_t> stamp_;    // scratch de-duplication marks (elements)
   std::vector<uint32_t> node_stamp_;
+  // Global scheme, direct solver: sparse LU whose column ordering and symbolic analysis are
+  // computed in the first solve of the call and reused (the stencils, hence the sparsity
+  // pattern, do not change within a call; only values are refactorised).
+  Eigen::SparseLU<Eigen::SparseMatrix<double>, Eigen::COLAMDOrdering<int>> lu_;
+  bool lu_analysed_ = false;
   uint32_t stamp_value_ = 0;
 };
 
@@ -434,7 +448,8 @@ bool FaceSmoothRun::SolveGlobal(FaceSmoothResult& r, double& max_move, double& m
       if (coupled) {
         for (int rr = 0; rr < 2; ++rr) {
           for (int cc = 0; cc < 2; ++cc) {
-            if (b(rr, cc) != 0.0) triplets.emplace_back(2 * s + rr, 2 * col_slot + cc, b(rr, cc));
+            // Zeros are kept: the pattern must be the same in every Picard iteration.
+            triplets.emplace_back(2 * s + rr, 2 * col_slot + cc, b(rr, cc));
           }
         }
       } else {
@@ -463,15 +478,26 @@ bool FaceSmoothRun::SolveGlobal(FaceSmoothResult& r, double& max_move, double& m
   a.setFromTriplets(triplets.begin(), triplets.end());
   a.makeCompressed();
   Eigen::MatrixXd sol;
+  auto solve_direct = [&]() {
+    if (!lu_analysed_) {
+      lu_.analyzePattern(a);
+      lu_analysed_ = true;
+    }
+    lu_.factorize(a);
+    if (lu_.info() != Eigen::Success) return false;
+    sol = lu_.solve(rhs);
+    return lu_.info() == Eigen::Success;
+  };
   if (a.nonZeros() <= o_.direct_solver_max_nonzeros) {
-    Eigen::SuperLU<Eigen::SparseMatrix<double>> lu;
-    lu.compute(a);
-    if (lu.info() != Eigen::Success) return false;
-    sol = lu.solve(rhs);
-    if (lu.info() != Eigen::Success) return false;
+    if (!solve_direct()) return false;
   } else {
-    if (!SolveIterative(a, rhs, guess, o_.iterative_tolerance, o_.iterative_max_iterations,
-                        sol)) {
+    const IterativeOutcome outcome = SolveIterative(a, rhs, guess, o_.iterative_tolerance,
+                                                    o_.iterative_max_iterations, sol);
+    if (outcome == IterativeOutcome::kFailed) return false;
+    // Not converged: the LU when affordable, else the last iterate (validity backtracking
+    // below still keeps every element valid).
+    if (outcome == IterativeOutcome::kNotConverged && a.nonZeros() <= kMaxFallbackNonzeros &&
+        !solve_direct()) {
       return false;
     }
   }

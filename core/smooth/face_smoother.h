@@ -67,8 +67,20 @@ struct FaceSmoothOptions {
   double free_distance = 0.0;       // > 0: also within this edge-path distance of a fixed node
   int max_step_halvings = 4;        // local: halvings before a move is refused; global: before
                                     // a node is restored to its previous position
-  int64_t direct_solver_max_nonzeros = 1'000'000;  // SuperLU up to this nnz, else BiCGSTAB
-  double iterative_tolerance = 1e-10;  // BiCGSTAB relative residual
+  // Global scheme's linear solver: sparse LU (Eigen SparseLU, COLAMD ordering and symbolic
+  // analysis kept over the call's Picard iterations) when the matrix has at most this many
+  // non-zeros, else Jacobi-preconditioned BiCGSTAB started from the current positions; a
+  // BiCGSTAB solve that does not reach the tolerance falls back to the LU (up to
+  // kMaxFallbackNonzeros = 4·10⁶). Default 0: BiCGSTAB always — measured on casting_ribs_large
+  // (929 faces, 32k free nodes, `shellsmooth smooth --scheme global`, 10 iterations): the whole
+  // run took 3.05 s CPU with BiCGSTAB against 4.3 s with the LU and 5.0 s with a fresh SuperLU
+  // per solve (COLAMD and workspace allocation dominate these small systems), with the same
+  // distortion statistics to 6 digits (the Picard correction per solve is small, so the warm
+  // start needs few BiCGSTAB iterations). The tolerance 1e-11 (against 1e-7: no measurable
+  // cost) keeps the result of a model scaled by 1000 within 1e-9 of the unscaled one (at 1e-7
+  // it differed by 1.5e-7 of the diagonal on linkrods_fillets).
+  int64_t direct_solver_max_nonzeros = 0;
+  double iterative_tolerance = 1e-11;  // BiCGSTAB relative residual
   int iterative_max_iterations = 2000; // BiCGSTAB iteration cap
 };
 

@@ -108,8 +108,15 @@ bool Valid3d(const ShellMesh& mesh, int32_t e, std::span<const Vec3> xyz,
   std::array<Vec3, 4> p;
   const int k = GatherCorners(mesh, e, xyz, -1, Vec3::Zero(), p);
   const quality::Corners corners(p.data(), static_cast<size_t>(k));
-  if (quality::IsInverted(corners, normals[e])) return false;
-  return floor.empty() || quality::Distortion(corners, normals[e]) >= floor[e];
+  const quality::InversionAndDistortion q = quality::InvertedAndDistortion(corners, normals[e]);
+  return !q.inverted && (floor.empty() || q.distortion >= floor[e]);
+}
+
+// Shortest edge of the element with corners p[0..k).
+double ShortestEdge(const std::array<Vec3, 4>& p, int k) {
+  double shortest = std::numeric_limits<double>::infinity();
+  for (int c = 0; c < k; ++c) shortest = std::min(shortest, (p[(c + 1) % k] - p[c]).squaredNorm());
+  return std::sqrt(shortest);
 }
 
 double CrossUv(const Vec2& a, const Vec2& b) { return a.x() * b.y() - a.y() * b.x(); }
@@ -214,6 +221,12 @@ class Driver {
   // Per element: its distortion may not drop below min(input distortion, input minimum over
   // the protected elements), so the mesh's minimum distortion never decreases.
   std::vector<double> floor_;
+  // Per element: its shortest edge may not drop below this (GlobalSmoothOptions::min_edge_ratio
+  // × its input shortest edge, or min_edge_length where that is larger and the input allowed it).
+  std::vector<double> edge_floor_;
+  bool LongEnough(int32_t e, const std::array<Vec3, 4>& p, int k) const {
+    return ShortestEdge(p, k) >= edge_floor_[e];
+  }
   std::vector<uint8_t> locked_;     // node never moved by the edge stage
   std::vector<int32_t> chain_curve_;  // chain → curve index
   std::optional<EdgeSmoother> edge_;
@@ -252,6 +265,12 @@ absl::Status Driver::Setup() {
   // not drop below its input value either.
   for (int32_t e = 0; e < ne; ++e) {
     if (protected_[e]) floor_[e] = std::min(floor_[e], global_min);
+  }
+  edge_floor_.assign(static_cast<size_t>(ne), 0.0);
+  for (int32_t e = 0; e < ne; ++e) {
+    const double input = topo_.elem_min_edge[e];
+    edge_floor_[e] = std::max(options_.min_edge_ratio * input,
+                              std::min(options_.min_edge_length, input));
   }
   const auto& locs = binding_.locations();
   locked_.assign(static_cast<size_t>(n), 1);
@@ -323,9 +342,13 @@ absl::Status Driver::Setup() {
   eo.theta_max_deg = options_.theta_max_deg;
   eo.neighbours = EdgeNeighbours::kAllElementEdges;
   eo.weights = options_.edge_weights;
+  eo.face_follow = options_.edge_face_follow;
   // Gauss–Seidel: sweep to (near) the fixed point of the call, like the global solve.
   eo.gauss_seidel_sweeps = 50;
   eo.gauss_seidel_rel_tolerance = 1e-4;
+  // SOR: measured on casting_ribs_large, sweeps per call ~30–50 → ~20 at ω = 1.5 (same
+  // distortion statistics to 3 digits); ω = 1.8 oscillates (50 sweeps every call).
+  eo.gauss_seidel_relaxation = 1.5;
   eo.min_edge_length = options_.min_edge_length;
   eo.direct_solver = EdgeDirectSolver::kSimplicialLdlt;
   eo.validity = [this](int32_t node, const Vec3& candidate, std::span<const Vec3> xyz) {
@@ -334,8 +357,9 @@ absl::Status Driver::Setup() {
       std::array<Vec3, 4> p;
       const int nc = GatherCorners(mesh_, e, xyz, node, candidate, p);
       const quality::Corners corners(p.data(), static_cast<size_t>(nc));
-      if ((protected_[e] && quality::IsInverted(corners, normals_[e])) ||
-          quality::Distortion(corners, normals_[e]) < floor_[e]) {
+      const quality::InversionAndDistortion q =
+          quality::InvertedAndDistortion(corners, normals_[e]);
+      if ((protected_[e] && q.inverted) || q.distortion < floor_[e] || !LongEnough(e, p, nc)) {
         return false;
       }
     }
@@ -375,6 +399,8 @@ double Driver::PairDelta(const OrderPair& p) const {
 int Driver::Repair(std::vector<int32_t> moved) {
   int restored = 0;
   std::vector<uint8_t> flag(static_cast<size_t>(mesh_.NumNodes()), 0);
+  // Element de-duplication per pass: an element with several moved nodes is checked once.
+  std::vector<int32_t> checked_in(static_cast<size_t>(mesh_.NumElements()), -1);
   for (int pass = 0; pass < 1000 && !moved.empty(); ++pass) {
     std::vector<int32_t> bad;
     auto flag_moved = [&](int32_t v) {
@@ -387,12 +413,16 @@ int Driver::Repair(std::vector<int32_t> moved) {
     for (int32_t v : moved) {
       for (int32_t k = topo_.ne_off[v]; k < topo_.ne_off[v + 1]; ++k) {
         const int32_t e = topo_.ne_idx[k];
-        if (protected_[e] ? Valid3d(mesh_, e, mesh_.xyz, normals_, floor_) &&
-                                ValidUv(binding_, topo_, e)
-                          : DistortionOf(e) >= floor_[e]) {
+        if (checked_in[e] == pass) continue;
+        checked_in[e] = pass;
+        std::array<Vec3, 4> p;
+        const int nc = GatherCorners(mesh_, e, mesh_.xyz, -1, Vec3::Zero(), p);
+        if (LongEnough(e, p, nc) &&
+            (protected_[e] ? Valid3d(mesh_, e, mesh_.xyz, normals_, floor_) &&
+                                 ValidUv(binding_, topo_, e)
+                           : DistortionOf(e) >= floor_[e])) {
           continue;
         }
-        const int nc = mesh_.NumCorners(e);
         for (int c = 0; c < nc; ++c) flag_moved(mesh_.element_nodes[e][c]);
       }
       for (int32_t k = np_off_[v]; k < np_off_[v + 1]; ++k) {
@@ -516,28 +546,30 @@ void Driver::FaceStage(const std::vector<uint8_t>& active_faces, std::vector<dou
       return Vec3(q.bary[0] * geometry_.brep.points[t[0]] + q.bary[1] * geometry_.brep.points[t[1]] +
                   q.bary[2] * geometry_.brep.points[t[2]]);
     };
+    // 3D point of every patch node at the uv it had when last mapped (a trial move re-maps only
+    // the moved node; its neighbours come from here).
+    std::vector<Vec2> mapped_uv = uv0;
+    std::vector<Vec3> mapped_xyz(nv);
+    std::vector<UvPoint> mapped_where(nv);
+    for (size_t v = 0; v < nv; ++v) mapped_xyz[v] = mesh_.xyz[P.nodes[v].node];
+    auto point_of = [&](size_t v) -> const Vec3& {
+      if (!P.fixed[v] && fp.uv[v] != mapped_uv[v]) {
+        mapped_xyz[v] = map_to_3d(v, fp.uv[v], &mapped_where[v]);
+        mapped_uv[v] = fp.uv[v];
+      }
+      return mapped_xyz[v];
+    };
     ElementValidityFn validity = [&](int32_t k) {
       const int32_t e = P.elements[k];
       const auto& c = P.corners[k];
       const int nc = c[3] >= 0 ? 4 : 3;
       std::array<Vec3, 4> p;
-      for (int j = 0; j < nc; ++j) {
-        const size_t v = static_cast<size_t>(c[j]);
-        p[j] = (P.fixed[v] || fp.uv[v] == uv0[v]) ? mesh_.xyz[P.nodes[v].node]
-                                                  : map_to_3d(v, fp.uv[v], nullptr);
-      }
+      for (int j = 0; j < nc; ++j) p[j] = point_of(static_cast<size_t>(c[j]));
       if (P.reversed[k]) std::swap(p[1], p[nc == 4 ? 3 : 2]);  // back to mesh order
       const quality::Corners corners(p.data(), static_cast<size_t>(nc));
-      if ((protected_[e] && quality::IsInverted(corners, normals_[e])) ||
-          quality::Distortion(corners, normals_[e]) < floor_[e]) {
-        return false;
-      }
-      if (options_.min_edge_length > 0.0 &&
-          quality::MinEdgeLength(corners) <
-              std::min(options_.min_edge_length, topo_.elem_min_edge[e])) {
-        return false;
-      }
-      return true;
+      const quality::InversionAndDistortion q =
+          quality::InvertedAndDistortion(corners, normals_[e]);
+      return !((protected_[e] && q.inverted) || q.distortion < floor_[e] || !LongEnough(e, p, nc));
     };
     auto r = SmoothFace(fp, fo, validity, cancel_);
     if (!r.ok()) {
@@ -555,8 +587,8 @@ void Driver::FaceStage(const std::vector<uint8_t>& active_faces, std::vector<dou
     for (size_t v = 0; v < nv; ++v) {
       if (P.fixed[v] || fp.uv[v] == uv0[v]) continue;
       const int32_t node = P.nodes[v].node;
-      UvPoint q;
-      const Vec3 x = map_to_3d(v, fp.uv[v], &q);
+      const Vec3 x = point_of(v);
+      const UvPoint& q = mapped_where[v];  // point_of mapped fp.uv[v] != uv0[v] at least once
       NodeLocation& loc = locs[node];
       loc.facet = q.facet;
       loc.bary = q.bary;

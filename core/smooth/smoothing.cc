@@ -43,9 +43,11 @@ absl::StatusOr<SmoothResult> SmoothMesh(const ShellMesh& mesh,
   ShellMesh& work = result.mesh;
   auto binding = MeshBinding::Bind(work, geometry);
   if (!binding.ok()) return binding.status();
-  auto normals = quality::ComputeReferenceNormals(work, geometry->brep);
+  auto normal_index = quality::ReferenceNormalIndex::Build(work, geometry->brep);
+  if (!normal_index.ok()) return normal_index.status();
+  auto normals = normal_index->Compute(work);
   if (!normals.ok()) return normals.status();
-  auto before = quality::EvaluateMesh(work, &geometry->brep, options.thresholds);
+  auto before = quality::EvaluateMeshWithNormals(work, *normals, options.thresholds);
   if (!before.ok()) return before.status();
   result.before = std::move(before->report);
   const std::vector<int32_t> invalid_before = InvalidElements(work, *binding, *normals);
@@ -85,12 +87,13 @@ absl::StatusOr<SmoothResult> SmoothMesh(const ShellMesh& mesh,
 
   // Valid in, valid out: undo every move of an element that is invalid now but was not on
   // input (the driver's repairs should leave none; this is the last line of defence).
+  absl::StatusOr<std::vector<Vec3>> normals_now;
   for (int pass = 0; pass < 100; ++pass) {
     // Both with the input's reference normals and with those of the output (the normal of an
-    // element near a feature depends on where the element is, and EvaluateMesh uses the
+    // element near a feature depends on where the element is, and the "after" report uses the
     // output's).
     std::vector<int32_t> invalid = InvalidElements(work, *binding, *normals);
-    auto normals_now = quality::ComputeReferenceNormals(work, geometry->brep);
+    normals_now = normal_index->Compute(work);
     if (!normals_now.ok()) return normals_now.status();
     for (int32_t e : InvalidElements(work, *binding, *normals_now)) invalid.push_back(e);
     std::sort(invalid.begin(), invalid.end());
@@ -111,7 +114,8 @@ absl::StatusOr<SmoothResult> SmoothMesh(const ShellMesh& mesh,
     }
   }
 
-  auto after = quality::EvaluateMesh(work, &geometry->brep, options.thresholds);
+  // normals_now are those of the final positions: the loop above ends without moving nodes.
+  auto after = quality::EvaluateMeshWithNormals(work, *normals_now, options.thresholds);
   if (!after.ok()) return after.status();
   result.after = std::move(after->report);
   result.iterations = std::move(stats->events);

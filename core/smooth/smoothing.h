@@ -45,12 +45,24 @@ struct GlobalSmoothOptions {
   int layers = 0;
   double distance = 0.0;
   bool hermite_lift = true;  // lift edge nodes onto the cubic Hermite curve at the end
-  // Refuse moves that make an element edge shorter than this (model units; 0 = off).
+  // Refuse moves that make an element's shortest edge shorter than this (model units; 0 = off;
+  // an element whose input edge is already shorter keeps at least its input length).
   double min_edge_length = 0.0;
+  // Refuse moves that make an element's shortest edge shorter than this fraction of its input
+  // shortest edge (scale free; 0 = off). Without it an edge of casting_ribs_large collapsed from
+  // 0.0053 to 8.9e-6 (two curve nodes sliding together) although no element inverted.
+  double min_edge_ratio = 0.1;
   // Edge-stage Laplacian weights (neighbours: all element-edge neighbours, face nodes fixed).
   // Default α = 1 (kUniform): measured on the shared cases it beats the paper's 1/ℓ0², which
   // keeps uneven spacing and does not converge in 10 iterations (see global_smoother.h).
   EdgeWeights edge_weights = EdgeWeights::kUniform;
+  // Edge stage: anticipated following γ ∈ [0, 1) of the face nodes (EdgeSmoothOptions::
+  // face_follow; same fixed point, faster outer iteration on long curves). Default 0, the
+  // paper's scheme. Measured with shellsmooth-bench at γ = 0.5: mean distortion after higher on
+  // every case (casting 0.7540 → 0.7562, sweep_channel 0.913 → 0.953), s_offset_strip converges
+  // in 9 iterations instead of > 10, but linkrods_fillets (local) and plate_hole_annuli (global)
+  // then need > 10 and casting_ribs_large converges in neither; γ = 0.75 diverges on casting.
+  double edge_face_follow = 0.0;
   // Face stage: Picard iterations of SmoothFace per outer iteration.
   int face_picard_iterations = 10;
 };

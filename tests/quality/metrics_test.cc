@@ -7,6 +7,7 @@
 
 #include <cmath>
 #include <numbers>
+#include <random>
 #include <string>
 #include <vector>
 
@@ -448,6 +449,33 @@ TEST(Inverted, QuadFlippedAgainstReference) {
   EXPECT_TRUE(IsInverted(C(concave), Default(concave)));
   EXPECT_LT(Distortion(C(concave), Default(concave)), 0.0);
   EXPECT_GT(MaxAngle(C(concave), Default(concave)), 180.0);
+}
+
+// The combined check equals the two separate functions on random, partly inverted and
+// degenerate elements, triangles and quads, under both normal orientations.
+TEST(InvertedAndDistortion, EqualsIsInvertedAndDistortion) {
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  int inverted = 0;
+  for (int trial = 0; trial < 4000; ++trial) {
+    const int n = trial % 2 == 0 ? 4 : 3;
+    std::vector<Vec3> p = {{0, 0, 0}, {1, 0, 0}, {1, 1, 0}, {0, 1, 0}};
+    p.resize(static_cast<size_t>(n));
+    for (Vec3& q : p) q += Vec3(u(rng), u(rng), 0.2 * u(rng));
+    if (trial % 7 == 0) p[1] = p[0];  // degenerate edge
+    const Vec3 n_ref = trial % 3 == 0 ? Vec3(0, 0, -1) : Vec3(0, 0, 1);
+    const Corners c(p.data(), p.size());
+    const InversionAndDistortion both = InvertedAndDistortion(c, n_ref);
+    ASSERT_EQ(both.inverted, IsInverted(c, n_ref)) << "trial " << trial;
+    ASSERT_EQ(both.distortion, Distortion(c, n_ref)) << "trial " << trial;
+    inverted += both.inverted ? 1 : 0;
+  }
+  EXPECT_GT(inverted, 500);  // the sample exercises both outcomes
+  EXPECT_LT(inverted, 3500);
+  const std::vector<Vec3> two = {{0, 0, 0}, {1, 0, 0}};  // outside the contract
+  const InversionAndDistortion none = InvertedAndDistortion(Corners(two.data(), 2), {0, 0, 1});
+  EXPECT_FALSE(none.inverted);
+  EXPECT_EQ(none.distortion, 0.0);
 }
 
 }  // namespace

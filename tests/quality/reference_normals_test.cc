@@ -243,5 +243,42 @@ TEST(ComputeReferenceNormals, FaceWithoutFacetsNamesElement) {
   EXPECT_THAT(normals.status().message(), HasSubstr("face 8"));
 }
 
+
+// The index built for one set of positions gives, for moved positions of the same mesh, exactly
+// what a fresh computation gives, to rounding (grid cell sizes only affect speed and the order of
+// the normal sum); a mesh with other
+// elements is refused.
+TEST(ReferenceNormalIndex, ReusedForMovedPositionsAndRefusesAnotherMesh) {
+  Brep brep;
+  AddFace(brep, 3, GridFacets(0, 0, 10, 40, [](double x, double y) {
+            return 0.3 * std::sin(x) + 0.2 * std::cos(1.3 * y);
+          }));
+  ShellMesh mesh;
+  for (int i = 0; i < 6; ++i) {
+    const double x = 1.0 + 1.3 * i;
+    AddElement(mesh, 100 + i, 3, {{x, 1, 0}, {x + 1, 1, 0}, {x + 1, 2, 0}, {x, 2, 0}});
+  }
+  absl::StatusOr<ReferenceNormalIndex> index = ReferenceNormalIndex::Build(mesh, brep);
+  ASSERT_TRUE(index.ok()) << index.status();
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<double> jitter(-0.4, 0.4);
+  for (Vec3& p : mesh.xyz) p += Vec3(jitter(rng), 2.0 * jitter(rng), 0.0);  // moved, grown
+  absl::StatusOr<std::vector<Vec3>> reused = index->Compute(mesh);
+  absl::StatusOr<std::vector<Vec3>> fresh = ComputeReferenceNormals(mesh, brep);
+  ASSERT_TRUE(reused.ok()) << reused.status();
+  ASSERT_TRUE(fresh.ok()) << fresh.status();
+  ASSERT_EQ(reused->size(), fresh->size());
+  for (size_t e = 0; e < fresh->size(); ++e) {
+    // Equal up to the summation order (the grid cell size decides the order facets are visited).
+    EXPECT_NEAR(((*reused)[e] - (*fresh)[e]).norm(), 0.0, 1e-14) << "element " << e;
+  }
+
+  ShellMesh other = mesh;
+  AddElement(other, 200, 3, {{1, 5, 0}, {2, 5, 0}, {2, 6, 0}});
+  absl::StatusOr<std::vector<Vec3>> refused = index->Compute(other);
+  ASSERT_FALSE(refused.ok());
+  EXPECT_THAT(refused.status().message(), HasSubstr("7"));
+}
+
 }  // namespace
 }  // namespace shellsmooth::quality

@@ -420,6 +420,73 @@ TEST(EdgeSmoother, GlobalEqualsConvergedGaussSeidel) {
   EXPECT_GT(max_move, 0.05);  // a real move, not a trivial agreement
 }
 
+// face_follow changes the step, not the fixed point: iterate plain calls (face nodes held, the
+// positions of one call feeding the next) to the fixed point; there a call with face_follow
+// moves nothing either, while from the start it takes larger steps at nodes with face
+// neighbours.
+TEST(EdgeSmoother, FaceFollowKeepsTheFixedPoint) {
+  for (EdgeSmoothScheme scheme :
+       {EdgeSmoothScheme::kGlobalSystem, EdgeSmoothScheme::kLocalGaussSeidel}) {
+    Ladder l = MakeLadder(12, 5);
+    EdgeSmoothOptions plain;
+    plain.scheme = scheme;
+    plain.gauss_seidel_sweeps = 100000;
+    plain.gauss_seidel_rel_tolerance = 1e-15;
+    plain.beta = 0.0;  // a fixed point of repeated calls needs no pull towards x0
+    EdgeSmoothOptions follow = plain;
+    follow.face_follow = 0.5;
+    auto first_plain = SmoothEdgeChains(l.chains, l.mesh.Csr(), l.mesh.xyz, plain);
+    auto first_follow = SmoothEdgeChains(l.chains, l.mesh.Csr(), l.mesh.xyz, follow);
+    ASSERT_TRUE(first_plain.ok() && first_follow.ok());
+    // Chain a (index 0) has face neighbours: its steps grow; at least one differs clearly.
+    double grown = 0.0;
+    for (size_t k = 1; k + 1 < l.chains[0].nodes.size(); ++k) {
+      const Vec3 x0 = l.mesh.xyz[static_cast<size_t>(l.chains[0].nodes[k])];
+      grown = std::max(grown, (first_follow->chains[0].xyz[k] - x0).norm() -
+                                  (first_plain->chains[0].xyz[k] - x0).norm());
+    }
+    EXPECT_GT(grown, 1e-3);
+    std::vector<Vec3> xyz = l.mesh.xyz;
+    double move = 1.0;
+    for (int it = 0; it < 2000 && move > 1e-13; ++it) {
+      auto r = SmoothEdgeChains(l.chains, l.mesh.Csr(), xyz, plain);
+      ASSERT_TRUE(r.ok()) << r.status();
+      move = MaxMove(*r);
+      for (size_t c = 0; c < l.chains.size(); ++c) {
+        for (size_t k = 0; k < l.chains[c].nodes.size(); ++k) {
+          xyz[static_cast<size_t>(l.chains[c].nodes[k])] = r->chains[c].xyz[k];
+        }
+      }
+    }
+    ASSERT_LE(move, 1e-13);
+    auto at_fixed_point = SmoothEdgeChains(l.chains, l.mesh.Csr(), xyz, follow);
+    ASSERT_TRUE(at_fixed_point.ok());
+    EXPECT_LT(MaxMove(*at_fixed_point), 1e-11);
+  }
+}
+
+// Over-relaxed Gauss–Seidel converges to the same positions as plain Gauss–Seidel, in fewer
+// sweeps.
+TEST(EdgeSmoother, GaussSeidelRelaxationSameResultFewerSweeps) {
+  Ladder l = MakeLadder(30, 3);
+  EdgeSmoothOptions opt;
+  opt.scheme = EdgeSmoothScheme::kLocalGaussSeidel;
+  opt.gauss_seidel_sweeps = 100000;
+  opt.gauss_seidel_rel_tolerance = 1e-14;
+  auto plain = SmoothEdgeChains(l.chains, l.mesh.Csr(), l.mesh.xyz, opt);
+  opt.gauss_seidel_relaxation = 1.5;
+  auto sor = SmoothEdgeChains(l.chains, l.mesh.Csr(), l.mesh.xyz, opt);
+  ASSERT_TRUE(plain.ok() && sor.ok());
+  for (size_t c = 0; c < l.chains.size(); ++c) {
+    for (size_t k = 0; k < l.chains[c].nodes.size(); ++k) {
+      EXPECT_LT((plain->chains[c].xyz[k] - sor->chains[c].xyz[k]).norm(), 1e-10);
+    }
+  }
+  EXPECT_LT(sor->stats.gauss_seidel_sweeps, plain->stats.gauss_seidel_sweeps);
+  opt.gauss_seidel_relaxation = 2.0;
+  EXPECT_FALSE(SmoothEdgeChains(l.chains, l.mesh.Csr(), l.mesh.xyz, opt).ok());
+}
+
 // Results do not change when the model is scaled by 1000 (and moved).
 TEST(EdgeSmoother, ScaleInvariance) {
   for (EdgeSmoothScheme scheme :

@@ -35,6 +35,7 @@ FaceSmoothOptions Converging(FaceSmoothScheme scheme, KnuppWeights w) {
   o.scheme = scheme;
   o.weights = w;
   o.tolerance = 1e-13;
+  o.iterative_tolerance = 1e-13;  // linear solves to round-off too (the default is 1e-11)
   o.picard_iterations = scheme == FaceSmoothScheme::kLocalGaussSeidel ? 5000 : 50;
   return o;
 }

@@ -4,6 +4,7 @@
 // Built twice: SHELLSMOOTH_SLOW_CASES selects only the large case (ctest label "slow").
 #include <algorithm>
 #include <cstdio>
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -105,6 +106,23 @@ TEST_P(GlobalSmoothingCase, ValidInValidOutAndImproved) {
   EXPECT_LE(*result->after.inverted, *result->before.inverted);
   if (*result->before.inverted == 0) {
     EXPECT_EQ(*result->after.inverted, 0);
+  }
+
+  // No element's shortest edge shrank below min_edge_ratio of its input shortest edge.
+  auto shortest_edge = [](const ShellMesh& m, int32_t e) {
+    double shortest = std::numeric_limits<double>::infinity();
+    const int k = m.NumCorners(e);
+    for (int c = 0; c < k; ++c) {
+      shortest = std::min(shortest, (m.xyz[m.element_nodes[e][(c + 1) % k]] -
+                                     m.xyz[m.element_nodes[e][c]]).norm());
+    }
+    return shortest;
+  };
+  for (int32_t e = 0; e < out.NumElements(); ++e) {
+    // The Hermite lift moves edge nodes by ≤ 0.5 % of their shortest edge after the checks.
+    ASSERT_GE(shortest_edge(out, e),
+              options.global.min_edge_ratio * shortest_edge(in.mesh, e) * (1.0 - 0.011))
+        << "element " << out.element_tags[e];
   }
 
   // Nodes on their entities.
