@@ -6,6 +6,8 @@
 #include <cmath>
 #include <numbers>
 #include <optional>
+#include <span>
+#include <vector>
 
 #include "Eigen/Geometry"
 #include "absl/strings/str_cat.h"
@@ -36,6 +38,11 @@ double MetricValue(Metric m, quality::Corners p, const Vec3& n_ref) {
 namespace {
 
 constexpr double kBarrier = 1e30;
+// Count objective: weight of one failing one-ring element, and of Σ b² (tie-breaker).
+constexpr double kCountWeight = 1e4;
+constexpr double kCountSumWeight = 1e-3;
+
+enum class Objective { kSum, kWorst, kCount };
 using Clock = std::chrono::steady_clock;
 
 double Seconds(Clock::time_point a, Clock::time_point b) {
@@ -157,6 +164,7 @@ class Smoother {
 
   void PrepareRing(int32_t node) {
     ring_state_.clear();
+    ring_failing_ = 0;
     for (int32_t i = ring_start_[node]; i < ring_start_[node + 1]; ++i) {
       const int32_t e = ring_[i];
       RingElement r;
@@ -178,6 +186,7 @@ class Smoother {
       r.target_passed = !Applies(options_.target.metric, r.nc) ||
                         options_.target.Holds(
                             MetricValue(options_.target.metric, p, normals_[e]));
+      ring_failing_ += !r.target_passed;
       ring_state_.push_back(r);
     }
   }
@@ -185,7 +194,8 @@ class Smoother {
   // Objective of the node at x (extreme barrier for a refused candidate).
   double Evaluate(const Vec3& x) {
     ++evaluations_;
-    double sum = 0.0, worst = 0.0;
+    double sum = 0.0, worst = 0.0, excess = 0.0;
+    int failing = 0;
     for (RingElement& r : ring_state_) {
       const Vec3 saved = r.c[r.corner];
       r.c[r.corner] = x;
@@ -199,15 +209,31 @@ class Smoother {
       }
       if (!refused && Applies(options_.target.metric, r.nc)) {
         const double v = MetricValue(options_.target.metric, p, n);
-        if (settings_.keep_passing && r.target_passed && !options_.target.Holds(v)) refused = true;
+        const bool holds = options_.target.Holds(v);
+        if (objective_ != Objective::kCount && settings_.keep_passing && r.target_passed &&
+            !holds) {
+          refused = true;
+        }
         const double b = Badness(options_.target, v, r.nc);
         sum += b * b;
         worst = std::max(worst, b);
+        if (!holds) {
+          ++failing;
+          excess += std::max(0.0, b - Badness(options_.target, options_.target.value, r.nc));
+        }
       }
       r.c[r.corner] = saved;
       if (refused) return kBarrier;
     }
-    return worst_mode_ ? worst : sum;
+    switch (objective_) {
+      case Objective::kSum: return sum;
+      case Objective::kWorst: return worst;
+      case Objective::kCount:
+        if (failing > ring_failing_) return kBarrier;
+        return kCountWeight * failing + std::min(excess, 0.5 * kCountWeight) +
+               kCountSumWeight * std::min(sum, 0.5 * kCountWeight / kCountSumWeight);
+    }
+    return sum;
   }
 
   double LocalSize() const {
@@ -439,7 +465,304 @@ class Smoother {
     return true;
   }
 
-  void set_worst_mode(bool w) { worst_mode_ = w; }
+  // ---- Joint moves (count objective): several free nodes optimised together. ----
+
+  // Search space of one node in a joint move: a face node moves in its tangent plane (uv, the
+  // projected one-ring as feasible region, then put back on its face); a curve node moves by
+  // arc length t along its curve polyline, strictly between its chain neighbours.
+  struct NodeSpace {
+    int32_t node = -1;
+    bool on_face = false;
+    const FaceLocator* face = nullptr;
+    const CurveLocator* curve = nullptr;
+    Vec3 p = Vec3::Zero(), e1 = Vec3::Zero(), e2 = Vec3::Zero();
+    optimise::SearchPolygon polygon;
+    double s0 = 0.0, sign = 1.0;  // curve: arc length of the node, direction prev → next
+    double gap_next = 0.0;        // curve: arc length from the node to its next chain node
+    std::array<double, 2> lo{0.0, 0.0}, hi{0.0, 0.0};
+    double h = 0.0;  // local size
+  };
+
+  // Builds the search space of `node`; false for a node that cannot move (vertex, chain end,
+  // degenerate one-ring).
+  bool BuildSpace(int32_t node, NodeSpace& sp) {
+    const NodeLocation& loc = binding_.locations()[node];
+    sp.node = node;
+    sp.on_face = false;  // `sp` is reused: reset what the two kinds set differently
+    sp.face = nullptr;
+    sp.curve = nullptr;
+    sp.lo = {0.0, 0.0};
+    sp.hi = {0.0, 0.0};
+    PrepareRing(node);
+    if (ring_state_.empty()) return false;
+    sp.h = LocalSize();
+    if (!(sp.h > 0.0)) return false;
+    const Vec3 p = mesh_.xyz[node];
+    sp.p = p;
+    if (loc.dim == EntityDim::kFace) {
+      sp.on_face = true;
+      sp.face = binding_.geometry().index.face(loc.entity);
+      if (sp.face == nullptr) return false;
+      Vec3 normal = Vec3::Zero();
+      for (const RingElement& r : ring_state_) {
+        const Vec3 a = r.c[(r.corner + 1) % r.nc] - p;
+        const Vec3 b = r.c[(r.corner + r.nc - 1) % r.nc] - p;
+        Vec3 cn = a.cross(b);
+        const double len = cn.norm();
+        if (len <= 0.0) continue;
+        cn /= len;
+        if (cn.dot(normals_[r.e]) < 0.0) cn = -cn;
+        normal += std::atan2(len, a.dot(b)) * cn;
+      }
+      if (normal.norm() <= 0.0) return false;
+      normal.normalize();
+      const Vec3 x1 = ring_state_[0].c[(ring_state_[0].corner + 1) % ring_state_[0].nc] - p;
+      sp.e1 = x1 - x1.dot(normal) * normal;
+      if (sp.e1.norm() <= 0.0) return false;
+      sp.e1.normalize();
+      sp.e2 = normal.cross(sp.e1);
+      sp.polygon.Clear();
+      sp.polygon.SetCentre(p);
+      Vec2 lo(0.0, 0.0), hi(0.0, 0.0);
+      for (const RingElement& r : ring_state_) {
+        for (int j = 1; j + 1 < r.nc; ++j) {
+          const Vec3& a = r.c[(r.corner + j) % r.nc];
+          const Vec3& b = r.c[(r.corner + j + 1) % r.nc];
+          const Vec2 ua((a - p).dot(sp.e1), (a - p).dot(sp.e2));
+          const Vec2 ub((b - p).dot(sp.e1), (b - p).dot(sp.e2));
+          sp.polygon.AddTriangle(ua, a, ub, b);
+          lo = lo.cwiseMin(ua).cwiseMin(ub);
+          hi = hi.cwiseMax(ua).cwiseMax(ub);
+        }
+      }
+      sp.lo = {lo.x(), lo.y()};
+      sp.hi = {hi.x(), hi.y()};
+      return true;
+    }
+    if (loc.dim != EntityDim::kCurve) return false;
+    const int32_t prev = prev_[node], next = next_[node];
+    if (prev < 0 || next < 0) return false;
+    sp.curve = binding_.geometry().index.curve(loc.entity);
+    if (sp.curve == nullptr) return false;
+    const double length = sp.curve->Length();
+    const double s_prev = ArcOf(*sp.curve, loc.entity, prev, loc.segment);
+    const double s_next = ArcOf(*sp.curve, loc.entity, next, loc.segment);
+    sp.s0 = sp.curve->ArcLength(loc.segment, loc.tau);
+    double d_prev = 0.0, d_next = 0.0;
+    if (sp.curve->closed()) {
+      auto mod = [&](double x) { return x - length * std::floor(x / length); };
+      const bool forward = mod(sp.s0 - s_prev) < mod(s_next - s_prev);
+      sp.sign = forward ? 1.0 : -1.0;
+      d_prev = forward ? mod(sp.s0 - s_prev) : mod(s_prev - sp.s0);
+      d_next = forward ? mod(s_next - sp.s0) : mod(sp.s0 - s_next);
+    } else {
+      if ((sp.s0 - s_prev) * (s_next - sp.s0) <= 0.0) return false;
+      sp.sign = s_next > s_prev ? 1.0 : -1.0;
+      d_prev = std::abs(sp.s0 - s_prev);
+      d_next = std::abs(s_next - sp.s0);
+    }
+    sp.gap_next = d_next;
+    sp.lo = {-0.98 * d_prev, 0.0};
+    sp.hi = {0.98 * d_next, 0.0};
+    return sp.hi[0] > sp.lo[0];
+  }
+
+  int Dims(const NodeSpace& sp) const { return sp.on_face ? 2 : 1; }
+
+  // Position of a node at parameters x (1 or 2 values); nullopt outside the search space.
+  struct Placed {
+    Vec3 point;
+    FacePoint fp;
+    CurvePoint cp;
+  };
+  std::optional<Placed> Place(const NodeSpace& sp, const double* x) const {
+    Placed out;
+    if (sp.on_face) {
+      const std::optional<Vec3> q = sp.polygon.Map(Vec2(x[0], x[1]));
+      if (!q) return std::nullopt;
+      out.fp = sp.face->Closest(*q, binding_.locations()[sp.node].facet);
+      out.point = out.fp.point;
+      return out;
+    }
+    if (!(x[0] > sp.lo[0] && x[0] < sp.hi[0])) return std::nullopt;
+    out.cp = sp.curve->AtArcLength(sp.s0 + sp.sign * x[0]);
+    out.point = out.cp.point;
+    return out;
+  }
+
+  // The union of the one-rings of `nodes`, with what held before (as PrepareRing).
+  void PrepareUnion(const std::vector<int32_t>& nodes) {
+    union_.clear();
+    for (int32_t node : nodes) {
+      for (int32_t i = ring_start_[node]; i < ring_start_[node + 1]; ++i) union_.push_back(ring_[i]);
+    }
+    std::sort(union_.begin(), union_.end());
+    union_.erase(std::unique(union_.begin(), union_.end()), union_.end());
+    union_held_.assign(union_.size(), 0);
+    union_failing_ = 0;
+    for (size_t i = 0; i < union_.size(); ++i) {
+      const int32_t e = union_[i];
+      const std::array<Vec3, 4> c = CornersOf(e);
+      const int nc = Corners(mesh_.element_nodes[e]);
+      const quality::Corners p(c.data(), nc);
+      for (size_t ci = 0; ci < options_.constraints.size() && ci < 32; ++ci) {
+        const MetricBound b = BoundFor(options_.constraints[ci], nc, thresholds_);
+        if (Applies(b.metric, nc) && b.Holds(MetricValue(b.metric, p, normals_[e]))) {
+          union_held_[i] |= 1u << ci;
+        }
+      }
+      union_failing_ += Fails(e, c);
+    }
+  }
+
+  // Count objective over the union ring with mesh_.xyz as it is (candidate positions written).
+  double EvaluateUnion() {
+    ++evaluations_;
+    double sum = 0.0, excess = 0.0;
+    int failing = 0;
+    for (size_t i = 0; i < union_.size(); ++i) {
+      const int32_t e = union_[i];
+      const std::array<Vec3, 4> c = CornersOf(e);
+      const int nc = Corners(mesh_.element_nodes[e]);
+      const quality::Corners p(c.data(), nc);
+      const Vec3& n = normals_[e];
+      if (quality::IsInverted(p, n)) return kBarrier;
+      for (size_t ci = 0; ci < options_.constraints.size() && ci < 32; ++ci) {
+        if (!(union_held_[i] & (1u << ci))) continue;
+        const MetricBound b = BoundFor(options_.constraints[ci], nc, thresholds_);
+        if (!b.Holds(MetricValue(b.metric, p, n))) return kBarrier;
+      }
+      if (!Applies(options_.target.metric, nc)) continue;
+      const double v = MetricValue(options_.target.metric, p, n);
+      const double b = Badness(options_.target, v, nc);
+      sum += b * b;
+      if (!options_.target.Holds(v)) {
+        ++failing;
+        excess += std::max(0.0, b - Badness(options_.target, options_.target.value, nc));
+      }
+    }
+    if (failing > union_failing_) return kBarrier;
+    return kCountWeight * failing + std::min(excess, 0.5 * kCountWeight) +
+           kCountSumWeight * std::min(sum, 0.5 * kCountWeight / kCountSumWeight);
+  }
+
+  // Optimises the free nodes `nodes` together (count objective; NLopt COBYLA in the
+  // concatenated search-space parameters). Returns true when they moved.
+  bool OptimiseJoint(const std::vector<int32_t>& nodes) {
+    spaces_.resize(nodes.size());
+    int dims = 0;
+    for (size_t i = 0; i < nodes.size(); ++i) {
+      if (!BuildSpace(nodes[i], spaces_[i])) return false;
+      dims += Dims(spaces_[i]);
+    }
+    PrepareUnion(nodes);
+    if (union_failing_ == 0) return false;
+    std::vector<Vec3> saved(nodes.size());
+    for (size_t i = 0; i < nodes.size(); ++i) saved[i] = mesh_.xyz[nodes[i]];
+    const double f_old = EvaluateUnion();
+    if (f_old >= kBarrier) return false;
+    std::vector<double> x0(dims, 0.0), lo(dims), hi(dims);
+    double h = 0.0;
+    for (size_t i = 0, k = 0; i < nodes.size(); ++i) {
+      for (int d = 0; d < Dims(spaces_[i]); ++d, ++k) {
+        lo[k] = spaces_[i].lo[d];
+        hi[k] = spaces_[i].hi[d];
+      }
+      h = std::max(h, spaces_[i].h);
+    }
+    std::vector<Placed> placed(nodes.size());
+    std::vector<int> offset(nodes.size());
+    for (size_t i = 0, k = 0; i < nodes.size(); k += Dims(spaces_[i]), ++i) offset[i] = k;
+    auto set = [&](const double* x) {
+      for (size_t i = 0; i < nodes.size(); ++i) {
+        std::optional<Placed> pl = Place(spaces_[i], x + offset[i]);
+        if (!pl) return false;
+        placed[i] = *pl;
+        mesh_.xyz[nodes[i]] = pl->point;
+      }
+      // Two chain neighbours of the set keep their order along the curve.
+      for (size_t i = 0; i < nodes.size(); ++i) {
+        if (spaces_[i].on_face) continue;
+        for (size_t j = 0; j < nodes.size(); ++j) {
+          if (j == i || spaces_[j].on_face || next_[nodes[i]] != nodes[j]) continue;
+          if (!(spaces_[i].gap_next + x[offset[j]] - x[offset[i]] > 0.0)) return false;
+        }
+      }
+      return true;
+    };
+    auto restore = [&] {
+      for (size_t i = 0; i < nodes.size(); ++i) mesh_.xyz[nodes[i]] = saved[i];
+    };
+    auto objective = [&](std::span<const double> x) {
+      const double f = set(x.data()) ? EvaluateUnion() : kBarrier;
+      restore();
+      return f;
+    };
+    optimise::NloptOptions no = settings_.joint;
+    no.xtol_abs *= h;
+    no.initial_step = 0.25 * h;
+    auto res = optimise::MinimiseNlopt(settings_.joint_method, objective, x0, lo, hi, no);
+    if (!res.ok() || !Accept(res->fx, f_old)) return false;
+    if (!set(res->x.data()) || EvaluateUnion() != res->fx) {
+      restore();
+      return false;
+    }
+    for (size_t i = 0; i < nodes.size(); ++i) {
+      NodeLocation& loc = binding_.mutable_locations()[nodes[i]];
+      if (spaces_[i].on_face) {
+        loc.facet = placed[i].fp.facet;
+        loc.bary = placed[i].fp.bary;
+      } else {
+        loc.segment = placed[i].cp.segment;
+        loc.tau = placed[i].cp.tau;
+      }
+      loc.distance = 0.0;
+    }
+    return true;
+  }
+
+  bool Free(int32_t node) const {
+    const EntityDim d = binding_.locations()[node].dim;
+    return d == EntityDim::kFace || (d == EntityDim::kCurve && prev_[node] >= 0);
+  }
+
+  // Joint moves for failing element e: every pair (n, m) of a free node n of e with another
+  // free node m of e or of an element of n's one-ring. Returns the number of accepted moves.
+  int OptimiseJointAround(int32_t e, int& optimisations) {
+    int moves = 0;
+    const auto& en = mesh_.element_nodes[e];
+    const int nc = Corners(en);
+    std::vector<int32_t> partners;
+    for (int k = 0; k < nc; ++k) {
+      if (Free(en[k])) partners.push_back(en[k]);
+    }
+    if (partners.size() >= 3) {  // all free nodes of e together (pairs follow)
+      ++optimisations;
+      if (OptimiseJoint(partners)) ++moves;
+      if (!Fails(e, CornersOf(e))) return moves;
+    }
+    for (int k = 0; k < nc; ++k) {
+      const int32_t n = en[k];
+      if (!Free(n)) continue;
+      partners.clear();
+      for (int32_t i = ring_start_[n]; i < ring_start_[n + 1]; ++i) {
+        const auto& fn = mesh_.element_nodes[ring_[i]];
+        for (int j = 0; j < Corners(fn); ++j) {
+          if (fn[j] != n && Free(fn[j])) partners.push_back(fn[j]);
+        }
+      }
+      std::sort(partners.begin(), partners.end());
+      partners.erase(std::unique(partners.begin(), partners.end()), partners.end());
+      for (int32_t m : partners) {
+        if (!Fails(e, CornersOf(e))) return moves;
+        ++optimisations;
+        if (OptimiseJoint({n, m})) ++moves;
+      }
+    }
+    return moves;
+  }
+
+  void set_objective(Objective o) { objective_ = o; }
   long long evaluations() const { return evaluations_; }
 
  private:
@@ -452,8 +775,13 @@ class Smoother {
   std::vector<int32_t> ring_start_, ring_;
   std::vector<int32_t> prev_, next_;
   std::vector<RingElement> ring_state_;
+  std::vector<NodeSpace> spaces_;
+  std::vector<int32_t> union_;
+  std::vector<uint32_t> union_held_;
+  int union_failing_ = 0;
   optimise::SearchPolygon polygon_;
-  bool worst_mode_ = false;
+  Objective objective_ = Objective::kSum;
+  int ring_failing_ = 0;  // one-ring elements failing the target before the move
   long long evaluations_ = 0;
 };
 
@@ -521,7 +849,10 @@ absl::StatusOr<LocalSmoothStats> RunLocalSmoothing(ShellMesh& mesh, MeshBinding&
   stats.failing_before = static_cast<int>(failing.size());
   emit(0, stats.failing_before);
   stats.stop_reason = "max_iterations";
-  bool worst_next = false;
+  // Objective schedule: Σ b² (eq. 16) until an iteration does not reduce the failing count,
+  // then the count objective (when enabled) until it stalls, then the worst value (eq. 17);
+  // the last iteration always uses eq. 17.
+  Objective phase = Objective::kSum;
   std::vector<int32_t> face_nodes, edge_nodes;
   for (int it = 0; it < options.max_iterations; ++it) {
     if (failing.empty()) {
@@ -529,8 +860,8 @@ absl::StatusOr<LocalSmoothStats> RunLocalSmoothing(ShellMesh& mesh, MeshBinding&
       break;
     }
     if (IsCancelled(cancel)) return absl::CancelledError("local smoothing cancelled");
-    const bool worst_mode = worst_next || it == options.max_iterations - 1;
-    smoother.set_worst_mode(worst_mode);
+    const Objective objective = it == options.max_iterations - 1 ? Objective::kWorst : phase;
+    smoother.set_objective(objective);
     face_nodes.clear();
     edge_nodes.clear();
     for (int32_t e : failing) {
@@ -569,17 +900,36 @@ absl::StatusOr<LocalSmoothStats> RunLocalSmoothing(ShellMesh& mesh, MeshBinding&
         ++stats.edge_moves;
       }
     }
-    stats.t_edge_optimisation += Seconds(t1, Clock::now());
+    Clock::time_point t2 = Clock::now();
+    stats.t_edge_optimisation += Seconds(t1, t2);
+    if (objective != Objective::kSum && settings.joint_moves) {
+      for (int32_t e : smoother.FailingElements()) {
+        if (IsCancelled(cancel)) return absl::CancelledError("local smoothing cancelled");
+        const int m = smoother.OptimiseJointAround(e, stats.joint_optimisations);
+        moved += m;
+        stats.joint_moves += m;
+      }
+      stats.t_joint_optimisation += Seconds(t2, Clock::now());
+    }
     const size_t failing_previous = failing.size();
     failing = smoother.FailingElements();
     emit(it + 1, static_cast<int>(failing.size()));
-    if (moved == 0 && worst_mode) {
+    if (moved == 0 && objective == Objective::kWorst) {
       stats.stop_reason = failing.empty() ? "no_failures" : "no_progress";
       break;
     }
-    // The sum objective has stalled: switch to the worst-value objective (eq. 17) for the
-    // remaining iterations (measured: it fixes elements the sum no longer reaches).
-    if (failing.size() >= failing_previous) worst_next = true;
+    // The objective has stalled: move on to the next of the schedule (measured: each fixes
+    // elements the previous one no longer reaches).
+    const bool stalled = phase == Objective::kSum
+                             ? failing.size() * 20 > failing_previous * 19  // < 5 % fewer
+                             : failing.size() >= failing_previous;
+    if (stalled) {
+      if (phase == Objective::kSum && settings.count_objective) {
+        phase = Objective::kCount;
+      } else {
+        phase = Objective::kWorst;
+      }
+    }
   }
   if (failing.empty()) stats.stop_reason = "no_failures";
   stats.failing_after = static_cast<int>(failing.size());

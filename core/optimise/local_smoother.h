@@ -25,21 +25,45 @@
 // distortion, scaled Jacobian: 1; skew: 90; min/max angle: 90 for quads, 60 for triangles);
 // min_edge_length (no ideal) uses b = threshold / v. So b ≥ 0 and decreases as the element
 // improves. Iterations minimise Σ_ring b² (eq. 16; for taper exactly
-// Σ taper²); the last iteration (options.max_iterations − 1) and every iteration after one
-// that did not reduce the failing count minimise max_ring b (eq. 17; for taper the worst
-// taper) — measured: the worst-value objective fixes elements the sum no longer reaches
-// (casting_ribs_large 215 → 187 in one iteration). The loop stops with "no_progress" when a
+// Σ taper²); the last iteration (options.max_iterations − 1), and every iteration after the
+// count phase below stalled (or after Σ b² stalled when count_objective is off), minimise
+// max_ring b (eq. 17; for taper the worst taper). The loop stops with "no_progress" when a
 // worst-value iteration moves no node.
+//
+// Count objective and joint moves (beyond the paper, issue #5 acceptance "fewest elements
+// failing"): once an iteration with Σ b² removes fewer than 5 % of the failures, the following
+// iterations minimise, per node, the count objective
+//   f = 1e4 · (failing one-ring elements) + Σ_failing (b − b_threshold) + 1e-3 · Σ b²
+// (a candidate raising the one-ring's failing count is refused; keep_passing does not apply, so
+// a failure may move to an element where it can be fixed — the global sum of f decreases with
+// every accepted move, so this cannot cycle). In those iterations, and in the eq. 17 ones after
+// them, every element still failing then gets joint moves (LocalOptimiserSettings::joint_moves):
+// all its free nodes together (when ≥ 3), then every pair (n, m) of a free node n of the element
+// with another free node m of n's one-ring; each node in its own search space (face node: uv in
+// its projected one-ring, put back on its face; curve node: arc length along its polyline,
+// strictly between its chain neighbours, two chain neighbours of the set keeping their order),
+// the count objective over the union of the one-rings, NLopt PRAXIS (measured on
+// casting_ribs_large after global, pairs only: PRAXIS 140, COBYLA 146, BOBYQA 145 failing).
+// A joint move refuses what a single move does. Measured (casting_ribs_large after global,
+// 681 failing): single-node moves only 172; + count objective 160; + pair moves 140 (PRAXIS);
+// + all free nodes of the element 137; + joint moves in the eq. 17 iterations too, the
+// curve-order rule and a fixed PRAXIS seed 114 (−83.3 %; 103 with 30 iterations).
+// Tried and dropped (no gain): 32 / 128 Halton multi-start points per joint move (112 / 111),
+// all free nodes of the element plus one neighbour node (110, 2× time), relaxing the
+// neighbours of failing elements first (112), the count objective from the first iteration
+// (112).
+// When the count phase stalls, the schedule moves on to eq. 17; the last iteration is eq. 17.
 //
 // Constraints (extreme barrier: the objective is 1e30 for a refused candidate): a candidate is
 // refused if a one-ring element becomes inverted (quality::IsInverted with its reference normal
 // from ComputeReferenceNormals, computed once), a constraint bound that held on a one-ring
-// element before the move now fails (constraints never regress), or a one-ring element that
-// passed the target now fails it. Angle constraints on triangles use the triangle angle limits
+// element before the move now fails (constraints never regress), or (outside the count phase)
+// a one-ring element that passed the target now fails it. Angle constraints on triangles use the triangle angle limits
 // of `thresholds` (Thresholds::For(metric, 3)) unless that angle threshold was overridden; a
 // min_edge_length bound is an ordinary constraint. A move is accepted only if the objective
-// decreased (relative 1e-9). Hence (with LocalOptimiserSettings::keep_passing, the default)
-// the number of failing elements never increases from one iteration to the next.
+// decreased (relative 1e-9). Hence (with LocalOptimiserSettings::keep_passing, the default, and
+// in the count phase by its refusal rule) the number of failing elements never increases from
+// one iteration to the next.
 //
 // Consistency: every moved node gets its new NodeLocation (curve segment / τ, or facet /
 // barycentric λ, distance 0) and mesh.xyz = the located point.
@@ -63,6 +87,8 @@ namespace shellsmooth {
 struct LocalSmoothStats {
   int edge_optimisations = 0, face_optimisations = 0;  // node optimisations run
   int edge_moves = 0, face_moves = 0;                  // of those, accepted moves
+  int joint_optimisations = 0, joint_moves = 0;        // node-pair optimisations, accepted
+  double t_joint_optimisation = 0.0;                   // s
   double t_edge_optimisation = 0.0, t_face_optimisation = 0.0, t_total = 0.0;  // s
   long long evaluations = 0;  // objective evaluations over all optimisations
   std::vector<ProgressEvent> iterations;  // stage "local": iteration 0 = before, then one per
@@ -82,7 +108,14 @@ struct LocalSmoothStats {
 //   the others reach 0 with every method.
 // Powell-Brent (default) has fewer failures than BOBYQA / COBYLA everywhere, within the time
 // target (≤ 0.16 ms); PRAXIS removes a few more failures for 2× the time and is kept as the
-// thorough option; BOBYQA / COBYLA are kept only for reproducing this comparison.
+// thorough option; BOBYQA / COBYLA are kept only for reproducing this comparison. (Measured
+// before the count objective and joint moves existed; the joint moves always use
+// LocalOptimiserSettings::joint_method.) Re-measured with them (input meshes, failing after /
+// thread CPU ms per optimisation, joint optimisations included): casting_ribs_large (1730)
+// Powell-Brent 121 / 0.091, BOBYQA 126 / 0.079, COBYLA 123 / 0.078, PRAXIS 126 / 0.127;
+// linkrods_fillets (207) 2, 1, 2, 2; plate_hole_annuli (187) 0, 1, 0, 1; the others 0.
+// After global smoothing, casting_ribs_large (681): 114, 114, 112, 111 (per-node method; the
+// joint moves then matter more than the per-node method).
 enum class LocalOptimiser { kPowellBrent, kNloptBobyqa, kNloptCobyla, kNloptPraxis };
 
 struct LocalOptimiserSettings {
@@ -96,6 +129,16 @@ struct LocalOptimiserSettings {
   // failing count then never increases). Measured off: plate_hole_annuli 187 → 0 instead of 11,
   // but casting_ribs_large 1730 → 206 instead of 184 and non-monotone counts.
   bool keep_passing = true;
+  // After the Σ b² objective stalls, minimise the count objective
+  // 1e4 · (failing one-ring elements) + Σ_failing (b − b_threshold) + 1e-3 · Σ b², refusing a
+  // candidate that raises the one-ring's failing count (keep_passing does not apply: an element
+  // that passed may fail if another one is fixed, so a failure can move to where it is fixable).
+  bool count_objective = true;
+  // In count-objective iterations, after the single-node passes: joint moves of node pairs
+  // around every element still failing (see RunLocalSmoothing), NLopt COBYLA.
+  bool joint_moves = true;
+  optimise::NloptMethod joint_method = optimise::NloptMethod::kPraxis;
+  optimise::NloptOptions joint{1e-3, 1e-6, 200, 0.0};
 };
 
 // Runs Algorithm 2 on `mesh` (bound by `binding`, which must have been made from this mesh).

@@ -76,6 +76,7 @@ absl::StatusOr<NloptResult> MinimiseNlopt(NloptMethod method,
   nlopt_set_ftol_rel(opt, options.ftol_rel);
   nlopt_set_maxeval(opt, options.max_evaluations);
   if (options.initial_step > 0.0) nlopt_set_initial_step1(opt, options.initial_step);
+  nlopt_srand(options.seed);  // reproducible PRAXIS (see the header)
   double fx = 0.0;
   const nlopt_result code = nlopt_optimize(opt, x.data(), &fx);
   nlopt_destroy(opt);

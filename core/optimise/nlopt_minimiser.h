@@ -19,6 +19,9 @@ struct NloptOptions {
   double ftol_rel = 1e-6;
   int max_evaluations = 200;
   double initial_step = 0.0;  // per coordinate, 0: NLopt's default from the bounds
+  // PRAXIS draws random numbers from NLopt's generator (thread-local in NLopt's build); it is
+  // re-seeded with `seed` (nlopt_srand) before every run, so a run is reproducible.
+  unsigned long seed = 1;
 };
 
 struct NloptResult {

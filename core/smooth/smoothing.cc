@@ -80,6 +80,8 @@ absl::StatusOr<SmoothResult> SmoothMesh(const ShellMesh& mesh,
     result.timings.face_optimisations = local->face_optimisations;
     result.timings.t_edge_optimisation = local->t_edge_optimisation;
     result.timings.t_face_optimisation = local->t_face_optimisation;
+    result.timings.joint_optimisations = local->joint_optimisations;
+    result.timings.t_joint_optimisation = local->t_joint_optimisation;
     global.events.insert(global.events.end(), local->iterations.begin(), local->iterations.end());
   }
 #endif

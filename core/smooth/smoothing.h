@@ -32,7 +32,12 @@ struct MetricBound {
 };
 
 struct GlobalSmoothOptions {
-  SmoothScheme scheme = SmoothScheme::kLocal;  // the paper's recommendation for body panels
+  // The paper recommends the local scheme for body panels because each of its moves is checked;
+  // here both schemes end every stage valid (the global one by backtracking and the stage
+  // repairs), and the global one is faster with equal or better results — measured with
+  // shellsmooth-bench on casting_ribs_large: 1.48 s against 2.65 s in all, 1402 against 1409
+  // elements below distortion 0.3, mean distortion 0.7539 against 0.7532. Hence the default.
+  SmoothScheme scheme = SmoothScheme::kGlobal;
   int max_iterations = 10;                     // Algorithm 1 outer iterations
   // A curve / face is converged when its largest node move in the last iteration is below this
   // fraction of the local element size (paper: 4 %).
@@ -103,6 +108,8 @@ struct SmoothTimings {
   int n_edge = 0, n_face = 0;  // nodes smoothed on edges / faces
   int edge_optimisations = 0, face_optimisations = 0;
   double t_edge_optimisation = 0.0, t_face_optimisation = 0.0;
+  int joint_optimisations = 0;        // several nodes of a failing element at once
+  double t_joint_optimisation = 0.0;
 };
 
 struct SmoothResult {

@@ -63,8 +63,8 @@ absl::StatusOr<SmoothOptions> FromProto(const v1::SmoothOptions& in) {
     default: return absl::InvalidArgumentError("options.stage: unknown value");
   }
   switch (in.scheme()) {
-    case v1::SCHEME_UNSPECIFIED:
     case v1::SCHEME_LOCAL: out.global.scheme = SmoothScheme::kLocal; break;
+    case v1::SCHEME_UNSPECIFIED:
     case v1::SCHEME_GLOBAL: out.global.scheme = SmoothScheme::kGlobal; break;
     default: return absl::InvalidArgumentError("options.scheme: unknown value");
   }
@@ -193,6 +193,8 @@ void ToProto(const SmoothResult& result, const SmoothOptions& options,
   t->set_face_optimisations(s.face_optimisations);
   t->set_t_edge_optimisation(s.t_edge_optimisation);
   t->set_t_face_optimisation(s.t_face_optimisation);
+  t->set_joint_optimisations(s.joint_optimisations);
+  t->set_t_joint_optimisation(s.t_joint_optimisation);
   out->set_stop_reason(result.stop_reason);
   out->set_local_stop_reason(result.local_stop_reason);
 }

@@ -20,4 +20,8 @@ if(TARGET shellsmooth_smoothing)
   add_executable(local_after_global_bench local_after_global_bench.cc)
   target_link_libraries(local_after_global_bench PRIVATE shellsmooth_optimise shellsmooth_smoothing
                         shellsmooth_files shellsmooth_test_support shellsmooth_warnings)
+  # Classification of the elements still failing after local smoothing (not a ctest).
+  add_executable(local_failure_classify local_failure_classify.cc)
+  target_link_libraries(local_failure_classify PRIVATE shellsmooth_optimise shellsmooth_smoothing
+                        shellsmooth_files shellsmooth_test_support shellsmooth_warnings)
 endif()

@@ -135,13 +135,16 @@ inline void CheckLocalSmoothing(const std::string& name, const ShellMesh& start,
   ASSERT_TRUE(normals.ok());
   auto stats = RunLocalSmoothing(mesh, *binding, options, thresholds, {}, nullptr);
   ASSERT_TRUE(stats.ok()) << stats.status();
-  const int ops = stats->edge_optimisations + stats->face_optimisations;
-  const double t_opt = stats->t_edge_optimisation + stats->t_face_optimisation;
-  std::printf("%s: failing %d -> %d, %d face + %d edge optimisations, %.3f s (%.4f ms each), "
-              "stop %s\n",
+  const int ops =
+      stats->edge_optimisations + stats->face_optimisations + stats->joint_optimisations;
+  const double t_opt = stats->t_edge_optimisation + stats->t_face_optimisation +
+                       stats->t_joint_optimisation;
+  std::printf("%s: failing %d -> %d, %d face + %d edge + %d joint optimisations, %.3f s "
+              "(%.4f ms each), stop %s\n",
               name.c_str(), stats->failing_before, stats->failing_after,
-              stats->face_optimisations, stats->edge_optimisations, t_opt,
-              ops > 0 ? 1e3 * t_opt / ops : 0.0, stats->stop_reason.c_str());
+              stats->face_optimisations, stats->edge_optimisations,
+              stats->joint_optimisations, t_opt, ops > 0 ? 1e3 * t_opt / ops : 0.0,
+              stats->stop_reason.c_str());
   EXPECT_EQ(stats->failing_before, CountFailing(input, options.target, *normals));
   EXPECT_EQ(stats->failing_after, CountFailing(mesh, options.target, *normals));
   EXPECT_LE(stats->failing_after, stats->failing_before);

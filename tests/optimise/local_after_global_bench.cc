@@ -1,7 +1,8 @@
 // Benchmark (not a ctest): global smoothing (SmoothMesh, stage global, default options) then
 // RunLocalSmoothing with each optimiser, on every shared case: failures before/after,
 // optimisations, thread CPU time per optimisation, and the invariants (inverted, off-geometry).
-// Usage: local_after_global_bench [case ...]
+// Usage: [LOCAL_BENCH_METHOD=powell_brent|bobyqa|cobyla|praxis] [LOCAL_BENCH_JOINT=off|praxis|
+// bobyqa|cobyla] [LOCAL_BENCH_NO_COUNT=1] [LOCAL_BENCH_ITERATIONS=n] local_after_global_bench [case ...]
 #include <time.h>
 
 #include <cstdio>
@@ -50,30 +51,44 @@ int main(int argc, char** argv) {
       }
       LocalOptimiserSettings settings;
       settings.optimiser = method;
+      if (const char* j = std::getenv("LOCAL_BENCH_JOINT")) {
+        const std::string js(j);
+        if (js == "off") settings.joint_moves = false;
+        if (js == "praxis") settings.joint_method = optimise::NloptMethod::kPraxis;
+        if (js == "bobyqa") settings.joint_method = optimise::NloptMethod::kBobyqa;
+        if (js == "cobyla") settings.joint_method = optimise::NloptMethod::kCobyla;
+      }
+      if (std::getenv("LOCAL_BENCH_NO_COUNT") != nullptr) settings.count_objective = false;
       timespec c0{}, c1{};
       clock_gettime(CLOCK_THREAD_CPUTIME_ID, &c0);
-      auto stats = RunLocalSmoothing(mesh, *binding, LocalSmoothOptions{}, quality::Thresholds{},
-                                     {}, nullptr, settings);
+      LocalSmoothOptions options;
+      if (const char* n = std::getenv("LOCAL_BENCH_ITERATIONS")) options.max_iterations = std::atoi(n);
+      auto stats = RunLocalSmoothing(mesh, *binding, options, quality::Thresholds{}, {}, nullptr,
+                                     settings);
       clock_gettime(CLOCK_THREAD_CPUTIME_ID, &c1);
       if (!stats.ok()) {
         std::printf("%s: %s\n", name.c_str(), std::string(stats.status().message()).c_str());
         continue;
       }
       const double cpu = (c1.tv_sec - c0.tv_sec) + 1e-9 * (c1.tv_nsec - c0.tv_nsec);
-      const int ops = stats->face_optimisations + stats->edge_optimisations;
+      const int ops = stats->face_optimisations + stats->edge_optimisations +
+                      stats->joint_optimisations;
       std::string per_iteration;
       for (const ProgressEvent& ev : stats->iterations) {
         per_iteration += std::to_string(ev.failing) + " ";
       }
       std::printf("%-20s %-13s taper failing (after global) %5d -> %5d  %5d face + %5d edge "
                   "optimisations  wall %.3f s  cpu %.4f ms/opt  %.1f evals/opt  %s\n"
+                  "    joint (pair) optimisations %d (%d accepted) %.3f s\n"
                   "    per iteration: %s\n",
                   name.c_str(), label, stats->failing_before, stats->failing_after,
                   stats->face_optimisations, stats->edge_optimisations,
-                  stats->t_edge_optimisation + stats->t_face_optimisation,
+                  stats->t_edge_optimisation + stats->t_face_optimisation +
+                      stats->t_joint_optimisation,
                   ops > 0 ? 1e3 * cpu / ops : 0.0,
                   ops > 0 ? static_cast<double>(stats->evaluations) / ops : 0.0,
-                  stats->stop_reason.c_str(), per_iteration.c_str());
+                  stats->stop_reason.c_str(), stats->joint_optimisations, stats->joint_moves,
+                  stats->t_joint_optimisation, per_iteration.c_str());
       std::fflush(stdout);
     }
   }

@@ -60,15 +60,21 @@ int main(int argc, char** argv) {
         std::printf("%s: %s\n", name.c_str(), std::string(stats.status().message()).c_str());
         continue;
       }
-      const int ops = stats->face_optimisations + stats->edge_optimisations;
-      std::printf("%-20s %-13s %7d %7d %6d %6d %6d %6d %9.4f %9.4f %8.4f %9.1f %s\n",
+      const int ops = stats->face_optimisations + stats->edge_optimisations +
+                      stats->joint_optimisations;
+      std::printf("%-20s %-13s %7d %7d %6d %6d %6d %6d %9.4f %9.4f %8.4f %9.1f %s\n"
+                  "    joint optimisations %d (%d accepted) %.4f s\n",
                   name.c_str(), label, stats->failing_before, stats->failing_after,
                   stats->face_optimisations, stats->edge_optimisations, stats->face_moves,
                   stats->edge_moves, stats->t_face_optimisation, stats->t_edge_optimisation,
-                  ops > 0 ? 1e3 * (stats->t_face_optimisation + stats->t_edge_optimisation) / ops
+                  ops > 0 ? 1e3 *
+                                (stats->t_face_optimisation + stats->t_edge_optimisation +
+                                 stats->t_joint_optimisation) /
+                                ops
                           : 0.0,
                   ops > 0 ? static_cast<double>(stats->evaluations) / ops : 0.0,
-                  stats->stop_reason.c_str());
+                  stats->stop_reason.c_str(), stats->joint_optimisations, stats->joint_moves,
+                  stats->t_joint_optimisation);
       std::string per_iteration;
       for (const ProgressEvent& ev : stats->iterations) {
         per_iteration += std::to_string(ev.failing) + " ";

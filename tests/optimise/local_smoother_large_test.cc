@@ -6,12 +6,10 @@
 namespace shellsmooth {
 namespace {
 
-// On the input mesh this case reaches 1730 -> 184 failing quads (-89.4 %), short of the 90 % of
-// issue #5: of the 184 left, 93 have no face node and 46 at most one curve node and otherwise
-// B-rep vertex nodes (small faces, rib ends), which never move. The bound asserted here is the
-// measured reach with a margin (-87 %); the global-smoothing-first pipeline is not yet available.
+// On the input mesh this case reaches 1730 -> 121 failing quads (-93 %) with the count
+// objective and joint moves (184, -89.4 %, with single-node moves and Σ b² / eq. 17 only).
 TEST(LocalSmootherLargeTest, CastingRibsLarge) {
-  testing::RunLocalCase("casting_ribs_large", 0.87);
+  testing::RunLocalCase("casting_ribs_large", 0.90);
 }
 
 }  // namespace

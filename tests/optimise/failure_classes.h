@@ -1,0 +1,294 @@
+// Classification of the elements failing the target (default taper < 0.5, default constraints)
+// of a locally smoothed mesh, by what any allowed node move could still do for them (issue #5
+// acceptance: which failures are out of reach). The taper of an element depends on its own
+// corners only, so per failing element:
+//   * its nodes by dimension (V vertex / C curve / F face), the free ones being C and F;
+//   * "single-free": the smallest taper of the element alone over dense samples of every
+//     single-node move (curve node: 399 points along its curve between its arc-length
+//     neighbours on that curve; face node: a 41×41 grid over ±1.5 × shortest element edge in
+//     its tangent plane, put back on the face), the element itself not inverted;
+//   * "single-constrained": the same, refusing samples that break, on an element of the moved
+//     node's one-ring, a constraint that held, the target where it passed, or validity;
+//   * "joint-free": every free node of the element at once on a grid of ≤ 2·10^5 points, curve
+//     nodes over their whole curve (a relaxation: chain neighbours may be pushed along too),
+//     face nodes over ±1.5 × shortest edge; "joint-own": the same keeping the element's own
+//     constraints that held.
+// Classes: fixed (no free node); joint_unreachable (no sampled joint position makes the element
+// pass — with curve nodes only, a proof up to the sampling that no allowed move fixes it);
+// joint_unreachable_own_constraints (only positions breaking its own constraints do);
+// single_unreachable_joint_reachable; blocked_by_target / _constraint / _inversion (a single-
+// node move makes it pass alone, and the least severe refusal among those moves is that);
+// missed (a refusal-free single-node move exists: the optimiser missed it). The first three
+// are counted as out of reach.
+#pragma once
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <map>
+#include <string>
+#include <vector>
+
+#include "Eigen/Geometry"
+#include "core/optimise/local_smoother.h"
+#include "core/quality/metrics.h"
+#include "tests/optimise/case_check.h"
+
+namespace shellsmooth::testing {
+
+struct FailureClasses {
+  std::map<std::string, int> classes;  // class name -> elements
+  std::map<std::string, int> dims;     // "V1C2F1" -> elements
+  int failing = 0;                     // elements failing the target
+  int out_of_reach = 0;                // fixed + joint_unreachable(+_own_constraints)
+};
+
+struct FailureAnalyser {
+  const ShellMesh& mesh;
+  const MeshBinding& binding;
+  const LocalSmoothOptions& options;
+  const quality::Thresholds& thresholds;
+  const std::vector<Vec3>& normals;
+  std::vector<std::vector<int32_t>> ring;  // node -> elements
+  std::vector<uint32_t> held;
+  std::vector<bool> passed;
+
+  double Value(quality::Metric m, int32_t e, const std::vector<Vec3>& x) const {
+    const int nc = mesh.NumCorners(e);
+    std::array<Vec3, 4> c;
+    for (int k = 0; k < nc; ++k) c[k] = x[mesh.element_nodes[e][k]];
+    return MetricValue(m, quality::Corners(c.data(), nc), normals[e]);
+  }
+  bool Inverted(int32_t e, const std::vector<Vec3>& x) const {
+    const int nc = mesh.NumCorners(e);
+    std::array<Vec3, 4> c;
+    for (int k = 0; k < nc; ++k) c[k] = x[mesh.element_nodes[e][k]];
+    return quality::IsInverted(quality::Corners(c.data(), nc), normals[e]);
+  }
+  bool OwnConstraintsHold(int32_t e, const std::vector<Vec3>& x) const {
+    const int nc = mesh.NumCorners(e);
+    for (size_t ci = 0; ci < options.constraints.size(); ++ci) {
+      if ((held[e] & (1u << ci)) == 0) continue;
+      MetricBound b = options.constraints[ci];
+      if (nc == 3 && ((b.metric == quality::Metric::kMinAngle &&
+                       !thresholds.min_angle_overridden) ||
+                      (b.metric == quality::Metric::kMaxAngle &&
+                       !thresholds.max_angle_overridden))) {
+        b.value = thresholds.For(b.metric, 3);
+      }
+      if (!b.Holds(Value(b.metric, e, x))) return false;
+    }
+    return true;
+  }
+  // 0: allowed; 1: a one-ring element that passed the target fails; 2: a constraint that held
+  // fails; 3: a one-ring element is inverted.
+  int RingCheck(int32_t node, const std::vector<Vec3>& x) const {
+    int worst = 0;
+    for (int32_t e : ring[node]) {
+      if (Inverted(e, x)) return 3;
+      const int nc = mesh.NumCorners(e);
+      for (size_t ci = 0; ci < options.constraints.size(); ++ci) {
+        if ((held[e] & (1u << ci)) == 0) continue;
+        MetricBound b = options.constraints[ci];
+        if (nc == 3 && ((b.metric == quality::Metric::kMinAngle &&
+                         !thresholds.min_angle_overridden) ||
+                        (b.metric == quality::Metric::kMaxAngle &&
+                         !thresholds.max_angle_overridden))) {
+          b.value = thresholds.For(b.metric, 3);
+        }
+        if (!b.Holds(Value(b.metric, e, x))) worst = std::max(worst, 2);
+      }
+      if (passed[e] && (nc == 4 || quality::AppliesToTriangles(options.target.metric)) &&
+          !options.target.Holds(Value(options.target.metric, e, x))) {
+        worst = std::max(worst, 1);
+      }
+    }
+    return worst;
+  }
+};
+
+inline FailureClasses ClassifyFailures(const ShellMesh& mesh, const MeshBinding& binding,
+                                       const std::vector<Vec3>& normals, bool verbose) {
+  const LocalSmoothOptions options;
+  const quality::Thresholds thresholds;
+  FailureAnalyser a{mesh, binding, options, thresholds, normals, {}, {}, {}};
+  a.ring.resize(mesh.NumNodes());
+  for (int32_t e = 0; e < mesh.NumElements(); ++e) {
+    for (int k = 0; k < mesh.NumCorners(e); ++k) a.ring[mesh.element_nodes[e][k]].push_back(e);
+  }
+  a.held = HeldConstraints(mesh, options, thresholds, normals);
+  a.passed.resize(mesh.NumElements());
+  std::vector<Vec3> x = mesh.xyz;
+  for (int32_t e = 0; e < mesh.NumElements(); ++e) {
+    a.passed[e] = mesh.NumCorners(e) == 3 || options.target.Holds(a.Value(options.target.metric, e, x));
+  }
+  // Arc positions of the nodes on each curve.
+  const PreparedGeometry& g = binding.geometry();
+  std::map<int32_t, std::vector<double>> arcs;
+  for (int32_t i = 0; i < mesh.NumNodes(); ++i) {
+    const NodeLocation& l = binding.locations()[i];
+    if (l.dim == EntityDim::kCurve) {
+      arcs[l.entity].push_back(g.index.curve(l.entity)->ArcLength(l.segment, l.tau));
+    }
+  }
+  for (auto& [c, v] : arcs) std::sort(v.begin(), v.end());
+  FailureClasses out;
+  std::map<std::string, int>& classes = out.classes;
+  std::map<std::string, int>& dims = out.dims;
+  for (int32_t e = 0; e < mesh.NumElements(); ++e) {
+    if (a.passed[e]) continue;
+    const int nc = mesh.NumCorners(e);
+    int nv = 0, ncv = 0, nf = 0;
+    double h = 1e300;
+    for (int k = 0; k < nc; ++k) {
+      const int32_t n = mesh.element_nodes[e][k];
+      const EntityDim d = binding.locations()[n].dim;
+      nv += d == EntityDim::kVertex;
+      ncv += d == EntityDim::kCurve;
+      nf += d == EntityDim::kFace;
+      h = std::min(h, (mesh.xyz[n] - mesh.xyz[mesh.element_nodes[e][(k + 1) % nc]]).norm());
+    }
+    dims["V" + std::to_string(nv) + "C" + std::to_string(ncv) + "F" + std::to_string(nf)]++;
+    const double t0 = a.Value(options.target.metric, e, x);
+    int inverted_near = 0;  // inverted elements among the one-rings of e's nodes (e included)
+    {
+      std::vector<int32_t> near;
+      for (int k = 0; k < nc; ++k) {
+        for (int32_t f : a.ring[mesh.element_nodes[e][k]]) near.push_back(f);
+      }
+      std::sort(near.begin(), near.end());
+      near.erase(std::unique(near.begin(), near.end()), near.end());
+      for (int32_t f : near) inverted_near += a.Inverted(f, x);
+    }
+    if (inverted_near > 0) dims["with_inverted_neighbourhood"]++;
+    double best_free = t0, best_con = t0;
+    int least_reason = 4;  // over samples where the element passes alone
+    for (int k = 0; k < nc; ++k) {
+      const int32_t n = mesh.element_nodes[e][k];
+      const NodeLocation& l = binding.locations()[n];
+      std::vector<Vec3> samples;
+      if (l.dim == EntityDim::kCurve) {
+        const CurveLocator* cl = g.index.curve(l.entity);
+        const double s = cl->ArcLength(l.segment, l.tau);
+        const std::vector<double>& v = arcs[l.entity];
+        auto it = std::lower_bound(v.begin(), v.end(), s);
+        double lo = 0.0, hi = cl->Length();
+        if (it != v.begin()) lo = *(it - 1);
+        auto jt = std::upper_bound(v.begin(), v.end(), s);
+        if (jt != v.end()) hi = *jt;
+        for (int i = 1; i < 400; ++i) samples.push_back(cl->AtArcLength(lo + (hi - lo) * i / 400.0).point);
+      } else if (l.dim == EntityDim::kFace) {
+        const FaceLocator* fl = g.index.face(l.entity);
+        const Vec3 nrm = normals[e];
+        Vec3 e1 = (mesh.xyz[mesh.element_nodes[e][(k + 1) % nc]] - mesh.xyz[n]);
+        e1 = (e1 - e1.dot(nrm) * nrm).normalized();
+        const Vec3 e2 = nrm.cross(e1);
+        const double r = 1.5 * h;
+        for (int i = -20; i <= 20; ++i) {
+          for (int j = -20; j <= 20; ++j) {
+            samples.push_back(
+                fl->Closest(mesh.xyz[n] + r * (i / 20.0) * e1 + r * (j / 20.0) * e2, l.facet).point);
+          }
+        }
+      }
+      const Vec3 saved = x[n];
+      for (const Vec3& s : samples) {
+        x[n] = s;
+        if (a.Inverted(e, x)) continue;
+        const double t = a.Value(options.target.metric, e, x);
+        best_free = std::min(best_free, t);
+        if (!options.target.Holds(t) && t >= best_con) continue;
+        const int reason = a.RingCheck(n, x);
+        if (options.target.Holds(t)) least_reason = std::min(least_reason, reason);
+        if (t < best_con && reason == 0) best_con = t;
+      }
+      x[n] = saved;
+    }
+    // Joint reach of the element alone: every free node at once, on a grid (≤ 2e5 points);
+    // curve nodes over the whole curve (chain neighbours may be pushed along too, so this is
+    // a relaxation), face nodes over ±1.5 h in their tangent plane.
+    double best_joint = best_free;
+    double best_joint_own = t0;  // the same, keeping e's own constraints that held
+    if (ncv + nf > 0) {
+      struct Free1 {
+        int32_t node;
+        std::vector<Vec3> samples;
+      };
+      std::vector<Free1> fr;
+      const int free_dims = ncv + 2 * nf;
+      const int res = std::max(3, static_cast<int>(std::pow(2e5, 1.0 / free_dims)));
+      for (int k = 0; k < nc; ++k) {
+        const int32_t n = mesh.element_nodes[e][k];
+        const NodeLocation& l = binding.locations()[n];
+        Free1 f{n, {}};
+        if (l.dim == EntityDim::kCurve) {
+          const CurveLocator* cl = g.index.curve(l.entity);
+          for (int i = 0; i < res; ++i) {
+            f.samples.push_back(cl->AtArcLength(cl->Length() * (i + 0.5) / res).point);
+          }
+        } else if (l.dim == EntityDim::kFace) {
+          const FaceLocator* fl = g.index.face(l.entity);
+          const Vec3 nrm = normals[e];
+          Vec3 e1 = (mesh.xyz[mesh.element_nodes[e][(k + 1) % nc]] - mesh.xyz[n]);
+          e1 = (e1 - e1.dot(nrm) * nrm).normalized();
+          const Vec3 e2 = nrm.cross(e1);
+          const int side = std::max(2, res);
+          for (int i = 0; i < side; ++i) {
+            for (int j = 0; j < side; ++j) {
+              const double u = 1.5 * h * (2.0 * i / (side - 1) - 1.0);
+              const double v = 1.5 * h * (2.0 * j / (side - 1) - 1.0);
+              f.samples.push_back(fl->Closest(mesh.xyz[n] + u * e1 + v * e2, l.facet).point);
+            }
+          }
+        } else {
+          continue;
+        }
+        fr.push_back(std::move(f));
+      }
+      std::vector<size_t> idx(fr.size(), 0);
+      std::vector<Vec3> y = x;
+      while (true) {
+        for (size_t i = 0; i < fr.size(); ++i) y[fr[i].node] = fr[i].samples[idx[i]];
+        if (!a.Inverted(e, y)) {
+          const double t = a.Value(options.target.metric, e, y);
+          best_joint = std::min(best_joint, t);
+          if (t < best_joint_own && a.OwnConstraintsHold(e, y)) best_joint_own = t;
+        }
+        size_t i = 0;
+        while (i < fr.size() && ++idx[i] == fr[i].samples.size()) idx[i++] = 0;
+        if (i == fr.size()) break;
+      }
+    }
+    std::string cls;
+    if (ncv + nf == 0) {
+      cls = "fixed";
+    } else if (options.target.Holds(best_con)) {
+      cls = "missed";
+    } else if (options.target.Holds(best_free) && !options.target.Holds(best_joint_own)) {
+      cls = "joint_unreachable_own_constraints";
+    } else if (options.target.Holds(best_free)) {
+      cls = least_reason == 1   ? "blocked_by_target"
+            : least_reason == 2 ? "blocked_by_constraint"
+                                : "blocked_by_inversion";
+    } else {
+      cls = !options.target.Holds(best_joint)       ? "joint_unreachable"
+            : !options.target.Holds(best_joint_own) ? "joint_unreachable_own_constraints"
+                                                    : "single_unreachable_joint_reachable";
+    }
+    classes[cls]++;
+    if (cls == "fixed" || cls == "joint_unreachable" ||
+        cls == "joint_unreachable_own_constraints") {
+      ++out.out_of_reach;
+    }
+    ++out.failing;
+    if (verbose) {
+      std::printf("  e%d V%dC%dF%d taper %.3f single-free %.3f single-constrained %.3f "
+                  "joint-free %.3f joint-own-constraints %.3f inverted-near %d %s\n",
+                  e, nv, ncv, nf, t0, best_free, best_con, best_joint, best_joint_own,
+                  inverted_near, cls.c_str());
+    }
+  }
+  return out;
+}
+
+}  // namespace shellsmooth::testing

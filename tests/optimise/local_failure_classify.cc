@@ -1,0 +1,51 @@
+// Diagnostic tool (not a ctest): global smoothing then RunLocalSmoothing (default settings) on
+// the shared cases, then the classification of tests/optimise/failure_classes.h of every element
+// still failing. Usage: [CLASSIFY_VERBOSE=1] local_failure_classify [case ...]
+#include <algorithm>
+#include <cstdio>
+#include <cstdlib>
+#include <string>
+#include <vector>
+
+#include "core/optimise/local_smoother.h"
+#include "core/quality/reference_normals.h"
+#include "core/smooth/smoothing.h"
+#include "tests/common/test_data.h"
+#include "tests/optimise/case_check.h"
+#include "tests/optimise/failure_classes.h"
+
+int main(int argc, char** argv) {
+  using namespace shellsmooth;
+  std::vector<std::string> cases;
+  for (int i = 1; i < argc; ++i) cases.push_back(argv[i]);
+  if (cases.empty()) cases = shellsmooth::testing::AllCases();
+  for (const std::string& name : cases) {
+    auto loaded = shellsmooth::testing::LoadCase(shellsmooth::testing::CaseDir(name));
+    if (!loaded.ok()) continue;
+    SmoothOptions so;
+    so.stage = SmoothStage::kGlobal;
+    auto global = SmoothMesh(loaded->mesh, loaded->geometry, so);
+    if (!global.ok()) continue;
+    ShellMesh mesh = global->mesh;
+    auto binding = MeshBinding::Bind(mesh, loaded->geometry);
+    if (!binding.ok()) continue;
+    auto normals = quality::ComputeReferenceNormals(mesh, loaded->geometry->brep);
+    if (!normals.ok()) continue;
+    auto stats = RunLocalSmoothing(mesh, *binding, LocalSmoothOptions{}, quality::Thresholds{},
+                                   {}, nullptr);
+    if (!stats.ok()) continue;
+    std::printf("%s: %d -> %d\n", name.c_str(), stats->failing_before, stats->failing_after);
+    const shellsmooth::testing::FailureClasses fc = shellsmooth::testing::ClassifyFailures(
+        mesh, *binding, *normals, std::getenv("CLASSIFY_VERBOSE") != nullptr);
+    std::printf("%s classes:", name.c_str());
+    for (const auto& [k, v] : fc.classes) std::printf(" %s=%d", k.c_str(), v);
+    std::printf("\n  node dims:");
+    for (const auto& [k, v] : fc.dims) std::printf(" %s=%d", k.c_str(), v);
+    std::printf("\n  out of reach %d; fixed %d of the %d reachable (%.1f %%)\n", fc.out_of_reach,
+                stats->failing_before - stats->failing_after,
+                stats->failing_before - fc.out_of_reach,
+                100.0 * (stats->failing_before - stats->failing_after) /
+                    std::max(1, stats->failing_before - fc.out_of_reach));
+  }
+  return 0;
+}
