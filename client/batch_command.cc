@@ -14,6 +14,7 @@
 #include <thread>
 
 #include "absl/strings/str_cat.h"
+#include "absl/strings/match.h"
 #include "absl/strings/str_format.h"
 #include "absl/strings/str_split.h"
 #include "client/cli_common.h"
@@ -94,6 +95,24 @@ std::string CsvField(const std::string& s) {
     out += c == '\n' ? ' ' : c;
   }
   return out + "\"";
+}
+
+// The server names an uploaded file "mesh upload" / "geometry upload" (it never sees paths), e.g.
+// "mesh upload:5: expected ...": name the case's local file instead, like the in-process reader
+// ("/cases/a/mesh.msh:5: expected ... (server HOST:PORT)"). Other errors are returned unchanged.
+absl::Status NameLocalFile(const absl::Status& status, const BatchCase& c,
+                           const std::string& server) {
+  const std::string message(status.message());
+  const std::pair<std::string_view, const fs::path*> uploads[] = {{"mesh upload", &c.mesh},
+                                                                  {"geometry upload", &c.geometry}};
+  for (const auto& [label, path] : uploads) {
+    if (absl::StartsWith(message, std::string(label))) {
+      return absl::Status(status.code(),
+                          absl::StrCat(path->string(), message.substr(label.size()), " (server ",
+                                       server, ")"));
+    }
+  }
+  return status;
 }
 
 }  // namespace
@@ -182,7 +201,7 @@ CaseSmoother RemoteSmoother(const remote::RemoteOptions& remote, const SmoothOpt
   const std::string metric(quality::MetricName(options.local.target.metric));
   return [remote, wire, metric](const BatchCase& c) -> absl::StatusOr<SmoothedCase> {
     auto outcome = remote::SmoothRemote(remote, c.geometry, c.mesh, wire, v1::FILE_FORMAT_MSH, {});
-    if (!outcome.ok()) return outcome.status();
+    if (!outcome.ok()) return NameLocalFile(outcome.status(), c, remote.server);
     if (outcome->result.empty()) {
       return absl::InternalError(absl::StrCat("server ", remote.server, " sent no result mesh"));
     }

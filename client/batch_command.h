@@ -67,7 +67,9 @@ using CaseSmoother = std::function<absl::StatusOr<SmoothedCase>(const BatchCase&
 CaseSmoother InProcessSmoother(const SmoothOptions& options);
 
 // Remote smoother: remote::SmoothRemote (client/remote/remote_client.h) on `remote.server` with
-// `options`, result in MSH; failures counted on options.local.target.metric.
+// `options`, result in MSH; failures counted on options.local.target.metric. A file the server
+// rejects ("mesh upload:5: ...") is named by the case's local path, like the in-process reader:
+// "/cases/a/mesh.msh:5: ... (server HOST:PORT)", same status code.
 CaseSmoother RemoteSmoother(const remote::RemoteOptions& remote, const SmoothOptions& options);
 
 struct BatchCaseOutcome {

@@ -5,7 +5,7 @@
 
 # ---- build stage: the same Debian packages and commands as CI (.ci/install-deps) ----
 FROM docker.io/library/debian:bookworm AS build
-# Targets to build; the test script drops shellsmooth-server when the tree has none yet.
+# Targets to build (the runtime stage installs every binary built here).
 ARG TARGETS="shellsmooth shellsmooth-server"
 ARG JOBS=2
 # 1 = run the fast tests (ctest -LE slow) in the build stage.
@@ -21,6 +21,9 @@ RUN cmake -S /src -B /build -G Ninja -DCMAKE_BUILD_TYPE=Release \
  && mkdir -p /opt/shellsmooth/bin /opt/shellsmooth/share/samples \
  && for t in ${TARGETS}; do install -m 0755 "/build/bin/$t" /opt/shellsmooth/bin/; done \
  && cp -r /src/tests/data/smoke_bent_strip /opt/shellsmooth/share/samples/
+# Marks this (large, untagged) stage image so docker/build-and-run-test.sh can remove it.
+ARG BUILD_LABEL=none
+LABEL io.shellsmooth.container-test="${BUILD_LABEL}"
 
 # ---- runtime stage: slim bookworm with only the runtime shared libraries ----
 FROM docker.io/library/debian:bookworm-slim AS runtime

@@ -10,6 +10,32 @@ endif()
 
 set(batch_lib shellsmooth_cli_smoothing)
 
-shellsmooth_add_test(batch_test batch_test.cc LIBS ${batch_lib} shellsmooth_smoothing absl::strings)
-shellsmooth_add_test(batch_all_cases_test batch_all_cases_test.cc
+# shellsmooth_add_test (tests/CMakeLists.txt) with the ctest names prefixed "batch." so that
+# `ctest -R batch` selects every test of this folder (GoogleTest suite names are PascalCase).
+function(batch_add_test name)
+  cmake_parse_arguments(ARG "" "" "LABELS;LIBS" ${ARGN})
+  add_executable(${name} ${ARG_UNPARSED_ARGUMENTS})
+  target_link_libraries(${name} PRIVATE shellsmooth_test_support shellsmooth_warnings ${ARG_LIBS})
+  set(labels unit)
+  if(ARG_LABELS)
+    set(labels ${ARG_LABELS})
+  endif()
+  gtest_discover_tests(${name} TEST_PREFIX "batch." DISCOVERY_MODE PRE_TEST
+                       DISCOVERY_TIMEOUT 60 PROPERTIES LABELS "${labels}")
+endfunction()
+
+batch_add_test(batch_test batch_test.cc LIBS ${batch_lib} shellsmooth_smoothing absl::strings)
+batch_add_test(batch_all_cases_test batch_all_cases_test.cc
   LIBS ${batch_lib} shellsmooth_smoothing absl::strings LABELS slow)
+
+# End to end: the real `shellsmooth batch --server` against the real shellsmooth-server binary
+# (127.0.0.1, free port); both binaries come from SHELLSMOOTH_BINARY_DIR/bin.
+if(TARGET shellsmooth-server AND TARGET shellsmooth)
+  batch_add_test(batch_server_test batch_server_test.cc
+    LIBS ${batch_lib} shellsmooth_smoothing absl::strings)
+  batch_add_test(batch_server_all_cases_test batch_server_all_cases_test.cc
+    LIBS ${batch_lib} shellsmooth_smoothing absl::strings LABELS slow)
+  foreach(t batch_server_test batch_server_all_cases_test)
+    add_dependencies(${t} shellsmooth shellsmooth-server)
+  endforeach()
+endif()
