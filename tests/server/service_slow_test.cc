@@ -95,10 +95,14 @@ TEST(ServiceSlow, SmoothDeadlineStopsTheJobAndFreesTheWorker) {
                   .ok());
   v1::UploadSpec spec = DefaultSpec();
   spec.set_geometry_hash(uploaded.geometry_hash());
+  // Long enough (≈ 5 s: 30 global iterations, then the local stage) to outlast the deadline on
+  // any machine; the default job on this case takes ≈ 2 s.
+  spec.mutable_options()->set_stage(v1::STAGE_BOTH);
+  spec.mutable_options()->set_iterations(30);
   const std::string mesh = ReadBytes(dir / "mesh.msh");
   const auto parts = MakeParts(&spec, "", mesh, 1 << 20);
 
-  constexpr double kDeadlineS = 3.0;
+  constexpr double kDeadlineS = 2.0;
   grpc::ClientContext context;
   const auto start = std::chrono::steady_clock::now();
   context.set_deadline(std::chrono::system_clock::now() +
