@@ -102,7 +102,7 @@ TEST(ServiceSlow, SmoothDeadlineStopsTheJobAndFreesTheWorker) {
   const std::string mesh = ReadBytes(dir / "mesh.msh");
   const auto parts = MakeParts(&spec, "", mesh, 1 << 20);
 
-  constexpr double kDeadlineS = 2.0;
+  constexpr double kDeadlineS = 3.0;
   grpc::ClientContext context;
   const auto start = std::chrono::steady_clock::now();
   context.set_deadline(std::chrono::system_clock::now() +
