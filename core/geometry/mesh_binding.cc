@@ -45,6 +45,22 @@ absl::StatusOr<MeshBinding> MeshBinding::Bind(const ShellMesh& mesh,
 
   const int num_faces = static_cast<int>(brep.faces.size());
   b.patches_.resize(num_faces);
+  b.curve_uses_.resize(num_faces);
+  for (int f = 0; f < num_faces; ++f) {
+    if (!g.params[f]) continue;
+    const auto& uses = g.params[f]->curve_uses;
+    std::vector<CurveUseIndex>& index = b.curve_uses_[f];
+    for (size_t u = 0; u < uses.size(); ++u) {
+      auto it = std::find_if(index.begin(), index.end(), [&](const CurveUseIndex& c) {
+        return c.curve == uses[u].curve;
+      });
+      if (it == index.end()) it = index.insert(index.end(), {uses[u].curve, -1, -1});
+      // The last use of each side wins, as in FaceParametrization::CurveNode.
+      (uses[u].reversed ? it->reversed : it->forward) = static_cast<int32_t>(u);
+    }
+    std::sort(index.begin(), index.end(),
+              [](const CurveUseIndex& a, const CurveUseIndex& c) { return a.curve < c.curve; });
+  }
   for (int f = 0; f < num_faces; ++f) b.patches_[f].face = f;
   for (int32_t e = 0; e < mesh.NumElements(); ++e) {
     const int f = brep.FaceIndex(mesh.element_face[e]);
@@ -216,13 +232,21 @@ NodeUv MeshBinding::UvOnFace(int32_t node, int32_t face) const {
       break;
     }
     case EntityDim::kCurve: {
-      auto a = param.CurveNode(loc.entity, loc.segment);
-      auto c = param.CurveNode(loc.entity, loc.segment + 1);
-      if (!a.ok() || !c.ok()) break;  // Bind() checked the curve bounds the face
-      out.uv[0] = (1.0 - loc.tau) * param.uv[a->forward_side] + loc.tau * param.uv[c->forward_side];
-      out.uv[1] =
-          (1.0 - loc.tau) * param.uv[a->reversed_side] + loc.tau * param.uv[c->reversed_side];
-      out.two_sided = a->on_seam() || c->on_seam();
+      // Same result as param.CurveNode(entity, segment / segment + 1), without its scan.
+      const std::vector<CurveUseIndex>& index = curve_uses_[face];
+      const auto it = std::lower_bound(
+          index.begin(), index.end(), loc.entity,
+          [](const CurveUseIndex& c, int32_t curve) { return c.curve < curve; });
+      if (it == index.end() || it->curve != loc.entity) break;  // Bind() checked the curve
+      const int32_t fwd = it->forward >= 0 ? it->forward : it->reversed;
+      const int32_t rev = it->reversed >= 0 ? it->reversed : it->forward;
+      const auto& vf = param.curve_uses[fwd].vertices;
+      const auto& vr = param.curve_uses[rev].vertices;
+      const size_t k = static_cast<size_t>(loc.segment);
+      if (loc.segment < 0 || k + 1 >= vf.size() || k + 1 >= vr.size()) break;
+      out.uv[0] = (1.0 - loc.tau) * param.uv[vf[k]] + loc.tau * param.uv[vf[k + 1]];
+      out.uv[1] = (1.0 - loc.tau) * param.uv[vr[k]] + loc.tau * param.uv[vr[k + 1]];
+      out.two_sided = vf[k] != vr[k] || vf[k + 1] != vr[k + 1];
       break;
     }
     case EntityDim::kVertex: {

@@ -83,6 +83,15 @@ class MeshBinding {
     int32_t local[2];
   };
   std::vector<VertexUvKey> vertex_uv_;  // sorted by (node, face)
+  // Per face: its curves' uses (indices into FaceParametrization::curve_uses; -1 none) on the
+  // forward and the reversed side, sorted by curve — UvOnFace's lookup for curve nodes (a
+  // linear scan of the uses per call, as FaceParametrization::CurveNode does, was ~6 % of a
+  // smoothing run on faces with many curves).
+  struct CurveUseIndex {
+    int32_t curve;
+    int32_t forward, reversed;
+  };
+  std::vector<std::vector<CurveUseIndex>> curve_uses_;
 };
 
 }  // namespace shellsmooth

@@ -202,7 +202,9 @@ TEST_P(GlobalSmoothingCase, ScaleInvariant) {
   // default global scheme is invariant to 1e-9 there too.
   const double limit = name == kLargeCase && scheme == SmoothScheme::kLocal ? 2e-4 : 1e-9;
   EXPECT_LE(worst, limit);
-  if (limit == 1e-9) EXPECT_EQ(r1->iterations.size(), r2->iterations.size());
+  if (limit == 1e-9) {
+    EXPECT_EQ(r1->iterations.size(), r2->iterations.size());
+  }
 }
 
 std::vector<Param> Params() {
