@@ -13,13 +13,13 @@ target_compile_definitions(shellsmooth_test_support INTERFACE
   SHELLSMOOTH_BINARY_DIR="${PROJECT_BINARY_DIR}")
 target_link_libraries(shellsmooth_test_support INTERFACE GTest::gtest_main GTest::gmock)
 
-# shellsmooth_add_test(NAME src... [LABELS l...] [LIBS lib...]) — link only the module
+# shellsmooth_add_test(NAME src... [LABELS l...] [LIBS lib...] [TEST_PREFIX p]) — link only the module
 # libraries the test needs (e.g. LIBS shellsmooth_quality), so one module cannot break another.
 # Tests that need real data use SHELLSMOOTH_REQUIRE_CASE (tests/common/test_data.h).
 # One GoogleTest binary; every TEST becomes one ctest test. Label slow sweeps "slow"
 # (excluded from the default run: ctest -LE slow).
 function(shellsmooth_add_test name)
-  cmake_parse_arguments(ARG "" "" "LABELS;LIBS" ${ARGN})
+  cmake_parse_arguments(ARG "" "TEST_PREFIX" "LABELS;LIBS" ${ARGN})
   add_executable(${name} ${ARG_UNPARSED_ARGUMENTS})
   target_link_libraries(${name} PRIVATE shellsmooth_test_support
                         shellsmooth_warnings ${ARG_LIBS})
@@ -27,8 +27,8 @@ function(shellsmooth_add_test name)
   if(ARG_LABELS)
     set(labels ${ARG_LABELS})
   endif()
-  gtest_discover_tests(${name} DISCOVERY_MODE PRE_TEST DISCOVERY_TIMEOUT 60
-                       PROPERTIES LABELS "${labels}")
+  gtest_discover_tests(${name} TEST_PREFIX "${ARG_TEST_PREFIX}" DISCOVERY_MODE PRE_TEST
+                       DISCOVERY_TIMEOUT 60 PROPERTIES LABELS "${labels}")
 endfunction()
 
 # Every folder of tests/ with a CMakeLists.txt (one per module, mirroring the source tree).

@@ -102,14 +102,12 @@ int GatherCorners(const ShellMesh& mesh, int32_t e, std::span<const Vec3> xyz, i
   return k;
 }
 
-// Not inverted in 3D and, when `floor` is given, distortion not below floor[e].
+// Not inverted in 3D against its reference normal.
 bool Valid3d(const ShellMesh& mesh, int32_t e, std::span<const Vec3> xyz,
-             std::span<const Vec3> normals, std::span<const double> floor = {}) {
+             std::span<const Vec3> normals) {
   std::array<Vec3, 4> p;
   const int k = GatherCorners(mesh, e, xyz, -1, Vec3::Zero(), p);
-  const quality::Corners corners(p.data(), static_cast<size_t>(k));
-  const quality::InversionAndDistortion q = quality::InvertedAndDistortion(corners, normals[e]);
-  return !q.inverted && (floor.empty() || q.distortion >= floor[e]);
+  return !quality::IsInverted(quality::Corners(p.data(), static_cast<size_t>(k)), normals[e]);
 }
 
 // Shortest edge of the element with corners p[0..k).
@@ -197,11 +195,6 @@ class Driver {
     binding_.mutable_locations()[v] = prev_loc_[v];
   }
   double ArcOf(const OrderPair& p, bool first) const;
-  double DistortionOf(int32_t e) const {
-    std::array<Vec3, 4> p;
-    const int nc = GatherCorners(mesh_, e, mesh_.xyz, -1, Vec3::Zero(), p);
-    return quality::Distortion(quality::Corners(p.data(), static_cast<size_t>(nc)), normals_[e]);
-  }
   double PairDelta(const OrderPair& p) const;
   void HermiteLift();
   ProgressEvent Measure(int iteration, int active_curves, int active_faces, double max_move);
@@ -224,8 +217,14 @@ class Driver {
   // Per element: its shortest edge may not drop below this (GlobalSmoothOptions::min_edge_ratio
   // × its input shortest edge, or min_edge_length where that is larger and the input allowed it).
   std::vector<double> edge_floor_;
-  bool LongEnough(int32_t e, const std::array<Vec3, 4>& p, int k) const {
-    return ShortestEdge(p, k) >= edge_floor_[e];
+  // The 3D rule every stage applies to element e with corners p[0..k) in mesh order (edge and
+  // face trial moves, the stage repairs): a protected element not inverted, the distortion not
+  // below floor_[e], the shortest edge not below edge_floor_[e]. (The repairs add ValidUv.)
+  bool Accepts3d(int32_t e, const std::array<Vec3, 4>& p, int k) const {
+    if (ShortestEdge(p, k) < edge_floor_[e]) return false;
+    const quality::InversionAndDistortion q = quality::InvertedAndDistortion(
+        quality::Corners(p.data(), static_cast<size_t>(k)), normals_[e]);
+    return !(protected_[e] && q.inverted) && q.distortion >= floor_[e];
   }
   std::vector<uint8_t> locked_;     // node never moved by the edge stage
   std::vector<int32_t> chain_curve_;  // chain → curve index
@@ -356,12 +355,7 @@ absl::Status Driver::Setup() {
       const int32_t e = topo_.ne_idx[k];
       std::array<Vec3, 4> p;
       const int nc = GatherCorners(mesh_, e, xyz, node, candidate, p);
-      const quality::Corners corners(p.data(), static_cast<size_t>(nc));
-      const quality::InversionAndDistortion q =
-          quality::InvertedAndDistortion(corners, normals_[e]);
-      if ((protected_[e] && q.inverted) || q.distortion < floor_[e] || !LongEnough(e, p, nc)) {
-        return false;
-      }
+      if (!Accepts3d(e, p, nc)) return false;
     }
     return true;
   };
@@ -417,12 +411,7 @@ int Driver::Repair(std::vector<int32_t> moved) {
         checked_in[e] = pass;
         std::array<Vec3, 4> p;
         const int nc = GatherCorners(mesh_, e, mesh_.xyz, -1, Vec3::Zero(), p);
-        if (LongEnough(e, p, nc) &&
-            (protected_[e] ? Valid3d(mesh_, e, mesh_.xyz, normals_, floor_) &&
-                                 ValidUv(binding_, topo_, e)
-                           : DistortionOf(e) >= floor_[e])) {
-          continue;
-        }
+        if (Accepts3d(e, p, nc) && (!protected_[e] || ValidUv(binding_, topo_, e))) continue;
         for (int c = 0; c < nc; ++c) flag_moved(mesh_.element_nodes[e][c]);
       }
       for (int32_t k = np_off_[v]; k < np_off_[v + 1]; ++k) {
@@ -566,10 +555,7 @@ void Driver::FaceStage(const std::vector<uint8_t>& active_faces, std::vector<dou
       std::array<Vec3, 4> p;
       for (int j = 0; j < nc; ++j) p[j] = point_of(static_cast<size_t>(c[j]));
       if (P.reversed[k]) std::swap(p[1], p[nc == 4 ? 3 : 2]);  // back to mesh order
-      const quality::Corners corners(p.data(), static_cast<size_t>(nc));
-      const quality::InversionAndDistortion q =
-          quality::InvertedAndDistortion(corners, normals_[e]);
-      return !((protected_[e] && q.inverted) || q.distortion < floor_[e] || !LongEnough(e, p, nc));
+      return Accepts3d(e, p, nc);
     };
     auto r = SmoothFace(fp, fo, validity, cancel_);
     if (!r.ok()) {

@@ -20,7 +20,10 @@
 // stage, until no such element / pair remains (this always terminates: the state before the
 // stage was valid). The Hermite lift is undone node by node for elements it would invert, and
 // is capped at 0.5 % of the node's shortest element edge (half MeshBinding's default location
-// tolerance), so a lifted output mesh can be bound and smoothed again.
+// tolerance), so a lifted output mesh can be bound and smoothed again. Every trial move and
+// every repair applies one rule besides (Driver::Accepts3d): no element's distortion drops below
+// min(its input value, the input minimum) and no element's shortest edge below
+// GlobalSmoothOptions::min_edge_ratio (default 10 %) of its input length.
 //
 // Edge weights (GlobalSmoothOptions::edge_weights), measured with shellsmooth-bench (local
 // scheme, distortion < 0.3 count before → after, outer iterations): α = 1/ℓ0² (paper) —

@@ -10,18 +10,10 @@ endif()
 
 set(batch_lib shellsmooth_cli_smoothing)
 
-# shellsmooth_add_test (tests/CMakeLists.txt) with the ctest names prefixed "batch." so that
-# `ctest -R batch` selects every test of this folder (GoogleTest suite names are PascalCase).
+# ctest names prefixed "batch." so that `ctest -R batch` selects every test of this folder
+# (GoogleTest suite names are PascalCase).
 function(batch_add_test name)
-  cmake_parse_arguments(ARG "" "" "LABELS;LIBS" ${ARGN})
-  add_executable(${name} ${ARG_UNPARSED_ARGUMENTS})
-  target_link_libraries(${name} PRIVATE shellsmooth_test_support shellsmooth_warnings ${ARG_LIBS})
-  set(labels unit)
-  if(ARG_LABELS)
-    set(labels ${ARG_LABELS})
-  endif()
-  gtest_discover_tests(${name} TEST_PREFIX "batch." DISCOVERY_MODE PRE_TEST
-                       DISCOVERY_TIMEOUT 60 PROPERTIES LABELS "${labels}")
+  shellsmooth_add_test(${name} ${ARGN} TEST_PREFIX "batch.")
 endfunction()
 
 batch_add_test(batch_test batch_test.cc LIBS ${batch_lib} shellsmooth_smoothing absl::strings)

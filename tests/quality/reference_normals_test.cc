@@ -277,7 +277,7 @@ TEST(ReferenceNormalIndex, ReusedForMovedPositionsAndRefusesAnotherMesh) {
   AddElement(other, 200, 3, {{1, 5, 0}, {2, 5, 0}, {2, 6, 0}});
   absl::StatusOr<std::vector<Vec3>> refused = index->Compute(other);
   ASSERT_FALSE(refused.ok());
-  EXPECT_THAT(refused.status().message(), HasSubstr("7"));
+  EXPECT_THAT(refused.status().message(), HasSubstr("built for 6 elements, the mesh has 7"));
 }
 
 }  // namespace
