@@ -41,6 +41,10 @@ constexpr double kBarrier = 1e30;
 // Count objective: weight of one failing one-ring element, and of Σ b² (tie-breaker).
 constexpr double kCountWeight = 1e4;
 constexpr double kCountSumWeight = 1e-3;
+// Repair moves: cost of one refused element in the soft objective (above any count term).
+constexpr double kRepairPenalty = 1e6;
+// The element a repair move makes pass weighs this many refused elements.
+constexpr double kMustPassWeight = 100.0;
 
 enum class Objective { kSum, kWorst, kCount };
 using Clock = std::chrono::steady_clock;
@@ -108,6 +112,8 @@ class Smoother {
     }
     prev_.assign(nn, -1);
     next_.assign(nn, -1);
+    node_version_.assign(nn, 0);
+    joint_refused_at_.assign(mesh.NumElements(), 0);
     const Brep& brep = binding.geometry().brep;
     for (const CurveNodeChain& chain : mesh.curve_chains) {
       const int curve = brep.CurveIndex(chain.curve_tag);
@@ -335,6 +341,7 @@ class Smoother {
     const std::optional<FacePoint> fp = locate(best);
     if (!fp || Evaluate(fp->point) != f_best) return false;
     mesh_.xyz[node] = fp->point;
+    Touch(node);
     loc.facet = fp->facet;
     loc.bary = fp->bary;
     loc.distance = 0.0;
@@ -459,6 +466,7 @@ class Smoother {
       return false;
     }
     mesh_.xyz[node] = cp.point;
+    Touch(node);
     loc.segment = cp.segment;
     loc.tau = cp.tau;
     loc.distance = 0.0;
@@ -599,6 +607,7 @@ class Smoother {
     std::sort(union_.begin(), union_.end());
     union_.erase(std::unique(union_.begin(), union_.end()), union_.end());
     union_held_.assign(union_.size(), 0);
+    union_failed_.assign(union_.size(), 0);
     union_failing_ = 0;
     for (size_t i = 0; i < union_.size(); ++i) {
       const int32_t e = union_[i];
@@ -611,7 +620,8 @@ class Smoother {
           union_held_[i] |= 1u << ci;
         }
       }
-      union_failing_ += Fails(e, c);
+      union_failed_[i] = Fails(e, c);
+      union_failing_ += union_failed_[i];
     }
   }
 
@@ -646,15 +656,82 @@ class Smoother {
            kCountSumWeight * std::min(sum, 0.5 * kCountWeight / kCountSumWeight);
   }
 
-  // Optimises the free nodes `nodes` together (count objective; NLopt COBYLA in the
-  // concatenated search-space parameters). Returns true when they moved.
-  bool OptimiseJoint(const std::vector<int32_t>& nodes) {
-    spaces_.resize(nodes.size());
-    int dims = 0;
-    for (size_t i = 0; i < nodes.size(); ++i) {
-      if (!BuildSpace(nodes[i], spaces_[i])) return false;
-      dims += Dims(spaces_[i]);
+  // Soft form of EvaluateUnion for the repair moves: refusals become penalties, so the search
+  // can travel from an infeasible start (a failing element made to pass, its neighbours
+  // violating) to a feasible point. Each refused element (inverted, a constraint that held
+  // now fails, `must_pass` failing the target) costs kRepairPenalty plus kRepairPenalty × its
+  // relative violation; the rest is EvaluateUnion's count objective without its barrier.
+  struct SoftTerms {
+    double refused = 0.0, violation = 0.0, excess = 0.0, sum = 0.0;
+    int failing = 0;
+    void Add(const SoftTerms& o, double sign) {
+      refused += sign * o.refused;
+      violation += sign * o.violation;
+      excess += sign * o.excess;
+      sum += sign * o.sum;
+      failing += sign > 0 ? o.failing : -o.failing;
     }
+  };
+  // Terms of union element i (mesh_.xyz as it is).
+  SoftTerms SoftTermsOf(size_t i, int32_t must_pass) const {
+    SoftTerms t;
+    const int32_t e = union_[i];
+    const std::array<Vec3, 4> c = CornersOf(e);
+    const int nc = Corners(mesh_.element_nodes[e]);
+    const quality::Corners p(c.data(), nc);
+    const Vec3& n = normals_[e];
+    bool bad = quality::IsInverted(p, n);
+    for (size_t ci = 0; ci < options_.constraints.size() && ci < 32; ++ci) {
+      if (!(union_held_[i] & (1u << ci))) continue;
+      const MetricBound b = BoundFor(options_.constraints[ci], nc, thresholds_);
+      const double v = MetricValue(b.metric, p, n);
+      if (!b.Holds(v)) {
+        bad = true;
+        t.violation += std::abs(v - b.value) / std::max(std::abs(b.value), 1e-12);
+      }
+    }
+    if (Applies(options_.target.metric, nc)) {
+      const double v = MetricValue(options_.target.metric, p, n);
+      const double b = Badness(options_.target, v, nc);
+      t.sum = b * b;
+      if (!options_.target.Holds(v)) {
+        t.failing = 1;
+        const double b_thr = Badness(options_.target, options_.target.value, nc);
+        t.excess = std::max(0.0, b - b_thr);
+        if (e == must_pass) {
+          t.refused += kMustPassWeight;
+          t.violation += kMustPassWeight *
+                         (std::max(0.0, b - b_thr) / std::max(std::abs(b_thr), 1e-12) + 1e-3);
+        }
+      }
+    }
+    t.refused += bad;
+    return t;
+  }
+  static double SoftValue(const SoftTerms& t) {
+    return kRepairPenalty * (t.refused + std::min(std::max(t.violation, 0.0), 1e6)) +
+           kCountWeight * t.failing + std::min(std::max(t.excess, 0.0), 0.5 * kCountWeight) +
+           kCountSumWeight * std::min(std::max(t.sum, 0.0), 0.5 * kCountWeight / kCountSumWeight);
+  }
+  double EvaluateUnionSoft(int32_t must_pass) {
+    ++evaluations_;
+    SoftTerms t;
+    for (size_t i = 0; i < union_.size(); ++i) t.Add(SoftTermsOf(i, must_pass), 1.0);
+    return SoftValue(t);
+  }
+
+  // Joint move of the free nodes `nodes` (count objective over the union of their one-rings,
+  // settings_.joint_method in the concatenated search-space parameters). `start` (empty: the
+  // current positions) is the starting point; with must_pass ≥ 0 the search minimises
+  // EvaluateUnionSoft(must_pass) instead, and the end point is accepted only under the hard
+  // rules (EvaluateUnion below its value before the move). `max_evaluations` ≤ 0: the
+  // settings' budget. Returns true when the nodes moved.
+  bool JointMove(const std::vector<int32_t>& nodes, std::span<const double> start,
+                 int32_t must_pass, int max_evaluations, std::vector<double>* end = nullptr) {
+    if (end != nullptr) end->clear();
+    const int dims = BuildSpaces(nodes);
+    if (dims < 0) return false;
+    if (!start.empty() && static_cast<int>(start.size()) != dims) return false;
     PrepareUnion(nodes);
     if (union_failing_ == 0) return false;
     std::vector<Vec3> saved(nodes.size());
@@ -662,52 +739,171 @@ class Smoother {
     const double f_old = EvaluateUnion();
     if (f_old >= kBarrier) return false;
     std::vector<double> x0(dims, 0.0), lo(dims), hi(dims);
+    if (!start.empty()) x0.assign(start.begin(), start.end());
     double h = 0.0;
     for (size_t i = 0, k = 0; i < nodes.size(); ++i) {
       for (int d = 0; d < Dims(spaces_[i]); ++d, ++k) {
         lo[k] = spaces_[i].lo[d];
         hi[k] = spaces_[i].hi[d];
+        if (!(x0[k] >= lo[k] && x0[k] <= hi[k])) return false;
       }
       h = std::max(h, spaces_[i].h);
     }
     std::vector<Placed> placed(nodes.size());
-    std::vector<int> offset(nodes.size());
-    for (size_t i = 0, k = 0; i < nodes.size(); k += Dims(spaces_[i]), ++i) offset[i] = k;
-    auto set = [&](const double* x) {
-      for (size_t i = 0; i < nodes.size(); ++i) {
-        std::optional<Placed> pl = Place(spaces_[i], x + offset[i]);
-        if (!pl) return false;
-        placed[i] = *pl;
-        mesh_.xyz[nodes[i]] = pl->point;
-      }
-      // Two chain neighbours of the set keep their order along the curve.
-      for (size_t i = 0; i < nodes.size(); ++i) {
-        if (spaces_[i].on_face) continue;
-        for (size_t j = 0; j < nodes.size(); ++j) {
-          if (j == i || spaces_[j].on_face || next_[nodes[i]] != nodes[j]) continue;
-          if (!(spaces_[i].gap_next + x[offset[j]] - x[offset[i]] > 0.0)) return false;
-        }
-      }
-      return true;
-    };
+    auto set = [&](const double* x) { return SetJoint(nodes, x, placed); };
     auto restore = [&] {
       for (size_t i = 0; i < nodes.size(); ++i) mesh_.xyz[nodes[i]] = saved[i];
     };
     auto objective = [&](std::span<const double> x) {
-      const double f = set(x.data()) ? EvaluateUnion() : kBarrier;
+      double f = kBarrier;
+      if (set(x.data())) f = must_pass >= 0 ? EvaluateUnionSoft(must_pass) : EvaluateUnion();
       restore();
       return f;
     };
     optimise::NloptOptions no = settings_.joint;
     no.xtol_abs *= h;
     no.initial_step = 0.25 * h;
+    if (max_evaluations > 0) no.max_evaluations = max_evaluations;
+    if (must_pass >= 0 && set(x0.data())) {
+      // Block sweeps: one node at a time (COBYLA in its 1 or 2 parameters), the others held;
+      // only the elements of the moved node's one-ring are re-evaluated.
+      optimise::NloptOptions nb = no;
+      nb.max_evaluations = std::max(1, settings_.repair_block_evaluations);
+      std::vector<SoftTerms> terms(union_.size());
+      SoftTerms total;
+      auto refresh = [&] {
+        total = SoftTerms{};
+        for (size_t i = 0; i < union_.size(); ++i) {
+          terms[i] = SoftTermsOf(i, must_pass);
+          total.Add(terms[i], 1.0);
+        }
+      };
+      refresh();
+      std::vector<std::vector<size_t>> touched(nodes.size());  // union indices per node
+      for (size_t j = 0; j < nodes.size(); ++j) {
+        for (int32_t r = ring_start_[nodes[j]]; r < ring_start_[nodes[j] + 1]; ++r) {
+          touched[j].push_back(std::lower_bound(union_.begin(), union_.end(), ring_[r]) -
+                               union_.begin());
+        }
+      }
+      double fx = SoftValue(total);
+      std::vector<double> xb;
+      for (int sweep = 0; sweep < settings_.repair_sweeps; ++sweep) {
+        const double f_sweep = fx;
+        for (size_t j = 0, k = 0; j < nodes.size(); k += Dims(spaces_[j]), ++j) {
+          const int d = Dims(spaces_[j]);
+          xb.assign(x0.begin() + k, x0.begin() + k + d);
+          const Vec3 kept = mesh_.xyz[nodes[j]];
+          auto block = [&](std::span<const double> y) {
+            ++evaluations_;
+            std::copy(y.begin(), y.end(), x0.begin() + k);
+            std::optional<Placed> pl = Place(spaces_[j], x0.data() + k);
+            if (!pl || !ChainOrderHolds(nodes, x0.data())) return kBarrier;
+            mesh_.xyz[nodes[j]] = pl->point;
+            SoftTerms t = total;
+            for (size_t i : touched[j]) {
+              t.Add(terms[i], -1.0);
+              t.Add(SoftTermsOf(i, must_pass), 1.0);
+            }
+            mesh_.xyz[nodes[j]] = kept;
+            return SoftValue(t);
+          };
+          auto rb = optimise::MinimiseNlopt(optimise::NloptMethod::kCobyla, block, xb,
+                                            std::span<const double>(lo).subspan(k, d),
+                                            std::span<const double>(hi).subspan(k, d), nb);
+          if (rb.ok() && rb->fx < fx) {
+            std::copy(rb->x.begin(), rb->x.end(), x0.begin() + k);
+            mesh_.xyz[nodes[j]] = Place(spaces_[j], x0.data() + k)->point;
+            refresh();
+            fx = SoftValue(total);
+          } else {
+            std::copy(xb.begin(), xb.end(), x0.begin() + k);
+          }
+        }
+        if (!(fx < f_sweep)) break;
+      }
+    }
+    restore();
     auto res = optimise::MinimiseNlopt(settings_.joint_method, objective, x0, lo, hi, no);
-    if (!res.ok() || !Accept(res->fx, f_old)) return false;
-    if (!set(res->x.data()) || EvaluateUnion() != res->fx) {
+    if (!res.ok()) return false;
+    if (!set(res->x.data())) {
       restore();
       return false;
     }
+    const double f_new = EvaluateUnion();
+    if (!Accept(f_new, f_old) || (must_pass < 0 && f_new != res->fx)) {
+      restore();
+      if (end != nullptr) *end = res->x;
+      return false;
+    }
+    Commit(nodes, placed);
+    return true;
+  }
+
+  // Builds spaces_ for `nodes`; returns the number of parameters, -1 when a node cannot move.
+  // Two chain neighbours a → b (next_[a] == b) of the set on one curve share the interval
+  // between them: a may go up to where b can go, b down to where a can go (SetJoint keeps
+  // their order), so a pair can slide along the curve further than either alone.
+  int BuildSpaces(const std::vector<int32_t>& nodes) {
+    spaces_.resize(nodes.size());
+    int dims = 0;
     for (size_t i = 0; i < nodes.size(); ++i) {
+      if (!BuildSpace(nodes[i], spaces_[i])) return -1;
+      dims += Dims(spaces_[i]);
+    }
+    if (!settings_.joint_chain_intervals) return dims;
+    // Chains a0 → a1 → … inside the set: widen hi forward and lo backward, in chain order.
+    for (int pass = 0; pass < 2; ++pass) {
+      for (size_t i = 0; i < nodes.size(); ++i) {
+        NodeSpace& a = spaces_[i];
+        if (a.on_face) continue;
+        for (size_t j = 0; j < nodes.size(); ++j) {
+          NodeSpace& b = spaces_[j];
+          if (j == i || b.on_face || b.curve != a.curve || next_[nodes[i]] != nodes[j] ||
+              a.sign != b.sign) {
+            continue;
+          }
+          a.hi[0] = std::max(a.hi[0], a.gap_next + 0.98 * b.hi[0]);
+          b.lo[0] = std::min(b.lo[0], -a.gap_next + 0.98 * a.lo[0]);
+        }
+      }
+    }
+    return dims;
+  }
+
+  bool OptimiseJoint(const std::vector<int32_t>& nodes) { return JointMove(nodes, {}, -1, 0); }
+
+  // Writes the positions of `nodes` at parameters x (spaces_ built for them) into mesh_.xyz;
+  // false when a node leaves its search space or two chain neighbours of the set would swap.
+  bool SetJoint(const std::vector<int32_t>& nodes, const double* x, std::vector<Placed>& placed) {
+    std::vector<int>& offset = offsets_;
+    offset.resize(nodes.size());
+    for (size_t i = 0, k = 0; i < nodes.size(); k += Dims(spaces_[i]), ++i) offset[i] = k;
+    for (size_t i = 0; i < nodes.size(); ++i) {
+      std::optional<Placed> pl = Place(spaces_[i], x + offset[i]);
+      if (!pl) return false;
+      placed[i] = *pl;
+      mesh_.xyz[nodes[i]] = pl->point;
+    }
+    return ChainOrderHolds(nodes, x);
+  }
+
+  // Two chain neighbours of the set (spaces_ built for `nodes`) keep their order at x.
+  bool ChainOrderHolds(const std::vector<int32_t>& nodes, const double* x) const {
+    for (size_t i = 0, ki = 0; i < nodes.size(); ki += Dims(spaces_[i]), ++i) {
+      if (spaces_[i].on_face) continue;
+      for (size_t j = 0, kj = 0; j < nodes.size(); kj += Dims(spaces_[j]), ++j) {
+        if (j == i || spaces_[j].on_face || next_[nodes[i]] != nodes[j]) continue;
+        if (!(spaces_[i].gap_next + x[kj] - x[ki] > 0.0)) return false;
+      }
+    }
+    return true;
+  }
+
+  // Stores the node locations of an accepted joint move (mesh_.xyz already set).
+  void Commit(const std::vector<int32_t>& nodes, const std::vector<Placed>& placed) {
+    for (size_t i = 0; i < nodes.size(); ++i) {
+      Touch(nodes[i]);
       NodeLocation& loc = binding_.mutable_locations()[nodes[i]];
       if (spaces_[i].on_face) {
         loc.facet = placed[i].fp.facet;
@@ -718,7 +914,6 @@ class Smoother {
       }
       loc.distance = 0.0;
     }
-    return true;
   }
 
   bool Free(int32_t node) const {
@@ -728,7 +923,53 @@ class Smoother {
 
   // Joint moves for failing element e: every pair (n, m) of a free node n of e with another
   // free node m of e or of an element of n's one-ring. Returns the number of accepted moves.
+  //
+  // The moves are deterministic functions of the positions of the nodes of the elements
+  // touching the nodes of e's one-ring elements (and of those nodes' chain neighbours): when
+  // all moves around e were refused and none of those nodes has moved since, they are skipped.
   int OptimiseJointAround(int32_t e, int& optimisations) {
+    if (settings_.skip_unchanged && joint_refused_at_[e] > 0 &&
+        RegionVersion(e) <= joint_refused_at_[e]) {
+      return 0;
+    }
+    const int moves = RunJointAround(e, optimisations);
+    if (moves == 0) joint_refused_at_[e] = version_clock_;
+    return moves;
+  }
+
+  void Touch(int32_t node) { node_version_[node] = ++version_clock_; }
+
+  // Largest node version over the dependency region of the joint moves around e: with N1 the
+  // nodes of the elements touching e's nodes and N(k+1) those of the elements touching Nk, the
+  // moved nodes lie in N1 (pair and repair moves) and, after l blocker levels, in N(l+1); their
+  // search spaces and objectives read N(l+2) and the chain neighbours of N(l+1).
+  uint64_t RegionVersion(int32_t e) {
+    const int depth = 2 + (settings_.repair_moves ? std::max(0, settings_.repair_levels) : 0);
+    const auto& en = mesh_.element_nodes[e];
+    region_.assign(en.begin(), en.begin() + Corners(en));
+    std::vector<int32_t>& inner = region_inner_;
+    for (int d = 0; d < depth; ++d) {
+      inner = region_;
+      for (int32_t n : inner) {
+        for (int32_t i = ring_start_[n]; i < ring_start_[n + 1]; ++i) {
+          const auto& fn = mesh_.element_nodes[ring_[i]];
+          for (int j = 0; j < Corners(fn); ++j) region_.push_back(fn[j]);
+        }
+      }
+      std::sort(region_.begin(), region_.end());
+      region_.erase(std::unique(region_.begin(), region_.end()), region_.end());
+    }
+    uint64_t v = 0;
+    for (int32_t n : region_) v = std::max(v, node_version_[n]);
+    for (int32_t n : inner) {  // N(depth − 1)
+      for (int32_t m : {prev_[n], next_[n]}) {
+        if (m >= 0) v = std::max(v, node_version_[m]);
+      }
+    }
+    return v;
+  }
+
+  int RunJointAround(int32_t e, int& optimisations) {
     int moves = 0;
     const auto& en = mesh_.element_nodes[e];
     const int nc = Corners(en);
@@ -759,11 +1000,276 @@ class Smoother {
         if (OptimiseJoint({n, m})) ++moves;
       }
     }
+    if (settings_.repair_moves && Fails(e, CornersOf(e))) {
+      const Clock::time_point t0 = Clock::now();
+      const int before = optimisations;
+      const int m = RepairAround(e, optimisations);
+      moves += m;
+      repair_optimisations_ += optimisations - before;
+      repair_moves_ += m;
+      t_repair_ += Seconds(t0, Clock::now());
+    }
     return moves;
+  }
+
+  // Repair moves for failing element e ("clear the blocker"): for each free node n of e alone,
+  // then all free nodes of e together (the set S): (1) the position of S that makes e pass
+  // with the least harm to the one-rings of S (EvaluateUnionSoft with e as must-pass; one node:
+  // a grid over its search space, several: settings_.joint_method from the current position);
+  // (2) at that position, the blockers — elements of the one-rings of S that are inverted,
+  // break a constraint that held, or fail the target they passed; (3) a joint move of S and
+  // the free nodes of the blockers (at most settings_.repair_max_nodes nodes in all) from
+  // that start, minimising EvaluateUnionSoft(e) and accepted under the hard rules. Returns the
+  // number of accepted moves.
+  int RepairAround(int32_t e, int& optimisations) {
+    int moves = 0;
+    const auto& en = mesh_.element_nodes[e];
+    const int nc = Corners(en);
+    std::vector<int32_t> all;
+    for (int k = 0; k < nc; ++k) {
+      if (Free(en[k])) all.push_back(en[k]);
+    }
+    std::vector<std::vector<int32_t>> sets;
+    for (int32_t n : all) sets.push_back({n});
+    if (all.size() >= 2) sets.push_back(all);
+    if (settings_.repair_chain) {  // e's free nodes and the free chain neighbours of its curve nodes
+      std::vector<int32_t> chain = all;
+      for (int32_t n : all) {
+        for (int32_t m : {prev_[n], next_[n]}) {
+          if (m >= 0 && Free(m) && std::find(chain.begin(), chain.end(), m) == chain.end()) {
+            chain.push_back(m);
+          }
+        }
+      }
+      if (chain.size() > all.size()) sets.push_back(chain);
+    }
+    for (const std::vector<int32_t>& set : sets) {
+      if (!Fails(e, CornersOf(e))) break;
+      ++optimisations;
+      if (RepairWith(e, set)) ++moves;
+    }
+    return moves;
+  }
+
+  bool RepairWith(int32_t e, const std::vector<int32_t>& s_nodes) {
+    const int dims = BuildSpaces(s_nodes);
+    if (dims < 0) return false;
+    PrepareUnion(s_nodes);
+    std::vector<Vec3> saved(s_nodes.size());
+    for (size_t i = 0; i < s_nodes.size(); ++i) saved[i] = mesh_.xyz[s_nodes[i]];
+    auto restore = [&] {
+      for (size_t i = 0; i < s_nodes.size(); ++i) mesh_.xyz[s_nodes[i]] = saved[i];
+    };
+    std::vector<Placed> placed(s_nodes.size());
+    // (1) Where S makes e pass: a grid over the search boxes of S (settings_.repair_samples
+    // points in all), e alone first (not inverted, its own constraints that held, the target),
+    // the soft objective only where e passes; the best repair_candidates points are the starts.
+    // No such point: a descent of e's own badness from the current position. (Measured, a
+    // descent of the soft objective itself instead finds no point where e passes.)
+    std::vector<double> lo(dims), hi(dims), slo(dims), shi(dims);  // box, sampled box
+    std::vector<double> size(dims);  // local size of the parameter's node
+    for (size_t i = 0, k = 0; i < s_nodes.size(); ++i) {
+      for (int d = 0; d < Dims(spaces_[i]); ++d, ++k) {
+        lo[k] = spaces_[i].lo[d];
+        hi[k] = spaces_[i].hi[d];
+        size[k] = spaces_[i].h;
+      }
+    }
+    // Sampled box: ± repair_reach × the node's local size, within the search box.
+    for (int k = 0; k < dims; ++k) {
+      slo[k] = std::max(lo[k], -settings_.repair_reach * size[k]);
+      shi[k] = std::min(hi[k], settings_.repair_reach * size[k]);
+    }
+    const size_t own = std::lower_bound(union_.begin(), union_.end(), e) - union_.begin();
+    if (own >= union_.size() || union_[own] != e) return false;
+    if (EvaluateUnion() >= kBarrier) return false;
+    std::vector<double> best(dims, 0.0);
+    double f_best = kBarrier;
+    std::vector<std::pair<double, std::vector<double>>> candidates;
+    const int max_candidates = std::max(1, settings_.repair_candidates);
+    {
+      const int per_axis = std::max(
+          2, std::min(settings_.repair_samples_per_axis,
+                      static_cast<int>(std::floor(
+                          std::pow(std::max(settings_.repair_samples, 1), 1.0 / dims) + 1e-9))));
+      std::vector<int> idx(dims, 0);
+      std::vector<double> x(dims);
+      while (true) {
+        for (int k = 0; k < dims; ++k) x[k] = slo[k] + (shi[k] - slo[k]) * (idx[k] + 0.5) / per_axis;
+        if (SetJoint(s_nodes, x.data(), placed) && PassesAlone(own)) {
+          const double f = EvaluateUnionSoft(e);
+          if (f < f_best) {
+            f_best = f;
+            best = x;
+          }
+          // The best settings_.repair_candidates points, in order.
+          if (static_cast<int>(candidates.size()) < max_candidates ||
+              f < candidates.back().first) {
+            if (static_cast<int>(candidates.size()) == max_candidates) candidates.pop_back();
+            auto at = std::upper_bound(
+                candidates.begin(), candidates.end(), f,
+                [](double v, const std::pair<double, std::vector<double>>& c) { return v < c.first; });
+            candidates.insert(at, {f, x});
+          }
+        }
+        restore();
+        int k = 0;
+        while (k < dims && ++idx[k] == per_axis) idx[k++] = 0;
+        if (k == dims) break;
+      }
+    }
+    if (f_best >= kBarrier && settings_.repair_own_evaluations > 0) {
+      // No grid point: descend e's own badness (its validity and held constraints a barrier).
+      double h = 0.0;
+      for (const NodeSpace& sp : spaces_) h = std::max(h, sp.h);
+      auto own_badness = [&](std::span<const double> x) {
+        ++evaluations_;
+        double f = kBarrier;
+        if (SetJoint(s_nodes, x.data(), placed) && OwnValid(own)) {
+          const int nc = Corners(mesh_.element_nodes[e]);
+          const std::array<Vec3, 4> c = CornersOf(e);
+          f = Badness(options_.target,
+                      MetricValue(options_.target.metric, quality::Corners(c.data(), nc),
+                                  normals_[e]),
+                      nc);
+        }
+        restore();
+        return f;
+      };
+      optimise::NloptOptions no = settings_.joint;
+      no.xtol_abs *= h;
+      no.initial_step = 0.25 * h;
+      no.max_evaluations = settings_.repair_own_evaluations;
+      const std::vector<double> x0(dims, 0.0);
+      auto res = optimise::MinimiseNlopt(settings_.joint_method, own_badness, x0, lo, hi, no);
+      if (res.ok() && res->fx < kBarrier && SetJoint(s_nodes, res->x.data(), placed) &&
+          PassesAlone(own)) {
+        f_best = EvaluateUnionSoft(e);
+        best = res->x;
+        candidates.push_back({f_best, best});
+      }
+      restore();
+    }
+    for (const auto& [f, x] : candidates) {
+      if (RepairFrom(e, s_nodes, x)) return true;
+    }
+    return false;
+  }
+
+  // Steps (2) and (3) of a repair move from the position x of S, where e passes.
+  bool RepairFrom(int32_t e, const std::vector<int32_t>& s_nodes, std::vector<double> best) {
+    if (BuildSpaces(s_nodes) < 0) return false;
+    PrepareUnion(s_nodes);
+    const double f_start = EvaluateUnion();
+    if (f_start >= kBarrier) return false;
+    std::vector<Vec3> saved(s_nodes.size());
+    for (size_t i = 0; i < s_nodes.size(); ++i) saved[i] = mesh_.xyz[s_nodes[i]];
+    auto restore = [&] {
+      for (size_t i = 0; i < s_nodes.size(); ++i) mesh_.xyz[s_nodes[i]] = saved[i];
+    };
+    std::vector<Placed> placed(s_nodes.size());
+    // (2) The blockers at that position.
+    if (!SetJoint(s_nodes, best.data(), placed)) {
+      restore();
+      return false;
+    }
+    if (Fails(e, CornersOf(e))) {
+      restore();
+      return false;
+    }
+    if (Accept(EvaluateUnion(), f_start)) {  // acceptable as it is
+      Commit(s_nodes, placed);
+      return true;
+    }
+    std::vector<int32_t> nodes = s_nodes;
+    AddBlockers(e, nodes);
+    restore();
+    // (3) The joint move of S and the blockers' free nodes; when refused, the blockers at its
+    // end point join (settings_.repair_levels times) and it starts again from there.
+    std::vector<double> end;
+    for (int level = 0;; ++level) {
+      best.resize(ParameterCount(nodes), 0.0);
+      if (JointMove(nodes, best, e, settings_.repair_polish_evaluations, &end)) return true;
+      if (level >= settings_.repair_levels || end.empty()) return false;
+      const size_t before = nodes.size();
+      if (BuildSpaces(nodes) < 0) return false;
+      PrepareUnion(nodes);
+      std::vector<Vec3> kept(nodes.size());
+      for (size_t i = 0; i < nodes.size(); ++i) kept[i] = mesh_.xyz[nodes[i]];
+      std::vector<Placed> at_end(nodes.size());
+      const bool placed_ok = SetJoint(nodes, end.data(), at_end);
+      if (placed_ok) AddBlockers(e, nodes);
+      for (size_t i = 0; i < before; ++i) mesh_.xyz[nodes[i]] = kept[i];
+      if (!placed_ok || nodes.size() == before) return false;
+      best = end;
+    }
+  }
+
+  // Appends to `nodes` the free nodes of the union elements (PrepareUnion; mesh_.xyz holding
+  // a candidate) other than e that Blocks, up to settings_.repair_max_nodes nodes in all.
+  void AddBlockers(int32_t e, std::vector<int32_t>& nodes) const {
+    for (size_t i = 0; i < union_.size(); ++i) {
+      const int32_t f = union_[i];
+      if (f == e || !Blocks(i)) continue;
+      const auto& fn = mesh_.element_nodes[f];
+      for (int k = 0; k < Corners(fn); ++k) {
+        if (static_cast<int>(nodes.size()) >= settings_.repair_max_nodes) return;
+        if (Free(fn[k]) && std::find(nodes.begin(), nodes.end(), fn[k]) == nodes.end()) {
+          nodes.push_back(fn[k]);
+        }
+      }
+    }
+  }
+
+  int ParameterCount(const std::vector<int32_t>& nodes) const {
+    int total = 0;
+    for (int32_t n : nodes) total += binding_.locations()[n].dim == EntityDim::kFace ? 2 : 1;
+    return total;
+  }
+
+  // Union element i (mesh_.xyz holding a candidate) passes the target, is not inverted and
+  // keeps its constraints that held.
+  bool PassesAlone(size_t i) const {
+    return !Fails(union_[i], CornersOf(union_[i])) && OwnValid(i);
+  }
+  // Union element i is not inverted and keeps its constraints that held.
+  bool OwnValid(size_t i) const {
+    const int32_t e = union_[i];
+    const std::array<Vec3, 4> c = CornersOf(e);
+    const int nc = Corners(mesh_.element_nodes[e]);
+    const quality::Corners p(c.data(), nc);
+    const Vec3& n = normals_[e];
+    if (quality::IsInverted(p, n)) return false;
+    for (size_t ci = 0; ci < options_.constraints.size() && ci < 32; ++ci) {
+      if (!(union_held_[i] & (1u << ci))) continue;
+      const MetricBound b = BoundFor(options_.constraints[ci], nc, thresholds_);
+      if (!b.Holds(MetricValue(b.metric, p, n))) return false;
+    }
+    return true;
+  }
+
+  // Union element i (PrepareUnion; mesh_.xyz holding a candidate) is inverted, breaks a
+  // constraint that held, or fails the target it passed.
+  bool Blocks(size_t i) const {
+    const int32_t e = union_[i];
+    const std::array<Vec3, 4> c = CornersOf(e);
+    const int nc = Corners(mesh_.element_nodes[e]);
+    const quality::Corners p(c.data(), nc);
+    const Vec3& n = normals_[e];
+    if (quality::IsInverted(p, n)) return true;
+    for (size_t ci = 0; ci < options_.constraints.size() && ci < 32; ++ci) {
+      if (!(union_held_[i] & (1u << ci))) continue;
+      const MetricBound b = BoundFor(options_.constraints[ci], nc, thresholds_);
+      if (!b.Holds(MetricValue(b.metric, p, n))) return true;
+    }
+    return !union_failed_[i] && Fails(e, c);
   }
 
   void set_objective(Objective o) { objective_ = o; }
   long long evaluations() const { return evaluations_; }
+  int repair_optimisations() const { return repair_optimisations_; }
+  int repair_moves() const { return repair_moves_; }
+  double t_repair() const { return t_repair_; }
 
  private:
   ShellMesh& mesh_;
@@ -778,6 +1284,14 @@ class Smoother {
   std::vector<NodeSpace> spaces_;
   std::vector<int32_t> union_;
   std::vector<uint32_t> union_held_;
+  std::vector<int> offsets_;
+  // Versions for skipping repeated refused joint moves (OptimiseJointAround).
+  std::vector<uint64_t> node_version_, joint_refused_at_;
+  uint64_t version_clock_ = 0;
+  int repair_optimisations_ = 0, repair_moves_ = 0;
+  double t_repair_ = 0.0;
+  std::vector<int32_t> region_, region_inner_;
+  std::vector<uint8_t> union_failed_;  // union element failed the target before the move
   int union_failing_ = 0;
   optimise::SearchPolygon polygon_;
   Objective objective_ = Objective::kSum;
@@ -934,6 +1448,9 @@ absl::StatusOr<LocalSmoothStats> RunLocalSmoothing(ShellMesh& mesh, MeshBinding&
   if (failing.empty()) stats.stop_reason = "no_failures";
   stats.failing_after = static_cast<int>(failing.size());
   stats.evaluations = smoother.evaluations();
+  stats.repair_optimisations = smoother.repair_optimisations();
+  stats.repair_moves = smoother.repair_moves();
+  stats.t_repair = smoother.t_repair();
   stats.t_total = Seconds(start, Clock::now());
   return stats;
 }

@@ -54,6 +54,43 @@
 // (112).
 // When the count phase stalls, the schedule moves on to eq. 17; the last iteration is eq. 17.
 //
+// Repair moves ("clear the blocker", LocalOptimiserSettings::repair_moves; issue #5): for every
+// element e still failing after its joint moves, for the set S = each free node of e alone, then
+// all its free nodes, then those with the free chain neighbours of its curve nodes:
+//   (1) a grid of repair_samples points over the search boxes of S (each parameter within
+//       ± repair_reach × the node's local size) finds where e alone passes (not inverted, its
+//       held constraints kept); among those, the point of least harm to the one-rings of S
+//       under a soft objective — refusals (inversion, a held constraint broken, e failing) cost
+//       1e6 each plus 1e6 × their relative violation, otherwise the count objective. No grid
+//       point: a PRAXIS descent of e's own badness (repair_own_evaluations). None: no move.
+//   (2) at that point, the blockers: one-ring elements of S inverted, breaking a constraint
+//       that held, or failing the target they passed. Acceptable as it is: accepted.
+//   (3) a joint move of S and the blockers' free nodes (≤ repair_max_nodes) from that start on
+//       the soft objective: repair_sweeps node-by-node sweeps (COBYLA per node, only the moved
+//       node's one-ring re-evaluated), then PRAXIS (repair_polish_evaluations); the end point is
+//       accepted only under the hard rules of a joint move (count objective lower, nothing
+//       refused). Refused: the blockers at the end point join (repair_levels times) and (3)
+//       runs again from there.
+// Chain neighbours a → b both in a joint set share the interval between their outer
+// neighbours (joint_chain_intervals), their order kept.
+// Work skipped (skip_unchanged, exact): the joint and repair moves around an element whose moves
+// were all refused, while no node they read has moved since (the nodes within 2 +
+// repair_levels rings of the element's nodes, and the chain neighbours of the ring inside).
+// Measured, casting_ribs_large after the global smoothing of 800e301 (679 failing; thread CPU
+// per optimisation on the shared 2-core machine): without repair moves 117 (0.075 ms); + repair
+// with a full PRAXIS joint move 107; + the grid with e alone first 104; + node-by-node sweeps 100;
+// + the blockers' level 97; + the own-badness descent 96; PRAXIS polish 10 instead of 100
+// evaluations 95 (−86.0 %, 0.098–0.103 ms; 1530 of the 7577 joint optimisations are repair
+// moves, 49 accepted). Input meshes: casting_ribs_large 1730 → 105 (was 121), linkrods_fillets
+// 207 → 1 (was 2). Tried, no gain worth the time: 1000 / 8000 grid points (99 / 97, 0.14 /
+// 0.26 ms), 3 start candidates (95, 0.197 ms), reach 2.5 (100), 5–6 sweeps (96–99), 16 nodes or
+// 2 levels (97), polish 30 / 100 / 300 evaluations (96 / 96 / 97), a second grid at ± 1.5 × e's
+// shortest edge for slivers (96), PRAXIS on the soft objective instead of the grid (finds no
+// point where e passes), 20–30 iterations (100; 116 before the repair moves). What is left (classifier, tests/optimise/failure_classes.h): 63 out of reach
+// (5 all-vertex, 47 no sampled position of their free nodes passes, 11 only by breaking their
+// own angle constraints); of the 616 reachable 584 fixed, 32 not: blocked by a neighbour's
+// constraint 6 / inversion 5 / target 4, a joint move not found 17.
+//
 // Constraints (extreme barrier: the objective is 1e30 for a refused candidate): a candidate is
 // refused if a one-ring element becomes inverted (quality::IsInverted with its reference normal
 // from ComputeReferenceNormals, computed once), a constraint bound that held on a one-ring
@@ -87,8 +124,11 @@ namespace shellsmooth {
 struct LocalSmoothStats {
   int edge_optimisations = 0, face_optimisations = 0;  // node optimisations run
   int edge_moves = 0, face_moves = 0;                  // of those, accepted moves
-  int joint_optimisations = 0, joint_moves = 0;        // node-pair optimisations, accepted
+  int joint_optimisations = 0, joint_moves = 0;  // joint (and repair) optimisations, accepted
   double t_joint_optimisation = 0.0;                   // s
+  // Of the joint ones, the repair moves (LocalOptimiserSettings::repair_moves).
+  int repair_optimisations = 0, repair_moves = 0;
+  double t_repair = 0.0;  // s
   double t_edge_optimisation = 0.0, t_face_optimisation = 0.0, t_total = 0.0;  // s
   long long evaluations = 0;  // objective evaluations over all optimisations
   std::vector<ProgressEvent> iterations;  // stage "local": iteration 0 = before, then one per
@@ -115,7 +155,7 @@ struct LocalSmoothStats {
 // Powell-Brent 121 / 0.091, BOBYQA 126 / 0.079, COBYLA 123 / 0.078, PRAXIS 126 / 0.127;
 // linkrods_fillets (207) 2, 1, 2, 2; plate_hole_annuli (187) 0, 1, 0, 1; the others 0.
 // After global smoothing, casting_ribs_large (681): 114, 114, 112, 111 (per-node method; the
-// joint moves then matter more than the per-node method).
+// joint moves then matter more than the per-node method). All these before the repair moves.
 enum class LocalOptimiser { kPowellBrent, kNloptBobyqa, kNloptCobyla, kNloptPraxis };
 
 struct LocalOptimiserSettings {
@@ -135,10 +175,27 @@ struct LocalOptimiserSettings {
   // that passed may fail if another one is fixed, so a failure can move to where it is fixable).
   bool count_objective = true;
   // In count-objective iterations, after the single-node passes: joint moves of node pairs
-  // around every element still failing (see RunLocalSmoothing), NLopt COBYLA.
+  // around every element still failing (see RunLocalSmoothing), with joint_method.
   bool joint_moves = true;
   optimise::NloptMethod joint_method = optimise::NloptMethod::kPraxis;
   optimise::NloptOptions joint{1e-3, 1e-6, 200, 0.0};
+  // Skip the joint (and repair) moves around an element when all of them were refused and no
+  // node they depend on has moved since (exact: the moves are deterministic).
+  bool skip_unchanged = true;
+  // Repair moves (see RunLocalSmoothing) for every element still failing after the joint moves.
+  bool repair_moves = true;
+  int repair_samples = 400;       // grid points over the search boxes of the set S
+  int repair_samples_per_axis = 400;  // at most, per parameter
+  int repair_candidates = 1;      // best grid points tried as starts, in order
+  double repair_reach = 1.5;      // sampled box: ± this × the node's local size
+  int repair_own_evaluations = 200;  // no grid point: descent of e's own badness (0: none)
+  int repair_max_nodes = 10;      // nodes of one joint repair move
+  int repair_levels = 1;          // times the blockers at a refused end point join
+  int repair_sweeps = 3;          // joint repair move: node-by-node sweeps first (0: none)
+  int repair_block_evaluations = 30;   // per node and sweep (COBYLA)
+  int repair_polish_evaluations = 10;   // the joint method after the sweeps (≤ 0: joint)
+  bool repair_chain = true;       // a last repair set: e's free nodes + their chain neighbours
+  bool joint_chain_intervals = true;  // chain neighbours of a joint set share their interval
 };
 
 // Runs Algorithm 2 on `mesh` (bound by `binding`, which must have been made from this mesh).

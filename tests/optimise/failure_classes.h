@@ -12,7 +12,11 @@
 //   * "joint-free": every free node of the element at once on a grid of ≤ 2·10^5 points, curve
 //     nodes over their whole curve (a relaxation: chain neighbours may be pushed along too),
 //     face nodes over ±1.5 × shortest edge; "joint-own": the same keeping the element's own
-//     constraints that held.
+//     constraints that held; "joint-in-intervals" (printed only): joint-free with every curve
+//     node strictly between the arc positions of its neighbouring curve nodes (vertex nodes
+//     are not in those lists, so a curve node next to a vertex may reach the curve's end);
+//     "joint-valid" (printed only): joint-in-intervals keeping e's own held constraints and no
+//     element of the free nodes' one-rings inverted (the other nodes unmoved).
 // Classes: fixed (no free node); joint_unreachable (no sampled joint position makes the element
 // pass — with curve nodes only, a proof up to the sampling that no allowed move fixes it);
 // joint_unreachable_own_constraints (only positions breaking its own constraints do);
@@ -209,10 +213,13 @@ inline FailureClasses ClassifyFailures(const ShellMesh& mesh, const MeshBinding&
     // a relaxation), face nodes over ±1.5 h in their tangent plane.
     double best_joint = best_free;
     double best_joint_own = t0;  // the same, keeping e's own constraints that held
+    double best_joint_inside = best_free;  // joint-free, curve nodes between their neighbours
+    double best_joint_valid = t0;  // joint-in-intervals, own constraints, one-rings not inverted
     if (ncv + nf > 0) {
       struct Free1 {
         int32_t node;
         std::vector<Vec3> samples;
+        std::vector<bool> inside;  // curve sample between the node's arc-length neighbours
       };
       std::vector<Free1> fr;
       const int free_dims = ncv + 2 * nf;
@@ -220,11 +227,20 @@ inline FailureClasses ClassifyFailures(const ShellMesh& mesh, const MeshBinding&
       for (int k = 0; k < nc; ++k) {
         const int32_t n = mesh.element_nodes[e][k];
         const NodeLocation& l = binding.locations()[n];
-        Free1 f{n, {}};
+        Free1 f{n, {}, {}};
         if (l.dim == EntityDim::kCurve) {
           const CurveLocator* cl = g.index.curve(l.entity);
+          const double s0 = cl->ArcLength(l.segment, l.tau);
+          const std::vector<double>& v = arcs[l.entity];
+          auto it = std::lower_bound(v.begin(), v.end(), s0);
+          double lo = 0.0, hi = cl->Length();
+          if (it != v.begin()) lo = *(it - 1);
+          auto jt = std::upper_bound(v.begin(), v.end(), s0);
+          if (jt != v.end()) hi = *jt;
           for (int i = 0; i < res; ++i) {
-            f.samples.push_back(cl->AtArcLength(cl->Length() * (i + 0.5) / res).point);
+            const double si = cl->Length() * (i + 0.5) / res;
+            f.samples.push_back(cl->AtArcLength(si).point);
+            f.inside.push_back(si > lo && si < hi);
           }
         } else if (l.dim == EntityDim::kFace) {
           const FaceLocator* fl = g.index.face(l.entity);
@@ -252,7 +268,19 @@ inline FailureClasses ClassifyFailures(const ShellMesh& mesh, const MeshBinding&
         if (!a.Inverted(e, y)) {
           const double t = a.Value(options.target.metric, e, y);
           best_joint = std::min(best_joint, t);
+          bool inside = true;
+          for (size_t q = 0; q < fr.size(); ++q) {
+            if (!fr[q].inside.empty() && !fr[q].inside[idx[q]]) inside = false;
+          }
+          if (inside) best_joint_inside = std::min(best_joint_inside, t);
           if (t < best_joint_own && a.OwnConstraintsHold(e, y)) best_joint_own = t;
+          if (t < best_joint_valid && inside && a.OwnConstraintsHold(e, y)) {
+            bool valid = true;  // no element of the free nodes' one-rings inverted
+            for (const Free1& f : fr) {
+              for (int32_t r : a.ring[f.node]) valid = valid && !a.Inverted(r, y);
+            }
+            if (valid) best_joint_valid = t;
+          }
         }
         size_t i = 0;
         while (i < fr.size() && ++idx[i] == fr[i].samples.size()) idx[i++] = 0;
@@ -283,8 +311,10 @@ inline FailureClasses ClassifyFailures(const ShellMesh& mesh, const MeshBinding&
     ++out.failing;
     if (verbose) {
       std::printf("  e%d V%dC%dF%d taper %.3f single-free %.3f single-constrained %.3f "
-                  "joint-free %.3f joint-own-constraints %.3f inverted-near %d %s\n",
+                  "joint-free %.3f joint-own-constraints %.3f joint-in-intervals %.3f "
+                  "joint-valid %.3f inverted-near %d %s\n",
                   e, nv, ncv, nf, t0, best_free, best_con, best_joint, best_joint_own,
+                  best_joint_inside, best_joint_valid,
                   inverted_near, cls.c_str());
     }
   }

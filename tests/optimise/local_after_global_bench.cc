@@ -2,7 +2,11 @@
 // RunLocalSmoothing with each optimiser, on every shared case: failures before/after,
 // optimisations, thread CPU time per optimisation, and the invariants (inverted, off-geometry).
 // Usage: [LOCAL_BENCH_METHOD=powell_brent|bobyqa|cobyla|praxis] [LOCAL_BENCH_JOINT=off|praxis|
-// bobyqa|cobyla] [LOCAL_BENCH_NO_COUNT=1] [LOCAL_BENCH_ITERATIONS=n] local_after_global_bench [case ...]
+// bobyqa|cobyla] [LOCAL_BENCH_NO_COUNT=1] [LOCAL_BENCH_ITERATIONS=n] [LOCAL_BENCH_NO_REPAIR=1]
+// [LOCAL_BENCH_NO_CHAIN=1] [LOCAL_BENCH_NO_CHAIN_INTERVALS=1] [LOCAL_BENCH_NO_SKIP=1]
+// [LOCAL_BENCH_REPAIR_NODES|_SAMPLES|_PER_AXIS|_REACH|_SWEEPS|_LEVELS|_CANDIDATES|_OWN_EVALS|_BLOCK_EVALS|
+// _POLISH_EVALS=n] (the repair-move
+// settings of LocalOptimiserSettings) local_after_global_bench [case ...]
 #include <time.h>
 
 #include <cstdio>
@@ -59,6 +63,25 @@ int main(int argc, char** argv) {
         if (js == "cobyla") settings.joint_method = optimise::NloptMethod::kCobyla;
       }
       if (std::getenv("LOCAL_BENCH_NO_COUNT") != nullptr) settings.count_objective = false;
+      if (std::getenv("LOCAL_BENCH_NO_REPAIR") != nullptr) settings.repair_moves = false;
+      if (std::getenv("LOCAL_BENCH_NO_CHAIN") != nullptr) settings.repair_chain = false;
+      if (std::getenv("LOCAL_BENCH_NO_SKIP") != nullptr) settings.skip_unchanged = false;
+      if (std::getenv("LOCAL_BENCH_NO_CHAIN_INTERVALS") != nullptr) {
+        settings.joint_chain_intervals = false;
+      }
+      auto env_int = [](const char* key, int& value) {
+        if (const char* v = std::getenv(key)) value = std::atoi(v);
+      };
+      env_int("LOCAL_BENCH_REPAIR_NODES", settings.repair_max_nodes);
+      env_int("LOCAL_BENCH_REPAIR_SAMPLES", settings.repair_samples);
+      env_int("LOCAL_BENCH_REPAIR_PER_AXIS", settings.repair_samples_per_axis);
+      env_int("LOCAL_BENCH_REPAIR_SWEEPS", settings.repair_sweeps);
+      env_int("LOCAL_BENCH_REPAIR_LEVELS", settings.repair_levels);
+      env_int("LOCAL_BENCH_REPAIR_CANDIDATES", settings.repair_candidates);
+      env_int("LOCAL_BENCH_REPAIR_OWN_EVALS", settings.repair_own_evaluations);
+      env_int("LOCAL_BENCH_REPAIR_BLOCK_EVALS", settings.repair_block_evaluations);
+      env_int("LOCAL_BENCH_REPAIR_POLISH_EVALS", settings.repair_polish_evaluations);
+      if (const char* v = std::getenv("LOCAL_BENCH_REPAIR_REACH")) settings.repair_reach = std::atof(v);
       timespec c0{}, c1{};
       clock_gettime(CLOCK_THREAD_CPUTIME_ID, &c0);
       LocalSmoothOptions options;
@@ -79,7 +102,7 @@ int main(int argc, char** argv) {
       }
       std::printf("%-20s %-13s taper failing (after global) %5d -> %5d  %5d face + %5d edge "
                   "optimisations  wall %.3f s  cpu %.4f ms/opt  %.1f evals/opt  %s\n"
-                  "    joint (pair) optimisations %d (%d accepted) %.3f s\n"
+                  "    joint optimisations %d (%d accepted) %.3f s, of which repair %d (%d) %.3f s\n"
                   "    per iteration: %s\n",
                   name.c_str(), label, stats->failing_before, stats->failing_after,
                   stats->face_optimisations, stats->edge_optimisations,
@@ -88,7 +111,8 @@ int main(int argc, char** argv) {
                   ops > 0 ? 1e3 * cpu / ops : 0.0,
                   ops > 0 ? static_cast<double>(stats->evaluations) / ops : 0.0,
                   stats->stop_reason.c_str(), stats->joint_optimisations, stats->joint_moves,
-                  stats->t_joint_optimisation, per_iteration.c_str());
+                  stats->t_joint_optimisation, stats->repair_optimisations, stats->repair_moves,
+                  stats->t_repair, per_iteration.c_str());
       std::fflush(stdout);
     }
   }

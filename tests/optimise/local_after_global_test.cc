@@ -76,6 +76,86 @@ void CompareJointMoves(const std::string& name, bool after_global, int min_gain)
   EXPECT_LE(joint->failing_after + min_gain, single->failing_after);
 }
 
+// Runs RunLocalSmoothing with `settings` on a copy of `start`; the invariants of issue #5 are
+// checked on the result.
+absl::StatusOr<LocalSmoothStats> RunWith(const testing::LoadedCase& loaded, const ShellMesh& start,
+                                         const LocalOptimiserSettings& settings, ShellMesh& mesh) {
+  mesh = start;
+  auto binding = MeshBinding::Bind(mesh, loaded.geometry);
+  if (!binding.ok()) return binding.status();
+  auto stats = RunLocalSmoothing(mesh, *binding, LocalSmoothOptions{}, quality::Thresholds{}, {},
+                                 nullptr, settings);
+  if (stats.ok()) {
+    auto normals = quality::ComputeReferenceNormals(start, loaded.geometry->brep);
+    EXPECT_TRUE(normals.ok());
+    if (normals.ok()) {
+      testing::ExpectLocalInvariants(start, mesh, *binding, LocalSmoothOptions{},
+                                     quality::Thresholds{}, *normals);
+    }
+  }
+  return stats;
+}
+
+// The repair moves ("clear the blocker", LocalOptimiserSettings::repair_moves) against the same
+// run without them: never more failures, at least `min_gain` fewer, and some accepted.
+void CompareRepairMoves(const std::string& name, bool after_global, int min_gain) {
+  SHELLSMOOTH_REQUIRE_CASE(dir, name);
+  auto loaded = testing::LoadCase(dir);
+  ASSERT_TRUE(loaded.ok()) << loaded.status();
+  auto start = after_global ? GlobalSmoothed(*loaded) : absl::StatusOr<ShellMesh>(loaded->mesh);
+  ASSERT_TRUE(start.ok()) << start.status();
+  LocalOptimiserSettings with, without;
+  without.repair_moves = false;
+  ShellMesh mesh_with, mesh_without;
+  auto a = RunWith(*loaded, *start, with, mesh_with);
+  auto b = RunWith(*loaded, *start, without, mesh_without);
+  ASSERT_TRUE(a.ok()) << a.status();
+  ASSERT_TRUE(b.ok()) << b.status();
+  std::printf("%s (%s): without repair moves %d -> %d; with %d -> %d (%d repair optimisations, "
+              "%d accepted)\n",
+              name.c_str(), after_global ? "after global" : "input mesh", b->failing_before,
+              b->failing_after, a->failing_before, a->failing_after, a->repair_optimisations,
+              a->repair_moves);
+  EXPECT_EQ(a->failing_before, b->failing_before);
+  EXPECT_EQ(b->repair_optimisations, 0);
+  EXPECT_GT(a->repair_moves, 0);
+  EXPECT_LE(a->repair_optimisations, a->joint_optimisations);
+  EXPECT_LE(a->failing_after + min_gain, b->failing_after);
+}
+
+// Skipping the joint moves around an element whose neighbourhood has not moved since they were
+// all refused (LocalOptimiserSettings::skip_unchanged) changes nothing but the work: the same
+// node positions, bit for bit, with fewer joint optimisations (`expect_fewer`).
+void CompareSkipUnchanged(const std::string& name, bool after_global, bool expect_fewer) {
+  SHELLSMOOTH_REQUIRE_CASE(dir, name);
+  auto loaded = testing::LoadCase(dir);
+  ASSERT_TRUE(loaded.ok()) << loaded.status();
+  auto start = after_global ? GlobalSmoothed(*loaded) : absl::StatusOr<ShellMesh>(loaded->mesh);
+  ASSERT_TRUE(start.ok()) << start.status();
+  LocalOptimiserSettings skip, full;
+  full.skip_unchanged = false;
+  ShellMesh mesh_skip, mesh_full;
+  auto a = RunWith(*loaded, *start, skip, mesh_skip);
+  auto b = RunWith(*loaded, *start, full, mesh_full);
+  ASSERT_TRUE(a.ok()) << a.status();
+  ASSERT_TRUE(b.ok()) << b.status();
+  std::printf("%s (%s): joint optimisations %d skipping unchanged, %d without; failing %d, %d\n",
+              name.c_str(), after_global ? "after global" : "input mesh",
+              a->joint_optimisations, b->joint_optimisations, a->failing_after,
+              b->failing_after);
+  EXPECT_EQ(a->failing_after, b->failing_after);
+  EXPECT_EQ(a->joint_moves, b->joint_moves);
+  ASSERT_EQ(mesh_skip.xyz.size(), mesh_full.xyz.size());
+  int differing = 0;
+  for (size_t i = 0; i < mesh_skip.xyz.size(); ++i) differing += mesh_skip.xyz[i] != mesh_full.xyz[i];
+  EXPECT_EQ(differing, 0);
+  if (expect_fewer) {
+    EXPECT_LT(a->joint_optimisations, b->joint_optimisations);
+  } else {
+    EXPECT_LE(a->joint_optimisations, b->joint_optimisations);
+  }
+}
+
 #ifndef SHELLSMOOTH_LARGE_CASE
 TEST(LocalAfterGlobalTest, AllSharedCasesButTheLarge) {
   int ran = 0;
@@ -97,24 +177,72 @@ TEST(LocalAfterGlobalTest, JointMovesFixMoreOnPlateHoleAnnuli) {
 TEST(LocalAfterGlobalTest, JointMovesFixMoreOnLinkrods) {
   CompareJointMoves("linkrods_fillets", false, 3);
 }
-#else
-// Measured after global smoothing: 681 -> 114 failing quads (-83.3 %; the paper: 179 -> 47,
-// -74 %) with the count objective and joint moves; 172 (-74.7 %) with single-node moves only.
-// Short of the 90 % of issue #5 (<= 68): 67 of the 114 are out of reach of any allowed move
-// (see CastingRibsLargeReachable); the bound asserted is the measured reach with a margin
-// (-80 %).
-TEST(LocalAfterGlobalTest, CastingRibsLarge) { RunAfterGlobal("casting_ribs_large", 0.80); }
 
-// Measured: single-node moves 172, count objective + joint moves 114.
+// Measured on the input mesh: without repair moves 207 -> 2, with them 207 -> 1 (39 repair
+// optimisations, 2 accepted). Skipping unchanged saves nothing on this case (333 joint
+// optimisations either way; on casting_ribs_large 7577 instead of about 11,000): the test checks
+// that it changes nothing.
+TEST(LocalAfterGlobalTest, RepairMovesFixMoreOnLinkrods) {
+  CompareRepairMoves("linkrods_fillets", false, 1);
+}
+
+TEST(LocalAfterGlobalTest, SkippingUnchangedIsExactOnLinkrods) {
+  CompareSkipUnchanged("linkrods_fillets", false, false);
+}
+
+// Repair settings at their limits (no grid to speak of, no candidates, no own-badness descent,
+// budgets of 0, no levels, one node per move) are accepted and keep every invariant; the
+// failing count never grows.
+TEST(LocalAfterGlobalTest, RepairSettingsAtTheirLimitsKeepTheInvariants) {
+  SHELLSMOOTH_REQUIRE_CASE(dir, "linkrods_fillets");
+  auto loaded = testing::LoadCase(dir);
+  ASSERT_TRUE(loaded.ok()) << loaded.status();
+  LocalOptimiserSettings settings;
+  settings.repair_samples = 0;
+  settings.repair_samples_per_axis = 0;
+  settings.repair_candidates = 0;
+  settings.repair_own_evaluations = 0;
+  settings.repair_sweeps = 1;
+  settings.repair_block_evaluations = 0;
+  settings.repair_polish_evaluations = 0;
+  settings.repair_levels = 0;
+  settings.repair_max_nodes = 1;
+  ShellMesh mesh;
+  auto stats = RunWith(*loaded, loaded->mesh, settings, mesh);
+  ASSERT_TRUE(stats.ok()) << stats.status();
+  EXPECT_GT(stats->repair_optimisations, 0);
+  for (size_t i = 1; i < stats->iterations.size(); ++i) {
+    EXPECT_LE(stats->iterations[i].failing, stats->iterations[i - 1].failing);
+  }
+  EXPECT_LE(stats->failing_after, stats->failing_before);
+}
+#else
+// Measured after global smoothing (global smoother of 800e301): 679 -> 95 failing quads
+// (-86.0 %; the paper: 179 -> 47, -74 %) with the count objective, joint and repair moves; 117
+// without the repair moves, 173 (-74.5 %) with single-node moves only. Short of the 90 % of
+// issue #5 (<= 67): 63 of the 95 are out of reach of any allowed move (see
+// CastingRibsLargeReachable); the bound asserted is the measured reach with a margin (-85 %).
+TEST(LocalAfterGlobalTest, CastingRibsLarge) { RunAfterGlobal("casting_ribs_large", 0.85); }
+
+// Measured: single-node moves 173, count objective + joint + repair moves 95.
 TEST(LocalAfterGlobalTest, JointMovesFixMoreOnCastingRibs) {
   CompareJointMoves("casting_ribs_large", true, 40);
 }
 
+// Measured: without repair moves 117, with them 95 (1530 repair optimisations, 49 accepted).
+TEST(LocalAfterGlobalTest, RepairMovesFixMoreOnCastingRibs) {
+  CompareRepairMoves("casting_ribs_large", true, 10);
+}
+
+TEST(LocalAfterGlobalTest, SkippingUnchangedIsExactOnCastingRibs) {
+  CompareSkipUnchanged("casting_ribs_large", true, true);
+}
+
 // The 90 % of issue #5 measured against the failures within reach of an allowed node move
-// (tests/optimise/failure_classes.h): measured 681 -> 114, of which 67 out of reach (5 with
-// every node on a B-rep vertex, 50 that no sampled position of their free nodes makes pass —
-// 31 of them with three vertex nodes and one curve node —, 12 only by breaking their own angle
-// constraints), so 567 of the 614 reachable are fixed (92.3 %).
+// (tests/optimise/failure_classes.h): measured 679 -> 95, of which 63 out of reach (5 with
+// every node on a B-rep vertex, 47 that no sampled position of their free nodes makes pass —
+// 31 of them with three vertex nodes and one curve node —, 11 only by breaking their own angle
+// constraints), so 584 of the 616 reachable are fixed (94.8 %).
 TEST(LocalAfterGlobalTest, CastingRibsLargeReachable) {
   SHELLSMOOTH_REQUIRE_CASE(dir, "casting_ribs_large");
   auto loaded = testing::LoadCase(dir);
@@ -137,7 +265,7 @@ TEST(LocalAfterGlobalTest, CastingRibsLargeReachable) {
               "reachable\n",
               stats->failing_before, stats->failing_after, fc.out_of_reach, fixed, reachable);
   for (const auto& [k, v] : fc.classes) std::printf("  %s %d\n", k.c_str(), v);
-  EXPECT_GE(fixed, 0.9 * reachable);
+  EXPECT_GE(fixed, 0.93 * reachable);
 }
 #endif
 

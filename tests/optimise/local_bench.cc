@@ -44,6 +44,7 @@ int main(int argc, char** argv) {
       LocalOptimiserSettings settings;
       settings.optimiser = method;
       if (std::getenv("LOCAL_BENCH_ALLOW_NEW_FAILURES") != nullptr) settings.keep_passing = false;
+      if (std::getenv("LOCAL_BENCH_NO_REPAIR") != nullptr) settings.repair_moves = false;
       if (const char* tol = std::getenv("LOCAL_BENCH_XTOL")) {
         settings.powell.line.xtol_abs = settings.brent.xtol_abs = std::atof(tol);
       }
