@@ -337,7 +337,8 @@ class FaceSmoothRun {
   Vec2 ToUv(const Vec2& x) const { return p_.origin + p_.reference_length * x; }
 
   bool Valid(int32_t e) const {
-    return IsElementValidInUv(patch_.uv, patch_.elements[e]) && (!extra_ || extra_(e));
+    return IsElementValidInUv(patch_.uv, patch_.elements[e], patch_.fixed) &&
+           (!extra_ || extra_(e));
   }
   // Every previously valid element around node i is still valid.
   bool AdjacentValid(int32_t i) const {
@@ -601,14 +602,22 @@ std::string_view FaceSmoothStopName(FaceSmoothStop stop) {
 }
 
 bool IsElementValidInUv(std::span<const Vec2> uv, const std::array<int32_t, 4>& element) {
+  return IsElementValidInUv(uv, element, {});
+}
+
+bool IsElementValidInUv(std::span<const Vec2> uv, const std::array<int32_t, 4>& element,
+                        std::span<const uint8_t> fixed) {
+  const auto all_fixed = [&](int32_t a, int32_t b, int32_t c) {
+    return !fixed.empty() && fixed[a] != 0 && fixed[b] != 0 && fixed[c] != 0;
+  };
   if (element[3] < 0) {
-    return Cross(uv[element[1]] - uv[element[0]], uv[element[2]] - uv[element[0]]) > 0.0;
+    return all_fixed(element[0], element[1], element[2]) ||
+           Cross(uv[element[1]] - uv[element[0]], uv[element[2]] - uv[element[0]]) > 0.0;
   }
   for (int c = 0; c < 4; ++c) {
-    const Vec2& o = uv[element[c]];
-    if (!(Cross(uv[element[(c + 1) % 4]] - o, uv[element[(c + 3) % 4]] - o) > 0.0)) {
-      return false;
-    }
+    const int32_t o = element[c], next = element[(c + 1) % 4], prev = element[(c + 3) % 4];
+    if (all_fixed(prev, o, next)) continue;
+    if (!(Cross(uv[next] - uv[o], uv[prev] - uv[o]) > 0.0)) return false;
   }
   return true;
 }

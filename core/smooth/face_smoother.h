@@ -19,11 +19,12 @@
 // to reproduce any other convention.
 //
 // Valid in, valid out: an element is valid when its signed uv area is positive (quads: all four
-// corner triangles), and the optional ElementValidityFn accepts it. No move ever makes a valid
-// element invalid. Local scheme: a node's step is halved up to max_step_halvings times, then
-// refused. Global scheme: after each solve, the free nodes of elements that became invalid are
-// moved back toward their previous positions (halving the step, finally restoring them exactly)
-// until every previously valid element is valid again. Elements already invalid on input do not
+// corner triangles, except corners made of three fixed nodes), and the optional
+// ElementValidityFn accepts it. No move ever makes a valid element invalid. Local scheme: a
+// node's step is halved up to max_step_halvings times, then refused. Global scheme: after each
+// solve, the free nodes of elements that became invalid are moved back toward their previous
+// positions (halving the step, finally restoring them exactly) until every previously valid
+// element is valid again. Elements already invalid on input do not
 // block moves (an element that becomes valid is protected from then on), but nothing is
 // guaranteed for them.
 #pragma once
@@ -115,6 +116,14 @@ using ElementValidityFn = std::function<bool(int32_t element)>;
 
 // True when `element` has positive signed area in `uv` (quads: all four corner triangles).
 bool IsElementValidInUv(std::span<const Vec2> uv, const std::array<int32_t, 4>& element);
+// Same, without the corners whose three nodes are all fixed (`fixed`: per node, 1 = fixed;
+// empty = test every corner).
+// Such a corner cannot change while the patch is smoothed, and on a straight boundary (three
+// nodes of one straight curve) its signed area is zero up to rounding: testing it would let
+// rounding decide whether the element is protected, which differs when the model is scaled.
+// SmoothFace uses this form (as the driver's uv check does).
+bool IsElementValidInUv(std::span<const Vec2> uv, const std::array<int32_t, 4>& element,
+                        std::span<const uint8_t> fixed);
 
 // Smooths the free nodes of `patch` in place (only uv changes).
 // Errors (patch unchanged): InvalidArgument for inconsistent sizes, out-of-range or repeated

@@ -278,6 +278,37 @@ TEST(FaceSmootherTest, ScaleInvariant) {
   }
 }
 
+// A quad with two edges on one straight boundary curve (uv taken from casting_ribs_large, face
+// 118): its corner at the middle boundary node has zero signed area up to rounding: positive
+// in model units, exactly zero in the parametrisation of the model scaled by 1000. The fixed-aware check skips
+// that corner (it cannot change), so the element is valid at every scale.
+TEST(FaceSmootherTest, CornerOfThreeFixedNodesDoesNotDecideValidity) {
+  const std::vector<Vec2> uv = {{78.667484746199207, 307.75055707357654},
+                                {78.667484746199207, 315.5879023025318},
+                                {78.667484746199193, 324.00236648098632},
+                                {77.874326473319968, 315.91389056155526}};
+  const std::array<int32_t, 4> quad = {0, 1, 2, 3};
+  const std::vector<uint8_t> fixed = {1, 1, 1, 0};
+  // The same nodes in the parametrisation of the model scaled by 1000 (as computed there).
+  const std::vector<Vec2> scaled = {{78667.484746199174, 307750.557073579},
+                                    {78667.484746199174, 315587.90230253438},
+                                    {78667.484746199174, 324002.36648098892},
+                                    {77874.326473319947, 315913.89056155772}};
+  // The plain check is decided by rounding (this is what made the local scheme differ by
+  // 1.07e-4 of the diagonal between the model and its 1000× copy).
+  EXPECT_TRUE(IsElementValidInUv(uv, quad));
+  EXPECT_FALSE(IsElementValidInUv(scaled, quad));
+  EXPECT_TRUE(IsElementValidInUv(uv, quad, fixed));
+  EXPECT_TRUE(IsElementValidInUv(scaled, quad, fixed));
+  // A corner with a free node is still tested: move the free node across the boundary.
+  std::vector<Vec2> folded = uv;
+  folded[3].x() = 79.5;
+  EXPECT_FALSE(IsElementValidInUv(folded, quad, fixed));
+  // Every node fixed: nothing can change, nothing is tested.
+  EXPECT_TRUE(IsElementValidInUv(folded, quad, std::vector<uint8_t>{1, 1, 1, 1}));
+  EXPECT_FALSE(IsElementValidInUv(folded, quad, std::vector<uint8_t>{}));
+}
+
 TEST(FaceSmootherTest, FixedNodesNeverMove) {
   for (FaceSmoothScheme scheme : kSchemes) {
     FacePatch p = MixedPatch();

@@ -197,14 +197,11 @@ TEST_P(GlobalSmoothingCase, ScaleInvariant) {
   for (size_t i = 0; i < r1->mesh.xyz.size(); ++i) {
     worst = std::max(worst, (r2->mesh.xyz[i] / kScale - r1->mesh.xyz[i]).norm() / diag);
   }
-  // Known limitation (issue #4 open): the local scheme on casting_ribs_large differs by
-  // 1.07e-4 of the diagonal (some discrete accept / refuse decision flips under scaling); the
-  // default global scheme is invariant to 1e-9 there too.
-  const double limit = name == kLargeCase && scheme == SmoothScheme::kLocal ? 2e-4 : 1e-9;
-  EXPECT_LE(worst, limit);
-  if (limit == 1e-9) {
-    EXPECT_EQ(r1->iterations.size(), r2->iterations.size());
-  }
+  // casting_ribs_large, local scheme, differed by 1.07e-4 of the diagonal until the face
+  // smoother stopped testing corners of three fixed nodes (a straight boundary's collinear
+  // corner, whose sign rounding decided); now 7e-10 mm here as well.
+  EXPECT_LE(worst, 1e-9);
+  EXPECT_EQ(r1->iterations.size(), r2->iterations.size());
 }
 
 std::vector<Param> Params() {
