@@ -183,6 +183,12 @@ class Driver {
   absl::Status Setup();
   absl::Status EdgeStage(const std::vector<uint8_t>& active_chains, std::vector<double>& move);
   void FaceStage(const std::vector<uint8_t>& active_faces, std::vector<double>& move);
+  // Signed arc-length step of curve node v from the snapshot to now (model units).
+  double ArcStep(int32_t v) const;
+  // Aitken extrapolation of the active chains' edge-stage steps (GlobalSmoothOptions::
+  // edge_extrapolation); repairs undo only the extrapolated part.
+  void Extrapolate(const std::vector<uint8_t>& active_chains);
+  std::vector<double> last_step_;  // per node: its previous edge stage's arc step (model units)
   void Snapshot() {
     prev_xyz_ = mesh_.xyz;
     prev_loc_ = binding_.locations();
@@ -482,15 +488,95 @@ absl::Status Driver::EdgeStage(const std::vector<uint8_t>& active_chains,
   std::sort(moved.begin(), moved.end());
   moved.erase(std::unique(moved.begin(), moved.end()), moved.end());
   stats_.restored_nodes += Repair(moved);
+  // Moves are measured from the stage's start (Extrapolate takes a new snapshot).
+  std::vector<Vec3> stage_start;
+  if (options_.edge_extrapolation > 0.0) {
+    stage_start = prev_xyz_;
+    Extrapolate(active_chains);
+  }
+  const std::vector<Vec3>& start = stage_start.empty() ? prev_xyz_ : stage_start;
   for (size_t c = 0; c < chains.size(); ++c) {
     double m = 0.0;
     for (int32_t v : chains[c].nodes) {
-      if (topo_.h[v] > 0) m = std::max(m, (mesh_.xyz[v] - prev_xyz_[v]).norm() / topo_.h[v]);
+      if (topo_.h[v] > 0) m = std::max(m, (mesh_.xyz[v] - start[v]).norm() / topo_.h[v]);
     }
     move[c] = m;
   }
   stats_.t_proj += Since(t1);
   return absl::OkStatus();
+}
+
+// Signed arc-length step of curve node v from the snapshot to now (closed curves: the shorter
+// way round); 0 when v is not on a curve or changed curves.
+double Driver::ArcStep(int32_t v) const {
+  const NodeLocation& now = binding_.locations()[v];
+  const NodeLocation& then = prev_loc_[v];
+  if (now.dim != EntityDim::kCurve || then.dim != EntityDim::kCurve || now.entity != then.entity) {
+    return 0.0;
+  }
+  const CurveLocator* curve = geometry_.index.curve(now.entity);
+  if (curve == nullptr) return 0.0;
+  double d = curve->ArcLength(now.segment, now.tau) - curve->ArcLength(then.segment, then.tau);
+  if (curve->closed()) {
+    const double len = curve->Length();
+    d = std::remainder(d, len);
+  }
+  return d;
+}
+
+// The coupled edge/face iteration is a block Gauss–Seidel: each edge stage moves a curve's
+// nodes only part of the way, because the face nodes next to them are held where they are, and
+// the face stage then follows. On long curves that contraction is slow (measured ≈ 0.85–0.9 per
+// iteration on s_offset_strip and casting_ribs_large) and the steps of consecutive iterations
+// point the same way. Where a chain's step s_k is nearly parallel to its previous step s_{k-1}
+// (cosine > 0.9) with ratio r = s_k·s_{k-1} / |s_{k-1}|² in (0, 1), the geometric tail
+// r/(1−r)·s_k is added at once (factor capped by GlobalSmoothOptions::edge_extrapolation),
+// along the curve's arc length. A fixed point (no step) is never changed, and a repair after
+// the extrapolation restores the stage's own positions, not the previous iteration's.
+void Driver::Extrapolate(const std::vector<uint8_t>& active_chains) {
+  const auto& chains = edge_->chains();
+  auto& locs = binding_.mutable_locations();
+  if (last_step_.size() != mesh_.xyz.size()) last_step_.assign(mesh_.xyz.size(), 0.0);
+  // This stage's arc steps, measured against the stage's snapshot before it is replaced.
+  std::vector<std::vector<double>> steps(chains.size());
+  for (size_t c = 0; c < chains.size(); ++c) {
+    for (int32_t v : chains[c].nodes) {
+      steps[c].push_back(active_chains[c] && !locked_[v] ? ArcStep(v) : 0.0);
+    }
+  }
+  Snapshot();
+  std::vector<int32_t> moved;
+  for (size_t c = 0; c < chains.size(); ++c) {
+    const std::vector<int32_t>& nodes = chains[c].nodes;
+    double dot = 0.0, prev2 = 0.0, now2 = 0.0;
+    for (size_t k = 0; k < nodes.size(); ++k) {
+      const double prev = last_step_[nodes[k]];
+      dot += steps[c][k] * prev;
+      prev2 += prev * prev;
+      now2 += steps[c][k] * steps[c][k];
+      last_step_[nodes[k]] = steps[c][k];
+    }
+    if (!(prev2 > 0.0) || !(now2 > 0.0)) continue;
+    const double r = dot / prev2;
+    if (!(dot > 0.9 * std::sqrt(prev2 * now2)) || !(r < 1.0)) continue;
+    const double factor = std::min(r / (1.0 - r), options_.edge_extrapolation);
+    for (size_t k = 0; k < nodes.size(); ++k) {
+      const int32_t v = nodes[k];
+      if (steps[c][k] == 0.0) continue;
+      NodeLocation& loc = locs[v];
+      const CurveLocator* curve = geometry_.index.curve(loc.entity);
+      if (curve == nullptr) continue;
+      const double length = curve->Length();
+      double arc = curve->ArcLength(loc.segment, loc.tau) + factor * steps[c][k];
+      arc = curve->closed() ? arc - length * std::floor(arc / length) : std::clamp(arc, 0.0, length);
+      const CurvePoint q = curve->AtArcLength(arc);
+      loc.segment = q.segment;
+      loc.tau = q.tau;
+      mesh_.xyz[v] = q.point;
+      moved.push_back(v);
+    }
+  }
+  stats_.restored_nodes += Repair(std::move(moved));
 }
 
 void Driver::FaceStage(const std::vector<uint8_t>& active_faces, std::vector<double>& move) {

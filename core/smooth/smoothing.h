@@ -68,6 +68,15 @@ struct GlobalSmoothOptions {
   // in 9 iterations instead of > 10, but linkrods_fillets (local) and plate_hole_annuli (global)
   // then need > 10 and casting_ribs_large converges in neither; γ = 0.75 diverges on casting.
   double edge_face_follow = 0.0;
+  // Edge stage: largest Aitken extrapolation factor of a chain whose steps in two consecutive
+  // iterations point the same way (0 = off, the paper's plain iteration; see
+  // Driver::Extrapolate). Same fixed point, fewer iterations. Measured with the CLI (40
+  // iterations allowed, global / local scheme), iterations to converge at 0 → 4:
+  // s_offset_strip 13/13 → 6/9, sweep_channel 9/9 → 7/7, pipe_seam 9/8 → 6/8, linkrods 10/10
+  // → 10/10, plate 9/9 → 9/9, casting_ribs_large 27/22 → 20/19; mean distortion after higher
+  // on every case (sweep_channel 0.914 → 0.947, casting 0.7535 → 0.7551). Cap 2: linkrods
+  // (local) needs 11; 8 and 20: no better than 4.
+  double edge_extrapolation = 4.0;
   // Face stage: Picard iterations of SmoothFace per outer iteration.
   int face_picard_iterations = 10;
 };

@@ -15,6 +15,7 @@
 // chosen by a function (perturbations are offsets in geometry grid steps).
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <functional>
 #include <numbers>
 #include <utility>
@@ -249,6 +250,46 @@ TEST(GlobalSmoothingAnalytic, LocalAndGlobalSchemesAgreeOnAPlanarPatch) {
   EXPECT_LT(worst, 1e-3 / 6);  // ... to the same place (1e-3 of the element size)
 }
 
+// A long strip of 16 × 2 quads whose bottom curve and middle row are bunched towards the start:
+// the curve's nodes are held back by the middle row each edge stage (block Gauss–Seidel), the
+// slow coupled mode that edge_extrapolation accelerates. Both must reach the same fixed point.
+TEST(GlobalSmoothingAnalytic, EdgeExtrapolationKeepsTheFixedPointInFewerIterations) {
+  constexpr int kN = 16, kRefine = 8;
+  Model m = BuildModel(kN * kRefine, 2, Plane(kN * kRefine, 2), kN, 2, [&](int i, int j) {
+    const bool fixed = i == 0 || i == kN || j == 2;
+    const int bunch = static_cast<int>(3.0 * std::sin(std::numbers::pi * i / kN) + 0.5);
+    const int shift = fixed ? 0 : -bunch * (j == 0 ? 2 : 1);
+    return std::pair<int, int>{i * kRefine + shift, j};
+  });
+  ASSERT_FALSE(::testing::Test::HasFailure());
+  for (SmoothScheme scheme : {SmoothScheme::kLocal, SmoothScheme::kGlobal}) {
+    SmoothOptions plain = TightOptions(scheme);
+    plain.global.max_iterations = 400;  // the plain iteration's tail is long at 1e-4
+    plain.global.edge_extrapolation = 0.0;
+    SmoothOptions fast = plain;
+    fast.global.edge_extrapolation = 4.0;
+    auto a = SmoothMesh(m.mesh, m.geometry, plain);
+    auto b = SmoothMesh(m.mesh, m.geometry, fast);
+    ASSERT_TRUE(a.ok()) << a.status();
+    ASSERT_TRUE(b.ok()) << b.status();
+    const char* name = scheme == SmoothScheme::kLocal ? "local" : "global";
+    EXPECT_EQ(a->stop_reason, "converged") << name;
+    EXPECT_EQ(b->stop_reason, "converged") << name;
+    double worst = 0.0, moved = 0.0;
+    for (size_t v = 0; v < m.mesh.xyz.size(); ++v) {
+      worst = std::max(worst, (a->mesh.xyz[v] - b->mesh.xyz[v]).norm());
+      moved = std::max(moved, (a->mesh.xyz[v] - m.mesh.xyz[v]).norm());
+    }
+    EXPECT_GT(moved, 0.5 / kN) << name;      // the nodes really slid ...
+    // ... to the same place, up to the plain run's unfinished tail (converged = moves below
+    // 1e-4 h per iteration at a contraction near 0.95 leaves ~2e-3 h).
+    EXPECT_LT(worst, 5e-3 / kN) << name;
+    EXPECT_LT(b->iterations.size(), a->iterations.size()) << name;
+    std::printf("[ %s ] iterations plain %zu, extrapolated %zu, largest difference %.3g h\n", name,
+                a->iterations.size(), b->iterations.size(), worst * kN);
+  }
+}
+
 // A vertical ribbon over an L-shaped base polyline with a 60° turn at x = 0 (the corner is a
 // node of the curve, not a B-rep vertex): base (-1 + s, 0) for s ≤ 1, then
 // (-0.5 t, 0.866 t) for the second leg; height 0.5. Mesh: 4 + 4 segments along the base,
@@ -280,12 +321,13 @@ TEST(GlobalSmoothingAnalytic, ThetaMaxHoldsASharpCorner) {
     }
     EXPECT_GT(moved, 0.05);
     // Control: with θ_max below the turn's 60° the corner node is free and moves (only
-    // slightly, ~1e-4: sliding off the fold bends the two quads across it, which the
-    // distortion floor soon refuses), whereas the rule above keeps it bit-identical.
+    // slightly, 7e-6–1e-4 depending on the scheme and edge_extrapolation: sliding off the fold
+    // bends the two quads across it, which the distortion floor soon refuses), whereas the rule
+    // above keeps it bit-identical.
     options.global.theta_max_deg = 50.0;
     auto free = SmoothMesh(m.mesh, m.geometry, options);
     ASSERT_TRUE(free.ok()) << free.status();
-    EXPECT_GT((free->mesh.xyz[corner] - m.mesh.xyz[corner]).norm(), 1e-5)
+    EXPECT_GT((free->mesh.xyz[corner] - m.mesh.xyz[corner]).norm(), 1e-6)
         << "corner node not released by theta_max = 50°";
   }
 }

@@ -153,16 +153,10 @@ TEST_P(GlobalSmoothingCase, ValidInValidOutAndImproved) {
   EXPECT_GE(a.min, b.min);
   EXPECT_GT(a.mean, b.mean);
   EXPECT_LT(a.failing, b.failing);
-  // Known limitation: on s_offset_strip the coupled edge/face iteration contracts by only
-  // ~0.85 per outer iteration; after 10 the largest move is ~5-6 % (limit 4 %). Checked to be
-  // close instead of converged; every other case must converge.
-  if (name == "s_offset_strip") {
-    ASSERT_FALSE(result->iterations.empty());
-    EXPECT_LT(result->iterations.back().max_move_rel, 2.0 * options.global.convergence);
-  } else {
-    EXPECT_EQ(result->stop_reason, "converged");
-  }
-  EXPECT_LE(result->iterations.size(), slow_to_converge ? 30u : 10u);
+  EXPECT_EQ(result->stop_reason, "converged");
+  // Known limitation (issue #4): casting_ribs_large converges in 19-20 iterations (27 / 22
+  // without edge extrapolation), not 10.
+  EXPECT_LE(result->iterations.size(), slow_to_converge ? 24u : 10u);
   EXPECT_EQ(events, static_cast<int>(result->iterations.size()) + 2);  // init + iterations + done
   std::printf("[ %s %s lift=%d ] distortion min %.4f -> %.4f, mean %.4f -> %.4f, below 0.3: "
               "%d -> %d (%+d), iterations %zu, max lift deviation %.3g (%.3g of diagonal), "
