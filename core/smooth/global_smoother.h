@@ -2,7 +2,10 @@
 //   1. tangent-constrained Laplacian smoothing of the nodes on geometry edges (EdgeSmoother),
 //   2. projection of every moved edge node back onto its curve polyline (CurveLocator::
 //      ClosestNear around the node's previous segment, jump tolerance = local element size),
-//      keeping the order of the nodes along the curve,
+//      keeping the order of the nodes along the curve; then, on a chain whose arc-length
+//      steps point the same way as in the previous iteration, an Aitken extrapolation of the
+//      step (GlobalSmoothOptions::edge_extrapolation; not in the paper — it shortens the slow
+//      tail of the coupled edge/face iteration on long curves, same fixed point),
 //   3. (uv of edge nodes on the adjacent faces follow from their new curve locations),
 //   4. Knupp variational smoothing of every active face in uv (SmoothFace, faces in parallel
 //      with oneTBB), moved face nodes mapped back to 3D through the face's UvLocator,
