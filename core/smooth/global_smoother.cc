@@ -348,9 +348,12 @@ absl::Status Driver::Setup() {
   eo.neighbours = EdgeNeighbours::kAllElementEdges;
   eo.weights = options_.edge_weights;
   eo.face_follow = options_.edge_face_follow;
-  // Gauss–Seidel: sweep to (near) the fixed point of the call, like the global solve.
-  eo.gauss_seidel_sweeps = 50;
-  eo.gauss_seidel_rel_tolerance = 1e-4;
+  // Gauss–Seidel: sweep towards the fixed point of the call, like the global solve. 20 sweeps
+  // to a relative tolerance of 1e-3 give casting_ribs_large the same result (iterations,
+  // failing count, mean distortion to 5 digits) as 50 sweeps to 1e-4, with the edge stage's
+  // time 0.90 → 0.53 s (its validity checks dominate); the other cases agree to 3 digits.
+  eo.gauss_seidel_sweeps = 20;
+  eo.gauss_seidel_rel_tolerance = 1e-3;
   // SOR: measured on casting_ribs_large, sweeps per call ~30–50 → ~20 at ω = 1.5 (same
   // distortion statistics to 3 digits); ω = 1.8 oscillates (50 sweeps every call).
   eo.gauss_seidel_relaxation = 1.5;
