@@ -3,10 +3,12 @@
 #include <chrono>
 #include <iostream>
 #include <memory>
+#include <optional>
 #include <string>
 
 #include "absl/strings/str_format.h"
 #include "client/cli_common.h"
+#include "core/geometry/classify_by_projection.h"
 #include "core/geometry/mesh_binding.h"
 #include "core/geometry/prepared_geometry.h"
 #include "core/io/mesh_files.h"
@@ -50,6 +52,12 @@ int RunInspect(const InspectOptions& options) {
   auto prepared = PrepareGeometry(std::move(*brep));
   if (!prepared.ok()) return ReportError(prepared.status());
   const auto locate_start = std::chrono::steady_clock::now();
+  std::optional<ProjectionClassification> projection;
+  if (IsUnclassified(*mesh)) {  // Nastran: classify by projection first
+    auto p = ClassifyByProjection(*mesh, **prepared);
+    if (!p.ok()) return ReportError(p.status());
+    projection = *p;
+  }
   auto binding = MeshBinding::Bind(*mesh, *prepared);
   if (!binding.ok()) return ReportError(binding.status());
   r.set_t_locate_s(Since(locate_start));
@@ -96,6 +104,13 @@ int RunInspect(const InspectOptions& options) {
       r.vertices(), r.seams_cut(), r.max_param_distortion(), r.worst_distortion_face(),
       r.mean_param_distortion(), r.max_node_distance_rel(), r.worst_node(), r.t_init_s(),
       r.t_index_s(), r.t_param_s(), r.t_locate_s());
+  if (projection) {
+    std::cout << absl::StrFormat(
+        "classified by projection (the mesh has no classification): %d vertex, %d curve, %d "
+        "face nodes, largest distance %.3g\n",
+        projection->vertex_nodes, projection->curve_nodes, projection->face_nodes,
+        projection->max_distance);
+  }
   return kExitOk;
 }
 

@@ -263,6 +263,13 @@ int RunSmooth(const SmoothCommandOptions& o) {
     }
   }
   if (!o.quiet) {
+    if (result->projection) {
+      const ProjectionClassification& p = *result->projection;
+      std::cerr << absl::StrFormat(
+          "\n%s has no classification: classified by projection on the geometry (%d vertex, "
+          "%d curve, %d face nodes; largest distance %.3g)\n",
+          o.mesh, p.vertex_nodes, p.curve_nodes, p.face_nodes, p.max_distance);
+    }
     std::cerr << "\nbefore:\n";
     PrintQualityTable(result->before, std::cerr);
     std::cerr << "\nafter:\n";

@@ -41,6 +41,11 @@ absl::StatusOr<SmoothResult> SmoothMesh(const ShellMesh& mesh,
   SmoothResult result;
   result.mesh = mesh;
   ShellMesh& work = result.mesh;
+  if (IsUnclassified(work)) {
+    auto projected = ClassifyByProjection(work, *geometry);
+    if (!projected.ok()) return projected.status();
+    result.projection = *projected;
+  }
   auto binding = MeshBinding::Bind(work, geometry);
   if (!binding.ok()) return binding.status();
   auto normal_index = quality::ReferenceNormalIndex::Build(work, geometry->brep);
@@ -120,6 +125,13 @@ absl::StatusOr<SmoothResult> SmoothMesh(const ShellMesh& mesh,
   auto after = quality::EvaluateMeshWithNormals(work, *normals_now, options.thresholds);
   if (!after.ok()) return after.status();
   result.after = std::move(after->report);
+  if (result.projection) {
+    // The output keeps the input's own (absent) classification and its element_face (PIDs).
+    work.classification = mesh.classification;
+    work.element_face = mesh.element_face;
+    work.curve_chains = mesh.curve_chains;
+    work.topology = mesh.topology;
+  }
   result.iterations = std::move(stats->events);
   result.stop_reason = stats->stop_reason;
   result.max_lift_deviation = stats->max_lift_deviation;

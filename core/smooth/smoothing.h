@@ -12,6 +12,7 @@
 
 #include "absl/status/statusor.h"
 #include "core/common/cancellation.h"
+#include "core/geometry/classify_by_projection.h"
 #include "core/geometry/prepared_geometry.h"
 #include "core/mesh/shell_mesh.h"
 #include "core/quality/quality_report.h"
@@ -129,6 +130,9 @@ struct SmoothResult {
   std::string stop_reason;        // global: "converged", "max_iterations", "cancelled", ""
   std::string local_stop_reason;  // local: "no_failures", "max_iterations", "no_progress", ""
   double max_lift_deviation = 0.0;  // largest distance of a lifted edge node from its polyline
+  // Set when the input carried no classification (Nastran) and was classified by projection
+  // on the geometry (ClassifyByProjection); the output mesh still has none.
+  std::optional<ProjectionClassification> projection;
 };
 
 // Smooths `mesh` on `geometry`. `t_init_s` (the caller's geometry initialisation time, for the

@@ -2,9 +2,12 @@
 // faces bijective, nodes on their entities.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <string>
+#include <vector>
 
 #include "proto/convert/json.h"
 #include "shellsmooth/v1/inspect.pb.h"
@@ -53,6 +56,61 @@ TEST(CliInspect, EveryCase) {
     EXPECT_LE(report.max_node_distance_rel(), 1e-7);  // data README guarantee
     EXPECT_GT(report.t_init_s(), 0.0);
   }
+  std::filesystem::remove_all(scratch);
+}
+
+// A Nastran mesh (no classification) is classified by projection: `inspect` and `smooth` work
+// on it, and smoothing it gives the same nodes as smoothing the .msh file (compared in the
+// Nastran output, whose GRID cards carry the coordinates).
+TEST(CliInspect, NastranMeshIsClassifiedByProjection) {
+  const auto scratch = std::filesystem::temp_directory_path() /
+                       ("shellsmooth_cli_nastran_" + std::to_string(::getpid()));
+  std::filesystem::create_directories(scratch);
+  const auto dir = BundledSampleDir();
+  const std::string geometry = "'" + (dir / "geometry.msh").string() + "'";
+  auto in_scratch = [&](const char* name) { return "'" + (scratch / name).string() + "'"; };
+  CliResult r = RunCli("convert '" + (dir / "mesh.msh").string() + "' " + in_scratch("mesh.bdf"),
+                       scratch);
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  r = RunCli("inspect --geometry " + geometry + " --mesh " + in_scratch("mesh.bdf"), scratch);
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.out.find("classified by projection"), std::string::npos) << r.out;
+  r = RunCli("smooth --geometry " + geometry + " --mesh " + in_scratch("mesh.bdf") + " -o " +
+                 in_scratch("from_bdf.bdf"),
+             scratch);
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.err.find("8 vertex, 44 curve, 79 face nodes"), std::string::npos) << r.err;
+  r = RunCli("smooth -q --geometry " + geometry + " --mesh '" + (dir / "mesh.msh").string() +
+                 "' -o " + in_scratch("from_msh.bdf"),
+             scratch);
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  // The same node coordinates (large-field GRID*: x, y in columns 41-72, z on the
+  // continuation), up to the 15 digits the Nastran input kept of the .msh coordinates.
+  auto grids = [](const std::string& text) {
+    std::vector<double> out;
+    size_t at = 0;
+    while ((at = text.find("\nGRID*", at)) != std::string::npos) {
+      const size_t next = text.find('\n', at + 1);
+      out.push_back(std::stod(text.substr(at + 41, 16)));
+      out.push_back(std::stod(text.substr(at + 57, 16)));
+      out.push_back(std::stod(text.substr(next + 9, 16)));
+      at = next;
+    }
+    return out;
+  };
+  const std::vector<double> a = grids(ReadAll(scratch / "from_bdf.bdf"));
+  const std::vector<double> b = grids(ReadAll(scratch / "from_msh.bdf"));
+  const std::vector<double> in = grids(ReadAll(scratch / "mesh.bdf"));
+  ASSERT_EQ(a.size(), 3u * 131u);
+  ASSERT_EQ(b.size(), a.size());
+  ASSERT_EQ(in.size(), a.size());
+  double worst = 0.0, moved = 0.0;
+  for (size_t k = 0; k < a.size(); ++k) {
+    worst = std::max(worst, std::abs(a[k] - b[k]));
+    moved = std::max(moved, std::abs(a[k] - in[k]));
+  }
+  EXPECT_LT(worst, 1e-9);  // the strip is ~20 units long
+  EXPECT_GT(moved, 0.1);   // and the nodes did move
   std::filesystem::remove_all(scratch);
 }
 
