@@ -13,6 +13,21 @@ using Vec3 = Eigen::Vector3d;  // a point in model space, model units
 // -1 marks a mesh node that is not classified on any entity (e.g. read from Nastran).
 enum class EntityDim : int8_t { kNone = -1, kVertex = 0, kCurve = 1, kFace = 2 };
 
+// "vertex", "curve", "face", or "no entity" (for messages).
+inline const char* EntityDimName(EntityDim dim) {
+  switch (dim) {
+    case EntityDim::kVertex:
+      return "vertex";
+    case EntityDim::kCurve:
+      return "curve";
+    case EntityDim::kFace:
+      return "face";
+    case EntityDim::kNone:
+      break;
+  }
+  return "no entity";
+}
+
 // Reference to one B-rep entity by dimension and tag (the tags of the input files).
 struct EntityRef {
   EntityDim dim = EntityDim::kNone;

@@ -20,16 +20,6 @@ namespace {
 using Tree = AabbTree<3>;
 constexpr double kInf = std::numeric_limits<double>::infinity();
 
-const char* DimName(EntityDim dim) {
-  switch (dim) {
-    case EntityDim::kVertex: return "vertex";
-    case EntityDim::kCurve: return "curve";
-    case EntityDim::kFace: return "face";
-    case EntityDim::kNone: break;
-  }
-  return "nothing";
-}
-
 // Bounding boxes of the vertices, curves and faces of a B-rep (entity index = primitive).
 struct EntityTrees {
   Tree vertices, curves, faces;
@@ -85,21 +75,23 @@ bool IsUnclassified(const ShellMesh& mesh) {
 }
 
 absl::StatusOr<ProjectionClassification> ClassifyByProjection(ShellMesh& mesh,
-                                                             const PreparedGeometry& geometry,
-                                                             const LocateOptions& options) {
+                                                              const PreparedGeometry& geometry,
+                                                              const LocateOptions& options) {
   const Brep& brep = geometry.brep;
   const GeometryIndex& index = geometry.index;
   const int32_t n = mesh.NumNodes();
   if (static_cast<int32_t>(mesh.classification.size()) != n ||
       static_cast<int32_t>(mesh.element_face.size()) != mesh.NumElements()) {
-    return absl::InvalidArgumentError("classification by projection: mesh arrays of different sizes");
+    return absl::InvalidArgumentError(
+        "classification by projection: mesh arrays of different sizes");
   }
   for (int32_t i = 0; i < n; ++i) {
     if (mesh.classification[i].dim != EntityDim::kNone) {
       return absl::InvalidArgumentError(absl::StrFormat(
           "classification by projection: mesh node %d is already classified on %s %d (only "
           "meshes without any classification are classified by projection)",
-          mesh.node_tags[i], DimName(mesh.classification[i].dim), mesh.classification[i].tag));
+          mesh.node_tags[i], EntityDimName(mesh.classification[i].dim),
+          mesh.classification[i].tag));
     }
   }
   for (int32_t e = 0; e < mesh.NumElements(); ++e) {
@@ -126,8 +118,8 @@ absl::StatusOr<ProjectionClassification> ClassifyByProjection(ShellMesh& mesh,
   std::vector<int32_t> failed;
   for (int32_t i = 0; i < n; ++i) {
     const Vec3& p = mesh.xyz[i];
-    const double t = std::max(options.relative_tolerance * (std::isfinite(h[i]) ? h[i] : fallback),
-                              floor);
+    const double t =
+        std::max(options.relative_tolerance * (std::isfinite(h[i]) ? h[i] : fallback), floor);
     tol[i] = t;
     double best = kInf;
     int32_t found = -1;
@@ -187,10 +179,10 @@ absl::StatusOr<ProjectionClassification> ClassifyByProjection(ShellMesh& mesh,
       const double d = f->Closest(p).distance;
       return d * d;
     });
-    const std::string nearest =
-        face >= 0 ? absl::StrFormat("%.6g from the nearest geometry (face %d", std::sqrt(d2),
-                                    brep.faces[face].tag)
-                  : std::string("far from any geometry (no face with facets");
+    const std::string nearest = face >= 0
+                                    ? absl::StrFormat("%.6g from the nearest geometry (face %d",
+                                                      std::sqrt(d2), brep.faces[face].tag)
+                                    : std::string("far from any geometry (no face with facets");
     return absl::InvalidArgumentError(absl::StrFormat(
         "classification by projection: mesh node %d lies %s; local element size %.6g, "
         "tolerance %.6g); %d more node(s) cannot be classified",
@@ -212,13 +204,15 @@ absl::StatusOr<ProjectionClassification> ClassifyByProjection(ShellMesh& mesh,
   }
   auto faces_of = [&](int32_t node) -> std::vector<int32_t> {
     switch (cls[node].dim) {
-      case EntityDim::kVertex: return vertex_faces[entity[node]];
+      case EntityDim::kVertex:
+        return vertex_faces[entity[node]];
       case EntityDim::kCurve: {
         std::vector<int32_t> f = brep.curves[entity[node]].faces;
         std::sort(f.begin(), f.end());
         return f;
       }
-      default: return {entity[node]};
+      default:
+        return {entity[node]};
     }
   };
 

@@ -49,7 +49,7 @@ bool IsUnclassified(const ShellMesh& mesh);
 // face bounds (named by element tag); consecutive nodes along a curve not joined by an element
 // edge (named by node tags).
 absl::StatusOr<ProjectionClassification> ClassifyByProjection(ShellMesh& mesh,
-                                                             const PreparedGeometry& geometry,
-                                                             const LocateOptions& options = {});
+                                                              const PreparedGeometry& geometry,
+                                                              const LocateOptions& options = {});
 
 }  // namespace shellsmooth

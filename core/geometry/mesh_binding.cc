@@ -21,16 +21,6 @@ double SignedArea(const Vec2* p, int n) {
   return 0.5 * a;
 }
 
-const char* DimName(EntityDim dim) {
-  switch (dim) {
-    case EntityDim::kVertex: return "vertex";
-    case EntityDim::kCurve: return "curve";
-    case EntityDim::kFace: return "face";
-    case EntityDim::kNone: break;
-  }
-  return "nothing";
-}
-
 }  // namespace
 
 absl::StatusOr<MeshBinding> MeshBinding::Bind(const ShellMesh& mesh,
@@ -129,7 +119,7 @@ absl::StatusOr<MeshBinding> MeshBinding::Bind(const ShellMesh& mesh,
           const EntityRef c = mesh.classification[v];
           return absl::InvalidArgumentError(absl::StrCat(
               "mesh element ", mesh.element_tags[e], " on face ", face_tag, " uses node ",
-              mesh.node_tags[v], " classified on ", DimName(c.dim), " ", c.tag,
+              mesh.node_tags[v], " classified on ", EntityDimName(c.dim), " ", c.tag,
               ", which is neither the face nor on its boundary"));
         }
       }

@@ -1032,7 +1032,8 @@ class Smoother {
     std::vector<std::vector<int32_t>> sets;
     for (int32_t n : all) sets.push_back({n});
     if (all.size() >= 2) sets.push_back(all);
-    if (settings_.repair_chain) {  // e's free nodes and the free chain neighbours of its curve nodes
+    if (settings_
+            .repair_chain) {  // e's free nodes and the free chain neighbours of its curve nodes
       std::vector<int32_t> chain = all;
       for (int32_t n : all) {
         for (int32_t m : {prev_[n], next_[n]}) {
@@ -1095,7 +1096,8 @@ class Smoother {
       std::vector<int> idx(dims, 0);
       std::vector<double> x(dims);
       while (true) {
-        for (int k = 0; k < dims; ++k) x[k] = slo[k] + (shi[k] - slo[k]) * (idx[k] + 0.5) / per_axis;
+        for (int k = 0; k < dims; ++k)
+          x[k] = slo[k] + (shi[k] - slo[k]) * (idx[k] + 0.5) / per_axis;
         if (SetJoint(s_nodes, x.data(), placed) && PassesAlone(own)) {
           const double f = EvaluateUnionSoft(e);
           if (f < f_best) {
@@ -1103,12 +1105,13 @@ class Smoother {
             best = x;
           }
           // The best settings_.repair_candidates points, in order.
-          if (static_cast<int>(candidates.size()) < max_candidates ||
-              f < candidates.back().first) {
+          if (static_cast<int>(candidates.size()) < max_candidates || f < candidates.back().first) {
             if (static_cast<int>(candidates.size()) == max_candidates) candidates.pop_back();
-            auto at = std::upper_bound(
-                candidates.begin(), candidates.end(), f,
-                [](double v, const std::pair<double, std::vector<double>>& c) { return v < c.first; });
+            auto at =
+                std::upper_bound(candidates.begin(), candidates.end(), f,
+                                 [](double v, const std::pair<double, std::vector<double>>& c) {
+                                   return v < c.first;
+                                 });
             candidates.insert(at, {f, x});
           }
         }
@@ -1128,10 +1131,9 @@ class Smoother {
         if (SetJoint(s_nodes, x.data(), placed) && OwnValid(own)) {
           const int nc = Corners(mesh_.element_nodes[e]);
           const std::array<Vec3, 4> c = CornersOf(e);
-          f = Badness(options_.target,
-                      MetricValue(options_.target.metric, quality::Corners(c.data(), nc),
-                                  normals_[e]),
-                      nc);
+          f = Badness(
+              options_.target,
+              MetricValue(options_.target.metric, quality::Corners(c.data(), nc), normals_[e]), nc);
         }
         restore();
         return f;

@@ -86,21 +86,24 @@
 // 0.26 ms), 3 start candidates (95, 0.197 ms), reach 2.5 (100), 5–6 sweeps (96–99), 16 nodes or
 // 2 levels (97), polish 30 / 100 / 300 evaluations (96 / 96 / 97), a second grid at ± 1.5 × e's
 // shortest edge for slivers (96), PRAXIS on the soft objective instead of the grid (finds no
-// point where e passes), 20–30 iterations (100; 116 before the repair moves). What is left (classifier, tests/optimise/failure_classes.h): 63 out of reach
-// (5 all-vertex, 47 no sampled position of their free nodes passes, 11 only by breaking their
-// own angle constraints); of the 616 reachable 584 fixed, 32 not: blocked by a neighbour's
-// constraint 6 / inversion 5 / target 4, a joint move not found 17.
+// point where e passes), 20–30 iterations (100; 116 before the repair moves). What is left
+// (classifier, tests/optimise/failure_classes.h): 63 out of reach (5 all-vertex, 47 no sampled
+// position of their free nodes passes, 11 only by breaking their own angle constraints); of the 616
+// reachable 584 fixed, 32 not: blocked by a neighbour's constraint 6 / inversion 5 / target 4, a
+// joint move not found 17. After the global smoothing with edge extrapolation (a63ebcc, the
+// default since): 684 → 101 (−85.2 %), 69 out of reach (so at most 89.9 % is possible there),
+// 583 of the 615 reachable fixed.
 //
 // Constraints (extreme barrier: the objective is 1e30 for a refused candidate): a candidate is
 // refused if a one-ring element becomes inverted (quality::IsInverted with its reference normal
 // from ComputeReferenceNormals, computed once), a constraint bound that held on a one-ring
 // element before the move now fails (constraints never regress), or (outside the count phase)
-// a one-ring element that passed the target now fails it. Angle constraints on triangles use the triangle angle limits
-// of `thresholds` (Thresholds::For(metric, 3)) unless that angle threshold was overridden; a
-// min_edge_length bound is an ordinary constraint. A move is accepted only if the objective
-// decreased (relative 1e-9). Hence (with LocalOptimiserSettings::keep_passing, the default, and
-// in the count phase by its refusal rule) the number of failing elements never increases from
-// one iteration to the next.
+// a one-ring element that passed the target now fails it. Angle constraints on triangles use the
+// triangle angle limits of `thresholds` (Thresholds::For(metric, 3)) unless that angle threshold
+// was overridden; a min_edge_length bound is an ordinary constraint. A move is accepted only if the
+// objective decreased (relative 1e-9). Hence (with LocalOptimiserSettings::keep_passing, the
+// default, and in the count phase by its refusal rule) the number of failing elements never
+// increases from one iteration to the next.
 //
 // Consistency: every moved node gets its new NodeLocation (curve segment / τ, or facet /
 // barycentric λ, distance 0) and mesh.xyz = the located point.
@@ -124,11 +127,11 @@ namespace shellsmooth {
 struct LocalSmoothStats {
   int edge_optimisations = 0, face_optimisations = 0;  // node optimisations run
   int edge_moves = 0, face_moves = 0;                  // of those, accepted moves
-  int joint_optimisations = 0, joint_moves = 0;  // joint (and repair) optimisations, accepted
+  int joint_optimisations = 0, joint_moves = 0;        // joint (and repair) optimisations, accepted
   double t_joint_optimisation = 0.0;                   // s
   // Of the joint ones, the repair moves (LocalOptimiserSettings::repair_moves).
   int repair_optimisations = 0, repair_moves = 0;
-  double t_repair = 0.0;  // s
+  double t_repair = 0.0;                                                       // s
   double t_edge_optimisation = 0.0, t_face_optimisation = 0.0, t_total = 0.0;  // s
   long long evaluations = 0;  // objective evaluations over all optimisations
   std::vector<ProgressEvent> iterations;  // stage "local": iteration 0 = before, then one per
@@ -184,18 +187,18 @@ struct LocalOptimiserSettings {
   bool skip_unchanged = true;
   // Repair moves (see RunLocalSmoothing) for every element still failing after the joint moves.
   bool repair_moves = true;
-  int repair_samples = 400;       // grid points over the search boxes of the set S
-  int repair_samples_per_axis = 400;  // at most, per parameter
-  int repair_candidates = 1;      // best grid points tried as starts, in order
-  double repair_reach = 1.5;      // sampled box: ± this × the node's local size
-  int repair_own_evaluations = 200;  // no grid point: descent of e's own badness (0: none)
-  int repair_max_nodes = 10;      // nodes of one joint repair move
-  int repair_levels = 1;          // times the blockers at a refused end point join
-  int repair_sweeps = 3;          // joint repair move: node-by-node sweeps first (0: none)
+  int repair_samples = 400;            // grid points over the search boxes of the set S
+  int repair_samples_per_axis = 400;   // at most, per parameter
+  int repair_candidates = 1;           // best grid points tried as starts, in order
+  double repair_reach = 1.5;           // sampled box: ± this × the node's local size
+  int repair_own_evaluations = 200;    // no grid point: descent of e's own badness (0: none)
+  int repair_max_nodes = 10;           // nodes of one joint repair move
+  int repair_levels = 1;               // times the blockers at a refused end point join
+  int repair_sweeps = 3;               // joint repair move: node-by-node sweeps first (0: none)
   int repair_block_evaluations = 30;   // per node and sweep (COBYLA)
-  int repair_polish_evaluations = 10;   // the joint method after the sweeps (≤ 0: joint)
-  bool repair_chain = true;       // a last repair set: e's free nodes + their chain neighbours
-  bool joint_chain_intervals = true;  // chain neighbours of a joint set share their interval
+  int repair_polish_evaluations = 10;  // the joint method after the sweeps (≤ 0: joint)
+  bool repair_chain = true;            // a last repair set: e's free nodes + their chain neighbours
+  bool joint_chain_intervals = true;   // chain neighbours of a joint set share their interval
 };
 
 // Runs Algorithm 2 on `mesh` (bound by `binding`, which must have been made from this mesh).

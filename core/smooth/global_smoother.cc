@@ -571,7 +571,8 @@ void Driver::Extrapolate(const std::vector<uint8_t>& active_chains) {
       if (curve == nullptr) continue;
       const double length = curve->Length();
       double arc = curve->ArcLength(loc.segment, loc.tau) + factor * steps[c][k];
-      arc = curve->closed() ? arc - length * std::floor(arc / length) : std::clamp(arc, 0.0, length);
+      arc =
+          curve->closed() ? arc - length * std::floor(arc / length) : std::clamp(arc, 0.0, length);
       const CurvePoint q = curve->AtArcLength(arc);
       loc.segment = q.segment;
       loc.tau = q.tau;

@@ -23,20 +23,6 @@ enum class Outcome : uint8_t {
   kTooFar,
 };
 
-const char* DimName(EntityDim dim) {
-  switch (dim) {
-    case EntityDim::kVertex:
-      return "vertex";
-    case EntityDim::kCurve:
-      return "curve";
-    case EntityDim::kFace:
-      return "face";
-    case EntityDim::kNone:
-      break;
-  }
-  return "no entity";
-}
-
 // Per node, the shortest edge of the shell elements that use it (+inf where none).
 std::vector<double> ShortestAdjacentEdges(const ShellMesh& mesh, double* mean_edge) {
   const int32_t n = mesh.NumNodes();
@@ -236,12 +222,12 @@ absl::StatusOr<std::vector<NodeLocation>> LocateMeshNodes(const ShellMesh& mesh,
       break;
     case Outcome::kUnknownEntity:
       message = absl::StrFormat("mesh node %d is classified on %s %d, which the geometry lacks",
-                                tag, DimName(ref.dim), ref.tag);
+                                tag, EntityDimName(ref.dim), ref.tag);
       break;
     case Outcome::kNoGeometry:
       message = absl::StrFormat(
           "mesh node %d is classified on %s %d, which has no geometry (%s)", tag,
-          DimName(ref.dim), ref.tag,
+          EntityDimName(ref.dim), ref.tag,
           ref.dim == EntityDim::kCurve  ? "degenerate curve without polyline"
           : ref.dim == EntityDim::kFace ? "face without facets"
                                         : "vertex without point");
@@ -251,7 +237,7 @@ absl::StatusOr<std::vector<NodeLocation>> LocateMeshNodes(const ShellMesh& mesh,
       message = absl::StrFormat(
           "mesh node %d classified on %s %d lies %g from it (local element size %g, tolerance "
           "%g)",
-          tag, DimName(ref.dim), ref.tag, locations[i].distance, sizes[i], tolerance);
+          tag, EntityDimName(ref.dim), ref.tag, locations[i].distance, sizes[i], tolerance);
       break;
     }
   }

@@ -69,8 +69,8 @@ TEST(CliInspect, NastranMeshIsClassifiedByProjection) {
   const auto dir = BundledSampleDir();
   const std::string geometry = "'" + (dir / "geometry.msh").string() + "'";
   auto in_scratch = [&](const char* name) { return "'" + (scratch / name).string() + "'"; };
-  CliResult r = RunCli("convert '" + (dir / "mesh.msh").string() + "' " + in_scratch("mesh.bdf"),
-                       scratch);
+  CliResult r =
+      RunCli("convert '" + (dir / "mesh.msh").string() + "' " + in_scratch("mesh.bdf"), scratch);
   ASSERT_EQ(r.exit_code, 0) << r.err;
   r = RunCli("inspect --geometry " + geometry + " --mesh " + in_scratch("mesh.bdf"), scratch);
   ASSERT_EQ(r.exit_code, 0) << r.err;

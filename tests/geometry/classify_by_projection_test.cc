@@ -2,12 +2,13 @@
 // the mesh goes out as Nastran bulk data (no classification, PID = face tag), comes back, is
 // classified on the geometry, and must match the .msh file's own classification node by node,
 // element by element and chain by chain. Plus the errors, and SmoothMesh on a Nastran mesh.
+#include "core/geometry/classify_by_projection.h"
+
 #include <gtest/gtest.h>
 
 #include <cstdio>
 #include <sstream>
 
-#include "core/geometry/classify_by_projection.h"
 #include "core/geometry/prepared_geometry.h"
 #include "core/io/mesh_files.h"
 #include "core/io/nastran_reader.h"
@@ -104,10 +105,11 @@ TEST_P(ClassifyOnCase, MatchesTheMshClassification) {
     EXPECT_EQ(a, b) << "curve " << want.curve_tag;
   }
   EXPECT_EQ(static_cast<int>(m.curve_chains.size()), chains_with_interior);
-  std::printf("[ %s ] %d vertex, %d curve, %d face nodes; largest distance %.3g (%.3g of the "
-              "diagonal)\n",
-              GetParam().c_str(), r->vertex_nodes, r->curve_nodes, r->face_nodes,
-              r->max_distance, r->max_distance / c.geometry->diagonal);
+  std::printf(
+      "[ %s ] %d vertex, %d curve, %d face nodes; largest distance %.3g (%.3g of the "
+      "diagonal)\n",
+      GetParam().c_str(), r->vertex_nodes, r->curve_nodes, r->face_nodes, r->max_distance,
+      r->max_distance / c.geometry->diagonal);
 }
 
 INSTANTIATE_TEST_SUITE_P(Cases, ClassifyOnCase, ::testing::ValuesIn(testing::AllCases()),

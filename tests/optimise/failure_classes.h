@@ -310,12 +310,12 @@ inline FailureClasses ClassifyFailures(const ShellMesh& mesh, const MeshBinding&
     }
     ++out.failing;
     if (verbose) {
-      std::printf("  e%d V%dC%dF%d taper %.3f single-free %.3f single-constrained %.3f "
-                  "joint-free %.3f joint-own-constraints %.3f joint-in-intervals %.3f "
-                  "joint-valid %.3f inverted-near %d %s\n",
-                  e, nv, ncv, nf, t0, best_free, best_con, best_joint, best_joint_own,
-                  best_joint_inside, best_joint_valid,
-                  inverted_near, cls.c_str());
+      std::printf(
+          "  e%d V%dC%dF%d taper %.3f single-free %.3f single-constrained %.3f "
+          "joint-free %.3f joint-own-constraints %.3f joint-in-intervals %.3f "
+          "joint-valid %.3f inverted-near %d %s\n",
+          e, nv, ncv, nf, t0, best_free, best_con, best_joint, best_joint_own, best_joint_inside,
+          best_joint_valid, inverted_near, cls.c_str());
     }
   }
   return out;

@@ -81,7 +81,8 @@ int main(int argc, char** argv) {
       env_int("LOCAL_BENCH_REPAIR_OWN_EVALS", settings.repair_own_evaluations);
       env_int("LOCAL_BENCH_REPAIR_BLOCK_EVALS", settings.repair_block_evaluations);
       env_int("LOCAL_BENCH_REPAIR_POLISH_EVALS", settings.repair_polish_evaluations);
-      if (const char* v = std::getenv("LOCAL_BENCH_REPAIR_REACH")) settings.repair_reach = std::atof(v);
+      if (const char* v = std::getenv("LOCAL_BENCH_REPAIR_REACH"))
+        settings.repair_reach = std::atof(v);
       timespec c0{}, c1{};
       clock_gettime(CLOCK_THREAD_CPUTIME_ID, &c0);
       LocalSmoothOptions options;
@@ -100,19 +101,18 @@ int main(int argc, char** argv) {
       for (const ProgressEvent& ev : stats->iterations) {
         per_iteration += std::to_string(ev.failing) + " ";
       }
-      std::printf("%-20s %-13s taper failing (after global) %5d -> %5d  %5d face + %5d edge "
-                  "optimisations  wall %.3f s  cpu %.4f ms/opt  %.1f evals/opt  %s\n"
-                  "    joint optimisations %d (%d accepted) %.3f s, of which repair %d (%d) %.3f s\n"
-                  "    per iteration: %s\n",
-                  name.c_str(), label, stats->failing_before, stats->failing_after,
-                  stats->face_optimisations, stats->edge_optimisations,
-                  stats->t_edge_optimisation + stats->t_face_optimisation +
-                      stats->t_joint_optimisation,
-                  ops > 0 ? 1e3 * cpu / ops : 0.0,
-                  ops > 0 ? static_cast<double>(stats->evaluations) / ops : 0.0,
-                  stats->stop_reason.c_str(), stats->joint_optimisations, stats->joint_moves,
-                  stats->t_joint_optimisation, stats->repair_optimisations, stats->repair_moves,
-                  stats->t_repair, per_iteration.c_str());
+      std::printf(
+          "%-20s %-13s taper failing (after global) %5d -> %5d  %5d face + %5d edge "
+          "optimisations  wall %.3f s  cpu %.4f ms/opt  %.1f evals/opt  %s\n"
+          "    joint optimisations %d (%d accepted) %.3f s, of which repair %d (%d) %.3f s\n"
+          "    per iteration: %s\n",
+          name.c_str(), label, stats->failing_before, stats->failing_after,
+          stats->face_optimisations, stats->edge_optimisations,
+          stats->t_edge_optimisation + stats->t_face_optimisation + stats->t_joint_optimisation,
+          ops > 0 ? 1e3 * cpu / ops : 0.0,
+          ops > 0 ? static_cast<double>(stats->evaluations) / ops : 0.0, stats->stop_reason.c_str(),
+          stats->joint_optimisations, stats->joint_moves, stats->t_joint_optimisation,
+          stats->repair_optimisations, stats->repair_moves, stats->t_repair, per_iteration.c_str());
       std::fflush(stdout);
     }
   }

@@ -111,11 +111,12 @@ void CompareRepairMoves(const std::string& name, bool after_global, int min_gain
   auto b = RunWith(*loaded, *start, without, mesh_without);
   ASSERT_TRUE(a.ok()) << a.status();
   ASSERT_TRUE(b.ok()) << b.status();
-  std::printf("%s (%s): without repair moves %d -> %d; with %d -> %d (%d repair optimisations, "
-              "%d accepted)\n",
-              name.c_str(), after_global ? "after global" : "input mesh", b->failing_before,
-              b->failing_after, a->failing_before, a->failing_after, a->repair_optimisations,
-              a->repair_moves);
+  std::printf(
+      "%s (%s): without repair moves %d -> %d; with %d -> %d (%d repair optimisations, "
+      "%d accepted)\n",
+      name.c_str(), after_global ? "after global" : "input mesh", b->failing_before,
+      b->failing_after, a->failing_before, a->failing_after, a->repair_optimisations,
+      a->repair_moves);
   EXPECT_EQ(a->failing_before, b->failing_before);
   EXPECT_EQ(b->repair_optimisations, 0);
   EXPECT_GT(a->repair_moves, 0);
@@ -140,14 +141,14 @@ void CompareSkipUnchanged(const std::string& name, bool after_global, bool expec
   ASSERT_TRUE(a.ok()) << a.status();
   ASSERT_TRUE(b.ok()) << b.status();
   std::printf("%s (%s): joint optimisations %d skipping unchanged, %d without; failing %d, %d\n",
-              name.c_str(), after_global ? "after global" : "input mesh",
-              a->joint_optimisations, b->joint_optimisations, a->failing_after,
-              b->failing_after);
+              name.c_str(), after_global ? "after global" : "input mesh", a->joint_optimisations,
+              b->joint_optimisations, a->failing_after, b->failing_after);
   EXPECT_EQ(a->failing_after, b->failing_after);
   EXPECT_EQ(a->joint_moves, b->joint_moves);
   ASSERT_EQ(mesh_skip.xyz.size(), mesh_full.xyz.size());
   int differing = 0;
-  for (size_t i = 0; i < mesh_skip.xyz.size(); ++i) differing += mesh_skip.xyz[i] != mesh_full.xyz[i];
+  for (size_t i = 0; i < mesh_skip.xyz.size(); ++i)
+    differing += mesh_skip.xyz[i] != mesh_full.xyz[i];
   EXPECT_EQ(differing, 0);
   if (expect_fewer) {
     EXPECT_LT(a->joint_optimisations, b->joint_optimisations);

@@ -280,8 +280,8 @@ TEST(FaceSmootherTest, ScaleInvariant) {
 
 // A quad with two edges on one straight boundary curve (uv taken from casting_ribs_large, face
 // 118): its corner at the middle boundary node has zero signed area up to rounding: positive
-// in model units, exactly zero in the parametrisation of the model scaled by 1000. The fixed-aware check skips
-// that corner (it cannot change), so the element is valid at every scale.
+// in model units, exactly zero in the parametrisation of the model scaled by 1000. The fixed-aware
+// check skips that corner (it cannot change), so the element is valid at every scale.
 TEST(FaceSmootherTest, CornerOfThreeFixedNodesDoesNotDecideValidity) {
   const std::vector<Vec2> uv = {{78.667484746199207, 307.75055707357654},
                                 {78.667484746199207, 315.5879023025318},

@@ -280,7 +280,7 @@ TEST(GlobalSmoothingAnalytic, EdgeExtrapolationKeepsTheFixedPointInFewerIteratio
       worst = std::max(worst, (a->mesh.xyz[v] - b->mesh.xyz[v]).norm());
       moved = std::max(moved, (a->mesh.xyz[v] - m.mesh.xyz[v]).norm());
     }
-    EXPECT_GT(moved, 0.5 / kN) << name;      // the nodes really slid ...
+    EXPECT_GT(moved, 0.5 / kN) << name;  // the nodes really slid ...
     // ... to the same place, up to the plain run's unfinished tail (converged = moves below
     // 1e-4 h per iteration at a contraction near 0.95 leaves ~2e-3 h).
     EXPECT_LT(worst, 5e-3 / kN) << name;
