@@ -3,11 +3,14 @@
 #include <chrono>
 #include <cmath>
 #include <future>
+#include <sstream>
 #include <thread>
 
 #include "client/remote/remote_client.h"
 #include "core/brep/brep_builder.h"
+#include "core/io/mesh_files.h"
 #include "core/io/msh_reader.h"
+#include "core/io/nastran_reader.h"
 #include "core/mesh/mesh_builder.h"
 #include "core/smooth/smoothing.h"
 #include "google/protobuf/util/message_differencer.h"
@@ -167,6 +170,38 @@ TEST(Service, SmoothMatchesLocalModeNodeForNode) {
   EXPECT_GT(moved, 0) << "smoothing moved no node";
   EXPECT_EQ(call.report.after().elements(), mesh->NumElements());
   EXPECT_EQ(call.report.iterations_size(), static_cast<int>(local->iterations.size()));
+}
+
+// A Nastran mesh (no classification) is classified by projection on the server as in local
+// mode; the result comes back as Nastran (the input's format) with the same nodes as the .msh
+// mesh gives, up to the 16 digits of the large-field GRID cards.
+TEST(Service, SmoothAcceptsANastranMesh) {
+  InProcessServer server(SmallOptions());
+  auto mesh = BuildShellMesh(*ReadMsh(SampleMesh(), "m"), "m");
+  ASSERT_TRUE(mesh.ok());
+  std::ostringstream bdf;
+  ASSERT_TRUE(WriteMesh(*mesh, MeshFileFormat::kNastran, bdf).ok());
+  v1::UploadSpec spec = DefaultSpec();
+  SmoothCall call = CallSmooth(server.stub(), MakeParts(&spec, SampleGeometry(), bdf.str(),
+                                                        64 << 10, v1::FILE_FORMAT_NASTRAN));
+  ASSERT_TRUE(call.status.ok()) << call.status.error_message();
+  ASSERT_FALSE(call.result.empty());
+  auto remote = ReadNastran(call.result, "result");
+  ASSERT_TRUE(remote.ok()) << remote.status();
+  SmoothCall reference =
+      CallSmooth(server.stub(), MakeParts(&spec, SampleGeometry(), SampleMesh()));
+  ASSERT_TRUE(reference.status.ok()) << reference.status.error_message();
+  const ShellMesh want = ParseMesh(reference.result);
+  ASSERT_EQ(remote->NumNodes(), want.NumNodes());
+  double worst = 0.0;
+  for (int32_t i = 0; i < want.NumNodes(); ++i) {
+    const int32_t j = remote->NodeIndex(want.node_tags[i]);
+    ASSERT_GE(j, 0);
+    worst = std::max(worst, (remote->xyz[j] - want.xyz[i]).norm());
+  }
+  EXPECT_LT(worst, 1e-9);                               // the strip is ~20 units long
+  EXPECT_EQ(remote->element_face, mesh->element_face);  // PIDs (= face tags here) kept
+  EXPECT_EQ(call.report.after().inverted(), 0);
 }
 
 TEST(Service, JobLifecycleWithSeveralWatchers) {
