@@ -8,6 +8,9 @@ namespace shellsmooth::server {
 
 JobRunner::JobRunner(int threads, int max_queue) : max_queue_(max_queue < 0 ? 0 : max_queue) {
   const int n = threads < 1 ? 1 : threads;
+  // Workers count as idle from the start: a job submitted before a worker thread has reached
+  // its first wait must not be refused (it was, with --max-queue 0, right after start-up).
+  idle_workers_ = n;
   workers_.reserve(n);
   for (int i = 0; i < n; ++i) workers_.emplace_back([this] { WorkerLoop(); });
 }
@@ -63,7 +66,6 @@ int JobRunner::running() const {
 void JobRunner::WorkerLoop() {
   std::unique_lock<std::mutex> lock(mu_);
   for (;;) {
-    ++idle_workers_;
     work_cv_.wait(lock, [this] { return stopping_ || !queue_.empty(); });
     --idle_workers_;
     if (queue_.empty()) return;  // stopping and drained
@@ -74,6 +76,7 @@ void JobRunner::WorkerLoop() {
     task();
     lock.lock();
     --running_;
+    ++idle_workers_;
     if (queue_.empty() && running_ == 0) idle_cv_.notify_all();
   }
 }

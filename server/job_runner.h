@@ -45,7 +45,7 @@ class JobRunner {
   std::condition_variable idle_cv_;
   std::deque<std::function<void()>> queue_;
   int running_ = 0;
-  int idle_workers_ = 0;
+  int idle_workers_ = 0;  // workers not running a task (all of them at construction)
   bool accepting_ = true;
   bool stopping_ = false;
   std::vector<std::thread> workers_;

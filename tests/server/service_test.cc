@@ -305,16 +305,16 @@ TEST(Service, CacheHitSkipsGeometryInit) {
   SmoothCall by_hash = CallSmooth(server.stub(), MakeParts(&spec, "", SampleMesh()));
   ASSERT_TRUE(by_hash.status.ok()) << by_hash.status.error_message();
   EXPECT_EQ(server.service().cache_stats().hits, hits_before + 1);
-  // t_init of the report = geometry init (0 on a hit) + the core's own binding time.
   v1::UploadSpec inline_spec = DefaultSpec();
   InProcessServer cold(SmallOptions());
   SmoothCall miss = CallSmooth(cold.stub(), MakeParts(&inline_spec, geometry, SampleMesh()));
   ASSERT_TRUE(miss.status.ok());
   SmoothCall hit = CallSmooth(cold.stub(), MakeParts(&inline_spec, geometry, SampleMesh()));
   ASSERT_TRUE(hit.status.ok());
+  // That init was skipped shows in the cache counters, not in wall times (t_init of a hit
+  // against a miss is a few ms either way and flipped under load).
   EXPECT_EQ(cold.service().cache_stats().hits, 1);
-  EXPECT_LT(hit.report.timings().t_init(), miss.report.timings().t_init());
-  EXPECT_LT(by_hash.report.timings().t_init(), first.t_init());
+  EXPECT_EQ(cold.service().cache_stats().misses, 1);
   EXPECT_EQ(hit.result, miss.result);
 
   v1::UploadSpec unknown = DefaultSpec();
