@@ -123,30 +123,29 @@ absl::StatusOr<ProjectionClassification> ClassifyByProjection(ShellMesh& mesh,
     tol[i] = t;
     double best = kInf;
     int32_t found = -1;
-    trees.vertices.VisitContaining(p, t, [&](int32_t k) {
-      const double d = (brep.points[brep.vertices[k].point] - p).norm();
-      if (d <= t && d < best) best = d, found = k;
-      return false;
-    });
-    EntityDim dim = EntityDim::kVertex;
-    if (found < 0) {
-      dim = EntityDim::kCurve;
-      trees.curves.VisitContaining(p, t, [&](int32_t k) {
-        const CurveLocator* c = index.curve(k);
-        if (c == nullptr) return false;
-        const double d = c->Closest(p).distance;
+    // The nearest primitive of `tree` within t of p, by `distance`.
+    auto nearest_within = [&](const Tree& tree, auto&& distance) {
+      tree.VisitContaining(p, t, [&](int32_t k) {
+        const double d = distance(k);
         if (d <= t && d < best) best = d, found = k;
         return false;
+      });
+    };
+    EntityDim dim = EntityDim::kVertex;
+    nearest_within(trees.vertices,
+                   [&](int32_t k) { return (brep.points[brep.vertices[k].point] - p).norm(); });
+    if (found < 0) {
+      dim = EntityDim::kCurve;
+      nearest_within(trees.curves, [&](int32_t k) {
+        const CurveLocator* c = index.curve(k);
+        return c != nullptr ? c->Closest(p).distance : kInf;
       });
     }
     if (found < 0) {
       dim = EntityDim::kFace;
-      trees.faces.VisitContaining(p, t, [&](int32_t k) {
+      nearest_within(trees.faces, [&](int32_t k) {
         const FaceLocator* f = index.face(k);
-        if (f == nullptr) return false;
-        const double d = f->Closest(p).distance;
-        if (d <= t && d < best) best = d, found = k;
-        return false;
+        return f != nullptr ? f->Closest(p).distance : kInf;
       });
     }
     if (found < 0) {
