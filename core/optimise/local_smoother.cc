@@ -1253,18 +1253,7 @@ class Smoother {
   // Union element i (PrepareUnion; mesh_.xyz holding a candidate) is inverted, breaks a
   // constraint that held, or fails the target it passed.
   bool Blocks(size_t i) const {
-    const int32_t e = union_[i];
-    const std::array<Vec3, 4> c = CornersOf(e);
-    const int nc = Corners(mesh_.element_nodes[e]);
-    const quality::Corners p(c.data(), nc);
-    const Vec3& n = normals_[e];
-    if (quality::IsInverted(p, n)) return true;
-    for (size_t ci = 0; ci < options_.constraints.size() && ci < 32; ++ci) {
-      if (!(union_held_[i] & (1u << ci))) continue;
-      const MetricBound b = BoundFor(options_.constraints[ci], nc, thresholds_);
-      if (!b.Holds(MetricValue(b.metric, p, n))) return true;
-    }
-    return !union_failed_[i] && Fails(e, c);
+    return !OwnValid(i) || (!union_failed_[i] && Fails(union_[i], CornersOf(union_[i])));
   }
 
   void set_objective(Objective o) { objective_ = o; }
