@@ -636,12 +636,7 @@ class Smoother {
       const int nc = Corners(mesh_.element_nodes[e]);
       const quality::Corners p(c.data(), nc);
       const Vec3& n = normals_[e];
-      if (quality::IsInverted(p, n)) return kBarrier;
-      for (size_t ci = 0; ci < options_.constraints.size() && ci < 32; ++ci) {
-        if (!(union_held_[i] & (1u << ci))) continue;
-        const MetricBound b = BoundFor(options_.constraints[ci], nc, thresholds_);
-        if (!b.Holds(MetricValue(b.metric, p, n))) return kBarrier;
-      }
+      if (!KeepsHeld(i, p, n)) return kBarrier;
       if (!Applies(options_.target.metric, nc)) continue;
       const double v = MetricValue(options_.target.metric, p, n);
       const double b = Badness(options_.target, v, nc);
@@ -1238,10 +1233,13 @@ class Smoother {
   bool OwnValid(size_t i) const {
     const int32_t e = union_[i];
     const std::array<Vec3, 4> c = CornersOf(e);
-    const int nc = Corners(mesh_.element_nodes[e]);
-    const quality::Corners p(c.data(), nc);
-    const Vec3& n = normals_[e];
+    return KeepsHeld(i, quality::Corners(c.data(), Corners(mesh_.element_nodes[e])), normals_[e]);
+  }
+  // Union element i with corners p and reference normal n is not inverted and keeps every
+  // constraint that held on it before (union_held_).
+  bool KeepsHeld(size_t i, const quality::Corners& p, const Vec3& n) const {
     if (quality::IsInverted(p, n)) return false;
+    const int nc = static_cast<int>(p.size());
     for (size_t ci = 0; ci < options_.constraints.size() && ci < 32; ++ci) {
       if (!(union_held_[i] & (1u << ci))) continue;
       const MetricBound b = BoundFor(options_.constraints[ci], nc, thresholds_);
