@@ -91,17 +91,7 @@ struct FailureAnalyser {
     for (int32_t e : ring[node]) {
       if (Inverted(e, x)) return 3;
       const int nc = mesh.NumCorners(e);
-      for (size_t ci = 0; ci < options.constraints.size(); ++ci) {
-        if ((held[e] & (1u << ci)) == 0) continue;
-        MetricBound b = options.constraints[ci];
-        if (nc == 3 && ((b.metric == quality::Metric::kMinAngle &&
-                         !thresholds.min_angle_overridden) ||
-                        (b.metric == quality::Metric::kMaxAngle &&
-                         !thresholds.max_angle_overridden))) {
-          b.value = thresholds.For(b.metric, 3);
-        }
-        if (!b.Holds(Value(b.metric, e, x))) worst = std::max(worst, 2);
-      }
+      if (!OwnConstraintsHold(e, x)) worst = std::max(worst, 2);
       if (passed[e] && (nc == 4 || quality::AppliesToTriangles(options.target.metric)) &&
           !options.target.Holds(Value(options.target.metric, e, x))) {
         worst = std::max(worst, 1);
@@ -136,6 +126,25 @@ inline FailureClasses ClassifyFailures(const ShellMesh& mesh, const MeshBinding&
     }
   }
   for (auto& [c, v] : arcs) std::sort(v.begin(), v.end());
+  // Arc-length interval between the curve node's neighbours on its curve (the curve's ends
+  // where it has none).
+  auto arc_interval = [&](const NodeLocation& l) {
+    const CurveLocator* cl = g.index.curve(l.entity);
+    const double s0 = cl->ArcLength(l.segment, l.tau);
+    const std::vector<double>& v = arcs[l.entity];
+    auto it = std::lower_bound(v.begin(), v.end(), s0);
+    auto jt = std::upper_bound(v.begin(), v.end(), s0);
+    return std::pair<double, double>{it != v.begin() ? *(it - 1) : 0.0,
+                                     jt != v.end() ? *jt : cl->Length()};
+  };
+  // Unit tangent frame (e1, e2) at corner k of element e: e1 along the edge to corner k + 1.
+  auto tangent_frame = [&](int32_t e, int k) {
+    const int nc = mesh.NumCorners(e);
+    const Vec3& nrm = normals[e];
+    Vec3 e1 = mesh.xyz[mesh.element_nodes[e][(k + 1) % nc]] - mesh.xyz[mesh.element_nodes[e][k]];
+    e1 = (e1 - e1.dot(nrm) * nrm).normalized();
+    return std::pair<Vec3, Vec3>{e1, nrm.cross(e1)};
+  };
   FailureClasses out;
   std::map<std::string, int>& classes = out.classes;
   std::map<std::string, int>& dims = out.dims;
@@ -173,20 +182,11 @@ inline FailureClasses ClassifyFailures(const ShellMesh& mesh, const MeshBinding&
       std::vector<Vec3> samples;
       if (l.dim == EntityDim::kCurve) {
         const CurveLocator* cl = g.index.curve(l.entity);
-        const double s = cl->ArcLength(l.segment, l.tau);
-        const std::vector<double>& v = arcs[l.entity];
-        auto it = std::lower_bound(v.begin(), v.end(), s);
-        double lo = 0.0, hi = cl->Length();
-        if (it != v.begin()) lo = *(it - 1);
-        auto jt = std::upper_bound(v.begin(), v.end(), s);
-        if (jt != v.end()) hi = *jt;
+        const auto [lo, hi] = arc_interval(l);
         for (int i = 1; i < 400; ++i) samples.push_back(cl->AtArcLength(lo + (hi - lo) * i / 400.0).point);
       } else if (l.dim == EntityDim::kFace) {
         const FaceLocator* fl = g.index.face(l.entity);
-        const Vec3 nrm = normals[e];
-        Vec3 e1 = (mesh.xyz[mesh.element_nodes[e][(k + 1) % nc]] - mesh.xyz[n]);
-        e1 = (e1 - e1.dot(nrm) * nrm).normalized();
-        const Vec3 e2 = nrm.cross(e1);
+        const auto [e1, e2] = tangent_frame(e, k);
         const double r = 1.5 * h;
         for (int i = -20; i <= 20; ++i) {
           for (int j = -20; j <= 20; ++j) {
@@ -230,13 +230,7 @@ inline FailureClasses ClassifyFailures(const ShellMesh& mesh, const MeshBinding&
         Free1 f{n, {}, {}};
         if (l.dim == EntityDim::kCurve) {
           const CurveLocator* cl = g.index.curve(l.entity);
-          const double s0 = cl->ArcLength(l.segment, l.tau);
-          const std::vector<double>& v = arcs[l.entity];
-          auto it = std::lower_bound(v.begin(), v.end(), s0);
-          double lo = 0.0, hi = cl->Length();
-          if (it != v.begin()) lo = *(it - 1);
-          auto jt = std::upper_bound(v.begin(), v.end(), s0);
-          if (jt != v.end()) hi = *jt;
+          const auto [lo, hi] = arc_interval(l);
           for (int i = 0; i < res; ++i) {
             const double si = cl->Length() * (i + 0.5) / res;
             f.samples.push_back(cl->AtArcLength(si).point);
@@ -244,10 +238,7 @@ inline FailureClasses ClassifyFailures(const ShellMesh& mesh, const MeshBinding&
           }
         } else if (l.dim == EntityDim::kFace) {
           const FaceLocator* fl = g.index.face(l.entity);
-          const Vec3 nrm = normals[e];
-          Vec3 e1 = (mesh.xyz[mesh.element_nodes[e][(k + 1) % nc]] - mesh.xyz[n]);
-          e1 = (e1 - e1.dot(nrm) * nrm).normalized();
-          const Vec3 e2 = nrm.cross(e1);
+          const auto [e1, e2] = tangent_frame(e, k);
           const int side = std::max(2, res);
           for (int i = 0; i < side; ++i) {
             for (int j = 0; j < side; ++j) {
