@@ -46,26 +46,6 @@ EntityTrees BuildTrees(const Brep& brep) {
   return {Tree(v), Tree(c), Tree(f)};
 }
 
-// Shortest shell edge at every node (infinity for a node in no shell element) and the mean
-// shell edge length.
-std::pair<std::vector<double>, double> LocalSizes(const ShellMesh& mesh) {
-  std::vector<double> h(mesh.xyz.size(), kInf);
-  double sum = 0.0;
-  int64_t count = 0;
-  for (int32_t e = 0; e < mesh.NumElements(); ++e) {
-    const int nc = mesh.NumCorners(e);
-    for (int k = 0; k < nc; ++k) {
-      const int32_t a = mesh.element_nodes[e][k], b = mesh.element_nodes[e][(k + 1) % nc];
-      const double l = (mesh.xyz[a] - mesh.xyz[b]).norm();
-      h[a] = std::min(h[a], l);
-      h[b] = std::min(h[b], l);
-      sum += l;
-      ++count;
-    }
-  }
-  return {std::move(h), count > 0 ? sum / static_cast<double>(count) : 0.0};
-}
-
 }  // namespace
 
 bool IsUnclassified(const ShellMesh& mesh) {
@@ -106,21 +86,16 @@ absl::StatusOr<ProjectionClassification> ClassifyByProjection(ShellMesh& mesh,
   }
 
   const EntityTrees trees = BuildTrees(brep);
-  auto [h, mean_edge] = LocalSizes(mesh);
-  const double floor = options.diagonal_floor * geometry.diagonal;
-  const double fallback = mean_edge > 0.0 ? mean_edge : geometry.diagonal;
+  const NodeTolerances tolerances = LocateTolerances(mesh, geometry.diagonal, options);
 
   // Nodes: vertex, else curve, else face, each the nearest within the node's tolerance.
   std::vector<EntityRef> cls(static_cast<size_t>(n));
   std::vector<int32_t> entity(static_cast<size_t>(n), -1);  // index into vertices/curves/faces
-  std::vector<double> tol(static_cast<size_t>(n));
   ProjectionClassification out;
   std::vector<int32_t> failed;
   for (int32_t i = 0; i < n; ++i) {
     const Vec3& p = mesh.xyz[i];
-    const double t =
-        std::max(options.relative_tolerance * (std::isfinite(h[i]) ? h[i] : fallback), floor);
-    tol[i] = t;
+    const double t = tolerances.tolerance[i];
     double best = kInf;
     int32_t found = -1;
     // The nearest primitive of `tree` within t of p, by `distance`.
@@ -185,7 +160,7 @@ absl::StatusOr<ProjectionClassification> ClassifyByProjection(ShellMesh& mesh,
     return absl::InvalidArgumentError(absl::StrFormat(
         "classification by projection: mesh node %d lies %s; local element size %.6g, "
         "tolerance %.6g); %d more node(s) cannot be classified",
-        mesh.node_tags[i], nearest, std::isfinite(h[i]) ? h[i] : fallback, tol[i],
+        mesh.node_tags[i], nearest, tolerances.size[i], tolerances.tolerance[i],
         failed.size() - 1));
   }
 

@@ -3,10 +3,9 @@
 // projecting them on the geometry (vertex / curve / face within a tolerance), and say which
 // nodes could not be classified").
 //
-// A node is put on the lowest-dimensional entity it lies on, within a tolerance of
-// LocateOptions::relative_tolerance × its local element size (the shortest edge of its shell
-// elements; the same rule MeshBinding applies to classified meshes), never below
-// LocateOptions::diagonal_floor × the model diagonal:
+// A node is put on the lowest-dimensional entity it lies on, within its LocateTolerances
+// tolerance (relative_tolerance × the shortest edge of its shell elements, never below
+// diagonal_floor × the model diagonal — the rule MeshBinding applies to classified meshes):
 //   a B-rep vertex point within the tolerance → that vertex; otherwise
 //   a curve polyline within the tolerance → the nearest such curve; otherwise
 //   face facets within the tolerance → the nearest such face.

@@ -23,41 +23,6 @@ enum class Outcome : uint8_t {
   kTooFar,
 };
 
-// Per node, the shortest edge of the shell elements that use it (+inf where none).
-std::vector<double> ShortestAdjacentEdges(const ShellMesh& mesh, double* mean_edge) {
-  const int32_t n = mesh.NumNodes();
-  std::vector<double> shortest(n, std::numeric_limits<double>::infinity());
-  double sum = 0.0;
-  int64_t count = 0;
-  for (int32_t e = 0; e < mesh.NumElements(); ++e) {
-    const auto& nodes = mesh.element_nodes[e];
-    const int corners = mesh.NumCorners(e);
-    double element_min = std::numeric_limits<double>::infinity();
-    for (int i = 0; i < corners; ++i) {
-      const double len = (mesh.xyz[nodes[i]] - mesh.xyz[nodes[(i + 1) % corners]]).norm();
-      if (!std::isfinite(len)) continue;
-      element_min = std::min(element_min, len);
-      sum += len;
-      ++count;
-    }
-    for (int i = 0; i < corners; ++i) shortest[nodes[i]] = std::min(shortest[nodes[i]], element_min);
-  }
-  // Nodes in no shell element take the edges of their mesh lines.
-  std::vector<double> from_lines(n, std::numeric_limits<double>::infinity());
-  for (const MeshLine& line : mesh.lines) {
-    const int32_t a = line.nodes[0], b = line.nodes[1];
-    const double len = (mesh.xyz[a] - mesh.xyz[b]).norm();
-    if (!std::isfinite(len)) continue;
-    from_lines[a] = std::min(from_lines[a], len);
-    from_lines[b] = std::min(from_lines[b], len);
-  }
-  for (int32_t i = 0; i < n; ++i) {
-    if (std::isinf(shortest[i])) shortest[i] = from_lines[i];
-  }
-  *mean_edge = count > 0 ? sum / static_cast<double>(count) : 0.0;
-  return shortest;
-}
-
 absl::Status CheckMesh(const ShellMesh& mesh, const Brep& brep, const GeometryIndex& index) {
   const size_t n = mesh.xyz.size();
   if (mesh.node_tags.size() != n || mesh.classification.size() != n) {
@@ -102,21 +67,61 @@ absl::Status CheckMesh(const ShellMesh& mesh, const Brep& brep, const GeometryIn
 
 }  // namespace
 
+NodeTolerances LocateTolerances(const ShellMesh& mesh, double diagonal,
+                                const LocateOptions& options) {
+  const int32_t n = mesh.NumNodes();
+  std::vector<double> shortest(n, std::numeric_limits<double>::infinity());
+  double sum = 0.0;
+  int64_t count = 0;
+  for (int32_t e = 0; e < mesh.NumElements(); ++e) {
+    const auto& nodes = mesh.element_nodes[e];
+    const int corners = mesh.NumCorners(e);
+    double element_min = std::numeric_limits<double>::infinity();
+    for (int i = 0; i < corners; ++i) {
+      const double len = (mesh.xyz[nodes[i]] - mesh.xyz[nodes[(i + 1) % corners]]).norm();
+      if (!std::isfinite(len)) continue;
+      element_min = std::min(element_min, len);
+      sum += len;
+      ++count;
+    }
+    for (int i = 0; i < corners; ++i) shortest[nodes[i]] = std::min(shortest[nodes[i]], element_min);
+  }
+  // Nodes in no shell element take the edges of their mesh lines.
+  std::vector<double> from_lines(n, std::numeric_limits<double>::infinity());
+  for (const MeshLine& line : mesh.lines) {
+    const int32_t a = line.nodes[0], b = line.nodes[1];
+    const double len = (mesh.xyz[a] - mesh.xyz[b]).norm();
+    if (!std::isfinite(len)) continue;
+    from_lines[a] = std::min(from_lines[a], len);
+    from_lines[b] = std::min(from_lines[b], len);
+  }
+  for (int32_t i = 0; i < n; ++i) {
+    if (std::isinf(shortest[i])) shortest[i] = from_lines[i];
+  }
+  const double mean_edge = count > 0 ? sum / static_cast<double>(count) : 0.0;
+  const double fallback = mean_edge > 0.0 ? mean_edge : diagonal;
+  const double floor = options.diagonal_floor * diagonal;
+  NodeTolerances out;
+  out.size.resize(n);
+  out.tolerance.resize(n);
+  for (int32_t i = 0; i < n; ++i) {
+    out.size[i] = std::isfinite(shortest[i]) ? shortest[i] : fallback;
+    out.tolerance[i] = std::max(options.relative_tolerance * out.size[i], floor);
+  }
+  return out;
+}
+
 absl::StatusOr<std::vector<NodeLocation>> LocateMeshNodes(const ShellMesh& mesh,
                                                           const Brep& brep,
                                                           const GeometryIndex& index,
                                                           const LocateOptions& options) {
   if (absl::Status s = CheckMesh(mesh, brep, index); !s.ok()) return s;
   const int32_t n = mesh.NumNodes();
-  double mean_edge = 0.0;
-  const std::vector<double> shortest = ShortestAdjacentEdges(mesh, &mean_edge);
-  const double diagonal = brep.Diagonal();
-  const double fallback_size = mean_edge > 0.0 ? mean_edge : diagonal;
-  const double floor = options.diagonal_floor * diagonal;
+  const NodeTolerances tolerances = LocateTolerances(mesh, brep.Diagonal(), options);
+  const std::vector<double>& sizes = tolerances.size;
 
   std::vector<NodeLocation> locations(n);
   std::vector<Outcome> outcomes(n, Outcome::kOk);
-  std::vector<double> sizes(n);
 
   const auto locate = [&](int32_t i) {
     NodeLocation& loc = locations[i];
@@ -183,9 +188,7 @@ absl::StatusOr<std::vector<NodeLocation>> LocateMeshNodes(const ShellMesh& mesh,
         break;
       }
     }
-    sizes[i] = std::isfinite(shortest[i]) ? shortest[i] : fallback_size;
-    const double tolerance = std::max(options.relative_tolerance * sizes[i], floor);
-    if (!(loc.distance <= tolerance)) outcomes[i] = Outcome::kTooFar;
+    if (!(loc.distance <= tolerances.tolerance[i])) outcomes[i] = Outcome::kTooFar;
   };
 
   if (options.parallel) {
@@ -233,7 +236,7 @@ absl::StatusOr<std::vector<NodeLocation>> LocateMeshNodes(const ShellMesh& mesh,
                                         : "vertex without point");
       break;
     case Outcome::kTooFar: {
-      const double tolerance = std::max(options.relative_tolerance * sizes[i], floor);
+      const double tolerance = tolerances.tolerance[i];
       message = absl::StrFormat(
           "mesh node %d classified on %s %d lies %g from it (local element size %g, tolerance "
           "%g)",

@@ -42,6 +42,16 @@ struct LocateOptions {
   bool parallel = true;
 };
 
+// Per node: its local element size (as LocateOptions defines it) and location tolerance
+// (relative_tolerance × size, never below diagonal_floor × `diagonal`). `mesh` must have
+// valid element and line node indices.
+struct NodeTolerances {
+  std::vector<double> size;       // #N, model units
+  std::vector<double> tolerance;  // #N, model units
+};
+NodeTolerances LocateTolerances(const ShellMesh& mesh, double diagonal,
+                                const LocateOptions& options);
+
 // Locations of all nodes of `mesh` (same order as mesh.xyz). `index` must be
 // GeometryIndex::Build(brep).
 // Errors (InvalidArgumentError), each naming the node by its file tag:

@@ -218,19 +218,19 @@ TEST(LocalAfterGlobalTest, RepairSettingsAtTheirLimitsKeepTheInvariants) {
   EXPECT_LE(stats->failing_after, stats->failing_before);
 }
 #else
-// Measured after global smoothing (global smoother of 800e301): 679 -> 95 failing quads
-// (-86.0 %; the paper: 179 -> 47, -74 %) with the count objective, joint and repair moves; 117
-// without the repair moves, 173 (-74.5 %) with single-node moves only. Short of the 90 % of
-// issue #5 (<= 67): 63 of the 95 are out of reach of any allowed move (see
-// CastingRibsLargeReachable); the bound asserted is the measured reach with a margin (-85 %).
+// Measured after global smoothing (648776e, edge extrapolation on): 684 -> 101 failing quads
+// (-85.2 %; the paper: 179 -> 47, -74 %) with the count objective, joint and repair moves; 116
+// without the repair moves, 173 with single-node moves only (on the global output of 800e301:
+// 679 -> 95). Short of the 90 % of issue #5 (<= 68): 69 of the 101 are out of reach of any
+// allowed move (see CastingRibsLargeReachable); the bound asserted is -85 %.
 TEST(LocalAfterGlobalTest, CastingRibsLarge) { RunAfterGlobal("casting_ribs_large", 0.85); }
 
-// Measured: single-node moves 173, count objective + joint + repair moves 95.
+// Measured: single-node moves 173, count objective + joint + repair moves 101.
 TEST(LocalAfterGlobalTest, JointMovesFixMoreOnCastingRibs) {
   CompareJointMoves("casting_ribs_large", true, 40);
 }
 
-// Measured: without repair moves 117, with them 95 (1530 repair optimisations, 49 accepted).
+// Measured: without repair moves 116, with them 101 (1584 repair optimisations, 56 accepted).
 TEST(LocalAfterGlobalTest, RepairMovesFixMoreOnCastingRibs) {
   CompareRepairMoves("casting_ribs_large", true, 10);
 }
@@ -240,10 +240,10 @@ TEST(LocalAfterGlobalTest, SkippingUnchangedIsExactOnCastingRibs) {
 }
 
 // The 90 % of issue #5 measured against the failures within reach of an allowed node move
-// (tests/optimise/failure_classes.h): measured 679 -> 95, of which 63 out of reach (5 with
-// every node on a B-rep vertex, 47 that no sampled position of their free nodes makes pass —
-// 31 of them with three vertex nodes and one curve node —, 11 only by breaking their own angle
-// constraints), so 584 of the 616 reachable are fixed (94.8 %).
+// (tests/optimise/failure_classes.h): measured 684 -> 101, of which 69 out of reach (5 with
+// every node on a B-rep vertex, 50 that no sampled joint position of their free nodes makes
+// pass, 14 only by breaking their own angle constraints), so 583 of the 615 reachable are fixed
+// (94.8 %).
 TEST(LocalAfterGlobalTest, CastingRibsLargeReachable) {
   SHELLSMOOTH_REQUIRE_CASE(dir, "casting_ribs_large");
   auto loaded = testing::LoadCase(dir);
