@@ -494,7 +494,7 @@ absl::Status Driver::EdgeStage(const std::vector<uint8_t>& active_chains,
   // Moves are measured from the stage's start (Extrapolate takes a new snapshot).
   std::vector<Vec3> stage_start;
   if (options_.edge_extrapolation > 0.0) {
-    stage_start = prev_xyz_;
+    stage_start = std::move(prev_xyz_);  // Extrapolate() takes a new snapshot first
     Extrapolate(active_chains);
   }
   const std::vector<Vec3>& start = stage_start.empty() ? prev_xyz_ : stage_start;
