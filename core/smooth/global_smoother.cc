@@ -117,8 +117,6 @@ double ShortestEdge(const std::array<Vec3, 4>& p, int k) {
   return std::sqrt(shortest);
 }
 
-double CrossUv(const Vec2& a, const Vec2& b) { return a.x() * b.y() - a.y() * b.x(); }
-
 // Positive signed area in the face's uv of every corner triangle (prev, corner, next) of
 // element e (a triangle: the element itself) that has at least one free (face) node. A corner
 // triangle made only of boundary nodes (on curves / vertices) is skipped: its uv shape is set
@@ -132,23 +130,15 @@ bool ValidUv(const MeshBinding& binding, const MeshTopo& topo, int32_t e) {
   const FaceMeshPatch& patch = binding.patches()[f];
   const auto& corners = patch.corners[k];
   std::array<Vec2, 4> uv;
-  std::array<bool, 4> fixed{};
+  std::array<uint8_t, 4> fixed{};
   const int nc = corners[3] >= 0 ? 4 : 3;
   for (int c = 0; c < nc; ++c) {
     const PatchNode& pn = patch.nodes[corners[c]];
     uv[c] = binding.UvOnFace(pn.node, f).uv[pn.side];
-    fixed[c] = patch.fixed[corners[c]] != 0;
+    fixed[c] = patch.fixed[corners[c]];
   }
-  if (nc == 3) {
-    if (fixed[0] && fixed[1] && fixed[2]) return true;
-    return CrossUv(uv[1] - uv[0], uv[2] - uv[0]) > 0.0;
-  }
-  for (int c = 0; c < 4; ++c) {
-    const int next = (c + 1) % 4, prev = (c + 3) % 4;
-    if (fixed[prev] && fixed[c] && fixed[next]) continue;
-    if (!(CrossUv(uv[next] - uv[c], uv[prev] - uv[c]) > 0.0)) return false;
-  }
-  return true;
+  // Corners of three fixed nodes are not tested (IsElementValidInUv).
+  return IsElementValidInUv(uv, {0, 1, 2, nc == 4 ? 3 : -1}, fixed);
 }
 
 // A pair of consecutive chain nodes whose order along the curve must be kept.
