@@ -964,14 +964,21 @@ class Smoother {
     return v;
   }
 
+  // The free nodes of element e, in corner order.
+  std::vector<int32_t> FreeNodesOf(int32_t e) const {
+    const auto& en = mesh_.element_nodes[e];
+    std::vector<int32_t> out;
+    for (int k = 0; k < Corners(en); ++k) {
+      if (Free(en[k])) out.push_back(en[k]);
+    }
+    return out;
+  }
+
   int RunJointAround(int32_t e, int& optimisations) {
     int moves = 0;
     const auto& en = mesh_.element_nodes[e];
     const int nc = Corners(en);
-    std::vector<int32_t> partners;
-    for (int k = 0; k < nc; ++k) {
-      if (Free(en[k])) partners.push_back(en[k]);
-    }
+    std::vector<int32_t> partners = FreeNodesOf(e);
     if (partners.size() >= 3) {  // all free nodes of e together (pairs follow)
       ++optimisations;
       if (OptimiseJoint(partners)) ++moves;
@@ -1008,9 +1015,10 @@ class Smoother {
   }
 
   // Repair moves for failing element e ("clear the blocker"): for each free node n of e alone,
-  // then all free nodes of e together (the set S): (1) the position of S that makes e pass
-  // with the least harm to the one-rings of S (EvaluateUnionSoft with e as must-pass; one node:
-  // a grid over its search space, several: settings_.joint_method from the current position);
+  // then all free nodes of e together, then those with their chain neighbours (the set S):
+  // (1) the position of S that makes e pass with the least harm to the one-rings of S (a grid
+  // over the search boxes of S, scored by EvaluateUnionSoft with e as must-pass; no grid point:
+  // a descent of e's own badness);
   // (2) at that position, the blockers — elements of the one-rings of S that are inverted,
   // break a constraint that held, or fail the target they passed; (3) a joint move of S and
   // the free nodes of the blockers (at most settings_.repair_max_nodes nodes in all) from
@@ -1018,12 +1026,7 @@ class Smoother {
   // number of accepted moves.
   int RepairAround(int32_t e, int& optimisations) {
     int moves = 0;
-    const auto& en = mesh_.element_nodes[e];
-    const int nc = Corners(en);
-    std::vector<int32_t> all;
-    for (int k = 0; k < nc; ++k) {
-      if (Free(en[k])) all.push_back(en[k]);
-    }
+    const std::vector<int32_t> all = FreeNodesOf(e);
     std::vector<std::vector<int32_t>> sets;
     for (int32_t n : all) sets.push_back({n});
     if (all.size() >= 2) sets.push_back(all);
