@@ -132,6 +132,11 @@ absl::StatusOr<EdgeSmoother> EdgeSmoother::Create(std::vector<EdgeChain> chains,
     return absl::InvalidArgumentError(absl::StrCat(
         "edge smoothing: face_follow must be in [0, 1), got ", options.face_follow));
   }
+  if (!(options.capped_length_ratio > 0.0) || !std::isfinite(options.capped_length_ratio)) {
+    return absl::InvalidArgumentError(
+        absl::StrCat("edge smoothing: capped_length_ratio must be finite and > 0, got ",
+                     options.capped_length_ratio));
+  }
   if (options.max_step_halvings < 0 || options.max_step_halvings > 60) {
     return absl::InvalidArgumentError(absl::StrCat(
         "edge smoothing: max_step_halvings must be in [0, 60], got ", options.max_step_halvings));
@@ -217,6 +222,28 @@ absl::StatusOr<EdgeSmoother> EdgeSmoother::Create(std::vector<EdgeChain> chains,
       ++occurrences[static_cast<size_t>(node)];
     }
   }
+  // h_i of kCappedInverseSquare: the mean initial length of the chain edges at every chain node
+  // (over all its chains; 0 for nodes on no chain).
+  std::vector<double> chain_spacing(n, 0.0);
+  if (opt.weights == EdgeWeights::kCappedInverseSquare) {
+    std::vector<int32_t> count(n, 0);
+    for (const EdgeChain& chain : chains) {
+      const size_t m = chain.nodes.size();
+      for (size_t k = 0; k + (chain.closed ? 0 : 1) < m; ++k) {
+        const int32_t a = chain.nodes[k];
+        const int32_t b = chain.nodes[(k + 1) % m];
+        const double l =
+            (initial_xyz[static_cast<size_t>(b)] - initial_xyz[static_cast<size_t>(a)]).norm();
+        chain_spacing[static_cast<size_t>(a)] += l;
+        chain_spacing[static_cast<size_t>(b)] += l;
+        ++count[static_cast<size_t>(a)];
+        ++count[static_cast<size_t>(b)];
+      }
+    }
+    for (size_t i = 0; i < n; ++i) {
+      if (count[i] > 0) chain_spacing[i] /= count[i];
+    }
+  }
   smoother.chain_offset_.push_back(0);
   for (size_t c = 0; c < chains.size(); ++c) {
     const EdgeChain& chain = chains[c];
@@ -279,6 +306,16 @@ absl::StatusOr<EdgeSmoother> EdgeSmoother::Create(std::vector<EdgeChain> chains,
                              " in the initial positions (alpha = 1/length^2 undefined)"));
           }
           alpha = 1.0 / l2;
+        }
+        if (opt.weights == EdgeWeights::kCappedInverseSquare) {
+          // Symmetric for two chain nodes (h_i h_j); a face node j uses h_i.
+          const double hi = chain_spacing[static_cast<size_t>(node)];
+          const double hj = chain_spacing[static_cast<size_t>(j)] > 0.0
+                                ? chain_spacing[static_cast<size_t>(j)]
+                                : hi;
+          const double reach2 = opt.capped_length_ratio * opt.capped_length_ratio * hi * hj;
+          const double l2 = (xj - xi).squaredNorm();
+          alpha = l2 > reach2 ? reach2 / l2 : 1.0;
         }
         smoother.nbr_node_.push_back(j);
         smoother.nbr_alpha_.push_back(alpha);

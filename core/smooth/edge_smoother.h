@@ -91,6 +91,13 @@ enum class EdgeNeighbours : int8_t {
 enum class EdgeWeights : int8_t {
   kInverseInitialLengthSquared,  // α_ij = 1/|x_j − x_i|² at the construction positions (paper)
   kUniform,                      // α_ij = 1
+  // α_ij = min(1, c² h_i h_j / |x_j − x_i|²) at the construction positions, h_i = mean length of
+  // node i's chain edges (h_j = h_i for a face node j), c = EdgeSmoothOptions::
+  // capped_length_ratio: α = 1 for the neighbours of an ordinary element layer, the paper's
+  // 1/ℓ² fall-off (relative to the local spacing) for edges much longer than the spacing along
+  // the curve — a sliver or fan triangle spanning many chain nodes. With α = 1 such an edge pulls
+  // every chain node it touches toward one far node (see GlobalSmoothOptions::edge_weights).
+  kCappedInverseSquare,
 };
 
 enum class EdgeDirectSolver : int8_t {
@@ -117,6 +124,8 @@ struct EdgeSmoothOptions {
   EdgeNeighbours neighbours = EdgeNeighbours::kAllElementEdges;
   // α weights.
   EdgeWeights weights = EdgeWeights::kInverseInitialLengthSquared;
+  // kCappedInverseSquare: neighbours up to this × the local chain spacing away get α = 1.
+  double capped_length_ratio = 1.4142135623730951;  // √2
   // Anticipated following γ ∈ [0, 1) of the neighbours that are on no chain (face nodes): the
   // driver's next face stage moves them along with the edge nodes, which makes the plain outer
   // iteration (edge stage with face nodes held, then face stage with edge nodes held) a block

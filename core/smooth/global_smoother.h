@@ -32,7 +32,15 @@
 // scheme, distortion < 0.3 count before → after, outer iterations): α = 1/ℓ0² (paper) —
 // linkrods_fillets 470 → 95 (10, not converged), plate_hole_annuli 565 → 183 (7),
 // sweep_channel 606 → 70 (10, not converged); α = 1 — 470 → 44 (9), 565 → 7 (7), 606 → 4 (9),
-// all converged, higher mean and min distortion. Hence the default α = 1.
+// all converged, higher mean and min distortion. But α = 1 lets a long sliver or fan triangle
+// pull every chain node it touches toward its far corner: on casting_ribs_large the fan faces
+// 683 / 685 dragged the nodes of the structured face 684 between them into clusters, and 127
+// elements ended with their shortest edge below 20 % of its input length (the min_edge_ratio
+// floor held them at 10 %). The default is therefore α = 1 capped by the paper's fall-off,
+// min(1, 2 h_i h_j / ℓ0²) (EdgeWeights::kCappedInverseSquare), measured with the CLI, global
+// scheme, α = 1 → capped: casting 127 → 18 such elements, 1405 → 1288 below distortion 0.3,
+// mean 0.7545 → 0.7581; linkrods min distortion 0.030 → 0.090, 48 → 42 below 0.3; the other
+// five cases within ±0.004 of mean distortion, min distortion equal or higher.
 //
 // Edge solver: the global edge scheme uses Eigen's simplicial LDLᵀ (symbolic factorisation kept
 // between iterations), measured ~40× faster than SuperLU on these meshes (SuperLU spends its

@@ -59,9 +59,11 @@ struct GlobalSmoothOptions {
   // 0.0053 to 8.9e-6 (two curve nodes sliding together) although no element inverted.
   double min_edge_ratio = 0.1;
   // Edge-stage Laplacian weights (neighbours: all element-edge neighbours, face nodes fixed).
-  // Default α = 1 (kUniform): measured on the shared cases it beats the paper's 1/ℓ0², which
-  // keeps uneven spacing and does not converge in 10 iterations (see global_smoother.h).
-  EdgeWeights edge_weights = EdgeWeights::kUniform;
+  // Default: α = 1 for ordinary neighbours, the paper's 1/ℓ0² fall-off for edges longer than
+  // √2 × the chain spacing (kCappedInverseSquare). Plain α = 1 beats the paper's 1/ℓ0², which
+  // keeps uneven spacing and does not converge in 10 iterations, but lets sliver and fan
+  // triangles cluster chain nodes (see global_smoother.h).
+  EdgeWeights edge_weights = EdgeWeights::kCappedInverseSquare;
   // Edge stage: anticipated following γ ∈ [0, 1) of the face nodes (EdgeSmoothOptions::
   // face_follow; same fixed point, faster outer iteration on long curves). Default 0, the
   // paper's scheme. Measured with shellsmooth-bench at γ = 0.5: mean distortion after higher on

@@ -75,10 +75,14 @@ int main(int argc, char** argv) {
       }
       shellsmooth::SmoothOptions options;
       options.global.scheme = scheme;
-      // SHELLSMOOTH_BENCH_EDGE_WEIGHTS=uniform: α = 1 instead of the paper's 1/ℓ0².
-      if (const char* w = std::getenv("SHELLSMOOTH_BENCH_EDGE_WEIGHTS");
-          w != nullptr && std::string(w) == "uniform") {
-        options.global.edge_weights = shellsmooth::EdgeWeights::kUniform;
+      // SHELLSMOOTH_BENCH_EDGE_WEIGHTS=uniform | inverse_square: α = 1 or the paper's 1/ℓ0²
+      // instead of the default capped weights.
+      if (const char* w = std::getenv("SHELLSMOOTH_BENCH_EDGE_WEIGHTS"); w != nullptr) {
+        if (std::string(w) == "uniform") {
+          options.global.edge_weights = shellsmooth::EdgeWeights::kUniform;
+        } else if (std::string(w) == "inverse_square") {
+          options.global.edge_weights = shellsmooth::EdgeWeights::kInverseInitialLengthSquared;
+        }
       }
       const bool verbose = std::getenv("SHELLSMOOTH_BENCH_VERBOSE") != nullptr;
       auto sink = [&](const shellsmooth::ProgressEvent& ev) {

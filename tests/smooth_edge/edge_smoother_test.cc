@@ -6,6 +6,7 @@
 #include <Eigen/Dense>
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <numbers>
 #include <random>
 #include <vector>
@@ -393,6 +394,60 @@ TEST(EdgeSmoother, InverseSquareWeightsFixedPoint) {
   }
 }
 
+// Capped weights: a chain along x (spacing 1) with an ordinary element layer below (face nodes
+// one spacing away) smooths exactly as with α = 1; a fan apex joined to most chain nodes by long
+// edges almost parallel to the chain (a sliver's fan triangles) pulls every one of them toward it
+// with α = 1, but hardly at all with the capped weights.
+TEST(EdgeSmoother, CappedWeightsIgnoreAFanApexKeepOrdinaryNeighbours) {
+  // Chain positions after one converged smoothing call; apex: add the far node.
+  const auto smooth = [](EdgeSmoothScheme scheme, EdgeWeights weights, bool apex) {
+    TestMesh mesh = LineMesh({0.0, 1.0, 2.0, 3.0, 4.0, 5.0, 6.0, 7.0, 8.0, 9.0, 10.0});
+    std::vector<EdgeChain> chains = {WholeChain(mesh, mesh.size())};
+    for (int32_t k = 0; k <= 10; ++k) {
+      // Face nodes slightly off their chain node's abscissa, so the layer does pull.
+      const int32_t f = mesh.Add(Vec3(k + 0.3 * std::sin(1.7 * k), -1.0, 0.0));
+      mesh.Edge(k, f);
+      if (k > 0) mesh.Edge(f - 1, f);
+    }
+    if (apex) {
+      const int32_t far = mesh.Add(Vec3(14.0, 0.3, 0.0));
+      for (int32_t k = 1; k <= 9; ++k) mesh.Edge(k, far);
+    }
+    EdgeSmoothOptions opt;
+    opt.scheme = scheme;
+    opt.gauss_seidel_sweeps = 500;
+    opt.gauss_seidel_rel_tolerance = 1e-15;
+    opt.weights = weights;
+    auto r = SmoothEdgeChains(chains, mesh.Csr(), mesh.xyz, opt);
+    EXPECT_TRUE(r.ok()) << r.status();
+    return r.ok() ? r->chains[0].xyz : std::vector<Vec3>{};
+  };
+  const auto largest_difference = [](const std::vector<Vec3>& a, const std::vector<Vec3>& b) {
+    double d = 0.0;
+    for (size_t k = 0; k < a.size() && k < b.size(); ++k) d = std::max(d, (a[k] - b[k]).norm());
+    return d;
+  };
+  for (EdgeSmoothScheme scheme :
+       {EdgeSmoothScheme::kGlobalSystem, EdgeSmoothScheme::kLocalGaussSeidel}) {
+    const auto uniform = smooth(scheme, EdgeWeights::kUniform, false);
+    const auto capped = smooth(scheme, EdgeWeights::kCappedInverseSquare, false);
+    ASSERT_EQ(capped.size(), 11u);
+    const auto start = LineMesh({0.0, 1.0, 2.0, 3.0, 4.0, 5.0, 6.0, 7.0, 8.0, 9.0, 10.0}).xyz;
+    EXPECT_GT(largest_difference(uniform, start), 0.05);    // the layer moves the chain ...
+    EXPECT_LT(largest_difference(uniform, capped), 1e-12);  // ... alike: every α is 1
+    const double dragged_uniform =
+        largest_difference(smooth(scheme, EdgeWeights::kUniform, true), uniform);
+    const double dragged_capped =
+        largest_difference(smooth(scheme, EdgeWeights::kCappedInverseSquare, true), capped);
+    EXPECT_GT(dragged_uniform, 2.0) << "α = 1: the far node drags the chain by spacings";
+    EXPECT_LT(dragged_capped, 0.3);  // measured 5.5 and 0.26
+    EXPECT_LT(dragged_capped, dragged_uniform / 10.0);
+    std::printf("[ %s ] far node drags the chain by %.3f (α = 1) / %.3f (capped)\n",
+                scheme == EdgeSmoothScheme::kGlobalSystem ? "global" : "local", dragged_uniform,
+                dragged_capped);
+  }
+}
+
 // Global solve equals converged Gauss–Seidel (two coupled chains + fixed face neighbours).
 TEST(EdgeSmoother, GlobalEqualsConvergedGaussSeidel) {
   Ladder l = MakeLadder(12, 7);
@@ -491,24 +546,28 @@ TEST(EdgeSmoother, GaussSeidelRelaxationSameResultFewerSweeps) {
 TEST(EdgeSmoother, ScaleInvariance) {
   for (EdgeSmoothScheme scheme :
        {EdgeSmoothScheme::kGlobalSystem, EdgeSmoothScheme::kLocalGaussSeidel}) {
-    Ladder l = MakeLadder(10, 11);
-    EdgeSmoothOptions opt;
-    opt.scheme = scheme;
-    opt.gauss_seidel_sweeps = 3;
-    auto a = SmoothEdgeChains(l.chains, l.mesh.Csr(), l.mesh.xyz, opt);
-    ASSERT_TRUE(a.ok()) << a.status();
-    const Vec3 shift(12.5, -3.0, 7.0);
-    std::vector<Vec3> scaled = l.mesh.xyz;
-    for (Vec3& p : scaled) p = 1000.0 * p + shift;
-    auto b = SmoothEdgeChains(l.chains, l.mesh.Csr(), scaled, opt);
-    ASSERT_TRUE(b.ok()) << b.status();
-    for (size_t c = 0; c < 2; ++c) {
-      EXPECT_NEAR(b->chains[c].max_move, 1000.0 * a->chains[c].max_move,
-                  1e-9 * 1000.0 * a->chains[c].max_move);
-      for (size_t k = 0; k < l.chains[c].nodes.size(); ++k) {
-        const Vec3 expect = 1000.0 * a->chains[c].xyz[k] + shift;
-        EXPECT_LT((b->chains[c].xyz[k] - expect).norm(), 1e-9 * 1000.0)
-            << "chain " << c << " node " << k;
+    for (EdgeWeights weights :
+         {EdgeWeights::kInverseInitialLengthSquared, EdgeWeights::kCappedInverseSquare}) {
+      Ladder l = MakeLadder(10, 11);
+      EdgeSmoothOptions opt;
+      opt.scheme = scheme;
+      opt.weights = weights;
+      opt.gauss_seidel_sweeps = 3;
+      auto a = SmoothEdgeChains(l.chains, l.mesh.Csr(), l.mesh.xyz, opt);
+      ASSERT_TRUE(a.ok()) << a.status();
+      const Vec3 shift(12.5, -3.0, 7.0);
+      std::vector<Vec3> scaled = l.mesh.xyz;
+      for (Vec3& p : scaled) p = 1000.0 * p + shift;
+      auto b = SmoothEdgeChains(l.chains, l.mesh.Csr(), scaled, opt);
+      ASSERT_TRUE(b.ok()) << b.status();
+      for (size_t c = 0; c < 2; ++c) {
+        EXPECT_NEAR(b->chains[c].max_move, 1000.0 * a->chains[c].max_move,
+                    1e-9 * 1000.0 * a->chains[c].max_move);
+        for (size_t k = 0; k < l.chains[c].nodes.size(); ++k) {
+          const Vec3 expect = 1000.0 * a->chains[c].xyz[k] + shift;
+          EXPECT_LT((b->chains[c].xyz[k] - expect).norm(), 1e-9 * 1000.0)
+              << "chain " << c << " node " << k;
+        }
       }
     }
   }
@@ -741,6 +800,14 @@ TEST(EdgeSmoother, BadInputIsAnError) {
   EXPECT_FALSE(
       SmoothEdgeChains(std::vector<EdgeChain>{EdgeChain{{0, 1, 2}, false}}, adj, mesh.xyz, opt)
           .ok());
+  opt.beta = 0.0005;
+  opt.weights = EdgeWeights::kCappedInverseSquare;
+  opt.capped_length_ratio = 0.0;
+  auto capped =
+      SmoothEdgeChains(std::vector<EdgeChain>{EdgeChain{{0, 1, 2}, false}}, adj, mesh.xyz, opt);
+  EXPECT_EQ(capped.status().code(), absl::StatusCode::kInvalidArgument);
+  EXPECT_NE(capped.status().message().find("capped_length_ratio"), std::string::npos)
+      << capped.status();
 }
 
 }  // namespace

@@ -253,6 +253,8 @@ TEST(GlobalSmoothingAnalytic, LocalAndGlobalSchemesAgreeOnAPlanarPatch) {
 // A long strip of 16 × 2 quads whose bottom curve and middle row are bunched towards the start:
 // the curve's nodes are held back by the middle row each edge stage (block Gauss–Seidel), the
 // slow coupled mode that edge_extrapolation accelerates. Both must reach the same fixed point.
+// α = 1: with the default capped weights the strip's long bunched edges weigh less and the
+// plain iteration converges in 9–15 iterations, too few for a tail to accelerate.
 TEST(GlobalSmoothingAnalytic, EdgeExtrapolationKeepsTheFixedPointInFewerIterations) {
   constexpr int kN = 16, kRefine = 8;
   Model m = BuildModel(kN * kRefine, 2, Plane(kN * kRefine, 2), kN, 2, [&](int i, int j) {
@@ -266,6 +268,7 @@ TEST(GlobalSmoothingAnalytic, EdgeExtrapolationKeepsTheFixedPointInFewerIteratio
     SmoothOptions plain = TightOptions(scheme);
     plain.global.max_iterations = 400;  // the plain iteration's tail is long at 1e-4
     plain.global.edge_extrapolation = 0.0;
+    plain.global.edge_weights = EdgeWeights::kUniform;
     SmoothOptions fast = plain;
     fast.global.edge_extrapolation = 4.0;
     auto a = SmoothMesh(m.mesh, m.geometry, plain);
