@@ -124,12 +124,18 @@ TEST_P(GlobalSmoothingCase, ValidInValidOutAndImproved) {
     }
     return shortest;
   };
+  int shrunk = 0;  // shortest edge below 20 % of the input's: nodes clustered
   for (int32_t e = 0; e < out.NumElements(); ++e) {
     // The Hermite lift moves edge nodes by ≤ 0.5 % of their shortest edge after the checks.
     ASSERT_GE(shortest_edge(out, e),
               options.global.min_edge_ratio * shortest_edge(in.mesh, e) * (1.0 - 0.011))
         << "element " << out.element_tags[e];
+    if (shortest_edge(out, e) < 0.2 * shortest_edge(in.mesh, e)) ++shrunk;
   }
+  // The floor above is a last resort, not the result: on casting_ribs_large α = 1 edge weights
+  // clustered the nodes between fan faces, 127 elements (0.26 %) below 20 %; the capped
+  // default leaves 18 (0.04 %), the other cases none.
+  EXPECT_LE(shrunk, out.NumElements() / 1000) << shrunk << " elements shrank below 20 %";
 
   // Nodes on their entities.
   const double diag = (*geometry)->diagonal;
