@@ -218,19 +218,19 @@ TEST(LocalAfterGlobalTest, RepairSettingsAtTheirLimitsKeepTheInvariants) {
   EXPECT_LE(stats->failing_after, stats->failing_before);
 }
 #else
-// Measured after global smoothing (648776e, edge extrapolation on): 684 -> 101 failing quads
-// (-85.2 %; the paper: 179 -> 47, -74 %) with the count objective, joint and repair moves; 116
-// without the repair moves, 173 with single-node moves only (on the global output of 800e301:
-// 679 -> 95). Short of the 90 % of issue #5 (<= 68): 69 of the 101 are out of reach of any
+// Measured after global smoothing (capped edge weights, 2786c38): 675 -> 97 failing quads
+// (-85.6 %; the paper: 179 -> 47, -74 %) with the count objective, joint and repair moves; 113
+// without the repair moves, 180 with single-node moves only (α = 1 edge weights, 648776e:
+// 684 -> 101). Short of the 90 % of issue #5 (<= 67): 64 of the 97 are out of reach of any
 // allowed move (see CastingRibsLargeReachable); the bound asserted is -85 %.
 TEST(LocalAfterGlobalTest, CastingRibsLarge) { RunAfterGlobal("casting_ribs_large", 0.85); }
 
-// Measured: single-node moves 173, count objective + joint + repair moves 101.
+// Measured: single-node moves 180, count objective + joint + repair moves 97.
 TEST(LocalAfterGlobalTest, JointMovesFixMoreOnCastingRibs) {
   CompareJointMoves("casting_ribs_large", true, 40);
 }
 
-// Measured: without repair moves 116, with them 101 (1584 repair optimisations, 56 accepted).
+// Measured: without repair moves 113, with them 97 (1468 repair optimisations, 57 accepted).
 TEST(LocalAfterGlobalTest, RepairMovesFixMoreOnCastingRibs) {
   CompareRepairMoves("casting_ribs_large", true, 10);
 }
@@ -240,10 +240,10 @@ TEST(LocalAfterGlobalTest, SkippingUnchangedIsExactOnCastingRibs) {
 }
 
 // The 90 % of issue #5 measured against the failures within reach of an allowed node move
-// (tests/optimise/failure_classes.h): measured 684 -> 101, of which 69 out of reach (5 with
-// every node on a B-rep vertex, 50 that no sampled joint position of their free nodes makes
-// pass, 14 only by breaking their own angle constraints), so 583 of the 615 reachable are fixed
-// (94.8 %).
+// (tests/optimise/failure_classes.h): measured 675 -> 97, of which 64 out of reach (5 with
+// every node on a B-rep vertex, 48 that no sampled joint position of their free nodes makes
+// pass, 11 only by breaking their own angle constraints), so 578 of the 611 reachable are fixed
+// (94.6 %).
 TEST(LocalAfterGlobalTest, CastingRibsLargeReachable) {
   SHELLSMOOTH_REQUIRE_CASE(dir, "casting_ribs_large");
   auto loaded = testing::LoadCase(dir);
