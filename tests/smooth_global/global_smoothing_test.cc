@@ -65,10 +65,10 @@ TEST_P(GlobalSmoothingCase, ValidInValidOutAndImproved) {
   SmoothOptions options;
   options.global.scheme = scheme;
   options.global.hermite_lift = lift;
-  // Known limitation (issue #4 open): casting_ribs_large needs 22–27 outer iterations, not ≤ 10 —
-  // the tail decays by ~0.88 per iteration on long thin three-sided faces (e.g. face 661: 11
-  // free nodes between two 17-node curves over 165 mm) while a few edge moves press against the
-  // inversion barrier. Checked to converge within 30 of 40 allowed, so a regression shows.
+  // Known limitation (issue #4 open): casting_ribs_large needs 18 outer iterations, not ≤ 10 —
+  // the tail decays by ~0.87 per iteration: the structured face 684 between the fan-meshed faces
+  // 683 / 685 drifts with its boundary curves (curve steps below 4 % of the element size, face
+  // steps 4–8 %). Allowed 40 and checked against a bound below, so a regression shows.
   const bool slow_to_converge = name == kLargeCase;
   if (slow_to_converge) options.global.max_iterations = 40;
   int events = 0;
@@ -160,9 +160,9 @@ TEST_P(GlobalSmoothingCase, ValidInValidOutAndImproved) {
   EXPECT_GT(a.mean, b.mean);
   EXPECT_LT(a.failing, b.failing);
   EXPECT_EQ(result->stop_reason, "converged");
-  // Known limitation (issue #4): casting_ribs_large converges in 19-20 iterations (27 / 22
-  // without edge extrapolation), not 10.
-  EXPECT_LE(result->iterations.size(), slow_to_converge ? 24u : 10u);
+  // Known limitation (issue #4): casting_ribs_large converges in 18 iterations in both schemes
+  // (19 / 20 with α = 1 edge weights, 27 / 22 without edge extrapolation), not 10.
+  EXPECT_LE(result->iterations.size(), slow_to_converge ? 20u : 10u);
   EXPECT_EQ(events, static_cast<int>(result->iterations.size()) + 2);  // init + iterations + done
   std::printf("[ %s %s lift=%d ] distortion min %.4f -> %.4f, mean %.4f -> %.4f, below 0.3: "
               "%d -> %d (%+d), iterations %zu, max lift deviation %.3g (%.3g of diagonal), "
