@@ -73,12 +73,14 @@ struct GlobalSmoothOptions {
   double edge_face_follow = 0.0;
   // Edge stage: largest Aitken extrapolation factor of a chain whose steps in two consecutive
   // iterations point the same way (0 = off, the paper's plain iteration; see
-  // Driver::Extrapolate). Same fixed point, fewer iterations. Measured with the CLI (40
-  // iterations allowed, global / local scheme), iterations to converge at 0 → 4:
-  // s_offset_strip 13/13 → 6/9, sweep_channel 9/9 → 7/7, pipe_seam 9/8 → 6/8, linkrods 10/10
-  // → 10/10, plate 9/9 → 9/9, casting_ribs_large 27/22 → 20/19; mean distortion after higher
-  // on every case (sweep_channel 0.914 → 0.947, casting 0.7535 → 0.7551). Cap 2: linkrods
-  // (local) needs 11; 8 and 20: no better than 4.
+  // Driver::Extrapolate; a chain whose step is below `convergence` is not extrapolated). Same
+  // fixed point, fewer iterations. Measured with the CLI (40 iterations allowed, global / local
+  // scheme, capped edge weights), iterations to converge at 0 → 4: casting_ribs_large 27/27 →
+  // 18/18, s_offset_strip 13/13 → 6/6, sweep_channel 11/10 → 8/8 (mean distortion 0.913 →
+  // 0.930), pipe_seam 9/8 → 5/6, plate_hole_annuli 9/9 → 7/8, linkrods 9/9 → 8/8, smoke 4/4;
+  // mean distortion equal or higher except s_offset (local) 0.8506 → 0.8497 and pipe_seam
+  // (global) 0.8029 → 0.8023. With α = 1 weights
+  // (before the capped default): cap 2 left linkrods (local) at 11; 8 and 20: no better than 4.
   double edge_extrapolation = 4.0;
   // Face stage: Picard iterations of SmoothFace per outer iteration.
   int face_picard_iterations = 10;
