@@ -174,6 +174,10 @@ absl::StatusOr<v1::SmoothOptions> BuildSmoothOptions(const SmoothCommandOptions&
   if (o.scheme == "local") out.set_scheme(v1::SCHEME_LOCAL);
   else if (o.scheme == "global") out.set_scheme(v1::SCHEME_GLOBAL);
   else return absl::InvalidArgumentError("--scheme must be local or global");
+  if (o.edge_weights == "capped") out.set_edge_weights(v1::EDGE_WEIGHTS_CAPPED);
+  else if (o.edge_weights == "uniform") out.set_edge_weights(v1::EDGE_WEIGHTS_UNIFORM);
+  else if (o.edge_weights == "paper") out.set_edge_weights(v1::EDGE_WEIGHTS_INVERSE_SQUARE);
+  else return absl::InvalidArgumentError("--edge-weights must be capped, uniform or paper");
   if (!o.principle.empty()) {
     if (absl::Status s = ApplyPrinciple(o.principle, out.mutable_principle()); !s.ok()) return s;
   }
@@ -307,6 +311,10 @@ void AddSmoothCommand(CLI::App& app, int* exit_code) {
   cmd->add_option("--report", o->report, "Write the smoothing report (JSON)");
   cmd->add_option("--stage", o->stage, "global | local | both")->capture_default_str();
   cmd->add_option("--scheme", o->scheme, "local (Gauss–Seidel) | global (sparse system)")
+      ->capture_default_str();
+  cmd->add_option("--edge-weights", o->edge_weights,
+                  "Edge-stage Laplacian weights: capped (1, falling as 1/l^2 beyond sqrt(2) x "
+                  "the curve spacing) | uniform (1) | paper (1/l^2)")
       ->capture_default_str();
   cmd->add_option("--principle", o->principle,
                   "Face principle weights, e.g. length=1,area=0.01,orthogonality=0.01 | winslow");

@@ -14,7 +14,7 @@ namespace shellsmooth::cli {
 
 struct SmoothCommandOptions {
   std::string geometry, mesh, output, report;
-  std::string stage = "global", scheme = "global", principle;
+  std::string stage = "global", scheme = "global", principle, edge_weights = "capped";
   int iterations = 0, layers = 0, local_iterations = 0;
   double distance = 0.0;
   bool no_lift = false;

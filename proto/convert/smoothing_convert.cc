@@ -68,6 +68,17 @@ absl::StatusOr<SmoothOptions> FromProto(const v1::SmoothOptions& in) {
     case v1::SCHEME_GLOBAL: out.global.scheme = SmoothScheme::kGlobal; break;
     default: return absl::InvalidArgumentError("options.scheme: unknown value");
   }
+  switch (in.edge_weights()) {
+    case v1::EDGE_WEIGHTS_UNSPECIFIED:
+    case v1::EDGE_WEIGHTS_CAPPED:
+      out.global.edge_weights = EdgeWeights::kCappedInverseSquare;
+      break;
+    case v1::EDGE_WEIGHTS_UNIFORM: out.global.edge_weights = EdgeWeights::kUniform; break;
+    case v1::EDGE_WEIGHTS_INVERSE_SQUARE:
+      out.global.edge_weights = EdgeWeights::kInverseInitialLengthSquared;
+      break;
+    default: return absl::InvalidArgumentError("options.edge_weights: unknown value");
+  }
   if (in.has_principle()) {
     const v1::Principle& p = in.principle();
     for (double w : {p.length(), p.area(), p.orthogonality(), p.winslow(),
@@ -133,6 +144,17 @@ void ToProto(const SmoothOptions& in, v1::SmoothOptions* out) {
                                                    : v1::STAGE_BOTH);
   out->set_scheme(in.global.scheme == SmoothScheme::kLocal ? v1::SCHEME_LOCAL
                                                            : v1::SCHEME_GLOBAL);
+  switch (in.global.edge_weights) {
+    case EdgeWeights::kCappedInverseSquare:
+      out->set_edge_weights(v1::EDGE_WEIGHTS_CAPPED);
+      break;
+    case EdgeWeights::kUniform:
+      out->set_edge_weights(v1::EDGE_WEIGHTS_UNIFORM);
+      break;
+    case EdgeWeights::kInverseInitialLengthSquared:
+      out->set_edge_weights(v1::EDGE_WEIGHTS_INVERSE_SQUARE);
+      break;
+  }
   v1::Principle* p = out->mutable_principle();
   p->set_length(in.global.principle.length);
   p->set_area(in.global.principle.area);

@@ -6,3 +6,5 @@ shellsmooth_add_test(cli_quality_test cli_quality_test.cc
 add_dependencies(cli_quality_test shellsmooth)
 shellsmooth_add_test(cli_inspect_test cli_inspect_test.cc LIBS shellsmooth_proto_convert)
 add_dependencies(cli_inspect_test shellsmooth)
+shellsmooth_add_test(cli_smooth_test cli_smooth_test.cc)
+add_dependencies(cli_smooth_test shellsmooth)
