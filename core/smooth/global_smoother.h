@@ -40,7 +40,8 @@
 // min(1, 2 h_i h_j / ℓ0²) (EdgeWeights::kCappedInverseSquare), measured with the CLI, global
 // scheme, α = 1 → capped: casting 127 → 18 such elements, 1405 → 1288 below distortion 0.3,
 // mean 0.7545 → 0.7581; linkrods min distortion 0.030 → 0.090, 48 → 42 below 0.3; the other
-// five cases within ±0.004 of mean distortion, min distortion equal or higher.
+// five cases within ±0.004 of mean and ±0.007 of min distortion (plate_hole_annuli mean 0.7600
+// → 0.7562 the largest loss), below 0.3 equal or fewer.
 //
 // Edge solver: the global edge scheme uses Eigen's simplicial LDLᵀ (symbolic factorisation kept
 // between iterations), measured ~40× faster than SuperLU on these meshes (SuperLU spends its
