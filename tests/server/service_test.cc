@@ -377,6 +377,12 @@ TEST(Service, MalformedRequestsGetTheRightCode) {
   bad.mutable_options()->mutable_target()->set_metric("no_such_metric");
   EXPECT_EQ(code(MakeParts(&bad, geometry, mesh)).error_code(),
             grpc::StatusCode::INVALID_ARGUMENT);
+  // Bad options (an edge-weights value this server does not know, from a newer client).
+  bad = spec;
+  bad.mutable_options()->set_edge_weights(static_cast<v1::EdgeWeights>(42));
+  s = code(MakeParts(&bad, geometry, mesh));
+  EXPECT_EQ(s.error_code(), grpc::StatusCode::INVALID_ARGUMENT);
+  EXPECT_NE(s.error_message().find("edge_weights"), std::string::npos) << s.error_message();
   // Packed document: NaN coordinate and an element node out of range.
   auto doc = ReadMsh(mesh, "m");
   ASSERT_TRUE(doc.ok());
