@@ -541,22 +541,19 @@ void Driver::Extrapolate(const std::vector<uint8_t>& active_chains) {
   std::vector<int32_t> moved;
   for (size_t c = 0; c < chains.size(); ++c) {
     const std::vector<int32_t>& nodes = chains[c].nodes;
-    double dot = 0.0, prev2 = 0.0, now2 = 0.0;
+    double dot = 0.0, prev2 = 0.0, now2 = 0.0, largest_rel = 0.0;
     for (size_t k = 0; k < nodes.size(); ++k) {
       const double prev = last_step_[nodes[k]];
       dot += steps[c][k] * prev;
       prev2 += prev * prev;
       now2 += steps[c][k] * steps[c][k];
       last_step_[nodes[k]] = steps[c][k];
+      const double h = topo_.h[nodes[k]];
+      if (h > 0) largest_rel = std::max(largest_rel, std::abs(steps[c][k]) / h);
     }
     if (!(prev2 > 0.0) || !(now2 > 0.0)) continue;
     // A chain whose step is already below the convergence threshold is left alone: its
     // extrapolated tail could only push it (and its faces) back above it.
-    double largest_rel = 0.0;
-    for (size_t k = 0; k < nodes.size(); ++k) {
-      const double h = topo_.h[nodes[k]];
-      if (h > 0) largest_rel = std::max(largest_rel, std::abs(steps[c][k]) / h);
-    }
     if (largest_rel < options_.convergence) continue;
     const double r = dot / prev2;
     if (!(dot > 0.9 * std::sqrt(prev2 * now2)) || !(r < 1.0)) continue;

@@ -66,10 +66,12 @@ struct GlobalSmoothOptions {
   EdgeWeights edge_weights = EdgeWeights::kCappedInverseSquare;
   // Edge stage: anticipated following γ ∈ [0, 1) of the face nodes (EdgeSmoothOptions::
   // face_follow; same fixed point, faster outer iteration on long curves). Default 0, the
-  // paper's scheme. Measured with shellsmooth-bench at γ = 0.5: mean distortion after higher on
+  // paper's scheme. Measured with shellsmooth-bench at γ = 0.5 (α = 1 edge weights, 10
+  // iterations): mean distortion after higher on
   // every case (casting 0.7540 → 0.7562, sweep_channel 0.913 → 0.953), s_offset_strip converges
   // in 9 iterations instead of > 10, but linkrods_fillets (local) and plate_hole_annuli (global)
   // then need > 10 and casting_ribs_large converges in neither; γ = 0.75 diverges on casting.
+  // With the capped weights (CLI, 40 allowed): γ = 0.3 casting 16 / 14, γ = 0.5 24 / 19.
   double edge_face_follow = 0.0;
   // Edge stage: largest Aitken extrapolation factor of a chain whose steps in two consecutive
   // iterations point the same way (0 = off, the paper's plain iteration; see

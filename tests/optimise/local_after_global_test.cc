@@ -181,8 +181,8 @@ TEST(LocalAfterGlobalTest, JointMovesFixMoreOnLinkrods) {
 
 // Measured on the input mesh: without repair moves 207 -> 2, with them 207 -> 1 (39 repair
 // optimisations, 2 accepted). Skipping unchanged saves nothing on this case (333 joint
-// optimisations either way; on casting_ribs_large 7577 instead of about 11,000): the test checks
-// that it changes nothing.
+// optimisations either way; on casting_ribs_large after global smoothing 7251 instead of 11,329):
+// the test checks that it changes nothing.
 TEST(LocalAfterGlobalTest, RepairMovesFixMoreOnLinkrods) {
   CompareRepairMoves("linkrods_fillets", false, 1);
 }
