@@ -223,6 +223,7 @@ class Driver {
     return !(protected_[e] && q.inverted) && q.distortion >= floor_[e];
   }
   std::vector<uint8_t> locked_;     // node never moved by the edge stage
+  std::vector<uint8_t> held_;       // face node never moved by the face stage (fan apex)
   std::vector<int32_t> chain_curve_;  // chain → curve index
   std::optional<EdgeSmoother> edge_;
   std::vector<OrderPair> pairs_;
@@ -244,6 +245,11 @@ absl::Status Driver::Setup() {
     return absl::InvalidArgumentError(
         absl::StrCat("global smoothing: max_iterations (", options_.max_iterations,
                      ") must be >= 1 and convergence (", options_.convergence, ") > 0"));
+  }
+  if (options_.max_face_node_valence < 0) {
+    return absl::InvalidArgumentError(absl::StrCat("global smoothing: max_face_node_valence (",
+                                                   options_.max_face_node_valence,
+                                                   ") must be >= 0 (0 = no limit)"));
   }
   topo_ = BuildTopology(mesh_, binding_);
   protected_.assign(static_cast<size_t>(ne), 0);
@@ -268,6 +274,16 @@ absl::Status Driver::Setup() {
                               std::min(options_.min_edge_length, input));
   }
   const auto& locs = binding_.locations();
+  held_.assign(static_cast<size_t>(n), 0);
+  if (options_.max_face_node_valence > 0) {
+    for (int32_t i = 0; i < n; ++i) {
+      if (locs[i].dim == EntityDim::kFace &&
+          topo_.ne_off[i + 1] - topo_.ne_off[i] > options_.max_face_node_valence) {
+        held_[i] = 1;
+        ++stats_.held_face_nodes;
+      }
+    }
+  }
   locked_.assign(static_cast<size_t>(n), 1);
   for (int32_t i = 0; i < n; ++i) {
     if (locs[i].dim == EntityDim::kCurve) locked_[i] = 0;
@@ -611,6 +627,7 @@ void Driver::FaceStage(const std::vector<uint8_t>& active_faces, std::vector<dou
     for (size_t v = 0; v < nv; ++v) fp.uv[v] = binding_.UvOnFace(P.nodes[v].node, f).uv[P.nodes[v].side];
     fp.elements = P.corners;
     fp.fixed = P.fixed;
+    for (size_t v = 0; v < nv; ++v) fp.fixed[v] = fp.fixed[v] || held_[P.nodes[v].node];
     const std::vector<Vec2> uv0 = fp.uv;
     auto map_to_3d = [&](size_t v, const Vec2& uv, UvPoint* where) {
       const int32_t node = P.nodes[v].node;

@@ -8,7 +8,9 @@
 //      tail of the coupled edge/face iteration on long curves, same fixed point),
 //   3. (uv of edge nodes on the adjacent faces follow from their new curve locations),
 //   4. Knupp variational smoothing of every active face in uv (SmoothFace, faces in parallel
-//      with oneTBB), moved face nodes mapped back to 3D through the face's UvLocator,
+//      with oneTBB; face nodes with more than GlobalSmoothOptions::max_face_node_valence
+//      elements — fan apexes — held), moved face nodes mapped back to 3D through the face's
+//      UvLocator,
 //   5. per-curve / per-face convergence: the largest node move of the iteration is below
 //      `convergence` × local element size (mean length of the node's element edges in the
 //      input mesh),
@@ -71,6 +73,7 @@ struct GlobalSmoothStats {
   double max_lift_deviation = 0.0;  // largest |lifted − polyline point| of an edge node
   int lift_undone = 0;              // edge nodes whose lift was undone to keep elements valid
   int restored_nodes = 0;           // node moves undone by the stage repairs (all iterations)
+  int held_face_nodes = 0;          // face nodes above GlobalSmoothOptions::max_face_node_valence
   int face_errors = 0;              // face-stage calls that failed (face left unchanged)
   std::string first_face_error;     // message of the first, naming the face
   std::vector<ProgressEvent> events;  // one per iteration

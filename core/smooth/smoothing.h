@@ -86,6 +86,19 @@ struct GlobalSmoothOptions {
   double edge_extrapolation = 4.0;
   // Face stage: Picard iterations of SmoothFace per outer iteration.
   int face_picard_iterations = 10;
+  // Face stage: a face node with more incident elements than this stays where it is (0 = no
+  // limit). Such a node is a fan apex left by the mesher (regular nodes have 4 quads or 6
+  // triangles). Knupp's stencil maps its k elements to equal angles 2π/k, which no position of
+  // the one node can approach, so the functional only pulls it to the centroid of its fan: the
+  // slivers stay slivers and the adjacent curve nodes are dragged along. Measured on
+  // casting_ribs_large (its only such nodes: the apexes of the fan faces 660, 683, 685, 13–31
+  // elements each), limit 0 → 12, CLI, global / local scheme: outer iterations 18 / 18 → 12 /
+  // 11, elements below distortion 0.3 1288 / 1292 → 1265 / 1267, mean distortion 0.7581 /
+  // 0.7575 → 0.7583 / 0.7581, elements going from ≥ 0.5 to below 0.3 39 → 22 (global); the
+  // structured face 684 next to two fans keeps its minimum distortion at 0.59 (input 0.37; with
+  // the apexes free 0.16), the fans themselves end the same (46–47 of 56–57 below 0.3 either
+  // way). The other cases have no face node above 6 elements.
+  int max_face_node_valence = 12;
 };
 
 struct LocalSmoothOptions {

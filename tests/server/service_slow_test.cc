@@ -95,10 +95,13 @@ TEST(ServiceSlow, SmoothDeadlineStopsTheJobAndFreesTheWorker) {
                   .ok());
   v1::UploadSpec spec = DefaultSpec();
   spec.set_geometry_hash(uploaded.geometry_hash());
-  // Long enough (≈ 5 s: 30 global iterations, then the local stage) to outlast the deadline on
-  // any machine; the default job on this case takes ≈ 2 s.
+  // Long enough to outlast the deadline on any machine: 30 global iterations of the local scheme
+  // with a convergence threshold no entity reaches (every curve and face stays active in every
+  // iteration), then the local stage. The default job on this case takes ≈ 2 s.
   spec.mutable_options()->set_stage(v1::STAGE_BOTH);
+  spec.mutable_options()->set_scheme(v1::SCHEME_LOCAL);
   spec.mutable_options()->set_iterations(30);
+  spec.mutable_options()->set_convergence(1e-9);
   const std::string mesh = ReadBytes(dir / "mesh.msh");
   const auto parts = MakeParts(&spec, "", mesh, 1 << 20);
 

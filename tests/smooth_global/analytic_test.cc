@@ -6,7 +6,8 @@
 //   equalise their arc length and stay on the arc;
 // - a perturbed structured quad patch on a plane returns to the grid;
 // - the θ_max rule holds a sharp corner (a 60° turn of a curve that is not a B-rep vertex);
-// - the local and global schemes agree on a linear (planar) case.
+// - the local and global schemes agree on a linear (planar) case;
+// - a fan apex above the face-node valence limit is held (the limit off: it moves).
 //
 // Every model is one four-sided surface (points 1..4, curves 1: bottom 1→2, 2: right 2→3,
 // 3: top 3→4, 4: left 4→1), a structured grid of gx × gy cells mapped into 3D by a function.
@@ -332,6 +333,83 @@ TEST(GlobalSmoothingAnalytic, ThetaMaxHoldsASharpCorner) {
     ASSERT_TRUE(free.ok()) << free.status();
     EXPECT_GT((free->mesh.xyz[corner] - m.mesh.xyz[corner]).norm(), 1e-6)
         << "corner node not released by theta_max = 50°";
+  }
+}
+
+// A fan apex (GlobalSmoothOptions::max_face_node_valence): the face of the rectangle
+// [0, n] × [0, 1] is meshed as one fan of 2n + 2 triangles from a single face node near its left
+// end to n + 1 nodes on the bottom and on the top curve. Knupp's functional pulls that node to
+// the centroid of its fan (x = n / 2); above the valence limit the face stage holds it.
+MshDocument FanDocument(int n, const Vec3& apex) {
+  DocBuilder b;
+  b.Point(1, Vec3(0, 0, 0));
+  b.Point(2, Vec3(n, 0, 0));
+  b.Point(3, Vec3(n, 1, 0));
+  b.Point(4, Vec3(0, 1, 0));
+  b.Curve(1, {1, -2});
+  b.Curve(2, {2, -3});
+  b.Curve(3, {3, -4});
+  b.Curve(4, {4, -1});
+  b.Surface(1, {1, 2, 3, 4});
+  auto bottom = [](int i) { return int64_t{1} + i; };
+  auto top = [](int i) { return int64_t{100} + i; };
+  for (int i = 0; i <= n; ++i) {
+    const bool end = i == 0 || i == n;
+    b.Node(end ? 0 : 1, end ? (i == 0 ? 1 : 2) : 1, bottom(i), Vec3(i, 0, 0));
+    b.Node(end ? 0 : 1, end ? (i == 0 ? 4 : 3) : 3, top(i), Vec3(i, 1, 0));
+  }
+  constexpr int64_t kApex = 1000;
+  b.Node(2, 1, kApex, apex);
+  std::vector<int64_t> loop;  // counter-clockwise boundary
+  for (int i = 0; i <= n; ++i) loop.push_back(bottom(i));
+  for (int i = n; i >= 0; --i) loop.push_back(top(i));
+  for (size_t k = 0; k < loop.size(); ++k) {
+    b.Element(2, 1, testing::kTri, {kApex, loop[k], loop[(k + 1) % loop.size()]});
+  }
+  for (const auto& [vertex, node] :
+       {std::pair{1, bottom(0)}, {2, bottom(n)}, {3, top(n)}, {4, top(0)}}) {
+    b.Element(0, vertex, kPoint, {node});
+  }
+  std::vector<int64_t> bottom_line, top_line;
+  for (int i = 0; i <= n; ++i) bottom_line.push_back(bottom(i));
+  for (int i = n; i >= 0; --i) top_line.push_back(top(i));
+  b.Lines(1, bottom_line);
+  b.Lines(2, {bottom(n), top(n)});
+  b.Lines(3, top_line);
+  b.Lines(4, {top(0), bottom(0)});
+  return b.Build();
+}
+
+TEST(GlobalSmoothingAnalytic, FanApexAboveTheValenceLimitStaysPut) {
+  constexpr int kN = 8;
+  const GridMap half_steps = [](int I, int J) { return Vec3(0.5 * I, 0.5 * J, 0.0); };
+  auto brep = BuildBrep(FourSidedDocument(FourSidedGrid(2 * kN, 2, half_steps), /*quads=*/false),
+                        "geometry");
+  ASSERT_TRUE(brep.ok()) << brep.status();
+  auto geometry = PrepareGeometry(std::move(*brep));
+  ASSERT_TRUE(geometry.ok()) << geometry.status();
+  const Vec3 apex(1.0, 0.5, 0.0);
+  auto mesh = BuildShellMesh(FanDocument(kN, apex), "mesh");
+  ASSERT_TRUE(mesh.ok()) << mesh.status();
+  const int32_t a = mesh->node_index.at(1000);
+  ASSERT_EQ(2 * kN + 2, 18);  // the apex's elements, above the default limit of 12
+  for (SmoothScheme scheme : {SmoothScheme::kLocal, SmoothScheme::kGlobal}) {
+    SCOPED_TRACE(scheme == SmoothScheme::kLocal ? "local" : "global");
+    SmoothOptions options = TightOptions(scheme);
+    auto held = SmoothMesh(*mesh, *geometry, options);
+    ASSERT_TRUE(held.ok()) << held.status();
+    EXPECT_EQ(held->mesh.xyz[a], apex);
+    ASSERT_TRUE(held->after.inverted.has_value());
+    EXPECT_EQ(*held->after.inverted, 0);
+    // Control: without the limit the apex walks towards its fan's centroid at x = 4.
+    options.global.max_face_node_valence = 0;
+    auto free = SmoothMesh(*mesh, *geometry, options);
+    ASSERT_TRUE(free.ok()) << free.status();
+    EXPECT_GT(free->mesh.xyz[a].x(), apex.x() + 1.0) << free->mesh.xyz[a].transpose();
+    EXPECT_NEAR(free->mesh.xyz[a].z(), 0.0, 1e-12);
+    options.global.max_face_node_valence = -1;
+    EXPECT_EQ(SmoothMesh(*mesh, *geometry, options).status().code(),
+              absl::StatusCode::kInvalidArgument);
   }
 }
 
