@@ -31,7 +31,9 @@ double Since(Clock::time_point t) {
 struct MeshTopo {
   std::vector<int32_t> adj_off, adj_idx;  // node → element-edge neighbours (CSR)
   std::vector<int32_t> ne_off, ne_idx;    // node → incident elements (CSR)
-  std::vector<double> h;                  // node → mean incident element edge length (input)
+  // node → local element size (input): the mean length of its element edges; for a free curve
+  // node the mean of its two chain edges instead (Driver::Setup)
+  std::vector<double> h;
   std::vector<std::pair<int32_t, int32_t>> elem_patch;  // element → (face, index in patch)
   std::vector<double> elem_min_edge;      // element → shortest edge of the input
 };
@@ -327,6 +329,31 @@ absl::Status Driver::Setup() {
     }
     chains.push_back(std::move(chain));
     chain_curve_.push_back(ci);
+  }
+  // A curve node's local element size is its spacing along the curve, the length its edge
+  // stage moves it by. The mean of all its element edges is inflated where long fan or sliver
+  // edges end on the curve (up to 3× on casting_ribs_large's curve 1978), so the curve counted
+  // as converged while its nodes still moved by 4–12 % of their spacing and its faces kept
+  // following. Measured with the CLI (40 iterations allowed, global / local scheme), element
+  // edges → chain edges: casting_ribs_large 12 / 11 → 10 / 11 iterations (1265 / 1267 → 1269 /
+  // 1268 below distortion 0.3, mean 0.7583 / 0.7581 → 0.7581 / 0.7580), linkrods_fillets 8 / 8
+  // → 7 / 8, plate_hole_annuli 7 / 8 → 7 / 7, sweep_channel 8 / 8 → 9 / 9, pipe_seam 5 / 6 →
+  // 6 / 6, s_offset_strip and smoke_bent_strip unchanged; mean distortion within ±0.001.
+  for (const EdgeChain& chain : chains) {
+    const int32_t m = static_cast<int32_t>(chain.nodes.size());
+    for (int32_t k = 0; k < m; ++k) {
+      const int32_t v = chain.nodes[k];
+      if (locked_[v]) continue;
+      double sum = 0.0;
+      int count = 0;
+      for (int32_t d : {-1, 1}) {
+        const int32_t j = k + d;
+        if (!chain.closed && (j < 0 || j >= m)) continue;
+        sum += (mesh_.xyz[chain.nodes[(j + m) % m]] - mesh_.xyz[v]).norm();
+        ++count;
+      }
+      if (count > 0 && sum > 0.0) topo_.h[v] = sum / count;
+    }
   }
   pair_delta0_.resize(pairs_.size());
   std::vector<int32_t> cnt(static_cast<size_t>(n) + 1, 0);

@@ -12,8 +12,9 @@
 //      elements — fan apexes — held), moved face nodes mapped back to 3D through the face's
 //      UvLocator,
 //   5. per-curve / per-face convergence: the largest node move of the iteration is below
-//      `convergence` × local element size (mean length of the node's element edges in the
-//      input mesh),
+//      `convergence` × local element size (input mesh: for a curve node its spacing along the
+//      curve, the mean of its two chain edges; for a face node the mean length of its element
+//      edges),
 // and, after the last iteration, 6. the optional cubic Hermite lift of the edge nodes.
 //
 // Valid in, valid out: an element that is valid on input (not inverted in 3D against its

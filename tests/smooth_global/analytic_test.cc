@@ -7,6 +7,7 @@
 // - a perturbed structured quad patch on a plane returns to the grid;
 // - the θ_max rule holds a sharp corner (a 60° turn of a curve that is not a B-rep vertex);
 // - the local and global schemes agree on a linear (planar) case;
+// - a curve node's move counts against its spacing along the curve;
 // - a fan apex above the face-node valence limit is held (the limit off: it moves).
 //
 // Every model is one four-sided surface (points 1..4, curves 1: bottom 1→2, 2: right 2→3,
@@ -333,6 +334,47 @@ TEST(GlobalSmoothingAnalytic, ThetaMaxHoldsASharpCorner) {
     ASSERT_TRUE(free.ok()) << free.status();
     EXPECT_GT((free->mesh.xyz[corner] - m.mesh.xyz[corner]).norm(), 1e-6)
         << "corner node not released by theta_max = 50°";
+  }
+}
+
+// The convergence test measures a curve node's move against its spacing along the curve (the
+// mean of its two chain edges), not against the mean of all its element edges: on a strip of
+// 8 × 1 quads four times as tall as wide the two differ by a factor 2.
+TEST(GlobalSmoothingAnalytic, CurveMovesAreMeasuredAgainstTheCurveSpacing) {
+  constexpr int kN = 8, kRefine = 8;
+  const GridMap tall = [](int I, int J) { return Vec3(double(I) / kRefine, 4.0 * J, 0.0); };
+  const int shifts[kN + 1] = {0, 3, 5, 2, 0, -2, -4, -1, 0};
+  Model m = BuildModel(kN * kRefine, 1, tall, kN, 1, [&](int i, int j) {
+    return std::pair<int, int>{i * kRefine + (j == 0 ? shifts[i] : 0), j};
+  });
+  ASSERT_FALSE(::testing::Test::HasFailure());
+  for (SmoothScheme scheme : {SmoothScheme::kLocal, SmoothScheme::kGlobal}) {
+    SCOPED_TRACE(scheme == SmoothScheme::kLocal ? "local" : "global");
+    SmoothOptions options = TightOptions(scheme);
+    options.global.max_iterations = 1;  // one edge stage; the strip has no face nodes
+    std::vector<ProgressEvent> events;
+    auto r = SmoothMesh(m.mesh, m.geometry, options,
+                        [&](const ProgressEvent& e) { events.push_back(e); });
+    ASSERT_TRUE(r.ok()) << r.status();
+    double by_spacing = 0.0, by_element_edges = 0.0;
+    for (int j : {0, 1}) {
+      for (int i = 1; i < kN; ++i) {
+        const Vec3& prev = m.mesh.xyz[m.Node(i - 1, j)];
+        const Vec3& at = m.mesh.xyz[m.Node(i, j)];
+        const Vec3& next = m.mesh.xyz[m.Node(i + 1, j)];
+        const double spacing = 0.5 * ((at - prev).norm() + (next - at).norm());
+        const double move = (r->mesh.xyz[m.Node(i, j)] - at).norm();
+        by_spacing = std::max(by_spacing, move / spacing);
+        const double rung = (m.mesh.xyz[m.Node(i, 1 - j)] - at).norm();
+        by_element_edges = std::max(by_element_edges, move / ((2 * spacing + rung) / 3.0));
+      }
+    }
+    const auto it = std::find_if(events.begin(), events.end(),
+                                 [](const ProgressEvent& e) { return e.stage == "global"; });
+    ASSERT_NE(it, events.end());
+    EXPECT_GT(by_spacing, 0.1);
+    EXPECT_NEAR(it->max_move_rel, by_spacing, 1e-9 * by_spacing);
+    EXPECT_GT(by_spacing, 1.5 * by_element_edges);
   }
 }
 
