@@ -185,6 +185,30 @@ absl::StatusOr<v1::SmoothOptions> BuildSmoothOptions(const SmoothCommandOptions&
   out.set_layers(o.layers);
   out.set_distance(o.distance);
   out.set_no_lift(o.no_lift);
+  if (o.convergence) {
+    if (!(*o.convergence > 0.0 && *o.convergence < 1.0)) {
+      return absl::InvalidArgumentError("--convergence must be in (0, 1)");
+    }
+    out.set_convergence(*o.convergence);
+  }
+  if (o.theta_max) {
+    if (!(*o.theta_max > 0.0 && *o.theta_max <= 180.0)) {
+      return absl::InvalidArgumentError("--theta-max must be in (0, 180] degrees");
+    }
+    out.set_theta_max_deg(*o.theta_max);
+  }
+  if (o.min_edge_ratio) {
+    if (!(*o.min_edge_ratio >= 0.0 && *o.min_edge_ratio < 1.0)) {
+      return absl::InvalidArgumentError("--min-edge-ratio must be in [0, 1)");
+    }
+    out.set_min_edge_ratio(*o.min_edge_ratio);
+  }
+  if (o.max_face_valence) {
+    if (*o.max_face_valence < 0) {
+      return absl::InvalidArgumentError("--max-face-valence must be >= 0 (0 = no limit)");
+    }
+    out.set_max_face_node_valence(*o.max_face_valence);
+  }
   out.set_local_iterations(o.local_iterations);
   if (!o.target.empty()) {
     auto t = ParseMetricBound(o.target, "--target");
@@ -325,6 +349,18 @@ void AddSmoothCommand(CLI::App& app, int* exit_code) {
                   "Smooth only face nodes within this distance of the edges (model units)")
       ->excludes(layers);
   cmd->add_flag("--no-lift", o->no_lift, "Keep edge nodes on the polylines (no Hermite lift)");
+  cmd->add_option("--convergence", o->convergence,
+                  "Global: a curve / face converges when its largest move is below this fraction "
+                  "of the local element size (default 0.04)");
+  cmd->add_option("--theta-max", o->theta_max,
+                  "Global: edge nodes whose angle prev-node-next is below this stay fixed "
+                  "(degrees, default 80)");
+  cmd->add_option("--min-edge-ratio", o->min_edge_ratio,
+                  "Global: no element's shortest edge below this fraction of its input length "
+                  "(default 0.1, 0 = off; e.g. 0.3 for explicit crash time steps)");
+  cmd->add_option("--max-face-valence", o->max_face_valence,
+                  "Global: face nodes with more elements than this (fan apexes) stay put "
+                  "(default 12, 0 = no limit)");
   cmd->add_option("--target", o->target, "Local stage target, e.g. \"taper<0.5\"");
   cmd->add_option("--constraint", o->constraints,
                   "Local stage constraint, e.g. \"min_angle>30\"; repeatable");

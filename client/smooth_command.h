@@ -3,6 +3,7 @@
 // smoothed mesh in the format of OUT's extension and an optional JSON report.
 #pragma once
 
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -18,6 +19,9 @@ struct SmoothCommandOptions {
   int iterations = 0, layers = 0, local_iterations = 0;
   double distance = 0.0;
   bool no_lift = false;
+  // Global stage tuning; unset = the core's defaults.
+  std::optional<double> convergence, theta_max, min_edge_ratio;
+  std::optional<int> max_face_valence;
   std::string target;
   std::vector<std::string> constraints, thresholds;
   bool require_target = false;

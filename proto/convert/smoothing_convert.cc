@@ -110,6 +110,21 @@ absl::StatusOr<SmoothOptions> FromProto(const v1::SmoothOptions& in) {
   out.global.distance = in.distance();
   out.global.hermite_lift = !in.no_lift();
   if (in.convergence() > 0) out.global.convergence = in.convergence();
+  if (in.has_min_edge_ratio()) {
+    if (!(in.min_edge_ratio() >= 0.0 && in.min_edge_ratio() < 1.0)) {
+      return absl::InvalidArgumentError(
+          absl::StrCat("options.min_edge_ratio must be in [0, 1), got ", in.min_edge_ratio()));
+    }
+    out.global.min_edge_ratio = in.min_edge_ratio();
+  }
+  if (in.has_max_face_node_valence()) {
+    if (in.max_face_node_valence() < 0) {
+      return absl::InvalidArgumentError(
+          absl::StrCat("options.max_face_node_valence must be >= 0 (0 = no limit), got ",
+                       in.max_face_node_valence()));
+    }
+    out.global.max_face_node_valence = in.max_face_node_valence();
+  }
   if (in.theta_max_deg() > 0) out.global.theta_max_deg = in.theta_max_deg();
   if (in.has_target()) {
     auto target = FromProto(in.target());
@@ -167,6 +182,8 @@ void ToProto(const SmoothOptions& in, v1::SmoothOptions* out) {
   out->set_no_lift(!in.global.hermite_lift);
   out->set_convergence(in.global.convergence);
   out->set_theta_max_deg(in.global.theta_max_deg);
+  out->set_min_edge_ratio(in.global.min_edge_ratio);
+  out->set_max_face_node_valence(in.global.max_face_node_valence);
   ToProto(in.local.target, out->mutable_target());
   for (const MetricBound& c : in.local.constraints) ToProto(c, out->add_constraints());
   out->set_local_iterations(in.local.max_iterations);

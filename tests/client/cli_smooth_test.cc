@@ -1,6 +1,7 @@
-// `shellsmooth smooth --edge-weights` on the bundled sample: the choice reaches the core (the
-// nodes differ between weightings, the default equals `capped`), is recorded in the report's
-// options, and a bad value is a usage error naming the flag.
+// `shellsmooth smooth --edge-weights` and the global tuning flags (--convergence, --theta-max,
+// --min-edge-ratio, --max-face-valence) on the bundled sample: the choice reaches the core (the
+// nodes differ; the default equals `capped`), is recorded in the report's options, and a bad
+// value is a usage error naming the flag.
 #include <gtest/gtest.h>
 #include <unistd.h>
 
@@ -65,6 +66,42 @@ TEST_F(CliSmooth, UnknownEdgeWeightsIsAUsageError) {
   EXPECT_NE(r.err.find("--edge-weights must be capped, uniform or paper"), std::string::npos)
       << r.err;
   EXPECT_FALSE(std::filesystem::exists(scratch_ / "bad.msh"));
+}
+
+// The global-stage tuning flags reach the core (the output changes) and the report's options;
+// out-of-range values are usage errors naming the flag.
+TEST_F(CliSmooth, GlobalTuningFlagsReachTheCoreAndTheReport) {
+  ASSERT_EQ(Smooth("default", "").exit_code, 0);
+  const CliResult r = Smooth("tuned",
+                             "--convergence 0.01 --theta-max 60 --min-edge-ratio 0.9 "
+                             "--max-face-valence 0");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(ReadAll(scratch_ / "tuned.msh"), ReadAll(scratch_ / "default.msh"));
+  std::string report = ReadAll(scratch_ / "tuned.json");
+  std::erase_if(report, [](char c) { return c == ' ' || c == '\n'; });
+  for (const char* field : {"\"convergence\":0.01", "\"theta_max_deg\":60",
+                            "\"min_edge_ratio\":0.9", "\"max_face_node_valence\":0"}) {
+    EXPECT_NE(report.find(field), std::string::npos) << field << ": " << report.substr(0, 600);
+  }
+  std::string defaults = ReadAll(scratch_ / "default.json");
+  std::erase_if(defaults, [](char c) { return c == ' ' || c == '\n'; });
+  for (const char* field : {"\"min_edge_ratio\":0.1", "\"max_face_node_valence\":12"}) {
+    EXPECT_NE(defaults.find(field), std::string::npos) << field << ": " << defaults.substr(0, 600);
+  }
+}
+
+TEST_F(CliSmooth, OutOfRangeGlobalTuningIsAUsageError) {
+  for (const auto& [flags, message] :
+       {std::pair{"--convergence 0", "--convergence must be in (0, 1)"},
+        std::pair{"--theta-max 200", "--theta-max must be in (0, 180] degrees"},
+        std::pair{"--min-edge-ratio 1", "--min-edge-ratio must be in [0, 1)"},
+        std::pair{"--min-edge-ratio -0.1", "--min-edge-ratio must be in [0, 1)"},
+        std::pair{"--max-face-valence -1", "--max-face-valence must be >= 0"}}) {
+    const CliResult r = Smooth("bad", flags);
+    EXPECT_EQ(r.exit_code, 2) << flags;
+    EXPECT_NE(r.err.find(message), std::string::npos) << flags << ": " << r.err;
+    EXPECT_FALSE(std::filesystem::exists(scratch_ / "bad.msh")) << flags;
+  }
 }
 
 }  // namespace

@@ -383,6 +383,18 @@ TEST(Service, MalformedRequestsGetTheRightCode) {
   s = code(MakeParts(&bad, geometry, mesh));
   EXPECT_EQ(s.error_code(), grpc::StatusCode::INVALID_ARGUMENT);
   EXPECT_NE(s.error_message().find("edge_weights"), std::string::npos) << s.error_message();
+  // Bad options (global tuning out of range).
+  bad = spec;
+  bad.mutable_options()->set_min_edge_ratio(1.5);
+  s = code(MakeParts(&bad, geometry, mesh));
+  EXPECT_EQ(s.error_code(), grpc::StatusCode::INVALID_ARGUMENT);
+  EXPECT_NE(s.error_message().find("min_edge_ratio"), std::string::npos) << s.error_message();
+  bad = spec;
+  bad.mutable_options()->set_max_face_node_valence(-3);
+  s = code(MakeParts(&bad, geometry, mesh));
+  EXPECT_EQ(s.error_code(), grpc::StatusCode::INVALID_ARGUMENT);
+  EXPECT_NE(s.error_message().find("max_face_node_valence"), std::string::npos)
+      << s.error_message();
   // Packed document: NaN coordinate and an element node out of range.
   auto doc = ReadMsh(mesh, "m");
   ASSERT_TRUE(doc.ok());

@@ -52,6 +52,25 @@ const quality::MetricSummary& Distortion(const quality::QualityReport& r) {
   return r.metrics[static_cast<size_t>(quality::Metric::kDistortion)];
 }
 
+double ShortestEdge(const ShellMesh& m, int32_t e) {
+  double shortest = std::numeric_limits<double>::infinity();
+  const int k = m.NumCorners(e);
+  for (int c = 0; c < k; ++c) {
+    shortest = std::min(
+        shortest, (m.xyz[m.element_nodes[e][(c + 1) % k]] - m.xyz[m.element_nodes[e][c]]).norm());
+  }
+  return shortest;
+}
+
+// Smallest ratio over the elements of their shortest edge in `out` to that in `in`.
+double SmallestShortestEdgeRatio(const ShellMesh& in, const ShellMesh& out) {
+  double r = std::numeric_limits<double>::infinity();
+  for (int32_t e = 0; e < in.NumElements(); ++e) {
+    r = std::min(r, ShortestEdge(out, e) / ShortestEdge(in, e));
+  }
+  return r;
+}
+
 using Param = std::tuple<std::string, SmoothScheme, bool>;  // case, scheme, lift
 
 class GlobalSmoothingCase : public ::testing::TestWithParam<Param> {};
@@ -117,15 +136,7 @@ TEST_P(GlobalSmoothingCase, ValidInValidOutAndImproved) {
   }
 
   // No element's shortest edge shrank below min_edge_ratio of its input shortest edge.
-  auto shortest_edge = [](const ShellMesh& m, int32_t e) {
-    double shortest = std::numeric_limits<double>::infinity();
-    const int k = m.NumCorners(e);
-    for (int c = 0; c < k; ++c) {
-      shortest = std::min(shortest, (m.xyz[m.element_nodes[e][(c + 1) % k]] -
-                                     m.xyz[m.element_nodes[e][c]]).norm());
-    }
-    return shortest;
-  };
+  const auto shortest_edge = ShortestEdge;
   int shrunk = 0;  // shortest edge below 20 % of the input's: nodes clustered
   for (int32_t e = 0; e < out.NumElements(); ++e) {
     // The Hermite lift moves edge nodes by ≤ 0.5 % of their shortest edge after the checks.
@@ -246,6 +257,31 @@ TEST(GlobalSmoothing, BothStagesKeepTheMeshValid) {
 #else
   EXPECT_EQ(result.status().code(), absl::StatusCode::kUnimplemented);
 #endif
+}
+
+// GlobalSmoothOptions::min_edge_ratio floors every element's shortest edge (e.g. 0.3 for an
+// explicit crash analysis, whose time step follows the smallest element).
+TEST(GlobalSmoothing, MinEdgeRatioFloorsEveryShortestEdge) {
+  const auto dir = testing::BundledSampleDir();
+  auto brep = ReadGeometryFile(dir / "geometry.msh");
+  auto mesh = ReadMeshFile(dir / "mesh.msh");
+  ASSERT_TRUE(brep.ok() && mesh.ok());
+  auto geometry = PrepareGeometry(std::move(*brep));
+  ASSERT_TRUE(geometry.ok());
+  for (SmoothScheme scheme : {SmoothScheme::kLocal, SmoothScheme::kGlobal}) {
+    SmoothOptions options;
+    options.global.scheme = scheme;
+    options.global.hermite_lift = false;
+    auto plain = SmoothMesh(*mesh, *geometry, options);
+    ASSERT_TRUE(plain.ok()) << plain.status();
+    EXPECT_LT(SmallestShortestEdgeRatio(*mesh, plain->mesh), 0.8);  // the floor below binds
+    options.global.min_edge_ratio = 0.9;
+    auto floored = SmoothMesh(*mesh, *geometry, options);
+    ASSERT_TRUE(floored.ok()) << floored.status();
+    EXPECT_GE(SmallestShortestEdgeRatio(*mesh, floored->mesh), 0.9 * (1.0 - 1e-12));
+    ASSERT_TRUE(floored->after.inverted.has_value());
+    EXPECT_EQ(*floored->after.inverted, 0);
+  }
 }
 
 TEST(GlobalSmoothing, CancelledTokenGivesCancelled) {
