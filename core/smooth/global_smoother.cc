@@ -635,8 +635,13 @@ void Driver::FaceStage(const std::vector<uint8_t>& active_faces, std::vector<dou
                                                        : FaceSmoothScheme::kLocalGaussSeidel;
   fo.picard_iterations = options_.face_picard_iterations;
   fo.tolerance = options_.convergence * 0.25;
-  // Over-relaxed Gauss–Seidel (SOR): the plain sweeps diffuse too slowly on large faces.
-  if (fo.scheme == FaceSmoothScheme::kLocalGaussSeidel) fo.relaxation = 1.6;
+  // Over-relaxed Gauss–Seidel (SOR): the plain sweeps diffuse too slowly on large faces. Each
+  // call stops once a sweep moves < fo.tolerance; how close to the face's fixed point that is
+  // depends on ω, and what is left over the outer iteration sees as face moves. Measured with
+  // the CLI (local scheme, 40 iterations allowed), outer iterations of casting_ribs_large /
+  // sweep_channel: ω = 1.3: 11 / 12; 1.4, 1.45, 1.5: 10 / 10 (every other case ≤ 9); 1.55: 11 /
+  // 11; 1.6 (before): 11 / 9; 1.7, 1.8: 10 / 11. Face-stage time unchanged (casting 0.41 s).
+  if (fo.scheme == FaceSmoothScheme::kLocalGaussSeidel) fo.relaxation = 1.45;
   fo.free_layers = options_.layers > 0 ? options_.layers : -1;
   fo.free_distance = options_.distance > 0 ? options_.distance : 0.0;
   tbb::parallel_for(0, nf, [&](int f) {

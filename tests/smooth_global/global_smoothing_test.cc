@@ -84,14 +84,6 @@ TEST_P(GlobalSmoothingCase, ValidInValidOutAndImproved) {
   SmoothOptions options;
   options.global.scheme = scheme;
   options.global.hermite_lift = lift;
-  // Known limitation (issue #4 open): casting_ribs_large converges in 10 outer iterations with
-  // the global scheme but needs 11 with the local one. With the fan apexes held
-  // (max_face_node_valence) the last to settle are the one-element sliver strip 682 and its long
-  // boundary curves 113 / 1978, whose steps decay by ~0.85 per iteration; the global count is
-  // near a threshold (10 at edge_extrapolation 4, 11 at 3, 13 at 6). Allowed 40 and checked
-  // against a bound below, so a regression shows.
-  const bool slow_to_converge = name == kLargeCase;
-  if (slow_to_converge) options.global.max_iterations = 40;
   int events = 0;
   auto result = SmoothMesh(in.mesh, *geometry, options,
                            [&](const ProgressEvent&) { ++events; });
@@ -173,10 +165,10 @@ TEST_P(GlobalSmoothingCase, ValidInValidOutAndImproved) {
   EXPECT_GT(a.mean, b.mean);
   EXPECT_LT(a.failing, b.failing);
   EXPECT_EQ(result->stop_reason, "converged");
-  // Known limitation (issue #4): casting_ribs_large converges in 10 / 11 iterations (global /
-  // local; 12 / 11 with a curve node's size taken from all its element edges, 18 / 18 with the
-  // fan apexes free as well), not 10 / 10.
-  EXPECT_LE(result->iterations.size(), slow_to_converge ? 12u : 10u);
+  // Within the default 10 iterations. casting_ribs_large takes exactly 10 in both schemes (18 /
+  // 18 with its fan apexes free, 12 / 11 with a curve node's size taken from all its element
+  // edges, 10 / 11 with the local face stage's former SOR factor 1.6), sweep_channel 9 / 10.
+  EXPECT_LE(result->iterations.size(), 10u);
   EXPECT_EQ(events, static_cast<int>(result->iterations.size()) + 2);  // init + iterations + done
   std::printf("[ %s %s lift=%d ] distortion min %.4f -> %.4f, mean %.4f -> %.4f, below 0.3: "
               "%d -> %d (%+d), iterations %zu, max lift deviation %.3g (%.3g of diagonal), "
