@@ -5,6 +5,8 @@
 #include <algorithm>
 #include <cstdio>
 #include <limits>
+#include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -230,16 +232,29 @@ std::string ParamName(const ::testing::TestParamInfo<Param>& info) {
 INSTANTIATE_TEST_SUITE_P(Cases, GlobalSmoothingCase, ::testing::ValuesIn(Params()), ParamName);
 GTEST_ALLOW_UNINSTANTIATED_PARAMETERIZED_TEST(GlobalSmoothingCase);
 
-TEST(GlobalSmoothing, BothStagesKeepTheMeshValid) {
+// The bundled sample, read and prepared; nullopt (with a test failure) on error.
+struct Sample {
+  ShellMesh mesh;
+  std::shared_ptr<const PreparedGeometry> geometry;
+};
+std::optional<Sample> LoadBundledSample() {
   const auto dir = testing::BundledSampleDir();
   auto brep = ReadGeometryFile(dir / "geometry.msh");
   auto mesh = ReadMeshFile(dir / "mesh.msh");
-  ASSERT_TRUE(brep.ok() && mesh.ok());
+  EXPECT_TRUE(brep.ok() && mesh.ok());
+  if (!brep.ok() || !mesh.ok()) return std::nullopt;
   auto geometry = PrepareGeometry(std::move(*brep));
-  ASSERT_TRUE(geometry.ok());
+  EXPECT_TRUE(geometry.ok()) << geometry.status();
+  if (!geometry.ok()) return std::nullopt;
+  return Sample{std::move(*mesh), std::move(*geometry)};
+}
+
+TEST(GlobalSmoothing, BothStagesKeepTheMeshValid) {
+  auto sample = LoadBundledSample();
+  ASSERT_TRUE(sample.has_value());
   SmoothOptions options;
   options.stage = SmoothStage::kBoth;
-  auto result = SmoothMesh(*mesh, *geometry, options);
+  auto result = SmoothMesh(sample->mesh, sample->geometry, options);
 #ifdef SHELLSMOOTH_HAVE_LOCAL_SMOOTHER
   ASSERT_TRUE(result.ok()) << result.status();
   ASSERT_TRUE(result->after.inverted.has_value());
@@ -254,38 +269,30 @@ TEST(GlobalSmoothing, BothStagesKeepTheMeshValid) {
 // GlobalSmoothOptions::min_edge_ratio floors every element's shortest edge (e.g. 0.3 for an
 // explicit crash analysis, whose time step follows the smallest element).
 TEST(GlobalSmoothing, MinEdgeRatioFloorsEveryShortestEdge) {
-  const auto dir = testing::BundledSampleDir();
-  auto brep = ReadGeometryFile(dir / "geometry.msh");
-  auto mesh = ReadMeshFile(dir / "mesh.msh");
-  ASSERT_TRUE(brep.ok() && mesh.ok());
-  auto geometry = PrepareGeometry(std::move(*brep));
-  ASSERT_TRUE(geometry.ok());
+  auto sample = LoadBundledSample();
+  ASSERT_TRUE(sample.has_value());
   for (SmoothScheme scheme : {SmoothScheme::kLocal, SmoothScheme::kGlobal}) {
     SmoothOptions options;
     options.global.scheme = scheme;
     options.global.hermite_lift = false;
-    auto plain = SmoothMesh(*mesh, *geometry, options);
+    auto plain = SmoothMesh(sample->mesh, sample->geometry, options);
     ASSERT_TRUE(plain.ok()) << plain.status();
-    EXPECT_LT(SmallestShortestEdgeRatio(*mesh, plain->mesh), 0.8);  // the floor below binds
+    EXPECT_LT(SmallestShortestEdgeRatio(sample->mesh, plain->mesh), 0.8);  // the floor below binds
     options.global.min_edge_ratio = 0.9;
-    auto floored = SmoothMesh(*mesh, *geometry, options);
+    auto floored = SmoothMesh(sample->mesh, sample->geometry, options);
     ASSERT_TRUE(floored.ok()) << floored.status();
-    EXPECT_GE(SmallestShortestEdgeRatio(*mesh, floored->mesh), 0.9 * (1.0 - 1e-12));
+    EXPECT_GE(SmallestShortestEdgeRatio(sample->mesh, floored->mesh), 0.9 * (1.0 - 1e-12));
     ASSERT_TRUE(floored->after.inverted.has_value());
     EXPECT_EQ(*floored->after.inverted, 0);
   }
 }
 
 TEST(GlobalSmoothing, CancelledTokenGivesCancelled) {
-  const auto dir = testing::BundledSampleDir();
-  auto brep = ReadGeometryFile(dir / "geometry.msh");
-  auto mesh = ReadMeshFile(dir / "mesh.msh");
-  ASSERT_TRUE(brep.ok() && mesh.ok());
-  auto geometry = PrepareGeometry(std::move(*brep));
-  ASSERT_TRUE(geometry.ok());
+  auto sample = LoadBundledSample();
+  ASSERT_TRUE(sample.has_value());
   CancellationToken token;
   token.Cancel();
-  EXPECT_EQ(SmoothMesh(*mesh, *geometry, SmoothOptions{}, {}, &token).status().code(),
+  EXPECT_EQ(SmoothMesh(sample->mesh, sample->geometry, SmoothOptions{}, {}, &token).status().code(),
             absl::StatusCode::kCancelled);
 }
 
