@@ -86,6 +86,20 @@ absl::Status ApplyPrinciple(const std::string& spec, v1::Principle* p) {
   return absl::OkStatus();
 }
 
+// What the global stage held back or undid, on stderr: failed faces always (they kept their
+// positions), held fan apexes unless quiet.
+void PrintGlobalDiagnostics(const v1::GlobalDiagnostics& d, bool quiet) {
+  if (d.face_errors() > 0) {
+    std::cerr << "shellsmooth: warning: " << d.face_errors()
+              << " face(s) could not be smoothed and keep their positions; first: "
+              << d.first_face_error() << "\n";
+  }
+  if (!quiet && d.held_face_nodes() > 0) {
+    std::cerr << d.held_face_nodes()
+              << " face node(s) with more elements than --max-face-valence (fan apexes) held\n";
+  }
+}
+
 // --server: the same options over gRPC; the server returns the report and the result in the
 // format of the output's extension.
 int RunSmoothRemote(const SmoothCommandOptions& o, const v1::SmoothOptions& wire_options,
@@ -132,6 +146,7 @@ int RunSmoothRemote(const SmoothCommandOptions& o, const v1::SmoothOptions& wire
         "\nwrote %s (job %s on %s) — %s; t_init %.3f s, t_total %.3f s\n", o.output,
         outcome->job_name, o.server, outcome->report.stop_reason(), t.t_init(), t.t_total());
   }
+  PrintGlobalDiagnostics(outcome->report.global_diagnostics(), o.quiet);
   if (outcome->report.after().has_inverted() && outcome->report.after().inverted() > 0) {
     return ReportError(absl::InternalError(absl::StrCat(
         outcome->report.after().inverted(), " elements are inverted after smoothing")));
@@ -309,6 +324,7 @@ int RunSmooth(const SmoothCommandOptions& o) {
         result->timings.t_init, result->timings.t_edge, result->timings.t_face,
         result->timings.t_proj, result->timings.t_local, result->timings.t_total);
   }
+  PrintGlobalDiagnostics(report.global_diagnostics(), o.quiet);
   if (result->after.inverted.value_or(0) > 0) {
     return ReportError(absl::InternalError(
         absl::StrCat(*result->after.inverted, " elements are inverted after smoothing")));

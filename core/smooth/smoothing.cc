@@ -135,6 +135,11 @@ absl::StatusOr<SmoothResult> SmoothMesh(const ShellMesh& mesh,
   result.iterations = std::move(stats->events);
   result.stop_reason = stats->stop_reason;
   result.max_lift_deviation = stats->max_lift_deviation;
+  result.global.held_face_nodes = stats->held_face_nodes;
+  result.global.restored_nodes = stats->restored_nodes;
+  result.global.lift_undone = stats->lift_undone;
+  result.global.face_errors = stats->face_errors;
+  result.global.first_face_error = stats->first_face_error;
   result.timings.t_edge = stats->t_edge;
   result.timings.t_face = stats->t_face;
   result.timings.t_proj = stats->t_proj;

@@ -141,6 +141,15 @@ struct SmoothTimings {
   double t_joint_optimisation = 0.0;
 };
 
+// What the global stage held back or undid; all zero / empty on an unremarkable run.
+struct GlobalDiagnostics {
+  int held_face_nodes = 0;       // face nodes above max_face_node_valence (fan apexes), never moved
+  int restored_nodes = 0;        // node moves undone by the stage repairs (all iterations)
+  int lift_undone = 0;           // edge nodes whose Hermite lift was undone to keep elements valid
+  int face_errors = 0;           // face-stage calls that failed; such a face keeps its positions
+  std::string first_face_error;  // the first of them, naming the face
+};
+
 struct SmoothResult {
   ShellMesh mesh;  // smoothed; same tags, classification and connectivity as the input
   quality::QualityReport before, after;
@@ -149,6 +158,7 @@ struct SmoothResult {
   std::string stop_reason;        // global: "converged", "max_iterations", "cancelled", ""
   std::string local_stop_reason;  // local: "no_failures", "max_iterations", "no_progress", ""
   double max_lift_deviation = 0.0;  // largest distance of a lifted edge node from its polyline
+  GlobalDiagnostics global;         // global stage (zero when it did not run)
   // Set when the input carried no classification (Nastran) and was classified by projection
   // on the geometry (ClassifyByProjection); the output mesh still has none.
   std::optional<ProjectionClassification> projection;

@@ -236,6 +236,13 @@ void ToProto(const SmoothResult& result, const SmoothOptions& options,
   t->set_t_joint_optimisation(s.t_joint_optimisation);
   out->set_stop_reason(result.stop_reason);
   out->set_local_stop_reason(result.local_stop_reason);
+  v1::GlobalDiagnostics* d = out->mutable_global_diagnostics();
+  d->set_held_face_nodes(result.global.held_face_nodes);
+  d->set_restored_nodes(result.global.restored_nodes);
+  d->set_lift_undone(result.global.lift_undone);
+  d->set_max_lift_deviation(result.max_lift_deviation);
+  d->set_face_errors(result.global.face_errors);
+  d->set_first_face_error(result.global.first_face_error);
 }
 
 absl::StatusOr<MshDocument> FromProto(const v1::MeshDocument& in) {

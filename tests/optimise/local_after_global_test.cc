@@ -218,19 +218,20 @@ TEST(LocalAfterGlobalTest, RepairSettingsAtTheirLimitsKeepTheInvariants) {
   EXPECT_LE(stats->failing_after, stats->failing_before);
 }
 #else
-// Measured after global smoothing (capped edge weights, 2786c38): 675 -> 97 failing quads
-// (-85.6 %; the paper: 179 -> 47, -74 %) with the count objective, joint and repair moves; 113
-// without the repair moves, 180 with single-node moves only (α = 1 edge weights, 648776e:
-// 684 -> 101). Short of the 90 % of issue #5 (<= 67): 64 of the 97 are out of reach of any
-// allowed move (see CastingRibsLargeReachable); the bound asserted is -85 %.
+// Measured after global smoothing (fan apexes held, curve spacing as a curve node's size,
+// 35cbf65): 674 -> 98 failing quads (-85.5 %; the paper: 179 -> 47, -74 %) with the count
+// objective, joint and repair moves; 115 without the repair moves, 182 with single-node moves
+// only (capped edge weights, 2786c38: 675 -> 97). Short of the 90 % of issue #5 (<= 67): 62 of
+// the 98 are out of reach of any allowed move (see CastingRibsLargeReachable); the bound
+// asserted is -85 %.
 TEST(LocalAfterGlobalTest, CastingRibsLarge) { RunAfterGlobal("casting_ribs_large", 0.85); }
 
-// Measured: single-node moves 180, count objective + joint + repair moves 97.
+// Measured: single-node moves 182, count objective + joint + repair moves 98.
 TEST(LocalAfterGlobalTest, JointMovesFixMoreOnCastingRibs) {
   CompareJointMoves("casting_ribs_large", true, 40);
 }
 
-// Measured: without repair moves 113, with them 97 (1468 repair optimisations, 57 accepted).
+// Measured: without repair moves 115, with them 98 (1420 repair optimisations, 55 accepted).
 TEST(LocalAfterGlobalTest, RepairMovesFixMoreOnCastingRibs) {
   CompareRepairMoves("casting_ribs_large", true, 10);
 }
@@ -240,10 +241,10 @@ TEST(LocalAfterGlobalTest, SkippingUnchangedIsExactOnCastingRibs) {
 }
 
 // The 90 % of issue #5 measured against the failures within reach of an allowed node move
-// (tests/optimise/failure_classes.h): measured 675 -> 97, of which 64 out of reach (5 with
-// every node on a B-rep vertex, 48 that no sampled joint position of their free nodes makes
-// pass, 11 only by breaking their own angle constraints), so 578 of the 611 reachable are fixed
-// (94.6 %).
+// (tests/optimise/failure_classes.h): measured 674 -> 98, of which 62 out of reach (5 with
+// every node on a B-rep vertex, 46 that no sampled joint position of their free nodes makes
+// pass, 11 only by breaking their own angle constraints), so 576 of the 612 reachable are fixed
+// (94.1 %).
 TEST(LocalAfterGlobalTest, CastingRibsLargeReachable) {
   SHELLSMOOTH_REQUIRE_CASE(dir, "casting_ribs_large");
   auto loaded = testing::LoadCase(dir);

@@ -170,6 +170,14 @@ TEST(Service, SmoothMatchesLocalModeNodeForNode) {
   EXPECT_GT(moved, 0) << "smoothing moved no node";
   EXPECT_EQ(call.report.after().elements(), mesh->NumElements());
   EXPECT_EQ(call.report.iterations_size(), static_cast<int>(local->iterations.size()));
+  // The global stage's diagnostics reach the report.
+  const v1::GlobalDiagnostics& d = call.report.global_diagnostics();
+  EXPECT_EQ(d.restored_nodes(), local->global.restored_nodes);
+  EXPECT_EQ(d.lift_undone(), local->global.lift_undone);
+  EXPECT_EQ(d.held_face_nodes(), 0);
+  EXPECT_EQ(d.face_errors(), 0);
+  EXPECT_EQ(d.max_lift_deviation(), local->max_lift_deviation);
+  EXPECT_GT(d.max_lift_deviation(), 0.0);
 }
 
 // A Nastran mesh (no classification) is classified by projection on the server as in local

@@ -441,6 +441,7 @@ TEST(GlobalSmoothingAnalytic, FanApexAboveTheValenceLimitStaysPut) {
     auto held = SmoothMesh(*mesh, *geometry, options);
     ASSERT_TRUE(held.ok()) << held.status();
     EXPECT_EQ(held->mesh.xyz[a], apex);
+    EXPECT_EQ(held->global.held_face_nodes, 1);
     ASSERT_TRUE(held->after.inverted.has_value());
     EXPECT_EQ(*held->after.inverted, 0);
     // Control: without the limit the apex walks towards its fan's centroid at x = 4.
@@ -448,6 +449,7 @@ TEST(GlobalSmoothingAnalytic, FanApexAboveTheValenceLimitStaysPut) {
     auto free = SmoothMesh(*mesh, *geometry, options);
     ASSERT_TRUE(free.ok()) << free.status();
     EXPECT_GT(free->mesh.xyz[a].x(), apex.x() + 1.0) << free->mesh.xyz[a].transpose();
+    EXPECT_EQ(free->global.held_face_nodes, 0);
     EXPECT_NEAR(free->mesh.xyz[a].z(), 0.0, 1e-12);
     options.global.max_face_node_valence = -1;
     EXPECT_EQ(SmoothMesh(*mesh, *geometry, options).status().code(),
