@@ -222,28 +222,10 @@ absl::StatusOr<EdgeSmoother> EdgeSmoother::Create(std::vector<EdgeChain> chains,
       ++occurrences[static_cast<size_t>(node)];
     }
   }
-  // h_i of kCappedInverseSquare: the mean initial length of the chain edges at every chain node
-  // (over all its chains; 0 for nodes on no chain).
-  std::vector<double> chain_spacing(n, 0.0);
-  if (opt.weights == EdgeWeights::kCappedInverseSquare) {
-    std::vector<int32_t> count(n, 0);
-    for (const EdgeChain& chain : chains) {
-      const size_t m = chain.nodes.size();
-      for (size_t k = 0; k + (chain.closed ? 0 : 1) < m; ++k) {
-        const int32_t a = chain.nodes[k];
-        const int32_t b = chain.nodes[(k + 1) % m];
-        const double l =
-            (initial_xyz[static_cast<size_t>(b)] - initial_xyz[static_cast<size_t>(a)]).norm();
-        chain_spacing[static_cast<size_t>(a)] += l;
-        chain_spacing[static_cast<size_t>(b)] += l;
-        ++count[static_cast<size_t>(a)];
-        ++count[static_cast<size_t>(b)];
-      }
-    }
-    for (size_t i = 0; i < n; ++i) {
-      if (count[i] > 0) chain_spacing[i] /= count[i];
-    }
-  }
+  // h_i of kCappedInverseSquare.
+  const std::vector<double> chain_spacing = opt.weights == EdgeWeights::kCappedInverseSquare
+                                                ? MeanChainEdgeLengths(chains, initial_xyz)
+                                                : std::vector<double>(n, 0.0);
   smoother.chain_offset_.push_back(0);
   for (size_t c = 0; c < chains.size(); ++c) {
     const EdgeChain& chain = chains[c];
@@ -774,6 +756,28 @@ absl::StatusOr<EdgeSmoothResult> EdgeSmoother::Smooth(std::span<const Vec3> xyz,
     }
   }
   return result;
+}
+
+std::vector<double> MeanChainEdgeLengths(std::span<const EdgeChain> chains,
+                                         std::span<const Vec3> xyz) {
+  std::vector<double> mean(xyz.size(), 0.0);
+  std::vector<int32_t> count(xyz.size(), 0);
+  for (const EdgeChain& chain : chains) {
+    const size_t m = chain.nodes.size();
+    for (size_t k = 0; k + (chain.closed ? 0 : 1) < m; ++k) {
+      const auto a = static_cast<size_t>(chain.nodes[k]);
+      const auto b = static_cast<size_t>(chain.nodes[(k + 1) % m]);
+      const double l = (xyz[b] - xyz[a]).norm();
+      mean[a] += l;
+      mean[b] += l;
+      ++count[a];
+      ++count[b];
+    }
+  }
+  for (size_t i = 0; i < mean.size(); ++i) {
+    if (count[i] > 0) mean[i] /= count[i];
+  }
+  return mean;
 }
 
 absl::StatusOr<EdgeSmoothResult> SmoothEdgeChains(std::span<const EdgeChain> chains,

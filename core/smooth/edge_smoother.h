@@ -271,6 +271,12 @@ class EdgeSmoother {
   std::unique_ptr<SolverCache> cache_;
 };
 
+// Mean length at `xyz` of the chain edges at every node (over all chains the node is on; an
+// open chain's end has one), model units; 0 for nodes on no chain. The h_i of
+// kCappedInverseSquare, and the driver's local element size of a curve node.
+std::vector<double> MeanChainEdgeLengths(std::span<const EdgeChain> chains,
+                                         std::span<const Vec3> xyz);
+
 // One-shot convenience: Create() + Smooth(xyz) with initial_xyz = xyz, no locked nodes.
 absl::StatusOr<EdgeSmoothResult> SmoothEdgeChains(std::span<const EdgeChain> chains,
                                                   NodeAdjacency adjacency,

@@ -339,21 +339,9 @@ absl::Status Driver::Setup() {
   // 1268 below distortion 0.3, mean 0.7583 / 0.7581 → 0.7581 / 0.7580), linkrods_fillets 8 / 8
   // → 7 / 8, plate_hole_annuli 7 / 8 → 7 / 7, sweep_channel 8 / 8 → 9 / 9, pipe_seam 5 / 6 →
   // 6 / 6, s_offset_strip and smoke_bent_strip unchanged; mean distortion within ±0.001.
-  for (const EdgeChain& chain : chains) {
-    const int32_t m = static_cast<int32_t>(chain.nodes.size());
-    for (int32_t k = 0; k < m; ++k) {
-      const int32_t v = chain.nodes[k];
-      if (locked_[v]) continue;
-      double sum = 0.0;
-      int count = 0;
-      for (int32_t d : {-1, 1}) {
-        const int32_t j = k + d;
-        if (!chain.closed && (j < 0 || j >= m)) continue;
-        sum += (mesh_.xyz[chain.nodes[(j + m) % m]] - mesh_.xyz[v]).norm();
-        ++count;
-      }
-      if (count > 0 && sum > 0.0) topo_.h[v] = sum / count;
-    }
+  const std::vector<double> spacing = MeanChainEdgeLengths(chains, mesh_.xyz);
+  for (int32_t i = 0; i < n; ++i) {
+    if (!locked_[i] && spacing[i] > 0.0) topo_.h[i] = spacing[i];
   }
   pair_delta0_.resize(pairs_.size());
   std::vector<int32_t> cnt(static_cast<size_t>(n) + 1, 0);
