@@ -1062,7 +1062,8 @@ class Smoother {
     std::vector<Placed> placed(s_nodes.size());
     // (1) Where S makes e pass: a grid over the search boxes of S (settings_.repair_samples
     // points in all), e alone first (not inverted, its own constraints that held, the target),
-    // the soft objective only where e passes; the best repair_candidates points are the starts.
+    // the soft objective only where e passes; the best repair_candidates distinct points are
+    // the starts.
     // No such point: a descent of e's own badness from the current position. (Measured, a
     // descent of the soft objective itself instead finds no point where e passes.)
     std::vector<double> lo(dims), hi(dims), slo(dims), shi(dims);  // box, sampled box
@@ -1103,7 +1104,21 @@ class Smoother {
             best = x;
           }
           // The best settings_.repair_candidates points, in order.
-          if (static_cast<int>(candidates.size()) < max_candidates || f < candidates.back().first) {
+          // Distinct starts: a point within 1.5 grid steps (in every parameter) of a better
+          // kept one is skipped, and replaces the worse kept ones it is that close to.
+          auto near = [&](const std::vector<double>& c) {
+            for (int k = 0; k < dims; ++k) {
+              if (std::abs(c[k] - x[k]) > 1.5 * (shi[k] - slo[k]) / per_axis) return false;
+            }
+            return true;
+          };
+          bool skip = false;
+          for (const auto& c : candidates) skip = skip || (c.first <= f && near(c.second));
+          if (!skip) {
+            std::erase_if(candidates, [&](const auto& c) { return near(c.second); });
+          }
+          if (!skip && (static_cast<int>(candidates.size()) < max_candidates ||
+                        f < candidates.back().first)) {
             if (static_cast<int>(candidates.size()) == max_candidates) candidates.pop_back();
             auto at =
                 std::upper_bound(candidates.begin(), candidates.end(), f,

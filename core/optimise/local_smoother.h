@@ -189,7 +189,12 @@ struct LocalOptimiserSettings {
   bool repair_moves = true;
   int repair_samples = 400;            // grid points over the search boxes of the set S
   int repair_samples_per_axis = 400;   // at most, per parameter
-  int repair_candidates = 1;           // best grid points tried as starts, in order
+  // Best distinct grid points tried as starts, in order (points within 1.5 grid steps of a
+  // better one are not distinct). Measured, casting_ribs_large after global smoothing (default,
+  // local scheme, 6 and 8 iterations): 1 → 98 / 100 / 99 / 98 failing, 2 → 92 / 95 / 95 / 92,
+  // the same time per optimisation (0.11 ms); 2 without the distinctness 94 / 97 / 97 / 94;
+  // 4 or 8 distinct 92. Input meshes unchanged (casting 105, linkrods 1).
+  int repair_candidates = 2;
   double repair_reach = 1.5;           // sampled box: ± this × the node's local size
   int repair_own_evaluations = 200;    // no grid point: descent of e's own badness (0: none)
   int repair_max_nodes = 10;           // nodes of one joint repair move

@@ -5,14 +5,15 @@
 //   * its nodes by dimension (V vertex / C curve / F face), the free ones being C and F;
 //   * "single-free": the smallest taper of the element alone over dense samples of every
 //     single-node move (curve node: 399 points along its curve between its arc-length
-//     neighbours on that curve; face node: a 41×41 grid over ±1.5 × shortest element edge in
+//     neighbours on that curve; face node: 41×41 grids over ±1.5 and ±10 × shortest element edge in
 //     its tangent plane, put back on the face), the element itself not inverted;
 //   * "single-constrained": the same, refusing samples that break, on an element of the moved
 //     node's one-ring, a constraint that held, the target where it passed, or validity;
 //   * "joint-free": every free node of the element at once on a grid of ≤ 2·10^5 points, curve
 //     nodes over their whole curve (a relaxation: chain neighbours may be pushed along too),
-//     face nodes over ±1.5 × shortest edge; "joint-own": the same keeping the element's own
-//     constraints that held; "joint-in-intervals" (printed only): joint-free with every curve
+//     face nodes over ±1.5 and ±10 × shortest edge, two curve nodes of e on one open curve in
+//     their order (no allowed move reorders a chain); "joint-own": the same keeping the element's
+//     own constraints that held; "joint-in-intervals" (printed only): joint-free with every curve
 //     node strictly between the arc positions of its neighbouring curve nodes (vertex nodes
 //     are not in those lists, so a curve node next to a vertex may reach the curve's end);
 //     "joint-valid" (printed only): joint-in-intervals keeping e's own held constraints and no
@@ -39,6 +40,11 @@
 #include "tests/optimise/case_check.h"
 
 namespace shellsmooth::testing {
+
+// Face-node sampling radii, in units of the element's shortest edge: a fine grid near the node
+// and a coarse one far out (±10 instead of ±1.5 alone moves 3 of casting_ribs_large's 62 "out
+// of reach" after global smoothing into reach).
+inline constexpr double kFaceReach[] = {1.5, 10.0};
 
 struct FailureClasses {
   std::map<std::string, int> classes;  // class name -> elements
@@ -187,11 +193,14 @@ inline FailureClasses ClassifyFailures(const ShellMesh& mesh, const MeshBinding&
       } else if (l.dim == EntityDim::kFace) {
         const FaceLocator* fl = g.index.face(l.entity);
         const auto [e1, e2] = tangent_frame(e, k);
-        const double r = 1.5 * h;
-        for (int i = -20; i <= 20; ++i) {
-          for (int j = -20; j <= 20; ++j) {
-            samples.push_back(
-                fl->Closest(mesh.xyz[n] + r * (i / 20.0) * e1 + r * (j / 20.0) * e2, l.facet).point);
+        for (const double r : kFaceReach) {
+          for (int i = -20; i <= 20; ++i) {
+            for (int j = -20; j <= 20; ++j) {
+              samples.push_back(
+                  fl->Closest(mesh.xyz[n] + r * h * (i / 20.0) * e1 + r * h * (j / 20.0) * e2,
+                              l.facet)
+                      .point);
+            }
           }
         }
       }
@@ -210,7 +219,7 @@ inline FailureClasses ClassifyFailures(const ShellMesh& mesh, const MeshBinding&
     }
     // Joint reach of the element alone: every free node at once, on a grid (≤ 2e5 points);
     // curve nodes over the whole curve (chain neighbours may be pushed along too, so this is
-    // a relaxation), face nodes over ±1.5 h in their tangent plane.
+    // a relaxation), face nodes over ±1.5 h and ±10 h in their tangent plane.
     double best_joint = best_free;
     double best_joint_own = t0;  // the same, keeping e's own constraints that held
     double best_joint_inside = best_free;  // joint-free, curve nodes between their neighbours
@@ -220,6 +229,9 @@ inline FailureClasses ClassifyFailures(const ShellMesh& mesh, const MeshBinding&
         int32_t node;
         std::vector<Vec3> samples;
         std::vector<bool> inside;  // curve sample between the node's arc-length neighbours
+        int32_t curve = -1;        // open curve of a curve node, else -1
+        double s0 = 0.0;           // its arc position now
+        std::vector<double> arc;   // arc position of each sample (curve nodes)
       };
       std::vector<Free1> fr;
       const int free_dims = ncv + 2 * nf;
@@ -227,24 +239,29 @@ inline FailureClasses ClassifyFailures(const ShellMesh& mesh, const MeshBinding&
       for (int k = 0; k < nc; ++k) {
         const int32_t n = mesh.element_nodes[e][k];
         const NodeLocation& l = binding.locations()[n];
-        Free1 f{n, {}, {}};
+        Free1 f{n, {}, {}, -1, 0.0, {}};
         if (l.dim == EntityDim::kCurve) {
           const CurveLocator* cl = g.index.curve(l.entity);
           const auto [lo, hi] = arc_interval(l);
+          if (!cl->closed()) f.curve = l.entity;
+          f.s0 = cl->ArcLength(l.segment, l.tau);
           for (int i = 0; i < res; ++i) {
             const double si = cl->Length() * (i + 0.5) / res;
             f.samples.push_back(cl->AtArcLength(si).point);
             f.inside.push_back(si > lo && si < hi);
+            f.arc.push_back(si);
           }
         } else if (l.dim == EntityDim::kFace) {
           const FaceLocator* fl = g.index.face(l.entity);
           const auto [e1, e2] = tangent_frame(e, k);
           const int side = std::max(2, res);
-          for (int i = 0; i < side; ++i) {
-            for (int j = 0; j < side; ++j) {
-              const double u = 1.5 * h * (2.0 * i / (side - 1) - 1.0);
-              const double v = 1.5 * h * (2.0 * j / (side - 1) - 1.0);
-              f.samples.push_back(fl->Closest(mesh.xyz[n] + u * e1 + v * e2, l.facet).point);
+          for (const double r : kFaceReach) {
+            for (int i = 0; i < side; ++i) {
+              for (int j = 0; j < side; ++j) {
+                const double u = r * h * (2.0 * i / (side - 1) - 1.0);
+                const double v = r * h * (2.0 * j / (side - 1) - 1.0);
+                f.samples.push_back(fl->Closest(mesh.xyz[n] + u * e1 + v * e2, l.facet).point);
+              }
             }
           }
         } else {
@@ -252,11 +269,23 @@ inline FailureClasses ClassifyFailures(const ShellMesh& mesh, const MeshBinding&
         }
         fr.push_back(std::move(f));
       }
+      // No allowed move changes the order of the nodes along an open curve, so two free nodes
+      // of e on one open curve keep their order (a necessary condition; closed curves are not
+      // checked, which only widens the relaxation).
+      auto keeps_order = [&](const std::vector<size_t>& at) {
+        for (size_t p = 0; p < fr.size(); ++p) {
+          for (size_t q = p + 1; q < fr.size(); ++q) {
+            if (fr[p].curve < 0 || fr[p].curve != fr[q].curve) continue;
+            if ((fr[p].arc[at[p]] - fr[q].arc[at[q]]) * (fr[p].s0 - fr[q].s0) <= 0.0) return false;
+          }
+        }
+        return true;
+      };
       std::vector<size_t> idx(fr.size(), 0);
       std::vector<Vec3> y = x;
       while (true) {
         for (size_t i = 0; i < fr.size(); ++i) y[fr[i].node] = fr[i].samples[idx[i]];
-        if (!a.Inverted(e, y)) {
+        if (keeps_order(idx) && !a.Inverted(e, y)) {
           const double t = a.Value(options.target.metric, e, y);
           best_joint = std::min(best_joint, t);
           bool inside = true;

@@ -5,8 +5,10 @@
 // bobyqa|cobyla] [LOCAL_BENCH_NO_COUNT=1] [LOCAL_BENCH_ITERATIONS=n] [LOCAL_BENCH_NO_REPAIR=1]
 // [LOCAL_BENCH_NO_CHAIN=1] [LOCAL_BENCH_NO_CHAIN_INTERVALS=1] [LOCAL_BENCH_NO_SKIP=1]
 // [LOCAL_BENCH_REPAIR_NODES|_SAMPLES|_PER_AXIS|_REACH|_SWEEPS|_LEVELS|_CANDIDATES|_OWN_EVALS|_BLOCK_EVALS|
-// _POLISH_EVALS=n] (the repair-move
-// settings of LocalOptimiserSettings) local_after_global_bench [case ...]
+// _POLISH_EVALS=n] (the repair-move settings of LocalOptimiserSettings)
+// [LOCAL_BENCH_GLOBAL_SCHEME=local] [LOCAL_BENCH_GLOBAL_ITERATIONS=n] (the global smoothing that
+// makes the start: other starts for checking that a setting's gain is not one start's luck)
+// local_after_global_bench [case ...]
 #include <time.h>
 
 #include <cstdio>
@@ -38,6 +40,12 @@ int main(int argc, char** argv) {
     }
     SmoothOptions so;
     so.stage = SmoothStage::kGlobal;
+    if (const char* v = std::getenv("LOCAL_BENCH_GLOBAL_SCHEME"); v && std::string(v) == "local") {
+      so.global.scheme = SmoothScheme::kLocal;
+    }
+    if (const char* v = std::getenv("LOCAL_BENCH_GLOBAL_ITERATIONS")) {
+      so.global.max_iterations = std::atoi(v);
+    }
     auto global = SmoothMesh(loaded->mesh, loaded->geometry, so);
     if (!global.ok()) {
       std::printf("%s: global: %s\n", name.c_str(),

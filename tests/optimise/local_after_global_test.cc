@@ -219,19 +219,20 @@ TEST(LocalAfterGlobalTest, RepairSettingsAtTheirLimitsKeepTheInvariants) {
 }
 #else
 // Measured after global smoothing (fan apexes held, curve spacing as a curve node's size,
-// 35cbf65): 674 -> 98 failing quads (-85.5 %; the paper: 179 -> 47, -74 %) with the count
-// objective, joint and repair moves; 115 without the repair moves, 182 with single-node moves
-// only (capped edge weights, 2786c38: 675 -> 97). Short of the 90 % of issue #5 (<= 67): 62 of
-// the 98 are out of reach of any allowed move (see CastingRibsLargeReachable); the bound
-// asserted is -85 %.
+// 35cbf65): 674 -> 92 failing quads (-86.4 %; the paper: 179 -> 47, -74 %) with the count
+// objective, joint and repair moves (two distinct repair starts; one start: 98); 115 without
+// the repair moves, 182 with single-node moves only. Short of the 90 % of issue #5 (<= 67): 59
+// of the 92 are out of reach of any allowed move (see CastingRibsLargeReachable), so no allowed
+// move sequence gets below 59 (91.2 %, up to the sampling of that check); the bound asserted is -85
+// %.
 TEST(LocalAfterGlobalTest, CastingRibsLarge) { RunAfterGlobal("casting_ribs_large", 0.85); }
 
-// Measured: single-node moves 182, count objective + joint + repair moves 98.
+// Measured: single-node moves 182, count objective + joint + repair moves 92.
 TEST(LocalAfterGlobalTest, JointMovesFixMoreOnCastingRibs) {
   CompareJointMoves("casting_ribs_large", true, 40);
 }
 
-// Measured: without repair moves 115, with them 98 (1420 repair optimisations, 55 accepted).
+// Measured: without repair moves 115, with them 92.
 TEST(LocalAfterGlobalTest, RepairMovesFixMoreOnCastingRibs) {
   CompareRepairMoves("casting_ribs_large", true, 10);
 }
@@ -241,10 +242,11 @@ TEST(LocalAfterGlobalTest, SkippingUnchangedIsExactOnCastingRibs) {
 }
 
 // The 90 % of issue #5 measured against the failures within reach of an allowed node move
-// (tests/optimise/failure_classes.h): measured 674 -> 98, of which 62 out of reach (5 with
-// every node on a B-rep vertex, 46 that no sampled joint position of their free nodes makes
-// pass, 11 only by breaking their own angle constraints), so 576 of the 612 reachable are fixed
-// (94.1 %).
+// (tests/optimise/failure_classes.h): measured 674 -> 92, of which 59 out of reach (5 with
+// every node on a B-rep vertex, 42 that no sampled joint position of their free nodes makes
+// pass — 33 of them with three vertex corners and one curve node, sampled along its whole
+// curve — and 12 only by breaking their own angle constraints), so 582 of the 615 reachable
+// are fixed (94.6 %).
 TEST(LocalAfterGlobalTest, CastingRibsLargeReachable) {
   SHELLSMOOTH_REQUIRE_CASE(dir, "casting_ribs_large");
   auto loaded = testing::LoadCase(dir);

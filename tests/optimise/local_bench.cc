@@ -1,6 +1,8 @@
 // Benchmark (not a ctest): RunLocalSmoothing on every shared case with each optimiser
 // (Powell/Brent, NLopt BOBYQA, COBYLA, PRAXIS): failures before/after, optimisations, time.
-// Usage: local_bench [case ...]
+// Usage: [LOCAL_BENCH_METHOD=powell_brent|bobyqa|cobyla|praxis] [LOCAL_BENCH_NO_REPAIR=1]
+// [LOCAL_BENCH_ALLOW_NEW_FAILURES=1] [LOCAL_BENCH_XTOL=x] [LOCAL_BENCH_POWELL_ITERATIONS=n]
+// [LOCAL_BENCH_REPAIR_CANDIDATES=n] [LOCAL_BENCH_DIAGNOSE=1] local_bench [case ...]
 #include <chrono>
 #include <time.h>
 
@@ -50,6 +52,9 @@ int main(int argc, char** argv) {
       }
       if (const char* it = std::getenv("LOCAL_BENCH_POWELL_ITERATIONS")) {
         settings.powell.max_iterations = std::atoi(it);
+      }
+      if (const char* v = std::getenv("LOCAL_BENCH_REPAIR_CANDIDATES")) {
+        settings.repair_candidates = std::atoi(v);
       }
       timespec c0{}, c1{};
       clock_gettime(CLOCK_THREAD_CPUTIME_ID, &c0);
