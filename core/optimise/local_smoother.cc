@@ -4,6 +4,7 @@
 #include <array>
 #include <chrono>
 #include <cmath>
+#include <limits>
 #include <numbers>
 #include <optional>
 #include <span>
@@ -1308,23 +1309,43 @@ class Smoother {
 
 }  // namespace
 
-int CountFailing(const ShellMesh& mesh, const MetricBound& target,
-                 const std::vector<Vec3>& reference_normals) {
-  int failing = 0;
+namespace {
+
+// Calls f(value) with the target metric of every element the target applies to.
+template <typename F>
+void ForEachTargetValue(const ShellMesh& mesh, quality::Metric metric,
+                        const std::vector<Vec3>& reference_normals, F f) {
   for (int32_t e = 0; e < mesh.NumElements(); ++e) {
     const auto& en = mesh.element_nodes[e];
     const int nc = Corners(en);
-    if (!Applies(target.metric, nc)) continue;
+    if (!Applies(metric, nc)) continue;
     std::array<Vec3, 4> c;
     for (int k = 0; k < nc; ++k) c[k] = mesh.xyz[en[k]];
     const Vec3 n = e < static_cast<int32_t>(reference_normals.size())
                        ? reference_normals[e]
                        : quality::DefaultReferenceNormal(quality::Corners(c.data(), nc));
-    if (!target.Holds(MetricValue(target.metric, quality::Corners(c.data(), nc), n))) {
-      ++failing;
-    }
+    f(MetricValue(metric, quality::Corners(c.data(), nc), n));
   }
+}
+
+}  // namespace
+
+int CountFailing(const ShellMesh& mesh, const MetricBound& target,
+                 const std::vector<Vec3>& reference_normals) {
+  int failing = 0;
+  ForEachTargetValue(mesh, target.metric, reference_normals,
+                     [&](double v) { failing += !target.Holds(v); });
   return failing;
+}
+
+double WorstTargetValue(const ShellMesh& mesh, const MetricBound& target,
+                        const std::vector<Vec3>& reference_normals) {
+  const bool less = target.comparison == MetricBound::Comparison::kLess;
+  double worst = std::numeric_limits<double>::quiet_NaN();
+  ForEachTargetValue(mesh, target.metric, reference_normals, [&](double v) {
+    if (std::isnan(worst) || (less ? v > worst : v < worst)) worst = v;
+  });
+  return worst;
 }
 
 absl::StatusOr<LocalSmoothStats> RunLocalSmoothing(ShellMesh& mesh, MeshBinding& binding,
@@ -1355,8 +1376,9 @@ absl::StatusOr<LocalSmoothStats> RunLocalSmoothing(ShellMesh& mesh, MeshBinding&
   }
   ASSIGN_OR_RETURN(std::vector<Vec3> normals,
                    quality::ComputeReferenceNormals(mesh, binding.geometry().brep));
-  Smoother smoother(mesh, binding, options, thresholds, settings, std::move(normals));
   LocalSmoothStats stats;
+  stats.worst_before = WorstTargetValue(mesh, options.target, normals);
+  Smoother smoother(mesh, binding, options, thresholds, settings, normals);
   auto emit = [&](int iteration, int failing) {
     ProgressEvent ev;
     ev.stage = "local";
@@ -1454,6 +1476,7 @@ absl::StatusOr<LocalSmoothStats> RunLocalSmoothing(ShellMesh& mesh, MeshBinding&
   }
   if (failing.empty()) stats.stop_reason = "no_failures";
   stats.failing_after = static_cast<int>(failing.size());
+  stats.worst_after = WorstTargetValue(mesh, options.target, normals);
   stats.evaluations = smoother.evaluations();
   stats.repair_optimisations = smoother.repair_optimisations();
   stats.repair_moves = smoother.repair_moves();

@@ -138,6 +138,7 @@ struct LocalSmoothStats {
                                           // iteration with the failing count after it
   std::string stop_reason;  // "no_failures", "max_iterations", "no_progress"
   int failing_before = 0, failing_after = 0;  // elements failing the target
+  double worst_before = 0.0, worst_after = 0.0;  // WorstTargetValue (NaN: target applies to none)
 };
 
 // The optimiser used per node. Chosen by measurement (tests/optimise/local_bench.cc, all shared
@@ -228,5 +229,10 @@ double MetricValue(quality::Metric m, quality::Corners p, const Vec3& n_ref);
 // Number of elements of `mesh` failing `target` (only elements it applies to).
 int CountFailing(const ShellMesh& mesh, const MetricBound& target,
                  const std::vector<Vec3>& reference_normals);
+
+// Worst value of target.metric over the elements it applies to: the largest for a kLess bound,
+// the smallest for kGreater; NaN when it applies to none.
+double WorstTargetValue(const ShellMesh& mesh, const MetricBound& target,
+                        const std::vector<Vec3>& reference_normals);
 
 }  // namespace shellsmooth

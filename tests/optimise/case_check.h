@@ -2,6 +2,7 @@
 // invariants of issue #5 after RunLocalSmoothing.
 #pragma once
 
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <memory>
@@ -148,6 +149,15 @@ inline void CheckLocalSmoothing(const std::string& name, const ShellMesh& start,
   EXPECT_EQ(stats->failing_before, CountFailing(input, options.target, *normals));
   EXPECT_EQ(stats->failing_after, CountFailing(mesh, options.target, *normals));
   EXPECT_LE(stats->failing_after, stats->failing_before);
+  // The worst target value agrees with the counts: it passes exactly when nothing fails (NaN
+  // when the target applies to no element).
+  EXPECT_EQ(std::isnan(stats->worst_before), std::isnan(stats->worst_after));
+  if (!std::isnan(stats->worst_before)) {
+    EXPECT_EQ(options.target.Holds(stats->worst_before), stats->failing_before == 0)
+        << name << ": worst before " << stats->worst_before;
+    EXPECT_EQ(options.target.Holds(stats->worst_after), stats->failing_after == 0)
+        << name << ": worst after " << stats->worst_after;
+  }
   for (size_t i = 1; i < stats->iterations.size(); ++i) {
     EXPECT_EQ(stats->iterations[i].stage, "local");
     EXPECT_EQ(stats->iterations[i].iteration, static_cast<int>(i));

@@ -113,14 +113,15 @@ int main(int argc, char** argv) {
           "%-20s %-13s taper failing (after global) %5d -> %5d  %5d face + %5d edge "
           "optimisations  wall %.3f s  cpu %.4f ms/opt  %.1f evals/opt  %s\n"
           "    joint optimisations %d (%d accepted) %.3f s, of which repair %d (%d) %.3f s\n"
-          "    per iteration: %s\n",
+          "    worst taper %.4f -> %.4f; per iteration: %s\n",
           name.c_str(), label, stats->failing_before, stats->failing_after,
           stats->face_optimisations, stats->edge_optimisations,
           stats->t_edge_optimisation + stats->t_face_optimisation + stats->t_joint_optimisation,
           ops > 0 ? 1e3 * cpu / ops : 0.0,
           ops > 0 ? static_cast<double>(stats->evaluations) / ops : 0.0, stats->stop_reason.c_str(),
           stats->joint_optimisations, stats->joint_moves, stats->t_joint_optimisation,
-          stats->repair_optimisations, stats->repair_moves, stats->t_repair, per_iteration.c_str());
+          stats->repair_optimisations, stats->repair_moves, stats->t_repair, stats->worst_before,
+          stats->worst_after, per_iteration.c_str());
       std::fflush(stdout);
     }
   }
