@@ -42,29 +42,23 @@
 // with another free node m of n's one-ring; each node in its own search space (face node: uv in
 // its projected one-ring, put back on its face; curve node: arc length along its polyline,
 // strictly between its chain neighbours, two chain neighbours of the set keeping their order),
-// the count objective over the union of the one-rings, NLopt PRAXIS (measured on
-// casting_ribs_large after global, pairs only: PRAXIS 140, COBYLA 146, BOBYQA 145 failing).
-// A joint move refuses what a single move does. Measured (casting_ribs_large after global,
-// 681 failing): single-node moves only 172; + count objective 160; + pair moves 140 (PRAXIS);
-// + all free nodes of the element 137; + joint moves in the eq. 17 iterations too, the
-// curve-order rule and a fixed PRAXIS seed 114 (−83.3 %; 103 with 30 iterations).
-// Tried and dropped (no gain): 32 / 128 Halton multi-start points per joint move (112 / 111),
-// all free nodes of the element plus one neighbour node (110, 2× time), relaxing the
-// neighbours of failing elements first (112), the count objective from the first iteration
-// (112).
-// When the count phase stalls, the schedule moves on to eq. 17; the last iteration is eq. 17.
+// the count objective over the union of the one-rings, NLopt PRAXIS (pairs only: PRAXIS 140,
+// COBYLA 146, BOBYQA 145 failing on casting_ribs_large after global). A joint move refuses
+// what a single move does. When the count phase stalls, the schedule moves on to eq. 17; the
+// last iteration is eq. 17.
 //
 // Repair moves ("clear the blocker", LocalOptimiserSettings::repair_moves; issue #5): for every
 // element e still failing after its joint moves, for the set S = each free node of e alone, then
 // all its free nodes, then those with the free chain neighbours of its curve nodes:
 //   (1) a grid of repair_samples points over the search boxes of S (each parameter within
 //       ± repair_reach × the node's local size) finds where e alone passes (not inverted, its
-//       held constraints kept); among those, the point of least harm to the one-rings of S
-//       under a soft objective — refusals (inversion, a held constraint broken, e failing) cost
-//       1e6 each plus 1e6 × their relative violation, otherwise the count objective. No grid
-//       point: a PRAXIS descent of e's own badness (repair_own_evaluations). None: no move.
-//   (2) at that point, the blockers: one-ring elements of S inverted, breaking a constraint
-//       that held, or failing the target they passed. Acceptable as it is: accepted.
+//       held constraints kept); among those, the repair_candidates distinct points of least
+//       harm to the one-rings of S under a soft objective — refusals (inversion, a held
+//       constraint broken, e failing) cost 1e6 each plus 1e6 × their relative violation,
+//       otherwise the count objective — are the starts, in order. No grid point: a PRAXIS
+//       descent of e's own badness (repair_own_evaluations). None: no move.
+//   (2) at a start, the blockers: one-ring elements of S inverted, breaking a constraint that
+//       held, or failing the target they passed. Acceptable as it is: accepted.
 //   (3) a joint move of S and the blockers' free nodes (≤ repair_max_nodes) from that start on
 //       the soft objective: repair_sweeps node-by-node sweeps (COBYLA per node, only the moved
 //       node's one-ring re-evaluated), then PRAXIS (repair_polish_evaluations); the end point is
@@ -76,23 +70,25 @@
 // Work skipped (skip_unchanged, exact): the joint and repair moves around an element whose moves
 // were all refused, while no node they read has moved since (the nodes within 2 +
 // repair_levels rings of the element's nodes, and the chain neighbours of the ring inside).
-// Measured, casting_ribs_large after the global smoothing of 800e301 (679 failing; thread CPU
-// per optimisation on the shared 2-core machine): without repair moves 117 (0.075 ms); + repair
-// with a full PRAXIS joint move 107; + the grid with e alone first 104; + node-by-node sweeps 100;
-// + the blockers' level 97; + the own-badness descent 96; PRAXIS polish 10 instead of 100
-// evaluations 95 (−86.0 %, 0.098–0.103 ms; 1530 of the 7577 joint optimisations are repair
-// moves, 49 accepted). Input meshes: casting_ribs_large 1730 → 105 (was 121), linkrods_fillets
-// 207 → 1 (was 2). Tried, no gain worth the time: 1000 / 8000 grid points (99 / 97, 0.14 /
-// 0.26 ms), 3 start candidates (95, 0.197 ms), reach 2.5 (100), 5–6 sweeps (96–99), 16 nodes or
-// 2 levels (97), polish 30 / 100 / 300 evaluations (96 / 96 / 97), a second grid at ± 1.5 × e's
-// shortest edge for slivers (96), PRAXIS on the soft objective instead of the grid (finds no
-// point where e passes), 20–30 iterations (100; 116 before the repair moves). What is left
-// (classifier, tests/optimise/failure_classes.h): 63 out of reach (5 all-vertex, 47 no sampled
-// position of their free nodes passes, 11 only by breaking their own angle constraints); of the 616
-// reachable 584 fixed, 32 not: blocked by a neighbour's constraint 6 / inversion 5 / target 4, a
-// joint move not found 17. After the global smoothing with edge extrapolation (a63ebcc, the
-// default since): 684 → 101 (−85.2 %), 69 out of reach (so at most 89.9 % is possible there),
-// 583 of the 615 reachable fixed.
+//
+// What each part earns (casting_ribs_large after the default global smoothing, 674 failing;
+// tests/optimise/local_after_global_bench, thread CPU per optimisation on a 2-core machine):
+// single-node moves, Σ b² then eq. 17 (the paper's scheme) 182 (0.046 ms); + count objective
+// 170; + joint moves 115 (0.076 ms); + repair moves from one start 98 (0.106 ms); + two
+// distinct starts 92 (−86.4 %, 0.11 ms; the default). skip_unchanged: the same 92 in 1.19 s
+// instead of 1.73 s. Input meshes: casting_ribs_large 1730 → 105, linkrods_fillets 207 → 1.
+// Tried and not kept (fewer than 3 elements gained, or more than 1.5× the time): Halton
+// multi-starts per joint move, a neighbour node added to the element's joint set, relaxing the
+// failing elements' neighbours first, the count objective from the first iteration, 1000 /
+// 4000 / 8000 grid points, reach 2–3, more sweeps, blocker levels or nodes, a longer PRAXIS
+// polish, 20–30 iterations; all of these together reach 90 at 3.3× the time. An eq. 17-only
+// schedule (the paper's alternative goal, the best worst value; joint moves on the union's
+// worst value, no repair moves) leaves linkrods_fillets at 4 failing with worst taper 0.611,
+// against 0 and 0.4999 for this schedule, so it is not offered as a separate goal.
+// What is left (classifier, tests/optimise/failure_classes.h): 59 of the 92 out of reach of any
+// allowed move (5 all-vertex, 42 no sampled position of their free nodes passes, 12 only by
+// breaking their own angle constraints), so ≤ 91.2 % is possible on this start; 582 of the 615
+// reachable are fixed (94.6 %).
 //
 // Constraints (extreme barrier: the objective is 1e30 for a refused candidate): a candidate is
 // refused if a one-ring element becomes inverted (quality::IsInverted with its reference normal
