@@ -85,10 +85,10 @@
 // schedule (the paper's alternative goal, the best worst value; joint moves on the union's
 // worst value, no repair moves) leaves linkrods_fillets at 4 failing with worst taper 0.611,
 // against 0 and 0.4999 for this schedule, so it is not offered as a separate goal.
-// What is left (classifier, tests/optimise/failure_classes.h): 59 of the 92 out of reach of any
+// What is left (classifier, tests/optimise/failure_classes.h): 63 of the 92 out of reach of any
 // allowed move (5 all-vertex, 42 no sampled position of their free nodes passes, 12 only by
-// breaking their own angle constraints), so ≤ 91.2 % is possible on this start; 582 of the 615
-// reachable are fixed (94.6 %).
+// breaking their own angle constraints, 4 only by failing a neighbour moved by the same nodes
+// alone), so ≤ 90.7 % is possible on this start; 582 of the 611 reachable are fixed (95.3 %).
 //
 // Constraints (extreme barrier: the objective is 1e30 for a refused candidate): a candidate is
 // refused if a one-ring element becomes inverted (quality::IsInverted with its reference normal

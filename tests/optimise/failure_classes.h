@@ -23,8 +23,15 @@
 // joint_unreachable_own_constraints (only positions breaking its own constraints do);
 // single_unreachable_joint_reachable; blocked_by_target / _constraint / _inversion (a single-
 // node move makes it pass alone, and the least severe refusal among those moves is that);
-// missed (a refusal-free single-node move exists: the optimiser missed it). The first three
-// are counted as out of reach.
+// missed (a refusal-free single-node move exists: the optimiser missed it); group_unreachable
+// (replaces any of the reachable classes: the group of e — the other elements all of whose
+// corners are free nodes of e or vertex nodes, so that nothing but e's free nodes moves them —
+// passes now, and every sampled joint position that inverts none of {e} ∪ group and breaks
+// none of their held constraints leaves one of them failing the target; e.g. a quad sharing its
+// curve and face node with a quad whose other corners are two vertices: at most one of the two
+// can pass. Claims share no element, so each is one more failure that stays). fixed,
+// joint_unreachable, joint_unreachable_own_constraints and group_unreachable are counted as out
+// of reach.
 #pragma once
 
 #include <algorithm>
@@ -152,6 +159,7 @@ inline FailureClasses ClassifyFailures(const ShellMesh& mesh, const MeshBinding&
     return std::pair<Vec3, Vec3>{e1, nrm.cross(e1)};
   };
   FailureClasses out;
+  std::vector<bool> claimed(mesh.NumElements(), false);  // in a group_unreachable claim
   std::map<std::string, int>& classes = out.classes;
   std::map<std::string, int>& dims = out.dims;
   for (int32_t e = 0; e < mesh.NumElements(); ++e) {
@@ -224,6 +232,9 @@ inline FailureClasses ClassifyFailures(const ShellMesh& mesh, const MeshBinding&
     double best_joint_own = t0;  // the same, keeping e's own constraints that held
     double best_joint_inside = best_free;  // joint-free, curve nodes between their neighbours
     double best_joint_valid = t0;  // joint-in-intervals, own constraints, one-rings not inverted
+    std::vector<int32_t> group;    // elements moved only by e's free nodes (see below)
+    int group_failing_now = 0;     // of those, failing now
+    int best_group_failing = 1 << 30;  // fewest failing in {e} ∪ group over allowed samples
     if (ncv + nf > 0) {
       struct Free1 {
         int32_t node;
@@ -281,6 +292,28 @@ inline FailureClasses ClassifyFailures(const ShellMesh& mesh, const MeshBinding&
         }
         return true;
       };
+      // The group of e: the other elements every corner of which is a free node of e or a
+      // B-rep vertex node, so that only e's free nodes move them.
+      for (const Free1& f : fr) {
+        for (int32_t r : a.ring[f.node]) {
+          if (r == e) continue;
+          bool only = true;
+          for (int k = 0; k < mesh.NumCorners(r) && only; ++k) {
+            const int32_t m = mesh.element_nodes[r][k];
+            bool of_e = binding.locations()[m].dim == EntityDim::kVertex;
+            for (const Free1& g2 : fr) of_e = of_e || g2.node == m;
+            only = of_e;
+          }
+          if (only) group.push_back(r);
+        }
+      }
+      std::sort(group.begin(), group.end());
+      group.erase(std::unique(group.begin(), group.end()), group.end());
+      auto fails_target = [&](int32_t r, const std::vector<Vec3>& z) {
+        return (mesh.NumCorners(r) == 4 || quality::AppliesToTriangles(options.target.metric)) &&
+               !options.target.Holds(a.Value(options.target.metric, r, z));
+      };
+      for (int32_t r : group) group_failing_now += !a.passed[r];
       std::vector<size_t> idx(fr.size(), 0);
       std::vector<Vec3> y = x;
       while (true) {
@@ -294,6 +327,18 @@ inline FailureClasses ClassifyFailures(const ShellMesh& mesh, const MeshBinding&
           }
           if (inside) best_joint_inside = std::min(best_joint_inside, t);
           if (t < best_joint_own && a.OwnConstraintsHold(e, y)) best_joint_own = t;
+          if (!group.empty() && best_group_failing > 0 && a.OwnConstraintsHold(e, y)) {
+            bool allowed = true;  // no group element inverted or breaking a held constraint
+            int count = !options.target.Holds(t);
+            for (int32_t r : group) {
+              if (a.Inverted(r, y) || !a.OwnConstraintsHold(r, y)) {
+                allowed = false;
+                break;
+              }
+              count += fails_target(r, y);
+            }
+            if (allowed) best_group_failing = std::min(best_group_failing, count);
+          }
           if (t < best_joint_valid && inside && a.OwnConstraintsHold(e, y)) {
             bool valid = true;  // no element of the free nodes' one-rings inverted
             for (const Free1& f : fr) {
@@ -323,9 +368,24 @@ inline FailureClasses ClassifyFailures(const ShellMesh& mesh, const MeshBinding&
             : !options.target.Holds(best_joint_own) ? "joint_unreachable_own_constraints"
                                                     : "single_unreachable_joint_reachable";
     }
+    // Group-unreachable: e could pass, but not together with its group: every allowed sampled
+    // position of e's free nodes leaves an element of {e} ∪ group failing. Counted only when no
+    // other element of the group fails now and the group shares no element with an earlier
+    // claim, so that each claim is one more failure no allowed move sequence removes.
+    if (cls != "fixed" && cls != "joint_unreachable" &&
+        cls != "joint_unreachable_own_constraints" && !group.empty() && group_failing_now == 0 &&
+        best_group_failing >= 1 && best_group_failing < (1 << 30)) {
+      bool disjoint = !claimed[e];
+      for (int32_t r : group) disjoint = disjoint && !claimed[r];
+      if (disjoint) {
+        cls = "group_unreachable";
+        claimed[e] = true;
+        for (int32_t r : group) claimed[r] = true;
+      }
+    }
     classes[cls]++;
     if (cls == "fixed" || cls == "joint_unreachable" ||
-        cls == "joint_unreachable_own_constraints") {
+        cls == "joint_unreachable_own_constraints" || cls == "group_unreachable") {
       ++out.out_of_reach;
     }
     ++out.failing;
@@ -333,9 +393,10 @@ inline FailureClasses ClassifyFailures(const ShellMesh& mesh, const MeshBinding&
       std::printf(
           "  e%d V%dC%dF%d taper %.3f single-free %.3f single-constrained %.3f "
           "joint-free %.3f joint-own-constraints %.3f joint-in-intervals %.3f "
-          "joint-valid %.3f inverted-near %d %s\n",
+          "joint-valid %.3f inverted-near %d group %zu fewest-failing-in-group %d %s\n",
           e, nv, ncv, nf, t0, best_free, best_con, best_joint, best_joint_own, best_joint_inside,
-          best_joint_valid, inverted_near, cls.c_str());
+          best_joint_valid, inverted_near, group.size(),
+          best_group_failing < (1 << 30) ? best_group_failing : -1, cls.c_str());
     }
   }
   return out;

@@ -221,10 +221,9 @@ TEST(LocalAfterGlobalTest, RepairSettingsAtTheirLimitsKeepTheInvariants) {
 // Measured after global smoothing (fan apexes held, curve spacing as a curve node's size,
 // 35cbf65): 674 -> 92 failing quads (-86.4 %; the paper: 179 -> 47, -74 %) with the count
 // objective, joint and repair moves (two distinct repair starts; one start: 98); 115 without
-// the repair moves, 182 with single-node moves only. Short of the 90 % of issue #5 (<= 67): 59
-// of the 92 are out of reach of any allowed move (see CastingRibsLargeReachable), so no allowed
-// move sequence gets below 59 (91.2 %, up to the sampling of that check); the bound asserted is -85
-// %.
+// the repair moves, 182 with single-node moves only. Short of the 90 % of issue #5 (<= 67): 63
+// of the 92 are out of reach of any allowed move (see CastingRibsLargeReachable), so at most
+// 90.7 % is possible; the bound asserted is -85 %.
 TEST(LocalAfterGlobalTest, CastingRibsLarge) { RunAfterGlobal("casting_ribs_large", 0.85); }
 
 // Measured: single-node moves 182, count objective + joint + repair moves 92.
@@ -242,11 +241,13 @@ TEST(LocalAfterGlobalTest, SkippingUnchangedIsExactOnCastingRibs) {
 }
 
 // The 90 % of issue #5 measured against the failures within reach of an allowed node move
-// (tests/optimise/failure_classes.h): measured 674 -> 92, of which 59 out of reach (5 with
-// every node on a B-rep vertex, 42 that no sampled joint position of their free nodes makes
-// pass — 33 of them with three vertex corners and one curve node, sampled along its whole
-// curve — and 12 only by breaking their own angle constraints), so 582 of the 615 reachable
-// are fixed (94.6 %).
+// (tests/optimise/failure_classes.h): measured 674 -> 92, of which 63 out of reach (5 with
+// every node on a B-rep vertex; 42 that no sampled joint position of their free nodes makes
+// pass, 33 of them with three vertex corners and one curve node, sampled along its whole
+// curve; 12 only by breaking their own angle constraints; 4 that can pass only by making a
+// neighbour moved by the same nodes alone fail), so 582 of the 611 reachable are fixed
+// (95.3 %), and no allowed move sequence gets below 63 failing (90.7 %) on this start, up to
+// the sampling of that check.
 TEST(LocalAfterGlobalTest, CastingRibsLargeReachable) {
   SHELLSMOOTH_REQUIRE_CASE(dir, "casting_ribs_large");
   auto loaded = testing::LoadCase(dir);
