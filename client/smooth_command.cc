@@ -2,6 +2,7 @@
 
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <fstream>
@@ -15,6 +16,7 @@
 #include "absl/strings/str_split.h"
 #include "absl/strings/strip.h"
 #include "client/cli_common.h"
+#include "client/remote/remote_client.h"
 #include "client/report_table.h"
 #include "core/common/atomic_file.h"
 #include "core/geometry/prepared_geometry.h"
@@ -22,7 +24,6 @@
 #include "core/smooth/smoothing.h"
 #include "proto/convert/json.h"
 #include "proto/convert/smoothing_convert.h"
-#include "client/remote/remote_client.h"
 
 namespace shellsmooth::cli {
 namespace {
@@ -100,6 +101,23 @@ void PrintGlobalDiagnostics(const v1::GlobalDiagnostics& d, bool quiet) {
   }
 }
 
+// What the local stage left, on stderr unless quiet: how many elements still fail the target,
+// and the tags of the first of those no node move can fix (they need remeshing).
+void PrintLocalDiagnostics(const v1::LocalDiagnostics& d, bool quiet) {
+  if (quiet || d.failing_elements_size() == 0) return;
+  std::cerr << d.failing_elements_size() << " element(s) still fail the local target";
+  if (d.locked_elements_size() > 0) {
+    std::cerr << "; " << d.locked_elements_size()
+              << " of them pass at no position of their nodes (the other corners on B-rep "
+                 "vertices): remesh there, e.g. element(s)";
+    for (int i = 0; i < std::min(d.locked_elements_size(), 10); ++i) {
+      std::cerr << " " << d.locked_elements(i);
+    }
+    if (d.locked_elements_size() > 10) std::cerr << " …";
+  }
+  std::cerr << " (all listed in the report's local_diagnostics)\n";
+}
+
 // --server: the same options over gRPC; the server returns the report and the result in the
 // format of the output's extension.
 int RunSmoothRemote(const SmoothCommandOptions& o, const v1::SmoothOptions& wire_options,
@@ -147,6 +165,7 @@ int RunSmoothRemote(const SmoothCommandOptions& o, const v1::SmoothOptions& wire
         outcome->job_name, o.server, outcome->report.stop_reason(), t.t_init(), t.t_total());
   }
   PrintGlobalDiagnostics(outcome->report.global_diagnostics(), o.quiet);
+  PrintLocalDiagnostics(outcome->report.local_diagnostics(), o.quiet);
   if (outcome->report.after().has_inverted() && outcome->report.after().inverted() > 0) {
     return ReportError(absl::InternalError(absl::StrCat(
         outcome->report.after().inverted(), " elements are inverted after smoothing")));
@@ -325,6 +344,7 @@ int RunSmooth(const SmoothCommandOptions& o) {
         result->timings.t_proj, result->timings.t_local, result->timings.t_total);
   }
   PrintGlobalDiagnostics(report.global_diagnostics(), o.quiet);
+  PrintLocalDiagnostics(report.local_diagnostics(), o.quiet);
   if (result->after.inverted.value_or(0) > 0) {
     return ReportError(absl::InternalError(
         absl::StrCat(*result->after.inverted, " elements are inverted after smoothing")));

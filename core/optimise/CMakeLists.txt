@@ -4,4 +4,5 @@
 find_package(NLopt CONFIG REQUIRED)
 shellsmooth_core_module(shellsmooth_optimise
   SOURCES brent.cc powell.cc search_polygon.cc nlopt_minimiser.cc local_smoother.cc
+    locked_failures.cc
   DEPS shellsmooth_geometry shellsmooth_quality NLopt::nlopt TBB::tbb)

@@ -1311,7 +1311,7 @@ class Smoother {
 
 namespace {
 
-// Calls f(value) with the target metric of every element the target applies to.
+// Calls f(element, value) with the target metric of every element the target applies to.
 template <typename F>
 void ForEachTargetValue(const ShellMesh& mesh, quality::Metric metric,
                         const std::vector<Vec3>& reference_normals, F f) {
@@ -1324,7 +1324,7 @@ void ForEachTargetValue(const ShellMesh& mesh, quality::Metric metric,
     const Vec3 n = e < static_cast<int32_t>(reference_normals.size())
                        ? reference_normals[e]
                        : quality::DefaultReferenceNormal(quality::Corners(c.data(), nc));
-    f(MetricValue(metric, quality::Corners(c.data(), nc), n));
+    f(e, MetricValue(metric, quality::Corners(c.data(), nc), n));
   }
 }
 
@@ -1334,7 +1334,16 @@ int CountFailing(const ShellMesh& mesh, const MetricBound& target,
                  const std::vector<Vec3>& reference_normals) {
   int failing = 0;
   ForEachTargetValue(mesh, target.metric, reference_normals,
-                     [&](double v) { failing += !target.Holds(v); });
+                     [&](int32_t, double v) { failing += !target.Holds(v); });
+  return failing;
+}
+
+std::vector<int32_t> FailingElements(const ShellMesh& mesh, const MetricBound& target,
+                                     const std::vector<Vec3>& reference_normals) {
+  std::vector<int32_t> failing;
+  ForEachTargetValue(mesh, target.metric, reference_normals, [&](int32_t e, double v) {
+    if (!target.Holds(v)) failing.push_back(e);
+  });
   return failing;
 }
 
@@ -1342,7 +1351,7 @@ double WorstTargetValue(const ShellMesh& mesh, const MetricBound& target,
                         const std::vector<Vec3>& reference_normals) {
   const bool less = target.comparison == MetricBound::Comparison::kLess;
   double worst = std::numeric_limits<double>::quiet_NaN();
-  ForEachTargetValue(mesh, target.metric, reference_normals, [&](double v) {
+  ForEachTargetValue(mesh, target.metric, reference_normals, [&](int32_t, double v) {
     if (std::isnan(worst) || (less ? v > worst : v < worst)) worst = v;
   });
   return worst;

@@ -226,6 +226,10 @@ double MetricValue(quality::Metric m, quality::Corners p, const Vec3& n_ref);
 int CountFailing(const ShellMesh& mesh, const MetricBound& target,
                  const std::vector<Vec3>& reference_normals);
 
+// Indices of the elements of `mesh` failing `target` (only elements it applies to), ascending.
+std::vector<int32_t> FailingElements(const ShellMesh& mesh, const MetricBound& target,
+                                     const std::vector<Vec3>& reference_normals);
+
 // Worst value of target.metric over the elements it applies to: the largest for a kLess bound,
 // the smallest for kGreater; NaN when it applies to none.
 double WorstTargetValue(const ShellMesh& mesh, const MetricBound& target,

@@ -10,6 +10,7 @@
 #include "core/smooth/global_smoother.h"
 #ifdef SHELLSMOOTH_HAVE_LOCAL_SMOOTHER
 #include "core/optimise/local_smoother.h"
+#include "core/optimise/locked_failures.h"
 #endif
 
 namespace shellsmooth {
@@ -125,6 +126,16 @@ absl::StatusOr<SmoothResult> SmoothMesh(const ShellMesh& mesh,
   auto after = quality::EvaluateMeshWithNormals(work, *normals_now, options.thresholds);
   if (!after.ok()) return after.status();
   result.after = std::move(after->report);
+#ifdef SHELLSMOOTH_HAVE_LOCAL_SMOOTHER
+  if (options.stage != SmoothStage::kGlobal) {
+    // What still fails the local target on the output, and which of it needs remeshing.
+    const std::vector<int32_t> failing = FailingElements(work, options.local.target, *normals_now);
+    for (int32_t e : failing) result.local.failing_elements.push_back(work.element_tags[e]);
+    for (int32_t e : LockedFailures(work, *binding, options.local.target, *normals_now, failing)) {
+      result.local.locked_elements.push_back(work.element_tags[e]);
+    }
+  }
+#endif
   if (result.projection) {
     // The output keeps the input's own (absent) classification and its element_face (PIDs).
     work.classification = mesh.classification;

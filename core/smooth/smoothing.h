@@ -150,6 +150,12 @@ struct GlobalDiagnostics {
   std::string first_face_error;  // the first of them, naming the face
 };
 
+// What the local stage left (element tags of the output mesh; empty when it did not run).
+struct LocalDiagnostics {
+  std::vector<int64_t> failing_elements;  // failing the local target, ascending index order
+  std::vector<int64_t> locked_elements;   // of those, no node move can fix (LockedFailures)
+};
+
 struct SmoothResult {
   ShellMesh mesh;  // smoothed; same tags, classification and connectivity as the input
   quality::QualityReport before, after;
@@ -159,6 +165,7 @@ struct SmoothResult {
   std::string local_stop_reason;  // local: "no_failures", "max_iterations", "no_progress", ""
   double max_lift_deviation = 0.0;  // largest distance of a lifted edge node from its polyline
   GlobalDiagnostics global;         // global stage (zero when it did not run)
+  LocalDiagnostics local;           // local stage
   // Set when the input carried no classification (Nastran) and was classified by projection
   // on the geometry (ClassifyByProjection); the output mesh still has none.
   std::optional<ProjectionClassification> projection;

@@ -243,6 +243,11 @@ void ToProto(const SmoothResult& result, const SmoothOptions& options,
   d->set_max_lift_deviation(result.max_lift_deviation);
   d->set_face_errors(result.global.face_errors);
   d->set_first_face_error(result.global.first_face_error);
+  v1::LocalDiagnostics* l = out->mutable_local_diagnostics();
+  l->mutable_failing_elements()->Add(result.local.failing_elements.begin(),
+                                     result.local.failing_elements.end());
+  l->mutable_locked_elements()->Add(result.local.locked_elements.begin(),
+                                    result.local.locked_elements.end());
 }
 
 absl::StatusOr<MshDocument> FromProto(const v1::MeshDocument& in) {

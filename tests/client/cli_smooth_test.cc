@@ -1,10 +1,12 @@
 // `shellsmooth smooth --edge-weights` and the global tuning flags (--convergence, --theta-max,
 // --min-edge-ratio, --max-face-valence) on the bundled sample: the choice reaches the core (the
 // nodes differ; the default equals `capped`), is recorded in the report's options, and a bad
-// value is a usage error naming the flag.
+// value is a usage error naming the flag. After a local stage, the elements still failing the
+// target are counted on stderr and listed in the report.
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <filesystem>
 #include <string>
 
@@ -88,6 +90,32 @@ TEST_F(CliSmooth, GlobalTuningFlagsReachTheCoreAndTheReport) {
   for (const char* field : {"\"min_edge_ratio\":0.1", "\"max_face_node_valence\":12"}) {
     EXPECT_NE(defaults.find(field), std::string::npos) << field << ": " << defaults.substr(0, 600);
   }
+}
+
+// After a local stage, the CLI says how many elements still fail the target and the report
+// lists them (local_diagnostics); -q silences the line. A target no element can meet leaves
+// every element of the sample failing; each of them has a face node, so none is locked.
+TEST_F(CliSmooth, ElementsStillFailingAreCountedAndListed) {
+  const auto dir = BundledSampleDir();
+  const std::string flags = "--geometry '" + (dir / "geometry.msh").string() + "' --mesh '" +
+                            (dir / "mesh.msh").string() + "' -o '" + Path("left.msh") +
+                            "' --report '" + Path("left.json") +
+                            "' --stage local --target 'min_edge_length>1e9' --local-iterations 1";
+  const CliResult r = RunCli("smooth " + flags, scratch_);
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.err.find("121 element(s) still fail the local target (all listed"), std::string::npos)
+      << r.err;
+  EXPECT_EQ(r.err.find("remesh there"), std::string::npos) << r.err;
+  std::string report = ReadAll(scratch_ / "left.json");
+  std::erase_if(report, [](char c) { return c == ' ' || c == '\n'; });
+  const size_t at = report.find("\"local_diagnostics\":{\"failing_elements\":[");
+  ASSERT_NE(at, std::string::npos) << report.substr(0, 400);
+  const size_t end = report.find(']', at);
+  const std::string list = report.substr(at, end - at);
+  EXPECT_EQ(std::count(list.begin(), list.end(), ','), 120) << list;
+  const CliResult quiet = RunCli("smooth -q " + flags, scratch_);
+  ASSERT_EQ(quiet.exit_code, 0) << quiet.err;
+  EXPECT_EQ(quiet.err.find("still fail"), std::string::npos) << quiet.err;
 }
 
 TEST_F(CliSmooth, OutOfRangeGlobalTuningIsAUsageError) {

@@ -1,6 +1,8 @@
 shellsmooth_add_test(optimiser_test optimiser_test.cc LIBS shellsmooth_optimise)
 shellsmooth_add_test(local_smoother_test local_smoother_test.cc
   LIBS shellsmooth_optimise shellsmooth_files)
+shellsmooth_add_test(locked_failures_test locked_failures_test.cc
+  LIBS shellsmooth_optimise shellsmooth_files)
 shellsmooth_add_test(local_smoother_large_test local_smoother_large_test.cc
   LIBS shellsmooth_optimise shellsmooth_files LABELS slow)
 

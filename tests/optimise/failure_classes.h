@@ -57,7 +57,8 @@ struct FailureClasses {
   std::map<std::string, int> classes;  // class name -> elements
   std::map<std::string, int> dims;     // "V1C2F1" -> elements
   int failing = 0;                     // elements failing the target
-  int out_of_reach = 0;                // fixed + joint_unreachable(+_own_constraints)
+  int out_of_reach = 0;                // fixed + joint_unreachable(+_own_constraints) + group
+  std::vector<int32_t> out_of_reach_elements;  // their indices, ascending
 };
 
 struct FailureAnalyser {
@@ -387,6 +388,7 @@ inline FailureClasses ClassifyFailures(const ShellMesh& mesh, const MeshBinding&
     if (cls == "fixed" || cls == "joint_unreachable" ||
         cls == "joint_unreachable_own_constraints" || cls == "group_unreachable") {
       ++out.out_of_reach;
+      out.out_of_reach_elements.push_back(e);
     }
     ++out.failing;
     if (verbose) {

@@ -2,8 +2,10 @@
 // #5 specifies its acceptance: every shared case but the large one (the same file built with
 // SHELLSMOOTH_LARGE_CASE, label slow) reaches >= 90 % fewer taper failures or zero; and the count
 // objective with joint moves against single-node moves only.
+#include <algorithm>
 #include <cstdio>
 
+#include "core/optimise/locked_failures.h"
 #include "core/quality/reference_normals.h"
 #include "core/smooth/smoothing.h"
 #include "gtest/gtest.h"
@@ -271,6 +273,18 @@ TEST(LocalAfterGlobalTest, CastingRibsLargeReachable) {
               stats->failing_before, stats->failing_after, fc.out_of_reach, fixed, reachable);
   for (const auto& [k, v] : fc.classes) std::printf("  %s %d\n", k.c_str(), v);
   EXPECT_GE(fixed, 0.93 * reachable);
+  // What the report calls locked (LockedFailures, a separate implementation sampling fewer
+  // positions) the classifier finds out of reach too. Measured: 41 locked, all among the 63.
+  const std::vector<int32_t> locked =
+      LockedFailures(mesh, *binding, LocalSmoothOptions{}.target, *normals,
+                     FailingElements(mesh, LocalSmoothOptions{}.target, *normals));
+  std::printf("  locked (report) %zu\n", locked.size());
+  EXPECT_GE(locked.size(), 30u);
+  for (int32_t e : locked) {
+    EXPECT_TRUE(
+        std::binary_search(fc.out_of_reach_elements.begin(), fc.out_of_reach_elements.end(), e))
+        << "element index " << e << " is locked but the classifier finds it reachable";
+  }
 }
 #endif
 

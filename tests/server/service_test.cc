@@ -180,6 +180,40 @@ TEST(Service, SmoothMatchesLocalModeNodeForNode) {
   EXPECT_GT(d.max_lift_deviation(), 0.0);
 }
 
+// The local stage's diagnostics (the elements still failing, those no node move can fix)
+// reach the report as in local mode. A target no element can meet makes every element fail.
+TEST(Service, LocalDiagnosticsReachTheReport) {
+  InProcessServer server(SmallOptions());
+  v1::UploadSpec spec = DefaultSpec();
+  v1::SmoothOptions* o = spec.mutable_options();
+  o->set_stage(v1::STAGE_BOTH);
+  o->mutable_target()->set_metric("min_edge_length");
+  o->mutable_target()->set_comparison(v1::MetricBound::COMPARISON_GREATER);
+  o->mutable_target()->set_value(1e9);
+  o->set_local_iterations(1);
+  SmoothCall call = CallSmooth(server.stub(), MakeParts(&spec, SampleGeometry(), SampleMesh()));
+  ASSERT_TRUE(call.status.ok()) << call.status.error_message();
+  auto brep = BuildBrep(*ReadMsh(SampleGeometry(), "g"), "g");
+  auto mesh = BuildShellMesh(*ReadMsh(SampleMesh(), "m"), "m");
+  ASSERT_TRUE(brep.ok() && mesh.ok());
+  auto prepared = PrepareGeometry(std::move(*brep));
+  ASSERT_TRUE(prepared.ok());
+  auto options = FromProto(*o);
+  ASSERT_TRUE(options.ok()) << options.status();
+  auto local = SmoothMesh(*mesh, *prepared, *options);
+  ASSERT_TRUE(local.ok()) << local.status();
+  const v1::LocalDiagnostics& d = call.report.local_diagnostics();
+  ASSERT_EQ(d.failing_elements_size(), mesh->NumElements());
+  ASSERT_EQ(local->local.failing_elements.size(), static_cast<size_t>(mesh->NumElements()));
+  for (int i = 0; i < d.failing_elements_size(); ++i) {
+    EXPECT_EQ(d.failing_elements(i), local->local.failing_elements[i]);
+    EXPECT_EQ(d.failing_elements(i), mesh->element_tags[i]);
+  }
+  // Every element of the bundled strip has a face node, so none is locked.
+  EXPECT_EQ(d.locked_elements_size(), 0);
+  EXPECT_TRUE(local->local.locked_elements.empty());
+}
+
 // A Nastran mesh (no classification) is classified by projection on the server as in local
 // mode; the result comes back as Nastran (the input's format) with the same nodes as the .msh
 // mesh gives, up to the 16 digits of the large-field GRID cards.
