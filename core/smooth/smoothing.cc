@@ -76,6 +76,17 @@ absl::StatusOr<SmoothResult> SmoothMesh(const ShellMesh& mesh,
   }
 #ifdef SHELLSMOOTH_HAVE_LOCAL_SMOOTHER
   if (options.stage != SmoothStage::kGlobal) {
+    if (options.stage == SmoothStage::kBoth) {
+      // Locate the nodes afresh, as a separate local run on the global output does, so that
+      // one run with both stages equals two runs. After the global stage (whose Hermite lift
+      // moves curve nodes off their polylines) the stored locations of casting_ribs_large's
+      // nodes differ from a fresh projection at 1707 nodes (1479 on curves), by up to 0.005
+      // model units; the local stage's search spaces start from them. Measured there: the
+      // local stage ends at 96 failing with the stored locations, 92 with fresh ones.
+      auto rebound = MeshBinding::Bind(work, geometry);
+      if (!rebound.ok()) return rebound.status();
+      *binding = std::move(*rebound);
+    }
     const auto t_local = Clock::now();
     auto local = RunLocalSmoothing(work, *binding, options.local, options.thresholds, progress,
                                    cancel);

@@ -196,6 +196,33 @@ TEST(LocalAfterGlobalTest, SkippingUnchangedIsExactOnLinkrods) {
 // Repair settings at their limits (no grid to speak of, no candidates, no own-badness descent,
 // budgets of 0, no levels, one node per move) are accepted and keep every invariant; the
 // failing count never grows.
+// One SmoothMesh run with both stages equals a global run followed by a local run on its
+// output, node for node: the local stage locates the nodes afresh either way.
+TEST(LocalAfterGlobalTest, BothStagesInOneRunEqualTwoRuns) {
+  SHELLSMOOTH_REQUIRE_CASE(dir, "linkrods_fillets");
+  auto loaded = testing::LoadCase(dir);
+  ASSERT_TRUE(loaded.ok()) << loaded.status();
+  auto global = GlobalSmoothed(*loaded);
+  ASSERT_TRUE(global.ok()) << global.status();
+  SmoothOptions local_only;
+  local_only.stage = SmoothStage::kLocal;
+  auto two_runs = SmoothMesh(*global, loaded->geometry, local_only);
+  ASSERT_TRUE(two_runs.ok()) << two_runs.status();
+  SmoothOptions both;
+  both.stage = SmoothStage::kBoth;
+  auto one_run = SmoothMesh(loaded->mesh, loaded->geometry, both);
+  ASSERT_TRUE(one_run.ok()) << one_run.status();
+  ASSERT_EQ(one_run->mesh.NumNodes(), two_runs->mesh.NumNodes());
+  int differ = 0;
+  for (int32_t i = 0; i < one_run->mesh.NumNodes(); ++i) {
+    differ += one_run->mesh.xyz[i] != two_runs->mesh.xyz[i];
+  }
+  EXPECT_EQ(differ, 0) << "nodes placed differently by one run and by two";
+  EXPECT_EQ(one_run->local.failing_elements, two_runs->local.failing_elements);
+  // The local stage had work to do (measured: 53 failing after global smoothing).
+  EXPECT_GT(two_runs->iterations.front().failing, 0);
+}
+
 TEST(LocalAfterGlobalTest, RepairSettingsAtTheirLimitsKeepTheInvariants) {
   SHELLSMOOTH_REQUIRE_CASE(dir, "linkrods_fillets");
   auto loaded = testing::LoadCase(dir);
