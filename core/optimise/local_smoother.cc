@@ -1385,9 +1385,8 @@ absl::StatusOr<LocalSmoothStats> RunLocalSmoothing(ShellMesh& mesh, MeshBinding&
   }
   ASSIGN_OR_RETURN(std::vector<Vec3> normals,
                    quality::ComputeReferenceNormals(mesh, binding.geometry().brep));
+  Smoother smoother(mesh, binding, options, thresholds, settings, std::move(normals));
   LocalSmoothStats stats;
-  stats.worst_before = WorstTargetValue(mesh, options.target, normals);
-  Smoother smoother(mesh, binding, options, thresholds, settings, normals);
   auto emit = [&](int iteration, int failing) {
     ProgressEvent ev;
     ev.stage = "local";
@@ -1485,7 +1484,6 @@ absl::StatusOr<LocalSmoothStats> RunLocalSmoothing(ShellMesh& mesh, MeshBinding&
   }
   if (failing.empty()) stats.stop_reason = "no_failures";
   stats.failing_after = static_cast<int>(failing.size());
-  stats.worst_after = WorstTargetValue(mesh, options.target, normals);
   stats.evaluations = smoother.evaluations();
   stats.repair_optimisations = smoother.repair_optimisations();
   stats.repair_moves = smoother.repair_moves();

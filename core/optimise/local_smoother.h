@@ -134,7 +134,6 @@ struct LocalSmoothStats {
                                           // iteration with the failing count after it
   std::string stop_reason;  // "no_failures", "max_iterations", "no_progress"
   int failing_before = 0, failing_after = 0;  // elements failing the target
-  double worst_before = 0.0, worst_after = 0.0;  // WorstTargetValue (NaN: target applies to none)
 };
 
 // The optimiser used per node. Chosen by measurement (tests/optimise/local_bench.cc, all shared

@@ -151,12 +151,14 @@ inline void CheckLocalSmoothing(const std::string& name, const ShellMesh& start,
   EXPECT_LE(stats->failing_after, stats->failing_before);
   // The worst target value agrees with the counts: it passes exactly when nothing fails (NaN
   // when the target applies to no element).
-  EXPECT_EQ(std::isnan(stats->worst_before), std::isnan(stats->worst_after));
-  if (!std::isnan(stats->worst_before)) {
-    EXPECT_EQ(options.target.Holds(stats->worst_before), stats->failing_before == 0)
-        << name << ": worst before " << stats->worst_before;
-    EXPECT_EQ(options.target.Holds(stats->worst_after), stats->failing_after == 0)
-        << name << ": worst after " << stats->worst_after;
+  const double worst_before = WorstTargetValue(input, options.target, *normals);
+  const double worst_after = WorstTargetValue(mesh, options.target, *normals);
+  EXPECT_EQ(std::isnan(worst_before), std::isnan(worst_after));
+  if (!std::isnan(worst_before)) {
+    EXPECT_EQ(options.target.Holds(worst_before), stats->failing_before == 0)
+        << name << ": worst before " << worst_before;
+    EXPECT_EQ(options.target.Holds(worst_after), stats->failing_after == 0)
+        << name << ": worst after " << worst_after;
   }
   for (size_t i = 1; i < stats->iterations.size(); ++i) {
     EXPECT_EQ(stats->iterations[i].stage, "local");

@@ -17,6 +17,7 @@
 #include <vector>
 
 #include "core/optimise/local_smoother.h"
+#include "core/quality/reference_normals.h"
 #include "core/smooth/smoothing.h"
 #include "tests/common/test_data.h"
 #include "tests/optimise/case_check.h"
@@ -91,10 +92,17 @@ int main(int argc, char** argv) {
       env_int("LOCAL_BENCH_REPAIR_POLISH_EVALS", settings.repair_polish_evaluations);
       if (const char* v = std::getenv("LOCAL_BENCH_REPAIR_REACH"))
         settings.repair_reach = std::atof(v);
-      timespec c0{}, c1{};
-      clock_gettime(CLOCK_THREAD_CPUTIME_ID, &c0);
       LocalSmoothOptions options;
       if (const char* n = std::getenv("LOCAL_BENCH_ITERATIONS")) options.max_iterations = std::atoi(n);
+      auto normals = quality::ComputeReferenceNormals(mesh, loaded->geometry->brep);
+      if (!normals.ok()) {
+        std::printf("%s: normals: %s\n", name.c_str(),
+                    std::string(normals.status().message()).c_str());
+        break;
+      }
+      const double worst_before = WorstTargetValue(mesh, options.target, *normals);
+      timespec c0{}, c1{};
+      clock_gettime(CLOCK_THREAD_CPUTIME_ID, &c0);
       auto stats = RunLocalSmoothing(mesh, *binding, options, quality::Thresholds{}, {}, nullptr,
                                      settings);
       clock_gettime(CLOCK_THREAD_CPUTIME_ID, &c1);
@@ -120,8 +128,8 @@ int main(int argc, char** argv) {
           ops > 0 ? 1e3 * cpu / ops : 0.0,
           ops > 0 ? static_cast<double>(stats->evaluations) / ops : 0.0, stats->stop_reason.c_str(),
           stats->joint_optimisations, stats->joint_moves, stats->t_joint_optimisation,
-          stats->repair_optimisations, stats->repair_moves, stats->t_repair, stats->worst_before,
-          stats->worst_after, per_iteration.c_str());
+          stats->repair_optimisations, stats->repair_moves, stats->t_repair, worst_before,
+          WorstTargetValue(mesh, options.target, *normals), per_iteration.c_str());
       std::fflush(stdout);
     }
   }
