@@ -934,6 +934,9 @@ class Smoother {
   }
 
   void Touch(int32_t node) { node_version_[node] = ++version_clock_; }
+  // The settings the joint and repair moves read have changed: earlier refusals no longer
+  // predict them (skip_unchanged stays exact).
+  void ForgetRefusals() { std::fill(joint_refused_at_.begin(), joint_refused_at_.end(), 0); }
 
   // Largest node version over the dependency region of the joint moves around e: with N1 the
   // nodes of the elements touching e's nodes and N(k+1) those of the elements touching Nk, the
@@ -1385,7 +1388,8 @@ absl::StatusOr<LocalSmoothStats> RunLocalSmoothing(ShellMesh& mesh, MeshBinding&
   }
   ASSIGN_OR_RETURN(std::vector<Vec3> normals,
                    quality::ComputeReferenceNormals(mesh, binding.geometry().brep));
-  Smoother smoother(mesh, binding, options, thresholds, settings, std::move(normals));
+  LocalOptimiserSettings active = settings;  // the repair search widens at a restart
+  Smoother smoother(mesh, binding, options, thresholds, active, std::move(normals));
   LocalSmoothStats stats;
   auto emit = [&](int iteration, int failing) {
     ProgressEvent ev;
@@ -1404,6 +1408,7 @@ absl::StatusOr<LocalSmoothStats> RunLocalSmoothing(ShellMesh& mesh, MeshBinding&
   // then the count objective (when enabled) until it stalls, then the worst value (eq. 17);
   // the last iteration always uses eq. 17.
   Objective phase = Objective::kSum;
+  int restarts = 0;  // times the schedule went back from the count objective to Σ b²
   std::vector<int32_t> face_nodes, edge_nodes;
   for (int it = 0; it < options.max_iterations; ++it) {
     if (failing.empty()) {
@@ -1477,6 +1482,12 @@ absl::StatusOr<LocalSmoothStats> RunLocalSmoothing(ShellMesh& mesh, MeshBinding&
     if (stalled) {
       if (phase == Objective::kSum && settings.count_objective) {
         phase = Objective::kCount;
+      } else if (phase == Objective::kCount && restarts < settings.restarts) {
+        ++restarts;
+        phase = Objective::kSum;
+        active.repair_samples = settings.restart_repair_samples;
+        active.repair_reach = settings.restart_repair_reach;
+        smoother.ForgetRefusals();
       } else {
         phase = Objective::kWorst;
       }

@@ -44,8 +44,10 @@
 // strictly between its chain neighbours, two chain neighbours of the set keeping their order),
 // the count objective over the union of the one-rings, NLopt PRAXIS (pairs only: PRAXIS 140,
 // COBYLA 146, BOBYQA 145 failing on casting_ribs_large after global). A joint move refuses
-// what a single move does. When the count phase stalls, the schedule moves on to eq. 17; the
-// last iteration is eq. 17.
+// what a single move does. When the count phase stalls, the schedule goes back to Σ b² and then
+// the count objective again, with the repair search widened (LocalOptimiserSettings::restarts,
+// restart_repair_samples / _reach); when it stalls again, it moves on to eq. 17; the last
+// iteration is eq. 17.
 //
 // Repair moves ("clear the blocker", LocalOptimiserSettings::repair_moves; issue #5): for every
 // element e still failing after its joint moves, for the set S = each free node of e alone, then
@@ -75,20 +77,28 @@
 // tests/optimise/local_after_global_bench, thread CPU per optimisation on a 2-core machine):
 // single-node moves, Σ b² then eq. 17 (the paper's scheme) 182 (0.046 ms); + count objective
 // 170; + joint moves 115 (0.076 ms); + repair moves from one start 98 (0.106 ms); + two
-// distinct starts 92 (−86.4 %, 0.11 ms; the default). skip_unchanged: the same 92 in 1.19 s
-// instead of 1.73 s. Input meshes: casting_ribs_large 1730 → 105, linkrods_fillets 207 → 1.
+// distinct starts 92 (0.11 ms); + one restart with the wider repair search 90 (−86.6 %,
+// 0.12 ms, 1.44 s instead of 1.15 s; the default; the restart alone 91). skip_unchanged: the
+// same 90 in 1.44 s instead of 1.80 s. Input meshes: casting_ribs_large 1730 → 102,
+// linkrods_fillets 207 → 1.
 // Tried and not kept (fewer than 3 elements gained, or more than 1.5× the time): Halton
 // multi-starts per joint move, a neighbour node added to the element's joint set, relaxing the
 // failing elements' neighbours first, the count objective from the first iteration, 1000 /
 // 4000 / 8000 grid points, reach 2–3, more sweeps, blocker levels or nodes, a longer PRAXIS
-// polish, 20–30 iterations; all of these together reach 90 at 3.3× the time. An eq. 17-only
+// polish, 20–30 iterations (all of these together reach 90 at 3.3× the time, before the
+// restart); after the restart, its Σ b² pass over the failing elements' neighbours too, or two
+// or three restarts in 16–20 iterations (90 either way); a margin term in the count
+// objective penalising passing elements within 0.02–0.1 of the threshold (96–104). A second
+// whole run with every repair setting at its extreme (20,000 grid points, reach 3, 4 levels,
+// 30 nodes, 8 starts, 10 sweeps) takes the 90 left to 88 in 19.5 s, 14× the time. An eq. 17-only
 // schedule (the paper's alternative goal, the best worst value; joint moves on the union's
 // worst value, no repair moves) leaves linkrods_fillets at 4 failing with worst taper 0.611,
 // against 0 and 0.4999 for this schedule, so it is not offered as a separate goal.
-// What is left (classifier, tests/optimise/failure_classes.h): 63 of the 92 out of reach of any
-// allowed move (5 all-vertex, 42 no sampled position of their free nodes passes, 12 only by
-// breaking their own angle constraints, 4 only by failing a neighbour moved by the same nodes
-// alone), so ≤ 90.7 % is possible on this start; 582 of the 611 reachable are fixed (95.3 %).
+// What is left (classifier, tests/optimise/failure_classes.h, with the constraints that held at
+// the start of the stage): 60 of the 90 out of reach of any allowed move (5 all-vertex, 42 no
+// sampled position of their free nodes passes, 9 only by breaking their own angle
+// constraints, 4 only by failing a neighbour moved by the same nodes alone), so ≤ 91.1 % is
+// possible on this start; 584 of the 614 reachable are fixed (95.1 %).
 //
 // Constraints (extreme barrier: the objective is 1e30 for a refused candidate): a candidate is
 // refused if a one-ring element becomes inverted (quality::IsInverted with its reference normal
@@ -173,6 +183,18 @@ struct LocalOptimiserSettings {
   // candidate that raises the one-ring's failing count (keep_passing does not apply: an element
   // that passed may fail if another one is fixed, so a failure can move to where it is fixable).
   bool count_objective = true;
+  // Times the schedule goes back to Σ b² when the count objective stalls (then the count
+  // objective again), the repair search widened to restart_repair_samples grid points over
+  // ± restart_repair_reach × the local size: the Σ b² iterations (keep_passing) move the nodes
+  // of the elements still failing without failing their neighbours, which the count phase had
+  // left at the threshold, and the count phase after them fixes more. Measured,
+  // casting_ribs_large after global smoothing (default, local scheme, 6 and 8 global
+  // iterations): 0 → 92 / 95 / 95 / 92 failing, 1 → 90 / 94 / 92 / 90, time 1.15 → 1.44 s on
+  // the default start; the restart without widening 91 on it; 2 or 3 restarts (16–20
+  // iterations) 90. Input meshes: casting 105 → 102, linkrods 1 either way.
+  int restarts = 1;
+  int restart_repair_samples = 2000;  // repair_samples from the first restart on
+  double restart_repair_reach = 3.0;  // repair_reach from the first restart on
   // In count-objective iterations, after the single-node passes: joint moves of node pairs
   // around every element still failing (see RunLocalSmoothing), with joint_method.
   bool joint_moves = true;

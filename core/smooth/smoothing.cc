@@ -82,7 +82,8 @@ absl::StatusOr<SmoothResult> SmoothMesh(const ShellMesh& mesh,
       // moves curve nodes off their polylines) the stored locations of casting_ribs_large's
       // nodes differ from a fresh projection at 1707 nodes (1479 on curves), by up to 0.005
       // model units; the local stage's search spaces start from them. Measured there: the
-      // local stage ends at 96 failing with the stored locations, 92 with fresh ones.
+      // local stage ends at 96 failing with the stored locations, 92 with fresh ones (before
+      // the schedule's restart, LocalOptimiserSettings::restarts).
       auto rebound = MeshBinding::Bind(work, geometry);
       if (!rebound.ok()) return rebound.status();
       *binding = std::move(*rebound);

@@ -115,8 +115,13 @@ struct FailureAnalyser {
   }
 };
 
+// `held_at_start`: HeldConstraints of the local stage's input (the mesh the count of failures
+// fixed is measured from). Every allowed move sequence from there keeps those; an element may
+// end in any state of the constraints it failed there, so a claim made with them bounds what any
+// optimiser obeying the rules could reach from the start, not only from `mesh`.
 inline FailureClasses ClassifyFailures(const ShellMesh& mesh, const MeshBinding& binding,
-                                       const std::vector<Vec3>& normals, bool verbose) {
+                                       const std::vector<Vec3>& normals,
+                                       std::vector<uint32_t> held_at_start, bool verbose) {
   const LocalSmoothOptions options;
   const quality::Thresholds thresholds;
   FailureAnalyser a{mesh, binding, options, thresholds, normals, {}, {}, {}};
@@ -124,7 +129,7 @@ inline FailureClasses ClassifyFailures(const ShellMesh& mesh, const MeshBinding&
   for (int32_t e = 0; e < mesh.NumElements(); ++e) {
     for (int k = 0; k < mesh.NumCorners(e); ++k) a.ring[mesh.element_nodes[e][k]].push_back(e);
   }
-  a.held = HeldConstraints(mesh, options, thresholds, normals);
+  a.held = std::move(held_at_start);
   a.passed.resize(mesh.NumElements());
   std::vector<Vec3> x = mesh.xyz;
   for (int32_t e = 0; e < mesh.NumElements(); ++e) {

@@ -6,6 +6,7 @@
 // [LOCAL_BENCH_NO_CHAIN=1] [LOCAL_BENCH_NO_CHAIN_INTERVALS=1] [LOCAL_BENCH_NO_SKIP=1]
 // [LOCAL_BENCH_REPAIR_NODES|_SAMPLES|_PER_AXIS|_REACH|_SWEEPS|_LEVELS|_CANDIDATES|_OWN_EVALS|_BLOCK_EVALS|
 // _POLISH_EVALS=n] (the repair-move settings of LocalOptimiserSettings)
+// [LOCAL_BENCH_RESTARTS=n] [LOCAL_BENCH_RESTART_SAMPLES=n] [LOCAL_BENCH_RESTART_REACH=x]
 // [LOCAL_BENCH_GLOBAL_SCHEME=local] [LOCAL_BENCH_GLOBAL_ITERATIONS=n] (the global smoothing that
 // makes the start: other starts for checking that a setting's gain is not one start's luck)
 // local_after_global_bench [case ...]
@@ -90,6 +91,10 @@ int main(int argc, char** argv) {
       env_int("LOCAL_BENCH_REPAIR_OWN_EVALS", settings.repair_own_evaluations);
       env_int("LOCAL_BENCH_REPAIR_BLOCK_EVALS", settings.repair_block_evaluations);
       env_int("LOCAL_BENCH_REPAIR_POLISH_EVALS", settings.repair_polish_evaluations);
+      env_int("LOCAL_BENCH_RESTARTS", settings.restarts);
+      env_int("LOCAL_BENCH_RESTART_SAMPLES", settings.restart_repair_samples);
+      if (const char* v = std::getenv("LOCAL_BENCH_RESTART_REACH"))
+        settings.restart_repair_reach = std::atof(v);
       if (const char* v = std::getenv("LOCAL_BENCH_REPAIR_REACH"))
         settings.repair_reach = std::atof(v);
       LocalSmoothOptions options;

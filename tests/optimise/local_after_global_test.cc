@@ -193,9 +193,6 @@ TEST(LocalAfterGlobalTest, SkippingUnchangedIsExactOnLinkrods) {
   CompareSkipUnchanged("linkrods_fillets", false, false);
 }
 
-// Repair settings at their limits (no grid to speak of, no candidates, no own-badness descent,
-// budgets of 0, no levels, one node per move) are accepted and keep every invariant; the
-// failing count never grows.
 // One SmoothMesh run with both stages equals a global run followed by a local run on its
 // output, node for node: the local stage locates the nodes afresh either way.
 TEST(LocalAfterGlobalTest, BothStagesInOneRunEqualTwoRuns) {
@@ -223,6 +220,9 @@ TEST(LocalAfterGlobalTest, BothStagesInOneRunEqualTwoRuns) {
   EXPECT_GT(two_runs->iterations.front().failing, 0);
 }
 
+// Repair settings at their limits (no grid to speak of, no candidates, no own-badness descent,
+// budgets of 0, no levels, one node per move, a restart with no grid) are accepted and keep
+// every invariant; the failing count never grows.
 TEST(LocalAfterGlobalTest, RepairSettingsAtTheirLimitsKeepTheInvariants) {
   SHELLSMOOTH_REQUIRE_CASE(dir, "linkrods_fillets");
   auto loaded = testing::LoadCase(dir);
@@ -237,6 +237,8 @@ TEST(LocalAfterGlobalTest, RepairSettingsAtTheirLimitsKeepTheInvariants) {
   settings.repair_polish_evaluations = 0;
   settings.repair_levels = 0;
   settings.repair_max_nodes = 1;
+  settings.restart_repair_samples = 0;
+  settings.restart_repair_reach = 0.0;
   ShellMesh mesh;
   auto stats = RunWith(*loaded, loaded->mesh, settings, mesh);
   ASSERT_TRUE(stats.ok()) << stats.status();
@@ -247,22 +249,49 @@ TEST(LocalAfterGlobalTest, RepairSettingsAtTheirLimitsKeepTheInvariants) {
   EXPECT_LE(stats->failing_after, stats->failing_before);
 }
 #else
-// Measured after global smoothing (fan apexes held, curve spacing as a curve node's size,
-// 35cbf65): 674 -> 92 failing quads (-86.4 %; the paper: 179 -> 47, -74 %) with the count
-// objective, joint and repair moves (two distinct repair starts; one start: 98); 115 without
-// the repair moves, 182 with single-node moves only. Short of the 90 % of issue #5 (<= 67): 63
-// of the 92 are out of reach of any allowed move (see CastingRibsLargeReachable), so at most
-// 90.7 % is possible; the bound asserted is -85 %.
+// Measured after global smoothing (fan apexes held, curve spacing as a curve node's size):
+// 674 -> 90 failing quads (-86.6 %; the paper: 179 -> 47, -74 %) with the count objective,
+// joint and repair moves (two distinct repair starts; one start: 98) and one restart (without:
+// 92); 114 without the repair moves, 182 with single-node moves only. Short of the 90 % of
+// issue #5 (<= 67): 60 of the 90 are out of reach of any allowed move (see
+// CastingRibsLargeReachable), so at most 91.1 % is possible; the bound asserted is -85 %.
 TEST(LocalAfterGlobalTest, CastingRibsLarge) { RunAfterGlobal("casting_ribs_large", 0.85); }
 
-// Measured: single-node moves 182, count objective + joint + repair moves 92.
+// Measured: single-node moves 182, count objective + joint + repair moves 90.
 TEST(LocalAfterGlobalTest, JointMovesFixMoreOnCastingRibs) {
   CompareJointMoves("casting_ribs_large", true, 40);
 }
 
-// Measured: without repair moves 115, with them 92.
+// Measured: without repair moves 114, with them 90.
 TEST(LocalAfterGlobalTest, RepairMovesFixMoreOnCastingRibs) {
   CompareRepairMoves("casting_ribs_large", true, 10);
+}
+
+// The schedule's restart (LocalOptimiserSettings::restarts: back to Σ b² once the count
+// objective stalls, the repair search widened) fixes at least `min_gain` more than none.
+void CompareRestarts(const std::string& name, bool after_global, int min_gain) {
+  SHELLSMOOTH_REQUIRE_CASE(dir, name);
+  auto loaded = testing::LoadCase(dir);
+  ASSERT_TRUE(loaded.ok()) << loaded.status();
+  auto start = after_global ? GlobalSmoothed(*loaded) : absl::StatusOr<ShellMesh>(loaded->mesh);
+  ASSERT_TRUE(start.ok()) << start.status();
+  LocalOptimiserSettings with, without;
+  without.restarts = 0;
+  ShellMesh mesh_with, mesh_without;
+  auto a = RunWith(*loaded, *start, with, mesh_with);
+  auto b = RunWith(*loaded, *start, without, mesh_without);
+  ASSERT_TRUE(a.ok()) << a.status();
+  ASSERT_TRUE(b.ok()) << b.status();
+  std::printf("%s (%s): without the restart %d -> %d; with %d -> %d\n", name.c_str(),
+              after_global ? "after global" : "input mesh", b->failing_before, b->failing_after,
+              a->failing_before, a->failing_after);
+  EXPECT_LE(a->failing_after + min_gain, b->failing_after);
+}
+
+// Measured: without the restart 92, with it 90 (on three other global outputs 95 / 95 / 92 →
+// 94 / 92 / 90; see LocalOptimiserSettings::restarts).
+TEST(LocalAfterGlobalTest, RestartFixesMoreOnCastingRibs) {
+  CompareRestarts("casting_ribs_large", true, 1);
 }
 
 TEST(LocalAfterGlobalTest, SkippingUnchangedIsExactOnCastingRibs) {
@@ -270,13 +299,16 @@ TEST(LocalAfterGlobalTest, SkippingUnchangedIsExactOnCastingRibs) {
 }
 
 // The 90 % of issue #5 measured against the failures within reach of an allowed node move
-// (tests/optimise/failure_classes.h): measured 674 -> 92, of which 63 out of reach (5 with
-// every node on a B-rep vertex; 42 that no sampled joint position of their free nodes makes
-// pass, 33 of them with three vertex corners and one curve node, sampled along its whole
-// curve; 12 only by breaking their own angle constraints; 4 that can pass only by making a
-// neighbour moved by the same nodes alone fail), so 582 of the 611 reachable are fixed
-// (95.3 %), and no allowed move sequence gets below 63 failing (90.7 %) on this start, up to
-// the sampling of that check.
+// (tests/optimise/failure_classes.h, with the constraints that held on the stage's input):
+// measured 674 -> 90, of which 60 out of reach (5 with every node on a B-rep vertex; 42 that no
+// sampled joint position of their free nodes makes pass, 33 of them with three vertex corners
+// and one curve node, sampled along its whole curve; 9 only by breaking their own angle
+// constraints that held on the input; 4 that can pass only by making a neighbour moved by the
+// same nodes alone fail), so 584 of the 614 reachable are fixed (95.1 %), and no allowed move
+// sequence gets below 60 failing (91.1 %) on this start, up to the sampling of that check.
+// (With the constraints that hold on the output instead, 63 were claimed: 3 elements had met
+// an angle bound during the stage that they failed on the input, which a rule-abiding
+// optimiser may break again, so those claims did not bound what any optimiser can do.)
 TEST(LocalAfterGlobalTest, CastingRibsLargeReachable) {
   SHELLSMOOTH_REQUIRE_CASE(dir, "casting_ribs_large");
   auto loaded = testing::LoadCase(dir);
@@ -288,10 +320,13 @@ TEST(LocalAfterGlobalTest, CastingRibsLargeReachable) {
   ASSERT_TRUE(binding.ok()) << binding.status();
   auto normals = quality::ComputeReferenceNormals(mesh, loaded->geometry->brep);
   ASSERT_TRUE(normals.ok());
+  const std::vector<uint32_t> held_at_start =
+      testing::HeldConstraints(mesh, LocalSmoothOptions{}, quality::Thresholds{}, *normals);
   auto stats = RunLocalSmoothing(mesh, *binding, LocalSmoothOptions{}, quality::Thresholds{}, {},
                                  nullptr);
   ASSERT_TRUE(stats.ok()) << stats.status();
-  const testing::FailureClasses fc = testing::ClassifyFailures(mesh, *binding, *normals, false);
+  const testing::FailureClasses fc =
+      testing::ClassifyFailures(mesh, *binding, *normals, held_at_start, false);
   EXPECT_EQ(fc.failing, stats->failing_after);
   const int reachable = stats->failing_before - fc.out_of_reach;
   const int fixed = stats->failing_before - stats->failing_after;
@@ -301,7 +336,7 @@ TEST(LocalAfterGlobalTest, CastingRibsLargeReachable) {
   for (const auto& [k, v] : fc.classes) std::printf("  %s %d\n", k.c_str(), v);
   EXPECT_GE(fixed, 0.93 * reachable);
   // What the report calls locked (LockedFailures, a separate implementation sampling fewer
-  // positions) the classifier finds out of reach too. Measured: 41 locked, all among the 63.
+  // positions) the classifier finds out of reach too. Measured: 41 locked, all among the 60.
   const std::vector<int32_t> locked =
       LockedFailures(mesh, *binding, LocalSmoothOptions{}.target, *normals,
                      FailingElements(mesh, LocalSmoothOptions{}.target, *normals));

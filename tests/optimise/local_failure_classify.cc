@@ -31,12 +31,14 @@ int main(int argc, char** argv) {
     if (!binding.ok()) continue;
     auto normals = quality::ComputeReferenceNormals(mesh, loaded->geometry->brep);
     if (!normals.ok()) continue;
+    const std::vector<uint32_t> held_at_start = shellsmooth::testing::HeldConstraints(
+        mesh, LocalSmoothOptions{}, quality::Thresholds{}, *normals);
     auto stats = RunLocalSmoothing(mesh, *binding, LocalSmoothOptions{}, quality::Thresholds{},
                                    {}, nullptr);
     if (!stats.ok()) continue;
     std::printf("%s: %d -> %d\n", name.c_str(), stats->failing_before, stats->failing_after);
     const shellsmooth::testing::FailureClasses fc = shellsmooth::testing::ClassifyFailures(
-        mesh, *binding, *normals, std::getenv("CLASSIFY_VERBOSE") != nullptr);
+        mesh, *binding, *normals, held_at_start, std::getenv("CLASSIFY_VERBOSE") != nullptr);
     std::printf("%s classes:", name.c_str());
     for (const auto& [k, v] : fc.classes) std::printf(" %s=%d", k.c_str(), v);
     std::printf("\n  node dims:");
