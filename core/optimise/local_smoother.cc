@@ -16,6 +16,7 @@
 #include "core/optimise/search_polygon.h"
 #include "core/quality/metrics.h"
 #include "core/quality/reference_normals.h"
+#include "core/spatial/node_location.h"
 
 namespace shellsmooth {
 
@@ -111,6 +112,7 @@ class Smoother {
       const auto& en = mesh.element_nodes[e];
       for (int k = 0; k < Corners(en); ++k) ring_[fill[en[k]]++] = e;
     }
+    moving_.assign(nn, 0);
     prev_.assign(nn, -1);
     next_.assign(nn, -1);
     node_version_.assign(nn, 0);
@@ -135,6 +137,31 @@ class Smoother {
         next_[node] = chain.nodes[in];
       }
     }
+  }
+
+  // The nodes the candidates evaluated next move (PrepareRing / PrepareUnion): they are put
+  // on their entity, at distance 0.
+  void SetMoving(std::span<const int32_t> nodes) {
+    for (int32_t m : moving_list_) moving_[m] = 0;
+    moving_list_.assign(nodes.begin(), nodes.end());
+    for (int32_t m : moving_list_) moving_[m] = 1;
+  }
+  // Element e with corners p keeps the mesh bindable again: every corner not being moved lies
+  // within MeshBinding's default location tolerance (LocateOptions::relative_tolerance × e's
+  // shortest edge) of its entity. The global stage's Hermite lift leaves curve nodes up to half
+  // that off their polylines; a move that shortened an element edge next to such a node could
+  // make the output fail a fresh Bind (measured on casting_ribs_large: a sliver triangle's edge
+  // 0.058 → 0.0012 beside a node lifted by 0.00029).
+  bool Rebindable(int32_t e, const quality::Corners& p) const {
+    const int nc = static_cast<int>(p.size());
+    double shortest = std::numeric_limits<double>::infinity();
+    for (int k = 0; k < nc; ++k) shortest = std::min(shortest, (p[(k + 1) % nc] - p[k]).norm());
+    const double tolerance = LocateOptions{}.relative_tolerance * shortest;
+    const auto& en = mesh_.element_nodes[e];
+    for (int k = 0; k < nc; ++k) {
+      if (!moving_[en[k]] && binding_.locations()[en[k]].distance > tolerance) return false;
+    }
+    return true;
   }
 
   bool Fails(int32_t e, const std::array<Vec3, 4>& c) const {
@@ -170,6 +197,8 @@ class Smoother {
   };
 
   void PrepareRing(int32_t node) {
+    const int32_t moving[] = {node};
+    SetMoving(moving);
     ring_state_.clear();
     ring_failing_ = 0;
     for (int32_t i = ring_start_[node]; i < ring_start_[node + 1]; ++i) {
@@ -208,7 +237,7 @@ class Smoother {
       r.c[r.corner] = x;
       const quality::Corners p(r.c.data(), r.nc);
       const Vec3& n = normals_[r.e];
-      bool refused = quality::IsInverted(p, n);
+      bool refused = quality::IsInverted(p, n) || !Rebindable(r.e, p);
       for (size_t ci = 0; !refused && ci < options_.constraints.size() && ci < 32; ++ci) {
         if (!(r.held & (1u << ci))) continue;
         const MetricBound b = BoundFor(options_.constraints[ci], r.nc, thresholds_);
@@ -601,6 +630,7 @@ class Smoother {
 
   // The union of the one-rings of `nodes`, with what held before (as PrepareRing).
   void PrepareUnion(const std::vector<int32_t>& nodes) {
+    SetMoving(nodes);
     union_.clear();
     for (int32_t node : nodes) {
       for (int32_t i = ring_start_[node]; i < ring_start_[node + 1]; ++i) union_.push_back(ring_[i]);
@@ -676,7 +706,7 @@ class Smoother {
     const int nc = Corners(mesh_.element_nodes[e]);
     const quality::Corners p(c.data(), nc);
     const Vec3& n = normals_[e];
-    bool bad = quality::IsInverted(p, n);
+    bool bad = quality::IsInverted(p, n) || !Rebindable(e, p);
     for (size_t ci = 0; ci < options_.constraints.size() && ci < 32; ++ci) {
       if (!(union_held_[i] & (1u << ci))) continue;
       const MetricBound b = BoundFor(options_.constraints[ci], nc, thresholds_);
@@ -934,6 +964,7 @@ class Smoother {
   }
 
   void Touch(int32_t node) { node_version_[node] = ++version_clock_; }
+
   // The settings the joint and repair moves read have changed: earlier refusals no longer
   // predict them (skip_unchanged stays exact).
   void ForgetRefusals() { std::fill(joint_refused_at_.begin(), joint_refused_at_.end(), 0); }
@@ -1260,7 +1291,7 @@ class Smoother {
   // Union element i with corners p and reference normal n is not inverted and keeps every
   // constraint that held on it before (union_held_).
   bool KeepsHeld(size_t i, const quality::Corners& p, const Vec3& n) const {
-    if (quality::IsInverted(p, n)) return false;
+    if (quality::IsInverted(p, n) || !Rebindable(union_[i], p)) return false;
     const int nc = static_cast<int>(p.size());
     for (size_t ci = 0; ci < options_.constraints.size() && ci < 32; ++ci) {
       if (!(union_held_[i] & (1u << ci))) continue;
@@ -1295,6 +1326,8 @@ class Smoother {
   std::vector<NodeSpace> spaces_;
   std::vector<int32_t> union_;
   std::vector<uint32_t> union_held_;
+  std::vector<uint8_t> moving_;  // per node: moved by the candidates evaluated next
+  std::vector<int32_t> moving_list_;
   std::vector<int> offsets_;
   // Versions for skipping repeated refused joint moves (OptimiseJointAround).
   std::vector<uint64_t> node_version_, joint_refused_at_;

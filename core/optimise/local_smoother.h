@@ -76,40 +76,50 @@
 // What each part earns (casting_ribs_large after the default global smoothing, 674 failing;
 // tests/optimise/local_after_global_bench, thread CPU per optimisation on a 2-core machine):
 // single-node moves, Σ b² then eq. 17 (the paper's scheme) 182 (0.046 ms); + count objective
-// 170; + joint moves 115 (0.076 ms); + repair moves from one start 98 (0.106 ms); + two
-// distinct starts 92 (0.11 ms); + one restart with the wider repair search 90 (−86.6 %,
-// 0.12 ms, 1.44 s instead of 1.15 s; the default; the restart alone 91). skip_unchanged: the
-// same 90 in 1.44 s instead of 1.80 s. Input meshes: casting_ribs_large 1730 → 102,
-// linkrods_fillets 207 → 1.
+// 167; + joint moves 114 (0.076 ms); + repair moves from one start 94 (0.106 ms); + two
+// distinct starts 92 (−86.4 %, 0.13 ms, 1.58 s; the default). The restart (restarts) gains nothing
+// on this start and 4 on the local-scheme one. skip_unchanged: the same 92 in 1.58 s instead of
+// 1.93 s. Input meshes: casting_ribs_large 1730 → 102, linkrods_fillets 207 → 1.
 // Tried and not kept (fewer than 3 elements gained, or more than 1.5× the time): Halton
 // multi-starts per joint move, a neighbour node added to the element's joint set, relaxing the
 // failing elements' neighbours first, the count objective from the first iteration, 1000 /
 // 4000 / 8000 grid points, reach 2–3, more sweeps, blocker levels or nodes, a longer PRAXIS
 // polish, 20–30 iterations (all of these together reach 90 at 3.3× the time, before the
-// restart); after the restart, its Σ b² pass over the failing elements' neighbours too, or two
-// or three restarts in 16–20 iterations (90 either way); a margin term in the count
-// objective penalising passing elements within 0.02–0.1 of the threshold (96–104). A second
-// whole run with every repair setting at its extreme (20,000 grid points, reach 3, 4 levels,
-// 30 nodes, 8 starts, 10 sweeps) takes the 90 left to 88 in 19.5 s, 14× the time. An eq. 17-only
-// schedule (the paper's alternative goal, the best worst value; joint moves on the union's
-// worst value, no repair moves) leaves linkrods_fillets at 4 failing with worst taper 0.611,
-// against 0 and 0.4999 for this schedule, so it is not offered as a separate goal.
+// restart and the re-binding rule); after the restart, its Σ b² pass over the failing
+// elements' neighbours too, or two or three restarts in 16–20 iterations; putting the lifted
+// curve nodes near the failing elements back on their polylines first (94 / 94 / 94 on the
+// three starts of `restarts`, against 92 / 96 / 92); a margin term in the count objective
+// penalising passing elements within 0.02–0.1 of the threshold (96–104); constraints taken as
+// those that held at the start of the stage instead of before each move (93). A second whole
+// run with every repair setting at its extreme (20,000 grid points, reach 3, 4 levels, 30
+// nodes, 8 starts, 10 sweeps) took the 90 left before the re-binding rule to 88 in 19.5 s, 14×
+// the time. An eq. 17-only schedule (the paper's alternative goal, the best worst value; joint
+// moves on the union's worst value, no repair moves) leaves linkrods_fillets at 4 failing with
+// worst taper 0.611, against 0 and 0.4999 for this schedule, so it is not offered as a separate
+// goal.
 // What is left (classifier, tests/optimise/failure_classes.h, with the constraints that held at
-// the start of the stage): 60 of the 90 out of reach of any allowed move (5 all-vertex, 42 no
+// the start of the stage): 67 of the 92 out of reach of any allowed move (5 all-vertex, 42 no
 // sampled position of their free nodes passes, 9 only by breaking their own angle
-// constraints, 4 only by failing a neighbour moved by the same nodes alone), so ≤ 91.1 % is
-// possible on this start; 584 of the 614 reachable are fixed (95.1 %).
+// constraints, 4 only by failing a neighbour moved by the same nodes alone, 7 only by failing
+// a neighbour moved by curve nodes alone), so ≤ 90.06 % (67 left) is possible on this start,
+// only by fixing every other failure; 582 of the 607 reachable are fixed (95.9 %).
 //
 // Constraints (extreme barrier: the objective is 1e30 for a refused candidate): a candidate is
 // refused if a one-ring element becomes inverted (quality::IsInverted with its reference normal
 // from ComputeReferenceNormals, computed once), a constraint bound that held on a one-ring
 // element before the move now fails (constraints never regress), or (outside the count phase)
-// a one-ring element that passed the target now fails it. Angle constraints on triangles use the
-// triangle angle limits of `thresholds` (Thresholds::For(metric, 3)) unless that angle threshold
-// was overridden; a min_edge_length bound is an ordinary constraint. A move is accepted only if the
-// objective decreased (relative 1e-9). Hence (with LocalOptimiserSettings::keep_passing, the
-// default, and in the count phase by its refusal rule) the number of failing elements never
-// increases from one iteration to the next.
+// a one-ring element that passed the target now fails it, or a one-ring element would make the
+// mesh fail a fresh MeshBinding::Bind: a corner not being moved lies farther from its entity
+// than the default location tolerance (1 %) of the element's shortest edge (the global stage's
+// Hermite lift leaves curve nodes off their polylines by up to 0.5 % of their shortest element
+// edge at the time; a move that shortened an edge next to one made the casting_ribs_large
+// output unreadable by a second run; refusing those moves costs 90 → 92 failing there, 94 → 96
+// on the local-scheme start, and nothing on the input meshes). Angle constraints on triangles use
+// the triangle angle limits of `thresholds` (Thresholds::For(metric, 3)) unless that angle
+// threshold was overridden; a min_edge_length bound is an ordinary constraint. A move is accepted
+// only if the objective decreased (relative 1e-9). Hence (with
+// LocalOptimiserSettings::keep_passing, the default, and in the count phase by its refusal rule)
+// the number of failing elements never increases from one iteration to the next.
 //
 // Consistency: every moved node gets its new NodeLocation (curve segment / τ, or facet /
 // barycentric λ, distance 0) and mesh.xyz = the located point.
@@ -188,10 +198,11 @@ struct LocalOptimiserSettings {
   // ± restart_repair_reach × the local size: the Σ b² iterations (keep_passing) move the nodes
   // of the elements still failing without failing their neighbours, which the count phase had
   // left at the threshold, and the count phase after them fixes more. Measured,
-  // casting_ribs_large after global smoothing (default, local scheme, 6 and 8 global
-  // iterations): 0 → 92 / 95 / 95 / 92 failing, 1 → 90 / 94 / 92 / 90, time 1.15 → 1.44 s on
-  // the default start; the restart without widening 91 on it; 2 or 3 restarts (16–20
-  // iterations) 90. Input meshes: casting 105 → 102, linkrods 1 either way.
+  // casting_ribs_large after global smoothing (default global smoothing, local scheme, 6
+  // global iterations): 0 → 92 / 100 / 92 failing, 1 → 92 / 96 / 92 (1.40 → 1.58 s on the
+  // default start); the restart without widening 93 on the default start; 2 or 3 restarts
+  // (16–20 iterations) gained nothing more (measured before the re-binding rule). Input meshes:
+  // casting 1730 → 102 (105 before the restart existed), linkrods 207 → 1.
   int restarts = 1;
   int restart_repair_samples = 2000;  // repair_samples from the first restart on
   double restart_repair_reach = 3.0;  // repair_reach from the first restart on

@@ -29,20 +29,26 @@
 // passes now, and every sampled joint position that inverts none of {e} ∪ group and breaks
 // none of their held constraints leaves one of them failing the target; e.g. a quad sharing its
 // curve and face node with a quad whose other corners are two vertices: at most one of the two
-// can pass. Claims share no element, so each is one more failure that stays). fixed,
-// joint_unreachable, joint_unreachable_own_constraints and group_unreachable are counted as out
-// of reach.
+// can pass. Claims share no element, so each is one more failure that stays);
+// cluster_unreachable (replaces any reachable class that is left: see ClusterUnreachable).
+// fixed, joint_unreachable, joint_unreachable_own_constraints, group_unreachable and
+// cluster_unreachable are counted as out of reach; FailureClasses::claims lists the element set
+// of each claim, so that another search can try to refute them.
 #pragma once
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdio>
 #include <map>
+#include <random>
+#include <span>
 #include <string>
 #include <vector>
 
 #include "Eigen/Geometry"
 #include "core/optimise/local_smoother.h"
+#include "core/optimise/nlopt_minimiser.h"
 #include "core/quality/metrics.h"
 #include "tests/optimise/case_check.h"
 
@@ -59,6 +65,19 @@ struct FailureClasses {
   int failing = 0;                     // elements failing the target
   int out_of_reach = 0;                // fixed + joint_unreachable(+_own_constraints) + group
   std::vector<int32_t> out_of_reach_elements;  // their indices, ascending
+  // The element set of each claim, disjoint: every allowed state of the mesh has a failing
+  // element in each ({e} for the per-element classes, {e} ∪ group, a cluster).
+  std::vector<std::vector<int32_t>> claims;
+};
+
+struct ClassifyOptions {
+  bool verbose = false;  // a line per failing element and per cluster tried
+  // ClusterUnreachable with face nodes too (2 parameters each, sampled within ± 10 shortest
+  // edges). Off by default: such claims depend on the sampling (casting_ribs_large after global
+  // smoothing: of 10 made at the default sampling, 4 fell at 2× or 3× the samples per node),
+  // while the curve-only ones were the same at 1× and 2×.
+  bool face_node_clusters = false;
+  double cluster_sampling = 1.0;  // × the samples per node of ClusterUnreachable's search
 };
 
 struct FailureAnalyser {
@@ -98,6 +117,23 @@ struct FailureAnalyser {
     }
     return true;
   }
+  // Sum of the relative violations of e's held constraints at x (0 when they all hold).
+  double HeldViolation(int32_t e, const std::vector<Vec3>& x) const {
+    const int nc = mesh.NumCorners(e);
+    double total = 0.0;
+    for (size_t ci = 0; ci < options.constraints.size(); ++ci) {
+      if ((held[e] & (1u << ci)) == 0) continue;
+      MetricBound b = options.constraints[ci];
+      if (nc == 3 &&
+          ((b.metric == quality::Metric::kMinAngle && !thresholds.min_angle_overridden) ||
+           (b.metric == quality::Metric::kMaxAngle && !thresholds.max_angle_overridden))) {
+        b.value = thresholds.For(b.metric, 3);
+      }
+      const double v = Value(b.metric, e, x);
+      if (!b.Holds(v)) total += std::abs(v - b.value) / std::max(std::abs(b.value), 1e-12);
+    }
+    return total;
+  }
   // 0: allowed; 1: a one-ring element that passed the target fails; 2: a constraint that held
   // fails; 3: a one-ring element is inverted.
   int RingCheck(int32_t node, const std::vector<Vec3>& x) const {
@@ -119,9 +155,351 @@ struct FailureAnalyser {
 // fixed is measured from). Every allowed move sequence from there keeps those; an element may
 // end in any state of the constraints it failed there, so a claim made with them bounds what any
 // optimiser obeying the rules could reach from the start, not only from `mesh`.
+// Cluster claim for the failing element e whose free nodes are all curve nodes. A partner of e
+// is an element sharing a free node with e whose free nodes are curve nodes too. For one
+// partner, then for two, N = the free nodes of e and the partners (at most kClusterNodes) and
+// C = the elements every corner of which is in N or on a B-rep vertex, so that N's positions
+// alone decide C's elements. When C shares no element with an earlier claim and no allowed
+// position of N — each node anywhere on its curve, two nodes of one open curve in their order,
+// no element of C inverted or breaking a constraint that held on the stage's input — makes
+// every element of C pass, then one element of C fails in every allowed state: a failure that
+// stays, counted on e, and C is marked claimed. (E.g. a quad V V C C sharing a curve node with
+// a quad V V C C at taper 0.4999: neither passes without the other failing.) The positions
+// are searched (1) on samples per node, over the whole curve and densely within ± 3 shortest
+// edges of where it is, depth first, a branch cut as soon as an element it decides fails or
+// is not allowed; (2) then by COBYLA from the 16 allowed samples of a coarser grid with the
+// least total excess over the target's threshold. Only when neither finds a position where all
+// pass is the claim made: a proof up to that search (casting_ribs_large after global
+// smoothing, curve nodes only: the same 7 claims at 1× and 2× the samples; at 0.5× one more,
+// which 1× refutes).
+inline constexpr int kClusterDims = 5;  // parameters of N: 1 per curve node, 2 per face node
+
+inline bool ClusterUnreachable(const FailureAnalyser& a, int32_t e, std::vector<bool>& claimed,
+                               const ClassifyOptions& co, std::vector<int32_t>& claim) {
+  const bool verbose = co.verbose;
+  const ShellMesh& mesh = a.mesh;
+  const MeshBinding& binding = a.binding;
+  const MetricBound& target = a.options.target;
+  const PreparedGeometry& g = binding.geometry();
+  auto is_curve = [&](int32_t n) { return binding.locations()[n].dim == EntityDim::kCurve; };
+  auto free_of = [&](int32_t f) {
+    std::vector<int32_t> out;
+    for (int k = 0; k < mesh.NumCorners(f); ++k) {
+      const int32_t n = mesh.element_nodes[f][k];
+      if (binding.locations()[n].dim != EntityDim::kVertex) out.push_back(n);
+    }
+    return out;
+  };
+  // Excess of f over the target's threshold (0 when it passes or the target does not apply).
+  auto excess = [&](int32_t f, const std::vector<Vec3>& z) {
+    if (mesh.NumCorners(f) == 3 && !quality::AppliesToTriangles(target.metric)) return 0.0;
+    const double v = a.Value(target.metric, f, z);
+    if (target.Holds(v)) return 0.0;
+    return std::max(std::abs(v - target.value), 1e-12);
+  };
+  const std::vector<int32_t> fe = free_of(e);
+  if (fe.empty()) return false;
+  auto searchable = [&](int32_t f) {
+    for (int32_t n : free_of(f)) {
+      if (!co.face_node_clusters && !is_curve(n)) return false;
+    }
+    return true;
+  };
+  if (!searchable(e)) return false;
+  std::vector<int32_t> partners;
+  for (int32_t n : fe) {
+    for (int32_t r : a.ring[n]) {
+      if (r != e && searchable(r)) partners.push_back(r);
+    }
+  }
+  std::sort(partners.begin(), partners.end());
+  partners.erase(std::unique(partners.begin(), partners.end()), partners.end());
+  std::vector<Vec3> x = mesh.xyz;
+  auto allowed = [&](int32_t f) { return !a.Inverted(f, x) && a.OwnConstraintsHold(f, x); };
+  // Whether every element of the cluster of `nodes` can pass (see above); false with the
+  // cluster in `cluster` when no searched position makes them all pass.
+  auto all_can_pass = [&](const std::vector<int32_t>& nodes, std::vector<int32_t>& cluster) {
+    cluster.clear();
+    for (int32_t n : nodes) {
+      for (int32_t f : a.ring[n]) {
+        bool inside = true;
+        for (int k = 0; k < mesh.NumCorners(f) && inside; ++k) {
+          const int32_t m = mesh.element_nodes[f][k];
+          inside = binding.locations()[m].dim == EntityDim::kVertex ||
+                   std::find(nodes.begin(), nodes.end(), m) != nodes.end();
+        }
+        if (inside) cluster.push_back(f);
+      }
+    }
+    std::sort(cluster.begin(), cluster.end());
+    cluster.erase(std::unique(cluster.begin(), cluster.end()), cluster.end());
+    for (int32_t f : cluster) {
+      if (claimed[f]) return true;  // not disjoint from an earlier claim: no claim
+    }
+    for (int32_t n : nodes) {  // an entity without a locator cannot be searched: no claim
+      const NodeLocation& l = binding.locations()[n];
+      if (l.dim == EntityDim::kCurve ? g.index.curve(l.entity) == nullptr
+                                     : g.index.face(l.entity) == nullptr) {
+        return true;
+      }
+    }
+    // Per node: its parameters (curve node: arc length; face node: (u, v) in its tangent plane
+    // at the node, put back on the face) and samples of them.
+    struct NodeSamples {
+      const CurveLocator* curve = nullptr;
+      const FaceLocator* face = nullptr;
+      int32_t facet = -1;
+      Vec3 x0, e1, e2;      // face node: where it is and its tangent axes
+      int32_t order_curve;  // the open curve whose order a curve node keeps, else -1
+      double s0 = 0.0;      // curve node: arc position now
+      double reach = 0.0;   // face node: the largest |u|, |v| sampled
+      std::vector<std::array<double, 2>> param;
+      std::vector<Vec3> point;
+      int dims() const { return curve != nullptr ? 1 : 2; }
+      Vec3 Place(const double* q) const {
+        if (curve != nullptr) return curve->AtArcLength(q[0]).point;
+        return face->Closest(x0 + q[0] * e1 + q[1] * e2, facet).point;
+      }
+    };
+    // `per_scale` samples per scale for a curve node, `side` × `side` for a face node.
+    auto samples = [&](int per_scale, int side) {
+      std::vector<NodeSamples> ns;
+      for (int32_t n : nodes) {
+        const NodeLocation& l = binding.locations()[n];
+        NodeSamples q;
+        q.order_curve = -1;
+        double h = 1e300;
+        Vec3 normal = Vec3::Zero();
+        for (int32_t f : a.ring[n]) {
+          const int nc = mesh.NumCorners(f);
+          normal += a.normals[f];
+          for (int k = 0; k < nc; ++k) {
+            h = std::min(h, (mesh.xyz[mesh.element_nodes[f][k]] -
+                             mesh.xyz[mesh.element_nodes[f][(k + 1) % nc]])
+                                .norm());
+          }
+        }
+        if (l.dim == EntityDim::kCurve) {
+          const CurveLocator* cl = g.index.curve(l.entity);
+          if (cl == nullptr) continue;  // excluded above
+          q.curve = cl;
+          q.order_curve = cl->closed() ? -1 : l.entity;
+          q.s0 = cl->ArcLength(l.segment, l.tau);
+          for (int i = 0; i < per_scale; ++i)
+            q.param.push_back({cl->Length() * (i + 0.5) / per_scale, 0.0});
+          for (int i = 0; i < per_scale; ++i) {
+            const double si = q.s0 + 3.0 * h * (2.0 * i / (per_scale - 1) - 1.0);
+            if (si > 0.0 && si < cl->Length()) q.param.push_back({si, 0.0});
+          }
+        } else {
+          q.face = g.index.face(l.entity);
+          q.facet = l.facet;
+          q.x0 = mesh.xyz[n];
+          const Vec3 nrm = normal.normalized();
+          q.e1 = nrm.unitOrthogonal();
+          q.e2 = nrm.cross(q.e1);
+          q.reach = kFaceReach[1] * h;
+          for (const double r : kFaceReach) {
+            for (int i = 0; i < side; ++i) {
+              for (int j = 0; j < side; ++j) {
+                q.param.push_back(
+                    {r * h * (2.0 * i / (side - 1) - 1.0), r * h * (2.0 * j / (side - 1) - 1.0)});
+              }
+            }
+          }
+        }
+        for (const auto& pr : q.param) q.point.push_back(q.Place(pr.data()));
+        ns.push_back(std::move(q));
+      }
+      return ns;
+    };
+    // Curve node k keeps its order with the nodes before it (parameters s, one per node).
+    auto ordered = [&](const std::vector<NodeSamples>& ns, const std::vector<double>& s, size_t k) {
+      for (size_t p = 0; p < k; ++p) {
+        if (ns[k].order_curve >= 0 && ns[p].order_curve == ns[k].order_curve &&
+            (s[p] - s[k]) * (ns[p].s0 - ns[k].s0) <= 0.0) {
+          return false;
+        }
+      }
+      return true;
+    };
+    int dims = 0;
+    for (int32_t n : nodes) dims += is_curve(n) ? 1 : 2;
+    // The elements of the cluster decided once nodes 0..k are placed (and not before).
+    std::vector<std::vector<int32_t>> decided(nodes.size());
+    for (int32_t f : cluster) {
+      size_t last = 0;
+      for (int c = 0; c < mesh.NumCorners(f); ++c) {
+        const auto it = std::find(nodes.begin(), nodes.end(), mesh.element_nodes[f][c]);
+        if (it != nodes.end()) last = std::max(last, static_cast<size_t>(it - nodes.begin()));
+      }
+      decided[last].push_back(f);
+    }
+    bool pass = false;
+    {  // (1) depth first over the samples
+      const double xs = co.cluster_sampling;
+      const std::vector<NodeSamples> ns = dims <= 2   ? samples(1000 * xs, 41 * xs)
+                                          : dims <= 4 ? samples(120 * xs, 15 * xs)
+                                                      : samples(60 * xs, 11 * xs);
+      std::vector<double> s(nodes.size());
+      auto search = [&](auto&& self, size_t k) -> bool {
+        bool found = false;
+        for (size_t i = 0; i < ns[k].param.size() && !found; ++i) {
+          s[k] = ns[k].param[i][0];
+          if (!ordered(ns, s, k)) continue;
+          x[nodes[k]] = ns[k].point[i];
+          bool ok = true;
+          for (int32_t f : decided[k]) ok = ok && allowed(f) && excess(f, x) == 0.0;
+          found = ok && (k + 1 == nodes.size() || self(self, k + 1));
+        }
+        x[nodes[k]] = mesh.xyz[nodes[k]];
+        return found;
+      };
+      pass = search(search, 0);
+    }
+    if (!pass) {  // (2) COBYLA from the best samples of a coarser grid
+      const std::vector<NodeSamples> ns = dims <= 2   ? samples(300, 15)
+                                          : dims == 3 ? samples(40, 7)
+                                          : dims == 4 ? samples(15, 5)
+                                                      : samples(7, 3);
+      std::vector<double> first(nodes.size());  // first parameter of each node
+      // Total excess of the cluster at parameters q (concatenated), or -1 when not allowed.
+      auto evaluate = [&](std::span<const double> q, const std::vector<size_t>* at) {
+        double total = 0.0;
+        for (size_t k = 0, o = 0; k < nodes.size(); o += ns[k].dims(), ++k) {
+          first[k] = q[o];
+          if (!ordered(ns, first, k)) total = -1.0;
+          x[nodes[k]] = at != nullptr ? ns[k].point[(*at)[k]] : ns[k].Place(q.data() + o);
+        }
+        for (size_t i = 0; i < cluster.size() && total >= 0.0; ++i) {
+          total = allowed(cluster[i]) ? total + excess(cluster[i], x) : -1.0;
+        }
+        for (int32_t n : nodes) x[n] = mesh.xyz[n];
+        return total;
+      };
+      std::vector<size_t> idx(nodes.size(), 0);
+      std::vector<double> q(dims);
+      std::vector<std::pair<double, std::vector<double>>> best;  // the 16 lowest, ascending
+      while (true) {
+        for (size_t k = 0, o = 0; k < nodes.size(); o += ns[k].dims(), ++k) {
+          for (int d = 0; d < ns[k].dims(); ++d) q[o + d] = ns[k].param[idx[k]][d];
+        }
+        const double t = evaluate(q, &idx);
+        if (t >= 0.0 && (best.size() < 16 || t < best.back().first)) {
+          if (best.size() == 16) best.pop_back();
+          best.insert(std::upper_bound(best.begin(), best.end(), t,
+                                       [](double v, const auto& b) { return v < b.first; }),
+                      {t, q});
+        }
+        size_t k = 0;
+        while (k < nodes.size() && ++idx[k] == ns[k].param.size()) idx[k++] = 0;
+        if (k == nodes.size()) break;
+      }
+      std::vector<double> lo(dims), hi(dims);
+      for (size_t k = 0, o = 0; k < nodes.size(); o += ns[k].dims(), ++k) {
+        if (ns[k].curve != nullptr) {
+          lo[o] = 0.0;
+          hi[o] = ns[k].curve->Length();
+        } else {
+          lo[o] = lo[o + 1] = -ns[k].reach;
+          hi[o] = hi[o + 1] = ns[k].reach;
+        }
+      }
+      pass = best.empty();  // nothing allowed was sampled: no claim
+      for (size_t b = 0; b < best.size() && !pass; ++b) {
+        optimise::NloptOptions no;
+        no.max_evaluations = 400;
+        no.xtol_abs = 1e-9;
+        no.ftol_rel = 0.0;
+        auto f = [&](std::span<const double> y) {
+          const double v = evaluate(y, nullptr);
+          return v < 0.0 ? 1e30 : v;
+        };
+        auto res =
+            optimise::MinimiseNlopt(optimise::NloptMethod::kCobyla, f, best[b].second, lo, hi, no);
+        pass = res.ok() && res->fx == 0.0;
+      }
+      // (3) COBYLA on a soft form from random starts (over the whole box, and near where the
+      // nodes are): the excess plus, per element not allowed, 1 + the relative violation of
+      // its held constraints, so that the search may cross positions that are not allowed.
+      auto soft = [&](std::span<const double> y) {
+        double total = 0.0;
+        for (size_t k = 0, o = 0; k < nodes.size(); o += ns[k].dims(), ++k) {
+          first[k] = y[o];
+          if (!ordered(ns, first, k)) total += 1.0;
+          x[nodes[k]] = ns[k].Place(y.data() + o);
+        }
+        for (int32_t f : cluster) {
+          total += excess(f, x);
+          if (!allowed(f)) total += 1.0 + a.HeldViolation(f, x);
+        }
+        for (int32_t n : nodes) x[n] = mesh.xyz[n];
+        return total;
+      };
+      std::mt19937 rng(static_cast<unsigned>(e));
+      std::uniform_real_distribution<double> unit(0.0, 1.0);
+      for (int start = 0; start < 64 && !pass; ++start) {
+        std::vector<double> y(dims);
+        for (size_t k = 0, o = 0; k < nodes.size(); o += ns[k].dims(), ++k) {
+          for (int d = 0; d < ns[k].dims(); ++d) {
+            double l = lo[o + d], u = hi[o + d];
+            if (start % 2 == 1) {  // near where the node is
+              const double c = ns[k].curve != nullptr ? ns[k].s0 : 0.0;
+              const double w = 0.2 * (u - l);
+              l = std::max(l, c - w);
+              u = std::min(u, c + w);
+            }
+            y[o + d] = l + (u - l) * unit(rng);
+          }
+        }
+        optimise::NloptOptions no;
+        no.max_evaluations = 300;
+        no.xtol_abs = 1e-9;
+        no.ftol_rel = 0.0;
+        auto res = optimise::MinimiseNlopt(optimise::NloptMethod::kCobyla, soft, y, lo, hi, no);
+        pass = res.ok() && evaluate(res->x, nullptr) == 0.0;
+      }
+    }
+    return pass;
+  };
+  std::vector<int32_t> cluster;
+  auto try_nodes = [&](std::vector<int32_t> nodes, int32_t r1, int32_t r2) {
+    for (int32_t r : {r1, r2}) {
+      if (r < 0) continue;
+      for (int32_t n : free_of(r)) {
+        if (std::find(nodes.begin(), nodes.end(), n) == nodes.end()) nodes.push_back(n);
+      }
+    }
+    int dims = 0;
+    for (int32_t n : nodes) dims += is_curve(n) ? 1 : 2;
+    if (dims > kClusterDims) return false;
+    const bool pass = all_can_pass(nodes, cluster);
+    if (verbose) {
+      std::printf("    cluster of e%d with e%d%s: %zu nodes, %zu elements, %s\n", e, r1,
+                  r2 >= 0 ? (" and e" + std::to_string(r2)).c_str() : "", nodes.size(),
+                  cluster.size(), pass ? "all can pass" : "one always fails");
+    }
+    if (pass) return false;
+    for (int32_t f : cluster) claimed[f] = true;
+    claim = cluster;
+    return true;
+  };
+  for (int32_t r : partners) {
+    if (try_nodes(fe, r, -1)) return true;
+  }
+  for (size_t i = 0; i < partners.size(); ++i) {
+    for (size_t j = i + 1; j < partners.size(); ++j) {
+      if (try_nodes(fe, partners[i], partners[j])) return true;
+    }
+  }
+  return false;
+}
+
 inline FailureClasses ClassifyFailures(const ShellMesh& mesh, const MeshBinding& binding,
                                        const std::vector<Vec3>& normals,
-                                       std::vector<uint32_t> held_at_start, bool verbose) {
+                                       std::vector<uint32_t> held_at_start,
+                                       const ClassifyOptions& co = {}) {
+  const bool verbose = co.verbose;
   const LocalSmoothOptions options;
   const quality::Thresholds thresholds;
   FailureAnalyser a{mesh, binding, options, thresholds, normals, {}, {}, {}};
@@ -165,7 +543,8 @@ inline FailureClasses ClassifyFailures(const ShellMesh& mesh, const MeshBinding&
     return std::pair<Vec3, Vec3>{e1, nrm.cross(e1)};
   };
   FailureClasses out;
-  std::vector<bool> claimed(mesh.NumElements(), false);  // in a group_unreachable claim
+  std::vector<bool> claimed(mesh.NumElements(), false);  // in the element set of a claim
+  std::map<int32_t, std::string> class_of;               // failing element -> its class
   std::map<std::string, int>& classes = out.classes;
   std::map<std::string, int>& dims = out.dims;
   for (int32_t e = 0; e < mesh.NumElements(); ++e) {
@@ -387,13 +766,22 @@ inline FailureClasses ClassifyFailures(const ShellMesh& mesh, const MeshBinding&
         cls = "group_unreachable";
         claimed[e] = true;
         for (int32_t r : group) claimed[r] = true;
+        std::vector<int32_t> claim = group;
+        claim.push_back(e);
+        std::sort(claim.begin(), claim.end());
+        out.claims.push_back(std::move(claim));
       }
     }
     classes[cls]++;
+    class_of[e] = cls;
     if (cls == "fixed" || cls == "joint_unreachable" ||
         cls == "joint_unreachable_own_constraints" || cls == "group_unreachable") {
       ++out.out_of_reach;
       out.out_of_reach_elements.push_back(e);
+      if (cls != "group_unreachable") {
+        claimed[e] = true;
+        out.claims.push_back({e});
+      }
     }
     ++out.failing;
     if (verbose) {
@@ -406,6 +794,19 @@ inline FailureClasses ClassifyFailures(const ShellMesh& mesh, const MeshBinding&
           best_group_failing < (1 << 30) ? best_group_failing : -1, cls.c_str());
     }
   }
+  // Cluster claims (see ClusterUnreachable) for the elements still counted as reachable.
+  for (auto& [e, cls] : class_of) {
+    if (claimed[e]) continue;
+    std::vector<int32_t> claim;
+    if (!ClusterUnreachable(a, e, claimed, co, claim)) continue;
+    out.claims.push_back(std::move(claim));
+    classes[cls]--;
+    if (classes[cls] == 0) classes.erase(cls);
+    classes["cluster_unreachable"]++;
+    ++out.out_of_reach;
+    out.out_of_reach_elements.push_back(e);
+  }
+  std::sort(out.out_of_reach_elements.begin(), out.out_of_reach_elements.end());
   return out;
 }
 

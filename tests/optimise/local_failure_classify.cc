@@ -1,6 +1,8 @@
 // Diagnostic tool (not a ctest): global smoothing then RunLocalSmoothing (default settings) on
 // the shared cases, then the classification of tests/optimise/failure_classes.h of every element
-// still failing. Usage: [CLASSIFY_VERBOSE=1] local_failure_classify [case ...]
+// still failing. Usage: [CLASSIFY_VERBOSE=1] [CLASSIFY_CLUSTER_SAMPLING=x (× the cluster search's
+// samples per node)] [CLASSIFY_FACE_NODE_CLUSTERS=1 (clusters with face nodes too)]
+// local_failure_classify [case ...]
 #include <algorithm>
 #include <cstdio>
 #include <cstdlib>
@@ -31,14 +33,19 @@ int main(int argc, char** argv) {
     if (!binding.ok()) continue;
     auto normals = quality::ComputeReferenceNormals(mesh, loaded->geometry->brep);
     if (!normals.ok()) continue;
+    shellsmooth::testing::ClassifyOptions co;
+    co.verbose = std::getenv("CLASSIFY_VERBOSE") != nullptr;
+    if (const char* v = std::getenv("CLASSIFY_CLUSTER_SAMPLING"))
+      co.cluster_sampling = std::atof(v);
+    co.face_node_clusters = std::getenv("CLASSIFY_FACE_NODE_CLUSTERS") != nullptr;
     const std::vector<uint32_t> held_at_start = shellsmooth::testing::HeldConstraints(
         mesh, LocalSmoothOptions{}, quality::Thresholds{}, *normals);
     auto stats = RunLocalSmoothing(mesh, *binding, LocalSmoothOptions{}, quality::Thresholds{},
                                    {}, nullptr);
     if (!stats.ok()) continue;
     std::printf("%s: %d -> %d\n", name.c_str(), stats->failing_before, stats->failing_after);
-    const shellsmooth::testing::FailureClasses fc = shellsmooth::testing::ClassifyFailures(
-        mesh, *binding, *normals, held_at_start, std::getenv("CLASSIFY_VERBOSE") != nullptr);
+    const shellsmooth::testing::FailureClasses fc =
+        shellsmooth::testing::ClassifyFailures(mesh, *binding, *normals, held_at_start, co);
     std::printf("%s classes:", name.c_str());
     for (const auto& [k, v] : fc.classes) std::printf(" %s=%d", k.c_str(), v);
     std::printf("\n  node dims:");
