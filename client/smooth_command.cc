@@ -392,8 +392,8 @@ void AddSmoothCommand(CLI::App& app, int* exit_code) {
                   "Global: edge nodes whose angle prev-node-next is below this stay fixed "
                   "(degrees, default 80)");
   cmd->add_option("--min-edge-ratio", o->min_edge_ratio,
-                  "Global: no element's shortest edge below this fraction of its input length "
-                  "(default 0.1, 0 = off; e.g. 0.3 for explicit crash time steps)");
+                  "Global and local: no element's shortest edge below this fraction of its input "
+                  "length (default 0.1, 0 = off; e.g. 0.3 for explicit crash time steps)");
   cmd->add_option("--max-face-valence", o->max_face_valence,
                   "Global: face nodes with more elements than this (fan apexes) stay put "
                   "(default 12, 0 = no limit)");

@@ -113,6 +113,17 @@ class Smoother {
       for (int k = 0; k < Corners(en); ++k) ring_[fill[en[k]]++] = e;
     }
     moving_.assign(nn, 0);
+    if (options.min_edge_ratio > 0.0) {
+      edge_floor_.resize(mesh.NumElements());
+      for (int32_t e = 0; e < mesh.NumElements(); ++e) {
+        const std::array<Vec3, 4> c = CornersOf(e);
+        const double now = ShortestEdge(quality::Corners(c.data(), Corners(mesh.element_nodes[e])));
+        const double reference =
+            options.reference_min_edge.empty() ? now : options.reference_min_edge[e];
+        // An element already below the floor may not get shorter than it is.
+        edge_floor_[e] = std::min(options.min_edge_ratio * reference, now);
+      }
+    }
     prev_.assign(nn, -1);
     next_.assign(nn, -1);
     node_version_.assign(nn, 0);
@@ -154,14 +165,24 @@ class Smoother {
   // 0.058 → 0.0012 beside a node lifted by 0.00029).
   bool Rebindable(int32_t e, const quality::Corners& p) const {
     const int nc = static_cast<int>(p.size());
-    double shortest = std::numeric_limits<double>::infinity();
-    for (int k = 0; k < nc; ++k) shortest = std::min(shortest, (p[(k + 1) % nc] - p[k]).norm());
-    const double tolerance = LocateOptions{}.relative_tolerance * shortest;
+    const double tolerance = LocateOptions{}.relative_tolerance * ShortestEdge(p);
     const auto& en = mesh_.element_nodes[e];
     for (int k = 0; k < nc; ++k) {
       if (!moving_[en[k]] && binding_.locations()[en[k]].distance > tolerance) return false;
     }
     return true;
+  }
+
+  // Element e with corners p keeps its shortest edge ≥ edge_floor_[e]
+  // (LocalSmoothOptions::min_edge_ratio).
+  bool KeepsEdge(int32_t e, const quality::Corners& p) const {
+    return edge_floor_.empty() || ShortestEdge(p) >= edge_floor_[e];
+  }
+  static double ShortestEdge(const quality::Corners& p) {
+    const int nc = static_cast<int>(p.size());
+    double shortest = std::numeric_limits<double>::infinity();
+    for (int k = 0; k < nc; ++k) shortest = std::min(shortest, (p[(k + 1) % nc] - p[k]).norm());
+    return shortest;
   }
 
   bool Fails(int32_t e, const std::array<Vec3, 4>& c) const {
@@ -237,7 +258,7 @@ class Smoother {
       r.c[r.corner] = x;
       const quality::Corners p(r.c.data(), r.nc);
       const Vec3& n = normals_[r.e];
-      bool refused = quality::IsInverted(p, n) || !Rebindable(r.e, p);
+      bool refused = quality::IsInverted(p, n) || !Rebindable(r.e, p) || !KeepsEdge(r.e, p);
       for (size_t ci = 0; !refused && ci < options_.constraints.size() && ci < 32; ++ci) {
         if (!(r.held & (1u << ci))) continue;
         const MetricBound b = BoundFor(options_.constraints[ci], r.nc, thresholds_);
@@ -706,7 +727,7 @@ class Smoother {
     const int nc = Corners(mesh_.element_nodes[e]);
     const quality::Corners p(c.data(), nc);
     const Vec3& n = normals_[e];
-    bool bad = quality::IsInverted(p, n) || !Rebindable(e, p);
+    bool bad = quality::IsInverted(p, n) || !Rebindable(e, p) || !KeepsEdge(e, p);
     for (size_t ci = 0; ci < options_.constraints.size() && ci < 32; ++ci) {
       if (!(union_held_[i] & (1u << ci))) continue;
       const MetricBound b = BoundFor(options_.constraints[ci], nc, thresholds_);
@@ -1291,7 +1312,9 @@ class Smoother {
   // Union element i with corners p and reference normal n is not inverted and keeps every
   // constraint that held on it before (union_held_).
   bool KeepsHeld(size_t i, const quality::Corners& p, const Vec3& n) const {
-    if (quality::IsInverted(p, n) || !Rebindable(union_[i], p)) return false;
+    if (quality::IsInverted(p, n) || !Rebindable(union_[i], p) || !KeepsEdge(union_[i], p)) {
+      return false;
+    }
     const int nc = static_cast<int>(p.size());
     for (size_t ci = 0; ci < options_.constraints.size() && ci < 32; ++ci) {
       if (!(union_held_[i] & (1u << ci))) continue;
@@ -1327,6 +1350,7 @@ class Smoother {
   std::vector<int32_t> union_;
   std::vector<uint32_t> union_held_;
   std::vector<uint8_t> moving_;  // per node: moved by the candidates evaluated next
+  std::vector<double> edge_floor_;  // per element: the shortest edge it may have (empty: none)
   std::vector<int32_t> moving_list_;
   std::vector<int> offsets_;
   // Versions for skipping repeated refused joint moves (OptimiseJointAround).
@@ -1413,6 +1437,16 @@ absl::StatusOr<LocalSmoothStats> RunLocalSmoothing(ShellMesh& mesh, MeshBinding&
     return absl::InvalidArgumentError(absl::StrCat(
         "RunLocalSmoothing: the binding has ", binding.locations().size(),
         " node locations but the mesh has ", mesh.xyz.size(), " nodes"));
+  }
+  if (!(options.min_edge_ratio >= 0.0 && options.min_edge_ratio < 1.0)) {
+    return absl::InvalidArgumentError(absl::StrCat(
+        "RunLocalSmoothing: min_edge_ratio must be in [0, 1), got ", options.min_edge_ratio));
+  }
+  if (!options.reference_min_edge.empty() &&
+      options.reference_min_edge.size() != static_cast<size_t>(mesh.NumElements())) {
+    return absl::InvalidArgumentError(absl::StrCat(
+        "RunLocalSmoothing: reference_min_edge has ", options.reference_min_edge.size(),
+        " values but the mesh has ", mesh.NumElements(), " elements"));
   }
   if (options.constraints.size() > 32) {
     return absl::InvalidArgumentError(absl::StrCat(

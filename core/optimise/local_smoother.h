@@ -75,11 +75,13 @@
 //
 // What each part earns (casting_ribs_large after the default global smoothing, 674 failing;
 // tests/optimise/local_after_global_bench, thread CPU per optimisation on a 2-core machine):
-// single-node moves, Σ b² then eq. 17 (the paper's scheme) 182 (0.046 ms); + count objective
-// 167; + joint moves 114 (0.076 ms); + repair moves from one start 94 (0.106 ms); + two
-// distinct starts 92 (−86.4 %, 0.13 ms, 1.58 s; the default). The restart (restarts) gains nothing
-// on this start and 4 on the local-scheme one. skip_unchanged: the same 92 in 1.58 s instead of
-// 1.93 s. Input meshes: casting_ribs_large 1730 → 102, linkrods_fillets 207 → 1.
+// single-node moves, Σ b² then eq. 17 (the paper's scheme) 182 (0.048 ms); + count objective
+// 168; + joint moves 117 (0.080 ms); + repair moves from one start 96 (0.122 ms); + two
+// distinct starts and the restart 97 (−85.6 %, 0.131 ms, 1.67 s; the default; without the
+// restart 98, and 99 → 96 on the local-scheme start). skip_unchanged: the same 97 in 1.67 s
+// instead of 2.08 s. The two rules that keep the output usable cost: re-binding 90 → 92,
+// the shortest-edge floor (LocalSmoothOptions::min_edge_ratio) 92 → 97. Input meshes:
+// casting_ribs_large 1730 → 104, linkrods_fillets 207 → 1.
 // Tried and not kept (fewer than 3 elements gained, or more than 1.5× the time): Halton
 // multi-starts per joint move, a neighbour node added to the element's joint set, relaxing the
 // failing elements' neighbours first, the count objective from the first iteration, 1000 /
@@ -98,11 +100,11 @@
 // worst taper 0.611, against 0 and 0.4999 for this schedule, so it is not offered as a separate
 // goal.
 // What is left (classifier, tests/optimise/failure_classes.h, with the constraints that held at
-// the start of the stage): 67 of the 92 out of reach of any allowed move (5 all-vertex, 42 no
-// sampled position of their free nodes passes, 9 only by breaking their own angle
-// constraints, 4 only by failing a neighbour moved by the same nodes alone, 7 only by failing
-// a neighbour moved by curve nodes alone), so ≤ 90.06 % (67 left) is possible on this start,
-// only by fixing every other failure; 582 of the 607 reachable are fixed (95.9 %).
+// the start of the stage): 60 of the 97 out of reach of any allowed move (5 all-vertex, 36 no
+// searched position of their free nodes passes, 8 only by breaking their own angle
+// constraints, 3 only by failing a neighbour moved by the same nodes alone, 8 only by failing
+// a neighbour that curve nodes alone move), so ≤ 91.1 % is possible on this start; 577 of
+// the 614 reachable are fixed (94.0 %).
 //
 // Constraints (extreme barrier: the objective is 1e30 for a refused candidate): a candidate is
 // refused if a one-ring element becomes inverted (quality::IsInverted with its reference normal
@@ -199,10 +201,9 @@ struct LocalOptimiserSettings {
   // of the elements still failing without failing their neighbours, which the count phase had
   // left at the threshold, and the count phase after them fixes more. Measured,
   // casting_ribs_large after global smoothing (default global smoothing, local scheme, 6
-  // global iterations): 0 → 92 / 100 / 92 failing, 1 → 92 / 96 / 92 (1.40 → 1.58 s on the
-  // default start); the restart without widening 93 on the default start; 2 or 3 restarts
-  // (16–20 iterations) gained nothing more (measured before the re-binding rule). Input meshes:
-  // casting 1730 → 102 (105 before the restart existed), linkrods 207 → 1.
+  // global iterations): 0 → 98 / 99 / 97 failing, 1 → 97 / 96 / 98 (before the re-binding
+  // rule and the shortest-edge floor: 92 / 95 / 95 → 90 / 94 / 92); 2 or 3 restarts (16–20
+  // iterations) gained nothing more. Input meshes: casting 1730 → 104, linkrods 207 → 1.
   int restarts = 1;
   int restart_repair_samples = 2000;  // repair_samples from the first restart on
   double restart_repair_reach = 3.0;  // repair_reach from the first restart on

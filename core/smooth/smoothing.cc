@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <limits>
 #include <utility>
 
 #include "absl/strings/str_cat.h"
@@ -89,8 +90,23 @@ absl::StatusOr<SmoothResult> SmoothMesh(const ShellMesh& mesh,
       *binding = std::move(*rebound);
     }
     const auto t_local = Clock::now();
-    auto local = RunLocalSmoothing(work, *binding, options.local, options.thresholds, progress,
-                                   cancel);
+    // The shortest-edge floor refers to the input mesh, so that both stages together keep it.
+    LocalSmoothOptions local_options = options.local;
+    if (local_options.min_edge_ratio > 0.0 && local_options.reference_min_edge.empty()) {
+      local_options.reference_min_edge.resize(mesh.NumElements());
+      for (int32_t e = 0; e < mesh.NumElements(); ++e) {
+        double shortest = std::numeric_limits<double>::infinity();
+        const int nc = mesh.NumCorners(e);
+        for (int k = 0; k < nc; ++k) {
+          shortest = std::min(shortest, (mesh.xyz[mesh.element_nodes[e][(k + 1) % nc]] -
+                                         mesh.xyz[mesh.element_nodes[e][k]])
+                                            .norm());
+        }
+        local_options.reference_min_edge[e] = shortest;
+      }
+    }
+    auto local =
+        RunLocalSmoothing(work, *binding, local_options, options.thresholds, progress, cancel);
     if (!local.ok()) return local.status();
     result.local_stop_reason = local->stop_reason;
     result.timings.t_local = Since(t_local);

@@ -103,11 +103,21 @@ struct GlobalSmoothOptions {
 
 struct LocalSmoothOptions {
   MetricBound target{quality::Metric::kTaper, MetricBound::Comparison::kLess, 0.5};
-  // Default constraints of the paper's Table 3: min angle, max angle, min edge length.
+  // Default constraints of the paper's Table 3: min and max angle (its min edge length has no
+  // scale-free default; see min_edge_ratio).
   std::vector<MetricBound> constraints = {
       {quality::Metric::kMinAngle, MetricBound::Comparison::kGreater, 30.0},
       {quality::Metric::kMaxAngle, MetricBound::Comparison::kLess, 150.0}};
   int max_iterations = 12;  // n_max of Algorithm 2
+  // Refuse moves that make an element's shortest edge shorter than this fraction of its
+  // reference shortest edge (0 = off), as GlobalSmoothOptions::min_edge_ratio does in the
+  // global stage; the reference is reference_min_edge[e] when given (SmoothMesh: the input
+  // mesh's, so that both stages together keep the ratio), else the stage's input. Without it
+  // the local stage shortened 154 element edges of casting_ribs_large (after global smoothing)
+  // to below half, one to 0.0002 of its length, mostly slivers that already failed an angle
+  // constraint (so no held constraint stopped them); with it 674 → 97 failing instead of 92.
+  double min_edge_ratio = 0.1;
+  std::vector<double> reference_min_edge;  // per element (model units), or empty
 };
 
 struct SmoothOptions {

@@ -116,6 +116,7 @@ absl::StatusOr<SmoothOptions> FromProto(const v1::SmoothOptions& in) {
           absl::StrCat("options.min_edge_ratio must be in [0, 1), got ", in.min_edge_ratio()));
     }
     out.global.min_edge_ratio = in.min_edge_ratio();
+    out.local.min_edge_ratio = in.min_edge_ratio();
   }
   if (in.has_max_face_node_valence()) {
     if (in.max_face_node_valence() < 0) {

@@ -54,9 +54,10 @@
 
 namespace shellsmooth::testing {
 
-// Face-node sampling radii, in units of the element's shortest edge: a fine grid near the node
-// and a coarse one far out (±10 instead of ±1.5 alone moves 3 of casting_ribs_large's 62 "out
-// of reach" after global smoothing into reach).
+// Face-node sampling radii of the first-pass grids, in units of the element's shortest edge: a
+// fine grid near the node and a coarse one far out. That reach is too short next to a tiny
+// edge, so every claim must also survive AllCanPass, whose face samples reach ± 10 × the mean
+// edge of the node's elements.
 inline constexpr double kFaceReach[] = {1.5, 10.0};
 
 struct FailureClasses {
@@ -78,6 +79,7 @@ struct ClassifyOptions {
   // while the curve-only ones were the same at 1× and 2×.
   bool face_node_clusters = false;
   double cluster_sampling = 1.0;  // × the samples per node of ClusterUnreachable's search
+  std::vector<int32_t> cluster_only;  // non-empty: cluster claims for these elements only
 };
 
 struct FailureAnalyser {
@@ -155,6 +157,271 @@ struct FailureAnalyser {
 // fixed is measured from). Every allowed move sequence from there keeps those; an element may
 // end in any state of the constraints it failed there, so a claim made with them bounds what any
 // optimiser obeying the rules could reach from the start, not only from `mesh`.
+inline constexpr int kClusterDims = 5;  // parameters of N: 1 per curve node, 2 per face node
+
+// Whether an allowed position of the free nodes `nodes` makes every element of `cluster` (whose
+// corners are all in `nodes` or on B-rep vertices) pass: each node anywhere on its curve (two
+// nodes of one open curve in their order) or within ± 10 shortest edges of where it is on its
+// face; allowed = no element of the cluster inverted or breaking a constraint held on the
+// stage's input. Searched (1) depth first over samples per node (at most kClusterDims
+// parameters), a branch cut as soon as an element it decides fails or is not allowed; (2) by
+// COBYLA from the 16 allowed samples of a coarser grid with the least total excess over the
+// target's threshold; (3) by COBYLA on a soft form (the excess plus, per element not allowed,
+// 1 + its relative violation) from 64 random starts (`seed`). False: none found.
+inline bool AllCanPass(const FailureAnalyser& a, const std::vector<int32_t>& nodes,
+                       const std::vector<int32_t>& cluster, const ClassifyOptions& co,
+                       unsigned seed) {
+  const ShellMesh& mesh = a.mesh;
+  const MeshBinding& binding = a.binding;
+  const MetricBound& target = a.options.target;
+  const PreparedGeometry& g = binding.geometry();
+  auto is_curve = [&](int32_t n) { return binding.locations()[n].dim == EntityDim::kCurve; };
+  auto excess = [&](int32_t f, const std::vector<Vec3>& z) {
+    if (mesh.NumCorners(f) == 3 && !quality::AppliesToTriangles(target.metric)) return 0.0;
+    const double v = a.Value(target.metric, f, z);
+    if (target.Holds(v)) return 0.0;
+    return std::max(std::abs(v - target.value), 1e-12);
+  };
+  for (int32_t n : nodes) {  // an entity without a locator cannot be searched: assume it can
+    const NodeLocation& l = binding.locations()[n];
+    if (l.dim == EntityDim::kCurve ? g.index.curve(l.entity) == nullptr
+                                   : g.index.face(l.entity) == nullptr) {
+      return true;
+    }
+  }
+  std::vector<Vec3> x = mesh.xyz;
+  auto allowed = [&](int32_t f) { return !a.Inverted(f, x) && a.OwnConstraintsHold(f, x); };
+  // Per node: its parameters (curve node: arc length; face node: (u, v) in its tangent plane
+  // at the node, put back on the face) and samples of them.
+  struct NodeSamples {
+    const CurveLocator* curve = nullptr;
+    const FaceLocator* face = nullptr;
+    int32_t facet = -1;
+    Vec3 x0, e1, e2;      // face node: where it is and its tangent axes
+    int32_t order_curve;  // the open curve whose order a curve node keeps, else -1
+    double s0 = 0.0;      // curve node: arc position now
+    double reach = 0.0;   // face node: the largest |u|, |v| sampled
+    std::vector<std::array<double, 2>> param;
+    std::vector<Vec3> point;
+    int dims() const { return curve != nullptr ? 1 : 2; }
+    Vec3 Place(const double* q) const {
+      if (curve != nullptr) return curve->AtArcLength(q[0]).point;
+      return face->Closest(x0 + q[0] * e1 + q[1] * e2, facet).point;
+    }
+  };
+  // `per_scale` samples per scale for a curve node, `side` × `side` for a face node.
+  auto samples = [&](int per_scale, int side) {
+    std::vector<NodeSamples> ns;
+    for (int32_t n : nodes) {
+      const NodeLocation& l = binding.locations()[n];
+      NodeSamples q;
+      q.order_curve = -1;
+      // Sizes around the node: the shortest and the mean edge of its elements (a node next to
+      // a tiny edge may still move by about its elements' ordinary size).
+      double h = 1e300, mean = 0.0;
+      int edges = 0;
+      Vec3 normal = Vec3::Zero();
+      for (int32_t f : a.ring[n]) {
+        const int nc = mesh.NumCorners(f);
+        normal += a.normals[f];
+        for (int k = 0; k < nc; ++k) {
+          const double len =
+              (mesh.xyz[mesh.element_nodes[f][k]] - mesh.xyz[mesh.element_nodes[f][(k + 1) % nc]])
+                  .norm();
+          h = std::min(h, len);
+          mean += len;
+          ++edges;
+        }
+      }
+      mean /= std::max(edges, 1);
+      const double scales[] = {1.5 * h, kFaceReach[0] * mean, kFaceReach[1] * mean};
+      if (l.dim == EntityDim::kCurve) {
+        const CurveLocator* cl = g.index.curve(l.entity);
+        if (cl == nullptr) continue;  // excluded above
+        q.curve = cl;
+        q.order_curve = cl->closed() ? -1 : l.entity;
+        q.s0 = cl->ArcLength(l.segment, l.tau);
+        for (int i = 0; i < per_scale; ++i)
+          q.param.push_back({cl->Length() * (i + 0.5) / per_scale, 0.0});
+        for (const double w : {3.0 * h, 3.0 * mean}) {
+          for (int i = 0; i < per_scale; ++i) {
+            const double si = q.s0 + w * (2.0 * i / (per_scale - 1) - 1.0);
+            if (si > 0.0 && si < cl->Length()) q.param.push_back({si, 0.0});
+          }
+        }
+      } else {
+        q.face = g.index.face(l.entity);
+        q.facet = l.facet;
+        q.x0 = mesh.xyz[n];
+        const Vec3 nrm = normal.normalized();
+        q.e1 = nrm.unitOrthogonal();
+        q.e2 = nrm.cross(q.e1);
+        q.reach = scales[2];
+        for (const double r : scales) {
+          for (int i = 0; i < side; ++i) {
+            for (int j = 0; j < side; ++j) {
+              q.param.push_back(
+                  {r * (2.0 * i / (side - 1) - 1.0), r * (2.0 * j / (side - 1) - 1.0)});
+            }
+          }
+        }
+      }
+      for (const auto& pr : q.param) q.point.push_back(q.Place(pr.data()));
+      ns.push_back(std::move(q));
+    }
+    return ns;
+  };
+  // Curve node k keeps its order with the nodes before it (parameters s, one per node).
+  auto ordered = [&](const std::vector<NodeSamples>& ns, const std::vector<double>& s, size_t k) {
+    for (size_t p = 0; p < k; ++p) {
+      if (ns[k].order_curve >= 0 && ns[p].order_curve == ns[k].order_curve &&
+          (s[p] - s[k]) * (ns[p].s0 - ns[k].s0) <= 0.0) {
+        return false;
+      }
+    }
+    return true;
+  };
+  int dims = 0;
+  for (int32_t n : nodes) dims += is_curve(n) ? 1 : 2;
+  // The elements of the cluster decided once nodes 0..k are placed (and not before).
+  std::vector<std::vector<int32_t>> decided(nodes.size());
+  for (int32_t f : cluster) {
+    size_t last = 0;
+    for (int c = 0; c < mesh.NumCorners(f); ++c) {
+      const auto it = std::find(nodes.begin(), nodes.end(), mesh.element_nodes[f][c]);
+      if (it != nodes.end()) last = std::max(last, static_cast<size_t>(it - nodes.begin()));
+    }
+    decided[last].push_back(f);
+  }
+  bool pass = false;
+  if (dims <= kClusterDims) {  // (1) depth first over the samples
+    const double xs = co.cluster_sampling;
+    const std::vector<NodeSamples> ns = dims <= 2   ? samples(1000 * xs, 41 * xs)
+                                        : dims <= 4 ? samples(120 * xs, 15 * xs)
+                                                    : samples(60 * xs, 11 * xs);
+    std::vector<double> s(nodes.size());
+    auto search = [&](auto&& self, size_t k) -> bool {
+      bool found = false;
+      for (size_t i = 0; i < ns[k].param.size() && !found; ++i) {
+        s[k] = ns[k].param[i][0];
+        if (!ordered(ns, s, k)) continue;
+        x[nodes[k]] = ns[k].point[i];
+        bool ok = true;
+        for (int32_t f : decided[k]) ok = ok && allowed(f) && excess(f, x) == 0.0;
+        found = ok && (k + 1 == nodes.size() || self(self, k + 1));
+      }
+      x[nodes[k]] = mesh.xyz[nodes[k]];
+      return found;
+    };
+    pass = search(search, 0);
+  }
+  if (!pass) {  // (2) COBYLA from the best samples of a coarser grid
+    const std::vector<NodeSamples> ns = dims <= 2   ? samples(300, 15)
+                                        : dims == 3 ? samples(40, 7)
+                                        : dims == 4 ? samples(15, 5)
+                                        : dims <= 6 ? samples(7, 3)
+                                                    : samples(4, 2);
+    std::vector<double> first(nodes.size());  // first parameter of each node
+    // Total excess of the cluster at parameters q (concatenated), or -1 when not allowed.
+    auto evaluate = [&](std::span<const double> q, const std::vector<size_t>* at) {
+      double total = 0.0;
+      for (size_t k = 0, o = 0; k < nodes.size(); o += ns[k].dims(), ++k) {
+        first[k] = q[o];
+        if (!ordered(ns, first, k)) total = -1.0;
+        x[nodes[k]] = at != nullptr ? ns[k].point[(*at)[k]] : ns[k].Place(q.data() + o);
+      }
+      for (size_t i = 0; i < cluster.size() && total >= 0.0; ++i) {
+        total = allowed(cluster[i]) ? total + excess(cluster[i], x) : -1.0;
+      }
+      for (int32_t n : nodes) x[n] = mesh.xyz[n];
+      return total;
+    };
+    std::vector<size_t> idx(nodes.size(), 0);
+    std::vector<double> q(dims);
+    std::vector<std::pair<double, std::vector<double>>> best;  // the 16 lowest, ascending
+    while (true) {
+      for (size_t k = 0, o = 0; k < nodes.size(); o += ns[k].dims(), ++k) {
+        for (int d = 0; d < ns[k].dims(); ++d) q[o + d] = ns[k].param[idx[k]][d];
+      }
+      const double t = evaluate(q, &idx);
+      if (t >= 0.0 && (best.size() < 16 || t < best.back().first)) {
+        if (best.size() == 16) best.pop_back();
+        best.insert(std::upper_bound(best.begin(), best.end(), t,
+                                     [](double v, const auto& b) { return v < b.first; }),
+                    {t, q});
+      }
+      size_t k = 0;
+      while (k < nodes.size() && ++idx[k] == ns[k].param.size()) idx[k++] = 0;
+      if (k == nodes.size()) break;
+    }
+    std::vector<double> lo(dims), hi(dims);
+    for (size_t k = 0, o = 0; k < nodes.size(); o += ns[k].dims(), ++k) {
+      if (ns[k].curve != nullptr) {
+        lo[o] = 0.0;
+        hi[o] = ns[k].curve->Length();
+      } else {
+        lo[o] = lo[o + 1] = -ns[k].reach;
+        hi[o] = hi[o + 1] = ns[k].reach;
+      }
+    }
+    pass = best.empty();  // nothing allowed was sampled: no claim
+    for (size_t b = 0; b < best.size() && !pass; ++b) {
+      optimise::NloptOptions no;
+      no.max_evaluations = 400;
+      no.xtol_abs = 1e-9;
+      no.ftol_rel = 0.0;
+      auto f = [&](std::span<const double> y) {
+        const double v = evaluate(y, nullptr);
+        return v < 0.0 ? 1e30 : v;
+      };
+      auto res =
+          optimise::MinimiseNlopt(optimise::NloptMethod::kCobyla, f, best[b].second, lo, hi, no);
+      pass = res.ok() && res->fx == 0.0;
+    }
+    // (3) COBYLA on a soft form from random starts (over the whole box, and near where the
+    // nodes are): the excess plus, per element not allowed, 1 + the relative violation of
+    // its held constraints, so that the search may cross positions that are not allowed.
+    auto soft = [&](std::span<const double> y) {
+      double total = 0.0;
+      for (size_t k = 0, o = 0; k < nodes.size(); o += ns[k].dims(), ++k) {
+        first[k] = y[o];
+        if (!ordered(ns, first, k)) total += 1.0;
+        x[nodes[k]] = ns[k].Place(y.data() + o);
+      }
+      for (int32_t f : cluster) {
+        total += excess(f, x);
+        if (!allowed(f)) total += 1.0 + a.HeldViolation(f, x);
+      }
+      for (int32_t n : nodes) x[n] = mesh.xyz[n];
+      return total;
+    };
+    std::mt19937 rng(seed);
+    std::uniform_real_distribution<double> unit(0.0, 1.0);
+    for (int start = 0; start < 64 && !pass; ++start) {
+      std::vector<double> y(dims);
+      for (size_t k = 0, o = 0; k < nodes.size(); o += ns[k].dims(), ++k) {
+        for (int d = 0; d < ns[k].dims(); ++d) {
+          double l = lo[o + d], u = hi[o + d];
+          if (start % 2 == 1) {  // near where the node is
+            const double c = ns[k].curve != nullptr ? ns[k].s0 : 0.0;
+            const double w = 0.2 * (u - l);
+            l = std::max(l, c - w);
+            u = std::min(u, c + w);
+          }
+          y[o + d] = l + (u - l) * unit(rng);
+        }
+      }
+      optimise::NloptOptions no;
+      no.max_evaluations = 300;
+      no.xtol_abs = 1e-9;
+      no.ftol_rel = 0.0;
+      auto res = optimise::MinimiseNlopt(optimise::NloptMethod::kCobyla, soft, y, lo, hi, no);
+      pass = res.ok() && evaluate(res->x, nullptr) == 0.0;
+    }
+  }
+  return pass;
+}
+
 // Cluster claim for the failing element e whose free nodes are all curve nodes. A partner of e
 // is an element sharing a free node with e whose free nodes are curve nodes too. For one
 // partner, then for two, N = the free nodes of e and the partners (at most kClusterNodes) and
@@ -172,7 +439,6 @@ struct FailureAnalyser {
 // pass is the claim made: a proof up to that search (casting_ribs_large after global
 // smoothing, curve nodes only: the same 7 claims at 1× and 2× the samples; at 0.5× one more,
 // which 1× refutes).
-inline constexpr int kClusterDims = 5;  // parameters of N: 1 per curve node, 2 per face node
 
 inline bool ClusterUnreachable(const FailureAnalyser& a, int32_t e, std::vector<bool>& claimed,
                                const ClassifyOptions& co, std::vector<int32_t>& claim) {
@@ -243,224 +509,7 @@ inline bool ClusterUnreachable(const FailureAnalyser& a, int32_t e, std::vector<
         return true;
       }
     }
-    // Per node: its parameters (curve node: arc length; face node: (u, v) in its tangent plane
-    // at the node, put back on the face) and samples of them.
-    struct NodeSamples {
-      const CurveLocator* curve = nullptr;
-      const FaceLocator* face = nullptr;
-      int32_t facet = -1;
-      Vec3 x0, e1, e2;      // face node: where it is and its tangent axes
-      int32_t order_curve;  // the open curve whose order a curve node keeps, else -1
-      double s0 = 0.0;      // curve node: arc position now
-      double reach = 0.0;   // face node: the largest |u|, |v| sampled
-      std::vector<std::array<double, 2>> param;
-      std::vector<Vec3> point;
-      int dims() const { return curve != nullptr ? 1 : 2; }
-      Vec3 Place(const double* q) const {
-        if (curve != nullptr) return curve->AtArcLength(q[0]).point;
-        return face->Closest(x0 + q[0] * e1 + q[1] * e2, facet).point;
-      }
-    };
-    // `per_scale` samples per scale for a curve node, `side` × `side` for a face node.
-    auto samples = [&](int per_scale, int side) {
-      std::vector<NodeSamples> ns;
-      for (int32_t n : nodes) {
-        const NodeLocation& l = binding.locations()[n];
-        NodeSamples q;
-        q.order_curve = -1;
-        double h = 1e300;
-        Vec3 normal = Vec3::Zero();
-        for (int32_t f : a.ring[n]) {
-          const int nc = mesh.NumCorners(f);
-          normal += a.normals[f];
-          for (int k = 0; k < nc; ++k) {
-            h = std::min(h, (mesh.xyz[mesh.element_nodes[f][k]] -
-                             mesh.xyz[mesh.element_nodes[f][(k + 1) % nc]])
-                                .norm());
-          }
-        }
-        if (l.dim == EntityDim::kCurve) {
-          const CurveLocator* cl = g.index.curve(l.entity);
-          if (cl == nullptr) continue;  // excluded above
-          q.curve = cl;
-          q.order_curve = cl->closed() ? -1 : l.entity;
-          q.s0 = cl->ArcLength(l.segment, l.tau);
-          for (int i = 0; i < per_scale; ++i)
-            q.param.push_back({cl->Length() * (i + 0.5) / per_scale, 0.0});
-          for (int i = 0; i < per_scale; ++i) {
-            const double si = q.s0 + 3.0 * h * (2.0 * i / (per_scale - 1) - 1.0);
-            if (si > 0.0 && si < cl->Length()) q.param.push_back({si, 0.0});
-          }
-        } else {
-          q.face = g.index.face(l.entity);
-          q.facet = l.facet;
-          q.x0 = mesh.xyz[n];
-          const Vec3 nrm = normal.normalized();
-          q.e1 = nrm.unitOrthogonal();
-          q.e2 = nrm.cross(q.e1);
-          q.reach = kFaceReach[1] * h;
-          for (const double r : kFaceReach) {
-            for (int i = 0; i < side; ++i) {
-              for (int j = 0; j < side; ++j) {
-                q.param.push_back(
-                    {r * h * (2.0 * i / (side - 1) - 1.0), r * h * (2.0 * j / (side - 1) - 1.0)});
-              }
-            }
-          }
-        }
-        for (const auto& pr : q.param) q.point.push_back(q.Place(pr.data()));
-        ns.push_back(std::move(q));
-      }
-      return ns;
-    };
-    // Curve node k keeps its order with the nodes before it (parameters s, one per node).
-    auto ordered = [&](const std::vector<NodeSamples>& ns, const std::vector<double>& s, size_t k) {
-      for (size_t p = 0; p < k; ++p) {
-        if (ns[k].order_curve >= 0 && ns[p].order_curve == ns[k].order_curve &&
-            (s[p] - s[k]) * (ns[p].s0 - ns[k].s0) <= 0.0) {
-          return false;
-        }
-      }
-      return true;
-    };
-    int dims = 0;
-    for (int32_t n : nodes) dims += is_curve(n) ? 1 : 2;
-    // The elements of the cluster decided once nodes 0..k are placed (and not before).
-    std::vector<std::vector<int32_t>> decided(nodes.size());
-    for (int32_t f : cluster) {
-      size_t last = 0;
-      for (int c = 0; c < mesh.NumCorners(f); ++c) {
-        const auto it = std::find(nodes.begin(), nodes.end(), mesh.element_nodes[f][c]);
-        if (it != nodes.end()) last = std::max(last, static_cast<size_t>(it - nodes.begin()));
-      }
-      decided[last].push_back(f);
-    }
-    bool pass = false;
-    {  // (1) depth first over the samples
-      const double xs = co.cluster_sampling;
-      const std::vector<NodeSamples> ns = dims <= 2   ? samples(1000 * xs, 41 * xs)
-                                          : dims <= 4 ? samples(120 * xs, 15 * xs)
-                                                      : samples(60 * xs, 11 * xs);
-      std::vector<double> s(nodes.size());
-      auto search = [&](auto&& self, size_t k) -> bool {
-        bool found = false;
-        for (size_t i = 0; i < ns[k].param.size() && !found; ++i) {
-          s[k] = ns[k].param[i][0];
-          if (!ordered(ns, s, k)) continue;
-          x[nodes[k]] = ns[k].point[i];
-          bool ok = true;
-          for (int32_t f : decided[k]) ok = ok && allowed(f) && excess(f, x) == 0.0;
-          found = ok && (k + 1 == nodes.size() || self(self, k + 1));
-        }
-        x[nodes[k]] = mesh.xyz[nodes[k]];
-        return found;
-      };
-      pass = search(search, 0);
-    }
-    if (!pass) {  // (2) COBYLA from the best samples of a coarser grid
-      const std::vector<NodeSamples> ns = dims <= 2   ? samples(300, 15)
-                                          : dims == 3 ? samples(40, 7)
-                                          : dims == 4 ? samples(15, 5)
-                                                      : samples(7, 3);
-      std::vector<double> first(nodes.size());  // first parameter of each node
-      // Total excess of the cluster at parameters q (concatenated), or -1 when not allowed.
-      auto evaluate = [&](std::span<const double> q, const std::vector<size_t>* at) {
-        double total = 0.0;
-        for (size_t k = 0, o = 0; k < nodes.size(); o += ns[k].dims(), ++k) {
-          first[k] = q[o];
-          if (!ordered(ns, first, k)) total = -1.0;
-          x[nodes[k]] = at != nullptr ? ns[k].point[(*at)[k]] : ns[k].Place(q.data() + o);
-        }
-        for (size_t i = 0; i < cluster.size() && total >= 0.0; ++i) {
-          total = allowed(cluster[i]) ? total + excess(cluster[i], x) : -1.0;
-        }
-        for (int32_t n : nodes) x[n] = mesh.xyz[n];
-        return total;
-      };
-      std::vector<size_t> idx(nodes.size(), 0);
-      std::vector<double> q(dims);
-      std::vector<std::pair<double, std::vector<double>>> best;  // the 16 lowest, ascending
-      while (true) {
-        for (size_t k = 0, o = 0; k < nodes.size(); o += ns[k].dims(), ++k) {
-          for (int d = 0; d < ns[k].dims(); ++d) q[o + d] = ns[k].param[idx[k]][d];
-        }
-        const double t = evaluate(q, &idx);
-        if (t >= 0.0 && (best.size() < 16 || t < best.back().first)) {
-          if (best.size() == 16) best.pop_back();
-          best.insert(std::upper_bound(best.begin(), best.end(), t,
-                                       [](double v, const auto& b) { return v < b.first; }),
-                      {t, q});
-        }
-        size_t k = 0;
-        while (k < nodes.size() && ++idx[k] == ns[k].param.size()) idx[k++] = 0;
-        if (k == nodes.size()) break;
-      }
-      std::vector<double> lo(dims), hi(dims);
-      for (size_t k = 0, o = 0; k < nodes.size(); o += ns[k].dims(), ++k) {
-        if (ns[k].curve != nullptr) {
-          lo[o] = 0.0;
-          hi[o] = ns[k].curve->Length();
-        } else {
-          lo[o] = lo[o + 1] = -ns[k].reach;
-          hi[o] = hi[o + 1] = ns[k].reach;
-        }
-      }
-      pass = best.empty();  // nothing allowed was sampled: no claim
-      for (size_t b = 0; b < best.size() && !pass; ++b) {
-        optimise::NloptOptions no;
-        no.max_evaluations = 400;
-        no.xtol_abs = 1e-9;
-        no.ftol_rel = 0.0;
-        auto f = [&](std::span<const double> y) {
-          const double v = evaluate(y, nullptr);
-          return v < 0.0 ? 1e30 : v;
-        };
-        auto res =
-            optimise::MinimiseNlopt(optimise::NloptMethod::kCobyla, f, best[b].second, lo, hi, no);
-        pass = res.ok() && res->fx == 0.0;
-      }
-      // (3) COBYLA on a soft form from random starts (over the whole box, and near where the
-      // nodes are): the excess plus, per element not allowed, 1 + the relative violation of
-      // its held constraints, so that the search may cross positions that are not allowed.
-      auto soft = [&](std::span<const double> y) {
-        double total = 0.0;
-        for (size_t k = 0, o = 0; k < nodes.size(); o += ns[k].dims(), ++k) {
-          first[k] = y[o];
-          if (!ordered(ns, first, k)) total += 1.0;
-          x[nodes[k]] = ns[k].Place(y.data() + o);
-        }
-        for (int32_t f : cluster) {
-          total += excess(f, x);
-          if (!allowed(f)) total += 1.0 + a.HeldViolation(f, x);
-        }
-        for (int32_t n : nodes) x[n] = mesh.xyz[n];
-        return total;
-      };
-      std::mt19937 rng(static_cast<unsigned>(e));
-      std::uniform_real_distribution<double> unit(0.0, 1.0);
-      for (int start = 0; start < 64 && !pass; ++start) {
-        std::vector<double> y(dims);
-        for (size_t k = 0, o = 0; k < nodes.size(); o += ns[k].dims(), ++k) {
-          for (int d = 0; d < ns[k].dims(); ++d) {
-            double l = lo[o + d], u = hi[o + d];
-            if (start % 2 == 1) {  // near where the node is
-              const double c = ns[k].curve != nullptr ? ns[k].s0 : 0.0;
-              const double w = 0.2 * (u - l);
-              l = std::max(l, c - w);
-              u = std::min(u, c + w);
-            }
-            y[o + d] = l + (u - l) * unit(rng);
-          }
-        }
-        optimise::NloptOptions no;
-        no.max_evaluations = 300;
-        no.xtol_abs = 1e-9;
-        no.ftol_rel = 0.0;
-        auto res = optimise::MinimiseNlopt(optimise::NloptMethod::kCobyla, soft, y, lo, hi, no);
-        pass = res.ok() && evaluate(res->x, nullptr) == 0.0;
-      }
-    }
-    return pass;
+    return AllCanPass(a, nodes, cluster, co, static_cast<unsigned>(e));
   };
   std::vector<int32_t> cluster;
   auto try_nodes = [&](std::vector<int32_t> nodes, int32_t r1, int32_t r2) {
@@ -753,6 +802,19 @@ inline FailureClasses ClassifyFailures(const ShellMesh& mesh, const MeshBinding&
             : !options.target.Holds(best_joint_own) ? "joint_unreachable_own_constraints"
                                                     : "single_unreachable_joint_reachable";
     }
+    // A per-element claim must survive the search of AllCanPass too (the joint grid above has
+    // as few as 11 points per parameter with two face nodes; measured on casting_ribs_large, a
+    // V1C1F2 quad claimed here passed after a further optimiser run).
+    if (cls == "joint_unreachable" || cls == "joint_unreachable_own_constraints") {
+      std::vector<int32_t> free_nodes;
+      for (int k = 0; k < nc; ++k) {
+        const int32_t n = mesh.element_nodes[e][k];
+        if (binding.locations()[n].dim != EntityDim::kVertex) free_nodes.push_back(n);
+      }
+      if (AllCanPass(a, free_nodes, {e}, co, static_cast<unsigned>(e))) {
+        cls = "single_unreachable_joint_reachable";
+      }
+    }
     // Group-unreachable: e could pass, but not together with its group: every allowed sampled
     // position of e's free nodes leaves an element of {e} ∪ group failing. Counted only when no
     // other element of the group fails now and the group shares no element with an earlier
@@ -762,14 +824,18 @@ inline FailureClasses ClassifyFailures(const ShellMesh& mesh, const MeshBinding&
         best_group_failing >= 1 && best_group_failing < (1 << 30)) {
       bool disjoint = !claimed[e];
       for (int32_t r : group) disjoint = disjoint && !claimed[r];
-      if (disjoint) {
+      std::vector<int32_t> free_nodes, members = group;
+      members.push_back(e);
+      std::sort(members.begin(), members.end());
+      for (int k = 0; k < nc; ++k) {
+        const int32_t n = mesh.element_nodes[e][k];
+        if (binding.locations()[n].dim != EntityDim::kVertex) free_nodes.push_back(n);
+      }
+      if (disjoint && !AllCanPass(a, free_nodes, members, co, static_cast<unsigned>(e))) {
         cls = "group_unreachable";
         claimed[e] = true;
         for (int32_t r : group) claimed[r] = true;
-        std::vector<int32_t> claim = group;
-        claim.push_back(e);
-        std::sort(claim.begin(), claim.end());
-        out.claims.push_back(std::move(claim));
+        out.claims.push_back(members);
       }
     }
     classes[cls]++;
@@ -797,6 +863,10 @@ inline FailureClasses ClassifyFailures(const ShellMesh& mesh, const MeshBinding&
   // Cluster claims (see ClusterUnreachable) for the elements still counted as reachable.
   for (auto& [e, cls] : class_of) {
     if (claimed[e]) continue;
+    if (!co.cluster_only.empty() &&
+        std::find(co.cluster_only.begin(), co.cluster_only.end(), e) == co.cluster_only.end()) {
+      continue;
+    }
     std::vector<int32_t> claim;
     if (!ClusterUnreachable(a, e, claimed, co, claim)) continue;
     out.claims.push_back(std::move(claim));

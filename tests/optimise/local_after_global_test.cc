@@ -254,19 +254,19 @@ TEST(LocalAfterGlobalTest, RepairSettingsAtTheirLimitsKeepTheInvariants) {
 }
 #else
 // Measured after global smoothing (fan apexes held, curve spacing as a curve node's size):
-// 674 -> 92 failing quads (-86.4 %; the paper: 179 -> 47, -74 %) with the count objective,
-// joint and repair moves (two distinct repair starts; one start: 94); 114 without the repair
-// moves, 182 with single-node moves only. Short of the 90 % of issue #5 (<= 67): 67 of the 92
-// are out of reach of any allowed move (see CastingRibsLargeReachable), so 90 % is possible
-// only by fixing every other failure; the bound asserted is -85 %.
+// 674 -> 97 failing quads (-85.6 %; the paper: 179 -> 47, -74 %) with the count objective,
+// joint and repair moves and the restart (before the re-binding rule and the shortest-edge
+// floor: 90); 117 without the repair moves, 182 with single-node moves only. Short of the
+// 90 % of issue #5 (<= 67): 60 of the 97 are out of reach of any allowed move (see
+// CastingRibsLargeReachable), so at most 91.1 % is possible; the bound asserted is -85 %.
 TEST(LocalAfterGlobalTest, CastingRibsLarge) { RunAfterGlobal("casting_ribs_large", 0.85); }
 
-// Measured: single-node moves 182, count objective + joint + repair moves 92.
+// Measured: single-node moves 182, count objective + joint + repair moves 97.
 TEST(LocalAfterGlobalTest, JointMovesFixMoreOnCastingRibs) {
   CompareJointMoves("casting_ribs_large", true, 40);
 }
 
-// Measured: without repair moves 114, with them 92.
+// Measured: without repair moves 117, with them 97.
 TEST(LocalAfterGlobalTest, RepairMovesFixMoreOnCastingRibs) {
   CompareRepairMoves("casting_ribs_large", true, 10);
 }
@@ -310,8 +310,8 @@ void CompareRestarts(const std::string& name, SmoothScheme scheme, int min_gain)
   EXPECT_LE(a->failing_after + min_gain, b->failing_after);
 }
 
-// Measured after the local-scheme global smoothing: without the restart 100, with it 96 (after
-// the default global smoothing 92 either way, after 6 global iterations 92 either way; see
+// Measured after the local-scheme global smoothing: without the restart 99, with it 96 (after
+// the default global smoothing 98 -> 97, after 6 global iterations 97 -> 98; see
 // LocalOptimiserSettings::restarts).
 TEST(LocalAfterGlobalTest, RestartFixesMoreOnCastingRibs) {
   CompareRestarts("casting_ribs_large", SmoothScheme::kLocal, 2);
@@ -323,16 +323,16 @@ TEST(LocalAfterGlobalTest, SkippingUnchangedIsExactOnCastingRibs) {
 
 // The 90 % of issue #5 measured against the failures within reach of an allowed node move
 // (tests/optimise/failure_classes.h, with the constraints that held on the stage's input):
-// measured 674 -> 92, of which 67 out of reach (5 with every node on a B-rep vertex; 42 that no
-// sampled joint position of their free nodes makes pass, 33 of them with three vertex corners
-// and one curve node, sampled along its whole curve; 9 only by breaking their own angle
-// constraints that held on the input; 4 that can pass only by making a neighbour moved by the
-// same nodes alone fail; 7 that can pass only by making fail a neighbour that curve nodes alone
-// move, e.g. two quads V V C C sharing a curve node), so 582 of the 607 reachable are fixed
-// (95.9 %), and no allowed move sequence gets below 67 failing (90.06 %) on this start, up to
-// the search of that check. (With the constraints that hold on the output instead, 3 more
-// elements were claimed: they had met an angle bound during the stage that they failed on the
-// input, which a rule-abiding optimiser may break again.)
+// measured 674 -> 97, of which 60 out of reach (5 with every node on a B-rep vertex; 36 that no
+// searched joint position of their free nodes makes pass, 33 of them with three vertex corners
+// and one curve node, searched along its whole curve; 8 only by breaking their own angle
+// constraints that held on the input; 3 that can pass only by making a neighbour moved by the
+// same nodes alone fail; 8 that can pass only by making fail a neighbour that curve nodes
+// alone move, e.g. two quads V V C C sharing a curve node), so 577 of the 614 reachable are
+// fixed (94.0 %), and no allowed move sequence gets below 60 failing (91.1 %) on this start,
+// up to the search of that check. Each claim is also checked against two other optimiser
+// runs (below): one refuted an earlier version of the classifier, whose face-node samples
+// reached only ± 10 × the element's shortest edge.
 TEST(LocalAfterGlobalTest, CastingRibsLargeReachable) {
   SHELLSMOOTH_REQUIRE_CASE(dir, "casting_ribs_large");
   auto loaded = testing::LoadCase(dir);

@@ -2,6 +2,7 @@
 // the shared cases, then the classification of tests/optimise/failure_classes.h of every element
 // still failing. Usage: [CLASSIFY_VERBOSE=1] [CLASSIFY_CLUSTER_SAMPLING=x (× the cluster search's
 // samples per node)] [CLASSIFY_FACE_NODE_CLUSTERS=1 (clusters with face nodes too)]
+// [CLASSIFY_CLUSTER_ONLY=i,j,... (cluster claims for these element indices only)]
 // local_failure_classify [case ...]
 #include <algorithm>
 #include <cstdio>
@@ -38,6 +39,12 @@ int main(int argc, char** argv) {
     if (const char* v = std::getenv("CLASSIFY_CLUSTER_SAMPLING"))
       co.cluster_sampling = std::atof(v);
     co.face_node_clusters = std::getenv("CLASSIFY_FACE_NODE_CLUSTERS") != nullptr;
+    if (const char* v = std::getenv("CLASSIFY_CLUSTER_ONLY")) {  // element indices, comma-separated
+      for (const char* p = v; *p != '\0';) {
+        co.cluster_only.push_back(static_cast<int32_t>(std::strtol(p, const_cast<char**>(&p), 10)));
+        if (*p == ',') ++p;
+      }
+    }
     const std::vector<uint32_t> held_at_start = shellsmooth::testing::HeldConstraints(
         mesh, LocalSmoothOptions{}, quality::Thresholds{}, *normals);
     auto stats = RunLocalSmoothing(mesh, *binding, LocalSmoothOptions{}, quality::Thresholds{},
