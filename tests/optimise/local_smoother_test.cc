@@ -1,9 +1,13 @@
 // RunLocalSmoothing (paper §5, Algorithms 2–3): a constructed Fig. 11 case across a geometry
 // edge, and every shared case (on the input meshes) with the default target and constraints.
-#include <cstdio>
-#include <string>
-
 #include "core/optimise/local_smoother.h"
+
+#include <algorithm>
+#include <cstdio>
+#include <limits>
+#include <string>
+#include <vector>
+
 #include "gtest/gtest.h"
 #include "tests/common/test_data.h"
 #include "tests/optimise/case_check.h"
@@ -109,6 +113,77 @@ TEST(LocalSmootherTest, MismatchedBindingIsAnError) {
   mesh.xyz.push_back(Vec3::Zero());
   auto stats = RunLocalSmoothing(mesh, *binding, {}, {}, {}, nullptr);
   EXPECT_EQ(stats.status().code(), absl::StatusCode::kInvalidArgument);
+}
+
+TEST(LocalSmootherTest, BadShortestEdgeFloorIsAnError) {
+  auto loaded = testing::LoadCase(testing::BundledSampleDir());
+  ASSERT_TRUE(loaded.ok()) << loaded.status();
+  ShellMesh mesh = loaded->mesh;
+  auto binding = MeshBinding::Bind(mesh, loaded->geometry);
+  ASSERT_TRUE(binding.ok());
+  LocalSmoothOptions ratio_one;
+  ratio_one.min_edge_ratio = 1.0;
+  auto a = RunLocalSmoothing(mesh, *binding, ratio_one, {}, {}, nullptr);
+  EXPECT_EQ(a.status().code(), absl::StatusCode::kInvalidArgument);
+  EXPECT_NE(a.status().message().find("min_edge_ratio"), std::string::npos) << a.status();
+  LocalSmoothOptions short_reference;
+  short_reference.reference_min_edge.assign(3, 1.0);
+  auto b = RunLocalSmoothing(mesh, *binding, short_reference, {}, {}, nullptr);
+  EXPECT_EQ(b.status().code(), absl::StatusCode::kInvalidArgument);
+  EXPECT_NE(b.status().message().find("reference_min_edge has 3 values"), std::string::npos)
+      << b.status();
+}
+
+// Shortest edge of every element of `mesh`.
+std::vector<double> ShortestEdges(const ShellMesh& mesh) {
+  std::vector<double> out(mesh.NumElements(), 0.0);
+  for (int32_t e = 0; e < mesh.NumElements(); ++e) {
+    const int nc = mesh.NumCorners(e);
+    double shortest = std::numeric_limits<double>::infinity();
+    for (int k = 0; k < nc; ++k) {
+      shortest = std::min(shortest, (mesh.xyz[mesh.element_nodes[e][(k + 1) % nc]] -
+                                     mesh.xyz[mesh.element_nodes[e][k]])
+                                        .norm());
+    }
+    out[e] = shortest;
+  }
+  return out;
+}
+
+// LocalSmoothOptions::min_edge_ratio: with a target nearly every quad fails (taper < 0.01; 3
+// iterations), no element's shortest edge ends below the ratio × its reference (the input's, or
+// the one given), while without the floor some do.
+TEST(LocalSmootherTest, ShortestEdgeFloorHolds) {
+  auto loaded = testing::LoadCase(testing::BundledSampleDir());
+  ASSERT_TRUE(loaded.ok()) << loaded.status();
+  const std::vector<double> before = ShortestEdges(loaded->mesh);
+  auto run = [&](double ratio, std::vector<double> reference) {
+    ShellMesh mesh = loaded->mesh;
+    auto binding = MeshBinding::Bind(mesh, loaded->geometry);
+    EXPECT_TRUE(binding.ok()) << binding.status();
+    LocalSmoothOptions options;
+    options.target.value = 0.01;
+    options.max_iterations = 3;
+    options.min_edge_ratio = ratio;
+    options.reference_min_edge = std::move(reference);
+    auto stats = RunLocalSmoothing(mesh, *binding, options, {}, {}, nullptr);
+    EXPECT_TRUE(stats.ok()) << stats.status();
+    return ShortestEdges(mesh);
+  };
+  auto below = [&](const std::vector<double>& after, const std::vector<double>& reference,
+                   double ratio) {
+    int count = 0;
+    for (size_t e = 0; e < after.size(); ++e) count += after[e] < ratio * reference[e] - 1e-12;
+    return count;
+  };
+  const std::vector<double> free_run = run(0.0, {});
+  EXPECT_GT(below(free_run, before, 0.9), 0) << "no edge shrank: the test shows nothing";
+  EXPECT_EQ(below(run(0.9, {}), before, 0.9), 0);
+  // A reference of its own (as SmoothMesh passes the input's): twice the input lengths.
+  std::vector<double> doubled = before;
+  for (double& v : doubled) v *= 2.0;
+  const std::vector<double> after = run(0.45, doubled);
+  EXPECT_EQ(below(after, doubled, 0.45), 0);
 }
 
 TEST(LocalSmootherCasesTest, AllSharedCasesButTheLarge) {
