@@ -178,6 +178,7 @@ class Smoother {
   bool KeepsEdge(int32_t e, const quality::Corners& p) const {
     return edge_floor_.empty() || ShortestEdge(p) >= edge_floor_[e];
   }
+  // quality::MinEdgeLength without its full element analysis (this is on the hot path).
   static double ShortestEdge(const quality::Corners& p) {
     const int nc = static_cast<int>(p.size());
     double shortest = std::numeric_limits<double>::infinity();

@@ -116,10 +116,11 @@
 // Hermite lift leaves curve nodes off their polylines by up to 0.5 % of their shortest element
 // edge at the time; a move that shortened an edge next to one made the casting_ribs_large
 // output unreadable by a second run; refusing those moves costs 90 → 92 failing there, 94 → 96
-// on the local-scheme start, and nothing on the input meshes). Angle constraints on triangles use
-// the triangle angle limits of `thresholds` (Thresholds::For(metric, 3)) unless that angle
-// threshold was overridden; a min_edge_length bound is an ordinary constraint. A move is accepted
-// only if the objective decreased (relative 1e-9). Hence (with
+// on the local-scheme start, and nothing on the input meshes), or a one-ring element's shortest
+// edge would fall below its floor (LocalSmoothOptions::min_edge_ratio). Angle constraints on
+// triangles use the triangle angle limits of `thresholds` (Thresholds::For(metric, 3)) unless that
+// angle threshold was overridden; a min_edge_length bound is an ordinary constraint. A move is
+// accepted only if the objective decreased (relative 1e-9). Hence (with
 // LocalOptimiserSettings::keep_passing, the default, and in the count phase by its refusal rule)
 // the number of failing elements never increases from one iteration to the next.
 //

@@ -1,12 +1,13 @@
 #include "core/smooth/smoothing.h"
 
 #include <algorithm>
+#include <array>
 #include <chrono>
-#include <limits>
 #include <utility>
 
 #include "absl/strings/str_cat.h"
 #include "core/geometry/mesh_binding.h"
+#include "core/quality/metrics.h"
 #include "core/quality/reference_normals.h"
 #include "core/smooth/global_smoother.h"
 #ifdef SHELLSMOOTH_HAVE_LOCAL_SMOOTHER
@@ -79,12 +80,12 @@ absl::StatusOr<SmoothResult> SmoothMesh(const ShellMesh& mesh,
   if (options.stage != SmoothStage::kGlobal) {
     if (options.stage == SmoothStage::kBoth) {
       // Locate the nodes afresh, as a separate local run on the global output does, so that
-      // one run with both stages equals two runs. After the global stage (whose Hermite lift
-      // moves curve nodes off their polylines) the stored locations of casting_ribs_large's
-      // nodes differ from a fresh projection at 1707 nodes (1479 on curves), by up to 0.005
-      // model units; the local stage's search spaces start from them. Measured there: the
-      // local stage ends at 96 failing with the stored locations, 92 with fresh ones (before
-      // the schedule's restart, LocalOptimiserSettings::restarts).
+      // one run with both stages equals two runs (but for the shortest-edge floor below).
+      // After the global stage (whose Hermite lift moves curve nodes off their polylines) the
+      // stored locations of casting_ribs_large's nodes differ from a fresh projection at 1707
+      // nodes (1479 on curves), by up to 0.005 model units; the local stage's search spaces
+      // start from them. Measured there: the local stage ends at 96 failing with the stored
+      // locations, 92 with fresh ones (before the schedule's restart and the floor).
       auto rebound = MeshBinding::Bind(work, geometry);
       if (!rebound.ok()) return rebound.status();
       *binding = std::move(*rebound);
@@ -95,14 +96,11 @@ absl::StatusOr<SmoothResult> SmoothMesh(const ShellMesh& mesh,
     if (local_options.min_edge_ratio > 0.0 && local_options.reference_min_edge.empty()) {
       local_options.reference_min_edge.resize(mesh.NumElements());
       for (int32_t e = 0; e < mesh.NumElements(); ++e) {
-        double shortest = std::numeric_limits<double>::infinity();
         const int nc = mesh.NumCorners(e);
-        for (int k = 0; k < nc; ++k) {
-          shortest = std::min(shortest, (mesh.xyz[mesh.element_nodes[e][(k + 1) % nc]] -
-                                         mesh.xyz[mesh.element_nodes[e][k]])
-                                            .norm());
-        }
-        local_options.reference_min_edge[e] = shortest;
+        std::array<Vec3, 4> c;
+        for (int k = 0; k < nc; ++k) c[k] = mesh.xyz[mesh.element_nodes[e][k]];
+        local_options.reference_min_edge[e] =
+            quality::MinEdgeLength(quality::Corners(c.data(), nc));
       }
     }
     auto local =

@@ -445,7 +445,6 @@ inline bool ClusterUnreachable(const FailureAnalyser& a, int32_t e, std::vector<
   const bool verbose = co.verbose;
   const ShellMesh& mesh = a.mesh;
   const MeshBinding& binding = a.binding;
-  const MetricBound& target = a.options.target;
   const PreparedGeometry& g = binding.geometry();
   auto is_curve = [&](int32_t n) { return binding.locations()[n].dim == EntityDim::kCurve; };
   auto free_of = [&](int32_t f) {
@@ -455,13 +454,6 @@ inline bool ClusterUnreachable(const FailureAnalyser& a, int32_t e, std::vector<
       if (binding.locations()[n].dim != EntityDim::kVertex) out.push_back(n);
     }
     return out;
-  };
-  // Excess of f over the target's threshold (0 when it passes or the target does not apply).
-  auto excess = [&](int32_t f, const std::vector<Vec3>& z) {
-    if (mesh.NumCorners(f) == 3 && !quality::AppliesToTriangles(target.metric)) return 0.0;
-    const double v = a.Value(target.metric, f, z);
-    if (target.Holds(v)) return 0.0;
-    return std::max(std::abs(v - target.value), 1e-12);
   };
   const std::vector<int32_t> fe = free_of(e);
   if (fe.empty()) return false;
@@ -480,8 +472,6 @@ inline bool ClusterUnreachable(const FailureAnalyser& a, int32_t e, std::vector<
   }
   std::sort(partners.begin(), partners.end());
   partners.erase(std::unique(partners.begin(), partners.end()), partners.end());
-  std::vector<Vec3> x = mesh.xyz;
-  auto allowed = [&](int32_t f) { return !a.Inverted(f, x) && a.OwnConstraintsHold(f, x); };
   // Whether every element of the cluster of `nodes` can pass (see above); false with the
   // cluster in `cluster` when no searched position makes them all pass.
   auto all_can_pass = [&](const std::vector<int32_t>& nodes, std::vector<int32_t>& cluster) {

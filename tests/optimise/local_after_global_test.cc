@@ -198,7 +198,9 @@ TEST(LocalAfterGlobalTest, SkippingUnchangedIsExactOnLinkrods) {
 }
 
 // One SmoothMesh run with both stages equals a global run followed by a local run on its
-// output, node for node: the local stage locates the nodes afresh either way.
+// output, node for node: the local stage locates the nodes afresh either way. (Where the
+// local stage's shortest-edge floor binds they may differ: one run refers it to the original
+// input, the second of two runs to the global output. It does not bind on this case.)
 TEST(LocalAfterGlobalTest, BothStagesInOneRunEqualTwoRuns) {
   SHELLSMOOTH_REQUIRE_CASE(dir, "linkrods_fillets");
   auto loaded = testing::LoadCase(dir);
