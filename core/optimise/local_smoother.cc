@@ -157,26 +157,23 @@ class Smoother {
     moving_list_.assign(nodes.begin(), nodes.end());
     for (int32_t m : moving_list_) moving_[m] = 1;
   }
-  // Element e with corners p keeps the mesh bindable again: every corner not being moved lies
-  // within MeshBinding's default location tolerance (LocateOptions::relative_tolerance × e's
-  // shortest edge) of its entity. The global stage's Hermite lift leaves curve nodes up to half
-  // that off their polylines; a move that shortened an element edge next to such a node could
-  // make the output fail a fresh Bind (measured on casting_ribs_large: a sliver triangle's edge
-  // 0.058 → 0.0012 beside a node lifted by 0.00029).
-  bool Rebindable(int32_t e, const quality::Corners& p) const {
-    const int nc = static_cast<int>(p.size());
-    const double tolerance = LocateOptions{}.relative_tolerance * ShortestEdge(p);
+  // The two rules on element e's shortest edge (corners p), from one computation of it:
+  // * the floor: at least edge_floor_[e] (LocalSmoothOptions::min_edge_ratio);
+  // * the mesh binds again: every corner not being moved lies within MeshBinding's default
+  //   location tolerance (LocateOptions::relative_tolerance × the shortest edge) of its entity.
+  //   The global stage's Hermite lift leaves curve nodes up to half that off their polylines; a
+  //   move that shortened an element edge next to such a node could make the output fail a
+  //   fresh Bind (measured on casting_ribs_large: a sliver triangle's edge 0.058 → 0.0012 beside
+  //   a node lifted by 0.00029).
+  bool KeepsEdges(int32_t e, const quality::Corners& p) const {
+    const double shortest = ShortestEdge(p);
+    if (!edge_floor_.empty() && shortest < edge_floor_[e]) return false;
+    const double tolerance = LocateOptions{}.relative_tolerance * shortest;
     const auto& en = mesh_.element_nodes[e];
-    for (int k = 0; k < nc; ++k) {
+    for (size_t k = 0; k < p.size(); ++k) {
       if (!moving_[en[k]] && binding_.locations()[en[k]].distance > tolerance) return false;
     }
     return true;
-  }
-
-  // Element e with corners p keeps its shortest edge ≥ edge_floor_[e]
-  // (LocalSmoothOptions::min_edge_ratio).
-  bool KeepsEdge(int32_t e, const quality::Corners& p) const {
-    return edge_floor_.empty() || ShortestEdge(p) >= edge_floor_[e];
   }
   // quality::MinEdgeLength without its full element analysis (this is on the hot path).
   static double ShortestEdge(const quality::Corners& p) {
@@ -259,7 +256,7 @@ class Smoother {
       r.c[r.corner] = x;
       const quality::Corners p(r.c.data(), r.nc);
       const Vec3& n = normals_[r.e];
-      bool refused = quality::IsInverted(p, n) || !Rebindable(r.e, p) || !KeepsEdge(r.e, p);
+      bool refused = quality::IsInverted(p, n) || !KeepsEdges(r.e, p);
       for (size_t ci = 0; !refused && ci < options_.constraints.size() && ci < 32; ++ci) {
         if (!(r.held & (1u << ci))) continue;
         const MetricBound b = BoundFor(options_.constraints[ci], r.nc, thresholds_);
@@ -728,7 +725,7 @@ class Smoother {
     const int nc = Corners(mesh_.element_nodes[e]);
     const quality::Corners p(c.data(), nc);
     const Vec3& n = normals_[e];
-    bool bad = quality::IsInverted(p, n) || !Rebindable(e, p) || !KeepsEdge(e, p);
+    bool bad = quality::IsInverted(p, n) || !KeepsEdges(e, p);
     for (size_t ci = 0; ci < options_.constraints.size() && ci < 32; ++ci) {
       if (!(union_held_[i] & (1u << ci))) continue;
       const MetricBound b = BoundFor(options_.constraints[ci], nc, thresholds_);
@@ -1313,9 +1310,7 @@ class Smoother {
   // Union element i with corners p and reference normal n is not inverted and keeps every
   // constraint that held on it before (union_held_).
   bool KeepsHeld(size_t i, const quality::Corners& p, const Vec3& n) const {
-    if (quality::IsInverted(p, n) || !Rebindable(union_[i], p) || !KeepsEdge(union_[i], p)) {
-      return false;
-    }
+    if (quality::IsInverted(p, n) || !KeepsEdges(union_[i], p)) return false;
     const int nc = static_cast<int>(p.size());
     for (size_t ci = 0; ci < options_.constraints.size() && ci < 32; ++ci) {
       if (!(union_held_[i] & (1u << ci))) continue;

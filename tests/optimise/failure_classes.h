@@ -73,10 +73,10 @@ struct FailureClasses {
 
 struct ClassifyOptions {
   bool verbose = false;  // a line per failing element and per cluster tried
-  // ClusterUnreachable with face nodes too (2 parameters each, sampled within ± 10 shortest
-  // edges). Off by default: such claims depend on the sampling (casting_ribs_large after global
-  // smoothing: of 10 made at the default sampling, 4 fell at 2× or 3× the samples per node),
-  // while the curve-only ones were the same at 1× and 2×.
+  // ClusterUnreachable with face nodes too (2 parameters each, sampled within ± 10 mean edges
+  // of the node's elements). Off by default: such claims depend on the sampling (casting_ribs_large
+  // after global smoothing: of 10 made at the default sampling, 4 fell at 2× or 3× the samples per
+  // node), while the curve-only ones were the same at 1× and 2×.
   bool face_node_clusters = false;
   double cluster_sampling = 1.0;  // × the samples per node of ClusterUnreachable's search
   std::vector<int32_t> cluster_only;  // non-empty: cluster claims for these elements only
@@ -104,35 +104,30 @@ struct FailureAnalyser {
     for (int k = 0; k < nc; ++k) c[k] = x[mesh.element_nodes[e][k]];
     return quality::IsInverted(quality::Corners(c.data(), nc), normals[e]);
   }
-  bool OwnConstraintsHold(int32_t e, const std::vector<Vec3>& x) const {
-    const int nc = mesh.NumCorners(e);
-    for (size_t ci = 0; ci < options.constraints.size(); ++ci) {
-      if ((held[e] & (1u << ci)) == 0) continue;
-      MetricBound b = options.constraints[ci];
-      if (nc == 3 && ((b.metric == quality::Metric::kMinAngle &&
-                       !thresholds.min_angle_overridden) ||
-                      (b.metric == quality::Metric::kMaxAngle &&
-                       !thresholds.max_angle_overridden))) {
-        b.value = thresholds.For(b.metric, 3);
-      }
-      if (!b.Holds(Value(b.metric, e, x))) return false;
+  // Constraint ci as it applies to an element of nc corners (triangles: the triangle angle
+  // limits of `thresholds` unless overridden, as RunLocalSmoothing applies them).
+  MetricBound BoundOn(size_t ci, int nc) const {
+    MetricBound b = options.constraints[ci];
+    if (nc == 3 && ((b.metric == quality::Metric::kMinAngle && !thresholds.min_angle_overridden) ||
+                    (b.metric == quality::Metric::kMaxAngle && !thresholds.max_angle_overridden))) {
+      b.value = thresholds.For(b.metric, 3);
     }
-    return true;
+    return b;
   }
-  // Sum of the relative violations of e's held constraints at x (0 when they all hold).
+  bool OwnConstraintsHold(int32_t e, const std::vector<Vec3>& x) const {
+    return HeldViolation(e, x) == 0.0;
+  }
+  // Sum of the relative violations of e's held constraints at x (0 exactly when they all hold).
   double HeldViolation(int32_t e, const std::vector<Vec3>& x) const {
     const int nc = mesh.NumCorners(e);
     double total = 0.0;
     for (size_t ci = 0; ci < options.constraints.size(); ++ci) {
       if ((held[e] & (1u << ci)) == 0) continue;
-      MetricBound b = options.constraints[ci];
-      if (nc == 3 &&
-          ((b.metric == quality::Metric::kMinAngle && !thresholds.min_angle_overridden) ||
-           (b.metric == quality::Metric::kMaxAngle && !thresholds.max_angle_overridden))) {
-        b.value = thresholds.For(b.metric, 3);
-      }
+      const MetricBound b = BoundOn(ci, nc);
       const double v = Value(b.metric, e, x);
-      if (!b.Holds(v)) total += std::abs(v - b.value) / std::max(std::abs(b.value), 1e-12);
+      if (!b.Holds(v)) {
+        total += std::max(std::abs(v - b.value) / std::max(std::abs(b.value), 1e-12), 1e-300);
+      }
     }
     return total;
   }
@@ -161,8 +156,8 @@ inline constexpr int kClusterDims = 5;  // parameters of N: 1 per curve node, 2 
 
 // Whether an allowed position of the free nodes `nodes` makes every element of `cluster` (whose
 // corners are all in `nodes` or on B-rep vertices) pass: each node anywhere on its curve (two
-// nodes of one open curve in their order) or within ± 10 shortest edges of where it is on its
-// face; allowed = no element of the cluster inverted or breaking a constraint held on the
+// nodes of one open curve in their order) or within ± 10 mean edges of its elements of where it
+// is on its face; allowed = no element of the cluster inverted or breaking a constraint held on the
 // stage's input. Searched (1) depth first over samples per node (at most kClusterDims
 // parameters), a branch cut as soon as an element it decides fails or is not allowed; (2) by
 // COBYLA from the 16 allowed samples of a coarser grid with the least total excess over the

@@ -96,6 +96,19 @@ TEST(JobManager, CancelledQueuedJobEndsCancelledAtOnce) {
   EXPECT_FALSE((*job)->MarkRunning());
 }
 
+// The proto's min_edge_ratio floors both stages' shortest edges (--min-edge-ratio too).
+TEST(Convert, MinEdgeRatioReachesBothStages) {
+  v1::SmoothOptions in;
+  in.set_min_edge_ratio(0.3);
+  auto options = FromProto(in);
+  ASSERT_TRUE(options.ok()) << options.status();
+  EXPECT_EQ(options->global.min_edge_ratio, 0.3);
+  EXPECT_EQ(options->local.min_edge_ratio, 0.3);
+  auto defaults = FromProto(v1::SmoothOptions());
+  ASSERT_TRUE(defaults.ok()) << defaults.status();
+  EXPECT_EQ(defaults->local.min_edge_ratio, LocalSmoothOptions{}.min_edge_ratio);
+}
+
 TEST(Service, EvaluateQualityMatchesLocalReport) {
   InProcessServer server(SmallOptions());
   v1::EvaluateQualityResponse response;
