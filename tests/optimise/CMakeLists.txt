@@ -16,6 +16,8 @@ target_link_libraries(local_bench PRIVATE shellsmooth_optimise shellsmooth_files
 if(TARGET shellsmooth_smoothing)
   shellsmooth_add_test(local_after_global_test local_after_global_test.cc
     LIBS shellsmooth_optimise shellsmooth_smoothing shellsmooth_files)
+  shellsmooth_add_test(failure_classes_test failure_classes_test.cc
+    LIBS shellsmooth_optimise shellsmooth_files)
   shellsmooth_add_test(local_after_global_large_test local_after_global_test.cc
     LIBS shellsmooth_optimise shellsmooth_smoothing shellsmooth_files LABELS slow)
   target_compile_definitions(local_after_global_large_test PRIVATE SHELLSMOOTH_LARGE_CASE)

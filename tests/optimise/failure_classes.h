@@ -79,6 +79,9 @@ struct ClassifyOptions {
   // node), while the curve-only ones were the same at 1× and 2×.
   bool face_node_clusters = false;
   double cluster_sampling = 1.0;  // × the samples per node of ClusterUnreachable's search
+  // AllCanPass: a face node's depth-first samples also cover its whole face, at up to this many
+  // facet centroids and corners (0: only the ± 10 mean edge grids around where it is).
+  int whole_face_samples = 0;
   std::vector<int32_t> cluster_only;  // non-empty: cluster claims for these elements only
 };
 
@@ -131,6 +134,19 @@ struct FailureAnalyser {
     }
     return total;
   }
+  // Sets `ring`, `held` (= held_constraints) and `passed` (triangles pass: the target is taper).
+  void Fill(std::vector<uint32_t> held_constraints) {
+    ring.assign(mesh.NumNodes(), {});
+    for (int32_t e = 0; e < mesh.NumElements(); ++e) {
+      for (int k = 0; k < mesh.NumCorners(e); ++k) ring[mesh.element_nodes[e][k]].push_back(e);
+    }
+    held = std::move(held_constraints);
+    passed.resize(mesh.NumElements());
+    for (int32_t e = 0; e < mesh.NumElements(); ++e) {
+      passed[e] = mesh.NumCorners(e) == 3 ||
+                  options.target.Holds(Value(options.target.metric, e, mesh.xyz));
+    }
+  }
   // 0: allowed; 1: a one-ring element that passed the target fails; 2: a constraint that held
   // fails; 3: a one-ring element is inverted.
   int RingCheck(int32_t node, const std::vector<Vec3>& x) const {
@@ -163,9 +179,14 @@ inline constexpr int kClusterDims = 5;  // parameters of N: 1 per curve node, 2 
 // COBYLA from the 16 allowed samples of a coarser grid with the least total excess over the
 // target's threshold; (3) by COBYLA on a soft form (the excess plus, per element not allowed,
 // 1 + its relative violation) from 64 random starts (`seed`). False: none found.
+// `also_allowed`: elements that need not pass but must be allowed there too (corners outside
+// `nodes` stay where they are). `found_at`: when given and a position was found, the nodes' points
+// there (empty when true is returned without one: a node's entity has no locator, or nothing
+// allowed was sampled).
 inline bool AllCanPass(const FailureAnalyser& a, const std::vector<int32_t>& nodes,
                        const std::vector<int32_t>& cluster, const ClassifyOptions& co,
-                       unsigned seed) {
+                       unsigned seed, const std::vector<int32_t>& also_allowed = {},
+                       std::vector<Vec3>* found_at = nullptr) {
   const ShellMesh& mesh = a.mesh;
   const MeshBinding& binding = a.binding;
   const MetricBound& target = a.options.target;
@@ -205,7 +226,7 @@ inline bool AllCanPass(const FailureAnalyser& a, const std::vector<int32_t>& nod
     }
   };
   // `per_scale` samples per scale for a curve node, `side` × `side` for a face node.
-  auto samples = [&](int per_scale, int side) {
+  auto samples = [&](int per_scale, int side, bool whole_face = false) {
     std::vector<NodeSamples> ns;
     for (int32_t n : nodes) {
       const NodeLocation& l = binding.locations()[n];
@@ -262,6 +283,20 @@ inline bool AllCanPass(const FailureAnalyser& a, const std::vector<int32_t>& nod
         }
       }
       for (const auto& pr : q.param) q.point.push_back(q.Place(pr.data()));
+      if (q.face != nullptr && whole_face && co.whole_face_samples > 0) {
+        // The whole face, coarsely: facet centroids and corners, evenly strided (parameters: the
+        // point's tangent-plane coordinates, a start for the continuous searches only).
+        const int32_t nf = q.face->NumFacets();
+        const int32_t stride = std::max<int32_t>(1, 4 * nf / co.whole_face_samples);
+        for (int32_t f = 0; f < nf; f += stride) {
+          const auto& c = q.face->Corners(f);
+          for (const Vec3& p : {Vec3((c[0] + c[1] + c[2]) / 3.0), c[0], c[1], c[2]}) {
+            const Vec3 d = p - q.x0;
+            q.param.push_back({d.dot(q.e1), d.dot(q.e2)});
+            q.point.push_back(p);
+          }
+        }
+      }
       ns.push_back(std::move(q));
     }
     return ns;
@@ -278,22 +313,33 @@ inline bool AllCanPass(const FailureAnalyser& a, const std::vector<int32_t>& nod
   };
   int dims = 0;
   for (int32_t n : nodes) dims += is_curve(n) ? 1 : 2;
-  // The elements of the cluster decided once nodes 0..k are placed (and not before).
-  std::vector<std::vector<int32_t>> decided(nodes.size());
-  for (int32_t f : cluster) {
-    size_t last = 0;
-    for (int c = 0; c < mesh.NumCorners(f); ++c) {
-      const auto it = std::find(nodes.begin(), nodes.end(), mesh.element_nodes[f][c]);
-      if (it != nodes.end()) last = std::max(last, static_cast<size_t>(it - nodes.begin()));
+  // The elements of `cluster` / `also_allowed` decided once nodes 0..k are placed (not before).
+  auto by_last_node = [&](const std::vector<int32_t>& elements) {
+    std::vector<std::vector<int32_t>> decided(nodes.size());
+    for (int32_t f : elements) {
+      size_t last = 0;
+      for (int c = 0; c < mesh.NumCorners(f); ++c) {
+        const auto it = std::find(nodes.begin(), nodes.end(), mesh.element_nodes[f][c]);
+        if (it != nodes.end()) last = std::max(last, static_cast<size_t>(it - nodes.begin()));
+      }
+      decided[last].push_back(f);
     }
-    decided[last].push_back(f);
-  }
+    return decided;
+  };
+  const std::vector<std::vector<int32_t>> decided = by_last_node(cluster);
+  const std::vector<std::vector<int32_t>> decided_allowed = by_last_node(also_allowed);
+  auto record = [&]() {
+    if (found_at != nullptr) {
+      found_at->clear();
+      for (int32_t n : nodes) found_at->push_back(x[n]);
+    }
+  };
   bool pass = false;
   if (dims <= kClusterDims) {  // (1) depth first over the samples
     const double xs = co.cluster_sampling;
-    const std::vector<NodeSamples> ns = dims <= 2   ? samples(1000 * xs, 41 * xs)
-                                        : dims <= 4 ? samples(120 * xs, 15 * xs)
-                                                    : samples(60 * xs, 11 * xs);
+    const std::vector<NodeSamples> ns = dims <= 2   ? samples(1000 * xs, 41 * xs, true)
+                                        : dims <= 4 ? samples(120 * xs, 15 * xs, true)
+                                                    : samples(60 * xs, 11 * xs, true);
     std::vector<double> s(nodes.size());
     auto search = [&](auto&& self, size_t k) -> bool {
       bool found = false;
@@ -303,7 +349,9 @@ inline bool AllCanPass(const FailureAnalyser& a, const std::vector<int32_t>& nod
         x[nodes[k]] = ns[k].point[i];
         bool ok = true;
         for (int32_t f : decided[k]) ok = ok && allowed(f) && excess(f, x) == 0.0;
+        for (int32_t f : decided_allowed[k]) ok = ok && allowed(f);
         found = ok && (k + 1 == nodes.size() || self(self, k + 1));
+        if (found && k + 1 == nodes.size()) record();
       }
       x[nodes[k]] = mesh.xyz[nodes[k]];
       return found;
@@ -328,6 +376,10 @@ inline bool AllCanPass(const FailureAnalyser& a, const std::vector<int32_t>& nod
       for (size_t i = 0; i < cluster.size() && total >= 0.0; ++i) {
         total = allowed(cluster[i]) ? total + excess(cluster[i], x) : -1.0;
       }
+      for (size_t i = 0; i < also_allowed.size() && total >= 0.0; ++i) {
+        if (!allowed(also_allowed[i])) total = -1.0;
+      }
+      if (total == 0.0) record();
       for (int32_t n : nodes) x[n] = mesh.xyz[n];
       return total;
     };
@@ -385,6 +437,9 @@ inline bool AllCanPass(const FailureAnalyser& a, const std::vector<int32_t>& nod
       }
       for (int32_t f : cluster) {
         total += excess(f, x);
+        if (!allowed(f)) total += 1.0 + a.HeldViolation(f, x);
+      }
+      for (int32_t f : also_allowed) {
         if (!allowed(f)) total += 1.0 + a.HeldViolation(f, x);
       }
       for (int32_t n : nodes) x[n] = mesh.xyz[n];
@@ -537,16 +592,8 @@ inline FailureClasses ClassifyFailures(const ShellMesh& mesh, const MeshBinding&
   const LocalSmoothOptions options;
   const quality::Thresholds thresholds;
   FailureAnalyser a{mesh, binding, options, thresholds, normals, {}, {}, {}};
-  a.ring.resize(mesh.NumNodes());
-  for (int32_t e = 0; e < mesh.NumElements(); ++e) {
-    for (int k = 0; k < mesh.NumCorners(e); ++k) a.ring[mesh.element_nodes[e][k]].push_back(e);
-  }
-  a.held = std::move(held_at_start);
-  a.passed.resize(mesh.NumElements());
+  a.Fill(std::move(held_at_start));
   std::vector<Vec3> x = mesh.xyz;
-  for (int32_t e = 0; e < mesh.NumElements(); ++e) {
-    a.passed[e] = mesh.NumCorners(e) == 3 || options.target.Holds(a.Value(options.target.metric, e, x));
-  }
   // Arc positions of the nodes on each curve.
   const PreparedGeometry& g = binding.geometry();
   std::map<int32_t, std::vector<double>> arcs;
@@ -863,6 +910,95 @@ inline FailureClasses ClassifyFailures(const ShellMesh& mesh, const MeshBinding&
   }
   std::sort(out.out_of_reach_elements.begin(), out.out_of_reach_elements.end());
   return out;
+}
+
+// A stronger local search than the smoother's, to tell whether the failures it leaves are local
+// optima. Per pass: for every failing element e (in index order), N = e's free nodes, then (with
+// `add_neighbour_node`) N plus one free node of an element sharing a node with e, each in turn
+// (at most 6 parameters); AllCanPass searches N's positions where e and every element touching
+// N that passes now pass, and every other element touching N is allowed (not inverted, the
+// constraints it holds now kept). Found: the nodes move there (on their curves / faces), and no
+// node of an element touching N moves again in this pass. The mesh is bound again between
+// passes; passes end when one fixes nothing or after `max_passes`. Returns the elements fixed
+// per pass. The smoother's own refusal rules (KeepsEdges) are not applied.
+inline absl::StatusOr<std::vector<int>> StrongRepair(
+    ShellMesh& mesh, std::shared_ptr<const PreparedGeometry> geometry,
+    const std::vector<Vec3>& normals, const ClassifyOptions& co, bool add_neighbour_node,
+    int max_passes = 4) {
+  const LocalSmoothOptions options;
+  const quality::Thresholds thresholds;
+  std::vector<int> fixed_per_pass;
+  for (int pass = 0; pass < max_passes; ++pass) {
+    absl::StatusOr<MeshBinding> binding = MeshBinding::Bind(mesh, geometry);
+    if (!binding.ok()) return binding.status();
+    FailureAnalyser a{mesh, *binding, options, thresholds, normals, {}, {}, {}};
+    a.Fill(HeldConstraints(mesh, options, thresholds, normals));
+    auto is_free = [&](int32_t n) { return binding->locations()[n].dim != EntityDim::kVertex; };
+    std::vector<bool> touched(mesh.NumNodes(), false);
+    std::vector<Vec3> next = mesh.xyz;
+    int fixed = 0;
+    for (int32_t e = 0; e < mesh.NumElements(); ++e) {
+      if (a.passed[e]) continue;
+      std::vector<int32_t> own;
+      for (int k = 0; k < mesh.NumCorners(e); ++k) {
+        if (is_free(mesh.element_nodes[e][k])) own.push_back(mesh.element_nodes[e][k]);
+      }
+      if (own.empty()) continue;
+      std::vector<std::vector<int32_t>> node_sets{own};
+      if (add_neighbour_node) {
+        std::vector<int32_t> seen = own;
+        for (int32_t n : own) {
+          for (int32_t f : a.ring[n]) {
+            for (int k = 0; k < mesh.NumCorners(f); ++k) {
+              const int32_t m = mesh.element_nodes[f][k];
+              if (!is_free(m) || std::find(seen.begin(), seen.end(), m) != seen.end()) continue;
+              seen.push_back(m);
+              node_sets.push_back(own);
+              node_sets.back().push_back(m);
+            }
+          }
+        }
+      }
+      for (const std::vector<int32_t>& nodes : node_sets) {
+        int dims = 0;
+        bool clear = true;
+        for (int32_t n : nodes) {
+          dims += binding->locations()[n].dim == EntityDim::kCurve ? 1 : 2;
+          clear = clear && !touched[n];
+        }
+        if (!clear || dims > 6) continue;
+        std::vector<int32_t> must_pass{e}, must_be_allowed;
+        for (int32_t n : nodes) {
+          for (int32_t f : a.ring[n]) {
+            if (std::find(must_pass.begin(), must_pass.end(), f) != must_pass.end() ||
+                std::find(must_be_allowed.begin(), must_be_allowed.end(), f) !=
+                    must_be_allowed.end()) {
+              continue;
+            }
+            (a.passed[f] ? must_pass : must_be_allowed).push_back(f);
+          }
+        }
+        std::vector<Vec3> at;
+        if (!AllCanPass(a, nodes, must_pass, co, static_cast<unsigned>(e), must_be_allowed, &at) ||
+            at.size() != nodes.size()) {
+          continue;
+        }
+        for (size_t i = 0; i < nodes.size(); ++i) next[nodes[i]] = at[i];
+        for (int32_t n : nodes) {
+          for (int32_t f : a.ring[n]) {
+            for (int k = 0; k < mesh.NumCorners(f); ++k) touched[mesh.element_nodes[f][k]] = true;
+          }
+        }
+        ++fixed;
+        if (co.verbose) std::printf("  strong repair: e%d with %zu nodes\n", e, nodes.size());
+        break;
+      }
+    }
+    mesh.xyz = std::move(next);
+    fixed_per_pass.push_back(fixed);
+    if (fixed == 0) break;
+  }
+  return fixed_per_pass;
 }
 
 }  // namespace shellsmooth::testing

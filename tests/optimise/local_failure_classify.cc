@@ -3,6 +3,9 @@
 // still failing. Usage: [CLASSIFY_VERBOSE=1] [CLASSIFY_CLUSTER_SAMPLING=x (× the cluster search's
 // samples per node)] [CLASSIFY_FACE_NODE_CLUSTERS=1 (clusters with face nodes too)]
 // [CLASSIFY_CLUSTER_ONLY=i,j,... (cluster claims for these element indices only)]
+// [CLASSIFY_WHOLE_FACE_SAMPLES=n (face nodes' depth-first samples cover the whole face too)]
+// [CLASSIFY_STRONG_REPAIR=1 (then StrongRepair on the output: are its failures local optima?)
+//  [CLASSIFY_STRONG_REPAIR_NEIGHBOUR=1 (with one neighbour node added to the element's)]]
 // local_failure_classify [case ...]
 #include <algorithm>
 #include <cstdio>
@@ -39,6 +42,8 @@ int main(int argc, char** argv) {
     if (const char* v = std::getenv("CLASSIFY_CLUSTER_SAMPLING"))
       co.cluster_sampling = std::atof(v);
     co.face_node_clusters = std::getenv("CLASSIFY_FACE_NODE_CLUSTERS") != nullptr;
+    if (const char* v = std::getenv("CLASSIFY_WHOLE_FACE_SAMPLES"))
+      co.whole_face_samples = std::atoi(v);
     if (const char* v = std::getenv("CLASSIFY_CLUSTER_ONLY")) {  // element indices, comma-separated
       for (const char* p = v; *p != '\0';) {
         co.cluster_only.push_back(static_cast<int32_t>(std::strtol(p, const_cast<char**>(&p), 10)));
@@ -62,6 +67,30 @@ int main(int argc, char** argv) {
                 stats->failing_before - fc.out_of_reach,
                 100.0 * (stats->failing_before - stats->failing_after) /
                     std::max(1, stats->failing_before - fc.out_of_reach));
+    if (std::getenv("CLASSIFY_STRONG_REPAIR") != nullptr) {
+      const bool neighbour = std::getenv("CLASSIFY_STRONG_REPAIR_NEIGHBOUR") != nullptr;
+      auto fixed =
+          shellsmooth::testing::StrongRepair(mesh, loaded->geometry, *normals, co, neighbour);
+      if (!fixed.ok()) {
+        std::printf("%s strong repair: %s\n", name.c_str(),
+                    std::string(fixed.status().message()).c_str());
+        continue;
+      }
+      int total = 0;
+      std::printf("%s strong repair%s, fixed per pass:", name.c_str(),
+                  neighbour ? " (+ a neighbour node)" : "");
+      for (int f : *fixed) {
+        std::printf(" %d", f);
+        total += f;
+      }
+      const std::vector<uint32_t> held_after = shellsmooth::testing::HeldConstraints(
+          mesh, LocalSmoothOptions{}, quality::Thresholds{}, *normals);
+      int regressed = 0;
+      for (size_t e = 0; e < held_after.size(); ++e)
+        regressed += (held_at_start[e] & ~held_after[e]) != 0;
+      std::printf("; %d -> %d failing; constraints regressed against the stage input: %d\n",
+                  stats->failing_after, stats->failing_after - total, regressed);
+    }
   }
   return 0;
 }
