@@ -74,9 +74,10 @@ struct FailureClasses {
 struct ClassifyOptions {
   bool verbose = false;  // a line per failing element and per cluster tried
   // ClusterUnreachable with face nodes too (2 parameters each, sampled within ± 10 mean edges
-  // of the node's elements). Off by default: such claims depend on the sampling (casting_ribs_large
-  // after global smoothing: of 10 made at the default sampling, 4 fell at 2× or 3× the samples per
-  // node), while the curve-only ones were the same at 1× and 2×.
+  // of the node's elements). Off by default: such claims depend more on the sampling
+  // (casting_ribs_large after global smoothing, 97 failing: 19 cluster claims at 1× the samples
+  // per node, with or without whole-face samples; 17 at 2× with them), while the curve-only ones
+  // were the same at 1× and 2×.
   bool face_node_clusters = false;
   double cluster_sampling = 1.0;  // × the samples per node of ClusterUnreachable's search
   // AllCanPass: a face node's depth-first samples also cover its whole face, at up to this many

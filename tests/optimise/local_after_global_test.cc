@@ -331,10 +331,11 @@ TEST(LocalAfterGlobalTest, SkippingUnchangedIsExactOnCastingRibs) {
 // constraints that held on the input; 3 that can pass only by making a neighbour moved by the
 // same nodes alone fail; 8 that can pass only by making fail a neighbour that curve nodes
 // alone move, e.g. two quads V V C C sharing a curve node), so 577 of the 614 reachable are
-// fixed (94.0 %), and no allowed move sequence gets below 60 failing (91.1 %) on this start,
-// up to the search of that check. Each claim is also checked against two other optimiser
-// runs (below): one refuted an earlier version of the classifier, whose face-node samples
-// reached only ± 10 × the element's shortest edge.
+// fixed (94.0 %). With face-node clusters too, 71 are out of reach: no allowed move sequence
+// gets below 71 failing on this start (89.5 %), up to the search of that check, so the 90 % of
+// issue #5 cannot be met here. Each claim is also checked against three other searches
+// (below): one refuted an earlier version of the classifier, whose face-node samples reached
+// only ± 10 × the element's shortest edge. About 6 min.
 TEST(LocalAfterGlobalTest, CastingRibsLargeReachable) {
   SHELLSMOOTH_REQUIRE_CASE(dir, "casting_ribs_large");
   auto loaded = testing::LoadCase(dir);
@@ -373,11 +374,45 @@ TEST(LocalAfterGlobalTest, CastingRibsLargeReachable) {
         std::binary_search(fc.out_of_reach_elements.begin(), fc.out_of_reach_elements.end(), e))
         << "element index " << e << " is locked but the classifier finds it reachable";
   }
-  // Each claim says that every allowed state has a failing element in its set. Two other
-  // searches try to refute them: a run without the restart from the same start, and a second
-  // run from this output with a wider repair search. Measured: no claim refuted (the wider run
-  // takes 90 to 89).
+  // The same with face-node clusters (ClassifyOptions::face_node_clusters), their face nodes'
+  // samples covering the whole face too: more claims, each depending more on the sampling
+  // (measured: 71 out of reach; 69 at 2 x the samples per node). 674 - 71 = 603 < 90 % of
+  // 674: the criterion of issue #5 on this start is out of reach of any allowed move sequence,
+  // up to this search.
+  testing::ClassifyOptions with_faces;
+  with_faces.face_node_clusters = true;
+  with_faces.whole_face_samples = 400;
+  const testing::FailureClasses fc_faces =
+      testing::ClassifyFailures(mesh, *binding, *normals, held_at_start, with_faces);
+  std::printf("  with face-node clusters: out of reach %d (%d clusters)\n", fc_faces.out_of_reach,
+              fc_faces.classes.count("cluster_unreachable") != 0
+                  ? fc_faces.classes.at("cluster_unreachable")
+                  : 0);
+  EXPECT_GE(fc_faces.out_of_reach, fc.out_of_reach);
+  EXPECT_GT(fc_faces.out_of_reach, stats->failing_before / 10)
+      << "fewer claims than the 90 % criterion needs to be out of reach";
+  // Each claim says that every allowed state has a failing element in its set. Three other
+  // searches try to refute them: a run without the restart from the same start, a second run
+  // from this output with a wider repair search, and StrongRepair (an exhaustive search of each
+  // failing element's own nodes) from this output. Measured: no claim refuted (the wider run
+  // takes 97 to 93, StrongRepair 97 to 96).
   EXPECT_EQ(static_cast<int>(fc.claims.size()), fc.out_of_reach);
+  EXPECT_EQ(static_cast<int>(fc_faces.claims.size()), fc_faces.out_of_reach);
+  auto expect_claims_hold = [&](const char* label, const ShellMesh& other) {
+    const std::vector<int32_t> failing =
+        FailingElements(other, LocalSmoothOptions{}.target, *normals);
+    for (const auto* claims : {&fc.claims, &fc_faces.claims}) {
+      for (const std::vector<int32_t>& claim : *claims) {
+        bool one_fails = false;
+        for (int32_t f : claim) {
+          one_fails = one_fails || std::binary_search(failing.begin(), failing.end(), f);
+        }
+        EXPECT_TRUE(one_fails) << label << ": every element of the claim on element index "
+                               << claim.front() << " (" << claim.size()
+                               << " elements) passes, which the claim says cannot be";
+      }
+    }
+  };
   LocalOptimiserSettings no_restart, wider;
   no_restart.restarts = 0;
   wider.repair_reach = 3.0;
@@ -389,18 +424,15 @@ TEST(LocalAfterGlobalTest, CastingRibsLargeReachable) {
     auto s2 = RunWith(*loaded, *from, *settings, other);
     ASSERT_TRUE(s2.ok()) << s2.status();
     std::printf("  %s: %d -> %d\n", label, s2->failing_before, s2->failing_after);
-    const std::vector<int32_t> failing =
-        FailingElements(other, LocalSmoothOptions{}.target, *normals);
-    for (const std::vector<int32_t>& claim : fc.claims) {
-      bool one_fails = false;
-      for (int32_t f : claim) {
-        one_fails = one_fails || std::binary_search(failing.begin(), failing.end(), f);
-      }
-      EXPECT_TRUE(one_fails) << label << ": every element of the claim on element index "
-                             << claim.front() << " (" << claim.size()
-                             << " elements) passes, which the claim says cannot be";
-    }
+    expect_claims_hold(label, other);
   }
+  ShellMesh repaired = mesh;
+  auto repairs = testing::StrongRepair(repaired, loaded->geometry, *normals, {}, false);
+  ASSERT_TRUE(repairs.ok()) << repairs.status();
+  std::printf(
+      "  strong repair from the output: %d -> %d\n", stats->failing_after,
+      static_cast<int>(FailingElements(repaired, LocalSmoothOptions{}.target, *normals).size()));
+  expect_claims_hold("strong repair, from the output", repaired);
 }
 #endif
 
