@@ -259,8 +259,8 @@ TEST(LocalAfterGlobalTest, RepairSettingsAtTheirLimitsKeepTheInvariants) {
 // 674 -> 97 failing quads (-85.6 %; the paper: 179 -> 47, -74 %) with the count objective,
 // joint and repair moves and the restart (before the re-binding rule and the shortest-edge
 // floor: 90); 117 without the repair moves, 182 with single-node moves only. Short of the
-// 90 % of issue #5 (<= 67): 60 of the 97 are out of reach of any allowed move (see
-// CastingRibsLargeReachable), so at most 91.1 % is possible; the bound asserted is -85 %.
+// 90 % of issue #5 (<= 67): 71 of the 97 are out of reach of any allowed move sequence (see
+// CastingRibsLargeReachable), so at most 89.5 % is possible; the bound asserted is -85 %.
 TEST(LocalAfterGlobalTest, CastingRibsLarge) { RunAfterGlobal("casting_ribs_large", 0.85); }
 
 // Measured: single-node moves 182, count objective + joint + repair moves 97.
@@ -393,7 +393,7 @@ TEST(LocalAfterGlobalTest, CastingRibsLargeReachable) {
       << "fewer claims than the 90 % criterion needs to be out of reach";
   // Each claim says that every allowed state has a failing element in its set. Three other
   // searches try to refute them: a run without the restart from the same start, a second run
-  // from this output with a wider repair search, and StrongRepair (an exhaustive search of each
+  // from this output with a wider repair search, and StrongRepair (a denser search of each
   // failing element's own nodes) from this output. Measured: no claim refuted (the wider run
   // takes 97 to 93, StrongRepair 97 to 96).
   EXPECT_EQ(static_cast<int>(fc.claims.size()), fc.out_of_reach);
