@@ -79,16 +79,6 @@ double Badness(const MetricBound& target, double v, int corners) {
   return lower_better ? v - ideal : ideal - v;
 }
 
-// A constraint bound in force for an element with `corners` corners.
-MetricBound BoundFor(const MetricBound& c, int corners, const quality::Thresholds& th) {
-  MetricBound b = c;
-  if (corners == 3 && ((c.metric == Metric::kMinAngle && !th.min_angle_overridden) ||
-                       (c.metric == Metric::kMaxAngle && !th.max_angle_overridden))) {
-    b.value = th.For(c.metric, 3);
-  }
-  return b;
-}
-
 class Smoother {
  public:
   Smoother(ShellMesh& mesh, MeshBinding& binding, const LocalSmoothOptions& options,
@@ -233,7 +223,7 @@ class Smoother {
       }
       const quality::Corners p(r.c.data(), r.nc);
       for (size_t ci = 0; ci < options_.constraints.size() && ci < 32; ++ci) {
-        const MetricBound b = BoundFor(options_.constraints[ci], r.nc, thresholds_);
+        const MetricBound b = ConstraintBoundFor(options_.constraints[ci], r.nc, thresholds_);
         if (Applies(b.metric, r.nc) && b.Holds(MetricValue(b.metric, p, normals_[e]))) {
           r.held |= 1u << ci;
         }
@@ -259,7 +249,7 @@ class Smoother {
       bool refused = quality::IsInverted(p, n) || !KeepsEdges(r.e, p);
       for (size_t ci = 0; !refused && ci < options_.constraints.size() && ci < 32; ++ci) {
         if (!(r.held & (1u << ci))) continue;
-        const MetricBound b = BoundFor(options_.constraints[ci], r.nc, thresholds_);
+        const MetricBound b = ConstraintBoundFor(options_.constraints[ci], r.nc, thresholds_);
         if (!b.Holds(MetricValue(b.metric, p, n))) refused = true;
       }
       if (!refused && Applies(options_.target.metric, r.nc)) {
@@ -665,7 +655,7 @@ class Smoother {
       const int nc = Corners(mesh_.element_nodes[e]);
       const quality::Corners p(c.data(), nc);
       for (size_t ci = 0; ci < options_.constraints.size() && ci < 32; ++ci) {
-        const MetricBound b = BoundFor(options_.constraints[ci], nc, thresholds_);
+        const MetricBound b = ConstraintBoundFor(options_.constraints[ci], nc, thresholds_);
         if (Applies(b.metric, nc) && b.Holds(MetricValue(b.metric, p, normals_[e]))) {
           union_held_[i] |= 1u << ci;
         }
@@ -728,7 +718,7 @@ class Smoother {
     bool bad = quality::IsInverted(p, n) || !KeepsEdges(e, p);
     for (size_t ci = 0; ci < options_.constraints.size() && ci < 32; ++ci) {
       if (!(union_held_[i] & (1u << ci))) continue;
-      const MetricBound b = BoundFor(options_.constraints[ci], nc, thresholds_);
+      const MetricBound b = ConstraintBoundFor(options_.constraints[ci], nc, thresholds_);
       const double v = MetricValue(b.metric, p, n);
       if (!b.Holds(v)) {
         bad = true;
@@ -1314,7 +1304,7 @@ class Smoother {
     const int nc = static_cast<int>(p.size());
     for (size_t ci = 0; ci < options_.constraints.size() && ci < 32; ++ci) {
       if (!(union_held_[i] & (1u << ci))) continue;
-      const MetricBound b = BoundFor(options_.constraints[ci], nc, thresholds_);
+      const MetricBound b = ConstraintBoundFor(options_.constraints[ci], nc, thresholds_);
       if (!b.Holds(MetricValue(b.metric, p, n))) return false;
     }
     return true;
@@ -1385,6 +1375,15 @@ void ForEachTargetValue(const ShellMesh& mesh, quality::Metric metric,
 }
 
 }  // namespace
+
+MetricBound ConstraintBoundFor(const MetricBound& c, int corners, const quality::Thresholds& th) {
+  MetricBound b = c;
+  if (corners == 3 && ((c.metric == quality::Metric::kMinAngle && !th.min_angle_overridden) ||
+                       (c.metric == quality::Metric::kMaxAngle && !th.max_angle_overridden))) {
+    b.value = th.For(c.metric, 3);
+  }
+  return b;
+}
 
 int CountFailing(const ShellMesh& mesh, const MetricBound& target,
                  const std::vector<Vec3>& reference_normals) {

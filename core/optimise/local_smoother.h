@@ -256,6 +256,11 @@ absl::StatusOr<LocalSmoothStats> RunLocalSmoothing(ShellMesh& mesh, MeshBinding&
 // Value of metric m of one element (the quality/metrics.h functions).
 double MetricValue(quality::Metric m, quality::Corners p, const Vec3& n_ref);
 
+// Constraint c as it applies to an element of `corners` corners: on triangles, a min / max angle
+// bound is the triangle angle limit of `th` (Thresholds::For(metric, 3)) unless that angle
+// threshold was overridden; otherwise c itself.
+MetricBound ConstraintBoundFor(const MetricBound& c, int corners, const quality::Thresholds& th);
+
 // Number of elements of `mesh` failing `target` (only elements it applies to).
 int CountFailing(const ShellMesh& mesh, const MetricBound& target,
                  const std::vector<Vec3>& reference_normals);

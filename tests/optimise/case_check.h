@@ -50,12 +50,8 @@ inline std::vector<uint32_t> HeldConstraints(const ShellMesh& mesh,
     for (int k = 0; k < nc; ++k) c[k] = mesh.xyz[mesh.element_nodes[e][k]];
     const quality::Corners p(c.data(), nc);
     for (size_t i = 0; i < options.constraints.size(); ++i) {
-      MetricBound b = options.constraints[i];
-      if (nc == 3 && !quality::AppliesToTriangles(b.metric)) continue;
-      if (nc == 3 && ((b.metric == quality::Metric::kMinAngle && !thresholds.min_angle_overridden) ||
-                      (b.metric == quality::Metric::kMaxAngle && !thresholds.max_angle_overridden))) {
-        b.value = thresholds.For(b.metric, 3);
-      }
+      if (nc == 3 && !quality::AppliesToTriangles(options.constraints[i].metric)) continue;
+      const MetricBound b = ConstraintBoundFor(options.constraints[i], nc, thresholds);
       if (b.Holds(MetricValue(b.metric, p, normals[e]))) held[e] |= 1u << i;
     }
   }

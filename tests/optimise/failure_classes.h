@@ -111,12 +111,7 @@ struct FailureAnalyser {
   // Constraint ci as it applies to an element of nc corners (triangles: the triangle angle
   // limits of `thresholds` unless overridden, as RunLocalSmoothing applies them).
   MetricBound BoundOn(size_t ci, int nc) const {
-    MetricBound b = options.constraints[ci];
-    if (nc == 3 && ((b.metric == quality::Metric::kMinAngle && !thresholds.min_angle_overridden) ||
-                    (b.metric == quality::Metric::kMaxAngle && !thresholds.max_angle_overridden))) {
-      b.value = thresholds.For(b.metric, 3);
-    }
-    return b;
+    return ConstraintBoundFor(options.constraints[ci], nc, thresholds);
   }
   bool OwnConstraintsHold(int32_t e, const std::vector<Vec3>& x) const {
     return HeldViolation(e, x) == 0.0;
