@@ -237,6 +237,7 @@ absl::StatusOr<v1::SmoothOptions> BuildSmoothOptions(const SmoothCommandOptions&
     }
     out.set_min_edge_ratio(*o.min_edge_ratio);
   }
+  out.set_constraints_never_worse(o.constraints_never_worse);
   if (o.max_face_valence) {
     if (*o.max_face_valence < 0) {
       return absl::InvalidArgumentError("--max-face-valence must be >= 0 (0 = no limit)");
@@ -398,6 +399,9 @@ void AddSmoothCommand(CLI::App& app, int* exit_code) {
                   "Global: face nodes with more elements than this (fan apexes) stay put "
                   "(default 12, 0 = no limit)");
   cmd->add_option("--target", o->target, "Local stage target, e.g. \"taper<0.5\"");
+  cmd->add_flag("--constraints-never-worse", o->constraints_never_worse,
+                "Local: no move may make an element worse in a constraint it already fails "
+                "(default: only the constraints that held are protected)");
   cmd->add_option("--constraint", o->constraints,
                   "Local stage constraint, e.g. \"min_angle>30\"; repeatable");
   cmd->add_option("--local-iterations", o->local_iterations, "Local iterations (default 12)");

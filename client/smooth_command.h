@@ -25,6 +25,7 @@ struct SmoothCommandOptions {
   std::string target;
   std::vector<std::string> constraints, thresholds;
   bool require_target = false;
+  bool constraints_never_worse = false;
   std::string server, token_file, ca_cert, client_cert, client_key;
   bool quiet = false;
 };

@@ -201,14 +201,41 @@ class Smoother {
     int corner;  // index of the node in the element
     int nc;
     std::array<Vec3, 4> c;
-    uint32_t held = 0;  // bit i: constraint i held before
+    int bounds_begin = 0, bounds_end = 0;  // its bounds in force: ring_bounds_[begin, end)
     bool target_passed = false;
   };
+
+  // Appends the constraint bounds in force on element e (corners p) for a move from here: each
+  // constraint that holds now, and (LocalSmoothOptions::constraints_never_worse) each that fails
+  // now as "no worse than now" (up to a relative 1e-9).
+  void AppendBoundsInForce(int32_t e, const quality::Corners& p, std::vector<MetricBound>& out) {
+    const int nc = static_cast<int>(p.size());
+    for (size_t ci = 0; ci < options_.constraints.size(); ++ci) {
+      MetricBound b = ConstraintBoundFor(options_.constraints[ci], nc, thresholds_);
+      if (!Applies(b.metric, nc)) continue;
+      const double v = MetricValue(b.metric, p, normals_[e]);
+      if (!b.Holds(v)) {
+        if (!options_.constraints_never_worse) continue;
+        const double tol = 1e-9 * std::max(1.0, std::abs(v));
+        b.value = b.comparison == MetricBound::Comparison::kLess ? v + tol : v - tol;
+      }
+      out.push_back(b);
+    }
+  }
+  // Whether corners p (reference normal n) meet every bound of [first, last).
+  static bool MeetsBounds(const MetricBound* first, const MetricBound* last,
+                          const quality::Corners& p, const Vec3& n) {
+    for (; first != last; ++first) {
+      if (!first->Holds(MetricValue(first->metric, p, n))) return false;
+    }
+    return true;
+  }
 
   void PrepareRing(int32_t node) {
     const int32_t moving[] = {node};
     SetMoving(moving);
     ring_state_.clear();
+    ring_bounds_.clear();
     ring_failing_ = 0;
     for (int32_t i = ring_start_[node]; i < ring_start_[node + 1]; ++i) {
       const int32_t e = ring_[i];
@@ -222,12 +249,9 @@ class Smoother {
         if (en[k] == node) r.corner = k;
       }
       const quality::Corners p(r.c.data(), r.nc);
-      for (size_t ci = 0; ci < options_.constraints.size() && ci < 32; ++ci) {
-        const MetricBound b = ConstraintBoundFor(options_.constraints[ci], r.nc, thresholds_);
-        if (Applies(b.metric, r.nc) && b.Holds(MetricValue(b.metric, p, normals_[e]))) {
-          r.held |= 1u << ci;
-        }
-      }
+      r.bounds_begin = static_cast<int>(ring_bounds_.size());
+      AppendBoundsInForce(e, p, ring_bounds_);
+      r.bounds_end = static_cast<int>(ring_bounds_.size());
       r.target_passed = !Applies(options_.target.metric, r.nc) ||
                         options_.target.Holds(
                             MetricValue(options_.target.metric, p, normals_[e]));
@@ -246,12 +270,9 @@ class Smoother {
       r.c[r.corner] = x;
       const quality::Corners p(r.c.data(), r.nc);
       const Vec3& n = normals_[r.e];
-      bool refused = quality::IsInverted(p, n) || !KeepsEdges(r.e, p);
-      for (size_t ci = 0; !refused && ci < options_.constraints.size() && ci < 32; ++ci) {
-        if (!(r.held & (1u << ci))) continue;
-        const MetricBound b = ConstraintBoundFor(options_.constraints[ci], r.nc, thresholds_);
-        if (!b.Holds(MetricValue(b.metric, p, n))) refused = true;
-      }
+      bool refused = quality::IsInverted(p, n) || !KeepsEdges(r.e, p) ||
+                     !MeetsBounds(ring_bounds_.data() + r.bounds_begin,
+                                  ring_bounds_.data() + r.bounds_end, p, n);
       if (!refused && Applies(options_.target.metric, r.nc)) {
         const double v = MetricValue(options_.target.metric, p, n);
         const bool holds = options_.target.Holds(v);
@@ -646,7 +667,8 @@ class Smoother {
     }
     std::sort(union_.begin(), union_.end());
     union_.erase(std::unique(union_.begin(), union_.end()), union_.end());
-    union_held_.assign(union_.size(), 0);
+    union_bounds_.clear();
+    union_bounds_start_.assign(1, 0);
     union_failed_.assign(union_.size(), 0);
     union_failing_ = 0;
     for (size_t i = 0; i < union_.size(); ++i) {
@@ -654,12 +676,8 @@ class Smoother {
       const std::array<Vec3, 4> c = CornersOf(e);
       const int nc = Corners(mesh_.element_nodes[e]);
       const quality::Corners p(c.data(), nc);
-      for (size_t ci = 0; ci < options_.constraints.size() && ci < 32; ++ci) {
-        const MetricBound b = ConstraintBoundFor(options_.constraints[ci], nc, thresholds_);
-        if (Applies(b.metric, nc) && b.Holds(MetricValue(b.metric, p, normals_[e]))) {
-          union_held_[i] |= 1u << ci;
-        }
-      }
+      AppendBoundsInForce(e, p, union_bounds_);
+      union_bounds_start_.push_back(static_cast<int>(union_bounds_.size()));
       union_failed_[i] = Fails(e, c);
       union_failing_ += union_failed_[i];
     }
@@ -716,9 +734,8 @@ class Smoother {
     const quality::Corners p(c.data(), nc);
     const Vec3& n = normals_[e];
     bool bad = quality::IsInverted(p, n) || !KeepsEdges(e, p);
-    for (size_t ci = 0; ci < options_.constraints.size() && ci < 32; ++ci) {
-      if (!(union_held_[i] & (1u << ci))) continue;
-      const MetricBound b = ConstraintBoundFor(options_.constraints[ci], nc, thresholds_);
+    for (int k = union_bounds_start_[i]; k < union_bounds_start_[i + 1]; ++k) {
+      const MetricBound& b = union_bounds_[k];
       const double v = MetricValue(b.metric, p, n);
       if (!b.Holds(v)) {
         bad = true;
@@ -1298,16 +1315,11 @@ class Smoother {
     return KeepsHeld(i, quality::Corners(c.data(), Corners(mesh_.element_nodes[e])), normals_[e]);
   }
   // Union element i with corners p and reference normal n is not inverted and keeps every
-  // constraint that held on it before (union_held_).
+  // bound in force on it (union_bounds_: what held before, see AppendBoundsInForce).
   bool KeepsHeld(size_t i, const quality::Corners& p, const Vec3& n) const {
-    if (quality::IsInverted(p, n) || !KeepsEdges(union_[i], p)) return false;
-    const int nc = static_cast<int>(p.size());
-    for (size_t ci = 0; ci < options_.constraints.size() && ci < 32; ++ci) {
-      if (!(union_held_[i] & (1u << ci))) continue;
-      const MetricBound b = ConstraintBoundFor(options_.constraints[ci], nc, thresholds_);
-      if (!b.Holds(MetricValue(b.metric, p, n))) return false;
-    }
-    return true;
+    return !quality::IsInverted(p, n) && KeepsEdges(union_[i], p) &&
+           MeetsBounds(union_bounds_.data() + union_bounds_start_[i],
+                       union_bounds_.data() + union_bounds_start_[i + 1], p, n);
   }
 
   // Union element i (PrepareUnion; mesh_.xyz holding a candidate) is inverted, breaks a
@@ -1332,9 +1344,11 @@ class Smoother {
   std::vector<int32_t> ring_start_, ring_;
   std::vector<int32_t> prev_, next_;
   std::vector<RingElement> ring_state_;
+  std::vector<MetricBound> ring_bounds_;  // the ring elements' bounds in force (RingElement)
   std::vector<NodeSpace> spaces_;
   std::vector<int32_t> union_;
-  std::vector<uint32_t> union_held_;
+  std::vector<MetricBound> union_bounds_;  // union element i's: [start[i], start[i + 1])
+  std::vector<int> union_bounds_start_;
   std::vector<uint8_t> moving_;  // per node: moved by the candidates evaluated next
   std::vector<double> edge_floor_;  // per element: the shortest edge it may have (empty: none)
   std::vector<int32_t> moving_list_;

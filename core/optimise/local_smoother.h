@@ -103,18 +103,19 @@
 // the start of the stage): 60 of the 97 out of reach of any allowed move (5 all-vertex, 36 no
 // searched position of their free nodes passes, 8 only by breaking their own angle
 // constraints, 3 only by failing a neighbour moved by the same nodes alone, 8 only by failing
-// a neighbour that curve nodes alone move), so ≤ 91.1 % is possible on this start; 577 of
-// the 614 reachable are fixed (94.0 %).
+// a neighbour that curve nodes alone move), 577 of the 614 reachable fixed (94.0 %); with
+// clusters of face nodes too, 71 out of reach, so ≤ 89.5 % is possible on this start.
 //
 // Constraints (extreme barrier: the objective is 1e30 for a refused candidate): a candidate is
 // refused if a one-ring element becomes inverted (quality::IsInverted with its reference normal
 // from ComputeReferenceNormals, computed once), a constraint bound that held on a one-ring
-// element before the move now fails (constraints never regress), or (outside the count phase)
-// a one-ring element that passed the target now fails it, or a one-ring element would make the
-// mesh fail a fresh MeshBinding::Bind: a corner not being moved lies farther from its entity
-// than the default location tolerance (1 %) of the element's shortest edge (the global stage's
-// Hermite lift leaves curve nodes off their polylines by up to 0.5 % of their shortest element
-// edge at the time; a move that shortened an edge next to one made the casting_ribs_large
+// element before the move now fails (constraints never regress; with
+// LocalSmoothOptions::constraints_never_worse, also one that failed gets worse), or (outside the
+// count phase) a one-ring element that passed the target now fails it, or a one-ring element would
+// make the mesh fail a fresh MeshBinding::Bind: a corner not being moved lies farther from its
+// entity than the default location tolerance (1 %) of the element's shortest edge (the global
+// stage's Hermite lift leaves curve nodes off their polylines by up to 0.5 % of their shortest
+// element edge at the time; a move that shortened an edge next to one made the casting_ribs_large
 // output unreadable by a second run; refusing those moves costs 90 → 92 failing there, 94 → 96
 // on the local-scheme start, and nothing on the input meshes), or a one-ring element's shortest
 // edge would fall below its floor (LocalSmoothOptions::min_edge_ratio). Angle constraints on

@@ -118,6 +118,11 @@ struct LocalSmoothOptions {
   // constraint (so no held constraint stopped them); with it 674 → 97 failing instead of 92.
   double min_edge_ratio = 0.1;
   std::vector<double> reference_min_edge;  // per element (model units), or empty
+  // Also refuse a move that makes an element worse in a constraint it already fails (by more
+  // than a relative 1e-9), so that no constraint metric regresses at all. Off by default: the
+  // moves that fix the target often pass through such elements (casting_ribs_large after global
+  // smoothing: see the README), while the rule protects the constraints that held.
+  bool constraints_never_worse = false;
 };
 
 struct SmoothOptions {

@@ -118,6 +118,7 @@ absl::StatusOr<SmoothOptions> FromProto(const v1::SmoothOptions& in) {
     out.global.min_edge_ratio = in.min_edge_ratio();
     out.local.min_edge_ratio = in.min_edge_ratio();
   }
+  out.local.constraints_never_worse = in.constraints_never_worse();
   if (in.has_max_face_node_valence()) {
     if (in.max_face_node_valence() < 0) {
       return absl::InvalidArgumentError(
@@ -188,6 +189,7 @@ void ToProto(const SmoothOptions& in, v1::SmoothOptions* out) {
   ToProto(in.local.target, out->mutable_target());
   for (const MetricBound& c : in.local.constraints) ToProto(c, out->add_constraints());
   out->set_local_iterations(in.local.max_iterations);
+  out->set_constraints_never_worse(in.local.constraints_never_worse);
   for (quality::Metric m : quality::kAllMetrics) {
     const double v = in.thresholds.Get(m);
     if (v == quality::Thresholds::DefaultValues()[static_cast<int>(m)]) continue;

@@ -92,6 +92,22 @@ TEST_F(CliSmooth, GlobalTuningFlagsReachTheCoreAndTheReport) {
   }
 }
 
+// --constraints-never-worse reaches the local stage (the output changes where elements fail an
+// angle constraint from the start) and the report's options.
+TEST_F(CliSmooth, ConstraintsNeverWorseReachesTheCoreAndTheReport) {
+  const std::string local =
+      "--stage local --target 'taper<0.01' --local-iterations 3 --constraint 'min_angle>85' "
+      "--constraint 'max_angle<95'";
+  ASSERT_EQ(Smooth("protect_held", local).exit_code, 0);
+  const CliResult r = Smooth("never_worse", local + " --constraints-never-worse");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(ReadAll(scratch_ / "never_worse.msh"), ReadAll(scratch_ / "protect_held.msh"));
+  std::string report = ReadAll(scratch_ / "never_worse.json");
+  std::erase_if(report, [](char c) { return c == ' ' || c == '\n'; });
+  EXPECT_NE(report.find("\"constraints_never_worse\":true"), std::string::npos)
+      << report.substr(0, 600);
+}
+
 // After a local stage, the CLI says how many elements still fail the target and the report
 // lists them (local_diagnostics); -q silences the line. A target no element can meet leaves
 // every element of the sample failing; each of them has a face node, so none is locked.

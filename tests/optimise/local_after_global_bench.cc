@@ -7,6 +7,7 @@
 // [LOCAL_BENCH_REPAIR_NODES|_SAMPLES|_PER_AXIS|_REACH|_SWEEPS|_LEVELS|_CANDIDATES|_OWN_EVALS|_BLOCK_EVALS|
 // _POLISH_EVALS=n] (the repair-move settings of LocalOptimiserSettings)
 // [LOCAL_BENCH_RESTARTS=n] [LOCAL_BENCH_RESTART_SAMPLES=n] [LOCAL_BENCH_RESTART_REACH=x]
+// [LOCAL_BENCH_NEVER_WORSE=1 (LocalSmoothOptions::constraints_never_worse)]
 // [LOCAL_BENCH_GLOBAL_SCHEME=local] [LOCAL_BENCH_GLOBAL_ITERATIONS=n] (the global smoothing that
 // makes the start: other starts for checking that a setting's gain is not one start's luck)
 // local_after_global_bench [case ...]
@@ -99,6 +100,7 @@ int main(int argc, char** argv) {
         settings.repair_reach = std::atof(v);
       LocalSmoothOptions options;
       if (const char* n = std::getenv("LOCAL_BENCH_ITERATIONS")) options.max_iterations = std::atoi(n);
+      if (std::getenv("LOCAL_BENCH_NEVER_WORSE") != nullptr) options.constraints_never_worse = true;
       auto normals = quality::ComputeReferenceNormals(mesh, loaded->geometry->brep);
       if (!normals.ok()) {
         std::printf("%s: normals: %s\n", name.c_str(),

@@ -186,6 +186,63 @@ TEST(LocalSmootherTest, ShortestEdgeFloorHolds) {
   EXPECT_EQ(below(after, doubled, 0.45), 0);
 }
 
+// LocalSmoothOptions::constraints_never_worse: with a target nearly every quad fails (taper <
+// 0.01; 3 iterations) and angle constraints many quads fail from the start (min angle > 85, max
+// angle < 95), no element ends worse (beyond a relative 1e-9) in a constraint it failed, while
+// without the option some do; either way no constraint that held fails.
+TEST(LocalSmootherTest, ConstraintsNeverWorseHolds) {
+  auto loaded = testing::LoadCase(testing::BundledSampleDir());
+  ASSERT_TRUE(loaded.ok()) << loaded.status();
+  const ShellMesh& input = loaded->mesh;
+  auto normals = quality::ComputeReferenceNormals(input, loaded->geometry->brep);
+  ASSERT_TRUE(normals.ok()) << normals.status();
+  LocalSmoothOptions options;
+  options.target.value = 0.01;
+  options.max_iterations = 3;
+  options.constraints = {{quality::Metric::kMinAngle, MetricBound::Comparison::kGreater, 85.0},
+                         {quality::Metric::kMaxAngle, MetricBound::Comparison::kLess, 95.0}};
+  const quality::Thresholds thresholds;
+  auto value = [&](const ShellMesh& m, int32_t e, const MetricBound& b) {
+    std::array<Vec3, 4> c;
+    for (int k = 0; k < m.NumCorners(e); ++k) c[k] = m.xyz[m.element_nodes[e][k]];
+    return MetricValue(b.metric, quality::Corners(c.data(), m.NumCorners(e)), (*normals)[e]);
+  };
+  int failing_at_start = 0;
+  auto worsened = [&](const ShellMesh& after) {
+    int count = 0;
+    failing_at_start = 0;
+    for (int32_t e = 0; e < input.NumElements(); ++e) {
+      if (input.NumCorners(e) != 4) continue;
+      for (const MetricBound& b : options.constraints) {
+        const double v0 = value(input, e, b), v1 = value(after, e, b);
+        if (b.Holds(v0)) continue;
+        ++failing_at_start;
+        const double tol = 1e-9 * std::max(1.0, std::abs(v0));
+        count += b.comparison == MetricBound::Comparison::kLess ? v1 > v0 + tol : v1 < v0 - tol;
+      }
+    }
+    return count;
+  };
+  for (const bool never_worse : {false, true}) {
+    SCOPED_TRACE(never_worse ? "never worse" : "default");
+    ShellMesh mesh = input;
+    auto binding = MeshBinding::Bind(mesh, loaded->geometry);
+    ASSERT_TRUE(binding.ok()) << binding.status();
+    options.constraints_never_worse = never_worse;
+    auto stats = RunLocalSmoothing(mesh, *binding, options, thresholds, {}, nullptr);
+    ASSERT_TRUE(stats.ok()) << stats.status();
+    EXPECT_GT(stats->face_moves + stats->edge_moves, 0);
+    const int count = worsened(mesh);
+    EXPECT_GT(failing_at_start, 0) << "no constraint fails at the start: the test shows nothing";
+    if (never_worse) {
+      EXPECT_EQ(count, 0);
+    } else {
+      EXPECT_GT(count, 0) << "nothing got worse without the option: the test shows nothing";
+    }
+    testing::ExpectLocalInvariants(input, mesh, *binding, options, thresholds, *normals);
+  }
+}
+
 TEST(LocalSmootherCasesTest, AllSharedCasesButTheLarge) {
   int ran = 0;
   for (const std::string& name : testing::AllCases()) {

@@ -109,6 +109,21 @@ TEST(Convert, MinEdgeRatioReachesBothStages) {
   EXPECT_EQ(defaults->local.min_edge_ratio, LocalSmoothOptions{}.min_edge_ratio);
 }
 
+// The proto's constraints_never_worse reaches the local stage and back (off by default).
+TEST(Convert, ConstraintsNeverWorseRoundTrips) {
+  v1::SmoothOptions in;
+  in.set_constraints_never_worse(true);
+  auto options = FromProto(in);
+  ASSERT_TRUE(options.ok()) << options.status();
+  EXPECT_TRUE(options->local.constraints_never_worse);
+  v1::SmoothOptions back;
+  ToProto(*options, &back);
+  EXPECT_TRUE(back.constraints_never_worse());
+  auto defaults = FromProto(v1::SmoothOptions());
+  ASSERT_TRUE(defaults.ok()) << defaults.status();
+  EXPECT_FALSE(defaults->local.constraints_never_worse);
+}
+
 TEST(Service, EvaluateQualityMatchesLocalReport) {
   InProcessServer server(SmallOptions());
   v1::EvaluateQualityResponse response;
