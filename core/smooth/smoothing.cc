@@ -91,9 +91,11 @@ absl::StatusOr<SmoothResult> SmoothMesh(const ShellMesh& mesh,
       *binding = std::move(*rebound);
     }
     const auto t_local = Clock::now();
-    // The shortest-edge floor refers to the input mesh, so that both stages together keep it.
+    // The shortest-edge floor refers to the input mesh, so that both stages together keep it
+    // (a local-only run's stage input is the input mesh: RunLocalSmoothing's own default).
     LocalSmoothOptions local_options = options.local;
-    if (local_options.min_edge_ratio > 0.0 && local_options.reference_min_edge.empty()) {
+    if (options.stage == SmoothStage::kBoth && local_options.min_edge_ratio > 0.0 &&
+        local_options.reference_min_edge.empty()) {
       local_options.reference_min_edge.resize(mesh.NumElements());
       for (int32_t e = 0; e < mesh.NumElements(); ++e) {
         const int nc = mesh.NumCorners(e);

@@ -76,20 +76,17 @@ int main(int argc, char** argv) {
                     std::string(fixed.status().message()).c_str());
         continue;
       }
-      int total = 0;
       std::printf("%s strong repair%s, fixed per pass:", name.c_str(),
                   neighbour ? " (+ a neighbour node)" : "");
-      for (int f : *fixed) {
-        std::printf(" %d", f);
-        total += f;
-      }
+      for (int f : *fixed) std::printf(" %d", f);
       const std::vector<uint32_t> held_after = shellsmooth::testing::HeldConstraints(
           mesh, LocalSmoothOptions{}, quality::Thresholds{}, *normals);
       int regressed = 0;
       for (size_t e = 0; e < held_after.size(); ++e)
         regressed += (held_at_start[e] & ~held_after[e]) != 0;
       std::printf("; %d -> %d failing; constraints regressed against the stage input: %d\n",
-                  stats->failing_after, stats->failing_after - total, regressed);
+                  stats->failing_after, CountFailing(mesh, LocalSmoothOptions{}.target, *normals),
+                  regressed);
     }
   }
   return 0;
