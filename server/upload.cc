@@ -2,6 +2,7 @@
 
 #include "absl/strings/str_cat.h"
 #include "core/brep/brep_builder.h"
+#include "core/common/gzip.h"
 #include "core/common/status_macros.h"
 #include "core/io/msh_reader.h"
 #include "core/io/nastran_reader.h"
@@ -114,6 +115,8 @@ absl::Status UploadAssembler::AddChunk(const v1::DataChunk& chunk, const char* w
 
 Upload UploadAssembler::Finish() {
   for (UploadPayload* p : {&upload_.geometry, &upload_.mesh}) {
+    // A gzip payload may inflate into what the limit leaves beside the other payload.
+    p->inflate_limit = max_bytes_ - (total_ - p->size);
     if (p->kind == UploadPayload::Kind::kFileBytes) {
       p->content_hash = Sha256Hex(p->bytes);
     } else if (p->kind == UploadPayload::Kind::kDocument) {
@@ -125,6 +128,27 @@ Upload UploadAssembler::Finish() {
   return std::move(upload_);
 }
 
+namespace {
+
+// The payload's file bytes: the received ones, or when they are gzip their inflated content
+// in `storage` (bounded by payload.inflate_limit, so a gzip bomb gets the upload-limit error
+// instead of the memory).
+absl::StatusOr<std::string_view> FileBytes(const UploadPayload& payload, std::string_view name,
+                                           std::string* storage) {
+  if (!IsGzip(payload.bytes)) return std::string_view(payload.bytes);
+  absl::StatusOr<std::string> inflated = InflateGzip(payload.bytes, payload.inflate_limit, name);
+  if (absl::IsResourceExhausted(inflated.status())) {
+    return absl::ResourceExhaustedError(absl::StrCat(
+        inflated.status().message(),
+        " (the server's --max-upload-bytes applies to the inflated size)"));
+  }
+  if (!inflated.ok()) return inflated.status();
+  *storage = std::move(*inflated);
+  return std::string_view(*storage);
+}
+
+}  // namespace
+
 absl::StatusOr<ShellMesh> DecodeMesh(const UploadPayload& payload) {
   constexpr std::string_view kName = "mesh upload";
   switch (payload.kind) {
@@ -134,12 +158,13 @@ absl::StatusOr<ShellMesh> DecodeMesh(const UploadPayload& payload) {
       ASSIGN_OR_RETURN(MshDocument doc, FromProto(payload.document));
       return BuildShellMesh(doc, kName);
     }
-    case UploadPayload::Kind::kFileBytes:
-      if (payload.format == v1::FILE_FORMAT_NASTRAN) return ReadNastran(payload.bytes, kName);
-      {
-        ASSIGN_OR_RETURN(MshDocument doc, ReadMsh(payload.bytes, kName));
-        return BuildShellMesh(doc, kName);
-      }
+    case UploadPayload::Kind::kFileBytes: {
+      std::string storage;
+      ASSIGN_OR_RETURN(const std::string_view bytes, FileBytes(payload, kName, &storage));
+      if (payload.format == v1::FILE_FORMAT_NASTRAN) return ReadNastran(bytes, kName);
+      ASSIGN_OR_RETURN(MshDocument doc, ReadMsh(bytes, kName));
+      return BuildShellMesh(doc, kName);
+    }
   }
   return absl::InternalError("unreachable payload kind");
 }
@@ -155,7 +180,9 @@ absl::StatusOr<Brep> DecodeGeometry(const UploadPayload& payload) {
       return BuildBrep(doc, kName);
     }
     case UploadPayload::Kind::kFileBytes: {
-      ASSIGN_OR_RETURN(MshDocument doc, ReadMsh(payload.bytes, kName));
+      std::string storage;
+      ASSIGN_OR_RETURN(const std::string_view bytes, FileBytes(payload, kName, &storage));
+      ASSIGN_OR_RETURN(MshDocument doc, ReadMsh(bytes, kName));
       return BuildBrep(doc, kName);
     }
   }

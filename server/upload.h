@@ -19,11 +19,14 @@ struct UploadPayload {
   enum class Kind { kNone, kFileBytes, kDocument };
   Kind kind = Kind::kNone;
   v1::FileFormat format = v1::FILE_FORMAT_UNSPECIFIED;  // kFileBytes
-  std::string bytes;                                      // kFileBytes: concatenated chunks
+  std::string bytes;  // kFileBytes: concatenated chunks, possibly gzip (inflated when decoded)
   v1::MeshDocument document;                              // kDocument: merged chunks
   int64_t size = 0;   // bytes received for this payload
   int64_t chunks = 0;
   std::string content_hash;  // hex SHA-256 of the received chunks (file bytes or serialised)
+  // Largest inflated size of gzip file bytes (the upload limit less the other payload's size);
+  // negative: only the ratio bound of core/common/gzip.h.
+  int64_t inflate_limit = -1;
 };
 
 struct Upload {
@@ -56,11 +59,12 @@ class UploadAssembler {
   std::string geometry_hash_state_, mesh_hash_state_;
 };
 
-// The shell mesh of a payload (MSH bytes, Nastran bytes or a MeshDocument). Errors name the
-// node / element / entity (the core's messages, source name "mesh upload").
+// The shell mesh of a payload (MSH bytes, Nastran bytes, either gzip-compressed, or a
+// MeshDocument). Errors name the node / element / entity (the core's messages, source name
+// "mesh upload"); gzip inflating beyond payload.inflate_limit is RESOURCE_EXHAUSTED.
 absl::StatusOr<ShellMesh> DecodeMesh(const UploadPayload& payload);
 
-// The faceted B-rep of a payload (MSH bytes or a MeshDocument).
+// The faceted B-rep of a payload (MSH bytes, possibly gzip-compressed, or a MeshDocument).
 absl::StatusOr<Brep> DecodeGeometry(const UploadPayload& payload);
 
 // The format a result should have: `requested`, else the mesh's input format (documents: MSH).

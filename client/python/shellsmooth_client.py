@@ -34,7 +34,8 @@ class SmoothError(RuntimeError):
 
 
 def file_format(path):
-    ext = os.path.splitext(path)[1].lower()
+    base = path[:-3] if path.lower().endswith(".gz") else path  # gzip bytes: the server inflates
+    ext = os.path.splitext(base)[1].lower()
     if ext not in _FORMATS:
         raise ValueError(f"{path}: unknown mesh format '{ext}'")
     return _FORMATS[ext]

@@ -1,2 +1,4 @@
-# shellsmooth_base: small shared helpers (atomic file output).
-shellsmooth_core_module(shellsmooth_base SOURCES atomic_file.cc)
+# shellsmooth_base: small shared helpers (atomic file output, input files, gzip through zlib).
+find_package(ZLIB REQUIRED)
+shellsmooth_core_module(shellsmooth_base SOURCES atomic_file.cc gzip.cc input_file.cc
+  DEPS ZLIB::ZLIB)

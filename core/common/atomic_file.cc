@@ -7,6 +7,8 @@
 #include <string>
 
 #include "absl/strings/str_cat.h"
+#include "core/common/gzip.h"
+#include "core/common/input_file.h"
 
 namespace shellsmooth {
 
@@ -24,7 +26,13 @@ absl::Status WriteFileAtomically(const std::filesystem::path& path,
       return absl::PermissionDeniedError(
           absl::StrCat("cannot write ", path.string(), ": cannot create a file in its folder"));
     }
-    status = write(out);
+    if (HasGzipSuffix(path)) {
+      GzipOutputStream compressed(out);
+      status = write(compressed);
+      if (status.ok()) status = compressed.Finish();
+    } else {
+      status = write(out);
+    }
     out.close();
     if (status.ok() && !out) {
       status = absl::DataLossError(absl::StrCat("cannot write ", path.string(),

@@ -1,6 +1,7 @@
 // Writing an output file atomically: the content goes to a temporary file in the same folder,
 // which is renamed onto the target only when everything was written. On any error the
 // temporary file is removed and the target is left as it was — never a partial output.
+// A target whose name ends in `.gz` is written gzip-compressed (core/common/gzip.h).
 #pragma once
 
 #include <filesystem>

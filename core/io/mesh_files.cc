@@ -9,6 +9,7 @@
 #include "absl/strings/str_cat.h"
 #include "core/brep/brep_builder.h"
 #include "core/common/atomic_file.h"
+#include "core/common/input_file.h"
 #include "core/common/status_macros.h"
 #include "core/io/msh_reader.h"
 #include "core/io/msh_writer.h"
@@ -20,8 +21,9 @@
 namespace shellsmooth {
 namespace {
 
+// The extension that names the format: that of the name without a final `.gz`.
 std::string LowerExtension(const std::filesystem::path& path) {
-  std::string ext = path.extension().string();
+  std::string ext = WithoutGzipSuffix(path).extension().string();
   std::transform(ext.begin(), ext.end(), ext.begin(),
                  [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
   return ext;
@@ -69,7 +71,7 @@ absl::StatusOr<MeshFileFormat> MeshFileFormatFromPath(const std::filesystem::pat
   if (ext == ".vtu") return MeshFileFormat::kVtu;
   return absl::InvalidArgumentError(
       absl::StrCat(path.string(), ": unknown mesh format '", ext,
-                   "' (expected .msh, .bdf, .nas, .dat or .vtu)"));
+                   "' (expected .msh, .bdf, .nas, .dat or .vtu, optionally followed by .gz)"));
 }
 
 absl::StatusOr<ShellMesh> ReadMeshFile(const std::filesystem::path& path) {

@@ -2,6 +2,8 @@
 //   .msh              Gmsh MSH 4.1 (ASCII or binary in; ASCII out) — keeps tags + classification
 //   .bdf .nas .dat    Nastran bulk data (GRID / CTRIA3 / CQUAD4) — no classification
 //   .vtu              VTK XML unstructured grid (out only), with every quality metric as cell data
+// Any of them may carry a final `.gz`: inputs are inflated when their bytes are gzip (whatever
+// the name), outputs named `*.gz` are written gzip-compressed.
 #pragma once
 
 #include <filesystem>
@@ -17,7 +19,8 @@ namespace shellsmooth {
 
 enum class MeshFileFormat { kMsh, kNastran, kVtu };
 
-// The format named by the file's extension (case-insensitive); error names the extension.
+// The format named by the file's extension (case-insensitive, a final `.gz` skipped); the error
+// names the extension.
 absl::StatusOr<MeshFileFormat> MeshFileFormatFromPath(const std::filesystem::path& path);
 
 // Reads a shell mesh (.msh or Nastran). Errors name the file and line / node / element.

@@ -5,7 +5,6 @@
 #include <cmath>
 #include <cstdint>
 #include <cstring>
-#include <fstream>
 #include <iterator>
 #include <limits>
 #include <string>
@@ -15,6 +14,7 @@
 #include "absl/status/status.h"
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
+#include "core/common/input_file.h"
 #include "core/common/status_macros.h"
 
 namespace shellsmooth {
@@ -638,18 +638,7 @@ absl::StatusOr<MshDocument> ReadMsh(std::string_view content, std::string_view s
 }
 
 absl::StatusOr<MshDocument> ReadMshFile(const std::filesystem::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) return absl::NotFoundError(absl::StrCat("cannot open MSH file ", path.string()));
-  std::error_code ec;
-  const uintmax_t size = std::filesystem::file_size(path, ec);
-  if (ec) {
-    return absl::InternalError(
-        absl::StrCat("cannot get the size of ", path.string(), ": ", ec.message()));
-  }
-  std::string content(static_cast<size_t>(size), '\0');
-  if (size > 0 && !in.read(content.data(), static_cast<std::streamsize>(size))) {
-    return absl::InternalError(absl::StrCat("cannot read ", path.string()));
-  }
+  ASSIGN_OR_RETURN(std::string content, ReadInputFile(path, "MSH file"));
   return ReadMsh(content, path.string());
 }
 

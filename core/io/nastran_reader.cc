@@ -4,7 +4,6 @@
 #include <deque>
 #include <charconv>
 #include <cmath>
-#include <fstream>
 #include <limits>
 #include <system_error>
 #include <utility>
@@ -16,6 +15,7 @@
 #include "absl/strings/match.h"
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
+#include "core/common/input_file.h"
 #include "core/common/status_macros.h"
 
 namespace shellsmooth {
@@ -615,21 +615,7 @@ absl::StatusOr<ShellMesh> ReadNastran(std::string_view content, std::string_view
 
 absl::StatusOr<ShellMesh> ReadNastranFile(const std::filesystem::path& path,
                                           NastranReadStats* stats) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) {
-    return absl::NotFoundError(absl::StrCat("cannot open Nastran file ", path.string()));
-  }
-  std::string content;
-  std::error_code ec;
-  const uintmax_t size = std::filesystem::file_size(path, ec);
-  if (!ec && size < (uintmax_t{1} << 40)) content.reserve(static_cast<size_t>(size));
-  char chunk[1 << 16];
-  while (in.read(chunk, sizeof(chunk)) || in.gcount() > 0) {
-    content.append(chunk, static_cast<size_t>(in.gcount()));
-  }
-  if (in.bad()) {
-    return absl::DataLossError(absl::StrCat("error reading Nastran file ", path.string()));
-  }
+  ASSIGN_OR_RETURN(std::string content, ReadInputFile(path, "Nastran file"));
   return ReadNastran(content, path.string(), stats);
 }
 
