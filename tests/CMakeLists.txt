@@ -1,21 +1,20 @@
 include(GoogleTest)
 
-# Where the real cases live (../shared/data beside the checkout). Tests skip with a message
-# when it is absent; SHELLSMOOTH_DATA_DIR in the environment overrides it at run time.
-set(SHELLSMOOTH_SHARED_DATA_DIR "${PROJECT_SOURCE_DIR}/../shared/data" CACHE PATH
-    "Folder with the shared test cases")
+# The real cases are bundled under tests/data (tests/common/test_data.h); SHELLSMOOTH_DATA_DIR
+# in the environment adds extra case folders at run time.
 
 add_library(shellsmooth_test_support INTERFACE)
 target_include_directories(shellsmooth_test_support INTERFACE ${PROJECT_SOURCE_DIR})
 target_compile_definitions(shellsmooth_test_support INTERFACE
-  SHELLSMOOTH_SHARED_DATA_DIR="${SHELLSMOOTH_SHARED_DATA_DIR}"
   SHELLSMOOTH_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   SHELLSMOOTH_BINARY_DIR="${PROJECT_BINARY_DIR}")
-target_link_libraries(shellsmooth_test_support INTERFACE GTest::gtest_main GTest::gmock)
+target_link_libraries(shellsmooth_test_support INTERFACE GTest::gtest_main GTest::gmock
+                      shellsmooth_base)
 
 # shellsmooth_add_test(NAME src... [LABELS l...] [LIBS lib...] [TEST_PREFIX p]) — link only the module
 # libraries the test needs (e.g. LIBS shellsmooth_quality), so one module cannot break another.
-# Tests that need real data use SHELLSMOOTH_REQUIRE_CASE (tests/common/test_data.h).
+# Tests that need real data use SHELLSMOOTH_REQUIRE_CASE (tests/common/test_data.h) and read
+# files with ReadFileContent (tests/common/test_files.h).
 # One GoogleTest binary; every TEST becomes one ctest test. Label slow sweeps "slow"
 # (excluded from the default run: ctest -LE slow).
 function(shellsmooth_add_test name)

@@ -1,4 +1,4 @@
-// `shellsmooth batch` over every shared case (../shared/data) in-process, with a broken case in
+// `shellsmooth batch` over every bundled case (tests/data) in-process, with a broken case in
 // the list, then sharded over 3 shards into a second folder: the shards together smooth every
 // case exactly once and agree with the unsharded run's failure counts.
 #include <gtest/gtest.h>
@@ -17,17 +17,17 @@ using Status = BatchCaseOutcome::Status;
 
 TEST(BatchAllCasesTest, EveryCaseOnceBrokenCaseFailsShardsAgree) {
   const std::vector<std::string> names = testing::AllCases();
-  if (names.empty()) GTEST_SKIP() << "no cases under " << testing::SharedDataDir();
+  ASSERT_FALSE(names.empty()) << "no cases under " << testing::BundledDataDir();
   const fs::path dir = fs::temp_directory_path() / ("shellsmooth_batch_all_" +
                                                     std::to_string(::getpid()));
   fs::remove_all(dir);
   fs::create_directories(dir);
   std::ostringstream list;
   for (const std::string& n : names) {
-    const fs::path d = testing::SharedDataDir() / n;
-    list << n << " " << (d / "geometry.msh").string() << " " << (d / "mesh.msh").string() << "\n";
+    const fs::path d = testing::CaseDir(n);
+    list << n << " " << testing::CaseGeometry(d).string() << " " << testing::CaseMesh(d).string() << "\n";
   }
-  list << "broken_missing " << (testing::SharedDataDir() / names[0] / "geometry.msh").string()
+  list << "broken_missing " << testing::CaseGeometry(testing::CaseDir(names[0])).string()
        << " does/not/exist.msh\n";
   { std::ofstream(dir / "cases.txt") << list.str(); }
   auto cases = ReadCaseList(dir / "cases.txt");

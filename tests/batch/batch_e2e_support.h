@@ -24,7 +24,10 @@
 #include <thread>
 #include <vector>
 
+#include "tests/common/test_files.h"
+
 #include "core/mesh/shell_mesh.h"
+#include "tests/common/test_files.h"
 
 extern char** environ;
 
@@ -32,13 +35,6 @@ namespace shellsmooth::testing {
 
 inline std::filesystem::path BuiltBinary(const std::string& name) {
   return std::filesystem::path(SHELLSMOOTH_BINARY_DIR) / "bin" / name;
-}
-
-inline std::string ReadWholeFile(const std::filesystem::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
 }
 
 // The real server as a child process. Start() launches `shellsmooth-server --listen
@@ -78,7 +74,7 @@ class ServerProcess {
     }
     const auto deadline = std::chrono::steady_clock::now() + timeout;
     while (std::chrono::steady_clock::now() < deadline) {
-      const std::string out = ReadWholeFile(out_path_);
+      const std::string out = testing::ReadFileContent(out_path_);
       const auto at = out.find("listening on ");
       if (at != std::string::npos && out.find('\n', at) != std::string::npos) {
         address_ = out.substr(at + 13, out.find('\n', at) - at - 13);
@@ -87,17 +83,17 @@ class ServerProcess {
       int status = 0;
       if (waitpid(pid_, &status, WNOHANG) == pid_) {
         pid_ = -1;
-        return "shellsmooth-server exited before listening: " + ReadWholeFile(err_path_);
+        return "shellsmooth-server exited before listening: " + testing::ReadFileContent(err_path_);
       }
       std::this_thread::sleep_for(std::chrono::milliseconds(50));
     }
     return "shellsmooth-server printed no 'listening on' line within the timeout: " +
-           ReadWholeFile(err_path_);
+           testing::ReadFileContent(err_path_);
   }
 
   // HOST:PORT from the server's "listening on" line.
   const std::string& address() const { return address_; }
-  std::string stderr_text() const { return ReadWholeFile(err_path_); }
+  std::string stderr_text() const { return testing::ReadFileContent(err_path_); }
 
   // Exit status of the server (-1 when it was not running or had to be killed).
   int Stop() {
@@ -139,8 +135,8 @@ inline CommandResult RunShellsmooth(const std::string& args, const std::filesyst
   const int raw = std::system(cmd.c_str());
   CommandResult r;
   r.exit_code = WIFEXITED(raw) ? WEXITSTATUS(raw) : 128 + WTERMSIG(raw);
-  r.out = ReadWholeFile(out);
-  r.err = ReadWholeFile(err);
+  r.out = testing::ReadFileContent(out);
+  r.err = testing::ReadFileContent(err);
   return r;
 }
 
@@ -163,7 +159,7 @@ inline std::optional<double> MaxRelativeNodeDifference(const ShellMesh& a, const
 // except the message, which is last).
 inline std::vector<std::vector<std::string>> ReadSummaryRows(const std::filesystem::path& csv) {
   std::vector<std::vector<std::string>> rows;
-  std::istringstream in(ReadWholeFile(csv));
+  std::istringstream in(testing::ReadFileContent(csv));
   std::string line;
   bool header = true;
   while (std::getline(in, line)) {

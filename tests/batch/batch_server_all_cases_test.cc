@@ -1,4 +1,4 @@
-// End to end over every shared case (../shared/data) plus a malformed mesh: the real
+// End to end over every bundled case (tests/data) plus a malformed mesh: the real
 // `shellsmooth batch --server` against the real `shellsmooth-server` on 127.0.0.1, then the same
 // list in-process with the real CLI. Every good case succeeds on both, with the input's elements,
 // and the server's smoothed nodes equal the in-process ones (relative 1e-9); the malformed case
@@ -21,7 +21,7 @@ constexpr double kSameResultTolerance = 1e-9;
 
 TEST(BatchServerAllCasesTest, EveryCaseOverTheServerEqualsInProcess) {
   const std::vector<std::string> names = AllCases();
-  if (names.empty()) GTEST_SKIP() << "no cases under " << SharedDataDir();
+  ASSERT_FALSE(names.empty()) << "no cases under " << testing::BundledDataDir();
   const fs::path dir = fs::temp_directory_path() /
                        ("shellsmooth_batch_server_all_" + std::to_string(::getpid()));
   fs::remove_all(dir);
@@ -32,10 +32,10 @@ TEST(BatchServerAllCasesTest, EveryCaseOverTheServerEqualsInProcess) {
         << "$MeshFormat\n4.1 0 8\n$EndMeshFormat\n$Entities\n0 0 0\n$EndEntities\n$Nodes\n1 1\n";
     std::ofstream out(list);
     for (const std::string& n : names) {
-      const fs::path d = SharedDataDir() / n;
-      out << n << " " << (d / "geometry.msh").string() << " " << (d / "mesh.msh").string() << "\n";
+      const fs::path d = testing::CaseDir(n);
+      out << n << " " << testing::CaseGeometry(d).string() << " " << testing::CaseMesh(d).string() << "\n";
     }
-    out << "broken " << (SharedDataDir() / names[0] / "geometry.msh").string()
+    out << "broken " << testing::CaseGeometry(testing::CaseDir(names[0])).string()
         << " broken/mesh.msh\n";
   }
 
@@ -76,14 +76,14 @@ TEST(BatchServerAllCasesTest, EveryCaseOverTheServerEqualsInProcess) {
     EXPECT_EQ(local_rows[i][4], "ok") << local_rows[i][5];
     EXPECT_EQ(remote_rows[i][2], local_rows[i][2]);  // failing before
     EXPECT_EQ(remote_rows[i][3], local_rows[i][3]);  // failing after
-    auto input = ReadMeshFile(SharedDataDir() / name / "mesh.msh");
+    auto input = ReadMeshFile(testing::CaseMesh(testing::CaseDir(name)));
     auto remote_mesh = ReadMeshFile(dir / "server" / name / "smoothed.msh");
     auto local_mesh = ReadMeshFile(dir / "local" / name / "smoothed.msh");
     ASSERT_TRUE(input.ok() && remote_mesh.ok() && local_mesh.ok());
     EXPECT_EQ(remote_mesh->NumElements(), input->NumElements());
     EXPECT_EQ(remote_mesh->element_nodes, input->element_nodes);
     v1::SmoothingReport report;
-    ASSERT_TRUE(FromJson(ReadWholeFile(dir / "server" / name / "report.json"), &report).ok());
+    ASSERT_TRUE(FromJson(testing::ReadFileContent(dir / "server" / name / "report.json"), &report).ok());
     EXPECT_EQ(report.after().elements(), input->NumElements());
     const auto diff = MaxRelativeNodeDifference(*local_mesh, *remote_mesh);
     ASSERT_TRUE(diff.has_value());

@@ -41,12 +41,12 @@ TEST(BatchServerTest, RealServerMatchesInProcessAndResumes) {
         << "$MeshFormat\n4.1 0 8\n$EndMeshFormat\n$Nodes\ngarbage\n";
     std::ofstream list(dir / "cases.txt");
     list << "# two good cases, a malformed mesh, a missing mesh\n"
-         << "sample " << (sample / "geometry.msh").string() << " "
-         << (sample / "mesh.msh").string() << "\n"
-         << "sample_again " << (sample / "geometry.msh").string() << " "
-         << (sample / "mesh.msh").string() << "\n"
-         << "broken " << (sample / "geometry.msh").string() << " broken/mesh.msh\n"
-         << "missing " << (sample / "geometry.msh").string() << " no/such/mesh.msh\n";
+         << "sample " << testing::CaseGeometry(sample).string() << " "
+         << testing::CaseMesh(sample).string() << "\n"
+         << "sample_again " << testing::CaseGeometry(sample).string() << " "
+         << testing::CaseMesh(sample).string() << "\n"
+         << "broken " << testing::CaseGeometry(sample).string() << " broken/mesh.msh\n"
+         << "missing " << testing::CaseGeometry(sample).string() << " no/such/mesh.msh\n";
   }
   const std::vector<std::string> good = {"sample", "sample_again"};
   const fs::path list = dir / "cases.txt";
@@ -68,7 +68,7 @@ TEST(BatchServerTest, RealServerMatchesInProcessAndResumes) {
   EXPECT_NE(first.err.find("[4/4]"), std::string::npos) << first.err;  // batch progress
 
   const auto rows = ReadSummaryRows(out / "summary.csv");
-  ASSERT_EQ(rows.size(), 4u) << ReadWholeFile(out / "summary.csv");
+  ASSERT_EQ(rows.size(), 4u) << testing::ReadFileContent(out / "summary.csv");
   std::map<std::string, std::vector<std::string>> row;
   for (const auto& r : rows) {
     ASSERT_EQ(r.size(), 6u);
@@ -84,7 +84,7 @@ TEST(BatchServerTest, RealServerMatchesInProcessAndResumes) {
   EXPECT_NE(row["broken"][5].find("(server " + server.address() + ")"), std::string::npos)
       << row["broken"][5];
   EXPECT_NE(first.out.find(broken_path + ":5: "), std::string::npos) << first.out;  // table
-  const std::string broken_error = ReadWholeFile(out / "broken" / "error.txt");
+  const std::string broken_error = testing::ReadFileContent(out / "broken" / "error.txt");
   EXPECT_NE(broken_error.find("INVALID_ARGUMENT: " + broken_path + ":5: "), std::string::npos)
       << broken_error;
   EXPECT_FALSE(fs::exists(out / "broken" / "report.json"));
@@ -94,7 +94,7 @@ TEST(BatchServerTest, RealServerMatchesInProcessAndResumes) {
   EXPECT_NE(row["missing"][5].find("no/such/mesh.msh"), std::string::npos) << row["missing"][5];
   EXPECT_FALSE(fs::exists(out / "missing" / "report.json"));
 
-  auto input = ReadMeshFile(sample / "mesh.msh");
+  auto input = ReadMeshFile(testing::CaseMesh(sample));
   ASSERT_TRUE(input.ok()) << input.status();
   std::map<std::string, fs::file_time_type> report_time;
   for (const std::string& name : good) {
@@ -109,7 +109,7 @@ TEST(BatchServerTest, RealServerMatchesInProcessAndResumes) {
     ASSERT_TRUE(moved.has_value());
     EXPECT_GT(*moved, 0.0) << "the server returned the input mesh unchanged";
     v1::SmoothingReport report;
-    ASSERT_TRUE(FromJson(ReadWholeFile(out / name / "report.json"), &report).ok());
+    ASSERT_TRUE(FromJson(testing::ReadFileContent(out / name / "report.json"), &report).ok());
     EXPECT_EQ(report.before().elements(), input->NumElements());
     EXPECT_EQ(report.after().elements(), input->NumElements());
     EXPECT_EQ(std::to_string(report.before().metrics().at("taper").failing()), row[name][2]);

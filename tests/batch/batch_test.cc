@@ -1,6 +1,6 @@
 // `shellsmooth batch` machinery: case list parsing, shard split, a batch with a broken case,
 // resume after an interrupted run, exit codes. Smoothing runs in-process on the bundled sample
-// and two small shared cases.
+// and two small bundled cases.
 #include <gtest/gtest.h>
 
 #include <fstream>
@@ -13,6 +13,7 @@
 #include "proto/convert/json.h"
 #include "shellsmooth/v1/smoothing.pb.h"
 #include "tests/common/test_data.h"
+#include "tests/common/test_files.h"
 
 namespace shellsmooth::cli {
 namespace {
@@ -25,13 +26,6 @@ fs::path Scratch(const std::string& name) {
   fs::remove_all(dir);
   fs::create_directories(dir);
   return dir;
-}
-
-std::string ReadText(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
 }
 
 void WriteText(const fs::path& p, const std::string& text) {
@@ -120,19 +114,19 @@ TEST(BatchExitCodeTest, CountsFailures) {
   EXPECT_EQ(BatchExitCode({}), 0);
 }
 
-// The bundled sample, two small shared cases (when present) and a broken case.
+// The bundled sample, two small bundled cases (when present) and a broken case.
 fs::path WriteFastList(const fs::path& dir) {
   std::ostringstream list;
   const fs::path sample = testing::BundledSampleDir();
-  list << "sample " << (sample / "geometry.msh").string() << " " << (sample / "mesh.msh").string()
+  list << "sample " << testing::CaseGeometry(sample).string() << " " << testing::CaseMesh(sample).string()
        << "\n";
   for (const char* name : {"sweep_channel", "s_offset_strip"}) {
     const fs::path d = testing::CaseDir(name);
-    if (!d.empty()) list << (d / "geometry.msh").string() << " " << (d / "mesh.msh").string() << "\n";
+    if (!d.empty()) list << testing::CaseGeometry(d).string() << " " << testing::CaseMesh(d).string() << "\n";
   }
   fs::create_directories(dir / "broken");
   WriteText(dir / "broken" / "mesh.msh", "$MeshFormat\n4.1 0 8\n$EndMeshFormat\n$Nodes\ngarbage\n");
-  list << "broken " << (sample / "geometry.msh").string() << " broken/mesh.msh\n";
+  list << "broken " << testing::CaseGeometry(sample).string() << " broken/mesh.msh\n";
   WriteText(dir / "cases.txt", list.str());
   return dir / "cases.txt";
 }
@@ -170,7 +164,7 @@ TEST(RunBatchTest, BrokenCaseFailsAloneAndOutputsAreComplete) {
     ASSERT_TRUE(in.ok() && out.ok());
     EXPECT_EQ(in->NumElements(), out->NumElements());
     v1::SmoothingReport report;
-    ASSERT_TRUE(FromJson(ReadText(case_dir / "report.json"), &report).ok());
+    ASSERT_TRUE(FromJson(testing::ReadFileContent(case_dir / "report.json"), &report).ok());
     EXPECT_EQ(report.before().metrics().at("taper").failing(), o.failing_before);
     EXPECT_EQ(report.after().metrics().at("taper").failing(), o.failing_after);
     EXPECT_EQ(report.after().elements(), in->NumElements());
@@ -180,7 +174,7 @@ TEST(RunBatchTest, BrokenCaseFailsAloneAndOutputsAreComplete) {
     EXPECT_EQ(e.path().string().find(".tmp."), std::string::npos) << e.path();
   }
   // Summary CSV: header + one row per case; progress counts to N/N.
-  const std::string csv = ReadText(run.output_dir / "summary.csv");
+  const std::string csv = testing::ReadFileContent(run.output_dir / "summary.csv");
   EXPECT_EQ(std::count(csv.begin(), csv.end(), '\n'), static_cast<long>(cases->size()) + 1);
   EXPECT_NE(csv.find("broken,"), std::string::npos);
   const std::string total = "[" + std::to_string(cases->size()) + "/" +
@@ -196,8 +190,8 @@ TEST(RunBatchTest, ResumesAnInterruptedRun) {
   const fs::path sample = testing::BundledSampleDir();
   std::ostringstream list;
   for (const char* name : {"one", "two", "three"}) {
-    list << name << " " << (sample / "geometry.msh").string() << " "
-         << (sample / "mesh.msh").string() << "\n";
+    list << name << " " << testing::CaseGeometry(sample).string() << " "
+         << testing::CaseMesh(sample).string() << "\n";
   }
   WriteText(dir / "cases.txt", list.str());
   auto cases = ReadCaseList(dir / "cases.txt");

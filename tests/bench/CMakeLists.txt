@@ -2,7 +2,7 @@
 if(TARGET shellsmooth_smoothing AND TARGET shellsmooth_files)
   add_executable(shellsmooth-bench shellsmooth_bench.cc)
   target_link_libraries(shellsmooth-bench PRIVATE shellsmooth_smoothing shellsmooth_files
-    shellsmooth_warnings)
+    shellsmooth_test_support shellsmooth_warnings)
   set_target_properties(shellsmooth-bench PROPERTIES
     RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
 endif()

@@ -1,5 +1,5 @@
-// shellsmooth-bench [DATA_DIR]: global smoothing of every case (folders with geometry.msh and
-// mesh.msh) in both schemes, printing the paper's Table 2 columns (n_edge, n_face, t_init incl.
+// shellsmooth-bench [DATA_DIR]: global smoothing of every case (folders with geometry.msh[.gz]
+// and mesh.msh[.gz]; default: the bundled tests/data) in both schemes, printing the paper's Table 2 columns (n_edge, n_face, t_init incl.
 // parse, t_edge, t_face, t_proj, t_total, seconds), distortion before / after (min, mean, count
 // below the 0.3 threshold) and the per-node rate against the paper's body panel 1 (22.65 s for
 // 61,592 smoothed nodes).
@@ -14,6 +14,7 @@
 #include "core/geometry/prepared_geometry.h"
 #include "core/io/mesh_files.h"
 #include "core/smooth/smoothing.h"
+#include "tests/common/test_data.h"
 
 namespace {
 
@@ -33,16 +34,17 @@ const shellsmooth::quality::MetricSummary& Distortion(const shellsmooth::quality
 
 int main(int argc, char** argv) {
   namespace fs = std::filesystem;
-  const fs::path data = argc > 1 ? fs::path(argv[1]) : fs::path("../shared/data");
+  namespace testing = shellsmooth::testing;
+  const fs::path data = argc > 1 ? fs::path(argv[1]) : testing::BundledDataDir();
   std::vector<fs::path> cases;
   std::error_code ec;
   for (const auto& entry : fs::directory_iterator(data, ec)) {
-    if (fs::exists(entry.path() / "geometry.msh") && fs::exists(entry.path() / "mesh.msh")) {
+    if (testing::IsCaseDir(entry.path())) {
       cases.push_back(entry.path());
     }
   }
   if (cases.empty()) {
-    std::fprintf(stderr, "shellsmooth-bench: no case (geometry.msh + mesh.msh) under %s\n",
+    std::fprintf(stderr, "shellsmooth-bench: no case (geometry.msh[.gz] + mesh.msh[.gz]) under %s\n",
                  data.string().c_str());
     return 1;
   }
@@ -57,8 +59,8 @@ int main(int argc, char** argv) {
     for (shellsmooth::SmoothScheme scheme :
          {shellsmooth::SmoothScheme::kLocal, shellsmooth::SmoothScheme::kGlobal}) {
       const Clock::time_point t0 = Clock::now();
-      auto brep = shellsmooth::ReadGeometryFile(dir / "geometry.msh");
-      auto mesh = shellsmooth::ReadMeshFile(dir / "mesh.msh");
+      auto brep = shellsmooth::ReadGeometryFile(testing::CaseGeometry(dir));
+      auto mesh = shellsmooth::ReadMeshFile(testing::CaseMesh(dir));
       if (!brep.ok() || !mesh.ok()) {
         std::fprintf(stderr, "%s: %s\n", name.c_str(),
                      std::string(!brep.ok() ? brep.status().message() : mesh.status().message())

@@ -1,4 +1,4 @@
-// The bad-input corpus of issue #2 through the real CLI: every malformed file gives exit code 3
+// The bad-input corpus through the real CLI: every malformed file gives exit code 3
 // and ONE line on stderr naming the file and the line / entity / node / element at fault; never
 // a crash, never a partial output file.
 #include <gtest/gtest.h>

@@ -1,4 +1,4 @@
-// `shellsmooth inspect --json` (DESIGN §12) on every shared case: counts against case.json, all
+// `shellsmooth inspect --json` (docs/report.md) on every bundled case: counts against case.json, all
 // faces bijective, nodes on their entities.
 #include <gtest/gtest.h>
 
@@ -26,15 +26,15 @@ long JsonCount(const std::string& json, const std::string& key) {
 TEST(CliInspect, EveryCase) {
   auto cases = AllCases();
   std::vector<std::filesystem::path> dirs;
-  for (const auto& name : cases) dirs.push_back(SharedDataDir() / name);
+  for (const auto& name : cases) dirs.push_back(testing::CaseDir(name));
   if (dirs.empty()) dirs.push_back(BundledSampleDir());
   const auto scratch = std::filesystem::temp_directory_path() /
                        ("shellsmooth_cli_inspect_" + std::to_string(::getpid()));
   std::filesystem::create_directories(scratch);
   for (const auto& dir : dirs) {
     SCOPED_TRACE(dir.string());
-    const CliResult r = RunCli("inspect --geometry '" + (dir / "geometry.msh").string() +
-                                   "' --mesh '" + (dir / "mesh.msh").string() + "' --json",
+    const CliResult r = RunCli("inspect --geometry '" + testing::CaseGeometry(dir).string() +
+                                   "' --mesh '" + testing::CaseMesh(dir).string() + "' --json",
                                scratch);
     ASSERT_EQ(r.exit_code, 0) << r.err;
     v1::InspectReport report;
@@ -44,7 +44,7 @@ TEST(CliInspect, EveryCase) {
                               "max_param_distortion", "max_node_distance_rel", "t_init_s"}) {
       EXPECT_NE(r.out.find(std::string("\"") + field + "\":"), std::string::npos) << field;
     }
-    const std::string json = ReadAll(dir / "case.json");
+    const std::string json = testing::ReadFileContent(dir / "case.json");
     EXPECT_EQ(report.faces(), JsonCount(json, "faces"));
     EXPECT_EQ(report.curves(), JsonCount(json, "curves"));
     EXPECT_EQ(report.vertices(), JsonCount(json, "points"));
@@ -67,10 +67,10 @@ TEST(CliInspect, NastranMeshIsClassifiedByProjection) {
                        ("shellsmooth_cli_nastran_" + std::to_string(::getpid()));
   std::filesystem::create_directories(scratch);
   const auto dir = BundledSampleDir();
-  const std::string geometry = "'" + (dir / "geometry.msh").string() + "'";
+  const std::string geometry = "'" + testing::CaseGeometry(dir).string() + "'";
   auto in_scratch = [&](const char* name) { return "'" + (scratch / name).string() + "'"; };
   CliResult r =
-      RunCli("convert '" + (dir / "mesh.msh").string() + "' " + in_scratch("mesh.bdf"), scratch);
+      RunCli("convert '" + testing::CaseMesh(dir).string() + "' " + in_scratch("mesh.bdf"), scratch);
   ASSERT_EQ(r.exit_code, 0) << r.err;
   r = RunCli("inspect --geometry " + geometry + " --mesh " + in_scratch("mesh.bdf"), scratch);
   ASSERT_EQ(r.exit_code, 0) << r.err;
@@ -80,7 +80,7 @@ TEST(CliInspect, NastranMeshIsClassifiedByProjection) {
              scratch);
   ASSERT_EQ(r.exit_code, 0) << r.err;
   EXPECT_NE(r.err.find("8 vertex, 44 curve, 79 face nodes"), std::string::npos) << r.err;
-  r = RunCli("smooth -q --geometry " + geometry + " --mesh '" + (dir / "mesh.msh").string() +
+  r = RunCli("smooth -q --geometry " + geometry + " --mesh '" + testing::CaseMesh(dir).string() +
                  "' -o " + in_scratch("from_msh.bdf"),
              scratch);
   ASSERT_EQ(r.exit_code, 0) << r.err;
@@ -98,9 +98,9 @@ TEST(CliInspect, NastranMeshIsClassifiedByProjection) {
     }
     return out;
   };
-  const std::vector<double> a = grids(ReadAll(scratch / "from_bdf.bdf"));
-  const std::vector<double> b = grids(ReadAll(scratch / "from_msh.bdf"));
-  const std::vector<double> in = grids(ReadAll(scratch / "mesh.bdf"));
+  const std::vector<double> a = grids(testing::ReadFileContent(scratch / "from_bdf.bdf"));
+  const std::vector<double> b = grids(testing::ReadFileContent(scratch / "from_msh.bdf"));
+  const std::vector<double> in = grids(testing::ReadFileContent(scratch / "mesh.bdf"));
   ASSERT_EQ(a.size(), 3u * 131u);
   ASSERT_EQ(b.size(), a.size());
   ASSERT_EQ(in.size(), a.size());
@@ -119,7 +119,7 @@ TEST(CliInspect, NodeOffItsEntityIsBadInput) {
                        ("shellsmooth_cli_inspect_bad_" + std::to_string(::getpid()));
   std::filesystem::create_directories(scratch);
   // Move face node 100's coordinates 1 mm off the bent strip by rewriting its line.
-  std::string mesh = ReadAll(BundledSampleDir() / "mesh.msh");
+  std::string mesh = testing::ReadFileContent(testing::CaseMesh(BundledSampleDir()));
   const std::string key = "\n$EndNodes";
   // The last node of the file is a face node (blocks of surfaces come last).
   const size_t end = mesh.find(key);
@@ -128,7 +128,7 @@ TEST(CliInspect, NodeOffItsEntityIsBadInput) {
   const auto bad = scratch / "moved.msh";
   std::ofstream(bad) << mesh;
   const CliResult r = RunCli("inspect --geometry '" +
-                                 (BundledSampleDir() / "geometry.msh").string() + "' --mesh '" +
+                                 testing::CaseGeometry(BundledSampleDir()).string() + "' --mesh '" +
                                  bad.string() + "'",
                              scratch);
   EXPECT_EQ(r.exit_code, 3) << r.err;

@@ -1,13 +1,19 @@
-// `shellsmooth quality … --json` against the DESIGN §12 contract and the shared cases.
+// `shellsmooth quality … --json` against the docs/report.md contract and the bundled cases.
 #include <gtest/gtest.h>
+#include <sys/resource.h>
 
+#include <chrono>
 #include <filesystem>
+#include <fstream>
 #include <string>
 
+#include "google/protobuf/util/message_differencer.h"
 #include "proto/convert/json.h"
 #include "shellsmooth/v1/quality.pb.h"
 #include "tests/client/cli_runner.h"
+#include "tests/common/gzip_bomb.h"
 #include "tests/common/test_data.h"
+#include "tests/common/test_files.h"
 
 namespace shellsmooth::testing {
 namespace {
@@ -43,7 +49,7 @@ constexpr const char* kMetricNames[] = {"distortion", "taper",           "skew",
 TEST_F(CliQuality, JsonSchemaOnBundledSample) {
   const auto sample = BundledSampleDir();
   const v1::QualityReport without =
-      RunJson("'" + (sample / "mesh.msh").string() + "'");
+      RunJson("'" + testing::CaseMesh(sample).string() + "'");
   EXPECT_EQ(without.elements(), 121);
   EXPECT_EQ(without.quads(), 95);
   EXPECT_EQ(without.triangles(), 26);
@@ -67,15 +73,15 @@ TEST_F(CliQuality, JsonSchemaOnBundledSample) {
   EXPECT_EQ(last_json_.find("nan"), std::string::npos);
   EXPECT_EQ(last_json_.find("Infinity"), std::string::npos);
 
-  const v1::QualityReport with = RunJson("'" + (sample / "mesh.msh").string() +
-                                         "' --geometry '" + (sample / "geometry.msh").string() +
+  const v1::QualityReport with = RunJson("'" + testing::CaseMesh(sample).string() +
+                                         "' --geometry '" + testing::CaseGeometry(sample).string() +
                                          "'");
   ASSERT_TRUE(with.has_inverted());
   EXPECT_EQ(with.inverted(), 0);  // the data README: no case has an inverted element
 }
 
 TEST_F(CliQuality, ThresholdOverrideIsShownAndApplied) {
-  const auto mesh = BundledSampleDir() / "mesh.msh";
+  const auto mesh = testing::CaseMesh(BundledSampleDir());
   const v1::QualityReport base = RunJson("'" + mesh.string() + "'");
   const v1::QualityReport strict =
       RunJson("'" + mesh.string() + "' --threshold taper=0.1 --threshold min_angle=45");
@@ -87,25 +93,25 @@ TEST_F(CliQuality, ThresholdOverrideIsShownAndApplied) {
 
 TEST_F(CliQuality, TableIsReadable) {
   const auto sample = BundledSampleDir();
-  const CliResult r = RunCli("quality '" + (sample / "mesh.msh").string() + "' --geometry '" +
-                                 (sample / "geometry.msh").string() + "'",
+  const CliResult r = RunCli("quality '" + testing::CaseMesh(sample).string() + "' --geometry '" +
+                                 testing::CaseGeometry(sample).string() + "'",
                              dir_);
   ASSERT_EQ(r.exit_code, 0) << r.err;
   for (const char* name : kMetricNames) EXPECT_NE(r.out.find(name), std::string::npos) << name;
   EXPECT_NE(r.out.find("inverted: 0"), std::string::npos) << r.out;
 }
 
-// Every shared case: counts match case.json, nothing inverted, and the taper failures are
+// Every bundled case: counts match case.json, nothing inverted, and the taper failures are
 // close to the generator's own count (its definitions may differ slightly on warped quads).
-TEST_F(CliQuality, EverySharedCase) {
+TEST_F(CliQuality, EveryBundledCase) {
   const auto cases = AllCases();
-  if (cases.empty()) GTEST_SKIP() << "no shared cases under " << SharedDataDir();
+  ASSERT_FALSE(cases.empty()) << "no cases under " << testing::BundledDataDir();
   for (const std::string& name : cases) {
     SCOPED_TRACE(name);
-    const auto dir = SharedDataDir() / name;
-    const v1::QualityReport r = RunJson("'" + (dir / "mesh.msh").string() + "' --geometry '" +
-                                        (dir / "geometry.msh").string() + "'");
-    const std::string json = ReadAll(dir / "case.json");
+    const auto dir = testing::CaseDir(name);
+    const v1::QualityReport r = RunJson("'" + testing::CaseMesh(dir).string() + "' --geometry '" +
+                                        testing::CaseGeometry(dir).string() + "'");
+    const std::string json = testing::ReadFileContent(dir / "case.json");
     auto count = [&](const std::string& key) {
       const size_t at = json.find("\"" + key + "\":");
       EXPECT_NE(at, std::string::npos) << key;
@@ -117,6 +123,48 @@ TEST_F(CliQuality, EverySharedCase) {
     const long taper_failing = count("quads_taper_above_0.5");
     EXPECT_NEAR(r.metrics().at("taper").failing(), taper_failing, 0.05 * taper_failing + 3);
   }
+}
+
+// Compressed input is read transparently: the report of the bundled .msh.gz files equals the
+// report of the same files inflated (under names without .gz, and under a .msh name holding
+// gzip bytes: the magic number decides, not the name).
+TEST_F(CliQuality, GzipInputGivesTheSameReport) {
+  const auto dir = CaseDir("casting_ribs_large");
+  ASSERT_FALSE(dir.empty());
+  const auto plain_mesh = dir_ / "mesh.msh", plain_geometry = dir_ / "geometry.msh";
+  std::ofstream(plain_mesh, std::ios::binary) << ReadFileContent(CaseMesh(dir));
+  std::ofstream(plain_geometry, std::ios::binary) << ReadFileContent(CaseGeometry(dir));
+  const auto disguised = dir_ / "disguised.msh";
+  std::filesystem::copy_file(CaseMesh(dir), disguised);
+  const v1::QualityReport compressed =
+      RunJson("'" + CaseMesh(dir).string() + "' --geometry '" + CaseGeometry(dir).string() + "'");
+  const v1::QualityReport plain =
+      RunJson("'" + plain_mesh.string() + "' --geometry '" + plain_geometry.string() + "'");
+  const v1::QualityReport disguised_report =
+      RunJson("'" + disguised.string() + "' --geometry '" + plain_geometry.string() + "'");
+  // Equal messages (the JSON map order is not fixed).
+  EXPECT_EQ(compressed.SerializeAsString().size(), plain.SerializeAsString().size());
+  EXPECT_TRUE(google::protobuf::util::MessageDifferencer::Equals(compressed, plain));
+  EXPECT_TRUE(google::protobuf::util::MessageDifferencer::Equals(compressed, disguised_report));
+  EXPECT_EQ(compressed.quads(), 42943);
+}
+
+// A gzip bomb (10 MiB that claim 10 GiB) is refused as bad input, naming the file, quickly and
+// without the memory the claim would need.
+TEST_F(CliQuality, GzipBombIsRefusedQuicklyInLittleMemory) {
+  const auto bomb = dir_ / "bomb.msh.gz";
+  std::ofstream(bomb, std::ios::binary) << GzipZeroBomb(10 * 1024);
+  const auto start = std::chrono::steady_clock::now();
+  const CliResult r = RunCli("quality '" + bomb.string() + "'", dir_);
+  const double seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  rusage children{};
+  getrusage(RUSAGE_CHILDREN, &children);
+  EXPECT_EQ(r.exit_code, 3) << r.err;
+  EXPECT_NE(r.err.find(bomb.string()), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("gzip bomb"), std::string::npos) << r.err;
+  EXPECT_LT(seconds, 1.0);
+  EXPECT_LT(children.ru_maxrss, 100 * 1024) << "peak RSS KiB of the CLI";
 }
 
 }  // namespace

@@ -8,6 +8,7 @@
 #include <fstream>
 #include <sstream>
 #include <string>
+#include "tests/common/test_files.h"
 
 namespace shellsmooth::testing {
 
@@ -15,13 +16,6 @@ struct CliResult {
   int exit_code = -1;
   std::string out, err;
 };
-
-inline std::string ReadAll(const std::filesystem::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
 
 inline std::filesystem::path CliBinary() {
   return std::filesystem::path(SHELLSMOOTH_BINARY_DIR) / "bin" / "shellsmooth";
@@ -35,8 +29,8 @@ inline CliResult RunCli(const std::string& args, const std::filesystem::path& sc
   const int raw = std::system(cmd.c_str());
   CliResult r;
   r.exit_code = WIFEXITED(raw) ? WEXITSTATUS(raw) : 128 + WTERMSIG(raw);
-  r.out = ReadAll(out);
-  r.err = ReadAll(err);
+  r.out = testing::ReadFileContent(out);
+  r.err = testing::ReadFileContent(err);
   return r;
 }
 

@@ -8,10 +8,13 @@
 
 #include <algorithm>
 #include <filesystem>
+#include <fstream>
+#include <iterator>
 #include <string>
 
 #include "tests/client/cli_runner.h"
 #include "tests/common/test_data.h"
+#include "tests/common/test_files.h"
 
 namespace shellsmooth::testing {
 namespace {
@@ -28,8 +31,8 @@ class CliSmooth : public ::testing::Test {
   // Smooths the bundled sample with `extra` flags into NAME.msh / NAME.json.
   CliResult Smooth(const std::string& name, const std::string& extra) {
     const auto dir = BundledSampleDir();
-    return RunCli("smooth -q --geometry '" + (dir / "geometry.msh").string() + "' --mesh '" +
-                      (dir / "mesh.msh").string() + "' -o '" + Path(name + ".msh") +
+    return RunCli("smooth -q --geometry '" + testing::CaseGeometry(dir).string() + "' --mesh '" +
+                      testing::CaseMesh(dir).string() + "' -o '" + Path(name + ".msh") +
                       "' --report '" + Path(name + ".json") + "' " + extra,
                   scratch_);
   }
@@ -45,17 +48,17 @@ TEST_F(CliSmooth, EdgeWeightsReachTheCoreAndTheReport) {
     const CliResult r = Smooth(name, flag);
     ASSERT_EQ(r.exit_code, 0) << name << ": " << r.err;
   }
-  const std::string capped = ReadAll(scratch_ / "capped.msh");
+  const std::string capped = testing::ReadFileContent(scratch_ / "capped.msh");
   ASSERT_FALSE(capped.empty());
-  EXPECT_EQ(ReadAll(scratch_ / "default.msh"), capped);
-  EXPECT_NE(ReadAll(scratch_ / "uniform.msh"), capped);
-  EXPECT_NE(ReadAll(scratch_ / "paper.msh"), capped);
-  EXPECT_NE(ReadAll(scratch_ / "paper.msh"), ReadAll(scratch_ / "uniform.msh"));
+  EXPECT_EQ(testing::ReadFileContent(scratch_ / "default.msh"), capped);
+  EXPECT_NE(testing::ReadFileContent(scratch_ / "uniform.msh"), capped);
+  EXPECT_NE(testing::ReadFileContent(scratch_ / "paper.msh"), capped);
+  EXPECT_NE(testing::ReadFileContent(scratch_ / "paper.msh"), testing::ReadFileContent(scratch_ / "uniform.msh"));
   for (const auto& [name, value] :
        {std::pair{"default", "EDGE_WEIGHTS_CAPPED"}, std::pair{"capped", "EDGE_WEIGHTS_CAPPED"},
         std::pair{"uniform", "EDGE_WEIGHTS_UNIFORM"},
         std::pair{"paper", "EDGE_WEIGHTS_INVERSE_SQUARE"}}) {
-    std::string report = ReadAll(scratch_ / (std::string(name) + ".json"));
+    std::string report = testing::ReadFileContent(scratch_ / (std::string(name) + ".json"));
     std::erase_if(report, [](char c) { return c == ' ' || c == '\n'; });
     EXPECT_NE(report.find(std::string("\"edge_weights\":\"") + value + "\""), std::string::npos)
         << name << ": " << report.substr(0, 400);
@@ -78,14 +81,14 @@ TEST_F(CliSmooth, GlobalTuningFlagsReachTheCoreAndTheReport) {
                              "--convergence 0.01 --theta-max 60 --min-edge-ratio 0.9 "
                              "--max-face-valence 0");
   ASSERT_EQ(r.exit_code, 0) << r.err;
-  EXPECT_NE(ReadAll(scratch_ / "tuned.msh"), ReadAll(scratch_ / "default.msh"));
-  std::string report = ReadAll(scratch_ / "tuned.json");
+  EXPECT_NE(testing::ReadFileContent(scratch_ / "tuned.msh"), testing::ReadFileContent(scratch_ / "default.msh"));
+  std::string report = testing::ReadFileContent(scratch_ / "tuned.json");
   std::erase_if(report, [](char c) { return c == ' ' || c == '\n'; });
   for (const char* field : {"\"convergence\":0.01", "\"theta_max_deg\":60",
                             "\"min_edge_ratio\":0.9", "\"max_face_node_valence\":0"}) {
     EXPECT_NE(report.find(field), std::string::npos) << field << ": " << report.substr(0, 600);
   }
-  std::string defaults = ReadAll(scratch_ / "default.json");
+  std::string defaults = testing::ReadFileContent(scratch_ / "default.json");
   std::erase_if(defaults, [](char c) { return c == ' ' || c == '\n'; });
   for (const char* field : {"\"min_edge_ratio\":0.1", "\"max_face_node_valence\":12"}) {
     EXPECT_NE(defaults.find(field), std::string::npos) << field << ": " << defaults.substr(0, 600);
@@ -101,8 +104,8 @@ TEST_F(CliSmooth, ConstraintsNeverWorseReachesTheCoreAndTheReport) {
   ASSERT_EQ(Smooth("protect_held", local).exit_code, 0);
   const CliResult r = Smooth("never_worse", local + " --constraints-never-worse");
   ASSERT_EQ(r.exit_code, 0) << r.err;
-  EXPECT_NE(ReadAll(scratch_ / "never_worse.msh"), ReadAll(scratch_ / "protect_held.msh"));
-  std::string report = ReadAll(scratch_ / "never_worse.json");
+  EXPECT_NE(testing::ReadFileContent(scratch_ / "never_worse.msh"), testing::ReadFileContent(scratch_ / "protect_held.msh"));
+  std::string report = testing::ReadFileContent(scratch_ / "never_worse.json");
   std::erase_if(report, [](char c) { return c == ' ' || c == '\n'; });
   EXPECT_NE(report.find("\"constraints_never_worse\":true"), std::string::npos)
       << report.substr(0, 600);
@@ -113,8 +116,8 @@ TEST_F(CliSmooth, ConstraintsNeverWorseReachesTheCoreAndTheReport) {
 // every element of the sample failing; each of them has a face node, so none is locked.
 TEST_F(CliSmooth, ElementsStillFailingAreCountedAndListed) {
   const auto dir = BundledSampleDir();
-  const std::string flags = "--geometry '" + (dir / "geometry.msh").string() + "' --mesh '" +
-                            (dir / "mesh.msh").string() + "' -o '" + Path("left.msh") +
+  const std::string flags = "--geometry '" + testing::CaseGeometry(dir).string() + "' --mesh '" +
+                            testing::CaseMesh(dir).string() + "' -o '" + Path("left.msh") +
                             "' --report '" + Path("left.json") +
                             "' --stage local --target 'min_edge_length>1e9' --local-iterations 1";
   const CliResult r = RunCli("smooth " + flags, scratch_);
@@ -122,7 +125,7 @@ TEST_F(CliSmooth, ElementsStillFailingAreCountedAndListed) {
   EXPECT_NE(r.err.find("121 element(s) still fail the local target (all listed"), std::string::npos)
       << r.err;
   EXPECT_EQ(r.err.find("remesh there"), std::string::npos) << r.err;
-  std::string report = ReadAll(scratch_ / "left.json");
+  std::string report = testing::ReadFileContent(scratch_ / "left.json");
   std::erase_if(report, [](char c) { return c == ' ' || c == '\n'; });
   const size_t at = report.find("\"local_diagnostics\":{\"failing_elements\":[");
   ASSERT_NE(at, std::string::npos) << report.substr(0, 400);
@@ -146,6 +149,49 @@ TEST_F(CliSmooth, OutOfRangeGlobalTuningIsAUsageError) {
     EXPECT_NE(r.err.find(message), std::string::npos) << flags << ": " << r.err;
     EXPECT_FALSE(std::filesystem::exists(scratch_ / "bad.msh")) << flags;
   }
+}
+
+}  // namespace
+}  // namespace shellsmooth::testing
+
+namespace shellsmooth::testing {
+namespace {
+
+// `-o NAME.gz` writes the output gzip-compressed (MSH, Nastran, VTU alike), and each inflates
+// to exactly what the uncompressed output holds.
+TEST_F(CliSmooth, GzOutputsAreCompressedAndEqualThePlainOnes) {
+  ASSERT_EQ(Smooth("plain", "").exit_code, 0);
+  const auto dir = BundledSampleDir();
+  const CliResult packed = RunCli("smooth -q --geometry '" + CaseGeometry(dir).string() +
+                                      "' --mesh '" + CaseMesh(dir).string() + "' -o '" +
+                                      Path("packed.msh.gz") + "'",
+                                  scratch_);
+  ASSERT_EQ(packed.exit_code, 0) << packed.err;
+  const std::string raw = [&] {
+    std::ifstream in(scratch_ / "packed.msh.gz", std::ios::binary);
+    return std::string((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  }();
+  ASSERT_GE(raw.size(), 2u);
+  EXPECT_EQ(static_cast<unsigned char>(raw[0]), 0x1f);
+  EXPECT_EQ(static_cast<unsigned char>(raw[1]), 0x8b);
+  const std::string plain = ReadFileContent(scratch_ / "plain.msh");
+  EXPECT_EQ(ReadFileContent(scratch_ / "packed.msh.gz"), plain);
+  EXPECT_LT(raw.size(), plain.size() / 2);
+  // The compressed output reads back as input (quality of the smoothed mesh).
+  const CliResult q = RunCli("quality '" + Path("packed.msh.gz") + "' --json", scratch_);
+  EXPECT_EQ(q.exit_code, 0) << q.err;
+  for (const char* ext : {".bdf", ".vtu"}) {
+    const CliResult a = RunCli("convert '" + Path("plain.msh") + "' '" + Path(std::string("c") + ext) + "'", scratch_);
+    const CliResult b = RunCli("convert '" + Path("packed.msh.gz") + "' '" + Path(std::string("c") + ext + ".gz") + "'", scratch_);
+    ASSERT_EQ(a.exit_code, 0) << a.err;
+    ASSERT_EQ(b.exit_code, 0) << b.err;
+    EXPECT_EQ(ReadFileContent(scratch_ / (std::string("c") + ext + ".gz")),
+              ReadFileContent(scratch_ / (std::string("c") + ext)))
+        << ext;
+  }
+  // A Nastran deck read back compressed.
+  const CliResult n = RunCli("quality '" + Path("c.bdf.gz") + "' --json", scratch_);
+  EXPECT_EQ(n.exit_code, 0) << n.err;
 }
 
 }  // namespace

@@ -1,4 +1,4 @@
-// Classification by projection (core/geometry/classify_by_projection.h) on every shared case:
+// Classification by projection (core/geometry/classify_by_projection.h) on every bundled case:
 // the mesh goes out as Nastran bulk data (no classification, PID = face tag), comes back, is
 // classified on the geometry, and must match the .msh file's own classification node by node,
 // element by element and chain by chain. Plus the errors, and SmoothMesh on a Nastran mesh.
@@ -26,9 +26,9 @@ struct Loaded {
 
 Loaded Load(const std::filesystem::path& dir) {
   Loaded out;
-  auto brep = ReadGeometryFile(dir / "geometry.msh");
+  auto brep = ReadGeometryFile(testing::CaseGeometry(dir));
   EXPECT_TRUE(brep.ok()) << brep.status();
-  auto mesh = ReadMeshFile(dir / "mesh.msh");
+  auto mesh = ReadMeshFile(testing::CaseMesh(dir));
   EXPECT_TRUE(mesh.ok()) << mesh.status();
   if (!brep.ok() || !mesh.ok()) return out;
   std::ostringstream bdf;

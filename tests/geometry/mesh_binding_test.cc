@@ -1,4 +1,4 @@
-// Prepared geometry + mesh binding on every shared case (issue #3 acceptance): all faces
+// Prepared geometry + mesh binding on every bundled case: all faces
 // bijective, every node on its entity, uv → xyz → uv round trips, seam sides chosen so that
 // every element is counter-clockwise in uv.
 #include <gtest/gtest.h>
@@ -31,9 +31,9 @@ struct Loaded {
 };
 
 Loaded Load(const std::filesystem::path& dir) {
-  auto brep = ReadGeometryFile(dir / "geometry.msh");
+  auto brep = ReadGeometryFile(testing::CaseGeometry(dir));
   EXPECT_TRUE(brep.ok()) << brep.status();
-  auto mesh = ReadMeshFile(dir / "mesh.msh");
+  auto mesh = ReadMeshFile(testing::CaseMesh(dir));
   EXPECT_TRUE(mesh.ok()) << mesh.status();
   auto geometry = PrepareGeometry(std::move(*brep));
   EXPECT_TRUE(geometry.ok()) << geometry.status();

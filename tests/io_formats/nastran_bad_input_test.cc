@@ -61,7 +61,7 @@ TEST_P(BadInputTest, IsInvalidArgumentNamingLineAndProblem) {
   const BadCase& c = GetParam();
   const std::filesystem::path path = testing::IoFormatsDir() / "bad_input" / (c.file + ".bdf");
   ASSERT_TRUE(std::filesystem::exists(path)) << path;
-  const std::string content = testing::ReadText(path);
+  const std::string content = testing::ReadFileContent(path);
   absl::StatusOr<ShellMesh> mesh = ReadNastran(content, c.file + ".bdf");
   ASSERT_FALSE(mesh.ok()) << c.file << " was accepted";
   EXPECT_EQ(mesh.status().code(), absl::StatusCode::kInvalidArgument) << mesh.status();
@@ -94,7 +94,7 @@ class TruncationTest : public ::testing::TestWithParam<std::string> {};
 
 TEST_P(TruncationTest, EveryPrefixIsAStatusNeverACrash) {
   const std::string content =
-      testing::ReadText(testing::IoFormatsDir() / "decks" / GetParam());
+      testing::ReadFileContent(testing::IoFormatsDir() / "decks" / GetParam());
   absl::StatusOr<ShellMesh> full = ReadNastran(content, "full");
   ASSERT_TRUE(full.ok()) << full.status();
   int errors = 0;

@@ -100,7 +100,7 @@ INSTANTIATE_TEST_SUITE_P(Formats, SameMeshTest,
 TEST(NastranReaderTest, SmallDeckStatsAndEnddata) {
   NastranReadStats stats;
   const std::string content =
-      testing::ReadText(testing::IoFormatsDir() / "decks" / "same_mesh_small.bdf");
+      testing::ReadFileContent(testing::IoFormatsDir() / "decks" / "same_mesh_small.bdf");
   absl::StatusOr<ShellMesh> mesh = ReadNastran(content, "small", &stats);
   ASSERT_TRUE(mesh.ok()) << mesh.status();
   EXPECT_TRUE(stats.enddata);  // the garbage GRID after ENDDATA was not read

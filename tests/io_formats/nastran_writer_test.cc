@@ -240,10 +240,10 @@ TEST(NastranWriterTest, FileWriteIsAtomic) {
   ASSERT_TRUE(back.ok()) << back.status();
   ExpectSameTopology(mesh, *back);
   // A failing write leaves the old file untouched and no temporary behind.
-  const std::string before = testing::ReadText(path);
+  const std::string before = testing::ReadFileContent(path);
   mesh.node_tags[0] = -5;
   EXPECT_FALSE(WriteNastranFile(mesh, path, NastranFormat::kFreeField).ok());
-  EXPECT_EQ(testing::ReadText(path), before);
+  EXPECT_EQ(testing::ReadFileContent(path), before);
   int files = 0;
   for ([[maybe_unused]] const auto& entry : std::filesystem::directory_iterator(dir)) ++files;
   EXPECT_EQ(files, 1);
@@ -253,13 +253,13 @@ TEST(NastranWriterTest, FileWriteIsAtomic) {
   EXPECT_THAT(status.message(), HasSubstr("x.bdf"));
 }
 
-// Real cases: the shell mesh of every shared case (loaded by the test-only MSH loader) written
+// Real cases: the shell mesh of every bundled case (loaded by the test-only MSH loader) written
 // in each format and read back. Reports the coordinate error and the timings.
 TEST(NastranWriterRealCaseTest, EveryCaseRoundTrips) {
   const std::vector<std::string> cases = testing::AllCases();
-  if (cases.empty()) GTEST_SKIP() << "no shared cases under " << testing::SharedDataDir();
+  ASSERT_FALSE(cases.empty()) << "no cases under " << testing::BundledDataDir();
   for (const std::string& name : cases) {
-    const ShellMesh mesh = testing::ShellMeshFromMsh(testing::CaseDir(name) / "mesh.msh");
+    const ShellMesh mesh = testing::ShellMeshFromMsh(testing::CaseMesh(testing::CaseDir(name)));
     ASSERT_GT(mesh.NumElements(), 0) << name;
     double bbox = 0.0;
     for (const Vec3& p : mesh.xyz) bbox = std::max(bbox, p.cwiseAbs().maxCoeff());

@@ -11,19 +11,12 @@
 #include <string>
 
 #include "core/mesh/shell_mesh.h"
+#include "tests/common/test_files.h"
 
 namespace shellsmooth::testing {
 
 inline std::filesystem::path IoFormatsDir() {
   return std::filesystem::path(SHELLSMOOTH_SOURCE_DIR) / "tests" / "io_formats";
-}
-
-inline std::string ReadText(const std::filesystem::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw std::runtime_error("cannot open " + path.string());
-  std::ostringstream buffer;
-  buffer << in.rdbuf();
-  return buffer.str();
 }
 
 // 7 nodes (non-consecutive tags, coordinates of awkward magnitudes and signs), 2 quads and
@@ -52,7 +45,7 @@ inline ShellMesh ZooMesh() {
 // Nodes and shell elements (types 2 and 3 on surfaces) of a Gmsh MSH 4.1 ASCII file.
 // Classification from the node blocks; element_face = surface tag. Throws on anything odd.
 inline ShellMesh ShellMeshFromMsh(const std::filesystem::path& path) {
-  std::istringstream in(ReadText(path));
+  std::istringstream in(testing::ReadFileContent(path));
   ShellMesh mesh;
   std::string token;
   while (in >> token) {

@@ -266,7 +266,7 @@ TEST(VtuWriterTest, FileWriteIsAtomic) {
   const std::vector<VtuCellArray> arrays = QualityArrays(mesh);
   const std::filesystem::path path = dir / "zoo.vtu";
   ASSERT_TRUE(WriteVtu(mesh, arrays, path, VtuEncoding::kBinaryAppended).ok());
-  ExpectContent(mesh, arrays, VtuFile(testing::ReadText(path)));
+  ExpectContent(mesh, arrays, VtuFile(testing::ReadFileContent(path)));
   const std::vector<VtuCellArray> bad = {{"q", {1.0}}};
   EXPECT_FALSE(WriteVtu(mesh, bad, path, VtuEncoding::kAscii).ok());
   int files = 0;
@@ -361,14 +361,14 @@ TEST_P(VtuEncodingTest, VtkReadsTheFile) {
 
 // Real case: the bundled smoke case written in both encodings, read by VTK.
 TEST(VtuWriterRealCaseTest, BundledCaseReadsBackInVtk) {
-  const ShellMesh mesh = testing::ShellMeshFromMsh(testing::BundledSampleDir() / "mesh.msh");
+  const ShellMesh mesh = testing::ShellMeshFromMsh(testing::CaseMesh(testing::BundledSampleDir()));
   std::vector<VtuCellArray> arrays = {{"distortion", std::vector<double>(mesh.NumElements())}};
   for (int e = 0; e < mesh.NumElements(); ++e) arrays[0].values[e] = 0.5 + 1e-3 * e;
   const std::filesystem::path dir = TempDir("vtk_real");
   for (VtuEncoding encoding : {VtuEncoding::kAscii, VtuEncoding::kBinaryAppended}) {
     const std::filesystem::path path = dir / "smoke.vtu";
     ASSERT_TRUE(WriteVtu(mesh, arrays, path, encoding).ok());
-    ExpectContent(mesh, arrays, VtuFile(testing::ReadText(path)));
+    ExpectContent(mesh, arrays, VtuFile(testing::ReadFileContent(path)));
     bool have_vtk = false;
     const std::vector<std::string> lines = RunVtk(path, &have_vtk);
     if (!have_vtk) GTEST_SKIP() << "python3-vtk9 not installed";
@@ -378,10 +378,10 @@ TEST(VtuWriterRealCaseTest, BundledCaseReadsBackInVtk) {
   }
 }
 
-// The largest shared case in both encodings: content checked, sizes and times reported.
+// The largest bundled case in both encodings: content checked, sizes and times reported.
 TEST(VtuWriterRealCaseTest, LargestCase) {
   SHELLSMOOTH_REQUIRE_CASE(case_dir, "casting_ribs_large");
-  const ShellMesh mesh = testing::ShellMeshFromMsh(case_dir / "mesh.msh");
+  const ShellMesh mesh = testing::ShellMeshFromMsh(testing::CaseMesh(case_dir));
   std::vector<VtuCellArray> arrays(3);
   for (int m = 0; m < 3; ++m) {
     arrays[m].name = "metric_" + std::to_string(m);
@@ -397,7 +397,7 @@ TEST(VtuWriterRealCaseTest, LargestCase) {
                 encoding == VtuEncoding::kAscii ? "ascii" : "binary", mesh.NumNodes(),
                 mesh.NumElements(), static_cast<double>(std::filesystem::file_size(path)) / 1e6,
                 std::chrono::duration<double, std::milli>(t1 - t0).count());
-    ExpectContent(mesh, arrays, VtuFile(testing::ReadText(path)));
+    ExpectContent(mesh, arrays, VtuFile(testing::ReadFileContent(path)));
   }
 }
 

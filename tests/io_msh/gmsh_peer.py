@@ -13,7 +13,10 @@ Dump format, entities sorted by (dim, tag), numbers with %.17g:
   elements D T TYPE N then N lines  e TAG NODE...
 Exit code 0 on success.
 """
+import gzip
+import os
 import sys
+import tempfile
 
 import gmsh
 
@@ -22,8 +25,24 @@ def fmt(x):
     return '%.17g' % float(x)
 
 
+def open_msh(path):
+    """gmsh.open, first inflating gzip input (gmsh reads only plain files)."""
+    with open(path, 'rb') as f:
+        packed = f.read(2) == b'\x1f\x8b'
+    if not packed:
+        gmsh.open(path)
+        return
+    fd, plain = tempfile.mkstemp(suffix='.msh')
+    try:
+        with os.fdopen(fd, 'wb') as out, gzip.open(path, 'rb') as src:
+            out.write(src.read())
+        gmsh.open(plain)
+    finally:
+        os.unlink(plain)
+
+
 def dump(path_in, path_out):
-    gmsh.open(path_in)
+    open_msh(path_in)
     out = []
     entities = sorted(gmsh.model.getEntities())
     for dim, tag in entities:
@@ -76,7 +95,7 @@ def main(argv):
     if cmd == 'dump':
         dump(argv[2], argv[3])
     elif cmd == 'convert':
-        gmsh.open(argv[2])
+        open_msh(argv[2])
         write_both(argv[3], argv[4])
     elif cmd == 'box':
         gmsh.model.add('box')
@@ -90,7 +109,7 @@ def main(argv):
         gmsh.option.setNumber('Mesh.SaveAll', 1)
         write_both(argv[2], argv[3])
     elif cmd == 'classify':
-        gmsh.open(argv[2])
+        open_msh(argv[2])
         gmsh.model.mesh.classifySurfaces(0.7)
         gmsh.model.mesh.createGeometry()
         write_both(argv[3], argv[4])

@@ -1,5 +1,5 @@
 // Times ReadMsh / WriteMshToString on MSH files (default: casting_ribs_large/geometry.msh of
-// the shared data). Usage: msh_bench [file.msh ...] [--repeat N]. Not a test.
+// tests/data). Usage: msh_bench [file.msh ...] [--repeat N]. Not a test.
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
@@ -81,7 +81,8 @@ int main(int argc, char** argv) {
   }
   if (files.empty()) {
     files.push_back(
-        (shellsmooth::testing::SharedDataDir() / "casting_ribs_large" / "geometry.msh").string());
+        shellsmooth::testing::CaseGeometry(shellsmooth::testing::CaseDir("casting_ribs_large"))
+            .string());
   }
   int rc = 0;
   for (const std::string& f : files) rc |= Bench(f, repeat);

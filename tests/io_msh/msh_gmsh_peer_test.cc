@@ -129,15 +129,15 @@ std::string GmshDump(const std::filesystem::path& file) {
   const std::filesystem::path out = file.string() + ".dump.txt";
   EXPECT_EQ(testing::RunGmshPeer("dump " + file.string() + " " + out.string()), 0)
       << "gmsh could not read " << file;
-  return testing::ReadFileBytes(out);
+  return testing::ReadFileContent(out);
 }
 
 std::vector<std::filesystem::path> PeerInputs() {
-  std::vector<std::filesystem::path> files = {testing::BundledSampleDir() / "mesh.msh",
-                                              testing::BundledSampleDir() / "geometry.msh"};
+  std::vector<std::filesystem::path> files = {testing::CaseMesh(testing::BundledSampleDir()),
+                                              testing::CaseGeometry(testing::BundledSampleDir())};
   for (const char* name : {"pipe_seam", "plate_hole_annuli"}) {
     const std::filesystem::path dir = testing::CaseDir(name);
-    if (!dir.empty()) files.push_back(dir / "mesh.msh");
+    if (!dir.empty()) files.push_back(testing::CaseMesh(dir));
   }
   return files;
 }
@@ -241,7 +241,7 @@ TEST(MshGmshPeerTest, SurfaceParametrizationsFromGmsh) {
   SHELLSMOOTH_REQUIRE_GMSH_PEER();
   const std::filesystem::path dir = testing::ScratchDir("peer_parametrizations");
   const std::filesystem::path ascii = dir / "p.msh", binary = dir / "p_bin.msh";
-  ASSERT_EQ(testing::RunGmshPeer("classify " + (testing::BundledSampleDir() / "mesh.msh").string() +
+  ASSERT_EQ(testing::RunGmshPeer("classify " + testing::CaseMesh(testing::BundledSampleDir()).string() +
                                  " " + ascii.string() + " " + binary.string()),
             0);
   auto a = ReadMshFile(ascii);

@@ -1,4 +1,4 @@
-// ReadMsh: the shared cases against their case.json counts, small hand-written files, the
+// ReadMsh: the bundled cases against their case.json counts, small hand-written files, the
 // bad-input corpus (message names line / byte offset and the problem) and truncations.
 #include "core/io/msh_reader.h"
 
@@ -219,14 +219,14 @@ TEST(MshReaderTest, NodesPerElementTable) {
   EXPECT_EQ(MshNodesPerElement(1 << 30), 0);
 }
 
-// Every shared case: both files parse and agree with the counts of case.json.
+// Every bundled case: both files parse and agree with the counts of case.json.
 TEST(MshReaderTest, AllSharedCasesMatchCaseJson) {
   const std::vector<std::string> cases = testing::AllCases();
-  if (cases.empty()) GTEST_SKIP() << "no cases under " << testing::SharedDataDir();
+  ASSERT_FALSE(cases.empty()) << "no cases under " << testing::BundledDataDir();
   for (const std::string& name : cases) {
     SCOPED_TRACE(name);
     SHELLSMOOTH_REQUIRE_CASE(dir, name);
-    const std::string json = testing::ReadFileBytes(dir / "case.json");
+    const std::string json = testing::ReadFileContent(dir / "case.json");
     auto count = [&](const std::vector<std::string>& keys) {
       std::vector<std::string> path = {"counts"};
       path.insert(path.end(), keys.begin(), keys.end());
@@ -234,9 +234,9 @@ TEST(MshReaderTest, AllSharedCasesMatchCaseJson) {
       EXPECT_TRUE(v.has_value()) << "case.json lacks counts." << keys.back();
       return static_cast<size_t>(v.value_or(-1));
     };
-    auto geometry = ReadMshFile(dir / "geometry.msh");
+    auto geometry = ReadMshFile(testing::CaseGeometry(dir));
     ASSERT_TRUE(geometry.ok()) << geometry.status();
-    auto mesh = ReadMshFile(dir / "mesh.msh");
+    auto mesh = ReadMshFile(testing::CaseMesh(dir));
     ASSERT_TRUE(mesh.ok()) << mesh.status();
     for (const MshDocument* doc : {&*geometry, &*mesh}) {
       EXPECT_EQ(doc->entities.points.size(), count({"points"}));
@@ -266,7 +266,7 @@ TEST(MshReaderTest, AllSharedCasesMatchCaseJson) {
 }
 
 TEST(MshReaderTest, BundledSmokeCaseReads) {
-  auto mesh = ReadMshFile(testing::BundledSampleDir() / "mesh.msh");
+  auto mesh = ReadMshFile(testing::CaseMesh(testing::BundledSampleDir()));
   ASSERT_TRUE(mesh.ok()) << mesh.status();
   EXPECT_EQ(testing::NodeCount(*mesh), 131u);
   EXPECT_EQ(testing::ElementCount(*mesh, 3), 95u);
@@ -400,7 +400,7 @@ TEST(MshReaderTest, BadInputCorpusNamesLineAndProblem) {
 // A binary file with NaN coordinates, a wrong endianness marker and truncations: messages
 // give byte offsets.
 TEST(MshReaderTest, BadBinaryInputNamesByteOffset) {
-  auto doc = ReadMshFile(testing::BundledSampleDir() / "mesh.msh");
+  auto doc = ReadMshFile(testing::CaseMesh(testing::BundledSampleDir()));
   ASSERT_TRUE(doc.ok()) << doc.status();
   auto binary = WriteMshToString(*doc, {.binary = true});
   ASSERT_TRUE(binary.ok()) << binary.status();
@@ -444,11 +444,11 @@ TEST(MshReaderTest, BadBinaryInputNamesByteOffset) {
 // Every prefix (200 evenly spaced lengths) of the smoke mesh, ASCII and binary, and of the
 // small example: a status, never a crash; the message names the source.
 TEST(MshReaderTest, TruncationsReturnStatus) {
-  auto doc = ReadMshFile(testing::BundledSampleDir() / "mesh.msh");
+  auto doc = ReadMshFile(testing::CaseMesh(testing::BundledSampleDir()));
   ASSERT_TRUE(doc.ok()) << doc.status();
   auto binary = WriteMshToString(*doc, {.binary = true});
   ASSERT_TRUE(binary.ok());
-  const std::string ascii = testing::ReadFileBytes(testing::BundledSampleDir() / "mesh.msh");
+  const std::string ascii = testing::ReadFileContent(testing::CaseMesh(testing::BundledSampleDir()));
   const std::string& binary_file = *binary;
   for (const std::string* file : {&ascii, &binary_file}) {
     int failures = 0;

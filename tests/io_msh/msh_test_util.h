@@ -15,15 +15,9 @@
 
 #include "core/io/msh_document.h"
 #include "gtest/gtest.h"
+#include "tests/common/test_files.h"
 
 namespace shellsmooth::testing {
-
-inline std::string ReadFileBytes(const std::filesystem::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::stringstream buffer;
-  buffer << in.rdbuf();
-  return buffer.str();
-}
 
 inline std::filesystem::path MshTestDir() { return SHELLSMOOTH_MSH_TEST_DIR; }
 

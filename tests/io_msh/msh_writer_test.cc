@@ -1,4 +1,4 @@
-// WriteMsh: round trips read -> write -> read (ASCII and binary) on every shared case and on
+// WriteMsh: round trips read -> write -> read (ASCII and binary) on every bundled case and on
 // documents using every modelled feature, atomic file replacement, validation errors.
 #include "core/io/msh_writer.h"
 
@@ -98,11 +98,12 @@ TEST(MshWriterTest, StreamWriterMatchesString) {
 
 TEST(MshWriterTest, AllSharedCasesRoundTrip) {
   const std::vector<std::string> cases = testing::AllCases();
-  if (cases.empty()) GTEST_SKIP() << "no cases under " << testing::SharedDataDir();
+  ASSERT_FALSE(cases.empty()) << "no cases under " << testing::BundledDataDir();
   for (const std::string& name : cases) {
-    for (const char* file : {"geometry.msh", "mesh.msh"}) {
-      SCOPED_TRACE(name + "/" + file);
-      auto doc = ReadMshFile(testing::SharedDataDir() / name / file);
+    const std::filesystem::path dir = testing::CaseDir(name);
+    for (const std::filesystem::path& file : {testing::CaseGeometry(dir), testing::CaseMesh(dir)}) {
+      SCOPED_TRACE(file.string());
+      auto doc = ReadMshFile(file);
       ASSERT_TRUE(doc.ok()) << doc.status();
       for (bool binary : {false, true}) {
         auto image = WriteMshToString(*doc, {.binary = binary});
@@ -137,12 +138,12 @@ TEST(MshWriterTest, WriteFileReplacesAtomically) {
   EXPECT_EQ(files, 1u);
 
   // An invalid document leaves the existing file untouched.
-  const std::string before = testing::ReadFileBytes(path);
+  const std::string before = testing::ReadFileContent(path);
   MshDocument bad = doc;
   bad.node_blocks[1].xyz.pop_back();
   const absl::Status status = WriteMshFile(bad, path);
   EXPECT_EQ(status.code(), absl::StatusCode::kInvalidArgument);
-  EXPECT_EQ(testing::ReadFileBytes(path), before);
+  EXPECT_EQ(testing::ReadFileContent(path), before);
 
   // A folder that does not exist: an error naming the path, nothing created.
   const absl::Status missing = WriteMshFile(doc, dir / "no_such_dir" / "x.msh");

@@ -1,5 +1,5 @@
 // BuildBrep / BuildShellMesh / CheckMeshAgainstBrep / ShellMeshToMsh on every real case in
-// ../shared/data (README "Format details"), checked against each case's case.json.
+// tests/data (README "Format details"), checked against each case's case.json.
 #include <google/protobuf/struct.pb.h>
 #include <google/protobuf/util/json_util.h>
 #include <gtest/gtest.h>
@@ -90,13 +90,13 @@ class RealCaseTest : public ::testing::TestWithParam<std::string> {};
 TEST_P(RealCaseTest, BuildsWithCaseJsonCountsAndRoundTrips) {
   SHELLSMOOTH_REQUIRE_CASE(dir, GetParam());
   const Struct json = ReadCaseJson(dir / "case.json");
-  absl::StatusOr<MshDocument> geometry_doc = ReadMshFile(dir / "geometry.msh");
+  absl::StatusOr<MshDocument> geometry_doc = ReadMshFile(testing::CaseGeometry(dir));
   ASSERT_TRUE(geometry_doc.ok()) << geometry_doc.status();
-  absl::StatusOr<MshDocument> mesh_doc = ReadMshFile(dir / "mesh.msh");
+  absl::StatusOr<MshDocument> mesh_doc = ReadMshFile(testing::CaseMesh(dir));
   ASSERT_TRUE(mesh_doc.ok()) << mesh_doc.status();
-  absl::StatusOr<Brep> brep = BuildBrep(*geometry_doc, (dir / "geometry.msh").string());
+  absl::StatusOr<Brep> brep = BuildBrep(*geometry_doc, testing::CaseGeometry(dir).string());
   ASSERT_TRUE(brep.ok()) << brep.status();
-  absl::StatusOr<ShellMesh> mesh = BuildShellMesh(*mesh_doc, (dir / "mesh.msh").string());
+  absl::StatusOr<ShellMesh> mesh = BuildShellMesh(*mesh_doc, testing::CaseMesh(dir).string());
   ASSERT_TRUE(mesh.ok()) << mesh.status();
 
   // B-rep counts.
@@ -221,12 +221,12 @@ INSTANTIATE_TEST_SUITE_P(SharedData, RealCaseTest,
 GTEST_ALLOW_UNINSTANTIATED_PARAMETERIZED_TEST(RealCaseTest);
 
 // The case bundled in the repository builds and lives on its geometry even without
-// ../shared/data.
+// tests/data.
 TEST(BundledSampleTest, SmokeBentStripBuildsAndChecks) {
   const std::filesystem::path dir = ::shellsmooth::testing::BundledSampleDir();
-  absl::StatusOr<MshDocument> geometry_doc = ReadMshFile(dir / "geometry.msh");
+  absl::StatusOr<MshDocument> geometry_doc = ReadMshFile(testing::CaseGeometry(dir));
   ASSERT_TRUE(geometry_doc.ok()) << geometry_doc.status();
-  absl::StatusOr<MshDocument> mesh_doc = ReadMshFile(dir / "mesh.msh");
+  absl::StatusOr<MshDocument> mesh_doc = ReadMshFile(testing::CaseMesh(dir));
   ASSERT_TRUE(mesh_doc.ok()) << mesh_doc.status();
   absl::StatusOr<Brep> brep = BuildBrep(*geometry_doc, "geometry.msh");
   ASSERT_TRUE(brep.ok()) << brep.status();
@@ -245,7 +245,7 @@ TEST(BundledSampleTest, SmokeBentStripBuildsAndChecks) {
   EXPECT_TRUE(CheckMeshAgainstBrep(*mesh, *brep).ok());
 }
 
-// Load time of the largest case (DESIGN §10; the target: load incl. parse <= 1 s).
+// Load time of the largest case (target: load incl. parse <= 1 s).
 // Printed for the report; the assertion only catches gross regressions on a shared machine.
 TEST(RealDataTimingTest, CastingRibsLargeLoad) {
   SHELLSMOOTH_REQUIRE_CASE(dir, "casting_ribs_large");
@@ -254,8 +254,8 @@ TEST(RealDataTimingTest, CastingRibsLargeLoad) {
     return std::chrono::duration<double>(b - a).count();
   };
   const auto t0 = Clock::now();
-  absl::StatusOr<MshDocument> geometry_doc = ReadMshFile(dir / "geometry.msh");
-  absl::StatusOr<MshDocument> mesh_doc = ReadMshFile(dir / "mesh.msh");
+  absl::StatusOr<MshDocument> geometry_doc = ReadMshFile(testing::CaseGeometry(dir));
+  absl::StatusOr<MshDocument> mesh_doc = ReadMshFile(testing::CaseMesh(dir));
   const auto t1 = Clock::now();
   ASSERT_TRUE(geometry_doc.ok()) << geometry_doc.status();
   ASSERT_TRUE(mesh_doc.ok()) << mesh_doc.status();

@@ -6,13 +6,13 @@ shellsmooth_add_test(locked_failures_test locked_failures_test.cc
 shellsmooth_add_test(local_smoother_large_test local_smoother_large_test.cc
   LIBS shellsmooth_optimise shellsmooth_files LABELS slow)
 
-# Optimiser comparison on the shared cases (not a ctest).
+# Optimiser comparison on the bundled cases (not a ctest).
 add_executable(local_bench local_bench.cc)
 target_link_libraries(local_bench PRIVATE shellsmooth_optimise shellsmooth_files
                       shellsmooth_test_support shellsmooth_warnings)
 
-# After global smoothing (SmoothMesh), when the driver module exists: the acceptance tests of
-# issue #5 and the same benchmark (not a ctest).
+# After global smoothing (SmoothMesh), when the driver module exists: the local stage's
+# acceptance tests and the same benchmark (not a ctest).
 if(TARGET shellsmooth_smoothing)
   shellsmooth_add_test(local_after_global_test local_after_global_test.cc
     LIBS shellsmooth_optimise shellsmooth_smoothing shellsmooth_files)

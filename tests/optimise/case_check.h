@@ -1,5 +1,5 @@
 // Helpers for the local-smoothing tests on real cases: load + bind a case, and check the
-// invariants of issue #5 after RunLocalSmoothing.
+// the local stage's invariants after RunLocalSmoothing.
 #pragma once
 
 #include <cmath>
@@ -28,9 +28,9 @@ struct LoadedCase {
 };
 
 inline absl::StatusOr<LoadedCase> LoadCase(const std::filesystem::path& dir) {
-  absl::StatusOr<Brep> brep = ReadGeometryFile(dir / "geometry.msh");
+  absl::StatusOr<Brep> brep = ReadGeometryFile(testing::CaseGeometry(dir));
   if (!brep.ok()) return brep.status();
-  absl::StatusOr<ShellMesh> mesh = ReadMeshFile(dir / "mesh.msh");
+  absl::StatusOr<ShellMesh> mesh = ReadMeshFile(testing::CaseMesh(dir));
   if (!mesh.ok()) return mesh.status();
   absl::StatusOr<std::shared_ptr<const PreparedGeometry>> geometry =
       PrepareGeometry(*std::move(brep));
@@ -168,7 +168,7 @@ inline void CheckLocalSmoothing(const std::string& name, const ShellMesh& start,
   testing::ExpectLocalInvariants(input, mesh, *binding, options, thresholds, *normals);
 }
 
-// One shared case on its input mesh (see CheckLocalSmoothing); default min_reduction 90 %.
+// One bundled case on its input mesh (see CheckLocalSmoothing); default min_reduction 90 %.
 inline void RunLocalCase(const std::string& name, double min_reduction = 0.9) {
   SHELLSMOOTH_REQUIRE_CASE(dir, name);
   auto loaded = LoadCase(dir);

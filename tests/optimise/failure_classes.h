@@ -1,6 +1,6 @@
 // Classification of the elements failing the target (default taper < 0.5, default constraints)
-// of a locally smoothed mesh, by what any allowed node move could still do for them (issue #5
-// acceptance: which failures are out of reach). The taper of an element depends on its own
+// of a locally smoothed mesh, by what any allowed node move could still do for them (which
+// failures are out of reach). The taper of an element depends on its own
 // corners only, so per failing element:
 //   * its nodes by dimension (V vertex / C curve / F face), the free ones being C and F;
 //   * "single-free": the smallest taper of the element alone over dense samples of every

@@ -1,5 +1,5 @@
 // Benchmark (not a ctest): global smoothing (SmoothMesh, stage global, default options) then
-// RunLocalSmoothing with each optimiser, on every shared case: failures before/after,
+// RunLocalSmoothing with each optimiser, on every bundled case: failures before/after,
 // optimisations, thread CPU time per optimisation, and the invariants (inverted, off-geometry).
 // Usage: [LOCAL_BENCH_METHOD=powell_brent|bobyqa|cobyla|praxis] [LOCAL_BENCH_JOINT=off|praxis|
 // bobyqa|cobyla] [LOCAL_BENCH_NO_COUNT=1] [LOCAL_BENCH_ITERATIONS=n] [LOCAL_BENCH_NO_REPAIR=1]

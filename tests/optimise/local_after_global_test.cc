@@ -1,5 +1,5 @@
-// Local smoothing after global smoothing (SmoothMesh, stage global, default options), as issue
-// #5 specifies its acceptance: every shared case but the large one (the same file built with
+// Local smoothing after global smoothing (SmoothMesh, stage global, default options), the local
+// stage's acceptance: every bundled case but the large one (the same file built with
 // SHELLSMOOTH_LARGE_CASE, label slow) reaches >= 90 % fewer taper failures or zero; and the count
 // objective with joint moves against single-node moves only.
 #include <algorithm>
@@ -39,7 +39,7 @@ void RunAfterGlobal(const std::string& name, double min_reduction) {
 
 // The count objective with joint moves against single-node moves only (Σ b² then eq. 17, the
 // paper's scheme) on the same start: never more failures, and strictly fewer by at least
-// `min_gain` elements; the joint run keeps every invariant of issue #5.
+// `min_gain` elements; the joint run keeps every invariant of the local stage.
 void CompareJointMoves(const std::string& name, bool after_global, int min_gain) {
   SHELLSMOOTH_REQUIRE_CASE(dir, name);
   auto loaded = testing::LoadCase(dir);
@@ -82,7 +82,7 @@ void CompareJointMoves(const std::string& name, bool after_global, int min_gain)
   EXPECT_LE(joint->failing_after + min_gain, single->failing_after);
 }
 
-// Runs RunLocalSmoothing with `settings` on a copy of `start`; the invariants of issue #5 are
+// Runs RunLocalSmoothing with `settings` on a copy of `start`; the local stage's invariants are
 // checked on the result.
 absl::StatusOr<LocalSmoothStats> RunWith(const testing::LoadedCase& loaded, const ShellMesh& start,
                                          const LocalOptimiserSettings& settings, ShellMesh& mesh) {
@@ -172,7 +172,7 @@ TEST(LocalAfterGlobalTest, AllSharedCasesButTheLarge) {
     RunAfterGlobal(name, 0.9);
     ++ran;
   }
-  if (ran == 0) GTEST_SKIP() << "no shared cases found under " << testing::SharedDataDir();
+  ASSERT_GT(ran, 0) << "no cases under " << testing::BundledDataDir();
 }
 
 // On the input meshes (independent of the global smoother), measured: plate_hole_annuli
@@ -259,7 +259,7 @@ TEST(LocalAfterGlobalTest, RepairSettingsAtTheirLimitsKeepTheInvariants) {
 // 674 -> 97 failing quads (-85.6 %; the paper: 179 -> 47, -74 %) with the count objective,
 // joint and repair moves and the restart (before the re-binding rule and the shortest-edge
 // floor: 90); 117 without the repair moves, 182 with single-node moves only. Short of the
-// 90 % of issue #5 (<= 67): 71 of the 97 are out of reach of any allowed move sequence (see
+// 90 % target (<= 67): 71 of the 97 are out of reach of any allowed move sequence (see
 // CastingRibsLargeReachable), so at most 89.5 % is possible; the bound asserted is -85 %.
 TEST(LocalAfterGlobalTest, CastingRibsLarge) { RunAfterGlobal("casting_ribs_large", 0.85); }
 
@@ -323,7 +323,7 @@ TEST(LocalAfterGlobalTest, SkippingUnchangedIsExactOnCastingRibs) {
   CompareSkipUnchanged("casting_ribs_large", true, true);
 }
 
-// The 90 % of issue #5 measured against the failures within reach of an allowed node move
+// The 90 % target measured against the failures within reach of an allowed node move
 // (tests/optimise/failure_classes.h, with the constraints that held on the stage's input):
 // measured 674 -> 97, of which 60 out of reach (5 with every node on a B-rep vertex; 36 that no
 // searched joint position of their free nodes makes pass, 33 of them with three vertex corners
@@ -333,7 +333,7 @@ TEST(LocalAfterGlobalTest, SkippingUnchangedIsExactOnCastingRibs) {
 // alone move, e.g. two quads V V C C sharing a curve node), so 577 of the 614 reachable are
 // fixed (94.0 %). With face-node clusters too, 71 are out of reach: no allowed move sequence
 // gets below 71 failing on this start (89.5 %), up to the search of that check, so the 90 % of
-// issue #5 cannot be met here. Each claim is also checked against three other searches
+// the 90 % target cannot be met here. Each claim is also checked against three other searches
 // (below): one refuted an earlier version of the classifier, whose face-node samples reached
 // only ± 10 × the element's shortest edge. About 6 min.
 TEST(LocalAfterGlobalTest, CastingRibsLargeReachable) {
@@ -377,7 +377,7 @@ TEST(LocalAfterGlobalTest, CastingRibsLargeReachable) {
   // The same with face-node clusters (ClassifyOptions::face_node_clusters), their face nodes'
   // samples covering the whole face too: more claims, each depending more on the sampling
   // (measured: 71 out of reach; 69 at 2 x the samples per node). 674 - 71 = 603 < 90 % of
-  // 674: the criterion of issue #5 on this start is out of reach of any allowed move sequence,
+  // 674: the 90 % criterion on this start is out of reach of any allowed move sequence,
   // up to this search.
   testing::ClassifyOptions with_faces;
   with_faces.face_node_clusters = true;

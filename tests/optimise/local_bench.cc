@@ -1,4 +1,4 @@
-// Benchmark (not a ctest): RunLocalSmoothing on every shared case with each optimiser
+// Benchmark (not a ctest): RunLocalSmoothing on every bundled case with each optimiser
 // (Powell/Brent, NLopt BOBYQA, COBYLA, PRAXIS): failures before/after, optimisations, time.
 // Usage: [LOCAL_BENCH_METHOD=powell_brent|bobyqa|cobyla|praxis] [LOCAL_BENCH_NO_REPAIR=1]
 // [LOCAL_BENCH_ALLOW_NEW_FAILURES=1] [LOCAL_BENCH_XTOL=x] [LOCAL_BENCH_POWELL_ITERATIONS=n]

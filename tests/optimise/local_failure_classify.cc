@@ -1,5 +1,5 @@
 // Diagnostic tool (not a ctest): global smoothing then RunLocalSmoothing (default settings) on
-// the shared cases, then the classification of tests/optimise/failure_classes.h of every element
+// the bundled cases, then the classification of tests/optimise/failure_classes.h of every element
 // still failing. Usage: [CLASSIFY_VERBOSE=1] [CLASSIFY_CLUSTER_SAMPLING=x (× the cluster search's
 // samples per node)] [CLASSIFY_FACE_NODE_CLUSTERS=1 (clusters with face nodes too)]
 // [CLASSIFY_CLUSTER_ONLY=i,j,... (cluster claims for these element indices only)]

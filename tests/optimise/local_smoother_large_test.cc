@@ -1,4 +1,4 @@
-// RunLocalSmoothing on the large shared case (casting_ribs_large, 45k nodes): see
+// RunLocalSmoothing on the large bundled case (casting_ribs_large, 45k nodes): see
 // tests/optimise/case_check.h RunLocalCase for what is checked.
 #include "gtest/gtest.h"
 #include "tests/optimise/case_check.h"

@@ -1,5 +1,5 @@
 // RunLocalSmoothing (paper §5, Algorithms 2–3): a constructed Fig. 11 case across a geometry
-// edge, and every shared case (on the input meshes) with the default target and constraints.
+// edge, and every bundled case (on the input meshes) with the default target and constraints.
 #include "core/optimise/local_smoother.h"
 
 #include <algorithm>
@@ -251,7 +251,7 @@ TEST(LocalSmootherCasesTest, AllSharedCasesButTheLarge) {
     testing::RunLocalCase(name);
     ++ran;
   }
-  if (ran == 0) GTEST_SKIP() << "no shared cases found under " << testing::SharedDataDir();
+  ASSERT_GT(ran, 0) << "no cases under " << testing::BundledDataDir();
 }
 
 }  // namespace

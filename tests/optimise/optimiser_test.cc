@@ -1,5 +1,5 @@
 // Analytic tests of the bounded Brent, Powell with feasible intervals, the search polygon and
-// the NLopt wrapper (ALGORITHMS §4.1–4.3). Evaluation counts are printed and recorded.
+// the NLopt wrapper (docs/algorithms.md §4.1–4.3). Evaluation counts are printed and recorded.
 #include <cmath>
 #include <iostream>
 

@@ -1,4 +1,4 @@
-// Every face of every real case (../shared/data, and the bundled smoke_bent_strip) is
+// Every face of every real case (tests/data) is
 // parametrised bijectively; prints per case the time, worst distortion and the number of faces
 // with holes / seams.
 #include <gtest/gtest.h>
@@ -24,7 +24,7 @@ double Seconds(std::chrono::steady_clock::time_point a, std::chrono::steady_cloc
 // Parses, builds and parametrises `dir`/geometry.msh; checks every face; prints a summary line.
 void CheckCase(const std::string& name, const std::filesystem::path& dir) {
   const auto t0 = std::chrono::steady_clock::now();
-  absl::StatusOr<MshDocument> doc = ReadMshFile(dir / "geometry.msh");
+  absl::StatusOr<MshDocument> doc = ReadMshFile(testing::CaseGeometry(dir));
   ASSERT_TRUE(doc.ok()) << doc.status();
   const auto t1 = std::chrono::steady_clock::now();
   absl::StatusOr<Brep> brep = BuildBrep(*doc, "geometry.msh");
@@ -95,10 +95,10 @@ TEST(ParamRealData, BundledSample) { CheckCase("smoke_bent_strip", testing::Bund
 
 TEST(ParamRealData, EveryFaceOfEveryCaseIsBijective) {
   const std::vector<std::string> cases = testing::AllCases();
-  if (cases.empty()) GTEST_SKIP() << "no cases under " << testing::SharedDataDir();
+  ASSERT_FALSE(cases.empty()) << "no cases under " << testing::BundledDataDir();
   for (const std::string& name : cases) {
     SCOPED_TRACE(name);
-    CheckCase(name, testing::SharedDataDir() / name);
+    CheckCase(name, testing::CaseDir(name));
   }
 }
 

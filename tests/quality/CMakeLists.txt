@@ -13,5 +13,6 @@ if(TARGET shellsmooth_msh AND TARGET shellsmooth_build)
   shellsmooth_add_test(quality_real_data_test real_data_test.cc
                        LIBS shellsmooth_quality shellsmooth_msh shellsmooth_build)
   target_compile_definitions(quality_bench PRIVATE QUALITY_BENCH_REAL_DATA)
-  target_link_libraries(quality_bench PRIVATE shellsmooth_msh shellsmooth_build)
+  target_link_libraries(quality_bench PRIVATE shellsmooth_msh shellsmooth_build
+                        shellsmooth_test_support)
 endif()

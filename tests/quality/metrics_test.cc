@@ -1,6 +1,6 @@
-// Element metrics against the reference values of ../shared/METRICS.md §1.7 (Verdict's unit
+// Element metrics against the reference values of docs/metrics.md §1.7 (Verdict's unit
 // tests, upstream tolerance 1e-5 rel + 1e-5 abs) and §1.8 (NX / Lee–Lo cross-checks), the
-// DESIGN §12 conventions (reflex rule, degenerate sentinels), and invariances.
+// docs/metrics.md §2 conventions (reflex rule, degenerate sentinels), and invariances.
 #include "core/quality/metrics.h"
 
 #include <gtest/gtest.h>
@@ -33,7 +33,7 @@ void ExpectDerived(double actual, double expected, const std::string& what) {
 
 Vec3 Default(const Points& p) { return DefaultReferenceNormal(C(p)); }
 
-// METRICS.md §1.7 elements.
+// docs/metrics.md §1.7 elements.
 const Points kQuadSimple1 = {{0, 0, 0}, {1, 0, 0}, {1, 7, 0}, {0, 7, 0}};
 const Points kQuadSimple2 = {{2, 0, 0}, {1, 1, 2}, {0, 1, 0}, {0, 0, 0}};
 const Points kQuadChevron = {{1, 1, 1}, {3, 1, 2}, {5, 0.8, 1.3}, {2, 1.1, 3.7}};
@@ -42,7 +42,7 @@ const Points kQuadBowtie = {{-1, -1, -1}, {6, 2, -1.1}, {3, -2.5, -1.15}, {4.5, 
 const Points kTriSimple = {{0, 0, 0}, {5, 0, 0}, {2.5, 4.330127, 0}};
 const Points kTriSingular = {{0, 0, 0}, {0.5, 0.8660254037, 0}, {1, 0, 0}};
 const Points kTriSeven = {{0, 0, 0}, {1, 0, 0.2}, {0, 1, 0.4}};
-// METRICS.md §1.8 elements.
+// docs/metrics.md §1.8 elements.
 const Points kSquare = {{0, 0, 0}, {1, 0, 0}, {1, 1, 0}, {0, 1, 0}};
 const Points kParallelogram = {{0, 0, 0}, {2, 0, 0}, {3, 1, 0}, {1, 1, 0}};
 const Points kTrapezoid = {{0, 0, 0}, {4, 0, 0}, {3, 1, 0}, {1, 1, 0}};
@@ -78,7 +78,7 @@ TEST(MetricNames, RoundTripAndDirections) {
   EXPECT_TRUE(AppliesToTriangles(Metric::kScaledJacobian));
 }
 
-// ---- METRICS.md §1.7 (Verdict unit tests), where our metric set and conventions agree ----
+// ---- docs/metrics.md §1.7 (Verdict unit tests), where our metric set and conventions agree ----
 
 TEST(VerdictReference, QuadSimple2) {
   const Points& p = kQuadSimple2;
@@ -104,7 +104,7 @@ TEST(VerdictReference, QuadCollapsedCollinear) {
   ExpectUpstream(MinAngle(C(p), Default(p)), 0.0, "min_angle");
   ExpectUpstream(MaxAngle(C(p), Default(p)), 180.0, "max_angle");
   ExpectUpstream(ScaledJacobian(C(p)), 0.0, "scaled_jacobian (shear 0)");
-  // DESIGN §12 sentinels for the collinear quad.
+  // docs/metrics.md §2 sentinels for the collinear quad.
   EXPECT_EQ(Taper(C(p)), kDegenerateValue);  // Q vanishes
   EXPECT_EQ(Warp(C(p)), 0.0);                // parallel diagonals
   EXPECT_EQ(Skew(C(p)), 0.0);                // parallel midlines: acute angle 0
@@ -116,7 +116,7 @@ TEST(VerdictReference, QuadCollapsedCollinear) {
 TEST(VerdictReference, QuadBowtie) {
   const Points& p = kQuadBowtie;
   ExpectUpstream(MinAngle(C(p), Default(p)), 20.794246576, "min_angle");
-  // DESIGN §12: per-corner reflex rule, 338.70° (Verdict: 326.36439841).
+  // docs/metrics.md §2: per-corner reflex rule, 338.70° (Verdict: 326.36439841).
   ExpectDerived(MaxAngle(C(p), Default(p)), 338.7008301842229, "max_angle (ours)");
   EXPECT_NEAR(MaxAngle(C(p), Default(p)), 338.70, 0.005);
   EXPECT_GT(std::abs(MaxAngle(C(p), Default(p)) - 326.36439841), 12.0);
@@ -173,7 +173,7 @@ TEST(TriangleReference, RightIsosceles) {
   ExpectDerived(MinEdgeLength(C(p)), 1.0, "min_edge_length");
 }
 
-// ---- METRICS.md §1.8 (NX taper / skew / warp and Lee–Lo β) ----
+// ---- docs/metrics.md §1.8 (NX taper / skew / warp and Lee–Lo β) ----
 
 struct NxCase {
   const char* name;
@@ -231,7 +231,7 @@ TEST(Distortion, CornerTriangleIsTrue3dArea) {
   ExpectDerived(Distortion(C(p), Default(p)), 4.0 * std::numbers::sqrt3 * area / sum_sq, "alpha");
 }
 
-// ---- DESIGN §12 degenerate elements ----
+// ---- docs/metrics.md §2 degenerate elements ----
 
 void ExpectAllFinite(const Points& p, const Vec3& n_ref) {
   const ElementMetrics m = EvaluateElement(C(p), n_ref);

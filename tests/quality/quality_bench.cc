@@ -1,12 +1,12 @@
-// Benchmark of the quality report (DESIGN §10/§12; not a ctest test): prints the time of
+// Benchmark of the quality report (docs/benchmarks.md; not a ctest test): prints the time of
 // EvaluateMesh on a synthetic ~70k-element quad-dominant mesh without geometry (target
 // <= 50 ms), and of ComputeReferenceNormals / EvaluateMesh with a synthetic ~290k-facet
 // geometry and a ~50k-element mesh (target well under 1 s).
 //
 // Usage: quality_bench [repetitions [case_dir...]]   (default 10 repetitions; the best and
 // median wall-clock times and the best CPU time are printed). With the MSH reader built in
-// (QUALITY_BENCH_REAL_DATA), each case_dir (holding geometry.msh and mesh.msh, e.g.
-// ../shared/data/casting_ribs_large) is timed too.
+// (QUALITY_BENCH_REAL_DATA), each case_dir (holding geometry.msh[.gz] and mesh.msh[.gz], e.g.
+// tests/data/casting_ribs_large) is timed too.
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -27,6 +27,7 @@
 #include "core/brep/brep_builder.h"
 #include "core/io/msh_reader.h"
 #include "core/mesh/mesh_builder.h"
+#include "tests/common/test_data.h"
 #endif
 
 #if __has_include(<tbb/global_control.h>)
@@ -187,11 +188,11 @@ void RunAll(int repetitions, const char* label) {
 
 #ifdef QUALITY_BENCH_REAL_DATA
 void RunCase(int repetitions, const std::string& dir) {
-  absl::StatusOr<MshDocument> geometry_doc = ReadMshFile(dir + "/geometry.msh");
+  absl::StatusOr<MshDocument> geometry_doc = ReadMshFile(shellsmooth::testing::CaseGeometry(dir));
   Check(geometry_doc.status());
   absl::StatusOr<Brep> geometry = BuildBrep(*geometry_doc, "geometry.msh");
   Check(geometry.status());
-  absl::StatusOr<MshDocument> mesh_doc = ReadMshFile(dir + "/mesh.msh");
+  absl::StatusOr<MshDocument> mesh_doc = ReadMshFile(shellsmooth::testing::CaseMesh(dir));
   Check(mesh_doc.status());
   absl::StatusOr<ShellMesh> mesh = BuildShellMesh(*mesh_doc, "mesh.msh");
   Check(mesh.status());

@@ -1,4 +1,4 @@
-// EvaluateMesh with the geometry on the real cases of ../shared/data (and the bundled smoke
+// EvaluateMesh with the geometry on the real cases of tests/data (and the smoke
 // case), against the "initial_quality" block of each case.json where its definitions coincide
 // with ours (data/meshgeom.py element_quality): the edge aspect ratio, the corner angles
 // (theirs take the reflex side under n_ref, ours under n̂: equal while no corner is reflex),
@@ -20,6 +20,7 @@
 #include "core/mesh/shell_mesh.h"
 #include "core/quality/quality_report.h"
 #include "tests/common/test_data.h"
+#include "tests/common/test_files.h"
 
 namespace shellsmooth::quality {
 namespace {
@@ -32,20 +33,13 @@ std::optional<double> JsonNumber(const std::string& json, const std::string& key
   return std::stod(json.substr(at + needle.size()));
 }
 
-std::string ReadText(const std::filesystem::path& path) {
-  std::ifstream in(path);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
-
 void CheckCase(const std::filesystem::path& dir) {
   SCOPED_TRACE(dir.string());
-  absl::StatusOr<MshDocument> geometry_doc = ReadMshFile(dir / "geometry.msh");
+  absl::StatusOr<MshDocument> geometry_doc = ReadMshFile(testing::CaseGeometry(dir));
   ASSERT_TRUE(geometry_doc.ok()) << geometry_doc.status();
   absl::StatusOr<Brep> brep = BuildBrep(*geometry_doc, "geometry.msh");
   ASSERT_TRUE(brep.ok()) << brep.status();
-  absl::StatusOr<MshDocument> mesh_doc = ReadMshFile(dir / "mesh.msh");
+  absl::StatusOr<MshDocument> mesh_doc = ReadMshFile(testing::CaseMesh(dir));
   ASSERT_TRUE(mesh_doc.ok()) << mesh_doc.status();
   absl::StatusOr<ShellMesh> mesh = BuildShellMesh(*mesh_doc, "mesh.msh");
   ASSERT_TRUE(mesh.ok()) << mesh.status();
@@ -53,7 +47,7 @@ void CheckCase(const std::filesystem::path& dir) {
   absl::StatusOr<MeshQuality> q = EvaluateMesh(*mesh, &*brep, Thresholds());
   ASSERT_TRUE(q.ok()) << q.status();
   const QualityReport& r = q->report;
-  const std::string json = ReadText(dir / "case.json");
+  const std::string json = testing::ReadFileContent(dir / "case.json");
   const size_t initial = json.find("\"initial_quality\"");
   ASSERT_NE(initial, std::string::npos);
   const std::string quality = json.substr(initial, json.find('}', initial) - initial);
@@ -89,10 +83,8 @@ TEST(RealData, BundledSmokeCase) { CheckCase(::shellsmooth::testing::BundledSamp
 
 TEST(RealData, AllSharedCases) {
   const std::vector<std::string> cases = ::shellsmooth::testing::AllCases();
-  if (cases.empty()) {
-    GTEST_SKIP() << "no shared cases under " << ::shellsmooth::testing::SharedDataDir();
-  }
-  for (const std::string& name : cases) CheckCase(::shellsmooth::testing::SharedDataDir() / name);
+  ASSERT_FALSE(cases.empty()) << "no cases under " << ::shellsmooth::testing::BundledDataDir();
+  for (const std::string& name : cases) CheckCase(testing::CaseDir(name));
 }
 
 }  // namespace

@@ -1,4 +1,4 @@
-// Reference normals from the facets (DESIGN §12 n_ref): the right facets are averaged, the
+// Reference normals from the facets (docs/metrics.md §2 n_ref): the right facets are averaged, the
 // closest facet is the fallback, the grid agrees with a brute-force scan, errors name the
 // element and face.
 #include "core/quality/reference_normals.h"

@@ -1,4 +1,4 @@
-// Slow in-process service tests on the largest shared case (label: slow).
+// Slow in-process service tests on the largest bundled case (label: slow).
 #include <chrono>
 #include <iostream>
 #include <thread>
@@ -20,7 +20,7 @@ ServiceOptions SmallOptions() {
   return options;
 }
 
-// Jobs on the largest shared case: cancellation mid-job and a full queue.
+// Jobs on the largest bundled case: cancellation mid-job and a full queue.
 TEST(ServiceSlow, CancelMidJobAndQueueFull) {
   SHELLSMOOTH_REQUIRE_CASE(dir, "casting_ribs_large");
   ServiceOptions options = SmallOptions();
@@ -29,7 +29,7 @@ TEST(ServiceSlow, CancelMidJobAndQueueFull) {
   InProcessServer server(options);
   v1::UploadSpec spec = DefaultSpec();
   const auto parts =
-      MakeParts(&spec, ReadBytes(dir / "geometry.msh"), ReadBytes(dir / "mesh.msh"), 1 << 20);
+      MakeParts(&spec, testing::ReadFileContent(testing::CaseGeometry(dir)), testing::ReadFileContent(testing::CaseMesh(dir)), 1 << 20);
   v1::Job running;
   ASSERT_TRUE(Submit(server.stub(), parts, &running).ok());
   v1::Job refused;
@@ -89,7 +89,7 @@ TEST(ServiceSlow, SmoothDeadlineStopsTheJobAndFreesTheWorker) {
   InProcessServer server(options);
   // Initialise the geometry first (no deadline) so the deadline falls inside the smoothing.
   v1::UploadGeometryResponse uploaded;
-  ASSERT_TRUE(Upload(server.stub(), MakeParts(nullptr, ReadBytes(dir / "geometry.msh"), "",
+  ASSERT_TRUE(Upload(server.stub(), MakeParts(nullptr, testing::ReadFileContent(testing::CaseGeometry(dir)), "",
                                               1 << 20),
                      &uploaded)
                   .ok());
@@ -102,7 +102,7 @@ TEST(ServiceSlow, SmoothDeadlineStopsTheJobAndFreesTheWorker) {
   spec.mutable_options()->set_scheme(v1::SCHEME_LOCAL);
   spec.mutable_options()->set_iterations(30);
   spec.mutable_options()->set_convergence(1e-9);
-  const std::string mesh = ReadBytes(dir / "mesh.msh");
+  const std::string mesh = testing::ReadFileContent(testing::CaseMesh(dir));
   const auto parts = MakeParts(&spec, "", mesh, 1 << 20);
 
   constexpr double kDeadlineS = 3.0;
@@ -133,9 +133,9 @@ TEST(ServiceSlow, SmoothDeadlineStopsTheJobAndFreesTheWorker) {
 
   // The worker is freed: a following job is accepted (max_queue 0 → only when a worker is
   // idle) within a few seconds of the deadline and runs to completion.
-  const std::string sample_geometry = ReadBytes(shellsmooth::testing::BundledSampleDir() /
+  const std::string sample_geometry = testing::ReadFileContent(shellsmooth::testing::BundledSampleDir() /
                                                 "geometry.msh");
-  const std::string sample_mesh = ReadBytes(shellsmooth::testing::BundledSampleDir() /
+  const std::string sample_mesh = testing::ReadFileContent(shellsmooth::testing::BundledSampleDir() /
                                             "mesh.msh");
   v1::UploadSpec small_spec = DefaultSpec();
   const auto small_parts = MakeParts(&small_spec, sample_geometry, sample_mesh);
@@ -165,7 +165,7 @@ TEST(ServiceSlow, WatchJobDeadline) {
   InProcessServer server(options);
   v1::UploadSpec spec = DefaultSpec();
   const auto parts =
-      MakeParts(&spec, ReadBytes(dir / "geometry.msh"), ReadBytes(dir / "mesh.msh"), 1 << 20);
+      MakeParts(&spec, testing::ReadFileContent(testing::CaseGeometry(dir)), testing::ReadFileContent(testing::CaseMesh(dir)), 1 << 20);
   v1::Job job;
   ASSERT_TRUE(Submit(server.stub(), parts, &job).ok());
 

@@ -1,13 +1,17 @@
-// In-process tests of every RPC of shellsmooth.v1.SmoothingService (DESIGN §8).
+// In-process tests of every RPC of shellsmooth.v1.SmoothingService (docs/api.md).
 #include <atomic>
 #include <chrono>
 #include <cmath>
+#include <filesystem>
+#include <fstream>
 #include <future>
+#include <iterator>
 #include <sstream>
 #include <thread>
 
 #include "client/remote/remote_client.h"
 #include "core/brep/brep_builder.h"
+#include "core/common/gzip.h"
 #include "core/io/mesh_files.h"
 #include "core/io/msh_reader.h"
 #include "core/io/nastran_reader.h"
@@ -17,6 +21,7 @@
 #include "proto/convert/quality_convert.h"
 #include "proto/convert/smoothing_convert.h"
 #include "server/sha256.h"
+#include "tests/common/gzip_bomb.h"
 #include "tests/server/service_test_support.h"
 
 namespace shellsmooth::server::testing {
@@ -24,8 +29,8 @@ namespace {
 
 using ::shellsmooth::testing::BundledSampleDir;
 
-std::string SampleGeometry() { return ReadBytes(BundledSampleDir() / "geometry.msh"); }
-std::string SampleMesh() { return ReadBytes(BundledSampleDir() / "mesh.msh"); }
+std::string SampleGeometry() { return testing::ReadFileContent(testing::CaseGeometry(BundledSampleDir())); }
+std::string SampleMesh() { return testing::ReadFileContent(testing::CaseMesh(BundledSampleDir())); }
 
 v1::UploadSpec DefaultSpec() {
   v1::UploadSpec spec;
@@ -140,6 +145,34 @@ TEST(Service, EvaluateQualityMatchesLocalReport) {
   EXPECT_TRUE(google::protobuf::util::MessageDifferencer::Equals(expected, response.report()));
   EXPECT_EQ(response.report().elements(), mesh->NumElements());
   EXPECT_TRUE(response.report().has_inverted());
+}
+
+// Gzip file bytes are inflated by the server: the same report as plain bytes. A gzip bomb is
+// answered RESOURCE_EXHAUSTED with the upload-limit message, and the server keeps serving.
+TEST(Service, GzipUploadsAreInflatedWithinTheUploadLimit) {
+  InProcessServer server(SmallOptions());
+  const auto raw = [](const std::filesystem::path& p) {
+    std::ifstream in(p, std::ios::binary);
+    return std::string((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  };
+  const std::string gz_geometry = raw(CaseGeometry(BundledSampleDir()));
+  const std::string gz_mesh = raw(CaseMesh(BundledSampleDir()));
+  ASSERT_TRUE(IsGzip(gz_geometry) && IsGzip(gz_mesh));
+  v1::EvaluateQualityResponse plain, packed;
+  ASSERT_TRUE(Evaluate(server.stub(), MakeParts(nullptr, SampleGeometry(), SampleMesh()), &plain)
+                  .ok());
+  grpc::Status status = Evaluate(server.stub(), MakeParts(nullptr, gz_geometry, gz_mesh), &packed);
+  ASSERT_TRUE(status.ok()) << status.error_message();
+  EXPECT_TRUE(google::protobuf::util::MessageDifferencer::Equals(plain.report(), packed.report()));
+
+  v1::EvaluateQualityResponse refused;
+  status = Evaluate(server.stub(),
+                    MakeParts(nullptr, gz_geometry, ::shellsmooth::testing::GzipZeroBomb(1024)),
+                    &refused);
+  EXPECT_EQ(status.error_code(), grpc::StatusCode::RESOURCE_EXHAUSTED) << status.error_message();
+  EXPECT_NE(status.error_message().find("--max-upload-bytes"), std::string::npos)
+      << status.error_message();
+  ASSERT_TRUE(Evaluate(server.stub(), MakeParts(nullptr, gz_geometry, gz_mesh), &packed).ok());
 }
 
 // EvaluateQuality runs on the bounded job pool, not on the handler thread: with the only worker
@@ -542,8 +575,8 @@ TEST(Service, RemoteClientLibraryOnInProcessChannel) {
   remote::RemoteOptions options;
   int progress = 0;
   auto outcome = remote::SmoothOnChannel(
-      server.channel(), options, BundledSampleDir() / "geometry.msh", "",
-      BundledSampleDir() / "mesh.msh", v1::SmoothOptions(), v1::FILE_FORMAT_VTU,
+      server.channel(), options, testing::CaseGeometry(BundledSampleDir()), "",
+      testing::CaseMesh(BundledSampleDir()), v1::SmoothOptions(), v1::FILE_FORMAT_VTU,
       [&](const v1::Progress&) { ++progress; });
   ASSERT_TRUE(outcome.ok()) << outcome.status();
   EXPECT_GT(progress, 0);

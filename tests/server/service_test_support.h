@@ -13,15 +13,14 @@
 #include "server/smoothing_service.h"
 #include "shellsmooth/v1/service.grpc.pb.h"
 #include "tests/common/test_data.h"
+#include "tests/common/test_files.h"
 
 namespace shellsmooth::server::testing {
 
-inline std::string ReadBytes(const std::filesystem::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::ostringstream out;
-  out << in.rdbuf();
-  return out.str();
-}
+using ::shellsmooth::testing::CaseDir;
+using ::shellsmooth::testing::CaseGeometry;
+using ::shellsmooth::testing::CaseMesh;
+using ::shellsmooth::testing::ReadFileContent;
 
 // A service behind an in-process channel.
 class InProcessServer {

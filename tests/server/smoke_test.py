@@ -31,7 +31,7 @@ import shellsmooth_client  # noqa: E402
 from shellsmooth.v1 import service_pb2, service_pb2_grpc  # noqa: E402
 
 SAMPLE = os.path.join(SOURCE, "tests", "data", "smoke_bent_strip")
-GEOMETRY, MESH = os.path.join(SAMPLE, "geometry.msh"), os.path.join(SAMPLE, "mesh.msh")
+GEOMETRY, MESH = os.path.join(SAMPLE, "geometry.msh.gz"), os.path.join(SAMPLE, "mesh.msh.gz")
 SERVER_BIN = os.path.join(BUILD, "bin", "shellsmooth-server")
 FAILURES = []
 RSS_PEAK_BOUND = 512 << 20   # bytes: the server's VmRSS must stay below this under load

@@ -619,7 +619,7 @@ TEST(EdgeSmoother, NullSpaceMatchesFullKkt) {
     kkt.block<3, 3>(3 * i, 3 * i) += (sum_alpha + beta) * Eigen::Matrix3d::Identity();
     r_i += beta * x0;
     rhs.segment<3>(3 * i) = r_i;
-    // Frame n1, n2 ⟂ t (ALGORITHMS §3.2).
+    // Frame n1, n2 ⟂ t (docs/algorithms.md §3.2).
     const Vec3& ti = t[static_cast<size_t>(i)];
     int axis = 0;
     ti.cwiseAbs().minCoeff(&axis);

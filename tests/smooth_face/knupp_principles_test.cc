@@ -12,7 +12,7 @@ namespace {
 
 using Integrand = std::function<double(const Vec2& a, const Vec2& b)>;
 
-// ∂H/∂a and ∂H/∂b by central differences (independent of the ALGORITHMS §2.2 derivation).
+// ∂H/∂a and ∂H/∂b by central differences (independent of the docs/algorithms.md §2.2 derivation).
 void Gradient(const Integrand& h, const Vec2& a, const Vec2& b, Vec2& p, Vec2& q) {
   constexpr double kStep = 1e-5;
   for (int k = 0; k < 2; ++k) {

@@ -1,4 +1,4 @@
-// Driver-level analytic tests of global smoothing (issue #4 acceptance): small meshes and
+// Driver-level analytic tests of global smoothing: small meshes and
 // faceted B-reps built in code (MshDocument → BuildBrep / BuildShellMesh → PrepareGeometry →
 // SmoothMesh) whose smoothed result is known in closed form:
 // - nodes on a straight curve equalise their spacing;

@@ -1,4 +1,4 @@
-// Global smoothing (Algorithm 1) on the real cases of ../shared/data, both schemes: valid in,
+// Global smoothing (Algorithm 1) on the real cases of tests/data, both schemes: valid in,
 // valid out; nodes on their entities; vertex nodes unmoved; tags and connectivity unchanged;
 // quality improved; convergence within 10 iterations; scale invariance.
 // Built twice: SHELLSMOOTH_SLOW_CASES selects only the large case (ctest label "slow").
@@ -43,9 +43,9 @@ struct Loaded {
 
 Loaded Load(const std::string& name) {
   const auto dir = testing::CaseDir(name);
-  auto brep = ReadGeometryFile(dir / "geometry.msh");
+  auto brep = ReadGeometryFile(testing::CaseGeometry(dir));
   EXPECT_TRUE(brep.ok()) << brep.status();
-  auto mesh = ReadMeshFile(dir / "mesh.msh");
+  auto mesh = ReadMeshFile(testing::CaseMesh(dir));
   EXPECT_TRUE(mesh.ok()) << mesh.status();
   return {std::move(*brep), std::move(*mesh)};
 }
@@ -239,8 +239,8 @@ struct Sample {
 };
 std::optional<Sample> LoadBundledSample() {
   const auto dir = testing::BundledSampleDir();
-  auto brep = ReadGeometryFile(dir / "geometry.msh");
-  auto mesh = ReadMeshFile(dir / "mesh.msh");
+  auto brep = ReadGeometryFile(testing::CaseGeometry(dir));
+  auto mesh = ReadMeshFile(testing::CaseMesh(dir));
   EXPECT_TRUE(brep.ok() && mesh.ok());
   if (!brep.ok() || !mesh.ok()) return std::nullopt;
   auto geometry = PrepareGeometry(std::move(*brep));

@@ -12,7 +12,7 @@
 namespace shellsmooth {
 namespace {
 
-// Brute-force closest distance over all segments (ALGORITHMS §3.6 step 1, literally).
+// Brute-force closest distance over all segments (docs/algorithms.md §3.6 step 1, literally).
 double BruteForceDistance(const std::vector<Vec3>& pts, const Vec3& x) {
   double best = std::numeric_limits<double>::infinity();
   for (size_t k = 0; k + 1 < pts.size(); ++k) {

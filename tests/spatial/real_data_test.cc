@@ -1,4 +1,4 @@
-// LocateMeshNodes on every shared case: every node lies within 1e-7 of the model diagonal of
+// LocateMeshNodes on every bundled case: every node lies within 1e-7 of the model diagonal of
 // its entity (data README: nodes were projected onto the facets, round-off only). Prints the
 // index build and location timings.
 #include <chrono>
@@ -24,11 +24,11 @@ class SpatialRealDataTest : public ::testing::TestWithParam<std::string> {};
 
 TEST_P(SpatialRealDataTest, AllNodesLieOnTheirEntities) {
   SHELLSMOOTH_REQUIRE_CASE(dir, GetParam());
-  auto geometry_doc = ReadMshFile(dir / "geometry.msh");
+  auto geometry_doc = ReadMshFile(testing::CaseGeometry(dir));
   ASSERT_TRUE(geometry_doc.ok()) << geometry_doc.status();
   auto brep = BuildBrep(*geometry_doc, "geometry.msh");
   ASSERT_TRUE(brep.ok()) << brep.status();
-  auto mesh_doc = ReadMshFile(dir / "mesh.msh");
+  auto mesh_doc = ReadMshFile(testing::CaseMesh(dir));
   ASSERT_TRUE(mesh_doc.ok()) << mesh_doc.status();
   auto mesh = BuildShellMesh(*mesh_doc, "mesh.msh");
   ASSERT_TRUE(mesh.ok()) << mesh.status();

@@ -142,11 +142,11 @@ std::pair<int32_t, double> BoostClosestTwoPhase(const BoostFace& f, const Vec3& 
 }
 
 int Run(const std::filesystem::path& dir) {
-  auto gdoc = ReadMshFile(dir / "geometry.msh");
+  auto gdoc = ReadMshFile(testing::CaseGeometry(dir));
   if (!gdoc.ok()) return std::fprintf(stderr, "%s\n", gdoc.status().ToString().c_str()), 1;
   auto brep = BuildBrep(*gdoc, "geometry.msh");
   if (!brep.ok()) return std::fprintf(stderr, "%s\n", brep.status().ToString().c_str()), 1;
-  auto mdoc = ReadMshFile(dir / "mesh.msh");
+  auto mdoc = ReadMshFile(testing::CaseMesh(dir));
   if (!mdoc.ok()) return std::fprintf(stderr, "%s\n", mdoc.status().ToString().c_str()), 1;
   auto mesh = BuildShellMesh(*mdoc, "mesh.msh");
   if (!mesh.ok()) return std::fprintf(stderr, "%s\n", mesh.status().ToString().c_str()), 1;
@@ -386,7 +386,7 @@ int main(int argc, char** argv) {
                : shellsmooth::testing::CaseDir("casting_ribs_large");
   if (dir.empty()) {
     std::fprintf(stderr, "case casting_ribs_large not found under %s; pass a case folder\n",
-                 shellsmooth::testing::SharedDataDir().c_str());
+                 shellsmooth::testing::BundledDataDir().c_str());
     return 1;
   }
   return shellsmooth::Run(dir);
