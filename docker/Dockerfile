@@ -11,7 +11,8 @@ ARG JOBS=2
 # 1 = run the fast tests (ctest -LE slow) in the build stage.
 ARG RUN_TESTS=0
 COPY .ci/install-deps /tmp/install-deps
-RUN /tmp/install-deps && rm -rf /var/lib/apt/lists/*
+# Build packages only, unless the tests run here too.
+RUN /tmp/install-deps "$([ "${RUN_TESTS}" = 1 ] || echo build)" && rm -rf /var/lib/apt/lists/*
 WORKDIR /src
 COPY . /src
 RUN cmake -S /src -B /build -G Ninja -DCMAKE_BUILD_TYPE=Release \

@@ -142,7 +142,7 @@ sample=/usr/share/shellsmooth/samples/smoke_bent_strip
 # One-shot CLI containers: --health-cmd none (the HEALTHCHECK is the server's); their stderr is
 # shown on failure only (without systemd podman logs that it cannot schedule healthchecks).
 out=$(podman run --rm --network host --health-cmd none --entrypoint shellsmooth "$image" \
-  quality "$sample/mesh.msh" --geometry "$sample/geometry.msh" --json 2>"$work/cli.err") ||
+  quality "$sample/mesh.msh.gz" --geometry "$sample/geometry.msh.gz" --json 2>"$work/cli.err") ||
   { cat "$work/cli.err" >&2; fail "CLI in the image: shellsmooth quality exited non-zero"; }
 image_elements=$(python3 -c 'import json,sys; print(json.load(sys.stdin)["elements"])' <<<"$out") ||
   fail "CLI in the image: quality --json printed no element count: $out"
@@ -196,8 +196,8 @@ if [[ ! -x $buf ]]; then
     fail "npm install @bufbuild/buf (for the EvaluateQuality call)"
   buf=$work/node_modules/.bin/buf
 fi
-mesh_b64=$(base64 -w0 "$repo/tests/data/smoke_bent_strip/mesh.msh")
-geom_b64=$(base64 -w0 "$repo/tests/data/smoke_bent_strip/geometry.msh")
+mesh_b64=$(base64 -w0 "$repo/tests/data/smoke_bent_strip/mesh.msh.gz")
+geom_b64=$(base64 -w0 "$repo/tests/data/smoke_bent_strip/geometry.msh.gz")
 printf '{"upload":{"spec":{}}}\n{"upload":{"geometry":{"file_bytes":"%s","format":"FILE_FORMAT_MSH"}}}\n{"upload":{"mesh":{"file_bytes":"%s","format":"FILE_FORMAT_MSH"}}}\n' \
   "$geom_b64" "$mesh_b64" >"$work/request.json"
 reply=$("$buf" curl --protocol grpc --http2-prior-knowledge -d @"$work/request.json" \
@@ -205,7 +205,7 @@ reply=$("$buf" curl --protocol grpc --http2-prior-knowledge -d @"$work/request.j
   fail "EvaluateQuality: buf curl failed: $reply"
 expected=$image_elements
 if [[ -x $host_build/bin/shellsmooth ]]; then
-  expected=$("$host_build/bin/shellsmooth" quality "$repo/tests/data/smoke_bent_strip/mesh.msh" --json |
+  expected=$("$host_build/bin/shellsmooth" quality "$repo/tests/data/smoke_bent_strip/mesh.msh.gz" --json |
     python3 -c 'import json,sys; print(json.load(sys.stdin)["elements"])') ||
     fail "host CLI quality --json"
   [[ $expected == "$image_elements" ]] ||
