@@ -1,5 +1,5 @@
 // `shellsmooth batch --list CASES.txt --output-dir OUT [--server HOST:PORT] [--shard I --shards N]
-// [--jobs J]` — smooths many cases, one after another (or J at a time), resumably (DESIGN §9).
+// [--jobs J]` — smooths many cases, one after another (or J at a time), resumably (docs/cli.md).
 //
 // Case list: one case per line, `NAME GEOMETRY MESH` or `GEOMETRY MESH` (name = the mesh's folder
 // name); blank lines and `#` comments are ignored; relative paths are relative to the list file's

@@ -1,4 +1,4 @@
-// Shared pieces of the `shellsmooth` CLI: exit codes (DESIGN §12), error reporting, parsing of
+// Shared pieces of the `shellsmooth` CLI: exit codes (docs/cli.md), error reporting, parsing of
 // metric=value options.
 #pragma once
 
@@ -12,7 +12,7 @@
 
 namespace shellsmooth::cli {
 
-// Process exit codes — a stable contract for scripts (DESIGN §12).
+// Process exit codes — a stable contract for scripts (docs/cli.md "Exit codes").
 enum ExitCode : int {
   kExitOk = 0,
   kExitUsage = 2,        // bad command line

@@ -1,5 +1,5 @@
-// `shellsmooth inspect --geometry GEOM --mesh MESH [--json]` (DESIGN §12): initialises the
-// geometry (parametrisation + indexes), locates every mesh node on it and reports.
+// `shellsmooth inspect --geometry GEOM --mesh MESH [--json]` (docs/cli.md, docs/report.md):
+// initialises the geometry (parametrisation + indexes), locates every mesh node on it and reports.
 #pragma once
 
 #include "CLI/CLI.hpp"

@@ -1,4 +1,4 @@
-// shellsmooth — command-line front end (DESIGN §9). Runs the core in-process by default.
+// shellsmooth — command-line front end (docs/cli.md). Runs the core in-process by default.
 #include <iostream>
 
 #include "CLI/CLI.hpp"

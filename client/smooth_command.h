@@ -1,4 +1,4 @@
-// `shellsmooth smooth --geometry G --mesh M -o OUT [options]` (DESIGN §9): global and/or local
+// `shellsmooth smooth --geometry G --mesh M -o OUT [options]` (docs/cli.md): global and/or local
 // smoothing, in-process (default) or on a server (--server HOST:PORT), live progress, the
 // smoothed mesh in the format of OUT's extension and an optional JSON report.
 #pragma once

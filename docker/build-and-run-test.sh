@@ -78,7 +78,7 @@ if ((${#need[@]})); then
     { tail -n 5 "$work/apt.log" >&2; skip "cannot install ${need[*]} with apt-get"; }
 fi
 
-# ---- podman configuration: runc, cgroupfs, ulimits (TOOLCHAIN.md "Containers") ----
+# ---- podman configuration: runc, cgroupfs, ulimits ----
 nofile=$(ulimit -Hn)
 cat >"$work/containers.conf" <<CONF
 [containers]

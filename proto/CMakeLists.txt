@@ -35,7 +35,7 @@ add_library(shellsmooth_proto STATIC ${generated_sources})
 target_include_directories(shellsmooth_proto PUBLIC ${proto_gen_dir})
 target_link_libraries(shellsmooth_proto PUBLIC protobuf::libprotobuf gRPC::grpc++)
 
-# Core <-> proto conversion and JSON printing (DESIGN §12 JSON conventions).
+# Core <-> proto conversion and JSON printing (docs/report.md, "Printing conventions").
 add_library(shellsmooth_proto_convert STATIC
   convert/quality_convert.cc convert/json.cc convert/smoothing_convert.cc)
 target_include_directories(shellsmooth_proto_convert PUBLIC ${PROJECT_SOURCE_DIR})

@@ -1,4 +1,4 @@
-# shellsmooth-server (DESIGN §8): the gRPC service. The implementation is a library so the
+# shellsmooth-server (docs/api.md): the gRPC service. The implementation is a library so the
 # tests can run it behind an in-process channel.
 find_package(CLI11 CONFIG REQUIRED)
 

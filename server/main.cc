@@ -1,4 +1,4 @@
-// shellsmooth-server: the gRPC smoothing service (DESIGN §8). Prints "listening on HOST:PORT"
+// shellsmooth-server: the gRPC smoothing service (docs/api.md). Prints "listening on HOST:PORT"
 // once ready. SIGTERM / SIGINT: health NOT_SERVING, no new calls, running jobs get up to
 // --grace-period seconds to finish, then they are cancelled.
 #include <pthread.h>

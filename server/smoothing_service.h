@@ -1,4 +1,4 @@
-// shellsmooth.v1.SmoothingService (DESIGN §8, service.proto). Each handler converts and
+// shellsmooth.v1.SmoothingService (docs/api.md, service.proto). Each handler converts and
 // validates its request, registers a job with the JobManager (which hands it to the bounded
 // JobRunner) and streams what the job produces; statuses are mapped in status_mapping.cc only.
 // Cancellation: a client that cancels, disconnects or passes its deadline during Smooth cancels

@@ -1,6 +1,7 @@
-// The one place where statuses cross the transport boundary (STYLE.md): absl::Status from the
-// core and the server's own checks become grpc::Status. Canonical codes are the same numbers in
-// Abseil and gRPC; messages pass unchanged (they name the node / element / entity at fault).
+// The one place where statuses cross the transport boundary (docs/api.md "Errors"): absl::Status
+// from the core and the server's own checks become grpc::Status. Canonical codes are the same
+// numbers in Abseil and gRPC; messages pass unchanged (they name the node / element / entity at
+// fault).
 #pragma once
 
 #include "absl/status/status.h"

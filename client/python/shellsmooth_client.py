@@ -1,4 +1,4 @@
-"""Python client of the shellsmooth gRPC service (DESIGN §8) for CAE scripting.
+"""Python client of the shellsmooth gRPC service (docs/api.md) for CAE scripting.
 
 Needs Debian's python3-grpcio and the stubs generated at build time into <build>/python
 (put it on PYTHONPATH). Example:

@@ -1,6 +1,6 @@
-// Client library of the shellsmooth gRPC service (DESIGN §8, §9 remote mode): channel set-up
-// (plaintext, TLS, mutual TLS, bearer token), file uploads streamed as raw file bytes in chunks
-// of kUploadChunkBytes (≤ 4 MiB per message), and one function per RPC family. gRPC statuses
+// Client library of the shellsmooth gRPC service (docs/api.md; the CLI's remote mode): channel
+// set-up (plaintext, TLS, mutual TLS, bearer token), file uploads streamed as raw file bytes in
+// chunks of kUploadChunkBytes (≤ 4 MiB per message), and one function per RPC family. gRPC statuses
 // come back as absl::Status with the same canonical code and the server's message.
 #pragma once
 

@@ -1,5 +1,6 @@
-// Faceted B-rep geometry (paper §3; DESIGN §3): vertices, curves as ordered polylines of facet
-// points, faces as triangulations of facet points, with the topology that links them.
+// Faceted B-rep geometry (paper §3; docs/architecture.md "Data model"): vertices, curves as ordered
+// polylines of facet points, faces as triangulations of facet points, with the topology that links
+// them.
 //
 // Built from a Gmsh geometry file by BuildBrep() (core/brep/brep_builder.h). Indices below are
 // 0-based positions in the arrays of this struct, never file tags; tags are kept alongside.
@@ -15,7 +16,7 @@
 
 namespace shellsmooth {
 
-// How a curve is used by the faces it bounds (DESIGN §3).
+// How a curve is used by the faces it bounds (docs/architecture.md "Data model").
 enum class CurveKind : int8_t {
   kDegenerate,   // declared but without segments (collapsed edge of a cone / B-spline face)
   kFree,         // bounds one face once

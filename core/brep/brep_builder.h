@@ -1,9 +1,10 @@
-// Faceted B-rep from the image of a Gmsh geometry file (DESIGN §3, paper §3).
+// Faceted B-rep from the image of a Gmsh geometry file (paper §3; docs/architecture.md "Data
+// model", docs/formats.md "A case: geometry and mesh").
 //
-// The geometry file (`geometry.msh`, see ../shared/data/README.md "Format details") holds a
-// fine triangulation of every surface (3-node triangles, gmsh type 2), 2-node lines (type 1)
-// on every curve, 1-node point elements (type 15) on every point, and the `$Entities` topology.
-// Node tags are shared by all entities (conforming across faces).
+// The geometry file (`geometry.msh`, see docs/formats.md "Gmsh MSH 4.1") holds a fine triangulation
+// of every surface (3-node triangles, gmsh type 2), 2-node lines (type 1) on every curve, 1-node
+// point elements (type 15) on every point, and the `$Entities` topology. Node tags are shared by
+// all entities (conforming across faces).
 #pragma once
 
 #include <array>

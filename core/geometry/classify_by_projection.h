@@ -1,7 +1,7 @@
 // Classification of an unclassified shell mesh (Nastran bulk data carries none) by projecting
-// its nodes on the faceted geometry (DESIGN §3 "Nastran bulk data": "classify nodes by
-// projecting them on the geometry (vertex / curve / face within a tolerance), and say which
-// nodes could not be classified").
+// its nodes on the faceted geometry (docs/formats.md "Nastran bulk data", "Classification"): each
+// node goes onto a vertex, a curve or a face within a tolerance, and the nodes that lie on none
+// are named.
 //
 // A node is put on the lowest-dimensional entity it lies on, within its LocateTolerances
 // tolerance (relative_tolerance × the shortest edge of its shell elements, never below

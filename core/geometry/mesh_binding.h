@@ -1,4 +1,4 @@
-// A shell mesh bound to a prepared geometry (DESIGN §3, issue "node location"): where every node
+// A shell mesh bound to a prepared geometry (docs/architecture.md "Data model"): where every node
 // lies on its entity (curve segment + parameter, facet + barycentric), its uv on every face it
 // touches (two on a seam), and per face the patch of elements the face smoother works on.
 //
@@ -84,9 +84,9 @@ class MeshBinding {
   };
   std::vector<VertexUvKey> vertex_uv_;  // sorted by (node, face)
   // Per face: its curves' uses (indices into FaceParametrization::curve_uses; -1 none) on the
-  // forward and the reversed side, sorted by curve — UvOnFace's lookup for curve nodes (a
-  // linear scan of the uses per call, as FaceParametrization::CurveNode does, was ~6 % of a
-  // smoothing run on faces with many curves).
+  // forward and the reversed side, sorted by curve — UvOnFace's lookup for curve nodes, a binary
+  // search (a linear scan of the uses per call, as FaceParametrization::CurveNode does, costs
+  // noticeably on faces with many curves: docs/benchmarks.md "Curve-use lookup").
   struct CurveUseIndex {
     int32_t curve;
     int32_t forward, reversed;

@@ -1,4 +1,4 @@
-// Reading and writing mesh and geometry files by extension (DESIGN §4, §9):
+// Reading and writing mesh and geometry files by extension (docs/formats.md):
 //   .msh              Gmsh MSH 4.1 (ASCII or binary in; ASCII out) — keeps tags + classification
 //   .bdf .nas .dat    Nastran bulk data (GRID / CTRIA3 / CQUAD4) — no classification
 //   .vtu              VTK XML unstructured grid (out only), with every quality metric as cell data

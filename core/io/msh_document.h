@@ -1,6 +1,6 @@
 // In-memory image of a Gmsh MSH 4.1 file (gmsh.html §9.1): what the reader returns and the
 // writer takes. Raw and lossless for the sections we model; no geometry semantics here (see
-// msh_convert.h for Brep / ShellMesh built from it).
+// core/brep/brep_builder.h and core/mesh/mesh_builder.h for the Brep / ShellMesh built from it).
 #pragma once
 
 #include <array>

@@ -1,4 +1,4 @@
-// Nastran bulk data reader (DESIGN §4): GRID, CTRIA3 and CQUAD4 cards into a ShellMesh.
+// Nastran bulk data reader (docs/formats.md): GRID, CTRIA3 and CQUAD4 cards into a ShellMesh.
 //
 // Accepted syntax (MSC / NX Nastran Quick Reference Guide, "Bulk Data entry formats"):
 // - small field: columns 1-8 card name, 8 data fields of 8 columns (9-72), columns 73-80 the

@@ -1,4 +1,4 @@
-// Nastran bulk data writer (DESIGN §4): a ShellMesh as GRID / CTRIA3 / CQUAD4 cards.
+// Nastran bulk data writer (docs/formats.md): a ShellMesh as GRID / CTRIA3 / CQUAD4 cards.
 //
 // Output: a `$` header comment, `BEGIN BULK`, one GRID per node (node order, ID = node tag,
 // CP/CD blank = basic system), one CTRIA3 / CQUAD4 per element (element order, EID = element

@@ -1,4 +1,4 @@
-// VTU writer (DESIGN §4): a ShellMesh with per-element quality arrays as a VTK XML
+// VTU writer (docs/formats.md "VTU"): a ShellMesh with per-element quality arrays as a VTK XML
 // UnstructuredGrid file (VTK file formats, "XML File Formats"), for ParaView.
 //
 // File content: one Piece with #N points (Float64 x 3, model units) and #E cells

@@ -1,5 +1,5 @@
-// Shell mesh from the image of a Gmsh mesh file, its check against the faceted B-rep, and the
-// way back to an MSH document for writing (DESIGN §3, §4).
+// Shell mesh from the image of a Gmsh mesh file, its check against the faceted B-rep, and the way
+// back to an MSH document for writing (docs/architecture.md "Data model", docs/formats.md).
 #pragma once
 
 #include <string_view>

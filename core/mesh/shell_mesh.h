@@ -1,5 +1,6 @@
-// Shell mesh (DESIGN §3): nodes classified on B-rep entities, 3-node triangles and 4-node quads
-// on faces, plus the 1D/0D elements of the input kept so the mesh can be written back unchanged.
+// Shell mesh (docs/architecture.md "Data model"): nodes classified on B-rep entities, 3-node
+// triangles and 4-node quads on faces, plus the 1D/0D elements of the input kept so the mesh can be
+// written back unchanged.
 //
 // Struct of arrays: node i has node_tags[i], xyz[i], classification[i]; element e has
 // element_tags[e], element_nodes[e], element_face[e]. Indices are 0-based array positions;

@@ -1,5 +1,5 @@
-# shellsmooth_optimise: local optimisation smoothing (paper §5, Algorithms 2–3; DESIGN §7;
-# ALGORITHMS §4): bounded Brent, Powell with exact feasible intervals, an NLopt wrapper for
+# shellsmooth_optimise: local optimisation smoothing (paper §5, Algorithms 2–3; docs/algorithms.md
+# §4, §7): bounded Brent, Powell with exact feasible intervals, an NLopt wrapper for
 # comparison, and the local smoother driver.
 find_package(NLopt CONFIG REQUIRED)
 shellsmooth_core_module(shellsmooth_optimise

@@ -1,4 +1,4 @@
-// Bounded Brent minimisation in one dimension (ALGORITHMS §4.2; Numerical Recipes 3rd ed.
+// Bounded Brent minimisation in one dimension (docs/algorithms.md §4.2; Numerical Recipes 3rd ed.
 // §10.3, Forsythe–Malcolm–Moler `fmin`): golden-section search safeguarded with inverse
 // parabolic steps, on a known feasible interval [a, b] (no bracketing step).
 //

@@ -153,8 +153,7 @@ class Smoother {
   //   location tolerance (LocateOptions::relative_tolerance × the shortest edge) of its entity.
   //   The global stage's Hermite lift leaves curve nodes up to half that off their polylines; a
   //   move that shortened an element edge next to such a node could make the output fail a
-  //   fresh Bind (measured on casting_ribs_large: a sliver triangle's edge 0.058 → 0.0012 beside
-  //   a node lifted by 0.00029).
+  //   fresh Bind (docs/benchmarks.md "Local stage", the re-binding rule).
   bool KeepsEdges(int32_t e, const quality::Corners& p) const {
     const double shortest = ShortestEdge(p);
     if (!edge_floor_.empty() && shortest < edge_floor_[e]) return false;
@@ -1125,8 +1124,8 @@ class Smoother {
     // points in all), e alone first (not inverted, its own constraints that held, the target),
     // the soft objective only where e passes; the best repair_candidates distinct points are
     // the starts.
-    // No such point: a descent of e's own badness from the current position. (Measured, a
-    // descent of the soft objective itself instead finds no point where e passes.)
+    // No such point: a descent of e's own badness from the current position (a descent of the
+    // soft objective itself finds no point where e passes).
     std::vector<double> lo(dims), hi(dims), slo(dims), shi(dims);  // box, sampled box
     std::vector<double> size(dims);  // local size of the parameter's node
     for (size_t i = 0, k = 0; i < s_nodes.size(); ++i) {
@@ -1550,8 +1549,8 @@ absl::StatusOr<LocalSmoothStats> RunLocalSmoothing(ShellMesh& mesh, MeshBinding&
       stats.stop_reason = failing.empty() ? "no_failures" : "no_progress";
       break;
     }
-    // The objective has stalled: move on to the next of the schedule (measured: each fixes
-    // elements the previous one no longer reaches).
+    // The objective has stalled: move on to the next of the schedule (each fixes elements the
+    // previous one no longer reaches).
     const bool stalled = phase == Objective::kSum
                              ? failing.size() * 20 > failing_previous * 19  // < 5 % fewer
                              : failing.size() >= failing_previous;

@@ -1,5 +1,5 @@
-// Local optimisation smoothing (paper §5, Algorithms 2–3; DESIGN §7; ALGORITHMS §4): moves the
-// nodes of elements failing a target metric, one node at a time, to minimise the target over
+// Local optimisation smoothing (paper §5, Algorithms 2–3; docs/algorithms.md §4 and §7): moves
+// the nodes of elements failing a target metric, one node at a time, to minimise the target over
 // the node's one-ring under constraints, keeping every node on its geometry entity.
 //
 // Algorithm 2 (outer loop, up to options.max_iterations): collect the elements failing
@@ -15,7 +15,7 @@
 //   exact feasible λ-interval of each line; a candidate (u, v) → barycentric in its fan triangle
 //   → 3D → closest point on the node's face facets (FaceLocator, previous facet as hint).
 // * curve node: the straight line prev → next when the three nodes are nearly collinear
-//   (|a×b|/(|a||b|) < 1e-3), else the circle through prev / node / next (ALGORITHMS §4.3);
+//   (|a×b|/(|a||b|) < 1e-3), else the circle through prev / node / next (docs/algorithms.md §4.3);
 //   Brent on t ∈ (ε, T − ε); the candidate is put back on the curve polyline
 //   (CurveLocator::ClosestNear, the node's segment as hint, jump tolerance = local size) and is
 //   refused unless it stays strictly between prev and next along the curve.
@@ -30,9 +30,9 @@
 // max_ring b (eq. 17; for taper the worst taper). The loop stops with "no_progress" when a
 // worst-value iteration moves no node.
 //
-// Count objective and joint moves (beyond the paper, issue #5 acceptance "fewest elements
-// failing"): once an iteration with Σ b² removes fewer than 5 % of the failures, the following
-// iterations minimise, per node, the count objective
+// Count objective and joint moves (beyond the paper, whose goal is the fewest elements failing):
+// once an iteration with Σ b² removes fewer than 5 % of the failures, the following iterations
+// minimise, per node, the count objective
 //   f = 1e4 · (failing one-ring elements) + Σ_failing (b − b_threshold) + 1e-3 · Σ b²
 // (a candidate raising the one-ring's failing count is refused; keep_passing does not apply, so
 // a failure may move to an element where it can be fixed — the global sum of f decreases with
@@ -42,14 +42,14 @@
 // with another free node m of n's one-ring; each node in its own search space (face node: uv in
 // its projected one-ring, put back on its face; curve node: arc length along its polyline,
 // strictly between its chain neighbours, two chain neighbours of the set keeping their order),
-// the count objective over the union of the one-rings, NLopt PRAXIS (pairs only: PRAXIS 140,
-// COBYLA 146, BOBYQA 145 failing on casting_ribs_large after global). A joint move refuses
+// the count objective over the union of the one-rings, NLopt PRAXIS (docs/benchmarks.md
+// "Joint-move method"). A joint move refuses
 // what a single move does. When the count phase stalls, the schedule goes back to Σ b² and then
 // the count objective again, with the repair search widened (LocalOptimiserSettings::restarts,
 // restart_repair_samples / _reach); when it stalls again, it moves on to eq. 17; the last
 // iteration is eq. 17.
 //
-// Repair moves ("clear the blocker", LocalOptimiserSettings::repair_moves; issue #5): for every
+// Repair moves ("clear the blocker", LocalOptimiserSettings::repair_moves): for every
 // element e still failing after its joint moves, for the set S = each free node of e alone, then
 // all its free nodes, then those with the free chain neighbours of its curve nodes:
 //   (1) a grid of repair_samples points over the search boxes of S (each parameter within
@@ -73,54 +73,23 @@
 // were all refused, while no node they read has moved since (the nodes within 2 +
 // repair_levels rings of the element's nodes, and the chain neighbours of the ring inside).
 //
-// What each part earns (casting_ribs_large after the default global smoothing, 674 failing;
-// tests/optimise/local_after_global_bench, thread CPU per optimisation on a 2-core machine):
-// single-node moves, Σ b² then eq. 17 (the paper's scheme) 182 (0.048 ms); + count objective
-// 168; + joint moves 117 (0.080 ms); + repair moves from one start 96 (0.122 ms); + two
-// distinct starts and the restart 97 (−85.6 %, 0.131 ms, 1.67 s; the default; without the
-// restart 98, and 99 → 96 on the local-scheme start). skip_unchanged: the same 97 in 1.67 s
-// instead of 2.08 s. The two rules that keep the output usable cost: re-binding 90 → 92,
-// the shortest-edge floor (LocalSmoothOptions::min_edge_ratio) 92 → 97. Input meshes:
-// casting_ribs_large 1730 → 104, linkrods_fillets 207 → 1.
-// Tried and not kept (fewer than 3 elements gained, or more than 1.5× the time): Halton
-// multi-starts per joint move, a neighbour node added to the element's joint set, relaxing the
-// failing elements' neighbours first, the count objective from the first iteration, 1000 /
-// 4000 / 8000 grid points, reach 2–3, more sweeps, blocker levels or nodes, a longer PRAXIS
-// polish, 20–30 iterations (all of these together reach 90 at 3.3× the time, before the
-// restart and the re-binding rule); after the restart, its Σ b² pass over the failing
-// elements' neighbours too, or two or three restarts in 16–20 iterations; putting the lifted
-// curve nodes near the failing elements back on their polylines first (94 / 94 / 94 on the
-// three starts of `restarts`, against 92 / 96 / 92); a margin term in the count objective
-// penalising passing elements within 0.02–0.1 of the threshold (96–104); constraints taken as
-// those that held at the start of the stage instead of before each move (93). A second whole
-// run with every repair setting at its extreme (20,000 grid points, reach 3, 4 levels, 30
-// nodes, 8 starts, 10 sweeps) took the 90 left before the re-binding rule to 88 in 19.5 s, 14×
-// the time. An eq. 17-only schedule (the paper's alternative goal, the best worst value; joint
-// moves on the union's worst value, no repair moves) leaves linkrods_fillets at 4 failing with
-// worst taper 0.611, against 0 and 0.4999 for this schedule, so it is not offered as a separate
-// goal.
-// What is left (classifier, tests/optimise/failure_classes.h, with the constraints that held at
-// the start of the stage): 60 of the 97 out of reach of any allowed move (5 all-vertex, 36 no
-// searched position of their free nodes passes, 8 only by breaking their own angle
-// constraints, 3 only by failing a neighbour moved by the same nodes alone, 8 only by failing
-// a neighbour that curve nodes alone move), 577 of the 614 reachable fixed (94.0 %); with
-// clusters of face nodes too, 71 out of reach, so ≤ 89.5 % is possible on this start.
+// What each part of this schedule earns, the variants tried and not kept, and which of the
+// failures left are out of reach of any allowed move: docs/benchmarks.md "Local stage".
 //
 // Constraints (extreme barrier: the objective is 1e30 for a refused candidate): a candidate is
 // refused if a one-ring element becomes inverted (quality::IsInverted with its reference normal
-// from ComputeReferenceNormals, computed once), a constraint bound that held on a one-ring
-// element before the move now fails (constraints never regress; with
+// from ComputeReferenceNormals, computed once), a constraint bound that held on a one-ring element
+// before the move now fails (constraints never regress; with
 // LocalSmoothOptions::constraints_never_worse, also one that failed gets worse), or (outside the
 // count phase) a one-ring element that passed the target now fails it, or a one-ring element would
 // make the mesh fail a fresh MeshBinding::Bind: a corner not being moved lies farther from its
 // entity than the default location tolerance (1 %) of the element's shortest edge (the global
 // stage's Hermite lift leaves curve nodes off their polylines by up to 0.5 % of their shortest
-// element edge at the time; a move that shortened an edge next to one made the casting_ribs_large
-// output unreadable by a second run; refusing those moves costs 90 → 92 failing there, 94 → 96
-// on the local-scheme start, and nothing on the input meshes), or a one-ring element's shortest
-// edge would fall below its floor (LocalSmoothOptions::min_edge_ratio). Angle constraints on
-// triangles use the triangle angle limits of `thresholds` (Thresholds::For(metric, 3)) unless that
-// angle threshold was overridden; a min_edge_length bound is an ordinary constraint. A move is
+// element edge at the time; a move that shortened an edge next to one could make the output
+// unreadable by a second run; cost: docs/benchmarks.md "Local stage"), or a one-ring element's
+// shortest edge would fall below its floor (LocalSmoothOptions::min_edge_ratio). Angle constraints
+// on triangles use the triangle angle limits of `thresholds` (Thresholds::For(metric, 3)) unless
+// that angle threshold was overridden; a min_edge_length bound is an ordinary constraint. A move is
 // accepted only if the objective decreased (relative 1e-9). Hence (with
 // LocalOptimiserSettings::keep_passing, the default, and in the count phase by its refusal rule)
 // the number of failing elements never increases from one iteration to the next.
@@ -160,25 +129,10 @@ struct LocalSmoothStats {
   int failing_before = 0, failing_after = 0;  // elements failing the target
 };
 
-// The optimiser used per node. Chosen by measurement (tests/optimise/local_bench.cc, all shared
-// cases on their input meshes, default target/constraints, thread CPU time on a loaded 2-core
-// machine): failing quads after / CPU ms per optimisation / evaluations per optimisation —
-//   casting_ribs_large (1730): Powell-Brent 184 / 0.069 / 38, BOBYQA 192 / 0.042 / 19,
-//                              COBYLA 190 / 0.043 / 23, PRAXIS 170 / 0.138 / 100;
-//   plate_hole_annuli (187):   11 / 0.066, 11 / 0.040, 13 / 0.041, 7 / 0.122;
-//   linkrods_fillets (207):    7 / 0.086, 7 / 0.060, 8 / 0.057, 6 / 0.160;
-//   sweep_channel (26):        2 / 0.080, 6 / 0.030, 3 / 0.038, 2 / 0.091;
-//   the others reach 0 with every method.
-// Powell-Brent (default) has fewer failures than BOBYQA / COBYLA everywhere, within the time
-// target (≤ 0.16 ms); PRAXIS removes a few more failures for 2× the time and is kept as the
-// thorough option; BOBYQA / COBYLA are kept only for reproducing this comparison. (Measured
-// before the count objective and joint moves existed; the joint moves always use
-// LocalOptimiserSettings::joint_method.) Re-measured with them (input meshes, failing after /
-// thread CPU ms per optimisation, joint optimisations included): casting_ribs_large (1730)
-// Powell-Brent 121 / 0.091, BOBYQA 126 / 0.079, COBYLA 123 / 0.078, PRAXIS 126 / 0.127;
-// linkrods_fillets (207) 2, 1, 2, 2; plate_hole_annuli (187) 0, 1, 0, 1; the others 0.
-// After global smoothing, casting_ribs_large (681): 114, 114, 112, 111 (per-node method; the
-// joint moves then matter more than the per-node method). All these before the repair moves.
+// The optimiser used per node: Powell-Brent (the default, with exact bounded line searches,
+// docs/algorithms.md §4.1–4.3), or NLopt's BOBYQA / COBYLA / PRAXIS (§4.4), kept for comparison
+// (docs/benchmarks.md "Per-node optimiser"). The joint moves always use
+// LocalOptimiserSettings::joint_method.
 enum class LocalOptimiser { kPowellBrent, kNloptBobyqa, kNloptCobyla, kNloptPraxis };
 
 struct LocalOptimiserSettings {
@@ -189,8 +143,8 @@ struct LocalOptimiserSettings {
   optimise::BrentOptions brent{1e-3, 0.0, 40};
   optimise::NloptOptions nlopt{1e-3, 1e-4, 120, 0.0};
   // Refuse candidates that make a one-ring element fail the target that passed before (the
-  // failing count then never increases). Measured off: plate_hole_annuli 187 → 0 instead of 11,
-  // but casting_ribs_large 1730 → 206 instead of 184 and non-monotone counts.
+  // failing count then never increases; off, counts may go up and down: docs/benchmarks.md
+  // "Per-node optimiser").
   bool keep_passing = true;
   // After the Σ b² objective stalls, minimise the count objective
   // 1e4 · (failing one-ring elements) + Σ_failing (b − b_threshold) + 1e-3 · Σ b², refusing a
@@ -201,11 +155,8 @@ struct LocalOptimiserSettings {
   // objective again), the repair search widened to restart_repair_samples grid points over
   // ± restart_repair_reach × the local size: the Σ b² iterations (keep_passing) move the nodes
   // of the elements still failing without failing their neighbours, which the count phase had
-  // left at the threshold, and the count phase after them fixes more. Measured,
-  // casting_ribs_large after global smoothing (default global smoothing, local scheme, 6
-  // global iterations): 0 → 98 / 99 / 97 failing, 1 → 97 / 96 / 98 (before the re-binding
-  // rule and the shortest-edge floor: 92 / 95 / 95 → 90 / 94 / 92); 2 or 3 restarts (16–20
-  // iterations) gained nothing more. Input meshes: casting 1730 → 104, linkrods 207 → 1.
+  // left at the threshold, and the count phase after them fixes more (≥ 0; docs/benchmarks.md
+  // "Local stage").
   int restarts = 1;
   int restart_repair_samples = 2000;  // repair_samples from the first restart on
   double restart_repair_reach = 3.0;  // repair_reach from the first restart on
@@ -222,10 +173,7 @@ struct LocalOptimiserSettings {
   int repair_samples = 400;            // grid points over the search boxes of the set S
   int repair_samples_per_axis = 400;   // at most, per parameter
   // Best distinct grid points tried as starts, in order (points within 1.5 grid steps of a
-  // better one are not distinct). Measured, casting_ribs_large after global smoothing (default,
-  // local scheme, 6 and 8 iterations): 1 → 98 / 100 / 99 / 98 failing, 2 → 92 / 95 / 95 / 92,
-  // the same time per optimisation (0.11 ms); 2 without the distinctness 94 / 97 / 97 / 94;
-  // 4 or 8 distinct 92. Input meshes unchanged (casting 105, linkrods 1).
+  // better one are not distinct; ≥ 1; docs/benchmarks.md "Local stage").
   int repair_candidates = 2;
   double repair_reach = 1.5;           // sampled box: ± this × the node's local size
   int repair_own_evaluations = 200;    // no grid point: descent of e's own badness (0: none)

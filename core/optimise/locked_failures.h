@@ -1,4 +1,4 @@
-// Failing elements that no node move can fix ("locked"; DESIGN §7, issue #5): they need
+// Failing elements that no node move can fix ("locked"; docs/algorithms.md §7.9): they need
 // remeshing, not smoothing, and the report names them.
 //
 // A target metric depends on an element's own corners only. An element failing `target` is

@@ -1,7 +1,7 @@
-// NLopt's derivative-free local methods behind one call (ALGORITHMS §4.4; issue #5 item 5), for
-// comparison with Powell/Brent: BOBYQA (bounds), COBYLA (bounds), PRAXIS (bounds enforced by the
-// objective's barrier, as NLopt documents). Constraints beyond the box are the caller's extreme
-// barrier (objective ≥ 1e30 outside).
+// NLopt's derivative-free local methods behind one call (docs/algorithms.md §4.4), for comparison
+// with Powell/Brent: BOBYQA (bounds), COBYLA (bounds), PRAXIS (bounds enforced by the objective's
+// barrier, as NLopt documents). Constraints beyond the box are the caller's extreme barrier
+// (objective ≥ 1e30 outside).
 #pragma once
 
 #include <span>

@@ -1,4 +1,4 @@
-// Powell's direction-set method in 2D with exact feasible line intervals (ALGORITHMS §4.1,
+// Powell's direction-set method in 2D with exact feasible line intervals (docs/algorithms.md §4.1,
 // §4.3; Numerical Recipes 3rd ed. §10.7; SciPy `_minimize_powell` with bounds): every line
 // search runs the bounded Brent (brent.h) on the λ-interval that keeps p + λ d inside the
 // feasible region, which the caller gives as a callback (e.g. SearchPolygon::LineInterval).

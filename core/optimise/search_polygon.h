@@ -1,7 +1,7 @@
-// The search space of a face node (paper Algorithm 3; ALGORITHMS §4.3): the one-ring projected
-// onto the node's tangent plane, as a fan of triangles around the node at uv = (0, 0). Gives the
-// exact feasible λ-interval of a line (for Powell) and the inverse map uv → 3D (barycentric in
-// the containing fan triangle).
+// The search space of a face node (paper Algorithm 3; docs/algorithms.md §4.3): the one-ring
+// projected onto the node's tangent plane, as a fan of triangles around the node at uv = (0, 0).
+// Gives the exact feasible λ-interval of a line (for Powell) and the inverse map uv → 3D
+// (barycentric in the containing fan triangle).
 #pragma once
 
 #include <array>

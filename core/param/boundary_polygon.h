@@ -1,5 +1,5 @@
-// Layout of a face's outer boundary loop on a convex polygon in uv (ALGORITHMS §5.1 step 1), the
-// fixed boundary of the Tutte / Floater map.
+// Layout of a face's outer boundary loop on a convex polygon in uv (docs/algorithms.md §5.1,
+// step 1), the fixed boundary of the Tutte / Floater map.
 //
 // The loop is given as n positions (its points in traversal order) with their cumulative 3D arc
 // length, and the positions that are corners (B-rep vertices where the boundary turns sharply):

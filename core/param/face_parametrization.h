@@ -1,6 +1,6 @@
-// Bijective parametrisation of one faceted B-rep face (paper §3, §4.3, §4.5; DESIGN §3, §6;
-// ALGORITHMS §5): a uv position per local vertex of the face's triangulation, plus the queries the
-// smoothers need (curve nodes → local vertices, uv ↔ xyz inside a facet) and quality figures.
+// Bijective parametrisation of one faceted B-rep face (paper §3, §4.3, §4.5; docs/algorithms.md
+// §5): a uv position per local vertex of the face's triangulation, plus the queries the smoothers
+// need (curve nodes → local vertices, uv ↔ xyz inside a facet) and quality figures.
 //
 // Local vertices: every Brep point used by the face's facets gets one local vertex, except the
 // points of a seam curve (CurveKind::kSeam), which are cut apart and get one local vertex per side

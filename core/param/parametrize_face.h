@@ -1,5 +1,5 @@
-// Bijective parametrisation of faceted B-rep faces (paper §3, §4.5; DESIGN §6 "Parametrisation";
-// ALGORITHMS §5.1): a fixed-boundary Tutte / Floater mean-value map onto a convex polygon.
+// Bijective parametrisation of faceted B-rep faces (paper §3, §4.5; docs/algorithms.md §5.1): a
+// fixed-boundary Tutte / Floater mean-value map onto a convex polygon.
 //
 // Per face:
 //  1. Boundary loops are chained from their curve uses (degenerate curves — fewer than two

@@ -1,4 +1,5 @@
-// Direct solve of the sparse square systems of the parametrisation (ALGORITHMS §5.1 step 2).
+// Direct solve of the sparse square systems of the parametrisation (docs/algorithms.md §5.1,
+// step 2).
 #pragma once
 
 #include <Eigen/Core>

@@ -1,5 +1,6 @@
-# shellsmooth_quality: element quality metrics, reference normals from the facets, the mesh
-# quality report (DESIGN §5, §12). oneTBB parallelises the per-element loops when available.
+# shellsmooth_quality: element quality metrics, reference normals from the facets, the mesh quality
+# report (docs/metrics.md §2, docs/report.md). oneTBB parallelises the per-element loops when
+# available.
 set(_quality_deps shellsmooth_model)
 if(TARGET TBB::tbb)
   list(APPEND _quality_deps TBB::tbb)

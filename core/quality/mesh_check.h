@@ -1,5 +1,6 @@
-// Validation of the parts of a ShellMesh that the quality metrics read (DESIGN §11: bad input is
-// an error naming the element or node at fault, never a crash or a NaN in a report).
+// Validation of the parts of a ShellMesh that the quality metrics read (docs/architecture.md
+// "Reliability": bad input is an error naming the element or node at fault, never a crash or a
+// NaN in a report).
 #pragma once
 
 #include "absl/status/status.h"

@@ -14,7 +14,7 @@ constexpr double kRadToDeg = 180.0 / std::numbers::pi;
 
 // Quantities shared by the metrics of one element, computed once (EvaluateElement) or per
 // metric (the individual functions). Lengths at or below `len_tol` and cross-product norms at or
-// below `area_tol` vanish (DESIGN §12: relative to the bounding-box diagonal).
+// below `area_tol` vanish (docs/metrics.md §2: relative to the bounding-box diagonal).
 struct Geometry {
   Corners p;
   int n = 0;                 // 3 or 4

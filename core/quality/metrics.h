@@ -1,14 +1,15 @@
-// Element quality metrics (DESIGN §5 and §12; definitions and reference values in
-// ../shared/METRICS.md §1). Every metric is a pure function of an element's corner coordinates.
+// Element quality metrics (docs/metrics.md: definitions and reference values in §1, the
+// conventions of the reports in §2). Every metric is a pure function of an element's corner
+// coordinates.
 //
-// Conventions (DESIGN §12, exactly): A,B,C,D = P0..P3 = quad corners in file order; a triangle
-// is P0,P1,P2. n̂ = (AC×BD)/|AC×BD| is the quad's diagonal ("mean-plane") normal. n_ref = the
-// unit reference normal that decides signs: from the geometry when available (see
+// Conventions (docs/metrics.md §2, exactly): A,B,C,D = P0..P3 = quad corners in file order; a
+// triangle is P0,P1,P2. n̂ = (AC×BD)/|AC×BD| is the quad's diagonal ("mean-plane") normal. n_ref =
+// the unit reference normal that decides signs: from the geometry when available (see
 // reference_normals.h), else DefaultReferenceNormal() (n̂ for quads, the triangle's own normal).
 // Angles are in degrees, lengths in model units; the other metrics are dimensionless.
 //
-// Degenerate elements (DESIGN §12): a length vanishes when it is <= kRelativeEpsilon × d, an
-// area (a cross-product norm) when it is <= kRelativeEpsilon × d², d = the diagonal of the
+// Degenerate elements (docs/metrics.md §2): a length vanishes when it is <= kRelativeEpsilon × d,
+// an area (a cross-product norm) when it is <= kRelativeEpsilon × d², d = the diagonal of the
 // element's axis-aligned bounding box. Degenerate values are the documented sentinels below
 // (kDegenerateValue = 1e30 for unbounded ratios); no metric ever returns NaN or Inf for finite
 // input. Corner coordinates must be finite (EvaluateMesh checks this for whole meshes).
@@ -50,7 +51,7 @@ inline constexpr double kDegenerateValue = 1e30;
 enum class Direction { kHigherIsBetter, kLowerIsBetter };
 
 // "distortion", "taper", "skew", "warp", "min_angle", "max_angle", "aspect_ratio",
-// "scaled_jacobian", "min_edge_length" (the JSON names of DESIGN §12).
+// "scaled_jacobian", "min_edge_length" (the JSON names, docs/report.md).
 std::string_view MetricName(Metric m);
 std::optional<Metric> MetricFromName(std::string_view name);  // nullopt for an unknown name
 Direction MetricDirection(Metric m);
@@ -60,7 +61,7 @@ bool AppliesToTriangles(Metric m);  // taper, skew, warp are quad-only
 // contract; the functions then return 0 (and IsInverted false) rather than crash.
 using Corners = std::span<const Vec3>;
 
-// Lee–Lo distortion (paper ref. [11]; METRICS.md §1.5). For a triangle (P_i,P_{i+1},P_{i+2}),
+// Lee–Lo distortion (paper ref. [11]; docs/metrics.md §1.5). For a triangle (P_i,P_{i+1},P_{i+2}),
 // c = (P_{i+1}−P_i)×(P_{i+2}−P_i): α = sign(n_ref·c)·2√3·|c| / (sum of its 3 squared edge
 // lengths) (0 when |c| vanishes). Triangle: α. Quad: the four corner triangles i = 0..3 (ABC,
 // BCD, CDA, DAB); if any α_i <= 0 the value is min α_i, else with α ascending
@@ -68,7 +69,7 @@ using Corners = std::span<const Vec3>;
 // bow-tie or inverted (worst −1).
 double Distortion(Corners p, const Vec3& n_ref);
 
-// NX Nastran taper (quads; paper eq. 15; METRICS.md §1.2): t_i = unsigned 3D areas of the
+// NX Nastran taper (quads; paper eq. 15; docs/metrics.md §1.2): t_i = unsigned 3D areas of the
 // corner triangles ABD, BCA, CDB, DAC, Q = ½·(½|AC×BD|); taper = (max t_i − Q)/Q. Ideal 0
 // (parallelogram), 1 for a collapse to a triangle, > 1 only for concave/invalid quads; worst
 // unbounded: kDegenerateValue when Q vanishes. Quads only (0 for other sizes).
@@ -97,12 +98,12 @@ double MaxAngle(Corners p, const Vec3& n_ref);
 // ratio). Ideal 1; kDegenerateValue when the shortest edge vanishes.
 double AspectRatio(Corners p);
 
-// Verdict scaled Jacobian (METRICS.md §1.6, v1.4.5). Quad: L0..L3 = P1−P0, P2−P1, P3−P2,
+// Verdict scaled Jacobian (docs/metrics.md §1.6, v1.4.5). Quad: L0..L3 = P1−P0, P2−P1, P3−P2,
 // P0−P3, N_k = L_{k−1}×L_k, n̂c = (X1×X2)/|X1×X2| the centre normal of the principal axes
 // X1 = L0−L2, X2 = L1−L3, α_k = n̂c·N_k; value = min_k α_k/(|L_k||L_{k−1}|). Triangle:
 // (2/√3)·|(P1−P0)×(P2−P0)| / (largest product of two edge lengths), always >= 0 in 3D as in
 // Verdict. Ideal 1; <= 0 for a quad with a reflex or inverted corner; worst −1. 0 when an
-// edge vanishes (DESIGN §12; Verdict instead switches a quad with P2 == P3 to the triangle
+// edge vanishes (docs/metrics.md §2; Verdict instead switches a quad with P2 == P3 to the triangle
 // formula).
 double ScaledJacobian(Corners p);
 
@@ -113,7 +114,7 @@ double MinEdgeLength(Corners p);
 // normal (P1−P0)×(P2−P0) normalised. Zero vector when that normal vanishes.
 Vec3 DefaultReferenceNormal(Corners p);
 
-// True when the element is inverted with respect to `n_ref` (DESIGN §12): a quad whose
+// True when the element is inverted with respect to `n_ref` (docs/metrics.md §2): a quad whose
 // (AC×BD)·n_ref < 0 or with any corner-triangle α_i <= 0 under n_ref (see Distortion); a
 // triangle whose own normal points against n_ref (strictly).
 bool IsInverted(Corners p, const Vec3& n_ref);

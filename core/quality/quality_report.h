@@ -1,5 +1,6 @@
-// Quality report of a whole mesh (DESIGN §5, §12): per metric count/min/max/mean/threshold/
-// failing and a histogram; counts of elements and of inverted elements.
+// Quality report of a whole mesh (docs/metrics.md §2, docs/report.md "Quality report"): per
+// metric count/min/max/mean/threshold/failing and a histogram; counts of elements and of inverted
+// elements.
 //
 // This is the core's plain struct; proto/convert turns it into shellsmooth.v1.QualityReport,
 // whose JSON is the CLI's `quality --json` output.
@@ -20,12 +21,11 @@ struct Brep;
 
 namespace shellsmooth::quality {
 
-// Threshold per metric; an element fails when worse than it (strictly: below it for
-// kHigherIsBetter metrics, above it for kLowerIsBetter ones; see MetricDirection). The
-// DESIGN §12 defaults: distortion 0.3, taper 0.5, skew 30, warp 0.05, min_angle 30 (quads) /
-// 20 (triangles), max_angle 150 (quads) / 120 (triangles), aspect_ratio 5, scaled_jacobian 0.3,
-// min_edge_length 0 (no limit). Setting min_angle (max_angle) with Set() overrides it for both
-// element kinds.
+// Threshold per metric; an element fails when worse than it (strictly: below it for kHigherIsBetter
+// metrics, above it for kLowerIsBetter ones; see MetricDirection). The defaults (docs/metrics.md
+// §2): distortion 0.3, taper 0.5, skew 30, warp 0.05, min_angle 30 (quads) / 20 (triangles),
+// max_angle 150 (quads) / 120 (triangles), aspect_ratio 5, scaled_jacobian 0.3, min_edge_length 0
+// (no limit). Setting min_angle (max_angle) with Set() overrides it for both element kinds.
 struct Thresholds {
   std::array<double, kNumMetrics> value = DefaultValues();  // quad values for the angles
   // Triangle-specific angle limits (used while the angle threshold was not set explicitly).

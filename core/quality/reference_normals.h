@@ -1,5 +1,5 @@
-// Reference normals of shell elements from the faceted geometry (DESIGN §12 "n_ref"): the
-// normal that decides the signs of distortion and "inverted" when a geometry is given.
+// Reference normals of shell elements from the faceted geometry (n_ref of docs/metrics.md §2):
+// the normal that decides the signs of distortion and "inverted" when a geometry is given.
 //
 // For element e on face F (ShellMesh::element_face[e] = F's tag), with centroid c (mean of the
 // corners) and radius r: n_ref = the area-weighted mean unit normal of the facets of F

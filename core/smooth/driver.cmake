@@ -1,4 +1,5 @@
-# Global smoothing driver (paper §4, Algorithm 1) and the SmoothMesh entry point (DESIGN §6).
+# Global smoothing driver (paper §4, Algorithm 1; docs/algorithms.md §6) and the SmoothMesh entry
+# point.
 shellsmooth_core_module(shellsmooth_smoothing
   SOURCES
     ${CMAKE_CURRENT_SOURCE_DIR}/global_smoother.cc

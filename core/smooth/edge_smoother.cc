@@ -345,7 +345,7 @@ absl::StatusOr<EdgeSmoothResult> EdgeSmoother::Smooth(std::span<const Vec3> xyz,
   EdgeSmoothResult result;
   EdgeSmoothStats& stats = result.stats;
 
-  // Fixed flags and tangents from the current positions (ALGORITHMS §3.4).
+  // Fixed flags and tangents from the current positions (docs/algorithms.md §3.4).
   const double cos_theta_max = std::cos(opt.theta_max_deg * std::numbers::pi / 180.0);
   std::vector<uint8_t> slot_fixed(num_slots, 1);
   std::vector<Vec3> tangent(num_slots, Vec3::Zero());
@@ -502,7 +502,7 @@ absl::StatusOr<EdgeSmoothResult> EdgeSmoother::Smooth(std::span<const Vec3> xyz,
     }
     stats.t_solve_s = SecondsSince(phase_start);
   } else if (!free_slots.empty()) {
-    // Global null-space system (ALGORITHMS §3.3), one unknown per free slot.
+    // Global null-space system (docs/algorithms.md §3.3), one unknown per free slot.
     const int32_t rows = static_cast<int32_t>(free_slots.size());
     std::vector<int32_t> unknown_of_node(n, -1);
     for (int32_t r = 0; r < rows; ++r) {

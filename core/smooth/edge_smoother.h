@@ -1,5 +1,5 @@
 // Tangent-constrained Laplacian smoothing of mesh nodes on geometry edges (paper §4.1,
-// Eqs. 1–8; ALGORITHMS.md §0 item 1 and §3; DESIGN.md §6 step 1).
+// Eqs. 1–8; docs/algorithms.md §0 item 1 and §3; §6.1 step 1 of the driver).
 //
 // For every free node i on a geometry-edge chain, with x_i0 its position at the start of the
 // call (one outer iteration of Algorithm 1) and t_i = unit(x_next − x_prev) its tangent (chord
@@ -9,11 +9,11 @@
 //     e_i = Σ_j (α_ij/2)|x_j − x_i|² + (β_i/2)|x_i − x_i0|²          (paper Eq. 1)
 //
 // with the stationarity condition (Σ_j α_ij + β_i) x_i − Σ_j α_ij x_j + λ·N = β_i x_i0
-// (Eq. 8 with β counted once, ALGORITHMS §0 item 1). Two schemes:
+// (Eq. 8 with β counted once, docs/algorithms.md §0 item 1). Two schemes:
 //  * local Gauss–Seidel: s_i = t_i·Σ_j α_ij (x_j − x_i0) / (Σ_j α_ij + β_i), node by node with
-//    the neighbours' latest positions (closed form of the 5×5 system, ALGORITHMS §3.2);
+//    the neighbours' latest positions (closed form of the 5×5 system, docs/algorithms.md §3.2);
 //  * global system: the constraints eliminated by the null space Z = blockdiag(t_i), one unknown
-//    s_i per free node over all chains at once, (ZᵀAZ) s = Zᵀ(r − A x0) (ALGORITHMS §3.3):
+//    s_i per free node over all chains at once, (ZᵀAZ) s = Zᵀ(r − A x0) (docs/algorithms.md §3.3):
 //      diagonal Σ_j α_ij + β_i, off-diagonal (i, j both free) −α_ij t_i·t_j,
 //      rhs t_i·Σ_j α_ij (x_j0 − x_i0).
 //    Sparse, symmetric when the neighbour graph is, positive definite for β > 0 (so closed loops
@@ -23,31 +23,31 @@
 //    unchanged from the previous call, the sparsity pattern and value-slot map are reused and
 //    only values are refilled; SuperLU then keeps its column ordering and elimination tree
 //    (Fact = SamePattern), LDLᵀ its ordering and symbolic factorisation. Converged
-//    Gauss–Seidel equals the global solution (Gauss–Seidel on the same system).
-//    Measured (tests/smooth_edge/edge_bench, 22k free nodes, 66k non-zeros): SuperLU ≈ 0.1 s
-//    per call, dominated by SuperLU's per-call workspace allocation; LDLᵀ ≈ 1 ms with reuse.
+//    Gauss–Seidel equals the global solution (Gauss–Seidel on the same system). SuperLU
+//    spends most of a call allocating its workspace, LDLᵀ with reuse far less
+//    (docs/benchmarks.md "Edge-stage solver").
 //
-// Weights: α_ij = 1/|x_j0 − x_i0|² from the *initial* positions given at construction (the
-// paper's choice, DESIGN §6) or α_ij = 1; β_i = beta·Σ_j α_ij (relative, so the result does not
-// change when the model is scaled). NOTE: along a chain with chain-only neighbours the
+// Weights: α_ij = 1/|x_j0 − x_i0|² from the *initial* positions given at construction (the paper's
+// choice, docs/algorithms.md §3.5) or α_ij = 1; β_i = beta·Σ_j α_ij (relative, so the result does
+// not change when the model is scaled). NOTE: along a chain with chain-only neighbours the
 // inverse-square weights pull a node towards its nearer neighbour (the 1D fixed point has edge
 // lengths ∝ ℓ_initial²), so they do not equalise spacing; α = 1 does. See the tests.
 //
-// Fixed nodes (recomputed at every call from the current positions, ALGORITHMS §3.4): ends of
-// open chains, nodes the caller locks, nodes that occur more than once in the chains (on more
-// than one curve), nodes of inactive chains, nodes whose tangent is undefined (a chain
-// neighbour coincides with the node, or prev and next coincide), and nodes whose angle
-// prev–node–next θ_i is below θ_max (180° = straight). Non-finite positions are an error.
+// Fixed nodes (recomputed at every call from the current positions, docs/algorithms.md §3.4): ends
+// of open chains, nodes the caller locks, nodes that occur more than once in the chains (on more
+// than one curve), nodes of inactive chains, nodes whose tangent is undefined (a chain neighbour
+// coincides with the node, or prev and next coincide), and nodes whose angle prev–node–next θ_i is
+// below θ_max (180° = straight). Non-finite positions are an error.
 //
-// Valid in, valid out (DESIGN §6): a move is refused or shortened when it would make an element
-// edge shorter than `min_edge_length` or when the caller's validity callback rejects it. The
-// local scheme halves the step (towards the node's current position) per move; the global
-// scheme applies the solution, then backtracks failing nodes towards x_i0 by halving (and, if a
-// node fails even at x_i0, the moving free nodes of its 2-ring of element edges), so both
+// Valid in, valid out (docs/algorithms.md §3.3, §6.3): a move is refused or shortened when it would
+// make an element edge shorter than `min_edge_length` or when the caller's validity callback
+// rejects it. The local scheme halves the step (towards the node's current position) per move; the
+// global scheme applies the solution, then backtracks failing nodes towards x_i0 by halving (and,
+// if a node fails even at x_i0, the moving free nodes of its 2-ring of element edges), so both
 // schemes end in a state in which every checked node passed its check after its last change.
 //
 // The smoother is not a projection: moved nodes leave the curve (they stay on tangent lines);
-// the driver projects them back onto the polylines (ALGORITHMS §3.6) between calls.
+// the driver projects them back onto the polylines (docs/algorithms.md §3.6) between calls.
 #pragma once
 
 #include <cstdint>
@@ -79,8 +79,8 @@ struct NodeAdjacency {
 };
 
 enum class EdgeSmoothScheme : int8_t {
-  kLocalGaussSeidel,  // closed form per node, neighbours' latest positions (ALGORITHMS §3.2)
-  kGlobalSystem,      // one sparse n×n null-space system over all chains (ALGORITHMS §3.3)
+  kLocalGaussSeidel,  // closed form per node, neighbours' latest positions (algorithms.md §3.2)
+  kGlobalSystem,      // one sparse n×n null-space system over all chains (algorithms.md §3.3)
 };
 
 enum class EdgeNeighbours : int8_t {
@@ -129,12 +129,12 @@ struct EdgeSmoothOptions {
   // Anticipated following γ ∈ [0, 1) of the neighbours that are on no chain (face nodes): the
   // driver's next face stage moves them along with the edge nodes, which makes the plain outer
   // iteration (edge stage with face nodes held, then face stage with edge nodes held) a block
-  // Gauss–Seidel that converges slowly on long curves (every curve mode is damped by the face
-  // nodes "holding" it: measured ≈ 0.88 per iteration on casting_ribs_large). With γ the
-  // Laplacian term of such a neighbour j becomes α (x_j0 + γ (x_i − x_i0) − x_i): its diagonal
-  // weight is (1 − γ)α while the right-hand side t·α(x_j0 − x_i0) is unchanged, so the outer
-  // fixed point (no node moves: Σ_j α_ij t_i·(x_j − x_i) = 0) is exactly that of γ = 0 — only
-  // the speed of reaching it changes. β_i keeps using the full Σ_j α_ij.
+  // Gauss–Seidel that converges slowly on long curves (every curve mode is damped by the face nodes
+  // "holding" it; docs/benchmarks.md "Edge face-follow"). With γ the Laplacian term of such a
+  // neighbour j becomes α (x_j0 + γ (x_i − x_i0) − x_i): its diagonal weight is (1 − γ)α while the
+  // right-hand side t·α(x_j0 − x_i0) is unchanged, so the outer fixed point (no node moves: Σ_j
+  // α_ij t_i·(x_j − x_i) = 0) is exactly that of γ = 0 — only the speed of reaching it changes. β_i
+  // keeps using the full Σ_j α_ij.
   double face_follow = 0.0;
   // Local scheme: Gauss–Seidel sweeps per call (x_i0 and t_i stay those of the call start).
   int gauss_seidel_sweeps = 1;
@@ -204,7 +204,7 @@ struct EdgeChainResult {
   double max_move = 0.0;       // largest |x_new − x_0| over the chain, model units
   // Largest |x_new − x_0| / h_i over the chain, h_i = mean length of node i's element edges
   // (chain edges without adjacency) at x_0: the "fraction of the local element size" of the
-  // convergence test (DESIGN §6, default 4 %).
+  // convergence test (docs/algorithms.md §6.2, default 4 %).
   double max_move_rel = 0.0;
 };
 

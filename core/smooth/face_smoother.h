@@ -1,14 +1,14 @@
 // Knupp variational smoothing of one face's mesh patch in its 2D parameter (uv) space
-// (paper §4.4, Eqs. 9–14, Table 1; ALGORITHMS.md §2; DESIGN.md §6 step 4).
+// (paper §4.4, Eqs. 9–14, Table 1; docs/algorithms.md §2; §6.1 step 5 of the driver).
 //
 // The patch's free nodes are moved so that the discrete Euler–Lagrange equations
 //     T11 x_ξξ + T12 x_ξη + T22 x_ηη = 0                                       (Eq. 14)
 // of the weighted functional H = w_L trG + w_A detG + w_O g12² + w_W trG/√detG + w_AO g11 g22
 // hold at every free node (Winslow as trG/√detG, not the literal Table 1 trG/detG — see
-// ALGORITHMS §0.3). The derivatives come from the ideal-reference-position stencils of
-// knupp_stencil.h; T11/T12/T22 (ALGORITHMS §2.3) are frozen per Picard iteration. Winslow is used
-// in its uncoupled scalar form (g22, −2g12, g11) · 4/(g11+g22), scaled so that it equals Length
-// on an isotropic map; at a node with x_ξ × x_η ≤ 0 it falls back to Length for that sweep.
+// docs/algorithms.md §0 item 3). The derivatives come from the ideal-reference-position stencils of
+// knupp_stencil.h; T11/T12/T22 (docs/algorithms.md §2.3) are frozen per Picard iteration. Winslow
+// is used in its uncoupled scalar form (g22, −2g12, g11) · 4/(g11+g22), scaled so that it equals
+// Length on an isotropic map; at a node with x_ξ × x_η ≤ 0 it falls back to Length for that sweep.
 //
 // Scale: uv is non-dimensionalised by a reference length L (explicit, or the patch's mean edge
 // length) before the T matrices are formed, so Area/Orthogonality (∝ L⁴) keep the same weight
@@ -72,14 +72,11 @@ struct FaceSmoothOptions {
   // analysis kept over the call's Picard iterations) when the matrix has at most this many
   // non-zeros, else Jacobi-preconditioned BiCGSTAB started from the current positions; a
   // BiCGSTAB solve that does not reach the tolerance falls back to the LU (up to
-  // kMaxFallbackNonzeros = 4·10⁶). Default 0: BiCGSTAB always — measured on casting_ribs_large
-  // (929 faces, 32k free nodes, `shellsmooth smooth --scheme global`, 10 iterations): the whole
-  // run took 3.05 s CPU with BiCGSTAB against 4.3 s with the LU and 5.0 s with a fresh SuperLU
-  // per solve (COLAMD and workspace allocation dominate these small systems), with the same
-  // distortion statistics to 6 digits (the Picard correction per solve is small, so the warm
-  // start needs few BiCGSTAB iterations). The tolerance 1e-11 (against 1e-7: no measurable
-  // cost) keeps the result of a model scaled by 1000 within 1e-9 of the unscaled one (at 1e-7
-  // it differed by 1.5e-7 of the diagonal on linkrods_fillets).
+  // kMaxFallbackNonzeros = 4·10⁶). Default 0: BiCGSTAB always — on these meshes the Picard
+  // correction per solve is small, so the warm start needs few iterations and beats the LU's
+  // ordering and factorisation, with the same results (docs/benchmarks.md "Face-stage solver").
+  // The tight tolerance 1e-11 keeps the result of a model scaled by 1000 within 1e-9 of the
+  // unscaled one.
   int64_t direct_solver_max_nonzeros = 0;
   double iterative_tolerance = 1e-11;  // BiCGSTAB relative residual
   int iterative_max_iterations = 2000; // BiCGSTAB iteration cap

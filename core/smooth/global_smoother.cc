@@ -332,13 +332,9 @@ absl::Status Driver::Setup() {
   }
   // A curve node's local element size is its spacing along the curve, the length its edge
   // stage moves it by. The mean of all its element edges is inflated where long fan or sliver
-  // edges end on the curve (up to 3× on casting_ribs_large's curve 1978), so the curve counted
-  // as converged while its nodes still moved by 4–12 % of their spacing and its faces kept
-  // following. Measured with the CLI (40 iterations allowed, global / local scheme), element
-  // edges → chain edges: casting_ribs_large 12 / 11 → 10 / 11 iterations (1265 / 1267 → 1269 /
-  // 1268 below distortion 0.3, mean 0.7583 / 0.7581 → 0.7581 / 0.7580), linkrods_fillets 8 / 8
-  // → 7 / 8, plate_hole_annuli 7 / 8 → 7 / 7, sweep_channel 8 / 8 → 9 / 9, pipe_seam 5 / 6 →
-  // 6 / 6, s_offset_strip and smoke_bent_strip unchanged; mean distortion within ±0.001.
+  // edges end on the curve, so the curve counted as converged while its nodes still moved by
+  // several percent of their spacing and its faces kept following (docs/benchmarks.md
+  // "Curve-node local size").
   const std::vector<double> spacing = MeanChainEdgeLengths(chains, mesh_.xyz);
   for (int32_t i = 0; i < n; ++i) {
     if (!locked_[i] && spacing[i] > 0.0) topo_.h[i] = spacing[i];
@@ -370,13 +366,12 @@ absl::Status Driver::Setup() {
   eo.weights = options_.edge_weights;
   eo.face_follow = options_.edge_face_follow;
   // Gauss–Seidel: sweep towards the fixed point of the call, like the global solve. 20 sweeps
-  // to a relative tolerance of 1e-3 give casting_ribs_large the same result (iterations,
-  // failing count, mean distortion to 5 digits) as 50 sweeps to 1e-4, with the edge stage's
-  // time 0.90 → 0.53 s (its validity checks dominate); the other cases agree to 3 digits.
+  // to a relative tolerance of 1e-3 give the same results as more and tighter sweeps in less
+  // time, the validity checks dominating (docs/benchmarks.md "Edge-stage sweeps").
   eo.gauss_seidel_sweeps = 20;
   eo.gauss_seidel_rel_tolerance = 1e-3;
-  // SOR: measured on casting_ribs_large, sweeps per call ~30–50 → ~20 at ω = 1.5 (same
-  // distortion statistics to 3 digits); ω = 1.8 oscillates (50 sweeps every call).
+  // SOR: ω = 1.5 needs fewer sweeps per call for the same results; much larger ω oscillates
+  // (docs/benchmarks.md "Edge-stage sweeps").
   eo.gauss_seidel_relaxation = 1.5;
   eo.min_edge_length = options_.min_edge_length;
   eo.direct_solver = EdgeDirectSolver::kSimplicialLdlt;
@@ -548,15 +543,15 @@ double Driver::ArcStep(int32_t v) const {
   return d;
 }
 
-// The coupled edge/face iteration is a block Gauss–Seidel: each edge stage moves a curve's
-// nodes only part of the way, because the face nodes next to them are held where they are, and
-// the face stage then follows. On long curves that contraction is slow (measured ≈ 0.85–0.9 per
-// iteration on s_offset_strip and casting_ribs_large) and the steps of consecutive iterations
-// point the same way. Where a chain's step s_k is nearly parallel to its previous step s_{k-1}
-// (cosine > 0.9) with ratio r = s_k·s_{k-1} / |s_{k-1}|² in (0, 1), the geometric tail
-// r/(1−r)·s_k is added at once (factor capped by GlobalSmoothOptions::edge_extrapolation),
-// along the curve's arc length. A fixed point (no step) is never changed, and a repair after
-// the extrapolation restores the stage's own positions, not the previous iteration's.
+// The coupled edge/face iteration is a block Gauss–Seidel: each edge stage moves a curve's nodes
+// only part of the way, because the face nodes next to them are held where they are, and the face
+// stage then follows. On long curves that contraction is slow (docs/benchmarks.md "Edge
+// extrapolation") and the steps of consecutive iterations point the same way. Where a chain's step
+// s_k is nearly parallel to its previous step s_{k-1} (cosine > 0.9) with ratio r = s_k·s_{k-1} /
+// |s_{k-1}|² in (0, 1), the geometric tail r/(1−r)·s_k is added at once (factor capped by
+// GlobalSmoothOptions::edge_extrapolation), along the curve's arc length. A fixed point (no step)
+// is never changed, and a repair after the extrapolation restores the stage's own positions, not
+// the previous iteration's.
 void Driver::Extrapolate(const std::vector<uint8_t>& active_chains) {
   const auto& chains = edge_->chains();
   auto& locs = binding_.mutable_locations();
@@ -625,10 +620,9 @@ void Driver::FaceStage(const std::vector<uint8_t>& active_faces, std::vector<dou
   fo.tolerance = options_.convergence * 0.25;
   // Over-relaxed Gauss–Seidel (SOR): the plain sweeps diffuse too slowly on large faces. Each
   // call stops once a sweep moves < fo.tolerance; how close to the face's fixed point that is
-  // depends on ω, and what is left over the outer iteration sees as face moves. Measured with
-  // the CLI (local scheme, 40 iterations allowed), outer iterations of casting_ribs_large /
-  // sweep_channel: ω = 1.3: 11 / 12; 1.4, 1.45, 1.5: 10 / 10 (every other case ≤ 9); 1.55: 11 /
-  // 11; 1.6 (before): 11 / 9; 1.7, 1.8: 10 / 11. Face-stage time unchanged (casting 0.41 s).
+  // depends on ω, and what is left over the outer iteration sees as face moves. ω = 1.45 lies in
+  // the window where the fewest outer iterations are needed (docs/benchmarks.md "SOR factor of
+  // the local face stage").
   if (fo.scheme == FaceSmoothScheme::kLocalGaussSeidel) fo.relaxation = 1.45;
   fo.free_layers = options_.layers > 0 ? options_.layers : -1;
   fo.free_distance = options_.distance > 0 ? options_.distance : 0.0;

@@ -1,4 +1,5 @@
-// Global smoothing driver (paper §4, Algorithm 1; DESIGN §6; ALGORITHMS §3): outer iterations of
+// Global smoothing driver (paper §4, Algorithm 1; docs/algorithms.md §6, with the edge stage of §3
+// and the face stage of §2): outer iterations of
 //   1. tangent-constrained Laplacian smoothing of the nodes on geometry edges (EdgeSmoother),
 //   2. projection of every moved edge node back onto its curve polyline (CurveLocator::
 //      ClosestNear around the node's previous segment, jump tolerance = local element size),
@@ -31,24 +32,16 @@
 // min(its input value, the input minimum) and no element's shortest edge below
 // GlobalSmoothOptions::min_edge_ratio (default 10 %) of its input length.
 //
-// Edge weights (GlobalSmoothOptions::edge_weights), measured with shellsmooth-bench (local
-// scheme, distortion < 0.3 count before → after, outer iterations): α = 1/ℓ0² (paper) —
-// linkrods_fillets 470 → 95 (10, not converged), plate_hole_annuli 565 → 183 (7),
-// sweep_channel 606 → 70 (10, not converged); α = 1 — 470 → 44 (9), 565 → 7 (7), 606 → 4 (9),
-// all converged, higher mean and min distortion. But α = 1 lets a long sliver or fan triangle
-// pull every chain node it touches toward its far corner: on casting_ribs_large the fan faces
-// 683 / 685 dragged the nodes of the structured face 684 between them into clusters, and 127
-// elements ended with their shortest edge below 20 % of its input length (the min_edge_ratio
-// floor held them at 10 %). The default is therefore α = 1 capped by the paper's fall-off,
-// min(1, 2 h_i h_j / ℓ0²) (EdgeWeights::kCappedInverseSquare), measured with the CLI, global
-// scheme, α = 1 → capped: casting 127 → 18 such elements, 1405 → 1288 below distortion 0.3,
-// mean 0.7545 → 0.7581; linkrods min distortion 0.030 → 0.090, 48 → 42 below 0.3; the other
-// five cases within ±0.004 of mean and ±0.007 of min distortion (plate_hole_annuli mean 0.7600
-// → 0.7562 the largest loss), below 0.3 equal or fewer.
+// Edge weights (GlobalSmoothOptions::edge_weights): the paper's α = 1/ℓ0² keeps uneven spacing
+// and converges slowly; α = 1 smooths better but lets a long sliver or fan triangle pull every
+// chain node it touches toward its far corner (clusters of nodes next to fans). The default is
+// therefore α = 1 capped by the paper's fall-off, min(1, 2 h_i h_j / ℓ0²)
+// (EdgeWeights::kCappedInverseSquare; docs/algorithms.md §3.5, measurements in
+// docs/benchmarks.md "Edge weights").
 //
 // Edge solver: the global edge scheme uses Eigen's simplicial LDLᵀ (symbolic factorisation kept
-// between iterations), measured ~40× faster than SuperLU on these meshes (SuperLU spends its
-// time allocating workspace per call), see edge_smoother.h.
+// between iterations) rather than SuperLU, which spends its time allocating workspace per call
+// (edge_smoother.h; docs/benchmarks.md "Edge-stage solver").
 #pragma once
 
 #include <chrono>

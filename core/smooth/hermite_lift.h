@@ -1,5 +1,5 @@
 // Cubic Hermite lift of points on a faceted geometry-edge polyline onto the inferred smooth
-// curve (paper §4.2 last paragraph; ALGORITHMS.md §3.6 item 2; DESIGN.md §6, after the last
+// curve (paper §4.2 last paragraph; docs/algorithms.md §3.6 step 2 and §6.9, after the last
 // iteration).
 //
 // Curve: on segment k (vertices p_k, p_{k+1}, chord length ℓ_k), τ ∈ [0, 1],

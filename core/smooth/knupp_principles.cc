@@ -4,7 +4,7 @@ namespace shellsmooth {
 
 using Mat2 = Eigen::Matrix2d;
 
-// ALGORITHMS §2.3, weighted sum.
+// docs/algorithms.md §2.3, weighted sum.
 KnuppTMatrices ComputeKnuppTMatrices(const Vec2& a, const Vec2& b, const KnuppWeights& w) {
   const double g11 = a.dot(a), g12 = a.dot(b), g22 = b.dot(b);
   const Mat2 id = Mat2::Identity();
@@ -20,7 +20,7 @@ KnuppTMatrices ComputeKnuppTMatrices(const Vec2& a, const Vec2& b, const KnuppWe
       t.t12 += -2.0 * s * g12 * id;
       t.t22 += s * g11 * id;
     } else {
-      length += w.winslow;  // tangled locally: 1/J is meaningless (ALGORITHMS §2.5)
+      length += w.winslow;  // tangled locally: 1/J is meaningless (algorithms.md §2.5)
     }
   }
   if (length != 0.0) {

@@ -1,5 +1,5 @@
 // Coefficient matrices of Knupp's variational principles (paper Table 1, Eq. 14;
-// ALGORITHMS.md §2.2–2.3): the Euler–Lagrange equations of I[x] = ∬ H(g11, g12, g22) dξ dη
+// docs/algorithms.md §2.2–2.3): the Euler–Lagrange equations of I[x] = ∬ H(g11, g12, g22) dξ dη
 // written as T11 x_ξξ + T12 x_ξη + T22 x_ηη = 0, with x(ξ,η) = (u,v), a = x_ξ, b = x_η,
 // g11 = a·a, g12 = a·b, g22 = b·b.
 #pragma once
@@ -30,7 +30,7 @@ struct KnuppTMatrices {
 // (non-dimensional: uv divided by the reference length, so Area/Orthogonality keep their
 // weight relative to Length). Length/Area/Orthogonality/Area–orthogonality are the exact
 // Euler–Lagrange coefficients of their H. Winslow (H = trG/√detG, not the literal Table 1
-// trG/detG, see ALGORITHMS §0.3) is used in its uncoupled scalar form
+// trG/detG, see docs/algorithms.md §0 item 3) is used in its uncoupled scalar form
 // (g22, −2 g12, g11)·I scaled by 4/(g11+g22) — the exact T's divided by the common SPD factor
 // M (tr G)/4, M = (2/J)(J Jᵀ)⁻¹ — so that it equals Length's 2I on an isotropic map; where
 // J = a × b ≤ 0 (locally tangled) its weight goes to Length instead.

@@ -1,5 +1,5 @@
 // Finite-difference stencils for Knupp's variational smoothing on unstructured 2D meshes
-// (paper §4.4, Fig. 5; ALGORITHMS.md §2.4 "Generalised stencil").
+// (paper §4.4, Fig. 5; docs/algorithms.md §2.4 "Generalised stencil").
 //
 // For a node with a closed fan of triangles and quads, every vertex of the fan's elements is
 // placed at an ideal reference position (ξ,η) around the node at the origin: each element gets
@@ -12,8 +12,8 @@
 //
 // The fit is *prioritised* (lexicographic): edge neighbours are fitted first; the opposite quad
 // corners only determine what the edge neighbours leave undetermined. This reproduces exactly
-//   * the circle formulas of ALGORITHMS §2.4 for k ≥ 5 edge neighbours (all extra points are
-//     ignored because the edge neighbours already determine every derivative), and
+//   * the circle formulas of docs/algorithms.md §2.4 for k ≥ 5 edge neighbours (all extra points
+//     are ignored because the edge neighbours already determine every derivative), and
 //   * the standard 9-point stencil for the regular node with four quads (the diagonals only
 //     fix x_ξη = (x_NE − x_NW + x_SW − x_SE)/4),
 // which a plain least-squares fit over all points would not. Where the points cannot determine

@@ -82,10 +82,8 @@ absl::StatusOr<SmoothResult> SmoothMesh(const ShellMesh& mesh,
       // Locate the nodes afresh, as a separate local run on the global output does, so that
       // one run with both stages equals two runs (but for the shortest-edge floor below).
       // After the global stage (whose Hermite lift moves curve nodes off their polylines) the
-      // stored locations of casting_ribs_large's nodes differ from a fresh projection at 1707
-      // nodes (1479 on curves), by up to 0.005 model units; the local stage's search spaces
-      // start from them. Measured there: the local stage ends at 96 failing with the stored
-      // locations, 92 with fresh ones (before the schedule's restart and the floor).
+      // stored locations differ from a fresh projection, and the local stage's search spaces
+      // start from them; fresh ones leave fewer failures (docs/benchmarks.md "Stage both").
       auto rebound = MeshBinding::Bind(work, geometry);
       if (!rebound.ok()) return rebound.status();
       *binding = std::move(*rebound);

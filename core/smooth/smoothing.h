@@ -1,7 +1,8 @@
-// The whole smoothing job (DESIGN §6, §7): global smoothing (paper §4, Algorithm 1) and/or local
-// optimisation smoothing (paper §5, Algorithms 2–3) of a shell mesh on a prepared geometry, with
-// progress reported through a callback and cancellation through a token. This is the single
-// entry point the CLI (in-process) and the server (jobs) call; it knows nothing of gRPC.
+// The whole smoothing job (docs/architecture.md "What flows between them"; docs/algorithms.md §6,
+// §7): global smoothing (paper §4, Algorithm 1) and/or local optimisation smoothing (paper §5,
+// Algorithms 2–3) of a shell mesh on a prepared geometry, with progress reported through a callback
+// and cancellation through a token. This is the single entry point the CLI (in-process) and the
+// server (jobs) call; it knows nothing of gRPC.
 #pragma once
 
 #include <functional>
@@ -35,9 +36,8 @@ struct MetricBound {
 struct GlobalSmoothOptions {
   // The paper recommends the local scheme for body panels because each of its moves is checked;
   // here both schemes end every stage valid (the global one by backtracking and the stage
-  // repairs), and the global one is faster with equal or better results — measured with
-  // shellsmooth-bench on casting_ribs_large: 1.48 s against 2.65 s in all, 1402 against 1409
-  // elements below distortion 0.3, mean distortion 0.7539 against 0.7532. Hence the default.
+  // repairs), and the global one is faster with equal or better results (docs/benchmarks.md
+  // "Scheme"). Hence the default.
   SmoothScheme scheme = SmoothScheme::kGlobal;
   int max_iterations = 10;                     // Algorithm 1 outer iterations
   // A curve / face is converged when its largest node move in the last iteration is below this
@@ -55,49 +55,34 @@ struct GlobalSmoothOptions {
   // an element whose input edge is already shorter keeps at least its input length).
   double min_edge_length = 0.0;
   // Refuse moves that make an element's shortest edge shorter than this fraction of its input
-  // shortest edge (scale free; 0 = off). Without it an edge of casting_ribs_large collapsed from
-  // 0.0053 to 8.9e-6 (two curve nodes sliding together) although no element inverted.
+  // shortest edge (scale free; in [0, 1), 0 = off). Without it two curve nodes can slide together
+  // although no element inverts (docs/benchmarks.md "Shortest-edge floor").
   double min_edge_ratio = 0.1;
   // Edge-stage Laplacian weights (neighbours: all element-edge neighbours, face nodes fixed).
   // Default: α = 1 for ordinary neighbours, the paper's 1/ℓ0² fall-off for edges longer than
   // √2 × the chain spacing (kCappedInverseSquare). Plain α = 1 beats the paper's 1/ℓ0², which
-  // keeps uneven spacing and does not converge in 10 iterations, but lets sliver and fan
-  // triangles cluster chain nodes (see global_smoother.h).
+  // keeps uneven spacing and converges slowly, but lets sliver and fan triangles cluster chain
+  // nodes (global_smoother.h; docs/benchmarks.md "Edge weights").
   EdgeWeights edge_weights = EdgeWeights::kCappedInverseSquare;
   // Edge stage: anticipated following γ ∈ [0, 1) of the face nodes (EdgeSmoothOptions::
-  // face_follow; same fixed point, faster outer iteration on long curves). Default 0, the
-  // paper's scheme. Measured with shellsmooth-bench at γ = 0.5 (α = 1 edge weights, 10
-  // iterations): mean distortion after higher on
-  // every case (casting 0.7540 → 0.7562, sweep_channel 0.913 → 0.953), s_offset_strip converges
-  // in 9 iterations instead of > 10, but linkrods_fillets (local) and plate_hole_annuli (global)
-  // then need > 10 and casting_ribs_large converges in neither; γ = 0.75 diverges on casting.
-  // With the capped weights (CLI, 40 allowed): γ = 0.3 casting 16 / 14, γ = 0.5 24 / 19.
+  // face_follow; same fixed point, a faster outer iteration on some long curves). Default 0, the
+  // paper's scheme: γ > 0 slowed convergence on other cases (docs/benchmarks.md "Edge
+  // face-follow"). API only.
   double edge_face_follow = 0.0;
   // Edge stage: largest Aitken extrapolation factor of a chain whose steps in two consecutive
-  // iterations point the same way (0 = off, the paper's plain iteration; see
-  // Driver::Extrapolate; a chain whose step is below `convergence` is not extrapolated). Same
-  // fixed point, fewer iterations. Measured with the CLI (40 iterations allowed, global / local
-  // scheme, capped edge weights), iterations to converge at 0 → 4: casting_ribs_large 27/27 →
-  // 18/18, s_offset_strip 13/13 → 6/6, sweep_channel 11/10 → 8/8 (mean distortion 0.913 →
-  // 0.930), pipe_seam 9/8 → 5/6, plate_hole_annuli 9/9 → 7/8, linkrods 9/9 → 8/8, smoke 4/4;
-  // mean distortion equal or higher except s_offset (local) 0.8506 → 0.8497 and pipe_seam
-  // (global) 0.8029 → 0.8023. With α = 1 weights
-  // (before the capped default): cap 2 left linkrods (local) at 11; 8 and 20: no better than 4.
+  // iterations point the same way (≥ 0, 0 = off, the paper's plain iteration; see
+  // Driver::Extrapolate and docs/algorithms.md §6.5; a chain whose step is below `convergence`
+  // is not extrapolated). Same fixed point, fewer iterations (docs/benchmarks.md "Edge
+  // extrapolation"). API only.
   double edge_extrapolation = 4.0;
   // Face stage: Picard iterations of SmoothFace per outer iteration.
   int face_picard_iterations = 10;
-  // Face stage: a face node with more incident elements than this stays where it is (0 = no
+  // Face stage: a face node with more incident elements than this stays where it is (≥ 0, 0 = no
   // limit). Such a node is a fan apex left by the mesher (regular nodes have 4 quads or 6
   // triangles). Knupp's stencil maps its k elements to equal angles 2π/k, which no position of
   // the one node can approach, so the functional only pulls it to the centroid of its fan: the
-  // slivers stay slivers and the adjacent curve nodes are dragged along. Measured on
-  // casting_ribs_large (its only such nodes: the apexes of the fan faces 660, 683, 685, 13–31
-  // elements each), limit 0 → 12, CLI, global / local scheme: outer iterations 18 / 18 → 12 /
-  // 11, elements below distortion 0.3 1288 / 1292 → 1265 / 1267, mean distortion 0.7581 /
-  // 0.7575 → 0.7583 / 0.7581, elements going from ≥ 0.5 to below 0.3 39 → 22 (global); the
-  // structured face 684 next to two fans keeps its minimum distortion at 0.59 (input 0.37; with
-  // the apexes free 0.16), the fans themselves end the same (46–47 of 56–57 below 0.3 either
-  // way). The other cases have no face node above 6 elements.
+  // slivers stay slivers and the adjacent curve nodes are dragged along (docs/algorithms.md §6.7,
+  // docs/benchmarks.md "Fan apexes").
   int max_face_node_valence = 12;
 };
 
@@ -112,16 +97,16 @@ struct LocalSmoothOptions {
   // Refuse moves that make an element's shortest edge shorter than this fraction of its
   // reference shortest edge (0 = off), as GlobalSmoothOptions::min_edge_ratio does in the
   // global stage; the reference is reference_min_edge[e] when given (SmoothMesh: the input
-  // mesh's, so that both stages together keep the ratio), else the stage's input. Without it
-  // the local stage shortened 154 element edges of casting_ribs_large (after global smoothing)
-  // to below half, one to 0.0002 of its length, mostly slivers that already failed an angle
-  // constraint (so no held constraint stopped them); with it 674 → 97 failing instead of 92.
+  // mesh's, so that both stages together keep the ratio), else the stage's input. Without it the
+  // local stage shortens edges of slivers that already fail an angle constraint, which no held
+  // constraint protects (docs/benchmarks.md "Shortest-edge floor").
   double min_edge_ratio = 0.1;
   std::vector<double> reference_min_edge;  // per element (model units), or empty
   // Also refuse a move that makes an element worse in a constraint it already fails (by more
   // than a relative 1e-9), so that no constraint metric regresses at all. Off by default: the
-  // moves that fix the target often pass through such elements (casting_ribs_large after global
-  // smoothing: see the README), while the issue's rule protects the constraints that held.
+  // moves that fix the target often pass through such elements, and the default rule already
+  // protects every constraint that held (docs/algorithms.md §7.7; cost: docs/benchmarks.md
+  // "Constraints never worse").
   bool constraints_never_worse = false;
 };
 

@@ -1,16 +1,13 @@
 // Static bounding-volume hierarchy of axis-aligned boxes in D dimensions (D = 2 for uv, 3 for
-// model space): the spatial index behind CurveLocator, FaceLocator and UvLocator (DESIGN §3
-// "spatial indexes"; paper §4.2, §4.5).
+// model space): the spatial index behind CurveLocator, FaceLocator and UvLocator (paper §4.2,
+// §4.5; docs/architecture.md "core/ modules").
 //
-// Why our own tree and not Boost.Geometry's rtree or nanoflann — measured on casting_ribs_large
-// (287 682 facets in 929 faces, 2 299 curves / 36 726 segments, 45 562 mesh nodes) by
-// tests/spatial/spatial_benchmark.cc; the table is in core/spatial/geometry_index.h:
+// Why our own tree and not Boost.Geometry's rtree or nanoflann (measurements: docs/benchmarks.md
+// "Spatial index"):
 // * nanoflann indexes points only: the closest facet is not the facet of the closest vertex,
-//   so it would need a k-NN + verification loop with no exactness bound. Not taken.
-// * Boost rtree (packing constructor, quadratic<16>) builds every index ~1.5× faster (28–30
-//   vs 43–48 ms), but its exact closest facet is slower: 2.6 µs (nearest box, then an
-//   intersects() query of that radius) or 12.7 µs (incremental nearest iterator) per random
-//   query near the surface vs 2.3 µs here; 1.4 (or 18) vs 1.0 µs per mesh face node.
+//   so it would need a k-NN + verification loop with no exactness bound.
+// * Boost rtree builds its indexes faster, but answers the exact closest-facet query more slowly;
+//   queries dominate (every node, every iteration) while the build happens once.
 // * This tree: one flat node array built by median splits (O(n log n), no per-node
 //   allocation), a depth-first closest query (nearer child first, pruned by the exact box
 //   distance against the best primitive so far) that accepts a starting bound (hint facet), and

@@ -1,6 +1,6 @@
-// Closest-point primitives on segments and triangles (ALGORITHMS §3.6 step 1, paper §4.2/§4.5),
-// shared by the curve, face and uv locators. Templates over the dimension D (2 = uv space,
-// 3 = model space); only dot products are used, so the same code serves both.
+// Closest-point primitives on segments and triangles (docs/algorithms.md §3.6 step 1, paper
+// §4.2/§4.5), shared by the curve, face and uv locators. Templates over the dimension D (2 = uv
+// space, 3 = model space); only dot products are used, so the same code serves both.
 //
 // Robust on degenerate input: a zero-length segment returns τ = 0; a zero-area (collinear or
 // collapsed) triangle falls back to the closest of its three edges. Never divides by zero.

@@ -1,4 +1,4 @@
-// Closest-point location on one geometry-edge polyline (paper §4.2, §4.3; ALGORITHMS §3.6
+// Closest-point location on one geometry-edge polyline (paper §4.2, §4.3; docs/algorithms.md §3.6
 // step 1) and the arc-length parametrisation the edge smoother uses to keep node order.
 //
 // A curve is the polyline p_0 .. p_M (model units), M ≥ 1 segments; segment k joins p_k and

@@ -1,5 +1,5 @@
 // Closest-point location on the facets of one geometry face in model space (paper §4.5;
-// DESIGN §3 "facets of each face in 3D (closest point)").
+// docs/algorithms.md §4.3, the face node's return onto its face).
 //
 // The face is a triangulation: facet f has corners X_f0, X_f1, X_f2 (model units). A location
 // is (f, λ) with barycentric λ = (λ0, λ1, λ2), λi ≥ 0, Σλi = 1, point = Σ λi X_fi.

@@ -1,29 +1,13 @@
-// All spatial indexes of one faceted B-rep (DESIGN §3 "spatial indexes"): a CurveLocator per
-// curve (segments, closest point, arc length) and a FaceLocator per face (facets in 3D,
-// closest point). The uv point-location index (UvLocator) belongs to a face parametrisation
-// and is built by its owner.
+// All spatial indexes of one faceted B-rep (docs/architecture.md "core/ modules"): a CurveLocator
+// per curve (segments, closest point, arc length) and a FaceLocator per face (facets in 3D, closest
+// point). The uv point-location index (UvLocator) belongs to a face parametrisation and is built by
+// its owner.
 //
 // Build() makes the locators in parallel (oneTBB parallel_for over curves and faces).
 // Thread safety: immutable after Build; any number of threads may query it concurrently.
 //
-// Choice of the index structure (AabbTree, core/spatial/aabb_tree.h), measured with
-// tests/spatial/spatial_benchmark.cc on casting_ribs_large (929 faces, 287 682 facets, 2 299
-// curves, 36 726 segments, 45 562 nodes), Release, g++ 12, shared 2-core machine (load ≈ 3;
-// queries timed in thread CPU time, single thread):
-//   build of all indexes (tbb::parallel_for)   AabbTree 43–48 ms wall   Boost rtree 28–30 ms
-//   3D closest facet, random points up to one  AabbTree 2.3 µs          Boost 2.6 µs (nearest
-//     facet size off the surface                                        box + box query) /
-//                                                                       12.7 µs (incremental
-//                                                                       nearest iterator)
-//   3D closest facet of the mesh face nodes    AabbTree 1.0 µs (0.8 µs with the facet hint)
-//                                                                       Boost 1.4 / 18 µs
-//   closest point of the mesh curve nodes      0.21 µs (ClosestNear with hint 0.08 µs)
-//   uv point location (UvLocator)              0.73 µs, 0.15 µs with a neighbouring hint;
-//                                              all 929 UvLocators built in 60 ms (serial)
-//   LocateMeshNodes, all 45 562 nodes          50 ms wall (1.1 µs per node)
-// Targets (build ≪ 0.5 s on 2 cores, ≤ 5 µs per 3D closest point, ≤ 2 µs per uv location)
-// are met by both; queries dominate the smoother's cost (every node, every iteration) while
-// the build happens once, so the faster-querying tree was chosen.
+// The index structure is AabbTree (core/spatial/aabb_tree.h); why, and its timings:
+// docs/benchmarks.md "Spatial index".
 #pragma once
 
 #include <optional>

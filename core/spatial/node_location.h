@@ -1,6 +1,6 @@
-// Location of every shell-mesh node on the faceted entity it is classified on (DESIGN §3:
-// "for each node on a curve: its location on the polyline (segment, parameter)"; paper §4.2,
-// §4.5), with a check that each node actually lies on that entity.
+// Location of every shell-mesh node on the faceted entity it is classified on (paper §4.2, §4.5;
+// docs/architecture.md "Data model", "Classification and location"), with a check that each node
+// actually lies on that entity.
 //
 // Vertex nodes → the vertex; curve nodes → (curve, segment k, τ); face nodes → (face, facet,
 // barycentric λ). The distance is always |node − located point| in model units.

@@ -1,5 +1,5 @@
-// Point location in a face's parameter (uv) space (paper §4.5; ALGORITHMS §5.4): the facet of
-// the face's uv triangulation that contains a uv point, with its barycentric coordinates, so
+// Point location in a face's parameter (uv) space (paper §4.5; docs/algorithms.md §5.4): the facet
+// of the face's uv triangulation that contains a uv point, with its barycentric coordinates, so
 // that the 3D point is Σ λi X_i of the same facet's 3D corners.
 //
 // Input: one uv triangle per facet (facet f of the face ↔ triangles[f]; seam points simply

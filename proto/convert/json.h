@@ -1,5 +1,5 @@
-// Protobuf JSON as the project prints it everywhere (DESIGN §12): proto field names kept,
-// every field printed (zeros included), one object.
+// Protobuf JSON as the project prints it everywhere (docs/report.md "Printing conventions"): proto
+// field names kept, every field printed (zeros included), one object.
 #pragma once
 
 #include <string>
