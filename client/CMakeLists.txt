@@ -13,12 +13,19 @@ add_subdirectory(remote)
 # Python client (stubs generated into the build tree).
 add_subdirectory(python)
 
+# HTML pages of smoothing reports and batch summaries (pure functions of the report protos).
+add_library(shellsmooth_html_report STATIC html_report.cc svg_plot.cc)
+target_include_directories(shellsmooth_html_report PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(shellsmooth_html_report
+  PUBLIC shellsmooth_proto
+  PRIVATE shellsmooth_quality absl::strings absl::str_format shellsmooth_warnings)
+
 # Commands that run locally or remotely: smooth and batch.
 add_library(shellsmooth_cli_smoothing STATIC smooth_command.cc batch_command.cc)
 target_include_directories(shellsmooth_cli_smoothing PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(shellsmooth_cli_smoothing
   PUBLIC shellsmooth_cli shellsmooth_remote shellsmooth_smoothing shellsmooth_proto_convert
-  PRIVATE shellsmooth_warnings)
+  PRIVATE shellsmooth_html_report shellsmooth_warnings)
 
 add_executable(shellsmooth main.cc)
 target_link_libraries(shellsmooth PRIVATE shellsmooth_cli_smoothing shellsmooth_warnings)

@@ -16,6 +16,7 @@
 #include "absl/strings/str_split.h"
 #include "absl/strings/strip.h"
 #include "client/cli_common.h"
+#include "client/html_report.h"
 #include "client/remote/remote_client.h"
 #include "client/report_table.h"
 #include "core/common/atomic_file.h"
@@ -118,6 +119,20 @@ void PrintLocalDiagnostics(const v1::LocalDiagnostics& d, bool quiet) {
   std::cerr << " (all listed in the report's local_diagnostics)\n";
 }
 
+// --report-html: the report as one HTML page (client/html_report.h), written atomically.
+absl::Status WriteHtmlReport(const SmoothCommandOptions& o, const v1::SmoothingReport& report) {
+  if (o.report_html.empty()) return absl::OkStatus();
+  HtmlReportContext context;
+  context.title = o.mesh;
+  context.inputs = {{"geometry", o.geometry}, {"mesh", o.mesh}, {"output", o.output}};
+  if (!o.server.empty()) context.inputs.emplace_back("server", o.server);
+  const std::string html = SmoothingReportHtml(report, context);
+  return WriteFileAtomically(o.report_html, [&](std::ostream& out) {
+    out << html;
+    return absl::OkStatus();
+  });
+}
+
 // --server: the same options over gRPC; the server returns the report and the result in the
 // format of the output's extension.
 int RunSmoothRemote(const SmoothCommandOptions& o, const v1::SmoothOptions& wire_options,
@@ -158,6 +173,7 @@ int RunSmoothRemote(const SmoothCommandOptions& o, const v1::SmoothOptions& wire
       return ReportError(s);
     }
   }
+  if (absl::Status s = WriteHtmlReport(o, outcome->report); !s.ok()) return ReportError(s);
   if (!o.quiet) {
     const v1::Timings& t = outcome->report.timings();
     std::cerr << absl::StrFormat(
@@ -325,6 +341,7 @@ int RunSmooth(const SmoothCommandOptions& o) {
       return ReportError(s);
     }
   }
+  if (absl::Status s = WriteHtmlReport(o, report); !s.ok()) return ReportError(s);
   if (!o.quiet) {
     if (result->projection) {
       const ProjectionClassification& p = *result->projection;
@@ -370,6 +387,9 @@ void AddSmoothCommand(CLI::App& app, int* exit_code) {
   cmd->add_option("--mesh", o->mesh, "Shell mesh (.msh or Nastran)")->required();
   cmd->add_option("-o,--output", o->output, "Smoothed mesh (.msh, .bdf/.nas, .vtu)")->required();
   cmd->add_option("--report", o->report, "Write the smoothing report (JSON)");
+  cmd->add_option("--report-html", o->report_html,
+                  "Write the smoothing report as a self-contained HTML page (histograms, "
+                  "convergence, timings, options, elements still failing)");
   cmd->add_option("--stage", o->stage, "global | local | both")->capture_default_str();
   cmd->add_option("--scheme", o->scheme, "local (Gauss–Seidel) | global (sparse system)")
       ->capture_default_str();

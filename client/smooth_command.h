@@ -1,6 +1,6 @@
 // `shellsmooth smooth --geometry G --mesh M -o OUT [options]` (DESIGN §9): global and/or local
 // smoothing, in-process (default) or on a server (--server HOST:PORT), live progress, the
-// smoothed mesh in the format of OUT's extension and an optional JSON report.
+// smoothed mesh in the format of OUT's extension and an optional JSON report and HTML page.
 #pragma once
 
 #include <optional>
@@ -15,6 +15,7 @@ namespace shellsmooth::cli {
 
 struct SmoothCommandOptions {
   std::string geometry, mesh, output, report;
+  std::string report_html;  // --report-html: the report as a self-contained HTML page
   std::string stage = "global", scheme = "global", principle, edge_weights = "capped";
   int iterations = 0, layers = 0, local_iterations = 0;
   double distance = 0.0;
