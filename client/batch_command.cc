@@ -18,6 +18,7 @@
 #include "absl/strings/str_format.h"
 #include "absl/strings/str_split.h"
 #include "client/cli_common.h"
+#include "client/html_report.h"
 #include "core/io/mesh_files.h"
 #include "proto/convert/json.h"
 #include "proto/convert/smoothing_convert.h"
@@ -30,6 +31,7 @@ namespace {
 
 constexpr char kMeshName[] = "smoothed.msh";
 constexpr char kReportName[] = "report.json";
+constexpr char kReportHtmlName[] = "report.html";
 constexpr char kErrorName[] = "error.txt";
 
 std::string Trim(const std::string& s) {
@@ -115,6 +117,38 @@ absl::Status NameLocalFile(const absl::Status& status, const BatchCase& c,
   return status;
 }
 
+// The case's report page (client/html_report.h), titled by the case name.
+std::string CaseReportHtml(const v1::SmoothingReport& report, const BatchCase& c,
+                           const std::string& server) {
+  HtmlReportContext context;
+  context.title = c.name;
+  context.inputs = {{"geometry", c.geometry.string()}, {"mesh", c.mesh.string()}};
+  if (!server.empty()) context.inputs.emplace_back("server", server);
+  return SmoothingReportHtml(report, context);
+}
+
+// The summary page: the outcomes, each linking its report page when it has one.
+std::string BatchSummaryPage(const std::vector<BatchCaseOutcome>& outcomes,
+                             const BatchRunOptions& options) {
+  BatchSummary summary;
+  summary.title = absl::StrCat("shellsmooth batch: ", options.output_dir.string());
+  summary.target_metric = options.target_metric;
+  for (const BatchCaseOutcome& o : outcomes) {
+    BatchSummaryRow& row = summary.rows.emplace_back();
+    row.name = o.name;
+    row.status = std::string(BatchStatusName(o.status));
+    row.seconds = o.seconds;
+    row.failing_before = o.failing_before;
+    row.failing_after = o.failing_after;
+    row.message = o.message;
+    if (o.status != BatchCaseOutcome::Status::kFailed &&
+        fs::exists(options.output_dir / o.name / kReportHtmlName)) {
+      row.report_href = absl::StrCat(o.name, "/", kReportHtmlName);
+    }
+  }
+  return BatchSummaryHtml(summary);
+}
+
 }  // namespace
 
 absl::StatusOr<std::vector<BatchCase>> ReadCaseList(const fs::path& list_path) {
@@ -191,6 +225,7 @@ CaseSmoother InProcessSmoother(const SmoothOptions& options) {
     out.failing_after = FailingOf(result->after, options.local.target.metric);
     out.mesh = std::move(result->mesh);
     out.report_json = std::move(*json);
+    out.report_html = CaseReportHtml(report, c, "");
     return out;
   };
 }
@@ -214,6 +249,7 @@ CaseSmoother RemoteSmoother(const remote::RemoteOptions& remote, const SmoothOpt
     if (auto it = after.find(metric); it != after.end()) out.failing_after = it->second.failing();
     out.mesh_bytes = std::move(outcome->result);
     out.report_json = std::move(*json);
+    out.report_html = CaseReportHtml(outcome->report, c, remote.server);
     return out;
   };
 }
@@ -284,6 +320,9 @@ absl::StatusOr<std::vector<BatchCaseOutcome>> RunBatch(const std::vector<BatchCa
         status = smoothed->mesh_bytes.empty()
                      ? WriteMeshFile(smoothed->mesh, mesh_out)
                      : WriteFileAtomically(mesh_out, smoothed->mesh_bytes);
+        if (status.ok() && !smoothed->report_html.empty()) {
+          status = WriteFileAtomically(dir / kReportHtmlName, smoothed->report_html);
+        }
         if (status.ok()) status = WriteFileAtomically(report_out, smoothed->report_json);
         outcome.failing_before = smoothed->failing_before;
         outcome.failing_after = smoothed->failing_after;
@@ -340,6 +379,13 @@ absl::StatusOr<std::vector<BatchCaseOutcome>> RunBatch(const std::vector<BatchCa
       !s.ok()) {
     return s;
   }
+  fs::path html_name = options.summary_name;
+  html_name.replace_extension(".html");
+  if (absl::Status s = WriteFileAtomically(options.output_dir / html_name,
+                                           BatchSummaryPage(outcomes, options));
+      !s.ok()) {
+    return s;
+  }
   return outcomes;
 }
 
@@ -381,7 +427,8 @@ void AddBatchCommand(CLI::App& app, int* exit_code) {
   auto options = std::make_shared<BatchCommandOptions>();
   CLI::App* cmd = app.add_subcommand(
       "batch",
-      "Smooth every case of a list (resumable; one report per case, summary CSV + table).\n"
+      "Smooth every case of a list (resumable; one report per case as JSON and HTML, summary "
+      "CSV + HTML + table).\n"
       "Exit: 0 all ok, 2 usage, 3 bad list, 5 server unreachable, 10+F (F<=50) when F cases "
       "failed");
   cmd->add_option("--list", options->list_path,

@@ -5,11 +5,12 @@
 // name); blank lines and `#` comments are ignored; relative paths are relative to the list file's
 // folder. Names must be unique (they name the output folders).
 //
-// Outputs, per case: OUT/NAME/smoothed.msh and OUT/NAME/report.json (v1::SmoothingReport as
-// JSON), each written atomically (temporary file + rename; the report last, so a report implies a
-// finished mesh). A case whose two outputs exist is skipped ("done") — rerunning an interrupted
+// Outputs, per case: OUT/NAME/smoothed.msh, OUT/NAME/report.html (the report as a page, see
+// client/html_report.h) and OUT/NAME/report.json (v1::SmoothingReport as JSON), each written
+// atomically (temporary file + rename; the JSON report last, so a report implies a finished mesh). A case whose two outputs exist is skipped ("done") — rerunning an interrupted
 // batch resumes it. A failing case writes OUT/NAME/error.txt and does not stop the batch.
-// Summary: OUT/summary.csv (OUT/summary-shard-I-of-N.csv when sharded) and a readable table on
+// Summary: OUT/summary.csv (OUT/summary-shard-I-of-N.csv when sharded), the same as a page
+// OUT/summary.html (…-of-N.html; linking each case's report.html) and a readable table on
 // stdout: case, time, failures before/after (elements failing the local target metric, taper by
 // default), status (ok / done / failed). Progress for the whole batch on stderr.
 //
@@ -57,6 +58,7 @@ struct SmoothedCase {
   ShellMesh mesh;
   std::string mesh_bytes;
   std::string report_json;
+  std::string report_html;  // the report as an HTML page; empty = none written
   int failing_before = 0, failing_after = 0;
 };
 // Smooths one case (reads its files itself). Must be callable from several threads at once.
@@ -88,7 +90,8 @@ struct BatchRunOptions {
   std::string target_metric = "taper";  // metric whose failing counts a "done" report is read for
 };
 
-// Runs `cases` (skipping finished ones), writes outputs and the summary CSV, prints progress lines
+// Runs `cases` (skipping finished ones), writes outputs and the summary CSV and HTML (the CSV's
+// name with .html for .csv), prints progress lines
 // to `progress` (may be null). Returns one outcome per case, in list order. Errors only when the
 // output folder or summary cannot be written (case failures are outcomes).
 absl::StatusOr<std::vector<BatchCaseOutcome>> RunBatch(const std::vector<BatchCase>& cases,
