@@ -63,6 +63,7 @@ svg .bar-after { fill: var(--after); fill-opacity: 0.75; }
 svg .bar-before { fill: none; stroke: var(--before); stroke-width: 1.5; stroke-dasharray: 3 2; }
 svg .threshold { stroke: var(--fail); stroke-width: 1.5; stroke-dasharray: 5 3; }
 svg .threshold-label { fill: var(--fail); }
+svg .bar-label { fill: var(--after); font-size: 9px; }
 svg .band { fill: var(--band); } svg .band.odd { fill: #e8edf4; }
 svg .band-label { fill: var(--muted); font-size: 11px; }
 svg .series { fill: none; stroke: var(--after); stroke-width: 1.5; }
@@ -202,7 +203,7 @@ std::string MetricsTable(const v1::SmoothingReport& report,
 
 // One histogram's bars: `filled` bars for the after side, outlines for the before side.
 void AppendBars(const svg::PlotArea& area, const v1::Histogram& h, absl::string_view key_prefix,
-                absl::string_view side, absl::string_view css, std::string* s) {
+                absl::string_view side, absl::string_view css, bool label_small, std::string* s) {
   const int n = h.counts_size();
   if (n == 0) return;
   // Bin i spans lo + i·w .. lo + (i+1)·w; with lo == hi every value is in bin 0, drawn as a
@@ -228,6 +229,12 @@ void AppendBars(const svg::PlotArea& area, const v1::Histogram& h, absl::string_
                     Px(std::max(0.5, px1 - px0)), "\" height=\"", Px(area.bottom() - top),
                     "\"><title>", side, " ", Escape(range), ": ", c,
                     c == 1 ? " element" : " elements", "</title></rect>");
+    // Bars too short to judge (a failing tail beside a bin of thousands) say their count.
+    if (label_small && c > 0 && area.bottom() - top < 12.0) {
+      absl::StrAppend(s, "<text class=\"bar-label\" data-key=\"", Escape(key_prefix), i,
+                      "\" data-value=\"", c, "\" x=\"", Px((px0 + px1) / 2), "\" y=\"", Px(top - 3),
+                      "\" text-anchor=\"middle\">", c, "</text>");
+    }
   }
 }
 
@@ -271,7 +278,7 @@ std::string HistogramFigure(const v1::SmoothingReport& report, const MetricInfo&
     hi = std::max(hi, threshold);
   }
   constexpr double kWidth = 360, kHeight = 215;
-  const svg::PlotArea area(46, 10, kWidth - 46 - 12, kHeight - 10 - 45, lo, hi, 0, max_count);
+  const svg::PlotArea area(56, 16, kWidth - 56 - 12, kHeight - 16 - 45, lo, hi, 0, max_count);
   absl::StrAppend(&s, "<svg xmlns=\"http://www.w3.org/2000/svg\" viewBox=\"0 0 ", Px(kWidth), " ",
                   Px(kHeight), "\" role=\"img\" aria-label=\"histogram of ", Escape(m.name),
                   " before and after smoothing\">");
@@ -289,11 +296,11 @@ std::string HistogramFigure(const v1::SmoothingReport& report, const MetricInfo&
                                 svg::NiceTicks(0, max_count, 4, true), m.name, "elements"));
   if (a != nullptr) {
     AppendBars(area, a->histogram(), absl::StrCat("after.metrics.", m.name, ".histogram.counts."),
-               "after", "bar-after", &s);
+               "after", "bar-after", /*label_small=*/true, &s);
   }
   if (b != nullptr) {
     AppendBars(area, b->histogram(), absl::StrCat("before.metrics.", m.name, ".histogram.counts."),
-               "before", "bar-before", &s);
+               "before", "bar-before", /*label_small=*/false, &s);
   }
   if (std::isfinite(threshold) && !threshold_on_axis) {
     const bool right = threshold > hi;
@@ -379,14 +386,6 @@ std::string ConvergenceSection(const v1::SmoothingReport& report) {
     absl::StrAppend(&s, "<p class=\"muted\">The report has no iteration rows.</p></section>\n");
     return s;
   }
-  absl::StrAppend(
-      &s,
-      "<p class=\"muted\">One point per iteration row of the report. <b>failing</b>: elements "
-      "failing distortion in the global stage, the local target in the local stage. "
-      "<b>max_move_rel</b>: the iteration's largest node move relative to the local element "
-      "size",
-      report.options().convergence() > 0 ? " (dashed: the global convergence limit)" : "",
-      ".</p>\n");
   const std::vector<StageRun> runs = StageRuns(report);
   int max_failing = 1;
   double max_move = 0.0, min_move_pos = INFINITY;
@@ -405,6 +404,17 @@ std::string ConvergenceSection(const v1::SmoothingReport& report) {
   const double move_lo = log_move ? std::pow(10.0, std::floor(std::log10(min_move_pos))) : 0.0;
   const double move_hi =
       log_move ? std::pow(10.0, std::ceil(std::log10(max_move))) : std::max(max_move, 1e-12);
+  const bool zero_moves =
+      log_move && std::any_of(report.iterations().begin(), report.iterations().end(),
+                              [](const v1::Progress& p) { return !(p.max_move_rel() > 0.0); });
+  absl::StrAppend(
+      &s,
+      "<p class=\"muted\">One point per iteration row of the report. <b>failing</b>: elements "
+      "failing distortion in the global stage, the local target in the local stage. "
+      "<b>max_move_rel</b>: the iteration's largest node move relative to the local element "
+      "size",
+      report.options().convergence() > 0 ? " (dashed: the global convergence limit)" : "",
+      zero_moves ? "; hollow points are 0, below the log scale" : "", ".</p>\n");
 
   constexpr double kWidth = 780, kPanel = 150, kLeft = 60, kRight = 14, kTop = 22, kGap = 48;
   const double height = kTop + 2 * kPanel + kGap + 42;

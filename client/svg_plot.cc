@@ -83,6 +83,13 @@ std::vector<double> NiceTicks(double lo, double hi, int count, bool integer) {
   return ticks;
 }
 
+std::string TickText(double v) {
+  if (std::isfinite(v) && std::abs(v) < 1e9 && v == std::round(v)) {
+    return absl::StrFormat("%.0f", v == 0.0 ? 0.0 : v);
+  }
+  return ShortNumber(v, 3);
+}
+
 std::string Px(double v) {
   if (!std::isfinite(v)) v = 0.0;
   std::string s = absl::StrFormat("%.2f", v);
@@ -149,12 +156,12 @@ std::string PlotArea::Axes(const std::vector<double>& x_ticks, const std::vector
     absl::StrAppend(&s, "<line class=\"grid\" x1=\"", Px(left_), "\" x2=\"", Px(right()),
                     "\" y1=\"", Px(y), "\" y2=\"", Px(y), "\"/>", "<text class=\"tick\" x=\"",
                     Px(left_ - 4), "\" y=\"", Px(y + 3.5), "\" text-anchor=\"end\">",
-                    Escape(ShortNumber(y_ticks[i], 3)), "</text>");
+                    Escape(TickText(y_ticks[i])), "</text>");
   }
   for (size_t i = 0; i < x_ticks.size(); ++i) {
     const double x = X(x_ticks[i]);
     if (x < left_ - 0.5 || x > right() + 0.5) continue;
-    const std::string label = i < x_labels.size() ? x_labels[i] : ShortNumber(x_ticks[i], 3);
+    const std::string label = i < x_labels.size() ? x_labels[i] : TickText(x_ticks[i]);
     absl::StrAppend(&s, "<line class=\"tickmark\" x1=\"", Px(x), "\" x2=\"", Px(x), "\" y1=\"",
                     Px(bottom()), "\" y2=\"", Px(bottom() + 4), "\"/>", "<text class=\"tick\" x=\"",
                     Px(x), "\" y=\"", Px(bottom() + 15), "\" text-anchor=\"middle\">",

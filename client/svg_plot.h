@@ -25,6 +25,9 @@ std::string ExactNumber(double v);
 // `v` for display with at most `digits` significant digits (printf %g style, no trailing zeros).
 std::string ShortNumber(double v, int digits = 4);
 
+// A tick label: whole numbers in full ("15000", not "1.5e+04"), others as ShortNumber(v, 3).
+std::string TickText(double v);
+
 // Round tick positions (steps of 1, 2 or 5 × 10^k) inside [lo, hi], about `count` of them;
 // {lo} when lo == hi or either is not finite. `integer`: steps of at least 1 (for counts).
 std::vector<double> NiceTicks(double lo, double hi, int count, bool integer = false);

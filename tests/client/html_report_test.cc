@@ -133,10 +133,12 @@ TEST(HtmlReportTest, HistogramPerMetricWithThresholdAndAllBins) {
                     std::string::npos)
         << name;
     const v1::MetricSummary& before = r.before().metrics().at(name);
-    EXPECT_EQ(Count(figure, "data-key=\"after.metrics." + name + ".histogram.counts."),
+    EXPECT_EQ(Count(figure,
+                    "class=\"bar-after\" data-key=\"after.metrics." + name + ".histogram.counts."),
               static_cast<size_t>(after.histogram().counts_size()))
         << name;
-    EXPECT_EQ(Count(figure, "data-key=\"before.metrics." + name + ".histogram.counts."),
+    EXPECT_EQ(Count(figure, "class=\"bar-before\" data-key=\"before.metrics." + name +
+                                ".histogram.counts."),
               static_cast<size_t>(before.histogram().counts_size()))
         << name;
   }
@@ -293,8 +295,17 @@ TEST(HtmlReportTest, OddReportsStillRender) {
   r.mutable_before()->clear_inverted();
   r.mutable_after()->clear_inverted();
   r.mutable_iterations(0)->set_max_move_rel(0.0);
+  // A tail of 3 beside a bin of 10000: its bar is too short to see, so it is labelled.
+  v1::Histogram* tail = after["min_angle"].mutable_histogram();
+  tail->clear_counts();
+  for (int c : {10000, 3, 0, 0}) tail->add_counts(c);
   const std::string html = SmoothingReportHtml(r);
   EXPECT_EQ(CheckMarkup(html), "");
+  const std::string min_angle = Section(html, "hist-min_angle", "</figure>");
+  EXPECT_EQ(Count(min_angle, "class=\"bar-label\""), 1u);
+  EXPECT_NE(min_angle.find("class=\"bar-label\" data-key=\"after.metrics.min_angle.histogram."
+                           "counts.1\" data-value=\"3\""),
+            std::string::npos);
   EXPECT_NE(Section(html, "hist-skew", "</figure>").find("<svg"), std::string::npos);
   const std::string warp = Section(html, "hist-warp", "</figure>");
   EXPECT_EQ(warp.find("class=\"threshold\""), std::string::npos);
