@@ -18,3 +18,34 @@ if(TARGET shellsmooth-server)
     LIBS shellsmooth_html_report shellsmooth_proto_convert)
   add_dependencies(cli_html_report_test shellsmooth shellsmooth-server)
 endif()
+
+# The pages in headless Chromium (tests/client/browser/html_report_browser.mjs): laid out,
+# painted, nothing fetched, the numbers of report.json, the batch summary's links. Drives the
+# system `chromium` (Debian package) with npm's playwright-core, installed into the build tree;
+# when that install fails the script checks through `chromium --dump-dom` / `--screenshot`.
+# Skipped (exit 77) when no Chromium starts.
+find_program(SHELLSMOOTH_NODE_FOR_BROWSER node)
+find_program(SHELLSMOOTH_NPM_FOR_BROWSER npm)
+find_program(SHELLSMOOTH_CHROMIUM NAMES chromium chromium-browser)
+if(NOT SHELLSMOOTH_NODE_FOR_BROWSER)
+  message(STATUS "tests/client: html_report_browser skipped (needs node on PATH)")
+else()
+  set(browser_npm_dir ${CMAKE_CURRENT_BINARY_DIR}/browser-npm)
+  configure_file(${CMAKE_CURRENT_SOURCE_DIR}/browser/package.json ${browser_npm_dir}/package.json
+                 COPYONLY)
+  if(SHELLSMOOTH_NPM_FOR_BROWSER)
+    # Never fails: without the package the browser test falls back to --dump-dom.
+    add_test(NAME html_report_browser_npm_install
+      COMMAND sh -c "'${SHELLSMOOTH_NPM_FOR_BROWSER}' install --no-audit --no-fund --loglevel=error || echo 'npm install of playwright-core failed: html_report_browser checks with chromium --dump-dom only'"
+      WORKING_DIRECTORY ${browser_npm_dir})
+    set_tests_properties(html_report_browser_npm_install PROPERTIES
+      FIXTURES_SETUP html_browser_npm LABELS browser TIMEOUT 600)
+  endif()
+  add_test(NAME html_report_browser
+    COMMAND ${SHELLSMOOTH_NODE_FOR_BROWSER} ${CMAKE_CURRENT_SOURCE_DIR}/browser/html_report_browser.mjs
+      --cli $<TARGET_FILE:shellsmooth> --data ${PROJECT_SOURCE_DIR}/tests/data/smoke_bent_strip
+      --work ${CMAKE_CURRENT_BINARY_DIR}/browser-work --modules ${browser_npm_dir}/node_modules
+      --chromium "${SHELLSMOOTH_CHROMIUM}")
+  set_tests_properties(html_report_browser PROPERTIES
+    FIXTURES_REQUIRED html_browser_npm LABELS browser SKIP_RETURN_CODE 77 TIMEOUT 120)
+endif()
