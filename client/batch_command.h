@@ -7,7 +7,8 @@
 //
 // Outputs, per case: OUT/NAME/smoothed.msh, OUT/NAME/report.html (the report as a page, see
 // client/html_report.h) and OUT/NAME/report.json (v1::SmoothingReport as JSON), each written
-// atomically (temporary file + rename; the JSON report last, so a report implies a finished mesh). A case whose two outputs exist is skipped ("done") — rerunning an interrupted
+// atomically (temporary file + rename; the JSON report last, so a JSON report implies the other
+// two). A case whose mesh and JSON report exist is skipped ("done") — rerunning an interrupted
 // batch resumes it. A failing case writes OUT/NAME/error.txt and does not stop the batch.
 // Summary: OUT/summary.csv (OUT/summary-shard-I-of-N.csv when sharded), the same as a page
 // OUT/summary.html (…-of-N.html; linking each case's report.html) and a readable table on
@@ -91,9 +92,9 @@ struct BatchRunOptions {
 };
 
 // Runs `cases` (skipping finished ones), writes outputs and the summary CSV and HTML (the CSV's
-// name with .html for .csv), prints progress lines
-// to `progress` (may be null). Returns one outcome per case, in list order. Errors only when the
-// output folder or summary cannot be written (case failures are outcomes).
+// name with .html for .csv), prints progress lines to `progress` (may be null). Returns one
+// outcome per case, in list order. Errors only when the output folder or summary cannot be
+// written (case failures are outcomes).
 absl::StatusOr<std::vector<BatchCaseOutcome>> RunBatch(const std::vector<BatchCase>& cases,
                                                        const CaseSmoother& smoother,
                                                        const BatchRunOptions& options,

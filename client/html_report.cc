@@ -32,7 +32,8 @@ constexpr absl::string_view kStyle = R"css(
 body { font: 14px/1.45 system-ui, -apple-system, "Segoe UI", Roboto, "DejaVu Sans", sans-serif;
        color: var(--ink); margin: 0 auto; padding: 16px 24px 40px; max-width: 1200px; }
 h1 { font-size: 22px; margin: 8px 0 4px; word-break: break-all; }
-h2 { font-size: 17px; margin: 28px 0 8px; border-bottom: 1px solid var(--line); padding-bottom: 4px; }
+h2 { font-size: 17px; margin: 28px 0 8px; border-bottom: 1px solid var(--line);
+     padding-bottom: 4px; }
 h3 { font-size: 15px; margin: 16px 0 6px; }
 dl.inputs { display: grid; grid-template-columns: max-content 1fr; gap: 2px 12px; margin: 6px 0;
             color: var(--muted); }
@@ -68,10 +69,12 @@ svg .band { fill: var(--band); } svg .band.odd { fill: #e8edf4; }
 svg .band-label { fill: var(--muted); font-size: 11px; }
 svg .series { fill: none; stroke: var(--after); stroke-width: 1.5; }
 svg .series.move { stroke: #b45309; }
-svg .pt { fill: var(--after); } svg .pt.move { fill: #b45309; } svg .pt.zero { fill: #fff; stroke: #b45309; }
+svg .pt { fill: var(--after); } svg .pt.move { fill: #b45309; }
+svg .pt.zero { fill: #fff; stroke: #b45309; }
 svg .limit { stroke: #b45309; stroke-dasharray: 4 3; }
 .legend { display: flex; gap: 16px; font-size: 13px; margin: 4px 0 8px; color: var(--muted); }
-.legend i { display: inline-block; width: 16px; height: 10px; margin-right: 5px; vertical-align: -1px; }
+.legend i { display: inline-block; width: 16px; height: 10px; margin-right: 5px;
+            vertical-align: -1px; }
 .legend .before { border: 1.5px dashed var(--before); }
 .legend .after { background: var(--after); opacity: 0.75; }
 .legend .thr { border-top: 2px dashed var(--fail); height: 0; vertical-align: 3px; }

@@ -35,8 +35,11 @@ else()
                  COPYONLY)
   if(SHELLSMOOTH_NPM_FOR_BROWSER)
     # Never fails: without the package the browser test falls back to --dump-dom.
+    set(npm_install "'${SHELLSMOOTH_NPM_FOR_BROWSER}' install --no-audit --no-fund --loglevel=error")
+    set(npm_failed "echo 'npm install of playwright-core failed: html_report_browser checks \
+with chromium --dump-dom only'")
     add_test(NAME html_report_browser_npm_install
-      COMMAND sh -c "'${SHELLSMOOTH_NPM_FOR_BROWSER}' install --no-audit --no-fund --loglevel=error || echo 'npm install of playwright-core failed: html_report_browser checks with chromium --dump-dom only'"
+      COMMAND sh -c "${npm_install} || ${npm_failed}"
       WORKING_DIRECTORY ${browser_npm_dir})
     set_tests_properties(html_report_browser_npm_install PROPERTIES
       FIXTURES_SETUP html_browser_npm LABELS browser TIMEOUT 600)
