@@ -204,7 +204,8 @@ std::string MetricsTable(const v1::SmoothingReport& report,
   return s;
 }
 
-// One histogram's bars: `filled` bars for the after side, outlines for the before side.
+// One histogram's bars, of CSS class `css` (after: filled, before: outlined), each keyed by its
+// bin; with `label_small`, bars too short to judge also print their count.
 void AppendBars(const svg::PlotArea& area, const v1::Histogram& h, absl::string_view key_prefix,
                 absl::string_view side, absl::string_view css, bool label_small, std::string* s) {
   const int n = h.counts_size();
