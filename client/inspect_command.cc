@@ -122,7 +122,7 @@ void AddInspectCommand(CLI::App& app, int* exit_code) {
       "inspect", "Initialise a geometry (parametrisation, indexes) and locate a mesh on it");
   cmd->add_option("--geometry", options->geometry, "Faceted B-rep (.msh)")->required();
   cmd->add_option("--mesh", options->mesh, "Shell mesh (.msh or Nastran)")->required();
-  cmd->add_flag("--json", options->json, "Print one JSON object (DESIGN §12 schema)");
+  cmd->add_flag("--json", options->json, "Print one JSON object (schema: docs/report.md)");
   cmd->callback([options, exit_code] { *exit_code = RunInspect(*options); });
 }
 

@@ -23,7 +23,7 @@ void AddQualityCommand(CLI::App& app, int* exit_code) {
                   "Faceted B-rep (.msh): reference normals from its facets, count inverted "
                   "elements");
   cmd->add_flag("--json", options->json,
-                "Print the report as one JSON object (DESIGN §12 schema) on stdout");
+                "Print the report as one JSON object (schema: docs/report.md) on stdout");
   cmd->add_option("--threshold", options->thresholds,
                   "Override a threshold, NAME=VALUE (e.g. taper=0.4); repeatable");
   cmd->add_option("--bins", options->bins, "Histogram bins")

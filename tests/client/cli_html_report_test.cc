@@ -33,8 +33,8 @@ class CliHtmlReport : public ::testing::Test {
   void TearDown() override { fs::remove_all(scratch_); }
 
   std::string Path(const std::string& file) const { return (scratch_ / file).string(); }
-  std::string Geometry() const { return (BundledSampleDir() / "geometry.msh").string(); }
-  std::string Mesh() const { return (BundledSampleDir() / "mesh.msh").string(); }
+  std::string Geometry() const { return CaseGeometry(BundledSampleDir()).string(); }
+  std::string Mesh() const { return CaseMesh(BundledSampleDir()).string(); }
 
   // `smooth --stage both` with --report NAME.json --report-html NAME.html and `extra` flags.
   CliResult Smooth(const std::string& name, const std::string& extra) {
@@ -48,7 +48,7 @@ class CliHtmlReport : public ::testing::Test {
   // report), pass the markup checks and agree with the JSON number by number.
   void ExpectPageOfJson(const fs::path& html_path, const fs::path& json_path,
                         const cli::HtmlReportContext& context) {
-    const std::string html = ReadAll(html_path), json = ReadAll(json_path);
+    const std::string html = ReadFileContent(html_path), json = ReadFileContent(json_path);
     ASSERT_FALSE(html.empty()) << html_path;
     v1::SmoothingReport report;
     ASSERT_TRUE(FromJson(json, &report).ok()) << json_path;
@@ -133,7 +133,7 @@ TEST_F(CliHtmlReport, BatchWritesCasePagesAndASummaryPage) {
   }
   EXPECT_FALSE(fs::exists(out / "broken" / "report.html"));
 
-  const std::string html = ReadAll(out / "summary.html");
+  const std::string html = ReadFileContent(out / "summary.html");
   EXPECT_EQ(CheckMarkup(html), "");
   EXPECT_EQ(html.find("<b>"), std::string::npos);
   const std::string python = PythonHtmlCheck(out / "summary.html");
@@ -186,7 +186,7 @@ TEST_F(CliHtmlReport, BatchWritesCasePagesAndASummaryPage) {
   const CliResult again = RunCli(
       "batch --list '" + Path("cases.txt") + "' --output-dir '" + Path("out") + "'", scratch_);
   ASSERT_EQ(again.exit_code, 11) << again.err;
-  const std::string html2 = ReadAll(out / "summary.html");
+  const std::string html2 = ReadFileContent(out / "summary.html");
   EXPECT_EQ(CheckMarkup(html2), "");
   EXPECT_NE(html2.find("2 done"), std::string::npos);
   size_t links = 0;

@@ -35,8 +35,8 @@ using ::shellsmooth::testing::KeyedElements;
 const v1::SmoothingReport& SampleReport() {
   static const v1::SmoothingReport* report = [] {
     const auto dir = ::shellsmooth::testing::BundledSampleDir();
-    auto mesh = ReadMeshFile(dir / "mesh.msh");
-    auto brep = ReadGeometryFile(dir / "geometry.msh");
+    auto mesh = ReadMeshFile(testing::CaseMesh(dir));
+    auto brep = ReadGeometryFile(testing::CaseGeometry(dir));
     EXPECT_TRUE(mesh.ok() && brep.ok());
     auto geometry = PrepareGeometry(std::move(*brep));
     EXPECT_TRUE(geometry.ok()) << geometry.status();

@@ -73,8 +73,8 @@ console.log(`browser: ${chromium.path} (${chromium.version})`);
 // --- the pages, written by the real CLI ---------------------------------------------------
 fs.rmSync(work, { recursive: true, force: true });
 fs.mkdirSync(work, { recursive: true });
-const geometry = path.join(data, "geometry.msh"),
-  mesh = path.join(data, "mesh.msh");
+const geometry = path.join(data, "geometry.msh.gz"),
+  mesh = path.join(data, "mesh.msh.gz");
 execFileSync(
   cli,
   [
