@@ -12,6 +12,10 @@ if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
   set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
 endif()
 
+include(GNUInstallDirs)
+# Installed headers keep their source-tree paths below this ("core/io/mesh_files.h").
+set(SHELLSMOOTH_INSTALL_INCLUDEDIR ${CMAKE_INSTALL_INCLUDEDIR}/shellsmooth)
+
 set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
 set(CMAKE_LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/lib)
 set(CMAKE_ARCHIVE_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/lib)
@@ -49,3 +53,6 @@ add_subdirectory(core)
 add_subdirectory(client)
 add_subdirectory(server)
 add_subdirectory(tests)
+
+# `cmake --install` (programs, headers, static libraries, CMake package).
+include(cmake/install.cmake)

@@ -8,15 +8,18 @@
 function(shellsmooth_core_module name)
   cmake_parse_arguments(ARG "" "" "SOURCES;DEPS" ${ARGN})
   add_library(${name} STATIC ${ARG_SOURCES})
-  target_include_directories(${name} PUBLIC ${PROJECT_SOURCE_DIR})
+  target_include_directories(${name} PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}>)
   target_link_libraries(${name}
     PUBLIC shellsmooth_common ${ARG_DEPS}
     PRIVATE shellsmooth_warnings)
   set_property(GLOBAL APPEND PROPERTY SHELLSMOOTH_CORE_MODULES ${name})
 endfunction()
 
+# Source-tree include paths hold for the build only; installed targets get
+# <prefix>/include/shellsmooth instead (cmake/install.cmake).
 add_library(shellsmooth_common INTERFACE)
-target_include_directories(shellsmooth_common INTERFACE ${PROJECT_SOURCE_DIR})
+target_include_directories(shellsmooth_common INTERFACE $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}>)
+target_compile_features(shellsmooth_common INTERFACE cxx_std_20)
 target_link_libraries(shellsmooth_common INTERFACE
   Eigen3::Eigen absl::status absl::statusor absl::strings absl::str_format
   absl::flat_hash_map absl::span Threads::Threads)

@@ -32,14 +32,22 @@ foreach(proto ${proto_files} ${health_proto})
 endforeach()
 
 add_library(shellsmooth_proto STATIC ${generated_sources})
-target_include_directories(shellsmooth_proto PUBLIC ${proto_gen_dir})
+target_include_directories(shellsmooth_proto PUBLIC $<BUILD_INTERFACE:${proto_gen_dir}>)
 target_link_libraries(shellsmooth_proto PUBLIC protobuf::libprotobuf gRPC::grpc++)
 
 # Core <-> proto conversion and JSON printing (docs/report.md, "Printing conventions").
 add_library(shellsmooth_proto_convert STATIC
   convert/quality_convert.cc convert/json.cc convert/smoothing_convert.cc)
-target_include_directories(shellsmooth_proto_convert PUBLIC ${PROJECT_SOURCE_DIR})
+target_include_directories(shellsmooth_proto_convert PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}>)
 target_link_libraries(shellsmooth_proto_convert
   PUBLIC shellsmooth_proto shellsmooth_common shellsmooth_quality shellsmooth_msh
          shellsmooth_geometry shellsmooth_face_smoother shellsmooth_edge_smoother
   PRIVATE shellsmooth_warnings)
+
+# Installed headers (the libraries and their CMake export: cmake/install.cmake):
+# <include>/shellsmooth/shellsmooth/v1/*.pb.h and <include>/shellsmooth/proto/convert/*.h.
+install(DIRECTORY ${proto_gen_dir}/ DESTINATION ${SHELLSMOOTH_INSTALL_INCLUDEDIR}
+        COMPONENT development FILES_MATCHING PATTERN "*.pb.h")
+install(DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/convert/
+        DESTINATION ${SHELLSMOOTH_INSTALL_INCLUDEDIR}/proto/convert
+        COMPONENT development FILES_MATCHING PATTERN "*.h")
