@@ -54,5 +54,6 @@ add_subdirectory(client)
 add_subdirectory(server)
 add_subdirectory(tests)
 
-# `cmake --install` (programs, headers, static libraries, CMake package).
+# `cmake --install` (programs, headers, static libraries, CMake package) and `cpack -G DEB`.
 include(cmake/install.cmake)
+include(cmake/packaging.cmake)
