@@ -2,7 +2,7 @@
 #   cmake -S examples/cpp -B build-example -DCMAKE_PREFIX_PATH=P
 #   cmake --build build-example
 #   build-example/smooth_example tests/data/smoke_bent_strip/geometry.msh.gz \
-#       tests/data/smoke_bent_strip/mesh.msh smoothed.msh
+#       tests/data/smoke_bent_strip/mesh.msh.gz smoothed.msh
 cmake_minimum_required(VERSION 3.25)
 project(shellsmooth_example LANGUAGES CXX)
 
