@@ -18,7 +18,7 @@ add_library(shellsmooth_html_report STATIC html_report.cc svg_plot.cc)
 target_include_directories(shellsmooth_html_report PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(shellsmooth_html_report
   PUBLIC shellsmooth_proto
-  PRIVATE shellsmooth_quality absl::strings absl::str_format shellsmooth_warnings)
+  PRIVATE shellsmooth_quality shellsmooth_base absl::strings absl::str_format shellsmooth_warnings)
 
 # Commands that run locally or remotely: smooth and batch.
 add_library(shellsmooth_cli_smoothing STATIC smooth_command.cc batch_command.cc)

@@ -1,4 +1,3 @@
-#include "core/common/atomic_file.h"
 #include "core/io/vtu_writer.h"
 
 #include <bit>
@@ -14,7 +13,9 @@
 #include "absl/strings/escaping.h"
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
+#include "core/common/atomic_file.h"
 #include "core/common/status_macros.h"
+#include "core/common/xml_escape.h"
 
 namespace shellsmooth {
 namespace {
@@ -71,29 +72,6 @@ EncodedArray Encode(std::string type, std::string name, int components,
     for (const T& v : values) AppendLittleEndian(array.payload, v);
   }
   return array;
-}
-
-std::string XmlEscape(std::string_view text) {
-  std::string out;
-  for (char c : text) {
-    switch (c) {
-      case '&':
-        out += "&amp;";
-        break;
-      case '<':
-        out += "&lt;";
-        break;
-      case '>':
-        out += "&gt;";
-        break;
-      case '"':
-        out += "&quot;";
-        break;
-      default:
-        out.push_back(c);
-    }
-  }
-  return out;
 }
 
 absl::Status CheckInput(const ShellMesh& mesh, std::span<const VtuCellArray> cell_data,
