@@ -2,7 +2,6 @@
 #include <gtest/gtest.h>
 #include <sys/resource.h>
 
-#include <chrono>
 #include <filesystem>
 #include <fstream>
 #include <string>
@@ -150,20 +149,19 @@ TEST_F(CliQuality, GzipInputGivesTheSameReport) {
 }
 
 // A gzip bomb (10 MiB that claim 10 GiB) is refused as bad input, naming the file, quickly and
-// without the memory the claim would need.
+// without the memory the claim would need. Time is the CLI's CPU time (user + system), which a
+// loaded machine does not inflate.
 TEST_F(CliQuality, GzipBombIsRefusedQuicklyInLittleMemory) {
   const auto bomb = dir_ / "bomb.msh.gz";
   std::ofstream(bomb, std::ios::binary) << GzipZeroBomb(10 * 1024);
-  const auto start = std::chrono::steady_clock::now();
   const CliResult r = RunCli("quality '" + bomb.string() + "'", dir_);
-  const double seconds =
-      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   rusage children{};
   getrusage(RUSAGE_CHILDREN, &children);
+  const auto seconds = [](const timeval& t) { return t.tv_sec + 1e-6 * t.tv_usec; };
   EXPECT_EQ(r.exit_code, 3) << r.err;
   EXPECT_NE(r.err.find(bomb.string()), std::string::npos) << r.err;
   EXPECT_NE(r.err.find("gzip bomb"), std::string::npos) << r.err;
-  EXPECT_LT(seconds, 1.0);
+  EXPECT_LT(seconds(children.ru_utime) + seconds(children.ru_stime), 0.5);
   EXPECT_LT(children.ru_maxrss, 100 * 1024) << "peak RSS KiB of the CLI";
 }
 

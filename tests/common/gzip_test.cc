@@ -6,7 +6,7 @@
 #include <sys/resource.h>
 #include <zlib.h>
 
-#include <chrono>
+#include <ctime>
 #include <filesystem>
 #include <fstream>
 #include <random>
@@ -101,10 +101,9 @@ TEST(Gzip, BombIsRefusedEarlyWithoutAnyLimit) {
   const std::string bomb = testing::GzipZeroBomb(10 * 1024);  // claims 10 GiB of zeros
   ASSERT_LT(bomb.size(), size_t{12} << 20);
   const double rss_before = PeakRssMiB();
-  const auto start = std::chrono::steady_clock::now();
+  const std::clock_t start = std::clock();  // CPU time: not inflated by a loaded machine
   absl::StatusOr<std::string> out = InflateGzip(bomb, /*max_output_bytes=*/-1, "bomb.msh.gz");
-  const double seconds =
-      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  const double seconds = static_cast<double>(std::clock() - start) / CLOCKS_PER_SEC;
   EXPECT_TRUE(absl::IsResourceExhausted(out.status())) << out.status();
   EXPECT_NE(out.status().message().find("bomb.msh.gz"), std::string::npos);
   EXPECT_NE(out.status().message().find("gzip bomb"), std::string::npos);
