@@ -46,7 +46,11 @@ absl::StatusOr<std::string> InflateGzip(std::string_view compressed, int64_t max
   std::string out;
   const size_t limit = max_output_bytes < 0 ? std::numeric_limits<size_t>::max()
                                             : static_cast<size_t>(max_output_bytes);
-  out.reserve(std::min(limit, std::max(TrailerSizeHint(compressed), compressed.size())));
+  // The trailer's size is what the input claims: reserve no more than the ratio bound allows.
+  const size_t ratio_bound = std::max(static_cast<size_t>(kGzipMinAllowance),
+                                      compressed.size() * static_cast<size_t>(kGzipMaxRatio));
+  out.reserve(std::min({limit, ratio_bound,
+                        std::max(TrailerSizeHint(compressed), compressed.size())}));
   std::array<char, 1 << 18> buffer;
   stream.next_in = reinterpret_cast<Bytef*>(const_cast<char*>(compressed.data()));
   stream.avail_in = static_cast<uInt>(compressed.size());

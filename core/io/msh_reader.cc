@@ -221,9 +221,20 @@ class Parser {
     uint64_t n = 0;
     RETURN_IF_ERROR(Count(count_what, &n));
     RETURN_IF_ERROR(CheckCount(n, 1, 4, what));
-    out->resize(n);
-    for (uint64_t i = 0; i < n; ++i) RETURN_IF_ERROR(NonZeroInt(what, &(*out)[i]));
+    Reserve(out, n);
+    for (uint64_t i = 0; i < n; ++i) RETURN_IF_ERROR(NonZeroInt(what, &out->emplace_back()));
     return absl::OkStatus();
+  }
+
+  // Arrays grow with what was parsed, never with what a count declares: a count is only
+  // checked against the bytes left (CheckCount), which in ASCII allows 2 bytes per number, so
+  // sizing an array from it would cost up to 4 times the input before a value is read. The
+  // first kReserveItems items are reserved at once (one allocation for ordinary blocks);
+  // beyond, the vector doubles as values arrive.
+  static constexpr uint64_t kReserveItems = uint64_t{1} << 12;
+  template <typename T>
+  static void Reserve(std::vector<T>* v, uint64_t declared) {
+    v->reserve(v->size() + static_cast<size_t>(std::min(declared, kReserveItems)));
   }
 
   // Expects the `$End<name>` line closing a section.
@@ -489,17 +500,20 @@ absl::Status Parser::ParseNodes() {
     }
     RETURN_IF_ERROR(CheckCount(n, 4 + num_param, 8 * (4 + num_param), "nodes in block"));
     total += n;
-    block.tags.resize(n);
-    block.xyz.resize(n);
-    for (uint64_t i = 0; i < n; ++i) RETURN_IF_ERROR(Tag("node tag", &block.tags[i]));
-    if (block.parametric) block.uv.assign(n, Vec2::Zero());
+    Reserve(&block.tags, n);
+    for (uint64_t i = 0; i < n; ++i) RETURN_IF_ERROR(Tag("node tag", &block.tags.emplace_back()));
+    Reserve(&block.xyz, n);
+    if (block.parametric) Reserve(&block.uv, n);
     for (uint64_t i = 0; i < n; ++i) {
-      RETURN_IF_ERROR(Vec3At("node coordinate", &block.xyz[i]));
+      RETURN_IF_ERROR(Vec3At("node coordinate", &block.xyz.emplace_back()));
+      if (!block.parametric) continue;
+      Vec2& uv = block.uv.emplace_back(Vec2::Zero());
       for (int k = 0; k < num_param; ++k) {
-        RETURN_IF_ERROR(Double("node parametric coordinate", &block.uv[i][k]));
+        RETURN_IF_ERROR(Double("node parametric coordinate", &uv[k]));
       }
     }
-    doc_.node_blocks.push_back(std::move(block));
+    // An empty block declares nothing (and would cost a block per 8 bytes of input).
+    if (n > 0) doc_.node_blocks.push_back(std::move(block));
   }
   if (total != num_nodes) {
     return Error(absl::StrCat("$Nodes declares ", num_nodes, " nodes but its blocks hold ",
@@ -541,14 +555,15 @@ absl::Status Parser::ParseElements() {
     const uint64_t npe = static_cast<uint64_t>(block.nodes_per_element);
     RETURN_IF_ERROR(CheckCount(n, 1 + npe, 8 * (1 + npe), "elements in block"));
     total += n;
-    block.tags.resize(n);
-    block.node_tags.resize(n * npe);
-    int64_t* node_tag = block.node_tags.data();
+    Reserve(&block.tags, n);
+    Reserve(&block.node_tags, n * npe);
     for (uint64_t i = 0; i < n; ++i) {
-      RETURN_IF_ERROR(Tag("element tag", &block.tags[i]));
-      for (uint64_t k = 0; k < npe; ++k) RETURN_IF_ERROR(Tag("element node tag", node_tag++));
+      RETURN_IF_ERROR(Tag("element tag", &block.tags.emplace_back()));
+      for (uint64_t k = 0; k < npe; ++k) {
+        RETURN_IF_ERROR(Tag("element node tag", &block.node_tags.emplace_back()));
+      }
     }
-    doc_.element_blocks.push_back(std::move(block));
+    if (n > 0) doc_.element_blocks.push_back(std::move(block));
   }
   if (total != num_elements) {
     return Error(absl::StrCat("$Elements declares ", num_elements,
@@ -582,20 +597,24 @@ absl::Status Parser::ParseParametrizations() {
     RETURN_IF_ERROR(Count("number of surface parametrization nodes", &n));
     RETURN_IF_ERROR(Count("number of surface parametrization triangles", &num_triangles));
     RETURN_IF_ERROR(CheckCount(n, 11, 88, "surface parametrization nodes"));
-    param.xyz.resize(n);
-    param.uv.resize(n);
-    param.curvature_max.resize(n);
-    param.curvature_min.resize(n);
+    Reserve(&param.xyz, n);
+    Reserve(&param.uv, n);
+    Reserve(&param.curvature_max, n);
+    Reserve(&param.curvature_min, n);
     for (uint64_t i = 0; i < n; ++i) {
-      RETURN_IF_ERROR(Vec3At("surface parametrization coordinate", &param.xyz[i]));
-      RETURN_IF_ERROR(Double("surface parametrization u", &param.uv[i].x()));
-      RETURN_IF_ERROR(Double("surface parametrization v", &param.uv[i].y()));
-      RETURN_IF_ERROR(Vec3At("surface parametrization curvature", &param.curvature_max[i]));
-      RETURN_IF_ERROR(Vec3At("surface parametrization curvature", &param.curvature_min[i]));
+      RETURN_IF_ERROR(Vec3At("surface parametrization coordinate", &param.xyz.emplace_back()));
+      Vec2& uv = param.uv.emplace_back();
+      RETURN_IF_ERROR(Double("surface parametrization u", &uv.x()));
+      RETURN_IF_ERROR(Double("surface parametrization v", &uv.y()));
+      RETURN_IF_ERROR(
+          Vec3At("surface parametrization curvature", &param.curvature_max.emplace_back()));
+      RETURN_IF_ERROR(
+          Vec3At("surface parametrization curvature", &param.curvature_min.emplace_back()));
     }
     RETURN_IF_ERROR(CheckCount(num_triangles, 3, 12, "surface parametrization triangles"));
-    param.triangles.resize(num_triangles);
-    for (auto& tri : param.triangles) {
+    Reserve(&param.triangles, num_triangles);
+    for (uint64_t t = 0; t < num_triangles; ++t) {
+      auto& tri = param.triangles.emplace_back();
       for (int k = 0; k < 3; ++k) {
         int index = 0;
         RETURN_IF_ERROR(Int("surface parametrization triangle node index", &index));
@@ -620,7 +639,13 @@ absl::Status Parser::SkipSection(absl::string_view name) {
   while (at != std::string_view::npos) {
     const size_t after = at + end_marker.size();
     if (after >= data_.size() || IsSpace(data_[after])) {
-      doc_.skipped_sections.emplace_back(name.data(), name.size());
+      // Each distinct name once (a flood of small sections costs nothing), at most 64 names.
+      if (doc_.skipped_sections.size() < 64 &&
+          std::find(doc_.skipped_sections.begin(), doc_.skipped_sections.end(),
+                    std::string_view(name.data(), name.size())) ==
+              doc_.skipped_sections.end()) {
+        doc_.skipped_sections.emplace_back(name.data(), name.size());
+      }
       pos_ = after;
       return absl::OkStatus();
     }

@@ -8,7 +8,7 @@
 // parsed, validated and dropped). Any other section ($PartitionedEntities, $Periodic,
 // $GhostElements, $NodeData, $ElementData, $ElementNodeData, $InterpolationScheme, comments,
 // ...) is skipped up to its `$End<name>` line and its name appended to
-// MshDocument::skipped_sections. $Nodes and $Elements may be repeated (blocks are appended);
+// MshDocument::skipped_sections (each distinct name once, at most 64 names). $Nodes and $Elements may be repeated (blocks are appended);
 // $MeshFormat, $Entities and $Parametrizations may appear once.
 //
 // The reader only parses: it does not check that element node tags exist, that entities used
@@ -19,8 +19,12 @@
 // finite, tags positive (node, element, entity tags >= 1; physical and bounding tags != 0),
 // entity dimensions 0..3, element types with a known node count, declared counts consistent
 // with the section totals and with the bytes left in the input (checked before any
-// allocation, so memory stays proportional to the input size), parametrisation triangle
+// allocation), parametrisation triangle
 // indices in range, unique point / curve / surface tags in $Entities.
+//
+// Memory: arrays grow with the values parsed, never with a declared count (a count only has to
+// fit the bytes left), and empty node / element blocks are dropped, so peak memory is a small
+// constant times the document returned, whatever the counts claim (docs/formats.md "Memory").
 //
 // Errors are absl::InvalidArgumentError whose message starts with `source:line: ` for ASCII
 // files and `source: byte offset N: ` for binary files and says what is wrong (e.g.

@@ -35,11 +35,22 @@ struct Field {
   int64_t line = 0;
 };
 
+// A card's data fields are kept up to kMaxCardFields (what the cards read here use: GRID
+// needs 8, CTRIA3 / CQUAD4 6); further continuation lines are parsed for their syntax and
+// counted but not stored, so a card with millions of continuation lines costs no memory.
+constexpr size_t kMaxCardFields = 24;
+// Distinct names counted in NastranReadStats::skipped_cards; further names go to "(other)".
+constexpr size_t kMaxSkippedCardNames = 256;
+
 struct Card {
   std::string name;  // upper case, without the large-field '*'
   bool large = false;
-  int64_t line = 0;  // line of field 1
-  std::vector<Field> data;
+  int64_t line = 0;      // line of field 1
+  int64_t end_line = 0;  // last line of the card (its last continuation)
+  std::vector<Field> data;  // at most kMaxCardFields
+  // Tab-expanded copies of the card's fixed-format lines whose fields are kept (fields view
+  // into them); deque: stable storage. At most kMaxCardFields / 4 + 1 lines.
+  std::deque<std::string> expanded_lines;
 };
 
 // One physical line split into fields (views into the line).
@@ -71,6 +82,16 @@ constexpr std::array<std::string_view, 6> kElementFieldNames = {"EID", "PID", "G
                                                                 "G2",  "G3",  "G4"};
 
 bool IsBlank(char c) { return c == ' ' || c == '\t' || c == '\r' || c == '\f' || c == '\v'; }
+
+// absl::string_view is not std::string_view in Debian's Abseil build.
+absl::string_view AV(std::string_view s) { return absl::string_view(s.data(), s.size()); }
+
+constexpr std::string_view kOtherCards = "(other)";
+
+// True when a comment-free, non-blank line continues the card above it: field 1 (before the
+// first comma of a free-field line, else the first 8 columns up to a tab) is blank or starts
+// with '+' or '*' — the same test SplitCardLine applies to the split line.
+bool IsContinuationStart(std::string_view line);
 
 std::string_view Trim(std::string_view s) {
   while (!s.empty() && IsBlank(s.front())) s.remove_prefix(1);
@@ -162,6 +183,14 @@ bool SplitCardLine(std::string_view line, bool parent_large, SplitLine& out,
   return true;
 }
 
+bool IsContinuationStart(std::string_view line) {
+  const size_t comma = line.find(',');
+  size_t end = comma != std::string_view::npos ? comma : kNameColumns;
+  if (comma == std::string_view::npos) end = std::min(end, line.find('\t'));
+  const std::string_view first = Trim(line.substr(0, std::min(end, line.size())));
+  return first.empty() || first[0] == '+' || first[0] == '*';
+}
+
 bool IsCardName(std::string_view name) {
   if (name.empty() || !absl::ascii_isalpha(static_cast<unsigned char>(name[0]))) return false;
   for (char c : name) {
@@ -208,32 +237,47 @@ class DeckParser {
     return label;
   }
 
-  absl::Status ReadCards(std::string_view content) {
-    // Lines, 1-based numbers.
-    std::vector<std::pair<std::string_view, int64_t>> lines;
-    int64_t number = 0;
-    size_t start = 0;
-    while (start < content.size()) {
-      size_t end = content.find('\n', start);
-      if (end == std::string_view::npos) end = content.size();
-      std::string_view line = content.substr(start, end - start);
-      if (!line.empty() && line.back() == '\r') line.remove_suffix(1);
-      lines.emplace_back(line, ++number);
-      start = end + 1;
+  // True when `line` (comment stripped) reads BEGIN BULK, in any case and spacing.
+  static bool IsBeginBulk(std::string_view line) {
+    line = Trim(line.substr(0, std::min(line.find('$'), line.size())));
+    if (line.size() < 5 || !absl::EqualsIgnoreCase(AV(line.substr(0, 5)), "BEGIN")) return false;
+    return absl::EqualsIgnoreCase(AV(Trim(line.substr(5))), "BULK");
+  }
+
+  // Cuts the next line (without its '\n' and a trailing '\r') off `rest`.
+  static std::string_view NextLine(std::string_view& rest) {
+    const size_t end = std::min(rest.find('\n'), rest.size());
+    std::string_view line = rest.substr(0, end);
+    rest.remove_prefix(std::min(end + 1, rest.size()));
+    if (!line.empty() && line.back() == '\r') line.remove_suffix(1);
+    return line;
+  }
+
+  // Stores the fields of one line of `card` (up to kMaxCardFields).
+  static void KeepFields(const SplitLine& split, int64_t line_no, Card& card) {
+    for (std::string_view text : split.data) {
+      if (card.data.size() >= kMaxCardFields) break;
+      card.data.push_back(Field{text, line_no});
     }
-    // BEGIN BULK (outside comments).
-    size_t first = 0;
-    for (size_t i = 0; i < lines.size(); ++i) {
-      std::string upper(Trim(lines[i].first.substr(
-          0, std::min<size_t>(lines[i].first.find('$'), lines[i].first.size()))));
-      absl::AsciiStrToUpper(&upper);
-      if (absl::StartsWith(upper, "BEGIN") &&
-          Trim(std::string_view(upper).substr(5)) == "BULK") {
-        first = i + 1;
+  }
+
+  // The deck is read line by line, straight from `content`: no per-line entry, and a card keeps
+  // only its first kMaxCardFields fields, so memory grows with the GRID and element cards only
+  // (comment, blank and continuation lines cost nothing).
+  absl::Status ReadCards(std::string_view content) {
+    // BEGIN BULK (outside comments): everything before it is skipped.
+    std::string_view rest = content;
+    int64_t line_no = 0;
+    for (std::string_view scan = content; !scan.empty();) {
+      const std::string_view line = NextLine(scan);
+      ++line_no;
+      if (IsBeginBulk(line)) {
+        rest = scan;
         stats_->begin_bulk = true;
         break;
       }
     }
+    if (!stats_->begin_bulk) line_no = 0;
 
     Card card;  // reused from card to card (keeps the capacity of `data`)
     bool has_card = false;
@@ -241,19 +285,42 @@ class DeckParser {
     std::vector<std::string_view> tokens;
     std::string_view pending_marker;  // non-empty: field 10 of the last line promised more
     int64_t pending_line = 0;
-    for (size_t i = first; i < lines.size(); ++i) {
-      std::string_view line = lines[i].first;
-      const int64_t line_no = lines[i].second;
+    while (!rest.empty()) {
+      std::string_view line = NextLine(rest);
+      ++line_no;
       const size_t dollar = line.find('$');
       if (dollar != std::string_view::npos) {
         if (Trim(line.substr(0, dollar)).empty()) ++stats_->comment_lines;
         line = line.substr(0, dollar);
       }
       if (Trim(line).empty()) continue;
+      const bool starts_card = !IsContinuationStart(line);
+      if (starts_card && has_card) {
+        if (!pending_marker.empty()) {
+          return absl::InvalidArgumentError(absl::StrFormat(
+              "%s: %s: missing continuation: field 10 %s promises a continuation line but "
+              "line %d starts a new card",
+              Where(pending_line), CardLabel(card), Quote(pending_marker), line_no));
+        }
+        RETURN_IF_ERROR(FinishCard(card));
+        has_card = false;
+      }
+      if (starts_card) {
+        card.data.clear();
+        card.expanded_lines.clear();
+      }
+      // A tab-expanded line whose fields the card keeps needs a stable copy (the fields view
+      // into it); a continuation past the kept fields is split for its syntax only, from a
+      // scratch buffer.
       if (line.find('\t') != std::string_view::npos &&
           line.find(',') == std::string_view::npos) {
-        expanded_lines_.push_back(ExpandFixedLine(line));
-        line = expanded_lines_.back();
+        if (starts_card || (has_card && card.data.size() < kMaxCardFields)) {
+          card.expanded_lines.push_back(ExpandFixedLine(line));
+          line = card.expanded_lines.back();
+        } else {
+          scratch_line_ = ExpandFixedLine(line);
+          line = scratch_line_;
+        }
       }
       size_t max_fields = 0;
       if (!SplitCardLine(line, has_card && card.large, split, tokens, max_fields)) {
@@ -261,26 +328,15 @@ class DeckParser {
             "%s: free-field line has more than %d fields (field 1, %d data fields, field 10)",
             Where(line_no), max_fields, max_fields - 2));
       }
-      const bool continuation =
-          split.first.empty() || split.first[0] == '+' || split.first[0] == '*';
-      if (continuation) {
+      if (!starts_card) {
         if (!has_card) {
           return absl::InvalidArgumentError(absl::StrFormat(
               "%s: continuation line %s without a card before it", Where(line_no),
               Quote(split.first)));
         }
-        for (std::string_view text : split.data) card.data.push_back(Field{text, line_no});
+        KeepFields(split, line_no, card);
+        card.end_line = line_no;
       } else {
-        if (has_card) {
-          if (!pending_marker.empty()) {
-            return absl::InvalidArgumentError(absl::StrFormat(
-                "%s: %s: missing continuation: field 10 %s promises a continuation line but "
-                "line %d starts a new card",
-                Where(pending_line), CardLabel(card), Quote(pending_marker), line_no));
-          }
-          RETURN_IF_ERROR(FinishCard(card));
-          has_card = false;
-        }
         std::string name(split.first);
         absl::AsciiStrToUpper(&name);
         const bool large = name.back() == '*';
@@ -303,11 +359,16 @@ class DeckParser {
         card.name = std::move(name);
         card.large = large;
         card.line = line_no;
-        card.data.clear();
-        for (std::string_view text : split.data) card.data.push_back(Field{text, line_no});
+        card.end_line = line_no;
+        KeepFields(split, line_no, card);
         has_card = true;
       }
+      // The marker may view into a scratch expansion that the next line overwrites.
       pending_marker = split.continuation;
+      if (!pending_marker.empty() && line.data() == scratch_line_.data()) {
+        pending_marker_copy_.assign(pending_marker.data(), pending_marker.size());
+        pending_marker = pending_marker_copy_;
+      }
       pending_line = line_no;
     }
     if (has_card) {
@@ -339,8 +400,7 @@ class DeckParser {
     if (index >= card.data.size()) {
       return absl::InvalidArgumentError(absl::StrFormat(
           "%s: %s: field %s is missing (the card ends on line %d: missing continuation line?)",
-          Where(card.line), CardLabel(card), field_name,
-          card.data.empty() ? card.line : card.data.back().line));
+          Where(card.line), CardLabel(card), field_name, card.end_line));
     }
     return FieldError(card, index, field_name, "is blank but required");
   }
@@ -388,7 +448,14 @@ class DeckParser {
     if (card.name == "GRID") return FinishGrid(card);
     if (card.name == "CTRIA3") return FinishElement(card, 3);
     if (card.name == "CQUAD4") return FinishElement(card, 4);
-    ++stats_->skipped_cards[card.name];
+    auto it = stats_->skipped_cards.find(card.name);
+    if (it == stats_->skipped_cards.end() &&
+        stats_->skipped_cards.size() >= kMaxSkippedCardNames) {
+      it = stats_->skipped_cards.try_emplace(std::string(kOtherCards)).first;
+    } else if (it == stats_->skipped_cards.end()) {
+      it = stats_->skipped_cards.try_emplace(card.name).first;
+    }
+    ++it->second;
     return absl::OkStatus();
   }
 
@@ -507,8 +574,9 @@ class DeckParser {
 
   std::string source_;
   NastranReadStats* stats_;
-  // Tab-expanded copies of fixed-format lines (fields view into them); deque: stable storage.
-  std::deque<std::string> expanded_lines_;
+  // Tab expansion of a line whose fields are not kept, and a copy of its continuation marker.
+  std::string scratch_line_;
+  std::string pending_marker_copy_;
   std::vector<GridRecord> grids_;
   absl::flat_hash_map<int64_t, size_t> grid_index_;
   std::vector<ElementRecord> elements_;

@@ -35,7 +35,12 @@
 // Errors: absl::InvalidArgumentError with "<source>:<line>: <card> <id>: <problem>" for bad
 // syntax, non-numeric / non-finite fields, a missing continuation, CP/CD != 0, duplicate GRID or
 // element ids, an element referencing an undefined GRID, an element with a repeated GRID, and a
-// deck without any CTRIA3/CQUAD4. Never aborts; memory grows only with the input size.
+// deck without any CTRIA3/CQUAD4. Never aborts.
+//
+// Memory: the deck is streamed line by line from `content` (no per-line entry) and a card keeps
+// at most its first 24 data fields (further continuation lines are checked for syntax and
+// dropped), so comment, blank and continuation lines cost nothing; what grows is one record per
+// GRID and element card and the mesh built from them (docs/formats.md "Memory" states the bound).
 #pragma once
 
 #include <cstdint>
@@ -55,7 +60,8 @@ struct NastranReadStats {
   int64_t grid_cards = 0;
   int64_t ctria3_cards = 0;
   int64_t cquad4_cards = 0;
-  // Cards skipped, by upper-case name without the large-field `*` (e.g. "PSHELL" -> 3).
+  // Cards skipped, by upper-case name without the large-field `*` (e.g. "PSHELL" -> 3); at most
+  // 256 distinct names, further ones are counted under "(other)".
   std::map<std::string, int64_t> skipped_cards;
   int64_t comment_lines = 0;  // lines whose first non-blank character is `$` (in the bulk part)
   bool begin_bulk = false;    // a BEGIN BULK line was found

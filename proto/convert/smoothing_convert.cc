@@ -4,6 +4,7 @@
 #include <string>
 
 #include "absl/strings/str_cat.h"
+#include "absl/strings/strip.h"
 #include "core/common/status_macros.h"
 #include "core/io/msh_reader.h"
 #include "proto/convert/quality_convert.h"
@@ -96,6 +97,11 @@ absl::StatusOr<SmoothOptions> FromProto(const v1::SmoothOptions& in) {
   if (in.iterations() < 0 || in.layers() < 0 || in.local_iterations() < 0) {
     return absl::InvalidArgumentError(
         "options: iterations, layers and local_iterations must be >= 0");
+  }
+  if (in.iterations() > kMaxIterations || in.local_iterations() > kMaxLocalIterations) {
+    return absl::InvalidArgumentError(absl::StrCat(
+        "options: iterations must be at most ", kMaxIterations, " and local_iterations at most ",
+        kMaxLocalIterations, " (got ", in.iterations(), " and ", in.local_iterations(), ")"));
   }
   if (in.iterations() > 0) out.global.max_iterations = in.iterations();
   out.global.layers = in.layers();
@@ -253,44 +259,77 @@ void ToProto(const SmoothResult& result, const SmoothOptions& options,
                                     result.local.locked_elements.end());
 }
 
-absl::StatusOr<MshDocument> FromProto(const v1::MeshDocument& in) {
-  MshDocument doc;
-  for (const v1::PointEntity& p : in.entities().points()) {
-    PointEntity e;
-    e.tag = p.tag();
-    e.xyz = Vec3(p.x(), p.y(), p.z());
-    if (!e.xyz.allFinite()) {
+int64_t DecodedBytes(const v1::MeshDocument& chunk) {
+  const v1::Entities& e = chunk.entities();
+  int64_t bytes = static_cast<int64_t>(e.points_size()) * static_cast<int64_t>(sizeof(PointEntity));
+  for (const v1::CurveEntity& c : e.curves()) {
+    bytes += static_cast<int64_t>(sizeof(CurveEntity)) + 4 * int64_t{c.bounding_points_size()};
+  }
+  for (const v1::SurfaceEntity& s : e.surfaces()) {
+    bytes +=
+        static_cast<int64_t>(sizeof(SurfaceEntity)) + 4 * int64_t{s.bounding_curves_size()};
+  }
+  for (const v1::NodeBlock& b : chunk.node_blocks()) {
+    bytes += static_cast<int64_t>(sizeof(MshNodeBlock)) + 8 * int64_t{b.tags_size()} +
+             8 * int64_t{b.xyz_size()};
+  }
+  for (const v1::ElementBlock& b : chunk.element_blocks()) {
+    bytes += static_cast<int64_t>(sizeof(MshElementBlock)) + 8 * int64_t{b.tags_size()} +
+             8 * int64_t{b.node_tags_size()};
+  }
+  return bytes;
+}
+
+absl::Status AppendFromProto(const v1::MeshDocument& chunk, int64_t chunk_index,
+                             MshDocument* out) {
+  const std::string where = absl::StrCat("chunk ", chunk_index, ": ");
+  if (chunk.has_entities()) {
+    if (!out->entities.points.empty() || !out->entities.curves.empty() ||
+        !out->entities.surfaces.empty()) {
       return absl::InvalidArgumentError(
-          absl::StrCat("entities: point ", p.tag(), " has non-finite coordinates"));
+          absl::StrCat(where, "entities are allowed in one chunk only (the first)"));
     }
-    doc.entities.points.push_back(e);
-  }
-  for (const v1::CurveEntity& c : in.entities().curves()) {
-    CurveEntity e;
-    e.tag = c.tag();
-    e.bounding_points.assign(c.bounding_points().begin(), c.bounding_points().end());
-    doc.entities.curves.push_back(std::move(e));
-  }
-  for (const v1::SurfaceEntity& s : in.entities().surfaces()) {
-    SurfaceEntity e;
-    e.tag = s.tag();
-    e.bounding_curves.assign(s.bounding_curves().begin(), s.bounding_curves().end());
-    doc.entities.surfaces.push_back(std::move(e));
-  }
-  EntityRef duplicate;
-  if (!doc.entities.BuildIndex(&duplicate)) {
-    return absl::InvalidArgumentError(absl::StrCat(
-        "entities: tag ", duplicate.tag, " declared twice (dimension ",
-        static_cast<int>(duplicate.dim), ")"));
-  }
-  int b = 0;
-  for (const v1::NodeBlock& block : in.node_blocks()) {
-    if (block.xyz_size() != 3 * block.tags_size()) {
+    Topology& topo = out->entities;
+    topo.points.reserve(chunk.entities().points_size());
+    for (const v1::PointEntity& p : chunk.entities().points()) {
+      PointEntity& e = topo.points.emplace_back();
+      e.tag = p.tag();
+      e.xyz = Vec3(p.x(), p.y(), p.z());
+      if (!e.xyz.allFinite()) {
+        return absl::InvalidArgumentError(
+            absl::StrCat(where, "entities: point ", p.tag(), " has non-finite coordinates"));
+      }
+    }
+    topo.curves.reserve(chunk.entities().curves_size());
+    for (const v1::CurveEntity& c : chunk.entities().curves()) {
+      CurveEntity& e = topo.curves.emplace_back();
+      e.tag = c.tag();
+      e.bounding_points.assign(c.bounding_points().begin(), c.bounding_points().end());
+    }
+    topo.surfaces.reserve(chunk.entities().surfaces_size());
+    for (const v1::SurfaceEntity& s : chunk.entities().surfaces()) {
+      SurfaceEntity& e = topo.surfaces.emplace_back();
+      e.tag = s.tag();
+      e.bounding_curves.assign(s.bounding_curves().begin(), s.bounding_curves().end());
+    }
+    EntityRef duplicate;
+    if (!topo.BuildIndex(&duplicate)) {
       return absl::InvalidArgumentError(absl::StrCat(
-          "node block ", b, " (entity ", block.entity_dim(), ":", block.entity_tag(), ") has ",
-          block.tags_size(), " tags but ", block.xyz_size(), " coordinates (expected 3 each)"));
+          where, "entities: tag ", duplicate.tag, " declared twice (dimension ",
+          static_cast<int>(duplicate.dim), ")"));
     }
-    MshNodeBlock nb;
+  }
+  // Every count is the length of an array that has arrived: the sizes are checked against
+  // each other before anything is allocated, and each block is copied once.
+  int b = 0;
+  for (const v1::NodeBlock& block : chunk.node_blocks()) {
+    if (block.xyz_size() != 3 * int64_t{block.tags_size()}) {
+      return absl::InvalidArgumentError(absl::StrCat(
+          where, "node block ", b, " (entity ", block.entity_dim(), ":", block.entity_tag(),
+          ") has ", block.tags_size(), " tags but ", block.xyz_size(),
+          " coordinates (expected 3 each)"));
+    }
+    MshNodeBlock& nb = out->node_blocks.emplace_back();
     nb.entity_dim = block.entity_dim();
     nb.entity_tag = block.entity_tag();
     nb.tags.assign(block.tags().begin(), block.tags().end());
@@ -299,34 +338,42 @@ absl::StatusOr<MshDocument> FromProto(const v1::MeshDocument& in) {
       nb.xyz[i] = Vec3(block.xyz(3 * i), block.xyz(3 * i + 1), block.xyz(3 * i + 2));
       if (!nb.xyz[i].allFinite()) {
         return absl::InvalidArgumentError(
-            absl::StrCat("node ", block.tags(i), " has non-finite coordinates"));
+            absl::StrCat(where, "node ", block.tags(i), " has non-finite coordinates"));
       }
     }
-    doc.node_blocks.push_back(std::move(nb));
     ++b;
   }
   b = 0;
-  for (const v1::ElementBlock& block : in.element_blocks()) {
+  for (const v1::ElementBlock& block : chunk.element_blocks()) {
     const int per = MshNodesPerElement(block.element_type());
     if (per <= 0) {
-      return absl::InvalidArgumentError(absl::StrCat("element block ", b, " has unknown gmsh type ",
-                                                     block.element_type()));
-    }
-    if (block.node_tags_size() != per * block.tags_size()) {
       return absl::InvalidArgumentError(absl::StrCat(
-          "element block ", b, " (entity ", block.entity_dim(), ":", block.entity_tag(), ") has ",
-          block.tags_size(), " elements of ", per, " nodes but ", block.node_tags_size(),
-          " node tags"));
+          where, "element block ", b, " has unknown gmsh type ", block.element_type()));
     }
-    MshElementBlock eb;
+    if (block.node_tags_size() != int64_t{per} * block.tags_size()) {
+      return absl::InvalidArgumentError(absl::StrCat(
+          where, "element block ", b, " (entity ", block.entity_dim(), ":",
+          block.entity_tag(), ") has ", block.tags_size(), " elements of ", per,
+          " nodes but ", block.node_tags_size(), " node tags"));
+    }
+    MshElementBlock& eb = out->element_blocks.emplace_back();
     eb.entity_dim = block.entity_dim();
     eb.entity_tag = block.entity_tag();
     eb.element_type = block.element_type();
     eb.nodes_per_element = per;
     eb.tags.assign(block.tags().begin(), block.tags().end());
     eb.node_tags.assign(block.node_tags().begin(), block.node_tags().end());
-    doc.element_blocks.push_back(std::move(eb));
     ++b;
+  }
+  return absl::OkStatus();
+}
+
+absl::StatusOr<MshDocument> FromProto(const v1::MeshDocument& in) {
+  MshDocument doc;
+  absl::Status status = AppendFromProto(in, 0, &doc);
+  if (!status.ok()) {
+    // One document: no chunk number in the message.
+    return absl::Status(status.code(), absl::StripPrefix(status.message(), "chunk 0: "));
   }
   return doc;
 }
@@ -370,12 +417,6 @@ v1::MeshDocument ToProto(const MshDocument& in) {
     for (int64_t t : eb.node_tags) b->add_node_tags(t);
   }
   return out;
-}
-
-void AppendChunk(const v1::MeshDocument& in, v1::MeshDocument* out) {
-  if (in.has_entities()) out->mutable_entities()->MergeFrom(in.entities());
-  for (const v1::NodeBlock& b : in.node_blocks()) *out->add_node_blocks() = b;
-  for (const v1::ElementBlock& b : in.element_blocks()) *out->add_element_blocks() = b;
 }
 
 }  // namespace shellsmooth

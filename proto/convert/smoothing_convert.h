@@ -2,6 +2,8 @@
 // documents and v1::MeshDocument (packed arrays on the wire).
 #pragma once
 
+#include <cstdint>
+
 #include "absl/status/statusor.h"
 #include "core/io/msh_document.h"
 #include "core/smooth/smoothing.h"
@@ -10,8 +12,13 @@
 
 namespace shellsmooth {
 
+// Upper bounds of the iteration counts accepted from the wire (the defaults are 10 and 12).
+inline constexpr int kMaxIterations = 1000;
+inline constexpr int kMaxLocalIterations = 1000;
+
 // Options from the wire; unset (zero) fields take the core defaults. Errors name the field:
-// unknown metric names, a bound without comparison, non-finite values, negative counts.
+// unknown metric names, a bound without comparison, non-finite values, negative counts,
+// iterations above kMaxIterations / local_iterations above kMaxLocalIterations.
 absl::StatusOr<SmoothOptions> FromProto(const v1::SmoothOptions& in);
 // The options in force, every field filled (for the report).
 void ToProto(const SmoothOptions& in, v1::SmoothOptions* out);
@@ -24,12 +31,21 @@ void ToProto(const SmoothResult& result, const SmoothOptions& options,
              v1::SmoothingReport* out);
 
 // Packed arrays → MSH document (entities, node blocks, element blocks, concatenated as given).
-// Errors: xyz not a multiple of 3, node_tags not a multiple of the element type's node count,
-// unknown element types, non-finite coordinates — each naming the block.
+// Errors: xyz not 3 per tag, node_tags not the element type's node count per element, unknown
+// element types, non-finite coordinates, duplicate entity tags — each naming the block.
+// Memory: the output once (no intermediate copy), so the peak is the message plus the document.
 absl::StatusOr<MshDocument> FromProto(const v1::MeshDocument& in);
 v1::MeshDocument ToProto(const MshDocument& in);
 
-// Appends the blocks (and entities, if `in` has any) of `in` to `out` (chunked uploads).
-void AppendChunk(const v1::MeshDocument& in, v1::MeshDocument* out);
+// Chunked uploads: converts one chunk and appends it to `out` (entities only while `out` has
+// none: in the first chunk), so a document sent in chunks is decoded chunk by chunk and no
+// merged message is ever built. Errors as FromProto, prefixed "chunk N: "; `out` may then
+// hold part of the chunk.
+absl::Status AppendFromProto(const v1::MeshDocument& chunk, int64_t chunk_index,
+                             MshDocument* out);
+
+// Bytes AppendFromProto adds to a document for `chunk` (its arrays at 8 bytes a value plus
+// the block headers), computed from the array lengths alone: what to reserve before decoding.
+int64_t DecodedBytes(const v1::MeshDocument& chunk);
 
 }  // namespace shellsmooth
