@@ -20,10 +20,13 @@ int ExitCodeFor(const absl::Status& status) {
     case absl::StatusCode::kOutOfRange:
     case absl::StatusCode::kFailedPrecondition:
     case absl::StatusCode::kAlreadyExists:
-    case absl::StatusCode::kResourceExhausted:
     case absl::StatusCode::kPermissionDenied:  // an output that cannot be written
     case absl::StatusCode::kDataLoss:
       return kExitBadInput;
+    case absl::StatusCode::kResourceExhausted:
+      // Busy now (queue full, memory momentarily in use: the server sent a RetryInfo) or too
+      // large for this server whatever its load (a limit; also gRPC's own message size limit).
+      return status.GetPayload(kRetryInfoTypeUrl).has_value() ? kExitBusy : kExitTooLarge;
     case absl::StatusCode::kUnavailable:
     case absl::StatusCode::kDeadlineExceeded:
       return kExitUnreachable;

@@ -19,12 +19,18 @@ enum ExitCode : int {
   kExitBadInput = 3,     // a file or request is malformed (one-line message names the place)
   kExitGuarantee = 4,    // smoothing could not meet a requested guarantee
   kExitUnreachable = 5,  // server unreachable
+  kExitTooLarge = 6,     // input (or its result) too large for this server: fix it or go larger
   kExitInternal = 70,    // a bug (an invariant broke); please report
+  kExitBusy = 75,        // the server is busy now: retry later (EX_TEMPFAIL)
 };
 
+// The payload type URL of a RetryInfo detail (the server is busy; docs/api.md "Errors").
+inline constexpr char kRetryInfoTypeUrl[] = "type.googleapis.com/google.rpc.RetryInfo";
+
 // Maps a status to an exit code: INVALID_ARGUMENT/NOT_FOUND/OUT_OF_RANGE/FAILED_PRECONDITION/
-// PERMISSION_DENIED/DATA_LOSS
-// (bad input) → 3, UNAVAILABLE/DEADLINE_EXCEEDED → 5, everything else non-OK → 70.
+// ALREADY_EXISTS/PERMISSION_DENIED/DATA_LOSS (bad input) → 3, UNAVAILABLE/DEADLINE_EXCEEDED → 5,
+// RESOURCE_EXHAUSTED with a RetryInfo payload (busy now) → 75, other RESOURCE_EXHAUSTED (too
+// large for this server) → 6, everything else non-OK → 70.
 int ExitCodeFor(const absl::Status& status);
 
 // Prints "shellsmooth: error: <message>" as one line on stderr and returns ExitCodeFor(status).

@@ -4,9 +4,10 @@
 
 namespace shellsmooth::server {
 
-std::shared_ptr<const PreparedGeometry> GeometryCache::Find(const std::string& hash) {
+std::shared_ptr<const PreparedGeometry> GeometryCache::Find(const std::string& tenant,
+                                                            const std::string& hash) {
   std::lock_guard<std::mutex> lock(mu_);
-  auto it = index_.find(hash);
+  auto it = index_.find(Key(tenant, hash));
   if (it == index_.end()) {
     ++stats_.misses;
     return nullptr;
@@ -16,30 +17,75 @@ std::shared_ptr<const PreparedGeometry> GeometryCache::Find(const std::string& h
   return it->second->geometry;
 }
 
-bool GeometryCache::Contains(const std::string& hash) const {
+bool GeometryCache::Contains(const std::string& tenant, const std::string& hash) const {
   std::lock_guard<std::mutex> lock(mu_);
-  return index_.contains(hash);
+  return index_.count(Key(tenant, hash)) > 0;
 }
 
-void GeometryCache::Insert(const std::string& hash,
+void GeometryCache::EraseLocked(std::list<Entry>::iterator it) {
+  stats_.bytes -= it->bytes;
+  auto t = tenant_bytes_.find(it->tenant);
+  if (t != tenant_bytes_.end() && (t->second -= it->bytes) <= 0) tenant_bytes_.erase(t);
+  index_.erase(Key(it->tenant, it->hash));
+  lru_.erase(it);
+}
+
+bool GeometryCache::EvictOneLocked(const std::string& tenant, bool others_over_share,
+                                   bool idle_only, int64_t* freed) {
+  const int64_t cap = budget_->limits().cache;
+  const int64_t holders = std::max<int64_t>(1, static_cast<int64_t>(tenant_bytes_.size()));
+  const int64_t fair_share = cap / holders;
+  for (auto it = std::prev(lru_.end(), lru_.empty() ? 0 : 1); !lru_.empty(); --it) {
+    const bool mine = it->tenant == tenant;
+    const bool over_share = tenant_bytes_[it->tenant] > fair_share;
+    const bool idle = it->geometry.use_count() == 1;
+    if ((mine || (others_over_share && over_share)) && (!idle_only || idle)) {
+      if (freed != nullptr && idle) *freed += it->bytes;
+      EraseLocked(it);
+      ++stats_.evictions;
+      return true;
+    }
+    if (it == lru_.begin()) break;
+  }
+  return false;
+}
+
+void GeometryCache::Insert(const std::string& tenant, const std::string& hash,
                            std::shared_ptr<const PreparedGeometry> geometry, int64_t bytes) {
   std::lock_guard<std::mutex> lock(mu_);
-  if (auto it = index_.find(hash); it != index_.end()) {
-    stats_.bytes -= it->second->bytes;
-    lru_.erase(it->second);
-    index_.erase(it);
+  if (auto it = index_.find(Key(tenant, hash)); it != index_.end()) EraseLocked(it->second);
+  if (bytes > budget_->limits().cache) return;
+  // Make room in the cache's cap: the tenant's own entries first, then tenants over their share.
+  for (;;) {
+    absl::StatusOr<MemoryBudget::Reservation> reserved =
+        budget_->Reserve(MemoryUse::kCache, tenant, bytes, "a geometry cache entry");
+    if (reserved.ok()) {
+      // The entry's pointer shares ownership with its reservation: the bytes stay booked until
+      // the last holder (the cache or a job) lets go.
+      struct Holder {
+        std::shared_ptr<const PreparedGeometry> geometry;
+        MemoryBudget::Reservation reservation;
+      };
+      auto holder = std::make_shared<Holder>(Holder{std::move(geometry), std::move(*reserved)});
+      std::shared_ptr<const PreparedGeometry> aliased(holder, holder->geometry.get());
+      lru_.push_front(Entry{tenant, hash, std::move(aliased), bytes});
+      index_[Key(tenant, hash)] = lru_.begin();
+      tenant_bytes_[tenant] += bytes;
+      stats_.bytes += bytes;
+      ++stats_.insertions;
+      return;
+    }
+    if (!EvictOneLocked(tenant, /*others_over_share=*/true, /*idle_only=*/false, nullptr)) return;
   }
-  if (bytes > max_bytes_) return;
-  lru_.push_front(Entry{hash, std::move(geometry), bytes});
-  index_[hash] = lru_.begin();
-  stats_.bytes += bytes;
-  ++stats_.insertions;
-  while (stats_.bytes > max_bytes_ && !lru_.empty()) {
-    stats_.bytes -= lru_.back().bytes;
-    index_.erase(lru_.back().hash);
-    lru_.pop_back();
-    ++stats_.evictions;
+}
+
+int64_t GeometryCache::Reclaim(const std::string& tenant, int64_t bytes) {
+  std::lock_guard<std::mutex> lock(mu_);
+  int64_t freed = 0;
+  while (freed < bytes) {
+    if (!EvictOneLocked(tenant, /*others_over_share=*/true, /*idle_only=*/true, &freed)) break;
   }
+  return freed;
 }
 
 GeometryCacheStats GeometryCache::stats() const {
@@ -49,14 +95,10 @@ GeometryCacheStats GeometryCache::stats() const {
   return s;
 }
 
-int64_t EstimateGeometryBytes(const PreparedGeometry& geometry, int64_t content_bytes) {
-  // Per facet point: tag, xyz, uv on its faces, index leaves (~96 bytes); per facet: corner
-  // indices, 3D and uv tree nodes (~128 bytes).
-  int64_t facets = 0;
-  for (const BrepFace& face : geometry.brep.faces) facets += static_cast<int64_t>(face.facets.size());
-  const int64_t structural =
-      96 * static_cast<int64_t>(geometry.brep.points.size()) + 128 * facets;
-  return std::max(content_bytes, structural);
+int64_t GeometryCache::tenant_bytes(const std::string& tenant) const {
+  std::lock_guard<std::mutex> lock(mu_);
+  auto it = tenant_bytes_.find(tenant);
+  return it == tenant_bytes_.end() ? 0 : it->second;
 }
 
 }  // namespace shellsmooth::server

@@ -4,16 +4,66 @@
 
 namespace shellsmooth::server {
 
-Job::Job(std::string name, std::string label, v1::FileFormat result_format)
+Job::Job(std::string name, std::string tenant, std::string label, v1::FileFormat result_format)
     : name_(std::move(name)),
+      tenant_(std::move(tenant)),
       label_(std::move(label)),
       result_format_(result_format),
       created_unix_s_(absl::ToDoubleSeconds(absl::Now() - absl::UnixEpoch())) {}
+
+void Job::HoldMemory(MemoryBudget::Reservation work, MemoryBudget::Reservation result) {
+  std::lock_guard<std::mutex> lock(mu_);
+  work_memory_ = std::move(work);
+  result_memory_ = std::move(result);
+}
+
+void Job::ReleaseWorkMemory() {
+  std::lock_guard<std::mutex> lock(mu_);
+  work_memory_.Release();
+}
+
+absl::Status Job::FitResult(int64_t bytes) {
+  std::lock_guard<std::mutex> lock(mu_);
+  if (!result_memory_.active()) return absl::OkStatus();
+  return result_memory_.Resize(bytes, absl::StrCat("the result of job ", name_));
+}
+
+void Job::Expire(std::string message) {
+  {
+    std::lock_guard<std::mutex> lock(mu_);
+    if (state_ != v1::JOB_STATE_RUNNING || !expired_.empty()) return;
+    expired_ = std::move(message);
+  }
+  cancel_.Cancel();
+}
+
+absl::Time Job::started_at() const {
+  std::lock_guard<std::mutex> lock(mu_);
+  return started_at_;
+}
+
+v1::JobState Job::state() const {
+  std::lock_guard<std::mutex> lock(mu_);
+  return state_;
+}
+
+bool Job::AddWatcher(int max) {
+  std::lock_guard<std::mutex> lock(mu_);
+  if (max > 0 && watchers_ >= max) return false;
+  ++watchers_;
+  return true;
+}
+
+void Job::RemoveWatcher() {
+  std::lock_guard<std::mutex> lock(mu_);
+  --watchers_;
+}
 
 bool Job::MarkRunning() {
   std::lock_guard<std::mutex> lock(mu_);
   if (state_ != v1::JOB_STATE_QUEUED) return false;
   state_ = v1::JOB_STATE_RUNNING;
+  started_at_ = absl::Now();
   cv_.notify_all();
   return true;
 }
@@ -37,12 +87,19 @@ void Job::Succeed(v1::SmoothingReport report, std::string result) {
 void Job::Fail(const absl::Status& status) {
   std::lock_guard<std::mutex> lock(mu_);
   if (finished_at_ != absl::InfiniteFuture()) return;  // already finished (cancelled queued)
+  result_memory_.Release();
+  finished_at_ = absl::Now();
+  if (!expired_.empty()) {
+    error_ = absl::DeadlineExceededError(expired_);
+    state_ = v1::JOB_STATE_FAILED;
+    cv_.notify_all();
+    return;
+  }
   const bool cancelled = absl::IsCancelled(status) || cancel_.IsCancelled();
   error_ = cancelled && !absl::IsCancelled(status)
                ? absl::CancelledError(absl::StrCat("job ", name_, " was cancelled"))
                : status;
   state_ = cancelled ? v1::JOB_STATE_CANCELLED : v1::JOB_STATE_FAILED;
-  finished_at_ = absl::Now();
   cv_.notify_all();
 }
 
@@ -55,6 +112,7 @@ void Job::RequestCancel() {
   error_ = absl::CancelledError(absl::StrCat("job ", name_, " was cancelled while queued"));
   state_ = v1::JOB_STATE_CANCELLED;
   finished_at_ = absl::Now();
+  result_memory_.Release();
   cv_.notify_all();
 }
 

@@ -13,17 +13,41 @@
 #include "absl/status/status.h"
 #include "absl/time/time.h"
 #include "core/common/cancellation.h"
+#include "server/memory_budget.h"
 #include "shellsmooth/v1/service.pb.h"
 
 namespace shellsmooth::server {
 
 class Job {
  public:
-  Job(std::string name, std::string label, v1::FileFormat result_format);
+  Job(std::string name, std::string tenant, std::string label, v1::FileFormat result_format);
 
   const std::string& name() const { return name_; }
+  // The tenant that submitted the job (the only one that sees it).
+  const std::string& tenant() const { return tenant_; }
   v1::FileFormat result_format() const { return result_format_; }
   const CancellationToken* cancel_token() const { return &cancel_; }
+
+  // Memory held for the job while it is queued or running (model + working estimate), and for
+  // its result (booked at acceptance, resized to the result when it succeeds). Released when
+  // the job finishes / is destroyed.
+  void HoldMemory(MemoryBudget::Reservation work, MemoryBudget::Reservation result);
+  // The result's reservation to fit the actual result; an error (the job must fail) when it
+  // cannot grow.
+  absl::Status FitResult(int64_t bytes);
+  // After the run (or the skip of a cancelled queued job), once its inputs are freed.
+  void ReleaseWorkMemory();
+
+  // Run-time limit: cancels a running job; it then ends FAILED with DEADLINE_EXCEEDED naming
+  // `message` instead of CANCELLED.
+  void Expire(std::string message);
+  // Start of the run (InfiniteFuture while queued).
+  absl::Time started_at() const;
+  v1::JobState state() const;
+
+  // Watchers (WatchJob streams): false when `max` already watch (0: no limit).
+  bool AddWatcher(int max);
+  void RemoveWatcher();
 
   // Worker side. MarkRunning moves QUEUED → RUNNING and returns true; false when the job is no
   // longer queued (cancelled while waiting), in which case the worker must skip it.
@@ -59,6 +83,7 @@ class Job {
 
  private:
   const std::string name_;
+  const std::string tenant_;
   const std::string label_;
   const v1::FileFormat result_format_;
   const double created_unix_s_;
@@ -72,6 +97,11 @@ class Job {
   v1::SmoothingReport report_;
   std::string result_;
   absl::Time finished_at_ = absl::InfiniteFuture();
+  absl::Time started_at_ = absl::InfiniteFuture();
+  std::string expired_;  // non-empty: the run-time limit cancelled the job
+  int watchers_ = 0;
+  MemoryBudget::Reservation work_memory_;
+  MemoryBudget::Reservation result_memory_;
 };
 
 }  // namespace shellsmooth::server

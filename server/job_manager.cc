@@ -4,10 +4,16 @@
 #include <exception>
 #include <future>
 
+#include "absl/strings/numbers.h"
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
+#include "core/common/status_macros.h"
 #include "proto/convert/smoothing_convert.h"
+#include "server/byte_size.h"
+#include "server/job_name.h"
+#include "server/memory_estimate.h"
 #include "server/result_encoding.h"
+#include "server/status_mapping.h"
 
 namespace shellsmooth::server {
 namespace {
@@ -18,20 +24,130 @@ double SecondsSince(std::chrono::steady_clock::time_point start) {
 
 }  // namespace
 
-JobManager::JobManager(JobRunner* runner, GeometryCache* cache, JobManagerOptions options)
-    : runner_(runner), cache_(cache), options_(options) {}
+void CapReportElements(v1::SmoothingReport* report) {
+  v1::LocalDiagnostics* d = report->mutable_local_diagnostics();
+  for (google::protobuf::RepeatedField<int64_t>* list :
+       {d->mutable_failing_elements(), d->mutable_locked_elements()}) {
+    if (list->size() > kMaxReportElements) {
+      list->Truncate(kMaxReportElements);
+      d->set_elements_truncated(true);
+    }
+  }
+}
 
-absl::StatusOr<std::shared_ptr<Job>> JobManager::Start(JobInput input, bool listed) {
-  std::shared_ptr<Job> job;
+JobManager::JobManager(JobRunner* runner, GeometryCache* cache, MemoryBudget* budget,
+                       JobManagerOptions options)
+    : runner_(runner), cache_(cache), budget_(budget), options_(std::move(options)) {
+  if (options_.max_run_time != absl::InfiniteDuration()) {
+    deadline_thread_ = std::thread([this] { WatchRunTimes(); });
+  }
+}
+
+JobManager::~JobManager() {
+  {
+    std::lock_guard<std::mutex> lock(mu_);
+    stopping_ = true;
+  }
+  stop_cv_.notify_all();
+  if (deadline_thread_.joinable()) deadline_thread_.join();
+}
+
+void JobManager::WatchRunTimes() {
+  std::unique_lock<std::mutex> lock(mu_);
+  while (!stopping_) {
+    stop_cv_.wait_for(lock, std::chrono::milliseconds(100));
+    const absl::Time now = absl::Now();
+    auto check = [&](const std::shared_ptr<Job>& job) {
+      const absl::Time started = job->started_at();
+      if (started != absl::InfiniteFuture() && now - started > options_.max_run_time &&
+          !job->done()) {
+        job->Expire(absl::StrCat("job ", job->name(), " ran longer than the server's limit of ",
+                                 absl::FormatDuration(options_.max_run_time),
+                                 " (--max-job-seconds) and was stopped"));
+      }
+    };
+    for (auto& [seq, job] : listed_) check(job);
+    for (auto& [name, job] : unlisted_) check(job);
+  }
+}
+
+int JobManager::QueuedLocked(const std::string& tenant) const {
+  int queued = 0;
+  for (const auto& [seq, job] : listed_) {
+    if (job->tenant() == tenant && job->state() == v1::JOB_STATE_QUEUED) ++queued;
+  }
+  for (const auto& [name, job] : unlisted_) {
+    if (job->tenant() == tenant && job->state() == v1::JOB_STATE_QUEUED) ++queued;
+  }
+  return queued;
+}
+
+absl::Status JobManager::CheckAdmission(const std::string& tenant) const {
+  std::lock_guard<std::mutex> lock(mu_);
+  if (!accepting_) return absl::UnavailableError("server is shutting down; not accepting jobs");
+  if (options_.max_queued_per_tenant > 0 &&
+      QueuedLocked(tenant) >= options_.max_queued_per_tenant) {
+    return ServerBusyError(
+        absl::StrCat("this tenant already has ", options_.max_queued_per_tenant,
+                     " jobs waiting, its share of the queue (--max-queue x --tenant-share); "
+                     "retry when one has started"),
+        "--tenant-share");
+  }
+  if (!runner_->HasRoom()) {
+    return ServerBusyError(absl::StrCat("job queue is full (", runner_->threads(),
+                                        " workers busy, ", runner_->queued(),
+                                        " jobs queued, --max-queue); retry later"),
+                           "--max-queue");
+  }
+  return absl::OkStatus();
+}
+
+absl::StatusOr<std::shared_ptr<Job>> JobManager::Start(JobInput input, const std::string& tenant,
+                                                       bool listed) {
+  RETURN_IF_ERROR(CheckAdmission(tenant));
+  const std::string name = NewJobName(options_.instance_id);
+  // The result is booked now, at acceptance: a job whose result could not be kept is refused
+  // before it runs.
+  const int64_t result_bytes = EstimateResultBytes(input.mesh, input.result_format);
+  absl::StatusOr<MemoryBudget::Reservation> result =
+      budget_->Reserve(MemoryUse::kResult, tenant, result_bytes,
+                       absl::StrCat("the result of this job (up to ", FormatBytes(result_bytes),
+                                    " for ", input.mesh.NumNodes(), " nodes)"));
+  // Full now: finished results give way, oldest first (the tenant's own before others').
+  for (int dropped = 0; !result.ok() && IsServerBusy(result.status()) && dropped < 64; ++dropped) {
+    {
+      std::lock_guard<std::mutex> lock(mu_);
+      if (!DropOldestResultsLocked(tenant)) break;
+    }
+    result = budget_->Reserve(MemoryUse::kResult, tenant, result_bytes,
+                              absl::StrCat("the result of this job (up to ",
+                                           FormatBytes(result_bytes), ")"));
+  }
+  if (!result.ok()) return result.status();
+  const Brep* to_prepare =
+      input.prepared == nullptr && input.brep.has_value() ? &*input.brep : nullptr;
+  const int64_t work = EstimateJobBytes(input.mesh, to_prepare, result_bytes);
+  if (!input.memory.active()) input.memory = budget_->Empty(MemoryUse::kJob, tenant);
+  RETURN_IF_ERROR(input.memory.Grow(work, absl::StrCat("this job (", input.mesh.NumNodes(),
+                                                       " nodes, ", input.mesh.NumElements(),
+                                                       " elements)")));
+  auto job = std::make_shared<Job>(name, tenant, input.label, input.result_format);
+  job->HoldMemory(std::move(input.memory), std::move(*result));
+  auto shared_input = std::make_shared<JobInput>(std::move(input));
+  GeometryCache* cache = cache_;
   {
     std::lock_guard<std::mutex> lock(mu_);
     if (!accepting_) return absl::UnavailableError("server is shutting down; not accepting jobs");
     SweepLocked(absl::Now());
-    job = std::make_shared<Job>(absl::StrFormat("jobs/%08d", next_id_++), input.label,
-                                input.result_format);
+    // Registered before it is queued: a worker may finish it before Submit returns.
+    if (listed) {
+      const int64_t seq = next_sequence_++;
+      listed_[seq] = job;
+      listed_names_[name] = seq;
+    } else {
+      unlisted_[name] = job;
+    }
   }
-  auto shared_input = std::make_shared<JobInput>(std::move(input));
-  GeometryCache* cache = cache_;
   absl::Status queued = runner_->Submit([job, shared_input, cache] {
     // Broken invariants throw; they are caught once here and become INTERNAL.
     try {
@@ -44,11 +160,22 @@ absl::StatusOr<std::shared_ptr<Job>> JobManager::Start(JobInput input, bool list
     }
     // Free the inputs as soon as the job is done (results are retained, uploads are not).
     *shared_input = JobInput();
+    job->ReleaseWorkMemory();
   });
-  if (!queued.ok()) return queued;
-  {
+  if (!queued.ok()) {
     std::lock_guard<std::mutex> lock(mu_);
-    (listed ? listed_ : unlisted_)[job->name()] = job;
+    if (listed) {
+      auto it = listed_names_.find(name);
+      if (it != listed_names_.end()) {
+        listed_.erase(it->second);
+        listed_names_.erase(it);
+      }
+    } else {
+      unlisted_.erase(name);
+    }
+    return absl::IsResourceExhausted(queued)
+               ? ServerBusyError(queued.message(), "--max-queue")
+               : queued;
   }
   ++jobs_started_;
   return job;
@@ -64,6 +191,7 @@ void JobManager::Run(Job& job, JobInput& input, GeometryCache& cache) {
       job.Fail(absl::InternalError("job without geometry"));
       return;
     }
+    const int64_t prepared_bytes = EstimatePreparedBytes(*input.brep);
     const auto start = std::chrono::steady_clock::now();
     absl::StatusOr<std::shared_ptr<const PreparedGeometry>> prepared =
         PrepareGeometry(std::move(*input.brep), {}, job.cancel_token());
@@ -74,8 +202,7 @@ void JobManager::Run(Job& job, JobInput& input, GeometryCache& cache) {
     t_init = SecondsSince(start);
     geometry = *prepared;
     if (!input.geometry_hash.empty()) {
-      cache.Insert(input.geometry_hash, geometry,
-                   EstimateGeometryBytes(*geometry, input.geometry_content_bytes));
+      cache.Insert(job.tenant(), input.geometry_hash, geometry, prepared_bytes);
     }
   }
   auto sink = [&job](const ProgressEvent& event) {
@@ -99,18 +226,28 @@ void JobManager::Run(Job& job, JobInput& input, GeometryCache& cache) {
     job.Fail(bytes.status());
     return;
   }
+  if (absl::Status fits = job.FitResult(static_cast<int64_t>(bytes->size())); !fits.ok()) {
+    job.Fail(fits);
+    return;
+  }
   v1::SmoothingReport report;
   ToProto(*result, input.options, &report);
+  CapReportElements(&report);
   job.Succeed(std::move(report), std::move(*bytes));
 }
 
 absl::StatusOr<JobManager::PreparedEntry> JobManager::PrepareCached(
-    const std::string& hash, Brep brep, int64_t content_bytes,
-    const std::function<bool()>& caller_cancelled) {
-  if (auto hit = cache_->Find(hash); hit != nullptr) return PreparedEntry{hit, true, 0.0};
+    const std::string& tenant, const std::string& hash, Brep brep,
+    MemoryBudget::Reservation memory, const std::function<bool()>& caller_cancelled) {
+  if (auto hit = cache_->Find(tenant, hash); hit != nullptr) {
+    return PreparedEntry{hit, true, 0.0};
+  }
+  const int64_t prepared_bytes = EstimatePreparedBytes(brep);
+  RETURN_IF_ERROR(memory.Grow(prepared_bytes, "initialising this geometry"));
   auto promise = std::make_shared<std::promise<absl::StatusOr<PreparedEntry>>>();
   std::future<absl::StatusOr<PreparedEntry>> future = promise->get_future();
   auto shared_brep = std::make_shared<Brep>(std::move(brep));
+  auto shared_memory = std::make_shared<MemoryBudget::Reservation>(std::move(memory));
   auto cancel = std::make_shared<CancellationToken>();
   GeometryCache* cache = cache_;
   absl::Status queued = runner_->Submit([=] {
@@ -122,42 +259,65 @@ absl::StatusOr<JobManager::PreparedEntry> JobManager::PrepareCached(
         return;
       }
       const double t_init = SecondsSince(start);
-      cache->Insert(hash, *prepared, EstimateGeometryBytes(**prepared, content_bytes));
+      cache->Insert(tenant, hash, *prepared, prepared_bytes);
       promise->set_value(PreparedEntry{*prepared, false, t_init});
     } catch (const std::exception& e) {
       promise->set_value(absl::InternalError(
           absl::StrCat("internal error initialising geometry ", hash, ": ", e.what())));
     }
+    shared_memory->Release();
   });
-  if (!queued.ok()) return queued;
+  if (!queued.ok()) {
+    return absl::IsResourceExhausted(queued) ? ServerBusyError(queued.message(), "--max-queue")
+                                             : queued;
+  }
   while (future.wait_for(std::chrono::milliseconds(50)) != std::future_status::ready) {
     if (caller_cancelled()) cancel->Cancel();
   }
   return future.get();
 }
 
-absl::StatusOr<std::shared_ptr<Job>> JobManager::Find(const std::string& name) {
-  std::lock_guard<std::mutex> lock(mu_);
-  SweepLocked(absl::Now());
-  auto it = listed_.find(name);
-  if (it == listed_.end()) {
+absl::Status JobManager::NotFound(const std::string& name) const {
+  const std::string instance = JobNameInstance(name);
+  if (!instance.empty() && instance != options_.instance_id) {
     return absl::NotFoundError(absl::StrCat(
-        "job '", name, "' not found (unknown name, deleted, or expired after the result TTL)"));
+        "job '", name, "' was created by server instance '", instance, "'; this is instance '",
+        options_.instance_id,
+        "' (a job lives on the instance that accepted it: reach that instance, or resubmit)"));
   }
-  return it->second;
+  return absl::NotFoundError(absl::StrCat(
+      "job '", name, "' not found (unknown name, deleted, or expired after the result TTL)"));
 }
 
-std::vector<v1::Job> JobManager::List(int page_size, const std::string& page_token,
-                                      std::string* next_page_token) {
+absl::StatusOr<std::shared_ptr<Job>> JobManager::Find(const std::string& name,
+                                                      const std::string& tenant) {
+  std::lock_guard<std::mutex> lock(mu_);
+  SweepLocked(absl::Now());
+  auto it = listed_names_.find(name);
+  // Another tenant's job answers exactly as an unknown name.
+  if (it == listed_names_.end() || listed_.at(it->second)->tenant() != tenant) {
+    return NotFound(name);
+  }
+  return listed_.at(it->second);
+}
+
+absl::StatusOr<std::vector<v1::Job>> JobManager::List(const std::string& tenant, int page_size,
+                                                      const std::string& page_token,
+                                                      std::string* next_page_token) {
   std::lock_guard<std::mutex> lock(mu_);
   SweepLocked(absl::Now());
   if (page_size <= 0 || page_size > 1000) page_size = 100;
+  int64_t after = 0;
+  if (!page_token.empty() && !absl::SimpleAtoi(page_token, &after)) {
+    return absl::InvalidArgumentError(
+        absl::StrCat("page_token '", page_token, "' is not a token this server returned"));
+  }
   std::vector<v1::Job> out;
   next_page_token->clear();
-  auto it = page_token.empty() ? listed_.begin() : listed_.upper_bound(page_token);
-  for (; it != listed_.end(); ++it) {
+  for (auto it = listed_.upper_bound(after); it != listed_.end(); ++it) {
+    if (it->second->tenant() != tenant) continue;
     if (static_cast<int>(out.size()) == page_size) {
-      *next_page_token = out.back().name();
+      *next_page_token = absl::StrCat(std::prev(it)->first);
       break;
     }
     out.push_back(it->second->Snapshot());
@@ -165,16 +325,17 @@ std::vector<v1::Job> JobManager::List(int page_size, const std::string& page_tok
   return out;
 }
 
-absl::Status JobManager::Delete(const std::string& name) {
+absl::Status JobManager::Delete(const std::string& name, const std::string& tenant) {
   std::shared_ptr<Job> job;
   {
     std::lock_guard<std::mutex> lock(mu_);
-    auto it = listed_.find(name);
-    if (it == listed_.end()) {
-      return absl::NotFoundError(absl::StrCat("job '", name, "' not found"));
+    auto it = listed_names_.find(name);
+    if (it == listed_names_.end() || listed_.at(it->second)->tenant() != tenant) {
+      return NotFound(name);
     }
-    job = it->second;
-    listed_.erase(it);
+    job = listed_.at(it->second);
+    listed_.erase(it->second);
+    listed_names_.erase(it);
   }
   job->RequestCancel();
   return absl::OkStatus();
@@ -192,37 +353,35 @@ void JobManager::StopAccepting() {
 
 void JobManager::CancelAll() {
   std::lock_guard<std::mutex> lock(mu_);
-  for (auto& [name, job] : listed_) job->RequestCancel();
+  for (auto& [seq, job] : listed_) job->RequestCancel();
   for (auto& [name, job] : unlisted_) job->RequestCancel();
 }
 
-int64_t JobManager::retained_bytes() const {
-  std::lock_guard<std::mutex> lock(mu_);
-  int64_t total = 0;
-  for (const auto& [name, job] : listed_) total += job->result_bytes();
-  return total;
-}
-
 void JobManager::SweepLocked(absl::Time now) {
-  int64_t retained = 0;
   for (auto it = listed_.begin(); it != listed_.end();) {
     const absl::Time finished = it->second->finished_at();
     if (finished != absl::InfiniteFuture() && now - finished > options_.result_ttl) {
-      it = listed_.erase(it);
-    } else {
-      retained += it->second->result_bytes();
-      ++it;
-    }
-  }
-  // Over budget: drop finished jobs, oldest (lowest name) first.
-  for (auto it = listed_.begin(); it != listed_.end() && retained > options_.max_retained_bytes;) {
-    if (it->second->done()) {
-      retained -= it->second->result_bytes();
+      listed_names_.erase(it->second->name());
       it = listed_.erase(it);
     } else {
       ++it;
     }
   }
+}
+
+bool JobManager::DropOldestResultsLocked(const std::string& tenant) {
+  // The tenant's own oldest finished result first; another tenant's only when the tenant has
+  // none (the budget's per-tenant share keeps that from emptying anyone's results).
+  for (const bool own : {true, false}) {
+    for (auto it = listed_.begin(); it != listed_.end(); ++it) {
+      if (own != (it->second->tenant() == tenant)) continue;
+      if (!it->second->done() || it->second->result_bytes() == 0) continue;
+      listed_names_.erase(it->second->name());
+      listed_.erase(it);
+      return true;
+    }
+  }
+  return false;
 }
 
 }  // namespace shellsmooth::server

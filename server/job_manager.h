@@ -1,11 +1,14 @@
-// Registry and execution of smoothing jobs: registers a job, hands it to the bounded runner,
-// runs it there (geometry from the cache or initialised and cached, SmoothMesh with the job's
-// progress sink and cancellation token, result encoding), and keeps finished jobs by TTL and a
-// memory budget (oldest finished first). Listed jobs (SubmitJob) are visible to GetJob/ListJobs;
-// unlisted ones (Smooth, stateless) only to the handler that started them.
+// Registry and execution of smoothing jobs: admission (a per-tenant share of the queue, the
+// memory of the job and of its result booked in the server's budget), execution on the bounded
+// runner (geometry from the cache or initialised and cached, SmoothMesh with the job's progress
+// sink and cancellation token, a run-time limit, result encoding), and retention of finished
+// jobs by TTL and the result budget (oldest finished first). Jobs are owned by their tenant: a
+// name of another tenant is NOT_FOUND like an unknown one. Listed jobs (SubmitJob) are visible
+// to GetJob/ListJobs; unlisted ones (Smooth, stateless) only to the handler that started them.
 #pragma once
 
 #include <atomic>
+#include <condition_variable>
 #include <cstdint>
 #include <functional>
 #include <map>
@@ -13,6 +16,7 @@
 #include <mutex>
 #include <optional>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include "absl/status/statusor.h"
@@ -24,8 +28,15 @@
 #include "server/geometry_cache.h"
 #include "server/job.h"
 #include "server/job_runner.h"
+#include "server/memory_budget.h"
 
 namespace shellsmooth::server {
+
+// At most this many element tags per list of a report the server sends (LocalDiagnostics):
+// with the rest of the report it stays far below gRPC's default 4 MiB message limit.
+inline constexpr int kMaxReportElements = 100000;
+// Cuts the element lists of `report` to kMaxReportElements (the counts stay, the cut is flagged).
+void CapReportElements(v1::SmoothingReport* report);
 
 // Everything a job needs, already converted and validated.
 struct JobInput {
@@ -37,28 +48,45 @@ struct JobInput {
   std::shared_ptr<const PreparedGeometry> prepared;
   std::optional<Brep> brep;
   std::string geometry_hash;
-  int64_t geometry_content_bytes = 0;
+  // The decoded model's memory (MemoryUse::kJob): Start grows it by the job's working estimate.
+  MemoryBudget::Reservation memory;
 };
 
 struct JobManagerOptions {
   absl::Duration result_ttl = absl::Hours(1);  // finished jobs are dropped after this
-  int64_t max_retained_bytes = int64_t{1} << 30;  // budget for finished results
+  // Jobs a tenant may have waiting for a worker (0: no per-tenant limit beyond the queue).
+  int max_queued_per_tenant = 0;
+  // A running job is cancelled after this (DEADLINE_EXCEEDED); InfiniteDuration: no limit.
+  absl::Duration max_run_time = absl::InfiniteDuration();
+  // This server's instance id: the <instance> of "jobs/<instance>-<id>".
+  std::string instance_id = "local";
 };
 
 class JobManager {
  public:
-  JobManager(JobRunner* runner, GeometryCache* cache, JobManagerOptions options);
+  JobManager(JobRunner* runner, GeometryCache* cache, MemoryBudget* budget,
+             JobManagerOptions options);
+  ~JobManager();
 
-  // Registers a job and queues it. RESOURCE_EXHAUSTED when the queue is full (nothing is
-  // registered), UNAVAILABLE after StopAccepting().
-  absl::StatusOr<std::shared_ptr<Job>> Start(JobInput input, bool listed);
-  // A listed job by name ("jobs/<id>"); NOT_FOUND naming it.
-  absl::StatusOr<std::shared_ptr<Job>> Find(const std::string& name);
-  // Listed jobs in creation order, starting after `page_token` (a name, "" = first).
-  std::vector<v1::Job> List(int page_size, const std::string& page_token,
-                            std::string* next_page_token);
-  // Cancels (if running) and forgets a listed job; NOT_FOUND.
-  absl::Status Delete(const std::string& name);
+  // Before an upload is read: ServerBusyError when `tenant` already has its share of the queue
+  // waiting or the queue is full; UNAVAILABLE after StopAccepting().
+  absl::Status CheckAdmission(const std::string& tenant) const;
+  // Registers a job and queues it. Errors, with nothing registered: TooLargeError when its
+  // result (estimated from the mesh) exceeds the result budget or its memory the server's
+  // budget; ServerBusyError when the queue, the tenant's share or the memory is full now;
+  // UNAVAILABLE after StopAccepting().
+  absl::StatusOr<std::shared_ptr<Job>> Start(JobInput input, const std::string& tenant,
+                                             bool listed);
+  // A listed job of `tenant` by name; NOT_FOUND naming it (and the instance, for a name of
+  // another instance).
+  absl::StatusOr<std::shared_ptr<Job>> Find(const std::string& name, const std::string& tenant);
+  // `tenant`'s listed jobs in creation order, starting after `page_token` ("" = first).
+  // INVALID_ARGUMENT for a token that is not one of ours.
+  absl::StatusOr<std::vector<v1::Job>> List(const std::string& tenant, int page_size,
+                                            const std::string& page_token,
+                                            std::string* next_page_token);
+  // Cancels (if running) and forgets a listed job of `tenant`; NOT_FOUND.
+  absl::Status Delete(const std::string& name, const std::string& tenant);
   // Forgets an unlisted job (its handler is done with it).
   void Forget(const std::string& name);
 
@@ -73,29 +101,44 @@ class JobManager {
     bool cached = false;
     double t_init = 0.0;
   };
+  // `memory` holds the B-rep's bytes; it grows by the initialisation estimate while it runs.
   // `caller_cancelled` is polled while waiting; when it turns true the initialisation is
   // cancelled (client gone or deadline passed).
-  absl::StatusOr<PreparedEntry> PrepareCached(const std::string& hash, Brep brep,
-                                              int64_t content_bytes,
+  absl::StatusOr<PreparedEntry> PrepareCached(const std::string& tenant, const std::string& hash,
+                                              Brep brep, MemoryBudget::Reservation memory,
                                               const std::function<bool()>& caller_cancelled);
 
-  int64_t retained_bytes() const;
   int64_t jobs_started() const { return jobs_started_.load(); }
+  const std::string& instance_id() const { return options_.instance_id; }
+  // NOT_FOUND for `name` ("job ... not found ..."), naming the instance when it is another's.
+  absl::Status NotFound(const std::string& name) const;
 
  private:
-  // Drops finished listed jobs past their TTL or over the memory budget.
+  // Drops finished listed jobs past their TTL.
   void SweepLocked(absl::Time now);
+  // Drops the oldest finished listed jobs of `tenant` (else of anyone) until `bytes` of results
+  // could be freed; true when something was dropped.
+  bool DropOldestResultsLocked(const std::string& tenant);
+  int QueuedLocked(const std::string& tenant) const;
   static void Run(Job& job, JobInput& input, GeometryCache& cache);
+  void WatchRunTimes();
 
   JobRunner* const runner_;
   GeometryCache* const cache_;
+  MemoryBudget* const budget_;
   const JobManagerOptions options_;
   mutable std::mutex mu_;
   bool accepting_ = true;
-  int64_t next_id_ = 1;
-  std::map<std::string, std::shared_ptr<Job>> listed_;    // ordered by name = creation
-  std::map<std::string, std::shared_ptr<Job>> unlisted_;  // running Smooth calls
+  int64_t next_sequence_ = 1;
+  // Listed jobs by creation sequence and by name; unlisted (running Smooth calls) by name.
+  std::map<int64_t, std::shared_ptr<Job>> listed_;
+  std::map<std::string, int64_t> listed_names_;
+  std::map<std::string, std::shared_ptr<Job>> unlisted_;
   std::atomic<int64_t> jobs_started_{0};
+  // Run-time limit.
+  std::condition_variable stop_cv_;
+  bool stopping_ = false;
+  std::thread deadline_thread_;
 };
 
 }  // namespace shellsmooth::server

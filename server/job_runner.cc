@@ -53,6 +53,11 @@ bool JobRunner::WaitIdle(absl::Duration timeout) {
                            [this] { return queue_.empty() && running_ == 0; });
 }
 
+bool JobRunner::HasRoom() const {
+  std::lock_guard<std::mutex> lock(mu_);
+  return accepting_ && static_cast<int>(queue_.size()) + 1 - idle_workers_ <= max_queue_;
+}
+
 int JobRunner::queued() const {
   std::lock_guard<std::mutex> lock(mu_);
   return static_cast<int>(queue_.size());

@@ -32,6 +32,8 @@ class JobRunner {
   // Waits until no task is queued or running, up to `timeout`; true when idle.
   bool WaitIdle(absl::Duration timeout);
 
+  // True when Submit would accept a task now.
+  bool HasRoom() const;
   int threads() const { return static_cast<int>(workers_.size()); }
   int queued() const;
   int running() const;

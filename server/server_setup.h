@@ -7,8 +7,10 @@
 #include <string>
 
 #include "absl/status/statusor.h"
+#include "absl/time/time.h"
 #include "grpcpp/server.h"
 #include "grpcpp/security/server_credentials.h"
+#include "server/auth.h"
 
 namespace shellsmooth::server {
 
@@ -17,6 +19,19 @@ struct TransportOptions {
   std::string tls_cert;       // PEM file: server certificate chain (enables TLS with tls_key)
   std::string tls_key;        // PEM file: server private key
   std::string tls_client_ca;  // PEM file: CA of client certificates (enables mutual TLS)
+  // Concurrent streams per HTTP/2 connection (GRPC_ARG_MAX_CONCURRENT_STREAMS).
+  int max_streams_per_connection = 32;
+  // Server keepalive pings on idle connections, and how long a ping may go unanswered before
+  // the connection is closed; clients may ping every keepalive_min_ping (not more often).
+  absl::Duration keepalive_time = absl::Seconds(60);
+  absl::Duration keepalive_timeout = absl::Seconds(20);
+  absl::Duration keepalive_min_ping = absl::Seconds(10);
+  // Handler threads gRPC may start (ResourceQuota); beyond, calls are refused. 0: gRPC's default.
+  int max_threads = 0;
+  // Memory gRPC's own buffers may take (ResourceQuota); 0: gRPC's default.
+  int64_t grpc_memory_bytes = 0;
+  // When set and tokens are required, server reflection requires one too.
+  std::shared_ptr<const Authenticator> auth;
 };
 
 // Credentials for `options`: insecure without certificates, TLS with cert + key, mutual TLS

@@ -15,7 +15,9 @@
 #include "core/quality/quality_report.h"
 #include "proto/convert/quality_convert.h"
 #include "proto/convert/smoothing_convert.h"
-#include "server/auth.h"
+#include "server/byte_size.h"
+#include "server/job_name.h"
+#include "server/memory_estimate.h"
 #include "server/status_mapping.h"
 #include "server/upload.h"
 
@@ -23,63 +25,6 @@ namespace shellsmooth::server {
 namespace {
 
 constexpr absl::Duration kPollInterval = absl::Milliseconds(50);
-
-// Reads every part of an upload stream. CANCELLED when the client went away before
-// half-closing (disconnect, cancel, deadline).
-template <typename Request, typename Stream>
-absl::StatusOr<Upload> ReadUpload(grpc::ServerContext* context, Stream* stream,
-                                  int64_t max_bytes, bool require_spec) {
-  UploadAssembler assembler(max_bytes);
-  Request request;
-  while (stream->Read(&request)) {
-    RETURN_IF_ERROR(assembler.Add(request.upload(), require_spec));
-  }
-  if (context->IsCancelled()) {
-    return absl::CancelledError("the client cancelled or disconnected during the upload");
-  }
-  return assembler.Finish();
-}
-
-absl::StatusOr<JobInput> MakeJobInput(Upload upload, GeometryCache& cache) {
-  if (!upload.has_spec) {
-    return absl::InvalidArgumentError("the upload has no spec (send an UploadSpec first)");
-  }
-  JobInput input;
-  input.label = upload.spec.label();
-  ASSIGN_OR_RETURN(input.options, FromProto(upload.spec.options()));
-  if (!v1::FileFormat_IsValid(upload.spec.result_format())) {
-    return absl::InvalidArgumentError(
-        absl::StrCat("spec.result_format: unknown format ", upload.spec.result_format()));
-  }
-  input.result_format = ResultFormat(upload.spec.result_format(), upload.mesh);
-  ASSIGN_OR_RETURN(input.mesh, DecodeMesh(upload.mesh));
-  const std::string& named = upload.spec.geometry_hash();
-  if (!named.empty()) {
-    if (upload.geometry.kind != UploadPayload::Kind::kNone) {
-      return absl::InvalidArgumentError(
-          "spec.geometry_hash and geometry chunks are both given; send one of them");
-    }
-    input.prepared = cache.Find(named);
-    if (input.prepared == nullptr) {
-      return absl::NotFoundError(absl::StrCat(
-          "geometry ", named, " is not in the server's cache (upload it with UploadGeometry)"));
-    }
-    input.geometry_hash = named;
-  } else {
-    input.geometry_hash = upload.geometry.content_hash;
-    input.geometry_content_bytes = upload.geometry.size;
-    if (upload.geometry.kind != UploadPayload::Kind::kNone) {
-      input.prepared = cache.Find(input.geometry_hash);
-    }
-    if (input.prepared == nullptr) {
-      ASSIGN_OR_RETURN(Brep brep, DecodeGeometry(upload.geometry));
-      input.brep = std::move(brep);
-    }
-  }
-  const Brep& brep = input.prepared != nullptr ? input.prepared->brep : *input.brep;
-  RETURN_IF_ERROR(CheckMeshAgainstBrep(input.mesh, brep));
-  return input;
-}
 
 v1::SmoothEvent ReportEvent(const v1::SmoothingReport& report) {
   v1::SmoothEvent event;
@@ -103,23 +48,77 @@ bool WriteResult(const Job& job, const WriteFn& write) {
   return true;
 }
 
+std::string Seconds(absl::Duration d) { return absl::StrCat(absl::ToDoubleSeconds(d), " s"); }
+
 }  // namespace
 
+ServiceOptions ResolvedOptions(ServiceOptions options) {
+  const int64_t budget = std::max<int64_t>(options.memory_budget, 1);
+  if (options.max_upload_bytes < 0) options.max_upload_bytes = budget / 4;
+  if (options.max_retained_bytes < 0) options.max_retained_bytes = budget / 4;
+  if (options.geometry_cache_bytes < 0) options.geometry_cache_bytes = budget / 4;
+  if (options.instance_id.empty()) options.instance_id = RandomInstanceId();
+  if (!options.auth_token.empty()) {
+    options.tenants.insert(options.tenants.begin(), TenantToken{kDefaultTenant, options.auth_token});
+  }
+  return options;
+}
+
+// A slot among --max-concurrent-calls; `ok()` false when none was free.
+class SmoothingServiceImpl::CallSlot {
+ public:
+  explicit CallSlot(SmoothingServiceImpl* service) : service_(service) {
+    taken_ = service_->calls_.fetch_add(1) < service_->options_.max_concurrent_calls;
+    if (!taken_) service_->calls_.fetch_sub(1);
+  }
+  ~CallSlot() {
+    if (taken_) service_->calls_.fetch_sub(1);
+  }
+  absl::Status status() const {
+    if (taken_) return absl::OkStatus();
+    return ServerBusyError(absl::StrCat("the server is handling its maximum of ",
+                                        service_->options_.max_concurrent_calls,
+                                        " streaming calls (--max-concurrent-calls); retry later"),
+                           "--max-concurrent-calls");
+  }
+
+ private:
+  SmoothingServiceImpl* service_;
+  bool taken_ = false;
+};
+
 SmoothingServiceImpl::SmoothingServiceImpl(const ServiceOptions& options)
-    : options_(options),
-      cache_(options.geometry_cache_bytes),
-      runner_(options.threads, options.max_queue),
-      jobs_(&runner_, &cache_, JobManagerOptions{options.result_ttl, options.max_retained_bytes}) {}
+    : options_(ResolvedOptions(options)),
+      auth_(std::make_shared<Authenticator>(options_.tenants, options_.mtls_tenants)),
+      budget_(MemoryLimits{options_.memory_budget, options_.max_retained_bytes,
+                           options_.geometry_cache_bytes, options_.tenant_share}),
+      cache_(&budget_),
+      decoder_(options_.decode_threads, options_.max_queue),
+      runner_(options_.threads, options_.max_queue),
+      jobs_(&runner_, &cache_, &budget_,
+            JobManagerOptions{
+                options_.result_ttl,
+                auth_->multi_tenant()
+                    ? std::max(1, static_cast<int>(options_.max_queue * options_.tenant_share))
+                    : 0,
+                options_.max_job_time, options_.instance_id}) {
+  budget_.SetMultiTenant(auth_->multi_tenant());
+  budget_.SetReclaimer([this](MemoryUse, const std::string& tenant, int64_t bytes) {
+    return cache_.Reclaim(tenant, bytes);
+  });
+}
 
 SmoothingServiceImpl::~SmoothingServiceImpl() {
   jobs_.StopAccepting();
   runner_.StopAccepting();
+  decoder_.StopAccepting();
   jobs_.CancelAll();
 }
 
 bool SmoothingServiceImpl::DrainJobs(absl::Duration grace) {
   jobs_.StopAccepting();
   runner_.StopAccepting();
+  decoder_.StopAccepting();
   const bool idle = runner_.WaitIdle(grace);
   if (!idle) {
     jobs_.CancelAll();
@@ -128,26 +127,180 @@ bool SmoothingServiceImpl::DrainJobs(absl::Duration grace) {
   return idle;
 }
 
+template <typename Writer, typename Response>
+bool SmoothingServiceImpl::TimedWrite(grpc::ServerContext* context, Writer* writer,
+                                      const Response& response) {
+  CallWatchdog::Timer timer(
+      &watchdog_, context, options_.write_timeout,
+      absl::StrCat("the client took no data for ", Seconds(options_.write_timeout),
+                   " (--write-timeout): call ended"));
+  return writer->Write(response);
+}
+
+template <typename Request, typename Stream>
+absl::StatusOr<Upload> SmoothingServiceImpl::ReadUpload(grpc::ServerContext* context,
+                                                        Stream* stream, bool require_spec,
+                                                        MemoryBudget::Reservation* memory) {
+  UploadAssembler assembler(options_.max_upload_bytes, memory);
+  Request request;
+  bool checked_spec = false;
+  for (;;) {
+    bool read = false;
+    {
+      const std::string message = absl::StrCat(
+          "no upload message for ", Seconds(options_.upload_idle_timeout),
+          " (--upload-idle-timeout): upload abandoned");
+      CallWatchdog::Timer timer(&watchdog_, context, options_.upload_idle_timeout, message);
+      read = stream->Read(&request);
+      if (timer.fired()) return absl::DeadlineExceededError(message);
+    }
+    if (!read) break;
+    RETURN_IF_ERROR(assembler.Add(request.mutable_upload(), require_spec));
+    // Bad options end the call before any geometry or mesh byte is read.
+    if (!checked_spec && assembler.has_spec()) {
+      checked_spec = true;
+      RETURN_IF_ERROR(FromProto(assembler.spec().options()).status());
+    }
+  }
+  if (context->IsCancelled()) {
+    return absl::CancelledError("the client cancelled or disconnected during the upload");
+  }
+  return assembler.Finish();
+}
+
+template <typename T>
+absl::StatusOr<T> SmoothingServiceImpl::OnDecoder(grpc::ServerContext* context,
+                                                  std::function<absl::StatusOr<T>()> work) {
+  auto promise = std::make_shared<std::promise<absl::StatusOr<T>>>();
+  std::future<absl::StatusOr<T>> future = promise->get_future();
+  auto task = std::make_shared<std::function<absl::StatusOr<T>()>>(std::move(work));
+  absl::Status queued = decoder_.Submit([promise, task] {
+    try {
+      promise->set_value((*task)());
+    } catch (const std::exception& e) {
+      promise->set_value(absl::InternalError(absl::StrCat("internal error decoding: ", e.what())));
+    }
+    *task = nullptr;  // free what the work captured (the upload) on the worker
+  });
+  if (!queued.ok()) {
+    return absl::IsResourceExhausted(queued)
+               ? ServerBusyError(absl::StrCat("decoding queue is full (", decoder_.threads(),
+                                              " decoders busy, --decode-threads); retry later"),
+                                 "--decode-threads")
+               : queued;
+  }
+  while (future.wait_for(absl::ToChronoNanoseconds(kPollInterval)) != std::future_status::ready) {
+    if (context->IsCancelled()) {
+      return absl::CancelledError("the client cancelled during decoding");
+    }
+  }
+  return future.get();
+}
+
+absl::StatusOr<JobInput> SmoothingServiceImpl::MakeJobInput(grpc::ServerContext* context,
+                                                            Upload upload,
+                                                            MemoryBudget::Reservation upload_memory,
+                                                            const std::string& tenant) {
+  if (!upload.has_spec) {
+    return absl::InvalidArgumentError("the upload has no spec (send an UploadSpec first)");
+  }
+  JobInput input;
+  input.label = upload.spec.label();
+  ASSIGN_OR_RETURN(input.options, FromProto(upload.spec.options()));
+  if (!v1::FileFormat_IsValid(upload.spec.result_format())) {
+    return absl::InvalidArgumentError(
+        absl::StrCat("spec.result_format: unknown format ", upload.spec.result_format()));
+  }
+  input.result_format = ResultFormat(upload.spec.result_format(), upload.mesh);
+  const std::string& named = upload.spec.geometry_hash();
+  if (!named.empty()) {
+    if (upload.geometry.kind != UploadPayload::Kind::kNone) {
+      return absl::InvalidArgumentError(
+          "spec.geometry_hash and geometry chunks are both given; send one of them");
+    }
+    input.prepared = cache_.Find(tenant, named);
+    if (input.prepared == nullptr) {
+      return absl::NotFoundError(absl::StrCat(
+          "geometry ", named, " is not in the server's cache (upload it with UploadGeometry)"));
+    }
+    input.geometry_hash = named;
+  } else {
+    input.geometry_hash = upload.geometry.content_hash;
+    if (upload.geometry.kind != UploadPayload::Kind::kNone) {
+      input.prepared = cache_.Find(tenant, input.geometry_hash);
+    }
+    if (upload.geometry.kind == UploadPayload::Kind::kNone) {
+      return absl::InvalidArgumentError(
+          "the upload has no geometry (send geometry chunks or name a geometry_hash)");
+    }
+  }
+  // Decoding and the mesh / geometry check run on the decode pool, with their peak reserved.
+  struct Decoded {
+    ShellMesh mesh;
+    std::optional<Brep> brep;
+    MemoryBudget::Reservation memory;
+  };
+  auto shared_upload = std::make_shared<Upload>(std::move(upload));
+  auto shared_memory = std::make_shared<MemoryBudget::Reservation>(std::move(upload_memory));
+  std::shared_ptr<const PreparedGeometry> prepared = input.prepared;
+  MemoryBudget* budget = &budget_;
+  ASSIGN_OR_RETURN(Decoded decoded,
+                   OnDecoder<Decoded>(context, [shared_upload, shared_memory, prepared, budget,
+                                                tenant]() -> absl::StatusOr<Decoded> {
+                     Decoded out;
+                     out.memory = budget->Empty(MemoryUse::kDecode, tenant);
+                     ASSIGN_OR_RETURN(out.mesh, DecodeMesh(shared_upload->mesh, &out.memory));
+                     if (prepared == nullptr) {
+                       ASSIGN_OR_RETURN(Brep brep,
+                                        DecodeGeometry(shared_upload->geometry, &out.memory));
+                       out.brep = std::move(brep);
+                     }
+                     const Brep& brep = prepared != nullptr ? prepared->brep : *out.brep;
+                     RETURN_IF_ERROR(CheckMeshAgainstBrep(out.mesh, brep));
+                     // What stays is the model: the reservation shrinks to it and counts as
+                     // the job's from now on; the upload bytes go.
+                     *shared_upload = Upload();
+                     shared_memory->Release();
+                     const int64_t model =
+                         ModelBytes(out.mesh) + (out.brep.has_value() ? ModelBytes(*out.brep) : 0);
+                     RETURN_IF_ERROR(out.memory.Resize(model, "the decoded model"));
+                     out.memory.Convert(MemoryUse::kJob);
+                     return out;
+                   }));
+  input.mesh = std::move(decoded.mesh);
+  input.brep = std::move(decoded.brep);
+  input.memory = std::move(decoded.memory);
+  return input;
+}
+
 grpc::Status SmoothingServiceImpl::Smooth(
     grpc::ServerContext* context,
     grpc::ServerReaderWriter<v1::SmoothResponse, v1::SmoothRequest>* stream) {
-  if (absl::Status s = CheckBearerToken(*context, options_.auth_token); !s.ok()) {
-    return ToGrpcStatus(s);
+  absl::StatusOr<std::string> tenant = auth_->Authenticate(*context);
+  if (!tenant.ok()) return ToGrpcStatus(tenant.status());
+  CallSlot slot(this);
+  if (!slot.status().ok()) return ToGrpcStatus(slot.status());
+  // A full queue is answered before the upload is read.
+  if (absl::Status admitted = jobs_.CheckAdmission(*tenant); !admitted.ok()) {
+    return ToGrpcStatus(admitted);
   }
-  absl::StatusOr<Upload> upload = ReadUpload<v1::SmoothRequest>(
-      context, stream, options_.max_upload_bytes, /*require_spec=*/true);
+  MemoryBudget::Reservation upload_memory = budget_.Empty(MemoryUse::kUpload, *tenant);
+  absl::StatusOr<Upload> upload =
+      ReadUpload<v1::SmoothRequest>(context, stream, /*require_spec=*/true, &upload_memory);
   if (!upload.ok()) return ToGrpcStatus(upload.status());
-  absl::StatusOr<JobInput> input = MakeJobInput(std::move(*upload), cache_);
+  absl::StatusOr<JobInput> input =
+      MakeJobInput(context, std::move(*upload), std::move(upload_memory), *tenant);
   if (!input.ok()) return ToGrpcStatus(input.status());
-  absl::StatusOr<std::shared_ptr<Job>> started = jobs_.Start(std::move(*input), /*listed=*/false);
+  absl::StatusOr<std::shared_ptr<Job>> started =
+      jobs_.Start(std::move(*input), *tenant, /*listed=*/false);
   if (!started.ok()) return ToGrpcStatus(started.status());
   std::shared_ptr<Job> job = *started;
   absl::Cleanup forget = [this, &job] { jobs_.Forget(job->name()); };
 
-  auto write = [stream](const v1::SmoothEvent& event) {
+  auto write = [this, context, stream](const v1::SmoothEvent& event) {
     v1::SmoothResponse response;
     *response.mutable_event() = event;
-    return stream->Write(response);
+    return TimedWrite(context, stream, response);
   };
   v1::SmoothEvent accepted;
   *accepted.mutable_accepted() = job->Snapshot();
@@ -182,15 +335,22 @@ grpc::Status SmoothingServiceImpl::Smooth(
 grpc::Status SmoothingServiceImpl::SubmitJob(grpc::ServerContext* context,
                                              grpc::ServerReader<v1::SubmitJobRequest>* reader,
                                              v1::SubmitJobResponse* response) {
-  if (absl::Status s = CheckBearerToken(*context, options_.auth_token); !s.ok()) {
-    return ToGrpcStatus(s);
+  absl::StatusOr<std::string> tenant = auth_->Authenticate(*context);
+  if (!tenant.ok()) return ToGrpcStatus(tenant.status());
+  CallSlot slot(this);
+  if (!slot.status().ok()) return ToGrpcStatus(slot.status());
+  if (absl::Status admitted = jobs_.CheckAdmission(*tenant); !admitted.ok()) {
+    return ToGrpcStatus(admitted);
   }
-  absl::StatusOr<Upload> upload = ReadUpload<v1::SubmitJobRequest>(
-      context, reader, options_.max_upload_bytes, /*require_spec=*/true);
+  MemoryBudget::Reservation upload_memory = budget_.Empty(MemoryUse::kUpload, *tenant);
+  absl::StatusOr<Upload> upload =
+      ReadUpload<v1::SubmitJobRequest>(context, reader, /*require_spec=*/true, &upload_memory);
   if (!upload.ok()) return ToGrpcStatus(upload.status());
-  absl::StatusOr<JobInput> input = MakeJobInput(std::move(*upload), cache_);
+  absl::StatusOr<JobInput> input =
+      MakeJobInput(context, std::move(*upload), std::move(upload_memory), *tenant);
   if (!input.ok()) return ToGrpcStatus(input.status());
-  absl::StatusOr<std::shared_ptr<Job>> job = jobs_.Start(std::move(*input), /*listed=*/true);
+  absl::StatusOr<std::shared_ptr<Job>> job =
+      jobs_.Start(std::move(*input), *tenant, /*listed=*/true);
   if (!job.ok()) return ToGrpcStatus(job.status());
   *response->mutable_job() = (*job)->Snapshot();
   return grpc::Status::OK;
@@ -199,12 +359,20 @@ grpc::Status SmoothingServiceImpl::SubmitJob(grpc::ServerContext* context,
 grpc::Status SmoothingServiceImpl::WatchJob(grpc::ServerContext* context,
                                             const v1::WatchJobRequest* request,
                                             grpc::ServerWriter<v1::WatchJobResponse>* writer) {
-  if (absl::Status s = CheckBearerToken(*context, options_.auth_token); !s.ok()) {
-    return ToGrpcStatus(s);
-  }
-  absl::StatusOr<std::shared_ptr<Job>> found = jobs_.Find(request->name());
+  absl::StatusOr<std::string> tenant = auth_->Authenticate(*context);
+  if (!tenant.ok()) return ToGrpcStatus(tenant.status());
+  CallSlot slot(this);
+  if (!slot.status().ok()) return ToGrpcStatus(slot.status());
+  absl::StatusOr<std::shared_ptr<Job>> found = jobs_.Find(request->name(), *tenant);
   if (!found.ok()) return ToGrpcStatus(found.status());
-  const Job& job = **found;
+  Job& job = **found;
+  if (!job.AddWatcher(options_.max_watchers_per_job)) {
+    return ToGrpcStatus(ServerBusyError(
+        absl::StrCat("job ", job.name(), " already has ", options_.max_watchers_per_job,
+                     " watchers (--max-watchers-per-job); retry later"),
+        "--max-watchers-per-job"));
+  }
+  absl::Cleanup unwatch = [&job] { job.RemoveWatcher(); };
   size_t next = 0;
   bool done = false;
   while (!done) {
@@ -213,7 +381,7 @@ grpc::Status SmoothingServiceImpl::WatchJob(grpc::ServerContext* context,
     for (const v1::Progress& progress : events) {
       v1::WatchJobResponse response;
       *response.mutable_event()->mutable_progress() = progress;
-      if (!writer->Write(response)) {
+      if (!TimedWrite(context, writer, response)) {
         return ToGrpcStatus(absl::CancelledError("the watcher disconnected"));
       }
     }
@@ -224,17 +392,18 @@ grpc::Status SmoothingServiceImpl::WatchJob(grpc::ServerContext* context,
   if (absl::Status error = job.error(); !error.ok()) return ToGrpcStatus(error);
   v1::WatchJobResponse response;
   *response.mutable_event() = ReportEvent(job.report());
-  writer->Write(response);
+  TimedWrite(context, writer, response);
   return grpc::Status::OK;
 }
 
 grpc::Status SmoothingServiceImpl::GetResult(grpc::ServerContext* context,
                                              const v1::GetResultRequest* request,
                                              grpc::ServerWriter<v1::GetResultResponse>* writer) {
-  if (absl::Status s = CheckBearerToken(*context, options_.auth_token); !s.ok()) {
-    return ToGrpcStatus(s);
-  }
-  absl::StatusOr<std::shared_ptr<Job>> found = jobs_.Find(request->name());
+  absl::StatusOr<std::string> tenant = auth_->Authenticate(*context);
+  if (!tenant.ok()) return ToGrpcStatus(tenant.status());
+  CallSlot slot(this);
+  if (!slot.status().ok()) return ToGrpcStatus(slot.status());
+  absl::StatusOr<std::shared_ptr<Job>> found = jobs_.Find(request->name(), *tenant);
   if (!found.ok()) return ToGrpcStatus(found.status());
   const Job& job = **found;
   if (!job.done()) {
@@ -242,10 +411,10 @@ grpc::Status SmoothingServiceImpl::GetResult(grpc::ServerContext* context,
         "job ", job.name(), " has not finished yet (watch it with WatchJob, or retry)")));
   }
   if (absl::Status error = job.error(); !error.ok()) return ToGrpcStatus(error);
-  const bool complete = WriteResult(job, [writer](const v1::SmoothEvent& event) {
+  const bool complete = WriteResult(job, [this, context, writer](const v1::SmoothEvent& event) {
     v1::GetResultResponse response;
     *response.mutable_event() = event;
-    return writer->Write(response);
+    return TimedWrite(context, writer, response);
   });
   if (!complete) return ToGrpcStatus(absl::CancelledError("the client disconnected"));
   return grpc::Status::OK;
@@ -254,10 +423,9 @@ grpc::Status SmoothingServiceImpl::GetResult(grpc::ServerContext* context,
 grpc::Status SmoothingServiceImpl::CancelJob(grpc::ServerContext* context,
                                              const v1::CancelJobRequest* request,
                                              v1::CancelJobResponse* response) {
-  if (absl::Status s = CheckBearerToken(*context, options_.auth_token); !s.ok()) {
-    return ToGrpcStatus(s);
-  }
-  absl::StatusOr<std::shared_ptr<Job>> found = jobs_.Find(request->name());
+  absl::StatusOr<std::string> tenant = auth_->Authenticate(*context);
+  if (!tenant.ok()) return ToGrpcStatus(tenant.status());
+  absl::StatusOr<std::shared_ptr<Job>> found = jobs_.Find(request->name(), *tenant);
   if (!found.ok()) return ToGrpcStatus(found.status());
   (*found)->RequestCancel();
   *response->mutable_job() = (*found)->Snapshot();
@@ -267,10 +435,9 @@ grpc::Status SmoothingServiceImpl::CancelJob(grpc::ServerContext* context,
 grpc::Status SmoothingServiceImpl::GetJob(grpc::ServerContext* context,
                                           const v1::GetJobRequest* request,
                                           v1::GetJobResponse* response) {
-  if (absl::Status s = CheckBearerToken(*context, options_.auth_token); !s.ok()) {
-    return ToGrpcStatus(s);
-  }
-  absl::StatusOr<std::shared_ptr<Job>> found = jobs_.Find(request->name());
+  absl::StatusOr<std::string> tenant = auth_->Authenticate(*context);
+  if (!tenant.ok()) return ToGrpcStatus(tenant.status());
+  absl::StatusOr<std::shared_ptr<Job>> found = jobs_.Find(request->name(), *tenant);
   if (!found.ok()) return ToGrpcStatus(found.status());
   *response->mutable_job() = (*found)->Snapshot();
   return grpc::Status::OK;
@@ -279,16 +446,16 @@ grpc::Status SmoothingServiceImpl::GetJob(grpc::ServerContext* context,
 grpc::Status SmoothingServiceImpl::ListJobs(grpc::ServerContext* context,
                                             const v1::ListJobsRequest* request,
                                             v1::ListJobsResponse* response) {
-  if (absl::Status s = CheckBearerToken(*context, options_.auth_token); !s.ok()) {
-    return ToGrpcStatus(s);
-  }
+  absl::StatusOr<std::string> tenant = auth_->Authenticate(*context);
+  if (!tenant.ok()) return ToGrpcStatus(tenant.status());
   if (request->page_size() < 0) {
     return ToGrpcStatus(absl::InvalidArgumentError("page_size must not be negative"));
   }
   std::string next;
-  for (v1::Job& job : jobs_.List(request->page_size(), request->page_token(), &next)) {
-    *response->add_jobs() = std::move(job);
-  }
+  absl::StatusOr<std::vector<v1::Job>> jobs =
+      jobs_.List(*tenant, request->page_size(), request->page_token(), &next);
+  if (!jobs.ok()) return ToGrpcStatus(jobs.status());
+  for (v1::Job& job : *jobs) *response->add_jobs() = std::move(job);
   response->set_next_page_token(next);
   return grpc::Status::OK;
 }
@@ -296,20 +463,21 @@ grpc::Status SmoothingServiceImpl::ListJobs(grpc::ServerContext* context,
 grpc::Status SmoothingServiceImpl::DeleteJob(grpc::ServerContext* context,
                                              const v1::DeleteJobRequest* request,
                                              v1::DeleteJobResponse* /*response*/) {
-  if (absl::Status s = CheckBearerToken(*context, options_.auth_token); !s.ok()) {
-    return ToGrpcStatus(s);
-  }
-  return ToGrpcStatus(jobs_.Delete(request->name()));
+  absl::StatusOr<std::string> tenant = auth_->Authenticate(*context);
+  if (!tenant.ok()) return ToGrpcStatus(tenant.status());
+  return ToGrpcStatus(jobs_.Delete(request->name(), *tenant));
 }
 
 grpc::Status SmoothingServiceImpl::UploadGeometry(
     grpc::ServerContext* context, grpc::ServerReader<v1::UploadGeometryRequest>* reader,
     v1::UploadGeometryResponse* response) {
-  if (absl::Status s = CheckBearerToken(*context, options_.auth_token); !s.ok()) {
-    return ToGrpcStatus(s);
-  }
+  absl::StatusOr<std::string> tenant = auth_->Authenticate(*context);
+  if (!tenant.ok()) return ToGrpcStatus(tenant.status());
+  CallSlot slot(this);
+  if (!slot.status().ok()) return ToGrpcStatus(slot.status());
+  MemoryBudget::Reservation upload_memory = budget_.Empty(MemoryUse::kUpload, *tenant);
   absl::StatusOr<Upload> upload = ReadUpload<v1::UploadGeometryRequest>(
-      context, reader, options_.max_upload_bytes, /*require_spec=*/false);
+      context, reader, /*require_spec=*/false, &upload_memory);
   if (!upload.ok()) return ToGrpcStatus(upload.status());
   if (upload->mesh.kind != UploadPayload::Kind::kNone) {
     return ToGrpcStatus(absl::InvalidArgumentError(
@@ -320,14 +488,33 @@ grpc::Status SmoothingServiceImpl::UploadGeometry(
   }
   const std::string hash = upload->geometry.content_hash;
   response->set_geometry_hash(hash);
-  if (cache_.Find(hash) != nullptr) {
+  if (cache_.Find(*tenant, hash) != nullptr) {
     response->set_cached(true);
     return grpc::Status::OK;
   }
-  absl::StatusOr<Brep> brep = DecodeGeometry(upload->geometry);
-  if (!brep.ok()) return ToGrpcStatus(brep.status());
-  absl::StatusOr<JobManager::PreparedEntry> entry = jobs_.PrepareCached(
-      hash, std::move(*brep), upload->geometry.size, [context] { return context->IsCancelled(); });
+  struct Decoded {
+    Brep brep;
+    MemoryBudget::Reservation memory;
+  };
+  auto shared_upload = std::make_shared<Upload>(std::move(*upload));
+  auto shared_memory = std::make_shared<MemoryBudget::Reservation>(std::move(upload_memory));
+  MemoryBudget* budget = &budget_;
+  const std::string who = *tenant;
+  absl::StatusOr<Decoded> decoded = OnDecoder<Decoded>(
+      context, [shared_upload, shared_memory, budget, who]() -> absl::StatusOr<Decoded> {
+        Decoded out;
+        out.memory = budget->Empty(MemoryUse::kDecode, who);
+        ASSIGN_OR_RETURN(out.brep, DecodeGeometry(shared_upload->geometry, &out.memory));
+        *shared_upload = Upload();
+        shared_memory->Release();
+        RETURN_IF_ERROR(out.memory.Resize(ModelBytes(out.brep), "the geometry"));
+        out.memory.Convert(MemoryUse::kJob);
+        return out;
+      });
+  if (!decoded.ok()) return ToGrpcStatus(decoded.status());
+  absl::StatusOr<JobManager::PreparedEntry> entry =
+      jobs_.PrepareCached(*tenant, hash, std::move(decoded->brep), std::move(decoded->memory),
+                          [context] { return context->IsCancelled(); });
   if (!entry.ok()) return ToGrpcStatus(entry.status());
   response->set_cached(entry->cached);
   response->set_t_init(entry->t_init);
@@ -337,11 +524,13 @@ grpc::Status SmoothingServiceImpl::UploadGeometry(
 grpc::Status SmoothingServiceImpl::EvaluateQuality(
     grpc::ServerContext* context, grpc::ServerReader<v1::EvaluateQualityRequest>* reader,
     v1::EvaluateQualityResponse* response) {
-  if (absl::Status s = CheckBearerToken(*context, options_.auth_token); !s.ok()) {
-    return ToGrpcStatus(s);
-  }
+  absl::StatusOr<std::string> tenant = auth_->Authenticate(*context);
+  if (!tenant.ok()) return ToGrpcStatus(tenant.status());
+  CallSlot slot(this);
+  if (!slot.status().ok()) return ToGrpcStatus(slot.status());
+  MemoryBudget::Reservation upload_memory = budget_.Empty(MemoryUse::kUpload, *tenant);
   absl::StatusOr<Upload> upload = ReadUpload<v1::EvaluateQualityRequest>(
-      context, reader, options_.max_upload_bytes, /*require_spec=*/false);
+      context, reader, /*require_spec=*/false, &upload_memory);
   if (!upload.ok()) return ToGrpcStatus(upload.status());
   quality::Thresholds thresholds;
   if (upload->has_spec) {
@@ -349,8 +538,6 @@ grpc::Status SmoothingServiceImpl::EvaluateQuality(
     if (!options.ok()) return ToGrpcStatus(options.status());
     thresholds = options->thresholds;
   }
-  absl::StatusOr<ShellMesh> mesh = DecodeMesh(upload->mesh);
-  if (!mesh.ok()) return ToGrpcStatus(mesh.status());
   // Optional geometry: named by hash (cache) or sent as chunks. The task owns everything it
   // reads (shared), so it may outlive a handler whose client went away.
   struct Evaluation {
@@ -358,24 +545,44 @@ grpc::Status SmoothingServiceImpl::EvaluateQuality(
     std::shared_ptr<const PreparedGeometry> prepared;
     std::optional<Brep> brep;
     quality::Thresholds thresholds;
+    MemoryBudget::Reservation memory;
     std::promise<absl::StatusOr<quality::MeshQuality>> done;
   };
   auto work = std::make_shared<Evaluation>();
-  work->mesh = std::move(*mesh);
   work->thresholds = thresholds;
   if (!upload->spec.geometry_hash().empty()) {
-    work->prepared = cache_.Find(upload->spec.geometry_hash());
+    work->prepared = cache_.Find(*tenant, upload->spec.geometry_hash());
     if (work->prepared == nullptr) {
       return ToGrpcStatus(absl::NotFoundError(
           absl::StrCat("geometry ", upload->spec.geometry_hash(), " is not in the cache")));
     }
-  } else if (upload->geometry.kind != UploadPayload::Kind::kNone) {
-    absl::StatusOr<Brep> decoded = DecodeGeometry(upload->geometry);
-    if (!decoded.ok()) return ToGrpcStatus(decoded.status());
-    work->brep = std::move(*decoded);
   }
+  auto shared_upload = std::make_shared<Upload>(std::move(*upload));
+  auto shared_memory = std::make_shared<MemoryBudget::Reservation>(std::move(upload_memory));
+  MemoryBudget* budget = &budget_;
+  const std::string who = *tenant;
+  absl::StatusOr<bool> decoded = OnDecoder<bool>(
+      context, [work, shared_upload, shared_memory, budget, who]() -> absl::StatusOr<bool> {
+        MemoryBudget::Reservation memory = budget->Empty(MemoryUse::kDecode, who);
+        ASSIGN_OR_RETURN(work->mesh, DecodeMesh(shared_upload->mesh, &memory));
+        if (work->prepared == nullptr &&
+            shared_upload->geometry.kind != UploadPayload::Kind::kNone) {
+          ASSIGN_OR_RETURN(Brep brep, DecodeGeometry(shared_upload->geometry, &memory));
+          work->brep = std::move(brep);
+        }
+        *shared_upload = Upload();
+        shared_memory->Release();
+        const int64_t model = ModelBytes(work->mesh) +
+                              (work->brep.has_value() ? ModelBytes(*work->brep) : 0) +
+                              EstimateEvaluationBytes(work->mesh);
+        RETURN_IF_ERROR(memory.Resize(model, "this quality evaluation"));
+        memory.Convert(MemoryUse::kJob);
+        work->memory = std::move(memory);
+        return true;
+      });
+  if (!decoded.ok()) return ToGrpcStatus(decoded.status());
   std::future<absl::StatusOr<quality::MeshQuality>> future = work->done.get_future();
-  // On the bounded pool like the jobs: a full pool answers RESOURCE_EXHAUSTED.
+  // On the bounded pool like the jobs: a full pool answers RESOURCE_EXHAUSTED (busy).
   absl::Status queued = runner_.Submit([work] {
     const Brep* geometry = work->prepared != nullptr ? &work->prepared->brep
                            : work->brep.has_value()  ? &*work->brep
@@ -386,8 +593,15 @@ grpc::Status SmoothingServiceImpl::EvaluateQuality(
       work->done.set_value(
           absl::InternalError(absl::StrCat("internal error evaluating quality: ", e.what())));
     }
+    work->mesh = ShellMesh();
+    work->brep.reset();
+    work->memory.Release();
   });
-  if (!queued.ok()) return ToGrpcStatus(queued);
+  if (!queued.ok()) {
+    return ToGrpcStatus(absl::IsResourceExhausted(queued)
+                            ? ServerBusyError(queued.message(), "--max-queue")
+                            : queued);
+  }
   while (future.wait_for(std::chrono::milliseconds(50)) != std::future_status::ready) {
     // The evaluation cannot be interrupted; the handler stops waiting and the task's result
     // is dropped when it finishes.

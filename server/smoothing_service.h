@@ -1,30 +1,57 @@
-// shellsmooth.v1.SmoothingService (docs/api.md, service.proto). Each handler converts and
-// validates its request, registers a job with the JobManager (which hands it to the bounded
-// JobRunner) and streams what the job produces; statuses are mapped in status_mapping.cc only.
-// Cancellation: a client that cancels, disconnects or passes its deadline during Smooth cancels
-// the job (the core polls the job's token); SubmitJob jobs outlive their call.
+// shellsmooth.v1.SmoothingService (docs/api.md, service.proto). Each handler authenticates the
+// call (its tenant), takes a call slot, reads its upload under the idle timeout with every chunk
+// reserved in the memory budget, has the upload decoded on the bounded decode pool (its peak
+// reserved first), registers a job with the JobManager (which books the job's memory and result
+// and hands it to the bounded JobRunner) and streams what the job produces under the write
+// timeout; statuses are mapped in status_mapping.cc only. Cancellation: a client that cancels,
+// disconnects or passes its deadline during Smooth cancels the job (the core polls the job's
+// token); SubmitJob jobs outlive their call.
 #pragma once
 
+#include <atomic>
 #include <cstdint>
+#include <memory>
 #include <string>
+#include <vector>
 
 #include "absl/time/time.h"
+#include "server/auth.h"
+#include "server/call_watchdog.h"
 #include "server/geometry_cache.h"
 #include "server/job_manager.h"
 #include "server/job_runner.h"
+#include "server/memory_budget.h"
+#include "server/upload.h"
 #include "shellsmooth/v1/service.grpc.pb.h"
 
 namespace shellsmooth::server {
 
+// Negative byte sizes take their default, a fraction of memory_budget (ResolvedOptions).
 struct ServiceOptions {
-  int threads = 2;                                      // job workers
-  int max_queue = 16;                                   // jobs waiting beyond the workers
-  int64_t max_upload_bytes = int64_t{1} << 30;          // per upload (geometry + mesh)
-  absl::Duration result_ttl = absl::Hours(1);           // finished jobs kept this long
-  int64_t max_retained_bytes = int64_t{1} << 30;        // finished results kept up to this
-  int64_t geometry_cache_bytes = int64_t{2} << 30;      // initialised geometries (LRU)
-  std::string auth_token;                               // empty: no token required
+  int threads = 2;         // job workers
+  int max_queue = 16;      // jobs waiting beyond the workers
+  int decode_threads = 2;  // workers decoding uploads
+  int64_t memory_budget = int64_t{1} << 30;  // what all reservations may add up to
+  int64_t max_upload_bytes = -1;             // per upload (geometry + mesh); default budget / 4
+  absl::Duration result_ttl = absl::Hours(1);  // finished jobs kept this long
+  int64_t max_retained_bytes = -1;    // finished results (and streamed ones); default budget / 4
+  int64_t geometry_cache_bytes = -1;  // initialised geometries (LRU); default budget / 4
+  // Share of the memory budget, of each cap and of the queue one tenant may hold when several
+  // tenants call.
+  double tenant_share = 0.5;
+  std::string auth_token;            // one token, tenant "default" ("" = none)
+  std::vector<TenantToken> tenants;  // TENANT TOKEN pairs
+  bool mtls_tenants = false;         // tenant = client certificate CN (without tokens)
+  std::string instance_id;           // "" = random
+  absl::Duration upload_idle_timeout = absl::Seconds(30);  // no upload message for this long
+  absl::Duration write_timeout = absl::Seconds(60);        // a write the client does not take
+  absl::Duration max_job_time = absl::Hours(1);            // run time of one job
+  int max_concurrent_calls = 64;  // streaming calls at once (uploads, watchers, results)
+  int max_watchers_per_job = 8;
 };
+
+// `options` with every default filled in (and the instance id drawn).
+ServiceOptions ResolvedOptions(ServiceOptions options);
 
 // Size of the result chunks streamed back (well below the 4 MiB default message limit).
 inline constexpr size_t kResultChunkBytes = size_t{1} << 20;
@@ -56,9 +83,9 @@ class SmoothingServiceImpl final : public v1::SmoothingService::Service {
   grpc::Status UploadGeometry(grpc::ServerContext* context,
                               grpc::ServerReader<v1::UploadGeometryRequest>* reader,
                               v1::UploadGeometryResponse* response) override;
-  // Report only. The evaluation runs on the bounded job pool (RESOURCE_EXHAUSTED when it is
-  // full, UNAVAILABLE while shutting down); a client that goes away gets CANCELLED at once, the
-  // running evaluation finishes on its worker and its result is dropped.
+  // Report only. Decoding and evaluation run on the bounded pools (RESOURCE_EXHAUSTED when they
+  // are full, UNAVAILABLE while shutting down); a client that goes away gets CANCELLED at once,
+  // the running evaluation finishes on its worker and its result is dropped.
   grpc::Status EvaluateQuality(grpc::ServerContext* context,
                                grpc::ServerReader<v1::EvaluateQualityRequest>* reader,
                                v1::EvaluateQualityResponse* response) override;
@@ -67,18 +94,45 @@ class SmoothingServiceImpl final : public v1::SmoothingService::Service {
   // what is left. Returns true when every job finished within the grace period.
   bool DrainJobs(absl::Duration grace);
 
+  const ServiceOptions& options() const { return options_; }
   GeometryCacheStats cache_stats() const { return cache_.stats(); }
   JobManager& jobs() { return jobs_; }
+  MemoryBudget& budget() { return budget_; }
+  const CallWatchdog& watchdog() const { return watchdog_; }
+  std::shared_ptr<const Authenticator> authenticator() const { return auth_; }
   // The bounded pool that runs jobs, geometry initialisation and quality evaluations.
   JobRunner& runner() { return runner_; }
+  // The bounded pool that decodes uploads.
+  JobRunner& decoder() { return decoder_; }
 
  private:
+  class CallSlot;
+  template <typename Request, typename Stream>
+  absl::StatusOr<Upload> ReadUpload(grpc::ServerContext* context, Stream* stream,
+                                           bool require_spec,
+                                           MemoryBudget::Reservation* memory);
+  // Runs `work` on the decode pool and waits for it (CANCELLED when the client goes away).
+  template <typename T>
+  absl::StatusOr<T> OnDecoder(grpc::ServerContext* context,
+                              std::function<absl::StatusOr<T>()> work);
+  absl::StatusOr<JobInput> MakeJobInput(grpc::ServerContext* context, Upload upload,
+                                        MemoryBudget::Reservation upload_memory,
+                                        const std::string& tenant);
+  // Write with the write timeout; false when the client is gone or stopped reading.
+  template <typename Writer, typename Response>
+  bool TimedWrite(grpc::ServerContext* context, Writer* writer, const Response& response);
+
   const ServiceOptions options_;
-  // Declaration order = destruction order reversed: jobs, then the runner (drains its tasks,
-  // which use the cache), then the cache.
+  std::shared_ptr<const Authenticator> auth_;
+  CallWatchdog watchdog_;
+  // Declaration order = destruction order reversed: jobs, then the runners (drain their tasks,
+  // which use the cache), then the cache, then the budget.
+  MemoryBudget budget_;
   GeometryCache cache_;
+  JobRunner decoder_;
   JobRunner runner_;
   JobManager jobs_;
+  std::atomic<int> calls_{0};
 };
 
 }  // namespace shellsmooth::server

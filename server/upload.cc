@@ -8,13 +8,69 @@
 #include "core/io/nastran_reader.h"
 #include "core/mesh/mesh_builder.h"
 #include "proto/convert/smoothing_convert.h"
-#include "server/sha256.h"
+#include "server/byte_size.h"
+#include "server/memory_estimate.h"
+#include "server/status_mapping.h"
 
 namespace shellsmooth::server {
+namespace {
 
-absl::Status UploadAssembler::Add(const v1::UploadPart& part, bool require_spec) {
+// absl::string_view is not std::string_view in Debian's Abseil build.
+absl::string_view AV(std::string_view s) { return absl::string_view(s.data(), s.size()); }
+
+template <typename T>
+void HashValue(Sha256* hash, T value) {
+  hash->Update(std::string_view(reinterpret_cast<const char*>(&value), sizeof(T)));
+}
+
+template <typename T>
+void HashArray(Sha256* hash, const google::protobuf::RepeatedField<T>& values) {
+  HashValue<int64_t>(hash, values.size());
+  hash->Update(std::string_view(reinterpret_cast<const char*>(values.data()),
+                                sizeof(T) * static_cast<size_t>(values.size())));
+}
+
+// The arrays of a document chunk, block by block, with their lengths (no re-serialisation).
+void HashDocument(Sha256* hash, const v1::MeshDocument& doc) {
+  if (doc.has_entities()) {
+    hash->Update("E");
+    for (const v1::PointEntity& p : doc.entities().points()) {
+      HashValue(hash, p.tag());
+      for (double v : {p.x(), p.y(), p.z()}) HashValue(hash, v);
+    }
+    hash->Update("C");
+    for (const v1::CurveEntity& c : doc.entities().curves()) {
+      HashValue(hash, c.tag());
+      HashArray(hash, c.bounding_points());
+    }
+    hash->Update("S");
+    for (const v1::SurfaceEntity& s : doc.entities().surfaces()) {
+      HashValue(hash, s.tag());
+      HashArray(hash, s.bounding_curves());
+    }
+  }
+  for (const v1::NodeBlock& b : doc.node_blocks()) {
+    hash->Update("N");
+    HashValue(hash, b.entity_dim());
+    HashValue(hash, b.entity_tag());
+    HashArray(hash, b.tags());
+    HashArray(hash, b.xyz());
+  }
+  for (const v1::ElementBlock& b : doc.element_blocks()) {
+    hash->Update("L");
+    HashValue(hash, b.entity_dim());
+    HashValue(hash, b.entity_tag());
+    HashValue(hash, b.element_type());
+    HashArray(hash, b.tags());
+    HashArray(hash, b.node_tags());
+  }
+}
+
+}  // namespace
+
+absl::Status UploadAssembler::Add(v1::UploadPart* part, bool require_spec) {
   const int64_t index = parts_++;
-  switch (part.part_case()) {
+  switch (part->part_case()) {
     case v1::UploadPart::kSpec:
       if (upload_.has_spec) {
         return absl::InvalidArgumentError(
@@ -25,7 +81,7 @@ absl::Status UploadAssembler::Add(const v1::UploadPart& part, bool require_spec)
             absl::StrCat("upload part ", index, ": the spec must be the first message"));
       }
       upload_.has_spec = true;
-      upload_.spec = part.spec();
+      upload_.spec.Swap(part->mutable_spec());
       return absl::OkStatus();
     case v1::UploadPart::kGeometry:
     case v1::UploadPart::kMesh:
@@ -33,10 +89,10 @@ absl::Status UploadAssembler::Add(const v1::UploadPart& part, bool require_spec)
         return absl::InvalidArgumentError(
             "upload part 0: the first message must be the spec (options)");
       }
-      if (part.part_case() == v1::UploadPart::kGeometry) {
-        return AddChunk(part.geometry(), "geometry", &upload_.geometry);
+      if (part->part_case() == v1::UploadPart::kGeometry) {
+        return AddChunk(part->mutable_geometry(), "geometry", &upload_.geometry, &geometry_hash_);
       }
-      return AddChunk(part.mesh(), "mesh", &upload_.mesh);
+      return AddChunk(part->mutable_mesh(), "mesh", &upload_.mesh, &mesh_hash_);
     case v1::UploadPart::PART_NOT_SET:
       break;
   }
@@ -44,41 +100,46 @@ absl::Status UploadAssembler::Add(const v1::UploadPart& part, bool require_spec)
       absl::StrCat("upload part ", index, ": empty message (none of spec, geometry, mesh set)"));
 }
 
-absl::Status UploadAssembler::AddChunk(const v1::DataChunk& chunk, const char* what,
-                                       UploadPayload* payload) {
+absl::Status UploadAssembler::AddChunk(v1::DataChunk* chunk, const char* what,
+                                       UploadPayload* payload, Sha256* hash) {
   const std::string where = absl::StrCat(what, " chunk ", payload->chunks);
   int64_t size = 0;
-  switch (chunk.data_case()) {
+  int64_t held = 0;  // what keeping the chunk costs in memory
+  switch (chunk->data_case()) {
     case v1::DataChunk::kFileBytes: {
       if (payload->kind == UploadPayload::Kind::kDocument) {
         return absl::InvalidArgumentError(
             absl::StrCat(where, ": file bytes after MeshDocument chunks (do not mix)"));
       }
       if (payload->kind == UploadPayload::Kind::kNone) {
-        if (chunk.format() == v1::FILE_FORMAT_UNSPECIFIED) {
+        if (chunk->format() == v1::FILE_FORMAT_UNSPECIFIED) {
           return absl::InvalidArgumentError(
               absl::StrCat(where, ": the first file-bytes chunk must name its format"));
         }
-        if (!v1::FileFormat_IsValid(chunk.format())) {
+        if (!v1::FileFormat_IsValid(chunk->format())) {
           return absl::InvalidArgumentError(
-              absl::StrCat(where, ": unknown file format ", chunk.format()));
+              absl::StrCat(where, ": unknown file format ", chunk->format()));
         }
-        if (chunk.format() == v1::FILE_FORMAT_VTU) {
+        if (chunk->format() == v1::FILE_FORMAT_VTU) {
           return absl::InvalidArgumentError(
               absl::StrCat(where, ": VTU is an output format only; send MSH or Nastran"));
         }
-        if (std::string_view(what) == "geometry" && chunk.format() != v1::FILE_FORMAT_MSH) {
+        if (std::string_view(what) == "geometry" && chunk->format() != v1::FILE_FORMAT_MSH) {
           return absl::InvalidArgumentError(
               absl::StrCat(where, ": the geometry must be a Gmsh MSH faceted B-rep"));
         }
-        payload->kind = UploadPayload::Kind::kFileBytes;
-        payload->format = chunk.format();
-      } else if (chunk.format() != v1::FILE_FORMAT_UNSPECIFIED &&
-                 chunk.format() != payload->format) {
-        return absl::InvalidArgumentError(
-            absl::StrCat(where, ": format changed mid-stream"));
+      } else if (chunk->format() != v1::FILE_FORMAT_UNSPECIFIED &&
+                 chunk->format() != payload->format) {
+        return absl::InvalidArgumentError(absl::StrCat(where, ": format changed mid-stream"));
       }
-      size = static_cast<int64_t>(chunk.file_bytes().size());
+      size = static_cast<int64_t>(chunk->file_bytes().size());
+      // The string's capacity is what it costs: grown here, by doubling, and reserved as such.
+      const size_t needed = payload->bytes.size() + chunk->file_bytes().size();
+      if (needed > payload->bytes.capacity()) {
+        const size_t capacity = std::max(needed, 2 * payload->bytes.capacity());
+        held = static_cast<int64_t>(capacity - payload->bytes.capacity());
+        next_capacity_ = capacity;
+      }
       break;
     }
     case v1::DataChunk::kDocument:
@@ -86,107 +147,132 @@ absl::Status UploadAssembler::AddChunk(const v1::DataChunk& chunk, const char* w
         return absl::InvalidArgumentError(
             absl::StrCat(where, ": MeshDocument after file-bytes chunks (do not mix)"));
       }
-      if (payload->kind == UploadPayload::Kind::kDocument && chunk.document().has_entities()) {
+      if (payload->kind == UploadPayload::Kind::kDocument && chunk->document().has_entities()) {
         return absl::InvalidArgumentError(
             absl::StrCat(where, ": entities are allowed in the first chunk only"));
       }
-      payload->kind = UploadPayload::Kind::kDocument;
-      payload->format = v1::FILE_FORMAT_MSH;
-      size = static_cast<int64_t>(chunk.document().ByteSizeLong());
+      size = static_cast<int64_t>(chunk->document().ByteSizeLong());
+      held = static_cast<int64_t>(chunk->document().SpaceUsedLong());
       break;
     case v1::DataChunk::DATA_NOT_SET:
       return absl::InvalidArgumentError(absl::StrCat(where, ": empty chunk (no data set)"));
   }
   if (total_ + size > max_bytes_) {
-    return absl::ResourceExhaustedError(
-        absl::StrCat("upload exceeds the server limit of ", max_bytes_,
-                     " bytes (--max-upload-bytes) at ", where));
+    return TooLargeError(
+        absl::StrCat("upload exceeds the server limit of ", FormatBytes(max_bytes_),
+                     " (--max-upload-bytes) at ", where,
+                     ": too large for this server (send a smaller input, or use a server with a "
+                     "larger limit)"),
+        "--max-upload-bytes", total_ + size, max_bytes_);
   }
+  // Before the chunk is kept: a chunk the budget cannot hold stops the upload here.
+  RETURN_IF_ERROR(reservation_->Grow(held, absl::StrCat("this upload (", where, ")")));
   total_ += size;
   payload->size += size;
   ++payload->chunks;
-  if (payload->kind == UploadPayload::Kind::kFileBytes) {
-    payload->bytes.append(chunk.file_bytes());
+  if (chunk->data_case() == v1::DataChunk::kFileBytes) {
+    if (payload->kind == UploadPayload::Kind::kNone) {
+      payload->kind = UploadPayload::Kind::kFileBytes;
+      payload->format = chunk->format();
+    }
+    hash->Update(chunk->file_bytes());
+    if (held > 0) payload->bytes.reserve(next_capacity_);
+    payload->bytes.append(chunk->file_bytes());
   } else {
-    payload->document.MergeFrom(chunk.document());
+    payload->kind = UploadPayload::Kind::kDocument;
+    payload->format = v1::FILE_FORMAT_MSH;
+    HashDocument(hash, chunk->document());
+    payload->decoded_bytes += DecodedBytes(chunk->document());
+    payload->documents.emplace_back().Swap(chunk->mutable_document());
   }
   return absl::OkStatus();
 }
 
 Upload UploadAssembler::Finish() {
-  for (UploadPayload* p : {&upload_.geometry, &upload_.mesh}) {
+  for (auto [p, hash] : {std::pair{&upload_.geometry, &geometry_hash_},
+                         std::pair{&upload_.mesh, &mesh_hash_}}) {
     // A gzip payload may inflate into what the limit leaves beside the other payload.
     p->inflate_limit = max_bytes_ - (total_ - p->size);
-    if (p->kind == UploadPayload::Kind::kFileBytes) {
-      p->content_hash = Sha256Hex(p->bytes);
-    } else if (p->kind == UploadPayload::Kind::kDocument) {
-      std::string serialised;
-      p->document.SerializeToString(&serialised);
-      p->content_hash = Sha256Hex(serialised);
-    }
+    if (p->kind != UploadPayload::Kind::kNone) p->content_hash = hash->HexDigest();
   }
   return std::move(upload_);
 }
 
 namespace {
 
-// The payload's file bytes: the received ones, or when they are gzip their inflated content
-// in `storage` (bounded by payload.inflate_limit, so a gzip bomb gets the upload-limit error
-// instead of the memory).
-absl::StatusOr<std::string_view> FileBytes(const UploadPayload& payload, std::string_view name,
-                                           std::string* storage) {
-  if (!IsGzip(payload.bytes)) return std::string_view(payload.bytes);
-  absl::StatusOr<std::string> inflated = InflateGzip(payload.bytes, payload.inflate_limit, name);
-  if (absl::IsResourceExhausted(inflated.status())) {
-    return absl::ResourceExhaustedError(absl::StrCat(
-        inflated.status().message(),
-        " (the server's --max-upload-bytes applies to the inflated size)"));
+// Reserves the decoding peak of `payload`, then returns its document (file bytes parsed as
+// MSH, inflated first when gzip, or the chunks converted one by one and released).
+absl::StatusOr<MshDocument> DecodeMshDocument(UploadPayload& payload, std::string_view name,
+                                              bool geometry, MemoryBudget::Reservation* decode) {
+  if (payload.kind == UploadPayload::Kind::kDocument) {
+    RETURN_IF_ERROR(decode->Grow(EstimateDocumentDecode(payload.decoded_bytes).peak_bytes,
+                                 absl::StrCat("decoding the ", std::string(name))));
+    MshDocument doc;
+    for (size_t c = 0; c < payload.documents.size(); ++c) {
+      absl::Status appended =
+          AppendFromProto(payload.documents[c], static_cast<int64_t>(c), &doc);
+      if (!appended.ok()) {
+        return absl::Status(appended.code(), absl::StrCat(std::string(name), ": ", appended.message()));
+      }
+      v1::MeshDocument().Swap(&payload.documents[c]);  // free the chunk now
+    }
+    payload.documents.clear();
+    return doc;
   }
-  if (!inflated.ok()) return inflated.status();
-  *storage = std::move(*inflated);
-  return std::string_view(*storage);
+  ASSIGN_OR_RETURN(DecodeCost cost, EstimateFileDecode(payload.bytes, payload.format, geometry,
+                                                       payload.inflate_limit, AV(name)));
+  RETURN_IF_ERROR(decode->Grow(cost.peak_bytes, absl::StrCat("decoding the ", std::string(name), " (",
+                                                             FormatBytes(payload.size), ")")));
+  if (IsGzip(payload.bytes)) {
+    ASSIGN_OR_RETURN(std::string inflated,
+                     InflateGzip(payload.bytes, cost.inflated_bytes, name));
+    std::string().swap(payload.bytes);
+    return ReadMsh(inflated, name);
+  }
+  return ReadMsh(payload.bytes, name);
 }
 
 }  // namespace
 
-absl::StatusOr<ShellMesh> DecodeMesh(const UploadPayload& payload) {
+absl::StatusOr<ShellMesh> DecodeMesh(UploadPayload& payload, MemoryBudget::Reservation* decode) {
   constexpr std::string_view kName = "mesh upload";
   switch (payload.kind) {
     case UploadPayload::Kind::kNone:
       return absl::InvalidArgumentError("the upload has no mesh (send mesh chunks)");
     case UploadPayload::Kind::kDocument: {
-      ASSIGN_OR_RETURN(MshDocument doc, FromProto(payload.document));
+      ASSIGN_OR_RETURN(MshDocument doc, DecodeMshDocument(payload, kName, false, decode));
       return BuildShellMesh(doc, kName);
     }
     case UploadPayload::Kind::kFileBytes: {
-      std::string storage;
-      ASSIGN_OR_RETURN(const std::string_view bytes, FileBytes(payload, kName, &storage));
-      if (payload.format == v1::FILE_FORMAT_NASTRAN) return ReadNastran(bytes, kName);
-      ASSIGN_OR_RETURN(MshDocument doc, ReadMsh(bytes, kName));
+      if (payload.format == v1::FILE_FORMAT_NASTRAN) {
+        ASSIGN_OR_RETURN(DecodeCost cost, EstimateFileDecode(payload.bytes, payload.format, false,
+                                                             payload.inflate_limit, AV(kName)));
+        RETURN_IF_ERROR(decode->Grow(
+            cost.peak_bytes,
+            absl::StrCat("decoding the mesh upload (", FormatBytes(payload.size), ")")));
+        if (IsGzip(payload.bytes)) {
+          ASSIGN_OR_RETURN(std::string inflated,
+                           InflateGzip(payload.bytes, cost.inflated_bytes, kName));
+          std::string().swap(payload.bytes);
+          return ReadNastran(inflated, kName);
+        }
+        return ReadNastran(payload.bytes, kName);
+      }
+      ASSIGN_OR_RETURN(MshDocument doc, DecodeMshDocument(payload, kName, false, decode));
       return BuildShellMesh(doc, kName);
     }
   }
   return absl::InternalError("unreachable payload kind");
 }
 
-absl::StatusOr<Brep> DecodeGeometry(const UploadPayload& payload) {
+absl::StatusOr<Brep> DecodeGeometry(UploadPayload& payload, MemoryBudget::Reservation* decode) {
   constexpr std::string_view kName = "geometry upload";
-  switch (payload.kind) {
-    case UploadPayload::Kind::kNone:
-      return absl::InvalidArgumentError(
-          "the upload has no geometry (send geometry chunks or name a geometry_hash)");
-    case UploadPayload::Kind::kDocument: {
-      ASSIGN_OR_RETURN(MshDocument doc, FromProto(payload.document));
-      return BuildBrep(doc, kName);
-    }
-    case UploadPayload::Kind::kFileBytes: {
-      std::string storage;
-      ASSIGN_OR_RETURN(const std::string_view bytes, FileBytes(payload, kName, &storage));
-      ASSIGN_OR_RETURN(MshDocument doc, ReadMsh(bytes, kName));
-      return BuildBrep(doc, kName);
-    }
+  if (payload.kind == UploadPayload::Kind::kNone) {
+    return absl::InvalidArgumentError(
+        "the upload has no geometry (send geometry chunks or name a geometry_hash)");
   }
-  return absl::InternalError("unreachable payload kind");
+  ASSIGN_OR_RETURN(MshDocument doc, DecodeMshDocument(payload, kName, true, decode));
+  return BuildBrep(doc, kName);
 }
 
 v1::FileFormat ResultFormat(v1::FileFormat requested, const UploadPayload& mesh) {

@@ -1,15 +1,23 @@
 // Assembly and decoding of an upload stream (service.proto UploadPart): the spec first, then
 // geometry and mesh chunks, each payload either raw file bytes (format in its first chunk) or
 // packed MeshDocument chunks (entities in the first one, blocks appended), never mixed.
+//
+// Memory (docs/api.md "Memory and admission"): every chunk is reserved in the server's memory
+// budget before it is kept (file bytes appended once, document chunks kept as received, never
+// merged or re-serialised), and the content hash is computed as the chunks stream in. Decoding
+// reserves its estimated peak (server/memory_estimate.h) before it starts.
 #pragma once
 
 #include <cstdint>
 #include <string>
+#include <vector>
 
 #include "absl/status/status.h"
 #include "absl/status/statusor.h"
 #include "core/brep/brep.h"
 #include "core/mesh/shell_mesh.h"
+#include "server/content_hash.h"
+#include "server/memory_budget.h"
 #include "shellsmooth/v1/service.pb.h"
 
 namespace shellsmooth::server {
@@ -20,12 +28,12 @@ struct UploadPayload {
   Kind kind = Kind::kNone;
   v1::FileFormat format = v1::FILE_FORMAT_UNSPECIFIED;  // kFileBytes
   std::string bytes;  // kFileBytes: concatenated chunks, possibly gzip (inflated when decoded)
-  v1::MeshDocument document;                              // kDocument: merged chunks
-  int64_t size = 0;   // bytes received for this payload
+  std::vector<v1::MeshDocument> documents;  // kDocument: the chunks as received
+  int64_t decoded_bytes = 0;  // kDocument: what the chunks decode to (DecodedBytes)
+  int64_t size = 0;           // bytes received for this payload (wire size of the chunks)
   int64_t chunks = 0;
-  std::string content_hash;  // hex SHA-256 of the received chunks (file bytes or serialised)
-  // Largest inflated size of gzip file bytes (the upload limit less the other payload's size);
-  // negative: only the ratio bound of core/common/gzip.h.
+  std::string content_hash;  // hex SHA-256 of the content (see UploadAssembler)
+  // Largest inflated size of gzip file bytes (the upload limit less the other payload's size).
   int64_t inflate_limit = -1;
 };
 
@@ -38,34 +46,49 @@ struct Upload {
 
 // Accepts the parts of one upload in order. Errors: INVALID_ARGUMENT (a part with nothing set,
 // the spec not first or repeated, a payload mixing bytes and documents, raw bytes without a
-// format in the first chunk, a format changing mid-stream, VTU or Nastran as geometry),
-// RESOURCE_EXHAUSTED when the total exceeds `max_bytes` (the server's --max-upload-bytes).
+// format in the first chunk, a format changing mid-stream, VTU or Nastran as geometry, entities
+// after the first document chunk), TooLargeError when the total exceeds `max_bytes` (the
+// server's --max-upload-bytes), and the memory budget's errors when a chunk cannot be reserved
+// in `reservation` (a kUpload reservation the caller owns; it grows with every chunk kept).
+//
+// Content hash: raw file bytes hash as themselves (the SHA-256 of the file); documents hash
+// their arrays block by block (dimension, tag, lengths and the packed values), so the same
+// blocks give the same hash however they are cut into chunks.
 class UploadAssembler {
  public:
-  explicit UploadAssembler(int64_t max_bytes) : max_bytes_(max_bytes) {}
+  UploadAssembler(int64_t max_bytes, MemoryBudget::Reservation* reservation)
+      : max_bytes_(max_bytes), reservation_(reservation) {}
   // `require_spec`: the first part must be the spec (Smooth, SubmitJob); otherwise optional.
-  absl::Status Add(const v1::UploadPart& part, bool require_spec);
-  // Ends the stream; returns the upload (hashes computed).
+  // Document chunks are moved out of `part`.
+  absl::Status Add(v1::UploadPart* part, bool require_spec);
+  // Ends the stream; returns the upload (hashes finished).
   Upload Finish();
   int64_t total_bytes() const { return total_; }
+  bool has_spec() const { return upload_.has_spec; }
+  const v1::UploadSpec& spec() const { return upload_.spec; }
 
  private:
-  absl::Status AddChunk(const v1::DataChunk& chunk, const char* what, UploadPayload* payload);
+  absl::Status AddChunk(v1::DataChunk* chunk, const char* what, UploadPayload* payload,
+                        Sha256* hash);
 
   const int64_t max_bytes_;
+  MemoryBudget::Reservation* reservation_;
   int64_t total_ = 0;
   int64_t parts_ = 0;
+  size_t next_capacity_ = 0;
   Upload upload_;
-  std::string geometry_hash_state_, mesh_hash_state_;
+  Sha256 geometry_hash_, mesh_hash_;
 };
 
-// The shell mesh of a payload (MSH bytes, Nastran bytes, either gzip-compressed, or a
-// MeshDocument). Errors name the node / element / entity (the core's messages, source name
-// "mesh upload"); gzip inflating beyond payload.inflate_limit is RESOURCE_EXHAUSTED.
-absl::StatusOr<ShellMesh> DecodeMesh(const UploadPayload& payload);
+// The shell mesh of a payload (MSH bytes, Nastran bytes, either gzip-compressed, or documents).
+// First grows `decode` (a kDecode reservation) to the estimated peak of decoding (errors: the
+// budget's), then decodes; the payload's bytes and chunks are released as they are consumed.
+// Errors name the node / element / entity (the core's messages, source name "mesh upload");
+// gzip inflating beyond payload.inflate_limit is a TooLargeError.
+absl::StatusOr<ShellMesh> DecodeMesh(UploadPayload& payload, MemoryBudget::Reservation* decode);
 
-// The faceted B-rep of a payload (MSH bytes, possibly gzip-compressed, or a MeshDocument).
-absl::StatusOr<Brep> DecodeGeometry(const UploadPayload& payload);
+// The faceted B-rep of a payload (MSH bytes, possibly gzip-compressed, or documents), as above.
+absl::StatusOr<Brep> DecodeGeometry(UploadPayload& payload, MemoryBudget::Reservation* decode);
 
 // The format a result should have: `requested`, else the mesh's input format (documents: MSH).
 v1::FileFormat ResultFormat(v1::FileFormat requested, const UploadPayload& mesh);

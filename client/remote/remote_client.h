@@ -36,6 +36,12 @@ inline constexpr size_t kUploadChunkBytes = size_t{1} << 20;
 
 using ProgressCallback = std::function<void(const v1::Progress&)>;
 
+// The client's one place where gRPC statuses become absl statuses: the same code and message,
+// and the server's error details (service.proto RpcStatus: RetryInfo, ErrorInfo) as payloads
+// under their type URLs ("type.googleapis.com/google.rpc.RetryInfo", ...), which
+// cli::ExitCodeFor reads.
+absl::Status FromGrpc(const grpc::Status& status);
+
 // A channel for `options` (TLS when any certificate is given). INVALID_ARGUMENT when the
 // server is empty, NOT_FOUND for an unreadable PEM file.
 absl::StatusOr<std::shared_ptr<grpc::Channel>> MakeChannel(const RemoteOptions& options);

@@ -257,6 +257,8 @@ void ToProto(const SmoothResult& result, const SmoothOptions& options,
                                      result.local.failing_elements.end());
   l->mutable_locked_elements()->Add(result.local.locked_elements.begin(),
                                     result.local.locked_elements.end());
+  l->set_failing_count(static_cast<int32_t>(result.local.failing_elements.size()));
+  l->set_locked_count(static_cast<int32_t>(result.local.locked_elements.size()));
 }
 
 int64_t DecodedBytes(const v1::MeshDocument& chunk) {

@@ -20,7 +20,7 @@
 #include "google/protobuf/util/message_differencer.h"
 #include "proto/convert/quality_convert.h"
 #include "proto/convert/smoothing_convert.h"
-#include "server/sha256.h"
+#include "server/content_hash.h"
 #include "tests/common/gzip_bomb.h"
 #include "tests/server/service_test_support.h"
 
@@ -70,8 +70,9 @@ TEST(Sha256, KnownVectors) {
 // worker; the worker that later pops it skips it.
 TEST(JobManager, CancelledQueuedJobEndsCancelledAtOnce) {
   JobRunner runner(/*threads=*/1, /*max_queue=*/2);
-  GeometryCache cache(int64_t{1} << 20);
-  JobManager jobs(&runner, &cache, JobManagerOptions{});
+  MemoryBudget budget(MemoryLimits{});
+  GeometryCache cache(&budget);
+  JobManager jobs(&runner, &cache, &budget, JobManagerOptions{});
   std::promise<void> release;
   std::shared_future<void> gate = release.get_future().share();
   std::atomic<bool> blocker_started{false};
@@ -81,7 +82,7 @@ TEST(JobManager, CancelledQueuedJobEndsCancelledAtOnce) {
                     }).ok());
   while (!blocker_started) std::this_thread::sleep_for(std::chrono::milliseconds(1));
 
-  absl::StatusOr<std::shared_ptr<Job>> job = jobs.Start(JobInput(), /*listed=*/true);
+  absl::StatusOr<std::shared_ptr<Job>> job = jobs.Start(JobInput(), "", /*listed=*/true);
   ASSERT_TRUE(job.ok()) << job.status();
   EXPECT_EQ((*job)->Snapshot().state(), v1::JOB_STATE_QUEUED);
   EXPECT_FALSE((*job)->done());

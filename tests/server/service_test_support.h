@@ -28,6 +28,7 @@ class InProcessServer {
   explicit InProcessServer(const ServiceOptions& options) : service_(options) {
     TransportOptions transport;
     transport.listen = "";
+    transport.auth = service_.authenticator();
     auto server = StartServer(transport, &service_, nullptr);
     EXPECT_TRUE(server.ok()) << server.status();
     server_ = std::move(*server);
