@@ -2,6 +2,8 @@
 if(TARGET shellsmooth_service AND TARGET shellsmooth_remote)
   shellsmooth_add_test(server_service_test service_test.cc
     LIBS shellsmooth_service shellsmooth_remote)
+  shellsmooth_add_test(server_limits_test service_limits_test.cc
+    LIBS shellsmooth_service shellsmooth_remote)
 endif()
 if(TARGET shellsmooth_service)
   shellsmooth_add_test(server_service_slow_test service_slow_test.cc

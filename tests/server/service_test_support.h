@@ -1,6 +1,7 @@
 // In-process server fixture and upload helpers for the service tests.
 #pragma once
 
+#include <chrono>
 #include <fstream>
 #include <memory>
 #include <sstream>
@@ -22,28 +23,40 @@ using ::shellsmooth::testing::CaseGeometry;
 using ::shellsmooth::testing::CaseMesh;
 using ::shellsmooth::testing::ReadFileContent;
 
-// A service behind an in-process channel.
+// A service behind an in-process channel, or (listen = true) on a free loopback port with a
+// real HTTP/2 channel (flow control, keepalive).
 class InProcessServer {
  public:
-  explicit InProcessServer(const ServiceOptions& options) : service_(options) {
+  explicit InProcessServer(const ServiceOptions& options, bool listen = false,
+                           grpc::ChannelArguments client_args = grpc::ChannelArguments())
+      : service_(options) {
     TransportOptions transport;
-    transport.listen = "";
+    transport.listen = listen ? "127.0.0.1:0" : "";
     transport.auth = service_.authenticator();
-    auto server = StartServer(transport, &service_, nullptr);
+    int port = 0;
+    auto server = StartServer(transport, &service_, &port);
     EXPECT_TRUE(server.ok()) << server.status();
     server_ = std::move(*server);
-    channel_ = server_->InProcessChannel(grpc::ChannelArguments());
+    if (listen) {
+      address_ = "127.0.0.1:" + std::to_string(port);
+      channel_ = grpc::CreateCustomChannel(address_, grpc::InsecureChannelCredentials(),
+                                           client_args);
+    } else {
+      channel_ = server_->InProcessChannel(client_args);
+    }
     stub_ = v1::SmoothingService::NewStub(channel_);
   }
-  ~InProcessServer() { server_->Shutdown(); }
+  ~InProcessServer() { server_->Shutdown(std::chrono::system_clock::now()); }
 
   SmoothingServiceImpl& service() { return service_; }
   v1::SmoothingService::Stub& stub() { return *stub_; }
   std::shared_ptr<grpc::Channel> channel() { return channel_; }
+  const std::string& address() const { return address_; }
 
  private:
   SmoothingServiceImpl service_;
   std::unique_ptr<grpc::Server> server_;
+  std::string address_;
   std::shared_ptr<grpc::Channel> channel_;
   std::unique_ptr<v1::SmoothingService::Stub> stub_;
 };
@@ -110,11 +123,13 @@ inline grpc::Status Evaluate(v1::SmoothingService::Stub& stub,
 
 inline grpc::Status Upload(v1::SmoothingService::Stub& stub,
                            const std::vector<v1::UploadPart>& parts,
-                           v1::UploadGeometryResponse* response) {
+                           v1::UploadGeometryResponse* response, const std::string& token = "") {
   return ClientStream<v1::UploadGeometryRequest>(
-      parts, response, [&](grpc::ClientContext* c, v1::UploadGeometryResponse* r) {
+      parts, response,
+      [&](grpc::ClientContext* c, v1::UploadGeometryResponse* r) {
         return stub.UploadGeometry(c, r);
-      });
+      },
+      token);
 }
 
 // Result of one Smooth call.
