@@ -233,7 +233,7 @@ namespace {
 // the geometry initialisation per byte of its B-rep (indexes, parametrisations), measured on the
 // bundled cases (docs/benchmarks.md "Server memory").
 constexpr int64_t kJobPerMeshByte = 24;
-constexpr int64_t kPreparePerBrepByte = 10;
+constexpr int64_t kPreparePerBrepByte = 16;
 constexpr int64_t kFixedJobBytes = int64_t{4} << 20;
 
 }  // namespace

@@ -4,6 +4,10 @@ if(TARGET shellsmooth_service AND TARGET shellsmooth_remote)
     LIBS shellsmooth_service shellsmooth_remote)
   shellsmooth_add_test(server_limits_test service_limits_test.cc
     LIBS shellsmooth_service shellsmooth_remote)
+  # With the counting allocator of tests/io_memory: the estimates bound the measured peaks.
+  shellsmooth_add_test(server_memory_estimate_test memory_estimate_test.cc
+    ${PROJECT_SOURCE_DIR}/tests/io_memory/counting_allocator.cc
+    LIBS shellsmooth_service)
 endif()
 if(TARGET shellsmooth_service)
   shellsmooth_add_test(server_service_slow_test service_slow_test.cc
