@@ -34,6 +34,15 @@ spec:
             - --listen=$(LISTEN)
             - --threads=$(THREADS)
             - --max-queue=$(MAX_QUEUE)
+            - --memory-budget=$(MEMORY_BUDGET)
+            # Job names carry the pod name: a name asked of another replica is NOT_FOUND
+            # naming the pod that holds it.
+            - --instance-id=$(POD_NAME)
+          env:
+            - name: POD_NAME
+              valueFrom:
+                fieldRef:
+                  fieldPath: metadata.name
           envFrom:
             - configMapRef:
                 name: shellsmooth-server-flags

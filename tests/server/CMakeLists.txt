@@ -16,6 +16,11 @@ endif()
 
 # Smoke tests of the real binary (127.0.0.1, free port), driven by /usr/bin/python3.
 if(TARGET shellsmooth-server)
+  # deploy/base's memory budget and the server's defaults add up under the container limit.
+  add_test(NAME server_deploy_budget
+           COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/deploy_budget_test.py
+                   ${CMAKE_BINARY_DIR} ${PROJECT_SOURCE_DIR})
+  set_tests_properties(server_deploy_budget PROPERTIES TIMEOUT 120 LABELS unit)
   if(NOT TARGET shellsmooth_python_stubs)
     add_subdirectory(${PROJECT_SOURCE_DIR}/client/python ${CMAKE_BINARY_DIR}/client_python)
   endif()

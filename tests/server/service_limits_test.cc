@@ -4,7 +4,11 @@
 // share, idle uploads, clients that stop reading, run-time limit, concurrent calls, watchers,
 // iteration bounds, report caps; job names across instances; tenants.
 #include <chrono>
+#include <unistd.h>
+
 #include <cstdlib>
+#include <filesystem>
+#include <fstream>
 #include <future>
 #include <sstream>
 #include <string>
@@ -19,6 +23,7 @@
 #include "server/content_hash.h"
 #include "server/job_manager.h"
 #include "server/job_name.h"
+#include "server/server_limits.h"
 #include "server/status_mapping.h"
 #include "shellsmooth/v1/service.pb.h"
 #include "tests/server/service_test_support.h"
@@ -691,6 +696,33 @@ TEST(Deadlines, ClientThatStopsReadingIsCut) {
       << status.error_message();
   EXPECT_LT(received, done.result_bytes());
   ExpectServing(server.stub());
+}
+
+// The default budget follows the container's limit: cgroup v2 memory.max, else cgroup v1
+// memory.limit_in_bytes, else the RAM ("max" and v1's huge "no limit" are no limit).
+TEST(Budget, DefaultFollowsTheCgroupLimit) {
+  const std::filesystem::path root =
+      std::filesystem::temp_directory_path() / absl::StrCat("cgroup-", getpid());
+  std::filesystem::create_directories(root / "memory");
+  auto write = [](const std::filesystem::path& p, const std::string& text) {
+    std::ofstream(p) << text << "\n";
+  };
+  write(root / "memory.max", "4294967296");
+  MemoryLimitSource v2 = DetectMemoryLimit(root.string());
+  EXPECT_EQ(v2.bytes, int64_t{4} << 30);
+  EXPECT_EQ(v2.source, "cgroup v2 memory.max");
+  EXPECT_EQ(DefaultMemoryBudget(v2), int64_t{3} << 30);
+  write(root / "memory.max", "max");
+  write(root / "memory" / "memory.limit_in_bytes", "2147483648");
+  MemoryLimitSource v1 = DetectMemoryLimit(root.string());
+  EXPECT_EQ(v1.bytes, int64_t{2} << 30);
+  EXPECT_EQ(v1.source, "cgroup v1 memory.limit_in_bytes");
+  write(root / "memory" / "memory.limit_in_bytes", "9223372036854771712");
+  MemoryLimitSource ram = DetectMemoryLimit(root.string());
+  EXPECT_EQ(ram.source, "RAM");
+  EXPECT_GT(ram.bytes, int64_t{1} << 28);
+  EXPECT_EQ(DefaultMemoryBudget(ram), ram.bytes / 2);
+  std::filesystem::remove_all(root);
 }
 
 // The content hash is OpenSSL's SHA-256: the FIPS 180-4 vectors, fed whole or in pieces.
