@@ -24,9 +24,12 @@ int ExitCodeFor(const absl::Status& status) {
     case absl::StatusCode::kDataLoss:
       return kExitBadInput;
     case absl::StatusCode::kResourceExhausted:
-      // Busy now (queue full, memory momentarily in use: the server sent a RetryInfo) or too
-      // large for this server whatever its load (a limit; also gRPC's own message size limit).
-      return status.GetPayload(kRetryInfoTypeUrl).has_value() ? kExitBusy : kExitTooLarge;
+      // A server tells busy now (a RetryInfo: queue full, memory momentarily in use) from too
+      // large for it whatever its load (an ErrorInfo alone). Without details it is a local
+      // limit on the input (a gzip bomb): bad input.
+      if (status.GetPayload(kRetryInfoTypeUrl).has_value()) return kExitBusy;
+      if (status.GetPayload(kErrorInfoTypeUrl).has_value()) return kExitTooLarge;
+      return kExitBadInput;
     case absl::StatusCode::kUnavailable:
     case absl::StatusCode::kDeadlineExceeded:
       return kExitUnreachable;

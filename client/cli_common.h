@@ -24,13 +24,16 @@ enum ExitCode : int {
   kExitBusy = 75,        // the server is busy now: retry later (EX_TEMPFAIL)
 };
 
-// The payload type URL of a RetryInfo detail (the server is busy; docs/api.md "Errors").
+// The payload type URLs of the server's error details (docs/api.md "Errors"): RetryInfo (busy
+// now) and ErrorInfo (the reason; TOO_LARGE without a RetryInfo).
 inline constexpr char kRetryInfoTypeUrl[] = "type.googleapis.com/google.rpc.RetryInfo";
+inline constexpr char kErrorInfoTypeUrl[] = "type.googleapis.com/google.rpc.ErrorInfo";
 
 // Maps a status to an exit code: INVALID_ARGUMENT/NOT_FOUND/OUT_OF_RANGE/FAILED_PRECONDITION/
 // ALREADY_EXISTS/PERMISSION_DENIED/DATA_LOSS (bad input) → 3, UNAVAILABLE/DEADLINE_EXCEEDED → 5,
-// RESOURCE_EXHAUSTED with a RetryInfo payload (busy now) → 75, other RESOURCE_EXHAUSTED (too
-// large for this server) → 6, everything else non-OK → 70.
+// RESOURCE_EXHAUSTED with a RetryInfo payload (busy now) → 75, with an ErrorInfo alone (too large
+// for this server) → 6, without details (a local limit: a gzip bomb) → 3, everything else
+// non-OK → 70.
 int ExitCodeFor(const absl::Status& status);
 
 // Prints "shellsmooth: error: <message>" as one line on stderr and returns ExitCodeFor(status).

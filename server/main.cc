@@ -48,9 +48,14 @@ int main(int argc, char** argv) {
   sigaddset(&signals, SIGTERM);
   sigaddset(&signals, SIGINT);
   pthread_sigmask(SIG_BLOCK, &signals, nullptr);
-  // Few malloc arenas: with one per handler thread, freed upload and job memory stays mapped in
-  // arenas no other thread reuses, and the process's RSS drifts above what the budget counts.
+  // The allocator must give freed memory back, or the process's RSS drifts above what the
+  // budget counts: few arenas (one per handler thread keeps freed upload and job memory in
+  // arenas no other thread reuses), a fixed mmap threshold (glibc raises it to the size of each
+  // freed large block, so later upload buffers and meshes would come from arenas that are never
+  // trimmed) and a low trim threshold.
   mallopt(M_ARENA_MAX, 2);
+  mallopt(M_MMAP_THRESHOLD, 256 << 10);
+  mallopt(M_TRIM_THRESHOLD, 1 << 20);
 
   const shellsmooth::server::MemoryLimitSource detected = shellsmooth::server::DetectMemoryLimit();
   const int64_t default_budget = shellsmooth::server::DefaultMemoryBudget(detected);
@@ -173,9 +178,13 @@ int main(int argc, char** argv) {
   transport.keepalive_time = absl::Seconds(keepalive_time_s);
   transport.keepalive_timeout = absl::Seconds(keepalive_timeout_s);
   const int64_t total = *ParseByteSize(memory_budget);
-  // gRPC's own buffers get an eighth of the budget (at most 256 MiB); reservations the rest.
-  transport.grpc_memory_bytes = std::min<int64_t>(total / 8, int64_t{256} << 20);
-  service_options.memory_budget = total - transport.grpc_memory_bytes;
+  // gRPC's own buffers get a sixth of the budget (at most 512 MiB), and a twelfth (at most
+  // 256 MiB) is left to the process itself (code, thread stacks, allocator slack);
+  // reservations may take the rest, so the RSS stays within the budget.
+  transport.grpc_memory_bytes = std::min<int64_t>(total / 6, int64_t{512} << 20);
+  const int64_t headroom = std::min<int64_t>(total / 12, int64_t{256} << 20);
+  service_options.memory_budget = total - transport.grpc_memory_bytes - headroom;
+  service_options.configured_memory_budget = total;
   if (!max_upload.empty()) service_options.max_upload_bytes = *ParseByteSize(max_upload);
   if (!max_retained.empty()) service_options.max_retained_bytes = *ParseByteSize(max_retained);
   if (!cache_bytes.empty()) service_options.geometry_cache_bytes = *ParseByteSize(cache_bytes);
@@ -214,6 +223,7 @@ int main(int argc, char** argv) {
               << "memory_limit_source " << detected.source << "\n"
               << "memory_budget " << total << "\n"
               << "grpc_memory_bytes " << transport.grpc_memory_bytes << "\n"
+              << "headroom_bytes " << headroom << "\n"
               << "reservable_bytes " << effective.memory_budget << "\n"
               << "max_upload_bytes " << effective.max_upload_bytes << "\n"
               << "max_retained_bytes " << effective.max_retained_bytes << "\n"

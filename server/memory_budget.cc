@@ -125,11 +125,12 @@ absl::Status MemoryBudget::Take(MemoryUse use, const std::string& tenant, int64_
       const TenantUse& mine = tenants_[tenant];
       if (new_size > tenant_cap) {
         const bool shared = tenant_cap < cap;
+        const std::string of = CapDescriptionLocked(use);
         return TooLargeError(
             absl::StrCat(
                 "memory budget: ", what, " needs ", FormatBytes(new_size), " of ",
                 MemoryUseName(use), ", more than ", shared ? "a tenant's share of " : "",
-                "the server's ", LimitFlag(use), " of ", FormatBytes(cap),
+                "the server's ", LimitFlag(use), " of ", of,
                 shared ? absl::StrCat(" (", FormatBytes(tenant_cap), ", --tenant-share)") : "",
                 ": too large for this server (send a smaller input, or use a server with more "
                 "memory)"),
@@ -152,7 +153,8 @@ absl::Status MemoryBudget::Take(MemoryUse use, const std::string& tenant, int64_
         return ServerBusyError(
             absl::StrCat("memory budget momentarily exceeded: ", what, " needs ",
                          FormatBytes(delta), " more of ", MemoryUseName(use), " but ", whose,
-                         "the server's ", LimitFlag(use), " (", FormatBytes(cap), ") is in use (",
+                         "the server's ", LimitFlag(use), " (", CapDescriptionLocked(use),
+                         ") is in use (",
                          SummaryLocked(), "); retry later"),
             LimitFlag(use));
       }
@@ -168,7 +170,7 @@ absl::Status MemoryBudget::Take(MemoryUse use, const std::string& tenant, int64_
       return ServerBusyError(
           absl::StrCat("memory budget momentarily exceeded: ", what, " needs ",
                        FormatBytes(delta), " more of ", MemoryUseName(use),
-                       " but the server's ", LimitFlag(use), " (", FormatBytes(CapLocked(use)),
+                       " but the server's ", LimitFlag(use), " (", CapDescriptionLocked(use),
                        ") is in use (", SummaryLocked(), "); retry later"),
           LimitFlag(use));
     }
@@ -211,6 +213,16 @@ int64_t MemoryBudget::tenant_used(const std::string& tenant) const {
   std::lock_guard<std::mutex> lock(mu_);
   auto it = tenants_.find(tenant);
   return it == tenants_.end() ? 0 : it->second.total;
+}
+
+std::string MemoryBudget::CapDescriptionLocked(MemoryUse use) const {
+  const int64_t cap = CapLocked(use);
+  const bool working = use != MemoryUse::kResult && use != MemoryUse::kCache;
+  if (working && limits_.configured_total > limits_.total) {
+    return absl::StrCat(FormatBytes(limits_.configured_total), " (", FormatBytes(cap),
+                        " of it for uploads, decoding, jobs, results and the cache)");
+  }
+  return FormatBytes(cap);
 }
 
 std::string MemoryBudget::Summary() const {

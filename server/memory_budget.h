@@ -31,6 +31,9 @@ struct MemoryLimits {
   int64_t cache = int64_t{1} << 28;    // --geometry-cache-bytes: cap of kCache
   // Fraction of the total and of each cap that one tenant may hold (1: no per-tenant limit).
   double tenant_share = 1.0;
+  // The --memory-budget `total` was drawn from (it keeps gRPC's share and headroom for the
+  // process out), for messages; 0: `total`.
+  int64_t configured_total = 0;
 };
 
 class MemoryBudget {
@@ -107,6 +110,7 @@ class MemoryBudget {
   void Give(MemoryUse use, const std::string& tenant, int64_t delta);
   void Move(MemoryUse from, MemoryUse to, const std::string& tenant, int64_t bytes);
   std::string SummaryLocked() const;
+  std::string CapDescriptionLocked(MemoryUse use) const;
   int64_t CapLocked(MemoryUse use) const;
 
   const MemoryLimits limits_;

@@ -79,6 +79,10 @@ absl::StatusOr<std::unique_ptr<grpc::Server>> StartServer(const TransportOptions
       GRPC_ARG_HTTP2_MIN_RECV_PING_INTERVAL_WITHOUT_DATA_MS,
       static_cast<int>(absl::ToInt64Milliseconds(options.keepalive_min_ping)));
   builder.AddChannelArgument(GRPC_ARG_HTTP2_MAX_PING_STRIKES, 3);
+  // A fixed receive window per stream (no bandwidth-delay growth): what gRPC buffers for an
+  // upload stays about one message, so many concurrent uploads fit its memory quota.
+  builder.AddChannelArgument(GRPC_ARG_HTTP2_BDP_PROBE, 0);
+  builder.AddChannelArgument(GRPC_ARG_HTTP2_STREAM_LOOKAHEAD_BYTES, 256 << 10);
   if (options.max_threads > 0 || options.grpc_memory_bytes > 0) {
     grpc::ResourceQuota quota("shellsmooth-server");
     if (options.max_threads > 0) quota.SetMaxThreads(options.max_threads);

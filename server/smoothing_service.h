@@ -32,6 +32,8 @@ struct ServiceOptions {
   int max_queue = 16;      // jobs waiting beyond the workers
   int decode_threads = 2;  // workers decoding uploads
   int64_t memory_budget = int64_t{1} << 30;  // what all reservations may add up to
+  // The --memory-budget it was drawn from (messages; 0: memory_budget).
+  int64_t configured_memory_budget = 0;
   int64_t max_upload_bytes = -1;             // per upload (geometry + mesh); default budget / 4
   absl::Duration result_ttl = absl::Hours(1);  // finished jobs kept this long
   int64_t max_retained_bytes = -1;    // finished results (and streamed ones); default budget / 4

@@ -165,6 +165,11 @@ absl::Status UploadAssembler::AddChunk(v1::DataChunk* chunk, const char* what,
                      "larger limit)"),
         "--max-upload-bytes", total_ + size, max_bytes_);
   }
+  // The message the call reads into is as large as the largest chunk so far.
+  if (size > largest_chunk_) {
+    held += size - largest_chunk_;
+    largest_chunk_ = size;
+  }
   // Before the chunk is kept: a chunk the budget cannot hold stops the upload here.
   RETURN_IF_ERROR(reservation_->Grow(held, absl::StrCat("this upload (", where, ")")));
   total_ += size;

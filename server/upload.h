@@ -76,6 +76,7 @@ class UploadAssembler {
   int64_t total_ = 0;
   int64_t parts_ = 0;
   size_t next_capacity_ = 0;
+  int64_t largest_chunk_ = 0;
   Upload upload_;
   Sha256 geometry_hash_, mesh_hash_;
 };

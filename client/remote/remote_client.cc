@@ -4,6 +4,7 @@
 #include <fstream>
 #include <sstream>
 
+#include "absl/strings/match.h"
 #include "absl/strings/str_cat.h"
 #include "core/io/mesh_files.h"
 #include "grpc/health/v1/health.grpc.pb.h"
@@ -25,6 +26,17 @@ absl::Status FromGrpc(const grpc::Status& status) {
     for (const v1::AnyDetail& detail : details.details()) {
       out.SetPayload(detail.type_url(), absl::Cord(detail.value()));
     }
+  }
+  // gRPC's own RESOURCE_EXHAUSTED without details is transient: a server transport under
+  // memory pressure resets streams ("Received RST_STREAM with error code 11", ENHANCE_YOUR_CALM)
+  // and a full thread pool refuses calls. Marked busy (a RetryInfo of one second).
+  if (status.error_code() == grpc::StatusCode::RESOURCE_EXHAUSTED &&
+      status.error_details().empty() &&
+      (absl::StrContains(status.error_message(), "RST_STREAM") ||
+       absl::StrContains(status.error_message(), "Threadpool"))) {
+    v1::RetryInfo retry;
+    retry.mutable_retry_delay()->set_seconds(1);
+    out.SetPayload("type.googleapis.com/google.rpc.RetryInfo", absl::Cord(retry.SerializeAsString()));
   }
   return out;
 }

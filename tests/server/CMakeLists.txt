@@ -32,4 +32,13 @@ if(TARGET shellsmooth-server)
                          RESOURCE_LOCK build_tree_npm)
   endforeach()
   set_tests_properties(server_smoke_load PROPERTIES LABELS "smoke;slow")
+  # The acceptance checks of bounded memory and admission on the real binaries, and 60 s of
+  # mixed hostile load (64 clients) with the server's RSS under its budget.
+  foreach(mode acceptance mixed)
+    add_test(NAME server_limits_${mode}
+             COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/load_limits_test.py
+                     ${CMAKE_BINARY_DIR} ${PROJECT_SOURCE_DIR} ${mode})
+    set_tests_properties(server_limits_${mode} PROPERTIES TIMEOUT 900 LABELS "smoke;slow"
+                         RUN_SERIAL TRUE)
+  endforeach()
 endif()

@@ -8,7 +8,7 @@ expands the $(VAR) arguments as Kubernetes does, asks the real server binary for
 limits with those arguments (--print-config), starts it once on loopback to measure its own
 resident memory, and checks:
   * the budget plus the idle server's RSS fits the container's memory limit;
-  * the reservable part plus gRPC's share is the budget;
+  * the reservable part, gRPC's share and the process's headroom make up the budget;
   * retained results + geometry cache + the largest upload fit the reservable part together;
   * the defaults the server derives from a cgroup limit (no --memory-budget) add up too.
 Exits 0 when every check holds, 1 otherwise.
@@ -95,6 +95,7 @@ def main():
     budget = int(config["memory_budget"])
     reservable = int(config["reservable_bytes"])
     grpc = int(config["grpc_memory_bytes"])
+    headroom = int(config["headroom_bytes"])
     retained, cache = int(config["max_retained_bytes"]), int(config["geometry_cache_bytes"])
     upload = int(config["max_upload_bytes"])
     rss = idle_rss(args)
@@ -102,7 +103,8 @@ def main():
           f"cache {cache}, upload {upload}, idle RSS {rss}")
     check(budget + rss <= limit,
           f"budget {budget} + idle RSS {rss} = {budget + rss} <= container limit {limit}")
-    check(reservable + grpc == budget, "reservable + gRPC share = budget")
+    check(reservable + grpc + headroom == budget,
+          f"reservable {reservable} + gRPC share {grpc} + headroom {headroom} = budget")
     check(retained + cache + upload <= reservable,
           f"results {retained} + cache {cache} + upload {upload} <= reservable {reservable}")
     check(limit - budget >= 512 << 20,

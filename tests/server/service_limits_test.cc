@@ -128,11 +128,13 @@ std::string GridMesh(size_t bytes) {
 }
 
 // A 100 MB valid mesh into a server whose memory budget is 512 MiB (as --memory-budget 512MiB
-// gives it: an eighth for gRPC's buffers): refused TOO_LARGE before it is decoded; the server
-// keeps serving.
+// gives it: less gRPC's share and the process's headroom): refused TOO_LARGE before it is
+// decoded; the server keeps serving.
 TEST(Limits, MemoryBudgetRefusesAnUploadTooLargeToDecode) {
   ServiceOptions options = Options();
-  options.memory_budget = (int64_t{512} << 20) - (int64_t{64} << 20);
+  options.memory_budget = (int64_t{512} << 20) * 3 / 4;  // less gRPC's share and headroom
+  options.configured_memory_budget = int64_t{512} << 20;
+  options.max_upload_bytes = int64_t{200} << 20;  // the budget, not the upload limit, refuses
   InProcessServer server(options);
   const std::string mesh = GridMesh(size_t{100} << 20);
   ASSERT_GT(mesh.size(), size_t{95} << 20);
