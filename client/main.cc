@@ -13,7 +13,8 @@
 int main(int argc, char** argv) {
   CLI::App app{
       "shellsmooth — smoothing of shell meshes on faceted B-rep geometry.\n"
-      "Exit codes: 0 ok, 2 bad usage, 3 bad input, 4 guarantee not met, 5 server unreachable."};
+      "Exit codes: 0 ok, 2 bad usage, 3 bad input, 4 guarantee not met, 5 server unreachable, "
+      "6 too large for the server, 75 server busy (retry)."};
   app.require_subcommand(1);
   app.set_version_flag("--version", "shellsmooth 0.1.0");
   int exit_code = shellsmooth::cli::kExitOk;
