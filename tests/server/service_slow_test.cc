@@ -133,10 +133,10 @@ TEST(ServiceSlow, SmoothDeadlineStopsTheJobAndFreesTheWorker) {
 
   // The worker is freed: a following job is accepted (max_queue 0 → only when a worker is
   // idle) within a few seconds of the deadline and runs to completion.
-  const std::string sample_geometry = testing::ReadFileContent(shellsmooth::testing::BundledSampleDir() /
-                                                "geometry.msh");
-  const std::string sample_mesh = testing::ReadFileContent(shellsmooth::testing::BundledSampleDir() /
-                                            "mesh.msh");
+  const std::string sample_geometry =
+      testing::ReadFileContent(testing::CaseGeometry(shellsmooth::testing::BundledSampleDir()));
+  const std::string sample_mesh =
+      testing::ReadFileContent(testing::CaseMesh(shellsmooth::testing::BundledSampleDir()));
   v1::UploadSpec small_spec = DefaultSpec();
   const auto small_parts = MakeParts(&small_spec, sample_geometry, sample_mesh);
   v1::Job next;

@@ -5,7 +5,8 @@ usage: smoke_test.py BUILD_DIR SOURCE_DIR {basic|tls|load}
   basic: buf curl lists the services, health Check answers SERVING, EvaluateQuality via JSON,
          a Smooth call; the Python client end to end; bearer token; `shellsmooth health`;
          SIGTERM drains and exits 0.
-  tls:   TLS and mutual TLS with throwaway certificates (openssl).
+  tls:   TLS and mutual TLS with throwaway certificates (openssl); with mutual TLS the
+         certificate's CN is the tenant (alice cannot see bob's jobs).
   load:  32 concurrent clients x 20 jobs: accepted jobs complete, the excess is
          RESOURCE_EXHAUSTED, nothing lost; prints jobs per second with --threads 2; the
          server's RSS (VmRSS) is sampled throughout and stays below RSS_PEAK_BOUND, and after
@@ -198,7 +199,8 @@ def make_certs(d):
         subprocess.run(["openssl", *args], check=True, capture_output=True)
     run("req", "-x509", "-newkey", "rsa:2048", "-nodes", "-days", "1", "-subj", "/CN=test-ca",
         "-keyout", f"{d}/ca.key", "-out", f"{d}/ca.pem")
-    for name, cn in (("server", "localhost"), ("client", "client")):
+    for name, cn in (("server", "localhost"), ("client", "client"), ("alice", "alice"),
+                     ("bob", "bob")):
         run("req", "-newkey", "rsa:2048", "-nodes", "-subj", f"/CN={cn}",
             "-keyout", f"{d}/{name}.key", "-out", f"{d}/{name}.csr")
         with open(f"{d}/{name}.ext", "w") as f:
@@ -256,6 +258,33 @@ def tls():
                                                  read(f"{d}/client.pem"))
         check(check_call(server.address, with_cert) == grpc.StatusCode.NOT_FOUND,
               "mTLS with client certificate works")
+        # Tenants by certificate: alice's job is NOT_FOUND for bob, and not in his list.
+        def creds(who):
+            return grpc.ssl_channel_credentials(read(f"{d}/ca.pem"), read(f"{d}/{who}.key"),
+                                                read(f"{d}/{who}.pem"))
+        with open(GEOMETRY, "rb") as f:
+            geometry = f.read()
+        with open(MESH, "rb") as f:
+            mesh = f.read()
+        with grpc.secure_channel(server.address, creds("alice")) as ch:
+            stub = service_pb2_grpc.SmoothingServiceStub(ch)
+            uploads = [service_pb2.UploadPart(spec=service_pb2.UploadSpec(label="alice")),
+                       service_pb2.UploadPart(geometry={"file_bytes": geometry, "format": 1}),
+                       service_pb2.UploadPart(mesh={"file_bytes": mesh, "format": 1})]
+            job = stub.SubmitJob((service_pb2.SubmitJobRequest(upload=u) for u in uploads),
+                                 timeout=60).job
+            seen = [j.name for j in stub.ListJobs(service_pb2.ListJobsRequest(), timeout=10).jobs]
+            check(job.name in seen, "mTLS tenant alice lists her job")
+        with grpc.secure_channel(server.address, creds("bob")) as ch:
+            stub = service_pb2_grpc.SmoothingServiceStub(ch)
+            try:
+                stub.GetJob(service_pb2.GetJobRequest(name=job.name), timeout=10)
+                code = grpc.StatusCode.OK
+            except grpc.RpcError as e:
+                code = e.code()
+            check(code == grpc.StatusCode.NOT_FOUND, "mTLS tenant bob: alice's job is NOT_FOUND")
+            listed = stub.ListJobs(service_pb2.ListJobsRequest(), timeout=10).jobs
+            check(len(listed) == 0, "mTLS tenant bob lists no job")
     finally:
         server.stop()
 
