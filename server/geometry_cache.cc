@@ -33,7 +33,9 @@ void GeometryCache::EraseLocked(std::list<Entry>::iterator it) {
 bool GeometryCache::EvictOneLocked(const std::string& tenant, bool others_over_share,
                                    bool idle_only, int64_t* freed) {
   const int64_t cap = budget_->limits().cache;
-  const int64_t holders = std::max<int64_t>(1, static_cast<int64_t>(tenant_bytes_.size()));
+  // The tenants holding entries, the requesting one included.
+  const int64_t holders = static_cast<int64_t>(tenant_bytes_.size()) +
+                          (tenant_bytes_.count(tenant) > 0 ? 0 : 1);
   const int64_t fair_share = cap / holders;
   for (auto it = std::prev(lru_.end(), lru_.empty() ? 0 : 1); !lru_.empty(); --it) {
     const bool mine = it->tenant == tenant;

@@ -21,6 +21,8 @@
 #include "grpcpp/generic/generic_stub.h"
 #include "proto/convert/smoothing_convert.h"
 #include "server/content_hash.h"
+#include "server/geometry_cache.h"
+#include "server/memory_budget.h"
 #include "server/job_manager.h"
 #include "server/job_name.h"
 #include "server/server_limits.h"
@@ -725,6 +727,61 @@ TEST(Budget, DefaultFollowsTheCgroupLimit) {
   EXPECT_GT(ram.bytes, int64_t{1} << 28);
   EXPECT_EQ(DefaultMemoryBudget(ram), ram.bytes / 2);
   std::filesystem::remove_all(root);
+}
+
+// With several tenants one may hold at most its share of the budget: beyond the share is too
+// large for it, within the share but over what is left busy.
+TEST(Budget, TenantShare) {
+  MemoryBudget budget(MemoryLimits{1000, 400, 400, 0.5});
+  budget.SetMultiTenant(true);
+  EXPECT_EQ(budget.Reserve(MemoryUse::kJob, "a", 600, "a job").status().code(),
+            absl::StatusCode::kResourceExhausted);
+  EXPECT_FALSE(IsServerBusy(budget.Reserve(MemoryUse::kJob, "a", 600, "a job").status()));
+  auto a = budget.Reserve(MemoryUse::kJob, "a", 450, "a job");
+  ASSERT_TRUE(a.ok());
+  absl::Status more = budget.Reserve(MemoryUse::kUpload, "a", 100, "an upload").status();
+  EXPECT_TRUE(IsServerBusy(more)) << more;  // a's share is 500
+  auto b = budget.Reserve(MemoryUse::kJob, "b", 450, "b's job");
+  ASSERT_TRUE(b.ok()) << b.status();
+  EXPECT_TRUE(IsServerBusy(budget.Reserve(MemoryUse::kJob, "c", 200, "c's job").status()));
+  EXPECT_EQ(budget.used(), 900);
+  a->Release();
+  EXPECT_TRUE(budget.Reserve(MemoryUse::kJob, "c", 200, "c's job").ok());
+  EXPECT_EQ(budget.used(), 450);  // the temporary was released again
+  // Caps of their own: results at most 400, 200 per tenant.
+  EXPECT_FALSE(IsServerBusy(budget.Reserve(MemoryUse::kResult, "c", 250, "a result").status()));
+}
+
+// The geometry cache is fair: a tenant that keeps inserting evicts its own entries, and another
+// tenant's only while that tenant holds more than its fair share.
+TEST(Budget, GeometryCacheEvictsFairly) {
+  MemoryBudget budget(MemoryLimits{int64_t{1} << 30, int64_t{1} << 20, 400, 1.0});
+  GeometryCache cache(&budget);
+  auto geometry = [] { return std::make_shared<const PreparedGeometry>(); };
+  for (int i = 0; i < 4; ++i) cache.Insert("a", absl::StrCat("a", i), geometry(), 100);
+  EXPECT_EQ(cache.tenant_bytes("a"), 400);
+  // b enters: a is above its fair share (200 of 400), so a's oldest entries give way.
+  cache.Insert("b", "b0", geometry(), 100);
+  cache.Insert("b", "b1", geometry(), 100);
+  EXPECT_EQ(cache.tenant_bytes("b"), 200);
+  EXPECT_EQ(cache.tenant_bytes("a"), 200);
+  EXPECT_FALSE(cache.Contains("a", "a0"));
+  EXPECT_TRUE(cache.Contains("a", "a3"));
+  // a inserts many more: it evicts its own, never b's (b is within its share).
+  for (int i = 4; i < 20; ++i) cache.Insert("a", absl::StrCat("a", i), geometry(), 100);
+  EXPECT_TRUE(cache.Contains("b", "b0"));
+  EXPECT_TRUE(cache.Contains("b", "b1"));
+  EXPECT_EQ(cache.tenant_bytes("a"), 200);
+  EXPECT_TRUE(cache.Contains("a", "a19"));
+  // Entries are per tenant: b does not find a's hash.
+  EXPECT_EQ(cache.Find("b", "a19"), nullptr);
+  EXPECT_NE(cache.Find("a", "a19"), nullptr);
+  EXPECT_EQ(budget.used(MemoryUse::kCache), 400);
+  // A held entry stays counted after its eviction, until it is let go.
+  std::shared_ptr<const PreparedGeometry> held = cache.Find("b", "b0");
+  EXPECT_EQ(cache.Reclaim("b", 100), 100);  // b1 (idle) goes, b0 is in use
+  EXPECT_TRUE(cache.Contains("b", "b0"));
+  held.reset();
 }
 
 // The content hash is OpenSSL's SHA-256: the FIPS 180-4 vectors, fed whole or in pieces.
