@@ -17,6 +17,8 @@
 
 #include "absl/strings/str_cat.h"
 #include "client/cli_common.h"
+#include "core/io/msh_reader.h"
+#include "google/protobuf/util/message_differencer.h"
 #include "client/remote/remote_client.h"
 #include "grpcpp/generic/generic_stub.h"
 #include "proto/convert/smoothing_convert.h"
@@ -727,6 +729,59 @@ TEST(Budget, DefaultFollowsTheCgroupLimit) {
   EXPECT_GT(ram.bytes, int64_t{1} << 28);
   EXPECT_EQ(DefaultMemoryBudget(ram), ram.bytes / 2);
   std::filesystem::remove_all(root);
+}
+
+// Packed documents are decoded chunk by chunk: the same blocks in one chunk or in several give
+// the same report and, as a geometry, the same hash; entities after the first chunk are refused.
+TEST(Documents, ChunkedDocumentsDecodeAndHashAlike) {
+  InProcessServer server(Options());
+  auto mesh_doc = ReadMsh(SampleMesh(), "m");
+  auto geometry_doc = ReadMsh(SampleGeometry(), "g");
+  ASSERT_TRUE(mesh_doc.ok() && geometry_doc.ok());
+  auto chunked = [](const v1::MeshDocument& whole, bool geometry) {
+    std::vector<v1::UploadPart> out;
+    v1::MeshDocument first;
+    *first.mutable_entities() = whole.entities();
+    std::vector<v1::MeshDocument> chunks(1, first);
+    for (const v1::NodeBlock& b : whole.node_blocks()) *chunks.emplace_back().add_node_blocks() = b;
+    for (const v1::ElementBlock& b : whole.element_blocks()) {
+      *chunks.emplace_back().add_element_blocks() = b;
+    }
+    for (const v1::MeshDocument& c : chunks) {
+      v1::UploadPart& part = out.emplace_back();
+      *(geometry ? part.mutable_geometry() : part.mutable_mesh())->mutable_document() = c;
+    }
+    return out;
+  };
+  auto single = [](const v1::MeshDocument& whole, bool geometry) {
+    std::vector<v1::UploadPart> out(1);
+    *(geometry ? out[0].mutable_geometry() : out[0].mutable_mesh())->mutable_document() = whole;
+    return out;
+  };
+  const v1::MeshDocument mesh = ToProto(*mesh_doc), geometry = ToProto(*geometry_doc);
+  std::vector<v1::UploadPart> one = single(geometry, true), many = chunked(geometry, true);
+  ASSERT_GT(many.size(), 2u);
+  v1::UploadGeometryResponse h1, h2;
+  ASSERT_TRUE(Upload(server.stub(), one, &h1).ok());
+  ASSERT_TRUE(Upload(server.stub(), many, &h2).ok());
+  EXPECT_EQ(h1.geometry_hash(), h2.geometry_hash());
+  EXPECT_TRUE(h2.cached());
+  v1::EvaluateQualityResponse whole_report, chunked_report;
+  std::vector<v1::UploadPart> parts = MakeParts(nullptr, SampleGeometry(), "");
+  for (const v1::UploadPart& p : single(mesh, false)) parts.push_back(p);
+  ASSERT_TRUE(Evaluate(server.stub(), parts, &whole_report).ok());
+  parts = MakeParts(nullptr, SampleGeometry(), "");
+  for (const v1::UploadPart& p : chunked(mesh, false)) parts.push_back(p);
+  grpc::Status status = Evaluate(server.stub(), parts, &chunked_report);
+  ASSERT_TRUE(status.ok()) << status.error_message();
+  EXPECT_TRUE(google::protobuf::util::MessageDifferencer::Equals(whole_report, chunked_report));
+  // Entities in a later chunk.
+  v1::UploadPart late;
+  *late.mutable_mesh()->mutable_document()->mutable_entities() = mesh.entities();
+  parts.push_back(late);
+  status = Evaluate(server.stub(), parts, &chunked_report);
+  EXPECT_EQ(status.error_code(), grpc::StatusCode::INVALID_ARGUMENT);
+  EXPECT_NE(status.error_message().find("first chunk"), std::string::npos) << status.error_message();
 }
 
 // With several tenants one may hold at most its share of the budget: beyond the share is too
