@@ -175,9 +175,13 @@ absl::StatusOr<T> SmoothingServiceImpl::OnDecoder(grpc::ServerContext* context,
   auto promise = std::make_shared<std::promise<absl::StatusOr<T>>>();
   std::future<absl::StatusOr<T>> future = promise->get_future();
   auto task = std::make_shared<std::function<absl::StatusOr<T>()>>(std::move(work));
-  absl::Status queued = decoder_.Submit([promise, task] {
+  // Set when the caller stops waiting: a task still queued then is skipped.
+  auto abandoned = std::make_shared<std::atomic<bool>>(false);
+  absl::Cleanup abandon = [abandoned] { abandoned->store(true); };
+  absl::Status queued = decoder_.Submit([promise, task, abandoned] {
     try {
-      promise->set_value((*task)());
+      promise->set_value(abandoned->load() ? absl::CancelledError("the caller went away")
+                                           : (*task)());
     } catch (const std::exception& e) {
       promise->set_value(absl::InternalError(absl::StrCat("internal error decoding: ", e.what())));
     }
