@@ -20,9 +20,15 @@ int ExitCodeFor(const absl::Status& status) {
     case absl::StatusCode::kOutOfRange:
     case absl::StatusCode::kFailedPrecondition:
     case absl::StatusCode::kAlreadyExists:
-    case absl::StatusCode::kResourceExhausted:
     case absl::StatusCode::kPermissionDenied:  // an output that cannot be written
     case absl::StatusCode::kDataLoss:
+      return kExitBadInput;
+    case absl::StatusCode::kResourceExhausted:
+      // A server tells busy now (a RetryInfo: queue full, memory momentarily in use) from too
+      // large for it whatever its load (an ErrorInfo alone). Without details it is a local
+      // limit on the input (a gzip bomb): bad input.
+      if (status.GetPayload(kRetryInfoTypeUrl).has_value()) return kExitBusy;
+      if (status.GetPayload(kErrorInfoTypeUrl).has_value()) return kExitTooLarge;
       return kExitBadInput;
     case absl::StatusCode::kUnavailable:
     case absl::StatusCode::kDeadlineExceeded:

@@ -2,6 +2,12 @@
 if(TARGET shellsmooth_service AND TARGET shellsmooth_remote)
   shellsmooth_add_test(server_service_test service_test.cc
     LIBS shellsmooth_service shellsmooth_remote)
+  shellsmooth_add_test(server_limits_test service_limits_test.cc
+    LIBS shellsmooth_service shellsmooth_remote)
+  # With the counting allocator of tests/io_memory: the estimates bound the measured peaks.
+  shellsmooth_add_test(server_memory_estimate_test memory_estimate_test.cc
+    ${PROJECT_SOURCE_DIR}/tests/io_memory/counting_allocator.cc
+    LIBS shellsmooth_service)
 endif()
 if(TARGET shellsmooth_service)
   shellsmooth_add_test(server_service_slow_test service_slow_test.cc
@@ -10,6 +16,11 @@ endif()
 
 # Smoke tests of the real binary (127.0.0.1, free port), driven by /usr/bin/python3.
 if(TARGET shellsmooth-server)
+  # deploy/base's memory budget and the server's defaults add up under the container limit.
+  add_test(NAME server_deploy_budget
+           COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/deploy_budget_test.py
+                   ${CMAKE_BINARY_DIR} ${PROJECT_SOURCE_DIR})
+  set_tests_properties(server_deploy_budget PROPERTIES TIMEOUT 120 LABELS unit)
   if(NOT TARGET shellsmooth_python_stubs)
     add_subdirectory(${PROJECT_SOURCE_DIR}/client/python ${CMAKE_BINARY_DIR}/client_python)
   endif()
@@ -21,4 +32,13 @@ if(TARGET shellsmooth-server)
                          RESOURCE_LOCK build_tree_npm)
   endforeach()
   set_tests_properties(server_smoke_load PROPERTIES LABELS "smoke;slow")
+  # The acceptance checks of bounded memory and admission on the real binaries, and 60 s of
+  # mixed hostile load (64 clients) with the server's RSS under its budget.
+  foreach(mode acceptance mixed)
+    add_test(NAME server_limits_${mode}
+             COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/load_limits_test.py
+                     ${CMAKE_BINARY_DIR} ${PROJECT_SOURCE_DIR} ${mode})
+    set_tests_properties(server_limits_${mode} PROPERTIES TIMEOUT 900 LABELS "smoke;slow"
+                         RUN_SERIAL TRUE)
+  endforeach()
 endif()
