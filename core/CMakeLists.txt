@@ -21,7 +21,7 @@ target_link_libraries(shellsmooth_common INTERFACE
   Eigen3::Eigen absl::status absl::statusor absl::strings absl::str_format
   absl::flat_hash_map absl::span Threads::Threads)
 
-foreach(module common brep mesh io quality spatial param geometry smooth optimise)
+foreach(module common brep mesh io quality spatial param geometry smooth optimise deck cad)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${module}/CMakeLists.txt)
     add_subdirectory(${module})
   endif()

@@ -1,0 +1,76 @@
+#include "core/deck/connection_nodes.h"
+
+#include <algorithm>
+#include <utility>
+
+#include "core/deck/deck_text.h"
+#include "absl/strings/str_cat.h"
+#include "absl/strings/str_join.h"
+
+namespace shellsmooth::deck {
+
+void PendingReferences::Resolve(Deck& deck) {
+  std::vector<NodeReference> refs = std::move(direct_);
+  int64_t missing = 0;
+  std::vector<std::string> examples;
+  for (const Range& r : ids_) {
+    const int32_t node = deck.NodeIndex(r.lo, r.scope);
+    if (node >= 0) {
+      refs.push_back({node, r.name});
+    } else {
+      ++missing;
+      if (examples.size() < 5) examples.push_back(Cat(deck.names[r.name], " ", r.lo));
+    }
+  }
+  if (!ranges_.empty()) {
+    // Node ids sorted per scope: a range costs a binary search plus the nodes it holds.
+    std::vector<std::pair<std::pair<int32_t, int64_t>, int32_t>> sorted;
+    sorted.reserve(deck.nodes.size());
+    for (int32_t i = 0; i < static_cast<int32_t>(deck.nodes.size()); ++i) {
+      sorted.push_back({{deck.nodes[i].scope, deck.nodes[i].id}, i});
+    }
+    std::sort(sorted.begin(), sorted.end());
+    for (const Range& r : ranges_) {
+      auto it = std::lower_bound(sorted.begin(), sorted.end(),
+                                 std::make_pair(std::make_pair(r.scope, r.lo), int32_t{-1}));
+      for (; it != sorted.end() && it->first.first == r.scope && it->first.second <= r.hi; ++it) {
+        refs.push_back({it->second, r.name});
+      }
+    }
+  }
+  ids_.clear();
+  ranges_.clear();
+  std::sort(refs.begin(), refs.end(), [](const NodeReference& a, const NodeReference& b) {
+    return a.node != b.node ? a.node < b.node : a.name < b.name;
+  });
+  refs.erase(std::unique(refs.begin(), refs.end()), refs.end());
+  deck.references = std::move(refs);
+  if (missing > 0) {
+    deck.Warn(Cat(missing,
+                           " node reference(s) name no node of the deck (scalar points, or "
+                           "nodes defined elsewhere), e.g. ",
+                           absl::StrJoin(examples, ", ")));
+  }
+}
+
+std::vector<ConnectionNode> ConnectionNodes(const Deck& deck) {
+  std::vector<ConnectionNode> out;
+  size_t r = 0;
+  for (int32_t node = 0; node < static_cast<int32_t>(deck.nodes.size()); ++node) {
+    ConnectionNode entry;
+    entry.node = node;
+    while (r < deck.references.size() && deck.references[r].node < node) ++r;
+    for (; r < deck.references.size() && deck.references[r].node == node; ++r) {
+      entry.reasons.push_back(deck.names[deck.references[r].name]);
+    }
+    if (!deck.nodes[node].resolved) entry.reasons.push_back("unresolved coordinate system");
+    if (entry.reasons.empty()) continue;
+    std::sort(entry.reasons.begin(), entry.reasons.end());
+    entry.reasons.erase(std::unique(entry.reasons.begin(), entry.reasons.end()),
+                        entry.reasons.end());
+    out.push_back(std::move(entry));
+  }
+  return out;
+}
+
+}  // namespace shellsmooth::deck

@@ -1,0 +1,6 @@
+# Tests of core/deck (analysis decks: Nastran, LS-DYNA, Abaqus) on decks built from the bundled
+# cases.
+shellsmooth_add_test(io_decks_test
+  number_format_test.cc
+  nastran_deck_test.cc
+  LIBS shellsmooth_deck shellsmooth_files)
