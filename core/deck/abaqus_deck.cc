@@ -85,6 +85,17 @@ struct SetItem {
 };
 
 struct NamedSet {
+  // Adds a label; repeated labels are dropped now and then, so that memory follows the distinct
+  // labels rather than the input.
+  void Add(int64_t id) {
+    ids.push_back(id);
+    if (ids.size() >= compact_at) {
+      std::sort(ids.begin(), ids.end());
+      ids.erase(std::unique(ids.begin(), ids.end()), ids.end());
+      compact_at = std::max(compact_at, 2 * ids.size());
+    }
+  }
+  size_t compact_at = size_t{1} << 16;
   std::vector<int64_t> ids;
   std::vector<std::pair<int64_t, int64_t>> ranges;
   std::vector<SetItem> sets;        // nested set names
@@ -427,7 +438,7 @@ class AbaqusParser {
             set.ranges.emplace_back(*a, *b);
           } else {
             for (int64_t id = *a; id <= *b && set.ids.size() < (1u << 26); id += *step) {
-              set.ids.push_back(id);
+              set.Add(id);
             }
           }
           return absl::OkStatus();
@@ -436,7 +447,7 @@ class AbaqusParser {
           if (t.empty()) continue;
           std::optional<int64_t> id = ParseInteger(t);
           if (id.has_value()) {
-            set.ids.push_back(*id);
+            set.Add(*id);
           } else {
             set.sets.push_back(Item(t));
           }
@@ -535,7 +546,7 @@ class AbaqusParser {
                                                 deck_.Where(first.file, first.line)));
     }
     deck_.nodes.push_back(node);
-    if (!node_nset_.empty()) NodeSet(scope_, node_nset_).ids.push_back(node.id);
+    if (!node_nset_.empty()) NodeSet(scope_, node_nset_).Add(node.id);
     return absl::OkStatus();
   }
 
@@ -569,7 +580,7 @@ class AbaqusParser {
     if (v.empty() || v[0] < 1) {
       return Error(element_line_, "element label is missing or not >= 1");
     }
-    if (!element_elset_.empty()) elsets_[{scope_, element_elset_}].ids.push_back(v[0]);
+    if (!element_elset_.empty()) elsets_[{scope_, element_elset_}].Add(v[0]);
     if (!shell_type_.has_value()) {
       for (size_t i = 1; i < v.size(); ++i) {
         if (v[i] > 0) refs_.Add(v[i], scope_, element_reason_);
@@ -749,6 +760,8 @@ class AbaqusParser {
       } else {
         ExpandNodeSet(r.item.scope, r.item.name, nodes, visiting, r.reason);
       }
+      std::sort(nodes.begin(), nodes.end());
+      nodes.erase(std::unique(nodes.begin(), nodes.end()), nodes.end());
       for (int32_t n : nodes) refs_.AddNode(n, r.reason);
     }
     if (!missing_sets_.empty()) {

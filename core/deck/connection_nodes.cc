@@ -1,6 +1,7 @@
 #include "core/deck/connection_nodes.h"
 
 #include <algorithm>
+#include <tuple>
 #include <utility>
 
 #include "core/deck/deck_text.h"
@@ -9,17 +10,35 @@
 
 namespace shellsmooth::deck {
 
+void PendingReferences::Compact() {
+  std::sort(ids_.begin(), ids_.end(), [](const Id& a, const Id& b) {
+    return std::tie(a.scope, a.id, a.name) < std::tie(b.scope, b.id, b.name);
+  });
+  ids_.erase(std::unique(ids_.begin(), ids_.end(),
+                         [](const Id& a, const Id& b) {
+                           return a.scope == b.scope && a.id == b.id && a.name == b.name;
+                         }),
+             ids_.end());
+  std::sort(direct_.begin(), direct_.end(), [](const NodeReference& a, const NodeReference& b) {
+    return std::tie(a.node, a.name) < std::tie(b.node, b.name);
+  });
+  direct_.erase(std::unique(direct_.begin(), direct_.end()), direct_.end());
+  compact_at_ = std::max(compact_at_, 2 * ids_.size());
+  compact_direct_at_ = std::max(compact_direct_at_, 2 * direct_.size());
+}
+
 void PendingReferences::Resolve(Deck& deck) {
+  Compact();
   std::vector<NodeReference> refs = std::move(direct_);
   int64_t missing = 0;
   std::vector<std::string> examples;
-  for (const Range& r : ids_) {
-    const int32_t node = deck.NodeIndex(r.lo, r.scope);
+  for (const Id& r : ids_) {
+    const int32_t node = deck.NodeIndex(r.id, r.scope);
     if (node >= 0) {
       refs.push_back({node, r.name});
     } else {
       ++missing;
-      if (examples.size() < 5) examples.push_back(Cat(deck.names[r.name], " ", r.lo));
+      if (examples.size() < 5) examples.push_back(Cat(deck.names[r.name], " ", r.id));
     }
   }
   if (!ranges_.empty()) {

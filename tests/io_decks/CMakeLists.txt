@@ -3,4 +3,7 @@
 shellsmooth_add_test(io_decks_test
   number_format_test.cc
   nastran_deck_test.cc
+  lsdyna_deck_test.cc
+  abaqus_deck_test.cc
+  deck_memory_test.cc
   LIBS shellsmooth_deck shellsmooth_files)

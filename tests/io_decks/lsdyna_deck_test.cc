@@ -1,0 +1,74 @@
+// LS-DYNA keyword decks: every field format, includes, connection nodes, byte-identical write
+// back, moved nodes only, bad input.
+#include <gtest/gtest.h>
+
+#include "core/deck/lsdyna_deck.h"
+#include "tests/io_decks/other_checks.h"
+
+namespace shellsmooth::testing {
+namespace {
+
+using deck::DeckFormat;
+
+TEST(LsDynaDeck, ReadsTheWholeBuiltDeck) {
+  const ShellMesh mesh = LoadCaseMesh("smoke_bent_strip");
+  CheckReadsBuiltDeck(mesh, BuildLsDynaDeck(mesh), DeckFormat::kLsDyna, 2);
+}
+
+TEST(LsDynaDeck, RoundTripsAndMovesOnlyNodeLines) {
+  for (const std::string& name : {"smoke_bent_strip", "plate_hole_annuli"}) {
+    const ShellMesh mesh = LoadCaseMesh(name);
+    for (bool include : {false, true}) {
+      OtherDeckOptions options;
+      options.include = include;
+      CheckRoundTrips(BuildLsDynaDeck(mesh, options), DeckFormat::kLsDyna);
+    }
+  }
+}
+
+TEST(LsDynaDeck, IncludeNeedsAResolver) {
+  const ShellMesh mesh = LoadCaseMesh("smoke_bent_strip");
+  const BuiltDeck built = BuildLsDynaDeck(mesh);
+  absl::StatusOr<deck::Deck> d = deck::ReadLsDynaDeck(built.files.at("deck.k"), "upload.k", nullptr);
+  ASSERT_FALSE(d.ok());
+  EXPECT_NE(std::string(d.status().message()).find("*INCLUDE: 'nodes/more_nodes.k'"),
+            std::string::npos)
+      << d.status();
+}
+
+TEST(LsDynaDeck, BadInputIsAnErrorNamingFileLineAndKeyword) {
+  const std::string nodes = "*NODE\n1,0.,0.,0.\n2,1.,0.,0.\n3,0.,1.,0.\n";
+  const struct {
+    std::string text;
+    std::string message;
+  } cases[] = {
+      {"*NODE\n       1     1.0x\n", "bad.k:2: *NODE: node 1: X '1.0x'"},
+      {nodes + "*ELEMENT_SHELL\n1,1,1,2,99,99\n", "bad.k:6: *ELEMENT_SHELL: element 1 references undefined node 99"},
+      {nodes + "*ELEMENT_SHELL\n1,1,1,2,1,3\n", "bad.k:6: *ELEMENT_SHELL: element 1 repeats node 1"},
+      {nodes + "*ELEMENT_SHELL_COMPOSITE\n", "bad.k:5: *ELEMENT_SHELL_COMPOSITE"},
+      {nodes + "*INCLUDE_TRANSFORM\nx.k\n", "bad.k:5: *INCLUDE_TRANSFORM"},
+      {nodes + "*NODE\n1,0.,0.,0.\n", "duplicate node id 1"},
+      {nodes, "no *ELEMENT_SHELL"},
+  };
+  for (const auto& c : cases) {
+    absl::StatusOr<deck::Deck> d = deck::ReadLsDynaDeck(c.text, "bad.k", nullptr);
+    ASSERT_FALSE(d.ok()) << c.text;
+    EXPECT_NE(std::string(d.status().message()).find(c.message), std::string::npos)
+        << d.status();
+  }
+}
+
+TEST(LsDynaDeck, UnknownKeywordsAreKeptAndUncheckedConstraintsNamed) {
+  const std::string text =
+      "*KEYWORD\n*NODE\n1,0.,0.,0.\n2,1.,0.,0.\n3,0.,1.,0.\n*ELEMENT_SHELL\n1,1,1,2,3,3\n"
+      "*CONSTRAINED_SOMETHING_NEW\n1,2,3\n*WHATEVER\n$ comment\nfree text\n*END\n";
+  absl::StatusOr<deck::Deck> d = deck::ReadLsDynaDeck(text, "odd.k", nullptr);
+  ASSERT_TRUE(d.ok()) << d.status();
+  ASSERT_EQ(d->warnings.size(), 1u);
+  EXPECT_NE(d->warnings[0].find("*CONSTRAINED_SOMETHING_NEW"), std::string::npos);
+  EXPECT_EQ(d->shells[0].kind, deck::ShellKind::kTria3);
+  ExpectIdentical(*d);
+}
+
+}  // namespace
+}  // namespace shellsmooth::testing
