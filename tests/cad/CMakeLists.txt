@@ -1,0 +1,8 @@
+# Tests of core/cad (STEP / IGES / BREP geometry through OpenCASCADE), when it is built.
+if(TARGET shellsmooth_cad)
+  find_package(OpenCASCADE CONFIG QUIET)
+  shellsmooth_add_test(cad_test cad_reader_test.cc
+    LIBS shellsmooth_cad shellsmooth_geometry shellsmooth_deck TKernel TKMath TKBRep TKXSBase
+         TKSTEP TKIGES)
+  target_include_directories(cad_test SYSTEM PRIVATE ${OpenCASCADE_INCLUDE_DIR})
+endif()
