@@ -20,7 +20,7 @@ double NearAngle(double angle, double hint) {
 }  // namespace
 
 Vec3 CoordinateSystem::ToBasic(const Vec3& v) const {
-  Vec3 local;
+  Vec3 local = v;
   switch (type) {
     case SystemType::kRectangular:
       local = v;

@@ -73,10 +73,13 @@ std::string TruncatedExponential(double value, int precision, RealStyle style) {
 }
 
 // Leading zero of "0.5" / "-0.5" dropped (".5"), which Nastran and Fortran read.
-std::string DropLeadingZero(std::string text) {
-  if (text.size() > 2 && text[0] == '0' && text[1] == '.') return text.substr(1);
-  if (text.size() > 3 && text[0] == '-' && text[1] == '0' && text[2] == '.') {
-    return "-" + text.substr(2);
+std::string DropLeadingZero(const std::string& text) {
+  const std::string_view view(text);
+  if (view.size() > 2 && view.substr(0, 2) == "0.") return std::string(view.substr(1));
+  if (view.size() > 3 && view.substr(0, 3) == "-0.") {
+    std::string out(view.substr(1));
+    out[0] = '-';
+    return out;
   }
   return text;
 }
@@ -173,15 +176,15 @@ std::string FormatReal(double value, int width, RealStyle style) {
   }
   std::string best;
   double best_error = std::numeric_limits<double>::infinity();
-  auto consider = [&](std::string text) {
-    text = DropLeadingZero(std::move(text));
+  auto consider = [&](const std::string& candidate) {
+    const std::string text = DropLeadingZero(candidate);
     if (static_cast<int>(text.size()) > width) return;
     const double back = ReadBack(text);
     if (!std::isfinite(back)) return;
     const double error = std::abs(back - value);
     if (error < best_error || (error == best_error && text.size() < best.size())) {
       best_error = error;
-      best = std::move(text);
+      best = text;
     }
   };
   // Fixed notation only where its integer part fits the field.

@@ -18,7 +18,7 @@ TEST(AbaqusDeck, ReadsTheWholeBuiltDeck) {
 }
 
 TEST(AbaqusDeck, RoundTripsAndMovesOnlyNodeLines) {
-  for (const std::string& name : {"smoke_bent_strip", "plate_hole_annuli"}) {
+  for (const char* name : {"smoke_bent_strip", "plate_hole_annuli"}) {
     const ShellMesh mesh = LoadCaseMesh(name);
     for (bool include : {false, true}) {
       OtherDeckOptions options;

@@ -16,7 +16,7 @@ TEST(LsDynaDeck, ReadsTheWholeBuiltDeck) {
 }
 
 TEST(LsDynaDeck, RoundTripsAndMovesOnlyNodeLines) {
-  for (const std::string& name : {"smoke_bent_strip", "plate_hole_annuli"}) {
+  for (const char* name : {"smoke_bent_strip", "plate_hole_annuli"}) {
     const ShellMesh mesh = LoadCaseMesh(name);
     for (bool include : {false, true}) {
       OtherDeckOptions options;

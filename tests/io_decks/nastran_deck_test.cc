@@ -49,7 +49,9 @@ TEST(NastranDeck, ReadsTheWholeBuiltDeck) {
     for (int k = 0; k < 4; ++k) {
       const int32_t a = mesh.element_nodes[e][k], b = dm->mesh.element_nodes[e][k];
       ASSERT_EQ(a < 0, b < 0);
-      if (a >= 0) EXPECT_EQ(mesh.node_tags[a], dm->mesh.node_tags[b]);
+      if (a >= 0) {
+        EXPECT_EQ(mesh.node_tags[a], dm->mesh.node_tags[b]);
+      }
     }
   }
 }
@@ -74,7 +76,7 @@ TEST(NastranDeck, ReportsConnectionNodesWithTheirCards) {
 }
 
 TEST(NastranDeck, RoundTripWithoutMovesIsByteIdentical) {
-  for (const std::string& name : {"smoke_bent_strip", "plate_hole_annuli"}) {
+  for (const char* name : {"smoke_bent_strip", "plate_hole_annuli"}) {
     const ShellMesh mesh = LoadCaseMesh(name);
     for (bool include : {false, true}) {
       NastranDeckOptions options;
@@ -178,7 +180,7 @@ TEST(NastranDeck, WritesEveryFileOfTheDeck) {
   ASSERT_TRUE(dm.ok());
   MoveSome(*d, *dm, 2, Vec3(0.01, 0.02, 0.03));
   ASSERT_TRUE(deck::WriteDeck(*d, out / "smoothed.bdf").ok());
-  for (const std::string& name : {"case.inc", "inc/grids.bdf", "inc/elements.bdf"}) {
+  for (const char* name : {"case.inc", "inc/grids.bdf", "inc/elements.bdf"}) {
     EXPECT_TRUE(std::filesystem::exists(out / name)) << name;
   }
   // Writing over the input folder would replace included files that hold moved nodes.
