@@ -71,7 +71,9 @@ TEST(DeckMemory, TenMillionLinesStayWithinASmallMultipleOfTheInput) {
     EXPECT_LT(peak_mb, 300.0) << c.what;
     // Beyond the input itself (held by the deck), at most 2x its size.
     EXPECT_LT(peak_mb - static_cast<double>(before) / 1024.0, 3.0 * input_mb + 16.0) << c.what;
-    EXPECT_LT(seconds, 10.0) << c.what;
+    // Failing fast means at the first bad line; the others read every line (generous bound for
+    // a loaded machine: they take about a second).
+    EXPECT_LT(seconds, c.fails ? 2.0 : 30.0) << c.what;
     std::printf("%s: %.0f MB input, peak %.0f MB (%.0f MB before), %.2f s\n", c.what, input_mb,
                 peak_mb, static_cast<double>(before) / 1024.0, seconds);
   }
