@@ -561,6 +561,15 @@ class AbaqusParser {
     for (size_t i = 0; i < tokens_.size(); ++i) {
       if (tokens_[i].empty() && i + 1 == tokens_.size() && ends_with_comma) break;
       std::optional<int64_t> v = ParseInteger(tokens_[i]);
+      if (!v.has_value() && !shell_type_.has_value() && !element_values_.empty()) {
+        // A connector, spring, ... of the assembly names its nodes as instance.label.
+        const SetItem item = Item(tokens_[i]);
+        if (item.name.empty()) {
+          if (item.id > 0) refs_.Add(item.id, item.scope, element_reason_);
+          element_values_.push_back(-1);  // counted, already referenced
+          continue;
+        }
+      }
       if (!v.has_value()) {
         return Error(line.number, Cat("TYPE=", type_, ": ", Quote(tokens_[i]),
                                                " is not an element or node label"));

@@ -2,6 +2,7 @@
 # cases.
 shellsmooth_add_test(io_decks_test
   number_format_test.cc
+  coordinate_system_test.cc
   nastran_deck_test.cc
   lsdyna_deck_test.cc
   abaqus_deck_test.cc

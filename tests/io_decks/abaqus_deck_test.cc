@@ -35,15 +35,22 @@ TEST(AbaqusDeck, PartsNumberTheirNodesApart) {
       "*PART, NAME=B\n*NODE\n1, 5., 0., 0.\n2, 6., 0., 0.\n3, 5., 1., 0.\n4, 6., 1., 0.\n"
       "*ELEMENT, TYPE=S4R\n1, 1, 2, 4, 3\n*END PART\n"
       "*ASSEMBLY, NAME=ASM\n*INSTANCE, NAME=A-1, PART=A\n*END INSTANCE\n"
-      "*INSTANCE, NAME=B-1, PART=B\n*END INSTANCE\n*END ASSEMBLY\n"
+      "*INSTANCE, NAME=B-1, PART=B\n*END INSTANCE\n"
+      "*ELEMENT, TYPE=CONN3D2, ELSET=WIRE\n9, A-1.3, B-1.1\n*END ASSEMBLY\n"
       "*BOUNDARY\nA-1.FIX, ENCASTRE\nB-1.4, 1, 3\n";
   absl::StatusOr<deck::Deck> d = deck::ReadAbaqusDeck(text, "parts.inp", nullptr);
   ASSERT_TRUE(d.ok()) << d.status();
   EXPECT_EQ(d->nodes.size(), 7u);
-  const auto connection = deck::ConnectionNodes(*d);
-  ASSERT_EQ(connection.size(), 2u);
-  EXPECT_EQ(d->NodeLabel(connection[0].node), "A.1");
-  EXPECT_EQ(d->NodeLabel(connection[1].node), "B.4");
+  std::map<std::string, std::vector<std::string>> connection;
+  for (const deck::ConnectionNode& c : deck::ConnectionNodes(*d)) {
+    connection[d->NodeLabel(c.node)] = c.reasons;
+  }
+  const std::map<std::string, std::vector<std::string>> expected{
+      {"A.1", {"*BOUNDARY"}},
+      {"A.3", {"*ELEMENT TYPE=CONN3D2"}},
+      {"B.1", {"*ELEMENT TYPE=CONN3D2"}},
+      {"B.4", {"*BOUNDARY"}}};
+  EXPECT_EQ(connection, expected);
   absl::StatusOr<deck::DeckMesh> dm = deck::BuildDeckMesh(*d);
   ASSERT_FALSE(dm.ok());  // node ids repeat across the parts
   EXPECT_NE(std::string(dm.status().message()).find("node id"), std::string::npos) << dm.status();

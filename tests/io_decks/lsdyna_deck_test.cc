@@ -70,5 +70,32 @@ TEST(LsDynaDeck, UnknownKeywordsAreKeptAndUncheckedConstraintsNamed) {
   ExpectIdentical(*d);
 }
 
+TEST(LsDynaDeck, GlobalI10AndLongFormats) {
+  for (const char* keyword : {"*KEYWORD I10=Y", "*KEYWORD LONG=Y"}) {
+    const bool i10 = std::string(keyword).find("I10") != std::string::npos;
+    const int id = i10 ? 10 : 20, real = i10 ? 16 : 20;
+    std::string text = std::string(keyword) + "\n*NODE\n";
+    const double coords[3][3] = {{0, 0, 0}, {1, 0, 0}, {0, 1, 0}};
+    for (int n = 0; n < 3; ++n) {
+      text += Ri(1234567 + n, id);
+      for (double c : coords[n]) text += R(FNum(c, real), real);
+      text += "\n";
+    }
+    text += "*ELEMENT_SHELL\n" + Ri(1, id) + Ri(1, id) + Ri(1234567, id) + Ri(1234568, id) +
+            Ri(1234569, id) + Ri(1234569, id) + "\n*END\n";
+    absl::StatusOr<deck::Deck> d = deck::ReadLsDynaDeck(text, "formats.k", nullptr);
+    ASSERT_TRUE(d.ok()) << keyword << ": " << d.status();
+    ASSERT_EQ(d->nodes.size(), 3u);
+    EXPECT_EQ(d->nodes[1].xyz, Vec3(1, 0, 0));
+    EXPECT_EQ(d->nodes[0].fields[0].width, real);
+    d->SetNodePosition(2, Vec3(0.5, 1.25, -3.0));
+    absl::StatusOr<std::string> out = deck::RenderDeckFile(*d, 0);
+    ASSERT_TRUE(out.ok());
+    absl::StatusOr<deck::Deck> back = deck::ReadLsDynaDeck(*out, "formats.k", nullptr);
+    ASSERT_TRUE(back.ok()) << back.status();
+    EXPECT_EQ(back->nodes[2].xyz, Vec3(0.5, 1.25, -3.0)) << *out;
+  }
+}
+
 }  // namespace
 }  // namespace shellsmooth::testing

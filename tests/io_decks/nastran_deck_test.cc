@@ -393,6 +393,44 @@ TEST(NastranDeck, UnknownCardsAndOddLinesAreKept) {
   ExpectIdentical(*d);
 }
 
+TEST(NastranDeck, ConnectionCardsNameTheirGrids) {
+  std::string text = "BEGIN BULK\n";
+  for (int id = 1; id <= 40; ++id) text += "GRID," + std::to_string(id) + ",,0.,0.,0.\n";
+  text += "CQUAD4,1,1,1,2,3,4\n";
+  text +=
+      "MPC,1,5,1,1.,6,2,-1.,+\n+,,7,3,1.\n"          // G1 G2, then G3 on the continuation
+      "SPC,1,8,123,0.\n"
+      "SPCD,1,9,1,.5\n"
+      "SUPORT,10,123\n"
+      "RBAR,2,11,12,123456\n"
+      "RBE1,3,13,123,,,,,+\n+,UM,14,456\n"
+      "RBE3,4,,15,123,1.,123,16,17,+\n+,.5,123,18,UM,19,123\n"
+      "CWELD,5,1,20,GRIDID,,,,,+\n+,21,22,23\n"       // GS, then GA1-GA3
+      "CWELD,6,1,24,ELEMID,,,,,+\n+,25,26\n"           // GS only: 25, 26 are elements
+      "CFAST,7,1,PROP,1,2,27,28,29\n"
+      "SET3,1,GRID,30,THRU,31\n"
+      "SET3,2,ELEM,32\n"
+      "RSPLINE,8,.1,33,34,123,35\n"
+      "CBAR,9,1,36,37,38\n"                            // G0 = 38 (orientation node)
+      "CBAR,10,1,36,37,1.,0.,0.\n"                     // orientation vector: no G0
+      "CELAS1,11,1,39,1,40,1\n"
+      "CHEXA,12,1,1,2,3,4,5,6,+\n+,7,8\n"
+      "PLOAD,2,1.,1,2,3\n";
+  absl::StatusOr<Deck> d = deck::ReadNastranDeck(text, "cards.bdf", nullptr);
+  ASSERT_TRUE(d.ok()) << d.status();
+  std::map<int64_t, std::set<std::string>> expected{
+      {5, {"MPC", "CHEXA"}}, {6, {"MPC", "CHEXA"}}, {7, {"MPC", "CHEXA"}}, {8, {"SPC", "CHEXA"}},
+      {9, {"SPCD"}}, {10, {"SUPORT"}}, {11, {"RBAR"}}, {12, {"RBAR"}}, {13, {"RBE1"}},
+      {14, {"RBE1"}}, {15, {"RBE3"}}, {16, {"RBE3"}}, {17, {"RBE3"}}, {18, {"RBE3"}},
+      {19, {"RBE3"}}, {20, {"CWELD"}}, {21, {"CWELD"}}, {22, {"CWELD"}}, {23, {"CWELD"}},
+      {24, {"CWELD"}}, {27, {"CFAST"}}, {28, {"CFAST"}}, {29, {"CFAST"}}, {30, {"SET3"}},
+      {31, {"SET3"}}, {33, {"RSPLINE"}}, {34, {"RSPLINE"}}, {35, {"RSPLINE"}},
+      {36, {"CBAR"}}, {37, {"CBAR"}}, {38, {"CBAR"}}, {39, {"CELAS1"}}, {40, {"CELAS1"}},
+      {1, {"CHEXA", "PLOAD"}}, {2, {"CHEXA", "PLOAD"}}, {3, {"CHEXA", "PLOAD"}},
+      {4, {"CHEXA"}}};
+  EXPECT_EQ(ConnectionMap(*d), expected);
+}
+
 // Independent readers: gmsh and meshio read the deck we wrote after moving nodes.
 std::string RunPython(const std::string& script, const std::filesystem::path& file) {
   const std::string command = "/usr/bin/python3 " + std::string(SHELLSMOOTH_SOURCE_DIR) +
