@@ -187,15 +187,29 @@ std::string FormatReal(double value, int width, RealStyle style) {
       best = text;
     }
   };
-  // Fixed notation only where its integer part fits the field.
+  // The precisions that can just fit: fixed notation with as many decimals as the integer part
+  // leaves room for, exponential with as many mantissa digits as the exponent leaves room for;
+  // one less of each for a rounding carry (9.99 -> 10.0). The full range only if none fits.
   const double magnitude = std::abs(value);
-  if (magnitude < std::pow(10.0, width - 1)) {
-    for (int precision = 0; precision <= width; ++precision) consider(Fixed(value, precision));
-  }
-  for (int precision = 0; precision <= width; ++precision) {
-    consider(Exponential(value, precision, style));
-    consider(TruncatedExponential(value, precision, style));
-  }
+  const int sign = std::signbit(value) ? 1 : 0;
+  const int exponent = static_cast<int>(std::floor(std::log10(magnitude)));
+  const int integer_digits = magnitude >= 1.0 ? exponent + 1 : 0;
+  const int decimals = width - sign - integer_digits - 1;
+  const int exponent_digits = exponent == 0 ? 1 : static_cast<int>(std::to_string(std::abs(exponent)).size());
+  const int mantissa = width - sign - 3 - exponent_digits - (style == RealStyle::kNastran ? 0 : 1);
+  auto try_range = [&](int lo, int hi) {
+    if (magnitude < std::pow(10.0, width - 1)) {
+      for (int p = std::max(0, lo < 0 ? decimals - 1 : lo); p <= std::min(width, hi < 0 ? decimals : hi); ++p) {
+        consider(Fixed(value, p));
+      }
+    }
+    for (int q = std::max(0, lo < 0 ? mantissa - 1 : lo); q <= std::min(width, hi < 0 ? mantissa : hi); ++q) {
+      consider(Exponential(value, q, style));
+      consider(TruncatedExponential(value, q, style));
+    }
+  };
+  try_range(-1, -1);
+  if (best.empty()) try_range(0, width);
   return best;
 }
 

@@ -33,7 +33,7 @@ TEST(NumberFormat, FitsTheWidthAndReadsBackClosely) {
   std::mt19937_64 rng(7);
   std::uniform_real_distribution<double> mantissa(-10.0, 10.0);
   std::uniform_int_distribution<int> exponent(-30, 30);
-  for (int i = 0; i < 2000; ++i) {
+  for (int i = 0; i < 20000; ++i) {
     const double v = mantissa(rng) * std::pow(10.0, exponent(rng));
     for (RealStyle style : {RealStyle::kNastran, RealStyle::kFortran}) {
       for (int width : {8, 10, 16, 20}) {
