@@ -143,3 +143,27 @@ TEST(AbaqusDeck, MeshioReadsTheWrittenDeck) {
 
 }  // namespace
 }  // namespace shellsmooth::testing
+
+namespace shellsmooth::testing {
+namespace {
+
+// Every bundled case in every format: byte-identical round trip, moved nodes change only their
+// lines, strict re-read (Nastran with its includes and cylindrical GRIDs).
+TEST(AllDecks, EveryBundledCaseRoundTripsInEveryFormat) {
+  for (const std::string& name : AllCases()) {
+    const ShellMesh mesh = LoadCaseMesh(name);
+    ASSERT_GT(mesh.NumNodes(), 0) << name;
+    SCOPED_TRACE(name);
+    CheckRoundTrips(BuildLsDynaDeck(mesh), deck::DeckFormat::kLsDyna);
+    CheckRoundTrips(BuildAbaqusDeck(mesh), deck::DeckFormat::kAbaqus);
+    const BuiltDeck nastran = BuildNastranDeck(mesh);
+    absl::StatusOr<deck::Deck> d = ReadBuilt(nastran, deck::DeckFormat::kNastran);
+    ASSERT_TRUE(d.ok()) << d.status();
+    ExpectIdentical(*d);
+    EXPECT_EQ(ConnectionMap(*d), nastran.connection);
+    EXPECT_EQ(static_cast<int64_t>(d->shells.size()), nastran.shells);
+  }
+}
+
+}  // namespace
+}  // namespace shellsmooth::testing

@@ -108,7 +108,11 @@ struct Extras {
 inline Extras MakeExtras(const ShellMesh& mesh) {
   Extras x;
   for (int64_t t : mesh.node_tags) x.max_id = std::max(x.max_id, t);
-  const std::vector<int32_t> free = FreeEdgeNodes(mesh);
+  // Constraints on a free edge; a closed model (no free edge) gets them on its first nodes.
+  std::vector<int32_t> free = FreeEdgeNodes(mesh);
+  if (free.empty()) {
+    for (int32_t i = 0; i < std::min<int32_t>(12, mesh.NumNodes()); ++i) free.push_back(i);
+  }
   for (size_t i = 0; i < free.size() && i < 12; ++i) x.spc_nodes.push_back(mesh.node_tags[free[i]]);
   // Spiders around three elements spread over the mesh; the centre sits above the element.
   const int32_t ne = mesh.NumElements();
