@@ -7,4 +7,5 @@ shellsmooth_add_test(io_decks_test
   lsdyna_deck_test.cc
   abaqus_deck_test.cc
   deck_memory_test.cc
+  deck_robustness_test.cc
   LIBS shellsmooth_deck shellsmooth_files)
