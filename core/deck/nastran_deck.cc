@@ -279,7 +279,10 @@ SystemType SystemTypeOf(char letter) {
 
 class NastranParser {
  public:
-  NastranParser(const FileResolver* resolver) : resolver_(resolver) {}
+  explicit NastranParser(const FileResolver* resolver) : resolver_(resolver) {
+    // Fields view into these buffers until their card ends: never reallocated.
+    scratch_.resize(kMaxStrictLines + 1);
+  }
 
   absl::StatusOr<Deck> Parse(std::string content, std::string name) {
     deck_.format = DeckFormat::kNastran;
@@ -424,34 +427,42 @@ class NastranParser {
   // One non-blank bulk data line (comment removed).
   absl::Status BulkLine(const LineView& line, std::string_view data) {
     const bool free = data.find(',') != std::string_view::npos;
-    std::string_view fixed;
+    const bool tabs = !free && data.find('\t') != std::string_view::npos;
     std::string_view first;
     if (free) {
       SplitCommas(data, tokens_);
       first = tokens_[0];
+    } else if (tabs) {
+      ExpandTabs(data, 8, first_field_);
+      first = Trim(first_field_);
     } else {
-      const bool tabs = data.find('\t') != std::string_view::npos;
-      if (tabs) {
-        std::string& buffer = Scratch();
-        ExpandTabs(data, kFixedColumns, buffer);
-        fixed = buffer;
-      } else {
-        fixed = data.substr(0, std::min(data.size(), kFixedColumns));
-      }
-      first = Trim(Columns(fixed, 0, 8));
+      first = Trim(Columns(data.substr(0, std::min(data.size(), kFixedColumns)), 0, 8));
     }
     const bool continuation = first.empty() || first[0] == '+' || first[0] == '*';
+    if (continuation && !in_card_) {
+      return Error(line.number, Cat("continuation line ", Quote(first),
+                                    " without a card before it"));
+    }
+    std::string name;
+    if (!continuation) {
+      ToUpper(first, name);  // `first` may view first_field_, which stays as it is
+      RETURN_IF_ERROR(FinishCard());
+    }
+    // The fixed-format text of the line; a tab-expanded copy lives in the buffer of its line
+    // within the card (fields view into it until the card ends).
+    std::string_view fixed;
+    if (tabs) {
+      std::string& buffer =
+          scratch_[continuation ? std::min<size_t>(card_lines_, kMaxStrictLines) : 0];
+      ExpandTabs(data, kFixedColumns, buffer);
+      fixed = buffer;
+    } else if (!free) {
+      fixed = data.substr(0, std::min(data.size(), kFixedColumns));
+    }
     if (continuation) {
-      if (!in_card_) {
-        return Error(line.number, Cat("continuation line ", Quote(first),
-                                               " without a card before it"));
-      }
       const bool large = first.empty() ? card_large_ : first[0] == '*';
       return CardLine(line, free, large, fixed);
     }
-    RETURN_IF_ERROR(FinishCard());
-    std::string name;
-    ToUpper(first, name);
     const bool large = !name.empty() && name.back() == '*';
     if (large) name.pop_back();
     if (name == "ENDDATA") {
@@ -462,7 +473,7 @@ class NastranParser {
     StartCard(name, large, line);
     if (!ValidName(name)) {
       deck_.Warn(Cat(Where(line.number), ": ", Quote(first),
-                              " is not a bulk data card name; the line is kept as it is"));
+                     " is not a bulk data card name; the line is kept as it is"));
     }
     return CardLine(line, free, large, fixed);
   }
@@ -472,13 +483,6 @@ class NastranParser {
     return std::all_of(name.begin(), name.end(), [](char c) {
       return (c >= 'A' && c <= 'Z') || (c >= '0' && c <= '9') || c == '_';
     });
-  }
-
-  // Buffer for a tab-expanded line of the current card (stable until the card ends).
-  std::string& Scratch() {
-    const size_t slot = std::min<size_t>(card_lines_, kMaxStrictLines);
-    if (scratch_.size() <= slot) scratch_.resize(slot + 1);
-    return scratch_[slot];
   }
 
   void StartCard(const std::string& name, bool large, const LineView& line) {
@@ -941,6 +945,7 @@ class NastranParser {
   ShellKind shell_kind_ = ShellKind::kQuad4;
   std::vector<FieldRef> fields_;
   std::vector<std::string> scratch_;
+  std::string first_field_;
   std::vector<std::string_view> tokens_;
   ReferenceCollector collector_;
 

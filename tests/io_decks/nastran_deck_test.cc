@@ -316,6 +316,27 @@ TEST(NastranDeck, SecondOrderShellsAndMidsideNodes) {
   for (int64_t id : {5, 8, 10}) EXPECT_FALSE(d->nodes[d->NodeIndex(id)].moved) << id;
 }
 
+TEST(NastranDeck, TabbedCardsOverSeveralLines) {
+  // A two-line card, then a three-line tabbed CQUAD8: every line keeps its own expansion.
+  const std::string text =
+      "GRID,1,,0.,0.,0.\nGRID,2,,2.,0.,0.\nGRID,3,,2.,2.,0.\nGRID,4,,0.,2.,0.\n"
+      "GRID,5,,1.,0.,0.\nGRID,6,,2.,1.,0.\nGRID,7,,1.,2.,0.\nGRID,8,,0.,1.,0.\n"
+      "PSHELL\t1\t1\t1.0\n+\t2\n"
+      "CQUAD8\t10\t1\t1\t2\t3\t4\t5\t6\n\t7\t8\t1.0\t1.0\n\t\t\t\n"
+      "GRID\t9\t\t1.5\t1.5\t0.\nCTRIA3\t11\t1\t3\t9\t7\n";
+  absl::StatusOr<Deck> d = deck::ReadNastranDeck(text, "tabs.bdf", nullptr);
+  ASSERT_TRUE(d.ok()) << d.status();
+  ASSERT_EQ(d->shells.size(), 2u);
+  std::vector<int64_t> ids;
+  for (int32_t n : d->shells[0].nodes) ids.push_back(n < 0 ? 0 : d->nodes[n].id);
+  EXPECT_EQ(ids, (std::vector<int64_t>{1, 2, 3, 4, 5, 6, 7, 8}));
+  // The tabbed GRID is rewritten with its tabs expanded, in the same columns.
+  d->SetNodePosition(d->NodeIndex(9), Vec3(1.25, 1.5, 0.0));
+  absl::StatusOr<std::string> out = deck::RenderDeckFile(*d, 0);
+  ASSERT_TRUE(out.ok());
+  EXPECT_NE(out->find("GRID    9               1.25    1.5     0.\n"), std::string::npos) << *out;
+}
+
 TEST(NastranDeck, LargeGridWithoutContinuationGetsOne) {
   const std::string deck_text =
       "GRID*                  1                             1.0             2.0\n"
