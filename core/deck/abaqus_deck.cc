@@ -226,7 +226,7 @@ class AbaqusParser {
     ++deck_.card_counts[keyword_];
     block_ = Block::kNone;
     block_line_ = 0;
-    reason_ = deck_.NameIndex(keyword_);
+    reason_ = -1;  // named on its first reference (Reason())
     const std::string& k = keyword_;
     if (k == "*INCLUDE") {
       const Parameter* input = Param("INPUT");
@@ -285,7 +285,7 @@ class AbaqusParser {
       if (const Parameter* s = Param("SURFACE"); s != nullptr) {
         SetReference r;
         r.item = Item(s->value);
-        r.reason = reason_;
+        r.reason = Reason();
         r.surface = true;
         set_refs_.push_back(std::move(r));
       }
@@ -309,6 +309,12 @@ class AbaqusParser {
       return Include(file, line, input->value, scanner, depth);
     }
     return absl::OkStatus();
+  }
+
+  // The keyword's index in Deck::names, added on first use.
+  int16_t Reason() {
+    if (reason_ < 0) reason_ = deck_.NameIndex(keyword_);
+    return reason_;
   }
 
   static std::string UpperText(std::string_view s) {
@@ -360,12 +366,12 @@ class AbaqusParser {
   void Reference(std::string_view text, bool element_set = false) {
     SetItem item = Item(text);
     if (item.name.empty() && !element_set) {
-      if (item.id > 0) refs_.Add(item.id, item.scope, reason_);
+      if (item.id > 0) refs_.Add(item.id, item.scope, Reason());
       return;
     }
     SetReference r;
     r.item = std::move(item);
-    r.reason = reason_;
+    r.reason = Reason();
     r.element_set = element_set;
     set_refs_.push_back(std::move(r));
   }

@@ -40,11 +40,13 @@ std::string Deck::NodeLabel(int32_t node) const {
 }
 
 int16_t Deck::NameIndex(std::string_view name) {
-  for (size_t i = 0; i < names.size(); ++i) {
-    if (names[i] == name) return static_cast<int16_t>(i);
-  }
+  auto it = name_lookup.find(std::string(name));
+  if (it != name_lookup.end()) return it->second;
+  if (names.size() >= kMaxNames && name != "(other)") return NameIndex("(other)");
   names.emplace_back(name);
-  return static_cast<int16_t>(names.size() - 1);
+  const int16_t index = static_cast<int16_t>(names.size() - 1);
+  name_lookup.emplace(names.back(), index);
+  return index;
 }
 
 void Deck::Warn(std::string message) {

@@ -128,8 +128,11 @@ struct Deck {
   }
   // "17", or "Part-2.17" for a node inside an Abaqus part.
   std::string NodeLabel(int32_t node) const;
-  // Index of `name` in names, added when new.
+  // Index of `name` in names, added when new. Past kMaxNames distinct names (a hostile deck of
+  // made-up keywords) every new name shares the index of "(other)".
   int16_t NameIndex(std::string_view name);
+  static constexpr size_t kMaxNames = 30000;
+  absl::flat_hash_map<std::string, int16_t> name_lookup;
   void Warn(std::string message);
   // Position of line `line_begin` of file `file` as "name:line" (for messages).
   std::string Where(int32_t file, int64_t line) const;

@@ -161,7 +161,7 @@ class LsDynaParser {
     skip_first_ = 0;
     positions_.clear();
     title_ = false;
-    name_index_ = deck_.NameIndex(keyword_);
+    name_index_ = -1;  // named on its first reference (Reason())
     if (name == "KEYWORD") {
       std::string upper;
       ToUpper(rest, upper);
@@ -336,6 +336,13 @@ class LsDynaParser {
     }
   }
 
+  // The keyword's index in Deck::names, added on first use: keywords that reference nothing take
+  // no name.
+  int16_t Reason() {
+    if (name_index_ < 0) name_index_ = deck_.NameIndex(keyword_);
+    return name_index_;
+  }
+
   int IdWidth() const {
     return width_ == Width::kLong ? 20 : width_ == Width::kI10 ? 10 : 8;
   }
@@ -348,7 +355,7 @@ class LsDynaParser {
 
   void RefAt(size_t i) {
     std::optional<int64_t> id = ParseInteger(FieldText(i));
-    if (id.has_value() && *id > 0) refs_.Add(*id, 0, name_index_);
+    if (id.has_value() && *id > 0) refs_.Add(*id, 0, Reason());
   }
 
   absl::Status DataLine(const LineView& line) {
@@ -376,7 +383,7 @@ class LsDynaParser {
         for (size_t i = 0; i + 1 < fields_.size(); i += 2) {
           std::optional<int64_t> lo = ParseInteger(fields_[i]), hi = ParseInteger(fields_[i + 1]);
           if (lo.has_value() && hi.has_value() && *lo > 0) {
-            refs_.AddRange(*lo, *hi, 0, name_index_);
+            refs_.AddRange(*lo, *hi, 0, Reason());
           }
         }
         return absl::OkStatus();
@@ -496,7 +503,7 @@ class LsDynaParser {
     DeckShell shell;
     shell.file = file_;
     shell.line = line.number;
-    shell.name = name_index_;
+    shell.name = Reason();
     static constexpr std::array<std::string_view, 10> kNames = {"EID", "PID", "N1", "N2", "N3",
                                                                 "N4",  "N5",  "N6", "N7", "N8"};
     std::array<int64_t, 10> values{};

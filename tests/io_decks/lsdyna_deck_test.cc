@@ -70,6 +70,24 @@ TEST(LsDynaDeck, UnknownKeywordsAreKeptAndUncheckedConstraintsNamed) {
   ExpectIdentical(*d);
 }
 
+TEST(LsDynaDeck, ManyMadeUpKeywordsShareOneName) {
+  std::string text = "*NODE\n1,0.,0.,0.\n2,1.,0.,0.\n3,0.,1.,0.\n*ELEMENT_SHELL\n1,1,1,2,3,3\n";
+  // Keywords that reference nothing take no name; past the cap, names are shared.
+  for (int k = 0; k < 40000; ++k) text += "*CONSTRAINED_MADE_UP_" + std::to_string(k) + "\n";
+  text += "*ELEMENT_MASS\n9,2,1.\n";
+  for (int k = 0; k < 40000; ++k) text += "*BOUNDARY_MADE_UP_" + std::to_string(k) + "_NODE\n3\n";
+  absl::StatusOr<deck::Deck> d = deck::ReadLsDynaDeck(text, "many.k", nullptr);
+  ASSERT_TRUE(d.ok()) << d.status();
+  EXPECT_LE(d->names.size(), deck::Deck::kMaxNames + 1);
+  EXPECT_EQ(d->card_counts.size(), 80003u);
+  const auto connection = deck::ConnectionNodes(*d);
+  ASSERT_EQ(connection.size(), 2u);
+  EXPECT_EQ(connection[0].reasons, std::vector<std::string>{"*ELEMENT_MASS"});
+  EXPECT_EQ(connection[1].reasons.front(), "(other)");
+  EXPECT_EQ(d->warnings.size(), deck::Deck::kMaxWarnings);  // one per unchecked keyword, capped
+  ExpectIdentical(*d);
+}
+
 TEST(LsDynaDeck, GlobalI10AndLongFormats) {
   for (const char* keyword : {"*KEYWORD I10=Y", "*KEYWORD LONG=Y"}) {
     const bool i10 = std::string(keyword).find("I10") != std::string::npos;
