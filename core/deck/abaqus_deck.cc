@@ -142,6 +142,7 @@ class AbaqusParser {
   absl::Status ParseFile(int32_t file, int depth) {
     const int32_t saved = file_;
     file_ = file;
+    bytes_read_ += static_cast<int64_t>(deck_.files[file].content.size());
     LineScanner scanner(deck_.files[file].content);
     LineView line;
     std::string keyword_text;
@@ -287,7 +288,7 @@ class AbaqusParser {
         r.item = Item(s->value);
         r.reason = Reason();
         r.surface = true;
-        set_refs_.push_back(std::move(r));
+        AddSetReference(std::move(r));
       }
     } else if (k == "*RIGID BODY") {
       RefParam("REFNODE", false);
@@ -373,10 +374,18 @@ class AbaqusParser {
     r.item = std::move(item);
     r.reason = Reason();
     r.element_set = element_set;
-    set_refs_.push_back(std::move(r));
+    AddSetReference(std::move(r));
   }
 
   NamedSet& NodeSet(int32_t scope, const std::string& name) { return nsets_[{scope, name}]; }
+
+  // Keeps one of each distinct set reference (a set named by a million *BOUNDARY lines costs
+  // one entry).
+  void AddSetReference(SetReference r) {
+    const std::string key = Cat(r.item.scope, "|", r.item.name, "|", r.reason, "|",
+                                r.element_set ? "e" : "", r.surface ? "s" : "");
+    if (set_ref_keys_.insert(key).second) set_refs_.push_back(std::move(r));
+  }
 
   absl::Status Include(int32_t file, int64_t line, const std::string& include_name,
                        LineScanner& scanner, int depth) {
@@ -443,9 +452,16 @@ class AbaqusParser {
           if (*step == 1) {
             set.ranges.emplace_back(*a, *b);
           } else {
-            for (int64_t id = *a; id <= *b && set.ids.size() < (1u << 26); id += *step) {
-              set.Add(id);
+            // Stepped ranges are expanded; their total is bounded by the bytes read, so memory
+            // stays a small multiple of the input.
+            const int64_t count = *b >= *a ? (*b - *a) / *step + 1 : 0;
+            generated_ += count;
+            if (generated_ > bytes_read_ + (int64_t{1} << 20)) {
+              return Error(line.number, Cat("GENERATE ", *a, ", ", *b, ", ", *step,
+                                            ": stepped ranges expand to more labels than the "
+                                            "deck has bytes"));
             }
+            for (int64_t id = *a; id <= *b; id += *step) set.Add(id);
           }
           return absl::OkStatus();
         }
@@ -693,7 +709,18 @@ class AbaqusParser {
     };
     const NamedSet& set = it->second;
     for (int64_t id : set.ids) add_element(id);
-    for (const auto& [lo, hi] : set.ranges) {
+    // Overlapping ranges merged: each shell is visited at most once.
+    std::vector<std::pair<int64_t, int64_t>> ranges = set.ranges;
+    std::sort(ranges.begin(), ranges.end());
+    std::vector<std::pair<int64_t, int64_t>> merged;
+    for (const auto& r : ranges) {
+      if (!merged.empty() && r.first <= merged.back().second + 1) {
+        merged.back().second = std::max(merged.back().second, r.second);
+      } else {
+        merged.push_back(r);
+      }
+    }
+    for (const auto& [lo, hi] : merged) {
       if (hi - lo <= static_cast<int64_t>(deck_.shells.size())) {
         for (int64_t id = lo; id <= hi; ++id) add_element(id);
       } else {
@@ -740,10 +767,21 @@ class AbaqusParser {
                                  deck_.files[0].name, unresolved_nodes_));
     }
     std::vector<int32_t> nodes;
+    // References grouped by reason; within a reason every set and surface is expanded once (its
+    // nodes are that reason's already), so the work is bounded by the sets' sizes, not by how
+    // often they are referenced.
+    std::stable_sort(set_refs_.begin(), set_refs_.end(),
+                     [](const SetReference& a, const SetReference& b) { return a.reason < b.reason; });
+    absl::flat_hash_set<std::pair<int32_t, std::string>> visiting;
+    int16_t visiting_reason = -1;
     for (const SetReference& r : set_refs_) {
       nodes.clear();
-      absl::flat_hash_set<std::pair<int32_t, std::string>> visiting;
+      if (r.reason != visiting_reason) {
+        visiting.clear();
+        visiting_reason = r.reason;
+      }
       if (r.surface) {
+        if (!visiting.insert({r.item.scope, "\x02" + r.item.name}).second) continue;
         auto it = surfaces_.find({r.item.scope, r.item.name});
         if (it == surfaces_.end()) {
           missing_sets_.insert("surface " + r.item.name);
@@ -821,6 +859,8 @@ class AbaqusParser {
   int32_t set_scope_ = 0;
   bool generate_ = false;
   int64_t equation_terms_ = 0;
+  int64_t generated_ = 0;   // labels expanded from stepped GENERATE ranges
+  int64_t bytes_read_ = 0;  // bytes of the files read so far
   std::string surface_name_;
   std::string instance_name_;
   absl::flat_hash_set<std::string> instance_warned_;
@@ -830,6 +870,7 @@ class AbaqusParser {
   absl::flat_hash_map<std::pair<int32_t, std::string>, Surface> surfaces_;
   absl::flat_hash_map<std::string, int32_t> elset_index_;
   std::vector<SetReference> set_refs_;
+  absl::flat_hash_set<std::string> set_ref_keys_;
   absl::flat_hash_set<std::string> missing_sets_;
 
   std::vector<PendingShell> pending_;

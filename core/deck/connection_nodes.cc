@@ -42,6 +42,21 @@ void PendingReferences::Resolve(Deck& deck) {
     }
   }
   if (!ranges_.empty()) {
+    // Overlapping ranges of one name merge first, so that the references found never exceed
+    // the nodes per name, however many ranges cover them.
+    std::sort(ranges_.begin(), ranges_.end(), [](const Range& a, const Range& b) {
+      return std::tie(a.scope, a.name, a.lo) < std::tie(b.scope, b.name, b.lo);
+    });
+    std::vector<Range> merged;
+    for (const Range& r : ranges_) {
+      if (!merged.empty() && merged.back().scope == r.scope && merged.back().name == r.name &&
+          r.lo <= merged.back().hi + 1) {
+        merged.back().hi = std::max(merged.back().hi, r.hi);
+      } else {
+        merged.push_back(r);
+      }
+    }
+    ranges_ = std::move(merged);
     // Node ids sorted per scope: a range costs a binary search plus the nodes it holds.
     std::vector<std::pair<std::pair<int32_t, int64_t>, int32_t>> sorted;
     sorted.reserve(deck.nodes.size());

@@ -89,6 +89,8 @@ TEST(AbaqusDeck, IncludeNeedsAResolverAndBadInputNamesTheLine) {
       {nodes + "*ELEMENT, TYPE=S4R\n1, 1, 2, 3, 9\n", "element 1 references undefined node 9"},
       {nodes + "*ELEMENT, TYPE=S3\n1, 1, x, 3\n", "bad.inp:6: *ELEMENT: TYPE=S3: 'x'"},
       {nodes + "*ELEMENT\n1, 1, 2, 3\n", "bad.inp:5: *ELEMENT: TYPE= is missing"},
+      {nodes + "*NSET, NSET=A, GENERATE\n1, 1000000000, 2\n",
+       "bad.inp:6: *NSET: GENERATE 1, 1000000000, 2: stepped ranges expand"},
   };
   for (const auto& c : cases) {
     d = deck::ReadAbaqusDeck(c.text, "bad.inp", nullptr);

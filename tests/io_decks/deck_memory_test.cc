@@ -33,10 +33,10 @@ struct Hostile {
   std::string line;  // repeated 10 million times
   std::string tail;
   bool fails;
+  int64_t lines = 10'000'000;
 };
 
 TEST(DeckMemory, TenMillionLinesStayWithinASmallMultipleOfTheInput) {
-  constexpr int64_t kLines = 10'000'000;
   const std::string shells =
       "GRID,1,,0.,0.,0.\nGRID,2,,1.,0.,0.\nGRID,3,,0.,1.,0.\nCTRIA3,1,1,1,2,3\n";
   const Hostile cases[] = {
@@ -53,11 +53,18 @@ TEST(DeckMemory, TenMillionLinesStayWithinASmallMultipleOfTheInput) {
        "*NODE\n1,0.,0.,0.\n2,1.,0.,0.\n3,0.,1.,0.\n*ELEMENT, TYPE=S3\n1,1,2,3\n"
        "*BOUNDARY\nA, 1, 6\n",
        false},
+      // References that each cover every node: merged per card, expanded once per set.
+      {"Nastran THRU ranges over everything", DeckFormat::kNastran, shells,
+       "SPC1,1,1,1,THRU,99999999\n", "", false, 1'000'000},
+      {"Abaqus references to one set", DeckFormat::kAbaqus,
+       "*NODE\n1,0.,0.,0.\n2,1.,0.,0.\n3,0.,1.,0.\n*ELEMENT, TYPE=S3\n1,1,2,3\n"
+       "*NSET, NSET=A, GENERATE\n1, 3\n*NSET, NSET=B\nA\n*BOUNDARY\n",
+       "B, 1, 6\n", "", false, 2'000'000},
   };
   for (const Hostile& c : cases) {
     std::string content = c.head;
-    content.reserve(c.head.size() + kLines * c.line.size() + c.tail.size());
-    for (int64_t i = 0; i < kLines; ++i) content += c.line;
+    content.reserve(c.head.size() + c.lines * c.line.size() + c.tail.size());
+    for (int64_t i = 0; i < c.lines; ++i) content += c.line;
     content += c.tail;
     const double input_mb = static_cast<double>(content.size()) / (1 << 20);
     ResetPeak();
