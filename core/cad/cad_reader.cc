@@ -1,5 +1,7 @@
 #include "core/cad/cad_reader.h"
 
+#include <unistd.h>
+
 #include <BRepBndLib.hxx>
 #include <BRepMesh_IncrementalMesh.hxx>
 #include <BRepTools.hxx>
@@ -27,7 +29,6 @@
 #include <TopoDS_Face.hxx>
 #include <TopoDS_Shape.hxx>
 #include <TopoDS_Vertex.hxx>
-
 #include <algorithm>
 #include <cctype>
 #include <cmath>
@@ -35,7 +36,6 @@
 #include <fstream>
 #include <mutex>
 #include <sstream>
-#include <unistd.h>
 #include <utility>
 #include <vector>
 
@@ -84,17 +84,28 @@ std::string UnitFromStepName(std::string name) {
 // IGES global section unit flag (IGES 5.3 §2.2.4.3 parameter 14) -> xstep.cascade.unit.
 std::string UnitFromIgesFlag(int flag) {
   switch (flag) {
-    case 1: return "INCH";
-    case 2: return "MM";
-    case 4: return "FT";
-    case 5: return "MI";
-    case 6: return "M";
-    case 7: return "KM";
-    case 8: return "MIL";
-    case 9: return "UM";
-    case 10: return "CM";
-    case 11: return "UIN";
-    default: return "";
+    case 1:
+      return "INCH";
+    case 2:
+      return "MM";
+    case 4:
+      return "FT";
+    case 5:
+      return "MI";
+    case 6:
+      return "M";
+    case 7:
+      return "KM";
+    case 8:
+      return "MIL";
+    case 9:
+      return "UM";
+    case 10:
+      return "CM";
+    case 11:
+      return "UIN";
+    default:
+      return "";
   }
 }
 
@@ -201,10 +212,9 @@ class Tessellation {
   }
 
   // Polygon of `edge` (oriented as in `face`) on the face's triangulation, with its location.
-  static Handle(Poly_PolygonOnTriangulation) Polygon(const TopoDS_Edge& edge,
-                                                     const TopoDS_Face& face,
-                                                     Handle(Poly_Triangulation)& triangulation,
-                                                     TopLoc_Location& location) {
+  static Handle(Poly_PolygonOnTriangulation)
+      Polygon(const TopoDS_Edge& edge, const TopoDS_Face& face,
+              Handle(Poly_Triangulation) & triangulation, TopLoc_Location& location) {
     triangulation = BRep_Tool::Triangulation(face, location);
     if (triangulation.IsNull()) return {};
     return BRep_Tool::PolygonOnTriangulation(edge, triangulation, location);
@@ -280,10 +290,10 @@ class Tessellation {
       const std::vector<int32_t>& line = edge_polyline_[e];
       const bool degenerated = BRep_Tool::Degenerated(edge);
       if (!degenerated && static_cast<int>(line.size()) != nodes.Length()) {
-        return Error(name_, absl::StrFormat(
-                                "edge %d is discretised with %d points on face %d but %d on "
-                                "another face",
-                                e, nodes.Length(), f, line.size()));
+        return Error(name_,
+                     absl::StrFormat("edge %d is discretised with %d points on face %d but %d on "
+                                     "another face",
+                                     e, nodes.Length(), f, line.size()));
       }
       const double edge_tolerance = std::max(tolerance, BRep_Tool::Tolerance(edge));
       for (int i = 0; i < nodes.Length(); ++i) {
@@ -297,16 +307,17 @@ class Tessellation {
         }
         const Vec3 p = ToVec(triangulation->Node(node).Transformed(trsf));
         if ((p - points_[point]).norm() > 10.0 * edge_tolerance + 1e-9 * diagonal_) {
-          return Error(name_, absl::StrFormat(
-                                  "edge %d does not conform on face %d: its point %d lies %g "
-                                  "from the shared discretisation",
-                                  e, f, i, (p - points_[point]).norm()));
+          return Error(name_,
+                       absl::StrFormat("edge %d does not conform on face %d: its point %d lies %g "
+                                       "from the shared discretisation",
+                                       e, f, i, (p - points_[point]).norm()));
         }
         global[node] = point;
       }
     }
     for (int i = 1; i <= triangulation->NbNodes(); ++i) {
-      if (global[i] < 0) global[i] = NewPoint(ToVec(triangulation->Node(i).Transformed(trsf)), 2, f);
+      if (global[i] < 0)
+        global[i] = NewPoint(ToVec(triangulation->Node(i).Transformed(trsf)), 2, f);
     }
     const bool reversed = face.Orientation() == TopAbs_REVERSED;
     std::vector<std::array<int32_t, 3>> triangles;
@@ -369,8 +380,7 @@ class TempFile {
 };
 
 absl::StatusOr<TopoDS_Shape> ReadShape(const std::string& content, const std::string& name,
-                                       CadFormat format, const CadOptions& options,
-                                       CadInfo& info) {
+                                       CadFormat format, const CadOptions& options, CadInfo& info) {
   if (!options.unit.empty() && !KnownUnit(options.unit)) {
     return Error(name, absl::StrCat("unknown length unit '", options.unit,
                                     "' (MM CM M KM UM INCH FT MI MIL UIN)"));
@@ -471,9 +481,10 @@ absl::StatusOr<Brep> ReadCadFile(const std::filesystem::path& path, const CadOpt
                                  CadInfo* info) {
   std::optional<CadFormat> format = CadFormatFromPath(path);
   if (!format.has_value()) {
-    return absl::InvalidArgumentError(absl::StrCat(
-        path.string(), ": not a CAD file (expected .step, .stp, .iges, .igs, .brep or .brp, "
-                       "optionally followed by .gz)"));
+    return absl::InvalidArgumentError(
+        absl::StrCat(path.string(),
+                     ": not a CAD file (expected .step, .stp, .iges, .igs, .brep or .brp, "
+                     "optionally followed by .gz)"));
   }
   ASSIGN_OR_RETURN(std::string content, ReadInputFile(path, "CAD file"));
   return ReadCad(content, path.string(), *format, options, info);

@@ -59,12 +59,13 @@ int NodesPerElement(std::string_view type) {
     int nodes;
   };
   static constexpr Prefix kPrefixes[] = {
-      {"C3D27", 27}, {"C3D20", 20}, {"C3D15", 15}, {"C3D10", 10}, {"C3D8", 8},  {"C3D6", 6},
-      {"C3D4", 4},   {"SC8", 8},    {"SC6", 6},    {"B31", 2},    {"B32", 3},   {"B33", 2},
-      {"B21", 2},    {"B22", 3},    {"B23", 2},    {"T3D2", 2},   {"T3D3", 3},  {"T2D2", 2},
-      {"SPRING1", 1}, {"SPRING2", 2}, {"SPRINGA", 2}, {"DASHPOT1", 1}, {"DASHPOT2", 2},
-      {"DASHPOTA", 2}, {"MASS", 1},  {"ROTARYI", 1}, {"M3D3", 3},  {"M3D4", 4},  {"M3D8", 8},
-      {"M3D6", 6},   {"S9R5", 9},   {"GAPUNI", 2}, {"JOINTC", 2},
+      {"C3D27", 27},  {"C3D20", 20},   {"C3D15", 15},   {"C3D10", 10},   {"C3D8", 8},
+      {"C3D6", 6},    {"C3D4", 4},     {"SC8", 8},      {"SC6", 6},      {"B31", 2},
+      {"B32", 3},     {"B33", 2},      {"B21", 2},      {"B22", 3},      {"B23", 2},
+      {"T3D2", 2},    {"T3D3", 3},     {"T2D2", 2},     {"SPRING1", 1},  {"SPRING2", 2},
+      {"SPRINGA", 2}, {"DASHPOT1", 1}, {"DASHPOT2", 2}, {"DASHPOTA", 2}, {"MASS", 1},
+      {"ROTARYI", 1}, {"M3D3", 3},     {"M3D4", 4},     {"M3D8", 8},     {"M3D6", 6},
+      {"S9R5", 9},    {"GAPUNI", 2},   {"JOINTC", 2},
   };
   for (const Prefix& p : kPrefixes) {
     if (StartsWith(type, p.prefix)) return p.nodes;
@@ -80,8 +81,8 @@ struct Parameter {
 // A set reference waiting for the whole deck: a node label or a set name in `scope`.
 struct SetItem {
   int32_t scope = 0;
-  int64_t id = 0;     // node / element label, or 0 when `name` is used
-  std::string name;   // upper-case set name
+  int64_t id = 0;    // node / element label, or 0 when `name` is used
+  std::string name;  // upper-case set name
 };
 
 struct NamedSet {
@@ -271,8 +272,8 @@ class AbaqusParser {
     } else if (k == "*NSET" || k == "*ELSET") {
       block_ = k == "*NSET" ? Block::kNset : Block::kElset;
       set_name_ = UpperText(Param(k == "*NSET" ? "NSET" : "ELSET") != nullptr
-                            ? Param(k == "*NSET" ? "NSET" : "ELSET")->value
-                            : "");
+                                ? Param(k == "*NSET" ? "NSET" : "ELSET")->value
+                                : "");
       generate_ = Param("GENERATE") != nullptr;
       set_scope_ = ScopeParam();
       if (k == "*NSET" && Param("ELSET") != nullptr) {
@@ -391,18 +392,16 @@ class AbaqusParser {
                        LineScanner& scanner, int depth) {
     if (resolver_ == nullptr || !*resolver_) {
       return Error(line, Cat("INPUT=", Quote(include_name),
-                                      ": included files are not available for this deck "
-                                      "(supply them with it)"));
+                             ": included files are not available for this deck "
+                             "(supply them with it)"));
     }
     if (depth + 1 > kMaxIncludeDepth) {
-      return Error(line, Cat("INPUT=", Quote(include_name),
-                                      ": includes nest deeper than ", kMaxIncludeDepth,
-                                      " levels"));
+      return Error(line, Cat("INPUT=", Quote(include_name), ": includes nest deeper than ",
+                             kMaxIncludeDepth, " levels"));
     }
     absl::StatusOr<ResolvedFile> resolved = (*resolver_)(include_name, deck_.files[file].name);
     if (!resolved.ok()) {
-      return Error(line,
-                   Cat("INPUT=", Quote(include_name), ": ", resolved.status().message()));
+      return Error(line, Cat("INPUT=", Quote(include_name), ": ", resolved.status().message()));
     }
     for (int32_t f = file; f >= 0; f = deck_.files[f].parent) {
       if (deck_.files[f].name == resolved->name) {
@@ -425,17 +424,21 @@ class AbaqusParser {
   absl::Status DataLine(const LineView& line) {
     const int index = block_line_++;
     switch (block_) {
-      case Block::kNone: return absl::OkStatus();
-      case Block::kNode: return NodeLine(line);
-      case Block::kElement: return ElementLine(line);
+      case Block::kNone:
+        return absl::OkStatus();
+      case Block::kNode:
+        return NodeLine(line);
+      case Block::kElement:
+        return ElementLine(line);
       case Block::kSystem:
         system_active_ = !Trim(line.text).empty();
         return absl::OkStatus();
       case Block::kInstance:
-        if (index < 2 && !Trim(line.text).empty() && instance_warned_.insert(instance_name_).second) {
+        if (index < 2 && !Trim(line.text).empty() &&
+            instance_warned_.insert(instance_name_).second) {
           deck_.Warn(Cat(Where(line.number), ": instance ", instance_name_,
-                                  " is placed by a transform; its part's nodes are read and "
-                                  "written in part coordinates"));
+                         " is placed by a transform; its part's nodes are read and "
+                         "written in part coordinates"));
         }
         return absl::OkStatus();
       case Block::kNset:
@@ -492,8 +495,8 @@ class AbaqusParser {
         if (equation_terms_ == 0) {
           std::optional<int64_t> n = ParseInteger(At(0));
           if (!n.has_value() || *n < 1) {
-            return Error(line.number, Cat("number of terms ", Quote(At(0)),
-                                                   " is not an integer >= 1"));
+            return Error(line.number,
+                         Cat("number of terms ", Quote(At(0)), " is not an integer >= 1"));
           }
           equation_terms_ = *n;
           return absl::OkStatus();
@@ -527,8 +530,7 @@ class AbaqusParser {
     node.style = RealStyle::kFortran;
     std::optional<int64_t> id = ParseInteger(At(0));
     if (!id.has_value() || *id < 1) {
-      return Error(line.number, Cat("node label ", Quote(At(0)),
-                                             " is not an integer >= 1"));
+      return Error(line.number, Cat("node label ", Quote(At(0)), " is not an integer >= 1"));
     }
     node.id = *id;
     for (int k = 0; k < 3; ++k) {
@@ -594,12 +596,12 @@ class AbaqusParser {
       }
       if (!v.has_value()) {
         return Error(line.number, Cat("TYPE=", type_, ": ", Quote(tokens_[i]),
-                                               " is not an element or node label"));
+                                      " is not an element or node label"));
       }
       element_values_.push_back(*v);
     }
-    const bool complete = expected_nodes_ > 0 &&
-                          static_cast<int>(element_values_.size()) >= expected_nodes_ + 1;
+    const bool complete =
+        expected_nodes_ > 0 && static_cast<int>(element_values_.size()) >= expected_nodes_ + 1;
     if (complete || !ends_with_comma) return FinishElement();
     return absl::OkStatus();
   }
@@ -621,9 +623,8 @@ class AbaqusParser {
     const int corners = CornerCount(*shell_type_);
     const int total = IsSecondOrder(*shell_type_) ? 2 * corners : corners;
     if (static_cast<int>(v.size()) != total + 1) {
-      return Error(element_line_,
-                   absl::StrFormat("TYPE=%s element %d has %d nodes, %d expected", type_, v[0],
-                                   v.size() - 1, total));
+      return Error(element_line_, absl::StrFormat("TYPE=%s element %d has %d nodes, %d expected",
+                                                  type_, v[0], v.size() - 1, total));
     }
     DeckShell shell;
     shell.id = v[0];
@@ -641,8 +642,8 @@ class AbaqusParser {
       pending.nodes[k] = v[1 + k];
       for (int j = 0; j < k; ++j) {
         if (pending.nodes[j] == pending.nodes[k]) {
-          return Error(element_line_, absl::StrFormat("TYPE=%s element %d repeats node %d",
-                                                      type_, v[0], v[1 + k]));
+          return Error(element_line_, absl::StrFormat("TYPE=%s element %d repeats node %d", type_,
+                                                      v[0], v[1 + k]));
         }
       }
     }
@@ -659,7 +660,8 @@ class AbaqusParser {
   // 1-based index of the ELSET name of shells (their "part"), 0 without one.
   int32_t ElsetIndex(const std::string& name) {
     if (name.empty()) return 0;
-    auto [it, inserted] = elset_index_.try_emplace(name, static_cast<int32_t>(elset_index_.size() + 1));
+    auto [it, inserted] =
+        elset_index_.try_emplace(name, static_cast<int32_t>(elset_index_.size() + 1));
     return it->second;
   }
 
@@ -687,7 +689,8 @@ class AbaqusParser {
         ExpandNodeSet(item.scope, item.name, out, visiting, reason);
       }
     }
-    for (const std::string& elset : set.elsets) ExpandElementSet(scope, elset, out, visiting, reason);
+    for (const std::string& elset : set.elsets)
+      ExpandElementSet(scope, elset, out, visiting, reason);
   }
 
   // Nodes of the shells of an element set (other elements' nodes are connection nodes anyway).
@@ -762,16 +765,18 @@ class AbaqusParser {
     }
     pending_.clear();
     if (unresolved_nodes_ > 0) {
-      deck_.Warn(absl::StrFormat("%s: %d node(s) are written in a *SYSTEM or SYSTEM=S "
-                                 "coordinate system, which is not converted; they stay fixed",
-                                 deck_.files[0].name, unresolved_nodes_));
+      deck_.Warn(
+          absl::StrFormat("%s: %d node(s) are written in a *SYSTEM or SYSTEM=S "
+                          "coordinate system, which is not converted; they stay fixed",
+                          deck_.files[0].name, unresolved_nodes_));
     }
     std::vector<int32_t> nodes;
     // References grouped by reason; within a reason every set and surface is expanded once (its
     // nodes are that reason's already), so the work is bounded by the sets' sizes, not by how
     // often they are referenced.
-    std::stable_sort(set_refs_.begin(), set_refs_.end(),
-                     [](const SetReference& a, const SetReference& b) { return a.reason < b.reason; });
+    std::stable_sort(
+        set_refs_.begin(), set_refs_.end(),
+        [](const SetReference& a, const SetReference& b) { return a.reason < b.reason; });
     absl::flat_hash_set<std::pair<int32_t, std::string>> visiting;
     int16_t visiting_reason = -1;
     for (const SetReference& r : set_refs_) {
@@ -822,8 +827,7 @@ class AbaqusParser {
       std::sort(names.begin(), names.end());
       if (names.size() > 5) names.resize(5);
       deck_.Warn(Cat(deck_.files[0].name, ": ", missing_sets_.size(),
-                              " referenced set(s) are not defined, e.g. ",
-                              absl::StrJoin(names, ", ")));
+                     " referenced set(s) are not defined, e.g. ", absl::StrJoin(names, ", ")));
     }
     refs_.Resolve(deck_);
     return std::move(deck_);

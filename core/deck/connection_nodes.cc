@@ -4,9 +4,9 @@
 #include <tuple>
 #include <utility>
 
-#include "core/deck/deck_text.h"
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_join.h"
+#include "core/deck/deck_text.h"
 
 namespace shellsmooth::deck {
 
@@ -81,9 +81,9 @@ void PendingReferences::Resolve(Deck& deck) {
   deck.references = std::move(refs);
   if (missing > 0) {
     deck.Warn(Cat(missing,
-                           " node reference(s) name no node of the deck (scalar points, or "
-                           "nodes defined elsewhere), e.g. ",
-                           absl::StrJoin(examples, ", ")));
+                  " node reference(s) name no node of the deck (scalar points, or "
+                  "nodes defined elsewhere), e.g. ",
+                  absl::StrJoin(examples, ", ")));
   }
 }
 

@@ -30,8 +30,8 @@ Vec3 CoordinateSystem::ToBasic(const Vec3& v) const {
       break;
     case SystemType::kSpherical: {
       const double theta = v.y() * kDegree, phi = v.z() * kDegree;
-      local = Vec3(v.x() * std::sin(theta) * std::cos(phi),
-                   v.x() * std::sin(theta) * std::sin(phi), v.x() * std::cos(theta));
+      local = Vec3(v.x() * std::sin(theta) * std::cos(phi), v.x() * std::sin(theta) * std::sin(phi),
+                   v.x() * std::cos(theta));
       break;
     }
   }

@@ -11,9 +11,12 @@ namespace shellsmooth::deck {
 
 std::string_view DeckFormatName(DeckFormat format) {
   switch (format) {
-    case DeckFormat::kNastran: return "Nastran bulk data";
-    case DeckFormat::kLsDyna: return "LS-DYNA keyword";
-    case DeckFormat::kAbaqus: return "Abaqus input";
+    case DeckFormat::kNastran:
+      return "Nastran bulk data";
+    case DeckFormat::kLsDyna:
+      return "LS-DYNA keyword";
+    case DeckFormat::kAbaqus:
+      return "Abaqus input";
   }
   return "deck";
 }

@@ -41,12 +41,12 @@ struct DeckFile {
 
 // Where one coordinate value of a node is written.
 struct CoordinateField {
-  int64_t line_begin = -1;  // byte offset of its line in the file; -1: the line is absent
-                            // (a large-field GRID without its continuation: X3 is blank)
-  int32_t column = 0;       // fixed format: first column (0-based, after tab expansion);
-                            // free format: index of the comma-separated token on the line
-  int16_t width = 0;        // fixed format: field width; 0 for free format
-  bool free = false;        // comma-separated token
+  int64_t line_begin = -1;       // byte offset of its line in the file; -1: the line is absent
+                                 // (a large-field GRID without its continuation: X3 is blank)
+  int32_t column = 0;            // fixed format: first column (0-based, after tab expansion);
+                                 // free format: index of the comma-separated token on the line
+  int16_t width = 0;             // fixed format: field width; 0 for free format
+  bool free = false;             // comma-separated token
   bool right_justified = false;  // fixed format: the value as read ended at the field's end
 };
 
@@ -54,12 +54,12 @@ struct DeckNode {
   int64_t id = 0;
   int32_t scope = 0;  // Abaqus part (index into Deck::scopes); 0 elsewhere
   int32_t file = 0;
-  int64_t line = 0;           // 1-based line of its card / data line
-  int64_t card_end = 0;       // byte offset just past the last line of its card (Nastran: where
-                              // a missing large-field continuation line goes)
-  int32_t system_id = 0;      // coordinate system the values are written in (Nastran CP, Abaqus
-                              // SYSTEM); 0 = basic
-  bool resolved = true;       // false: that system could not be resolved; the node stays fixed
+  int64_t line = 0;             // 1-based line of its card / data line
+  int64_t card_end = 0;         // byte offset just past the last line of its card (Nastran: where
+                                // a missing large-field continuation line goes)
+  int32_t system_id = 0;        // coordinate system the values are written in (Nastran CP, Abaqus
+                                // SYSTEM); 0 = basic
+  bool resolved = true;         // false: that system could not be resolved; the node stays fixed
   Vec3 written = Vec3::Zero();  // the three values as written (in system_id)
   Vec3 xyz = Vec3::Zero();      // basic (global) coordinates, model units
   std::array<CoordinateField, 3> fields;

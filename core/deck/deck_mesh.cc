@@ -2,10 +2,10 @@
 
 #include <limits>
 
-#include "core/deck/deck_text.h"
 #include "absl/status/status.h"
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
+#include "core/deck/deck_text.h"
 
 namespace shellsmooth::deck {
 
@@ -52,9 +52,9 @@ absl::StatusOr<DeckMesh> BuildDeckMesh(const Deck& deck) {
       nodes[k] = out.mesh_nodes[shell.nodes[k]];
       for (int j = 0; j < k; ++j) {
         if (nodes[j] == nodes[k]) {
-          return absl::InvalidArgumentError(absl::StrFormat(
-              "%s: %s %d uses node %s twice", deck.Where(shell.file, shell.line),
-              deck.names[shell.name], shell.id, deck.NodeLabel(shell.nodes[k])));
+          return absl::InvalidArgumentError(
+              absl::StrFormat("%s: %s %d uses node %s twice", deck.Where(shell.file, shell.line),
+                              deck.names[shell.name], shell.id, deck.NodeLabel(shell.nodes[k])));
         }
       }
     }
@@ -68,16 +68,16 @@ absl::StatusOr<DeckMesh> BuildDeckMesh(const Deck& deck) {
 absl::Status ApplyMeshPositions(const DeckMesh& mesh, const std::vector<Vec3>& positions,
                                 Deck& deck) {
   if (positions.size() != mesh.deck_nodes.size()) {
-    return absl::InvalidArgumentError(absl::StrFormat(
-        "%d positions for a mesh of %d nodes", positions.size(), mesh.deck_nodes.size()));
+    return absl::InvalidArgumentError(absl::StrFormat("%d positions for a mesh of %d nodes",
+                                                      positions.size(), mesh.deck_nodes.size()));
   }
   for (size_t i = 0; i < positions.size(); ++i) {
     const int32_t n = mesh.deck_nodes[i];
     if (positions[i] == deck.nodes[n].xyz) continue;
     if (!deck.nodes[n].resolved) {
-      return absl::InvalidArgumentError(Cat(
-          deck.Where(deck.nodes[n].file, deck.nodes[n].line), ": node ", deck.NodeLabel(n),
-          " is in an unresolved coordinate system and cannot move"));
+      return absl::InvalidArgumentError(
+          Cat(deck.Where(deck.nodes[n].file, deck.nodes[n].line), ": node ", deck.NodeLabel(n),
+              " is in an unresolved coordinate system and cannot move"));
     }
   }
   for (size_t i = 0; i < positions.size(); ++i) {

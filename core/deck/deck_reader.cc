@@ -4,12 +4,12 @@
 #include <cctype>
 #include <utility>
 
-#include "core/deck/deck_text.h"
 #include "absl/status/status.h"
 #include "absl/strings/str_cat.h"
 #include "core/common/input_file.h"
 #include "core/common/status_macros.h"
 #include "core/deck/abaqus_deck.h"
+#include "core/deck/deck_text.h"
 #include "core/deck/lsdyna_deck.h"
 #include "core/deck/nastran_deck.h"
 
@@ -44,9 +44,10 @@ absl::StatusOr<Deck> ReadDeck(std::string content, std::string name, DeckFormat 
 absl::StatusOr<Deck> ReadDeckFile(const std::filesystem::path& path) {
   std::optional<DeckFormat> format = DeckFormatFromPath(path);
   if (!format.has_value()) {
-    return absl::InvalidArgumentError(Cat(
-        path.string(), ": not a deck (expected .bdf, .nas, .dat, .fem, .blk, .bulk, .k, .key, "
-                       ".dyn or .inp, optionally followed by .gz)"));
+    return absl::InvalidArgumentError(
+        Cat(path.string(),
+            ": not a deck (expected .bdf, .nas, .dat, .fem, .blk, .bulk, .k, .key, "
+            ".dyn or .inp, optionally followed by .gz)"));
   }
   ASSIGN_OR_RETURN(std::string content, ReadInputFile(path, "deck"));
   const FileResolver resolver = LocalFileResolver();

@@ -4,11 +4,11 @@
 #include <utility>
 #include <vector>
 
-#include "core/deck/deck_text.h"
 #include "absl/status/status.h"
 #include "absl/strings/str_cat.h"
 #include "core/common/input_file.h"
 #include "core/common/status_macros.h"
+#include "core/deck/deck_text.h"
 
 namespace shellsmooth::deck {
 namespace {

@@ -13,7 +13,9 @@
 namespace shellsmooth::deck {
 
 // absl::StrCat that also takes std::string_view (this Abseil's string_view is its own type).
-inline absl::string_view CatArg(std::string_view s) { return absl::string_view(s.data(), s.size()); }
+inline absl::string_view CatArg(std::string_view s) {
+  return absl::string_view(s.data(), s.size());
+}
 template <typename T>
 const T& CatArg(const T& v) {
   return v;
@@ -23,7 +25,9 @@ std::string Cat(const Args&... args) {
   return absl::StrCat(CatArg(args)...);
 }
 
-inline bool StartsWith(std::string_view s, std::string_view prefix) { return s.starts_with(prefix); }
+inline bool StartsWith(std::string_view s, std::string_view prefix) {
+  return s.starts_with(prefix);
+}
 inline bool EndsWith(std::string_view s, std::string_view suffix) { return s.ends_with(suffix); }
 inline bool Contains(std::string_view s, std::string_view part) {
   return s.find(part) != std::string_view::npos;
@@ -55,9 +59,7 @@ class LineScanner {
     return true;
   }
   // Offset just past the last line returned.
-  int64_t offset() const {
-    return static_cast<int64_t>(std::min(offset_, content_.size()));
-  }
+  int64_t offset() const { return static_cast<int64_t>(std::min(offset_, content_.size())); }
 
  private:
   std::string_view content_;
@@ -65,9 +67,7 @@ class LineScanner {
   int64_t number_ = 0;
 };
 
-inline bool IsBlank(char c) {
-  return c == ' ' || c == '\t' || c == '\r' || c == '\f' || c == '\v';
-}
+inline bool IsBlank(char c) { return c == ' ' || c == '\t' || c == '\r' || c == '\f' || c == '\v'; }
 
 inline std::string_view Trim(std::string_view s) {
   while (!s.empty() && IsBlank(s.front())) s.remove_prefix(1);

@@ -38,8 +38,8 @@ std::string Justify(const std::string& value, int width, bool right) {
 std::string RewriteLine(std::string_view line, const std::vector<const Edit*>& edits,
                         DeckFormat format) {
   std::string text;
-  const bool fixed = std::any_of(edits.begin(), edits.end(),
-                                 [](const Edit* e) { return !e->field.free; });
+  const bool fixed =
+      std::any_of(edits.begin(), edits.end(), [](const Edit* e) { return !e->field.free; });
   if (fixed) {
     if (line.find('\t') != std::string_view::npos) {
       ExpandTabs(line, std::string::npos, text);
@@ -103,18 +103,18 @@ absl::StatusOr<std::vector<Edit>> CollectEdits(const Deck& deck, int32_t file) {
     const DeckNode& node = deck.nodes[i];
     if (node.file != file || !node.moved) continue;
     if (!node.new_xyz.allFinite()) {
-      return absl::InvalidArgumentError(Cat(
-          deck.Where(node.file, node.line), ": node ", deck.NodeLabel(i),
-          " was moved to a non-finite position"));
+      return absl::InvalidArgumentError(Cat(deck.Where(node.file, node.line), ": node ",
+                                            deck.NodeLabel(i),
+                                            " was moved to a non-finite position"));
     }
     Vec3 values = node.new_xyz;
     if (node.system_id != 0) {
       auto it = deck.systems.find(node.system_id);
       if (!node.resolved || it == deck.systems.end()) {
-        return absl::InvalidArgumentError(Cat(
-            deck.Where(node.file, node.line), ": node ", deck.NodeLabel(i),
-            " was moved but its coordinate system ", node.system_id,
-            " is unresolved: it cannot be written back"));
+        return absl::InvalidArgumentError(
+            Cat(deck.Where(node.file, node.line), ": node ", deck.NodeLabel(i),
+                " was moved but its coordinate system ", node.system_id,
+                " is unresolved: it cannot be written back"));
       }
       values = it->second.FromBasic(node.new_xyz, node.written);
     }
@@ -177,8 +177,8 @@ absl::StatusOr<std::string> RenderDeckFile(const Deck& deck, int32_t file) {
     while (i < edits.size() && edits[i].line_begin == static_cast<int64_t>(begin)) {
       group.push_back(&edits[i++]);
     }
-    out += RewriteLine(std::string_view(content).substr(begin, text_end - begin), group,
-                       deck.format);
+    out +=
+        RewriteLine(std::string_view(content).substr(begin, text_end - begin), group, deck.format);
     pos = text_end;
   }
   out.append(content, pos, std::string::npos);
@@ -213,12 +213,12 @@ absl::StatusOr<std::vector<std::filesystem::path>> DeckOutputPaths(
         !out.empty() && std::filesystem::equivalent(out, std::filesystem::path(file.name), ec);
     if (out.empty() || same) {
       if (moved[f]) {
-        return absl::InvalidArgumentError(Cat(
-            deck.Where(file.parent, file.include_line), ": included file ", file.name,
-            " holds moved nodes but ",
-            out.empty() ? "is named by an absolute path (or its includer is not written)"
-                        : "would be written over itself",
-            "; write the deck to another folder or merge the include"));
+        return absl::InvalidArgumentError(
+            Cat(deck.Where(file.parent, file.include_line), ": included file ", file.name,
+                " holds moved nodes but ",
+                out.empty() ? "is named by an absolute path (or its includer is not written)"
+                            : "would be written over itself",
+                "; write the deck to another folder or merge the include"));
       }
       continue;  // the include still names the unchanged original
     }

@@ -34,7 +34,7 @@ enum class Block : uint8_t {
   kFirstField,   // node in field 1 of every data line (*BOUNDARY_..._NODE, *LOAD_NODE)
   kFields,       // nodes at fixed field positions of the element's node line
   kSolid,
-  kLinear,       // *CONSTRAINED_LINEAR_*: NID of every line after the first
+  kLinear,  // *CONSTRAINED_LINEAR_*: NID of every line after the first
   kInterpolation,
   kEnd,
 };
@@ -105,12 +105,12 @@ class LsDynaParser {
     include_name_.clear();
     if (resolver_ == nullptr || !*resolver_) {
       return Error(line, Cat(Quote(include_name),
-                                      ": included files are not available for this deck "
-                                      "(supply them with it)"));
+                             ": included files are not available for this deck "
+                             "(supply them with it)"));
     }
     if (depth + 1 > kMaxIncludeDepth) {
-      return Error(line, Cat(Quote(include_name), ": includes nest deeper than ",
-                                      kMaxIncludeDepth, " levels"));
+      return Error(line, Cat(Quote(include_name), ": includes nest deeper than ", kMaxIncludeDepth,
+                             " levels"));
     }
     absl::StatusOr<ResolvedFile> resolved = (*resolver_)(include_name, deck_.files[file].name);
     if (!resolved.ok()) {
@@ -141,8 +141,9 @@ class LsDynaParser {
     std::string_view rest = Trim(text.substr(head.size()));
     Width width = global_width_;
     while (!head.empty() && (head.back() == '+' || head.back() == '%' || head.back() == '-')) {
-      width = head.back() == '+' ? Width::kLong : head.back() == '%' ? Width::kI10
-                                                                     : Width::kStandard;
+      width = head.back() == '+'   ? Width::kLong
+              : head.back() == '%' ? Width::kI10
+                                   : Width::kStandard;
       head.remove_suffix(1);
     }
     if (!rest.empty() && (rest[0] == '+' || rest[0] == '%' || rest[0] == '-') &&
@@ -223,8 +224,7 @@ class LsDynaParser {
       skip_first_ = 1 + (title_ ? 1 : 0);
       return absl::OkStatus();
     }
-    if (StartsWith(name, "BOUNDARY_") && Contains(name, "_NODE") &&
-        !Contains(name, "_SET")) {
+    if (StartsWith(name, "BOUNDARY_") && Contains(name, "_NODE") && !Contains(name, "_SET")) {
       block_ = Block::kFirstField;
       lines_per_entry_ = has("ID") ? 2 : 1;
       node_line_ = has("ID") ? 1 : 0;
@@ -235,13 +235,10 @@ class LsDynaParser {
       return absl::OkStatus();
     }
     if (StartsWith(name, "ELEMENT_BEAM")) {
-      Fields({2, 3, 4}, 1 + (has("THICKNESS") || has("SCALAR") || has("SCALR") ||
-                                     has("SECTION")
-                                 ? 1
-                                 : 0) +
-                            (has("PID") ? 1 : 0) + (has("OFFSET") ? 1 : 0) +
-                            (has("ORIENTATION") ? 1 : 0) + (has("WARPAGE") ? 1 : 0) +
-                            (has("ELBOW") ? 1 : 0));
+      Fields({2, 3, 4},
+             1 + (has("THICKNESS") || has("SCALAR") || has("SCALR") || has("SECTION") ? 1 : 0) +
+                 (has("PID") ? 1 : 0) + (has("OFFSET") ? 1 : 0) + (has("ORIENTATION") ? 1 : 0) +
+                 (has("WARPAGE") ? 1 : 0) + (has("ELBOW") ? 1 : 0));
       return absl::OkStatus();
     }
     if (StartsWith(name, "ELEMENT_DISCRETE")) {
@@ -272,16 +269,15 @@ class LsDynaParser {
                  StartsWith(name, "CONSTRAINED_RIVET")) {
         Fields({0, 1}, 1 + id_line, id_line);
       } else if (StartsWith(name, "CONSTRAINED_JOINT_")) {
-        Fields({0, 1, 2, 3, 4, 5},
-               1 + id_line + (has("LOCAL") ? 1 : 0) + (has("FAILURE") ? 1 : 0), id_line);
+        Fields({0, 1, 2, 3, 4, 5}, 1 + id_line + (has("LOCAL") ? 1 : 0) + (has("FAILURE") ? 1 : 0),
+               id_line);
       } else if (StartsWith(name, "CONSTRAINED_LINEAR_GLOBAL") ||
                  StartsWith(name, "CONSTRAINED_LINEAR_LOCAL")) {
         block_ = Block::kLinear;
       } else if (StartsWith(name, "CONSTRAINED_INTERPOLATION")) {
         block_ = Block::kInterpolation;
       } else if (Contains(name, "_SET") || Contains(name, "RIGID_BODIES") ||
-                 Contains(name, "NODAL_RIGID_BODY") ||
-                 Contains(name, "GENERALIZED_WELD")) {
+                 Contains(name, "NODAL_RIGID_BODY") || Contains(name, "GENERALIZED_WELD")) {
         // Node sets or parts: their nodes are reached through *SET_NODE.
       } else {
         Unchecked(line.number);
@@ -300,8 +296,8 @@ class LsDynaParser {
 
   void Unchecked(int64_t line) {
     if (unchecked_.insert(keyword_).second) {
-      deck_.Warn(Cat(Where(line), ": ", keyword_,
-                              " is kept but not inspected for connection nodes"));
+      deck_.Warn(
+          Cat(Where(line), ": ", keyword_, " is kept but not inspected for connection nodes"));
     }
   }
 
@@ -343,9 +339,7 @@ class LsDynaParser {
     return name_index_;
   }
 
-  int IdWidth() const {
-    return width_ == Width::kLong ? 20 : width_ == Width::kI10 ? 10 : 8;
-  }
+  int IdWidth() const { return width_ == Width::kLong ? 20 : width_ == Width::kI10 ? 10 : 8; }
   // Width of the fields of non-element keywords (sets, boundaries, loads): 10, long 20.
   int CardWidth() const { return width_ == Width::kLong ? 20 : 10; }
 
@@ -365,7 +359,8 @@ class LsDynaParser {
       case Block::kEnd:
       case Block::kInclude:
         return absl::OkStatus();
-      case Block::kNode: return NodeLine(line);
+      case Block::kNode:
+        return NodeLine(line);
       case Block::kShell:
         if (index % lines_per_entry_ != 0) return absl::OkStatus();
         return ShellLine(line);
@@ -456,8 +451,7 @@ class LsDynaParser {
     node.style = RealStyle::kFortran;
     std::optional<int64_t> id = ParseInteger(FieldText(0));
     if (!id.has_value() || *id < 1) {
-      return Error(line.number, Cat("NID ", Quote(FieldText(0)),
-                                             " is not an integer >= 1"));
+      return Error(line.number, Cat("NID ", Quote(FieldText(0)), " is not an integer >= 1"));
     }
     node.id = *id;
     for (int k = 0; k < 3; ++k) {
@@ -465,9 +459,8 @@ class LsDynaParser {
       if (!text.empty()) {
         std::optional<double> v = ParseReal(text, false);
         if (!v.has_value()) {
-          return Error(line.number,
-                       absl::StrFormat("node %d: %c %s is not a finite real number", node.id,
-                                       "XYZ"[k], Quote(text)));
+          return Error(line.number, absl::StrFormat("node %d: %c %s is not a finite real number",
+                                                    node.id, "XYZ"[k], Quote(text)));
         }
         node.written[k] = *v;
       }
@@ -512,16 +505,15 @@ class LsDynaParser {
       if (text.empty()) continue;
       std::optional<int64_t> v = ParseInteger(text);
       if (!v.has_value() || *v < 0) {
-        return Error(line.number, Cat(kNames[i], " ", Quote(text),
-                                               " is not an integer >= 0"));
+        return Error(line.number, Cat(kNames[i], " ", Quote(text), " is not an integer >= 0"));
       }
       values[i] = *v;
     }
     if (values[0] < 1) return Error(line.number, "EID must be an integer >= 1");
     for (int i = 2; i < 5; ++i) {
       if (values[i] < 1) {
-        return Error(line.number, absl::StrFormat("element %d: %s is blank or 0", values[0],
-                                                  kNames[i]));
+        return Error(line.number,
+                     absl::StrFormat("element %d: %s is blank or 0", values[0], kNames[i]));
       }
     }
     if (values[1] > std::numeric_limits<int32_t>::max()) {
@@ -550,16 +542,16 @@ class LsDynaParser {
     for (int k = 0; k < corners; ++k) {
       for (int j = 0; j < k; ++j) {
         if (pending.nodes[j] == pending.nodes[k]) {
-          return Error(line.number, absl::StrFormat("element %d repeats node %d", shell.id,
-                                                    pending.nodes[k]));
+          return Error(line.number,
+                       absl::StrFormat("element %d repeats node %d", shell.id, pending.nodes[k]));
         }
       }
     }
     auto [it, inserted] = shell_index_.try_emplace(shell.id, deck_.shells.size());
     if (!inserted) {
       const DeckShell& first = deck_.shells[it->second];
-      return Error(line.number, absl::StrFormat("duplicate element id %d (first at %s)",
-                                                shell.id, deck_.Where(first.file, first.line)));
+      return Error(line.number, absl::StrFormat("duplicate element id %d (first at %s)", shell.id,
+                                                deck_.Where(first.file, first.line)));
     }
     deck_.shells.push_back(shell);
     pending_.push_back(pending);
@@ -568,9 +560,9 @@ class LsDynaParser {
 
   absl::StatusOr<Deck> Finish() {
     if (deck_.shells.empty()) {
-      return absl::InvalidArgumentError(absl::StrFormat(
-          "%s: no *ELEMENT_SHELL element in the deck (%d nodes)", deck_.files[0].name,
-          deck_.nodes.size()));
+      return absl::InvalidArgumentError(
+          absl::StrFormat("%s: no *ELEMENT_SHELL element in the deck (%d nodes)",
+                          deck_.files[0].name, deck_.nodes.size()));
     }
     for (size_t s = 0; s < deck_.shells.size(); ++s) {
       DeckShell& shell = deck_.shells[s];

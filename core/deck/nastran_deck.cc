@@ -83,8 +83,8 @@ const absl::flat_hash_map<std::string, Rule>& Rules() {
     fields({"PLOAD"}, {2, 3, 4, 5});
     fields({"CBAR", "CBUSH", "CGAP", "CBEND"}, {2, 3, 4});
     fields({"CBEAM"}, {2, 3, 4, 16, 17});
-    fields({"CROD", "CTUBE", "CVISC", "CBUSH1D", "CBUSH2D", "CELAS3", "CELAS4", "CDAMP3",
-            "CDAMP4", "CMASS3", "CMASS4"},
+    fields({"CROD", "CTUBE", "CVISC", "CBUSH1D", "CBUSH2D", "CELAS3", "CELAS4", "CDAMP3", "CDAMP4",
+            "CMASS3", "CMASS4"},
            {2, 3});
     fields({"CONROD", "RBAR", "RBAR1", "RROD", "RJOINT", "PLOTEL"}, {1, 2});
     fields({"RTRPLT"}, {1, 2, 3});
@@ -214,8 +214,12 @@ class ReferenceCollector {
     }
     const bool real = IsRealText(text);
     switch (rbe3_) {
-      case kWeight: rbe3_ = kComponent; return;
-      case kComponent: rbe3_ = kGrids; return;
+      case kWeight:
+        rbe3_ = kComponent;
+        return;
+      case kComponent:
+        rbe3_ = kGrids;
+        return;
       case kGrids:
         if (real) {
           rbe3_ = kComponent;
@@ -227,8 +231,11 @@ class ReferenceCollector {
         Grid(text, refs);
         rbe3_ = kUmComponent;
         return;
-      case kUmComponent: rbe3_ = kUmGrid; return;
-      case kDone: return;
+      case kUmComponent:
+        rbe3_ = kUmGrid;
+        return;
+      case kDone:
+        return;
     }
   }
 
@@ -272,7 +279,7 @@ struct Cord1Record {
 };
 
 SystemType SystemTypeOf(char letter) {
-  return letter == 'C' ? SystemType::kCylindrical
+  return letter == 'C'   ? SystemType::kCylindrical
          : letter == 'S' ? SystemType::kSpherical
                          : SystemType::kRectangular;
 }
@@ -362,8 +369,7 @@ class NastranParser {
 
   static bool IsInclude(std::string_view trimmed) {
     if (!StartsWithIgnoreCase(trimmed, "INCLUDE")) return false;
-    return trimmed.size() == 7 || IsBlank(trimmed[7]) || trimmed[7] == '\'' ||
-           trimmed[7] == '"';
+    return trimmed.size() == 7 || IsBlank(trimmed[7]) || trimmed[7] == '\'' || trimmed[7] == '"';
   }
 
   absl::Status Include(int32_t file, const LineView& first, LineScanner& scanner, int depth) {
@@ -391,27 +397,26 @@ class NastranParser {
     return IncludeFile(file, first.number, include_name, depth);
   }
 
-  absl::Status IncludeFile(int32_t file, int64_t line, const std::string& include_name,
-                           int depth) {
+  absl::Status IncludeFile(int32_t file, int64_t line, const std::string& include_name, int depth) {
     if (resolver_ == nullptr || !*resolver_) {
       return Error(line, Cat("INCLUDE ", Quote(include_name),
-                                      ": included files are not available for this deck "
-                                      "(supply them with it)"));
+                             ": included files are not available for this deck "
+                             "(supply them with it)"));
     }
     if (depth + 1 > kMaxIncludeDepth) {
-      return Error(line, Cat("INCLUDE ", Quote(include_name), ": includes nest deeper "
-                                      "than ", kMaxIncludeDepth, " levels"));
+      return Error(line, Cat("INCLUDE ", Quote(include_name),
+                             ": includes nest deeper "
+                             "than ",
+                             kMaxIncludeDepth, " levels"));
     }
-    absl::StatusOr<ResolvedFile> resolved =
-        (*resolver_)(include_name, deck_.files[file].name);
+    absl::StatusOr<ResolvedFile> resolved = (*resolver_)(include_name, deck_.files[file].name);
     if (!resolved.ok()) {
-      return Error(line, Cat("INCLUDE ", Quote(include_name), ": ",
-                                      resolved.status().message()));
+      return Error(line, Cat("INCLUDE ", Quote(include_name), ": ", resolved.status().message()));
     }
     for (int32_t f = file; f >= 0; f = deck_.files[f].parent) {
       if (deck_.files[f].name == resolved->name) {
-        return Error(line, Cat("INCLUDE ", Quote(include_name),
-                                        ": the file includes itself (", resolved->name, ")"));
+        return Error(line, Cat("INCLUDE ", Quote(include_name), ": the file includes itself (",
+                               resolved->name, ")"));
       }
     }
     DeckFile included;
@@ -440,8 +445,8 @@ class NastranParser {
     }
     const bool continuation = first.empty() || first[0] == '+' || first[0] == '*';
     if (continuation && !in_card_) {
-      return Error(line.number, Cat("continuation line ", Quote(first),
-                                    " without a card before it"));
+      return Error(line.number,
+                   Cat("continuation line ", Quote(first), " without a card before it"));
     }
     std::string name;
     if (!continuation) {
@@ -532,7 +537,7 @@ class NastranParser {
     if (StoresFields() && card_lines_ > kMaxStrictLines) {
       if (Strict()) {
         return Error(line.number, Cat(CardLabel(), ": more than ", kMaxStrictLines,
-                                               " lines (unexpected continuation lines)"));
+                                      " lines (unexpected continuation lines)"));
       }
       return absl::OkStatus();  // a coordinate system card this long is ignored later
     }
@@ -540,10 +545,9 @@ class NastranParser {
     if (free) {
       const size_t n = tokens_.size();
       if (n > static_cast<size_t>(per_line) + 2 && Strict()) {
-        return Error(line.number,
-                     absl::StrFormat("%s: free-field line has %d fields, more than %d "
-                                     "(field 1, %d data fields, field 10)",
-                                     CardLabel(), n, per_line + 2, per_line));
+        return Error(line.number, absl::StrFormat("%s: free-field line has %d fields, more than %d "
+                                                  "(field 1, %d data fields, field 10)",
+                                                  CardLabel(), n, per_line + 2, per_line));
       }
       for (int i = 0; i < per_line; ++i) {
         const size_t token = static_cast<size_t>(i) + 1;
@@ -598,8 +602,8 @@ class NastranParser {
 
   absl::Status FieldError(size_t index, std::string_view field_name,
                           std::string_view problem) const {
-    return Error(LineOf(index), Cat(CardLabel(), ": field ", field_name, " ",
-                                             Quote(Text(index)), " ", problem));
+    return Error(LineOf(index),
+                 Cat(CardLabel(), ": field ", field_name, " ", Quote(Text(index)), " ", problem));
   }
 
   // Integer field; `fallback` when blank (nullopt: required).
@@ -638,17 +642,24 @@ class NastranParser {
     if (!in_card_) return absl::OkStatus();
     in_card_ = false;
     switch (kind_) {
-      case CardKind::kGrid: return FinishGrid();
-      case CardKind::kShell: return FinishShell();
-      case CardKind::kCord2: FinishCord2(); break;
-      case CardKind::kCord1: FinishCord1(); break;
+      case CardKind::kGrid:
+        return FinishGrid();
+      case CardKind::kShell:
+        return FinishShell();
+      case CardKind::kCord2:
+        FinishCord2();
+        break;
+      case CardKind::kCord1:
+        FinishCord1();
+        break;
       case CardKind::kGrdset: {
         std::optional<int64_t> cp = ParseInteger(Text(1));
         if (cp.has_value()) grdset_cp_ = *cp;
         break;
       }
       case CardKind::kOther:
-      case CardKind::kRefs: break;
+      case CardKind::kRefs:
+        break;
     }
     return absl::OkStatus();
   }
@@ -689,9 +700,9 @@ class NastranParser {
     auto [it, inserted] = deck_.node_index.try_emplace({0, node.id}, index);
     if (!inserted) {
       const DeckNode& first = deck_.nodes[it->second];
-      return Error(card_line_, absl::StrFormat("%s: duplicate GRID id %d (first defined at %s)",
-                                               CardLabel(), node.id,
-                                               deck_.Where(first.file, first.line)));
+      return Error(card_line_,
+                   absl::StrFormat("%s: duplicate GRID id %d (first defined at %s)", CardLabel(),
+                                   node.id, deck_.Where(first.file, first.line)));
     }
     if (!Text(6).empty()) refs_.AddNode(index, deck_.NameIndex("GRID PS"));
     deck_.nodes.push_back(node);
@@ -718,25 +729,24 @@ class NastranParser {
     for (int k = 0; k < total; ++k) {
       const bool corner = k < corners;
       ASSIGN_OR_RETURN(pending.grids[k],
-                       Integer(2 + k, kNames[2 + k], corner ? std::nullopt
-                                                            : std::optional<int64_t>(0),
-                                corner ? 1 : 0));
+                       Integer(2 + k, kNames[2 + k],
+                               corner ? std::nullopt : std::optional<int64_t>(0), corner ? 1 : 0));
       for (int j = 0; j < k; ++j) {
         if (pending.grids[k] != 0 && pending.grids[j] == pending.grids[k]) {
-          return Error(LineOf(2 + k),
-                       absl::StrFormat("%s %d has a repeated node: GRID %d is both %s and %s",
-                                       card_name_, shell.id, pending.grids[k], kNames[2 + j],
-                                       kNames[2 + k]));
+          return Error(
+              LineOf(2 + k),
+              absl::StrFormat("%s %d has a repeated node: GRID %d is both %s and %s", card_name_,
+                              shell.id, pending.grids[k], kNames[2 + j], kNames[2 + k]));
         }
       }
     }
     auto [it, inserted] = shell_index_.try_emplace(shell.id, deck_.shells.size());
     if (!inserted) {
       const DeckShell& first = deck_.shells[it->second];
-      return Error(card_line_,
-                   absl::StrFormat("%s %d: duplicate element id (first used by %s at %s)",
-                                   card_name_, shell.id, deck_.names[first.name],
-                                   deck_.Where(first.file, first.line)));
+      return Error(
+          card_line_,
+          absl::StrFormat("%s %d: duplicate element id (first used by %s at %s)", card_name_,
+                          shell.id, deck_.names[first.name], deck_.Where(first.file, first.line)));
     }
     deck_.shells.push_back(shell);
     pending_shells_.push_back(pending);
@@ -799,7 +809,8 @@ class NastranParser {
           deck_.files[0].name, deck_.nodes.size()));
     }
     for (DeckNode& node : deck_.nodes) {
-      if (node.system_id < 0) node.system_id = static_cast<int32_t>(std::max<int64_t>(0, grdset_cp_));
+      if (node.system_id < 0)
+        node.system_id = static_cast<int32_t>(std::max<int64_t>(0, grdset_cp_));
     }
     ResolveSystems();
     absl::flat_hash_map<int64_t, int64_t> unresolved;  // CP -> nodes
@@ -834,8 +845,7 @@ class NastranParser {
         if (node < 0) {
           return absl::InvalidArgumentError(absl::StrFormat(
               "%s: %s %d references undefined GRID %d (field G%d)",
-              deck_.Where(shell.file, shell.line), deck_.names[shell.name], shell.id, grid,
-              k + 1));
+              deck_.Where(shell.file, shell.line), deck_.names[shell.name], shell.id, grid, k + 1));
         }
         shell.nodes[k] = node;
       }
@@ -915,14 +925,13 @@ class NastranParser {
     }
     for (size_t i = 0; i < cord2_.size(); ++i) {
       if (!done2[i] && count[cord2_[i].cid] == 1) {
-        deck_.Warn(Cat(cord2_[i].where, ": reference system RID ", cord2_[i].rid,
-                                " cannot be resolved"));
+        deck_.Warn(
+            Cat(cord2_[i].where, ": reference system RID ", cord2_[i].rid, " cannot be resolved"));
       }
     }
     for (size_t i = 0; i < cord1_.size(); ++i) {
       if (!done1[i] && count[cord1_[i].cid] == 1) {
-        deck_.Warn(Cat(cord1_[i].where,
-                                ": its grids are missing or in unresolved systems"));
+        deck_.Warn(Cat(cord1_[i].where, ": its grids are missing or in unresolved systems"));
       }
     }
   }

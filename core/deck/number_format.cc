@@ -195,15 +195,18 @@ std::string FormatReal(double value, int width, RealStyle style) {
   const int exponent = static_cast<int>(std::floor(std::log10(magnitude)));
   const int integer_digits = magnitude >= 1.0 ? exponent + 1 : 0;
   const int decimals = width - sign - integer_digits - 1;
-  const int exponent_digits = exponent == 0 ? 1 : static_cast<int>(std::to_string(std::abs(exponent)).size());
+  const int exponent_digits =
+      exponent == 0 ? 1 : static_cast<int>(std::to_string(std::abs(exponent)).size());
   const int mantissa = width - sign - 3 - exponent_digits - (style == RealStyle::kNastran ? 0 : 1);
   auto try_range = [&](int lo, int hi) {
     if (magnitude < std::pow(10.0, width - 1)) {
-      for (int p = std::max(0, lo < 0 ? decimals - 1 : lo); p <= std::min(width, hi < 0 ? decimals : hi); ++p) {
+      for (int p = std::max(0, lo < 0 ? decimals - 1 : lo);
+           p <= std::min(width, hi < 0 ? decimals : hi); ++p) {
         consider(Fixed(value, p));
       }
     }
-    for (int q = std::max(0, lo < 0 ? mantissa - 1 : lo); q <= std::min(width, hi < 0 ? mantissa : hi); ++q) {
+    for (int q = std::max(0, lo < 0 ? mantissa - 1 : lo);
+         q <= std::min(width, hi < 0 ? mantissa : hi); ++q) {
       consider(Exponential(value, q, style));
       consider(TruncatedExponential(value, q, style));
     }

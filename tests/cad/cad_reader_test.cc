@@ -4,16 +4,15 @@
 #include "core/cad/cad_reader.h"
 
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <BRepTools.hxx>
 #include <IGESControl_Writer.hxx>
 #include <STEPControl_Reader.hxx>
 #include <TopoDS_Shape.hxx>
-
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
-#include <unistd.h>
 
 #include "core/common/input_file.h"
 #include "core/deck/deck_mesh.h"
@@ -141,16 +140,16 @@ TEST(CadReader, GmshMeshOfTheModelClassifiesOntoTheTessellation) {
   options.diagonal_floor = 3.0 * info.deflection / info.diagonal;
   absl::StatusOr<std::shared_ptr<const PreparedGeometry>> prepared = PrepareGeometry(*brep);
   ASSERT_TRUE(prepared.ok()) << prepared.status();
-  absl::StatusOr<ProjectionClassification> result =
-      ClassifyByProjection(mesh, **prepared, options);
+  absl::StatusOr<ProjectionClassification> result = ClassifyByProjection(mesh, **prepared, options);
   ASSERT_TRUE(result.ok()) << result.status();
   EXPECT_EQ(result->vertex_nodes + result->curve_nodes + result->face_nodes, mesh.NumNodes());
   EXPECT_GT(result->curve_nodes, 0);
   EXPECT_LE(result->max_distance, 3.0 * info.deflection);
-  std::printf("linkrods: %d nodes (%d vertex, %d curve, %d face), deflection %.4g, max distance "
-              "%.4g\n",
-              mesh.NumNodes(), result->vertex_nodes, result->curve_nodes, result->face_nodes,
-              info.deflection, result->max_distance);
+  std::printf(
+      "linkrods: %d nodes (%d vertex, %d curve, %d face), deflection %.4g, max distance "
+      "%.4g\n",
+      mesh.NumNodes(), result->vertex_nodes, result->curve_nodes, result->face_nodes,
+      info.deflection, result->max_distance);
 
   // The same model written as BREP and IGES (OpenCASCADE's writers) reads into the same
   // topology and size.

@@ -1,10 +1,11 @@
 // Abaqus input files: nodes, shells, sets (GENERATE, nested, element sets, surfaces), includes,
 // parts, connection nodes, byte-identical write back, moved nodes only, bad input, meshio.
+#include "core/deck/abaqus_deck.h"
+
 #include <gtest/gtest.h>
 
 #include <cstdio>
 
-#include "core/deck/abaqus_deck.h"
 #include "tests/io_decks/other_checks.h"
 
 namespace shellsmooth::testing {
@@ -45,11 +46,10 @@ TEST(AbaqusDeck, PartsNumberTheirNodesApart) {
   for (const deck::ConnectionNode& c : deck::ConnectionNodes(*d)) {
     connection[d->NodeLabel(c.node)] = c.reasons;
   }
-  const std::map<std::string, std::vector<std::string>> expected{
-      {"A.1", {"*BOUNDARY"}},
-      {"A.3", {"*ELEMENT TYPE=CONN3D2"}},
-      {"B.1", {"*ELEMENT TYPE=CONN3D2"}},
-      {"B.4", {"*BOUNDARY"}}};
+  const std::map<std::string, std::vector<std::string>> expected{{"A.1", {"*BOUNDARY"}},
+                                                                 {"A.3", {"*ELEMENT TYPE=CONN3D2"}},
+                                                                 {"B.1", {"*ELEMENT TYPE=CONN3D2"}},
+                                                                 {"B.4", {"*BOUNDARY"}}};
   EXPECT_EQ(connection, expected);
   absl::StatusOr<deck::DeckMesh> dm = deck::BuildDeckMesh(*d);
   ASSERT_FALSE(dm.ok());  // node ids repeat across the parts
@@ -75,7 +75,8 @@ TEST(AbaqusDeck, CylindricalNodesAndSecondOrderShells) {
 TEST(AbaqusDeck, IncludeNeedsAResolverAndBadInputNamesTheLine) {
   const ShellMesh mesh = LoadCaseMesh("smoke_bent_strip");
   const BuiltDeck built = BuildAbaqusDeck(mesh);
-  absl::StatusOr<deck::Deck> d = deck::ReadAbaqusDeck(built.files.at("deck.inp"), "upload", nullptr);
+  absl::StatusOr<deck::Deck> d =
+      deck::ReadAbaqusDeck(built.files.at("deck.inp"), "upload", nullptr);
   ASSERT_FALSE(d.ok());
   EXPECT_NE(std::string(d.status().message()).find("INPUT='mesh/nodes.inp'"), std::string::npos)
       << d.status();
@@ -85,7 +86,8 @@ TEST(AbaqusDeck, IncludeNeedsAResolverAndBadInputNamesTheLine) {
     std::string message;
   } cases[] = {
       {"*NODE\n1, 0., zero, 0.\n", "bad.inp:2: *NODE: node 1: coordinate 2 'zero'"},
-      {nodes + "*ELEMENT, TYPE=S3\n1, 1, 2\n", "bad.inp:6: *ELEMENT: TYPE=S3 element 1 has 2 nodes, 3 expected"},
+      {nodes + "*ELEMENT, TYPE=S3\n1, 1, 2\n",
+       "bad.inp:6: *ELEMENT: TYPE=S3 element 1 has 2 nodes, 3 expected"},
       {nodes + "*ELEMENT, TYPE=S4R\n1, 1, 2, 3, 9\n", "element 1 references undefined node 9"},
       {nodes + "*ELEMENT, TYPE=S3\n1, 1, x, 3\n", "bad.inp:6: *ELEMENT: TYPE=S3: 'x'"},
       {nodes + "*ELEMENT\n1, 1, 2, 3\n", "bad.inp:5: *ELEMENT: TYPE= is missing"},
@@ -95,8 +97,7 @@ TEST(AbaqusDeck, IncludeNeedsAResolverAndBadInputNamesTheLine) {
   for (const auto& c : cases) {
     d = deck::ReadAbaqusDeck(c.text, "bad.inp", nullptr);
     ASSERT_FALSE(d.ok()) << c.text;
-    EXPECT_NE(std::string(d.status().message()).find(c.message), std::string::npos)
-        << d.status();
+    EXPECT_NE(std::string(d.status().message()).find(c.message), std::string::npos) << d.status();
   }
 }
 
@@ -114,8 +115,8 @@ TEST(AbaqusDeck, MeshioReadsTheWrittenDeck) {
   const std::filesystem::path dir = TempDir("abaqus_peers");
   ASSERT_TRUE(deck::WriteDeck(*d, dir / "moved.inp").ok());
   const std::string command = "/usr/bin/python3 " + std::string(SHELLSMOOTH_SOURCE_DIR) +
-                              "/tests/io_decks/read_peer.py meshio " + (dir / "moved.inp").string() +
-                              " 2>&1";
+                              "/tests/io_decks/read_peer.py meshio " +
+                              (dir / "moved.inp").string() + " 2>&1";
   std::string out;
   FILE* pipe = popen(command.c_str(), "r");
   ASSERT_NE(pipe, nullptr);

@@ -14,9 +14,8 @@ TEST(CoordinateSystem, RoundTripsEveryType) {
   std::uniform_real_distribution<double> u(-10.0, 10.0);
   for (SystemType type :
        {SystemType::kRectangular, SystemType::kCylindrical, SystemType::kSpherical}) {
-    absl::StatusOr<CoordinateSystem> system =
-        SystemFromPoints(type, Vec3(1, 2, 3), Vec3(1, 2, 3) + Vec3(1, 1, 0),
-                         Vec3(1, 2, 3) + Vec3(0, 0, 5));
+    absl::StatusOr<CoordinateSystem> system = SystemFromPoints(
+        type, Vec3(1, 2, 3), Vec3(1, 2, 3) + Vec3(1, 1, 0), Vec3(1, 2, 3) + Vec3(0, 0, 5));
     ASSERT_TRUE(system.ok()) << system.status();
     EXPECT_LT((system->axes.transpose() * system->axes - Eigen::Matrix3d::Identity()).norm(),
               1e-12);
@@ -49,12 +48,10 @@ TEST(CoordinateSystem, CylindricalAndSphericalValues) {
 }
 
 TEST(CoordinateSystem, DegeneratePointsAreErrors) {
-  EXPECT_FALSE(SystemFromPoints(SystemType::kRectangular, Vec3(0, 0, 0), Vec3(0, 0, 0),
-                                Vec3(1, 0, 0))
-                   .ok());
-  EXPECT_FALSE(SystemFromPoints(SystemType::kRectangular, Vec3(0, 0, 0), Vec3(0, 0, 1),
-                                Vec3(0, 0, 2))
-                   .ok());
+  EXPECT_FALSE(
+      SystemFromPoints(SystemType::kRectangular, Vec3(0, 0, 0), Vec3(0, 0, 0), Vec3(1, 0, 0)).ok());
+  EXPECT_FALSE(
+      SystemFromPoints(SystemType::kRectangular, Vec3(0, 0, 0), Vec3(0, 0, 1), Vec3(0, 0, 2)).ok());
 }
 
 }  // namespace

@@ -30,8 +30,8 @@
 namespace shellsmooth::testing {
 
 struct BuiltDeck {
-  std::string main_name;                      // e.g. "deck.bdf"
-  std::map<std::string, std::string> files;   // name (relative to the main file) -> content
+  std::string main_name;                     // e.g. "deck.bdf"
+  std::map<std::string, std::string> files;  // name (relative to the main file) -> content
   // Node id -> the card / keyword names expected to make it a connection node.
   std::map<int64_t, std::set<std::string>> connection;
   std::vector<int64_t> shell_node_ids;  // nodes of the mesh (in mesh order)
@@ -95,13 +95,13 @@ inline std::string I(int64_t v) { return std::to_string(v); }
 
 // The analysis extras around a mesh: which nodes get what (shared by the three formats).
 struct Extras {
-  std::vector<int64_t> spc_nodes;       // free-edge nodes
+  std::vector<int64_t> spc_nodes;             // free-edge nodes
   std::vector<std::vector<int64_t>> spiders;  // RBE2 legs per spider
-  std::vector<int64_t> centers;        // spider centre node ids (new nodes, off the mesh)
+  std::vector<int64_t> centers;               // spider centre node ids (new nodes, off the mesh)
   std::vector<Vec3> center_xyz;
-  int64_t mass_node = 0;               // a shell node with a point mass
-  int64_t force_node = 0;              // a shell node with a force
-  std::vector<int64_t> rbe3_nodes;     // shell nodes of an RBE3 / distributing coupling
+  int64_t mass_node = 0;            // a shell node with a point mass
+  int64_t force_node = 0;           // a shell node with a force
+  std::vector<int64_t> rbe3_nodes;  // shell nodes of an RBE3 / distributing coupling
   int64_t max_id = 0;
 };
 

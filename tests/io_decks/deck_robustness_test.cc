@@ -31,9 +31,15 @@ TEST(DeckRobustness, RandomEditsNeverCrash) {
       for (int k = 0; k < edits; ++k) {
         const size_t at = rng() % text.size();
         switch (rng() % 3) {
-          case 0: text[at] = alphabet[rng() % alphabet.size()]; break;
-          case 1: text.erase(at, 1 + rng() % 20); break;
-          default: text.insert(at, 1, alphabet[rng() % alphabet.size()]); break;
+          case 0:
+            text[at] = alphabet[rng() % alphabet.size()];
+            break;
+          case 1:
+            text.erase(at, 1 + rng() % 20);
+            break;
+          default:
+            text.insert(at, 1, alphabet[rng() % alphabet.size()]);
+            break;
         }
         if (text.empty()) text.push_back('x');
       }

@@ -1,8 +1,9 @@
 // LS-DYNA keyword decks: every field format, includes, connection nodes, byte-identical write
 // back, moved nodes only, bad input.
+#include "core/deck/lsdyna_deck.h"
+
 #include <gtest/gtest.h>
 
-#include "core/deck/lsdyna_deck.h"
 #include "tests/io_decks/other_checks.h"
 
 namespace shellsmooth::testing {
@@ -29,7 +30,8 @@ TEST(LsDynaDeck, RoundTripsAndMovesOnlyNodeLines) {
 TEST(LsDynaDeck, IncludeNeedsAResolver) {
   const ShellMesh mesh = LoadCaseMesh("smoke_bent_strip");
   const BuiltDeck built = BuildLsDynaDeck(mesh);
-  absl::StatusOr<deck::Deck> d = deck::ReadLsDynaDeck(built.files.at("deck.k"), "upload.k", nullptr);
+  absl::StatusOr<deck::Deck> d =
+      deck::ReadLsDynaDeck(built.files.at("deck.k"), "upload.k", nullptr);
   ASSERT_FALSE(d.ok());
   EXPECT_NE(std::string(d.status().message()).find("*INCLUDE: 'nodes/more_nodes.k'"),
             std::string::npos)
@@ -43,8 +45,10 @@ TEST(LsDynaDeck, BadInputIsAnErrorNamingFileLineAndKeyword) {
     std::string message;
   } cases[] = {
       {"*NODE\n       1     1.0x\n", "bad.k:2: *NODE: node 1: X '1.0x'"},
-      {nodes + "*ELEMENT_SHELL\n1,1,1,2,99,99\n", "bad.k:6: *ELEMENT_SHELL: element 1 references undefined node 99"},
-      {nodes + "*ELEMENT_SHELL\n1,1,1,2,1,3\n", "bad.k:6: *ELEMENT_SHELL: element 1 repeats node 1"},
+      {nodes + "*ELEMENT_SHELL\n1,1,1,2,99,99\n",
+       "bad.k:6: *ELEMENT_SHELL: element 1 references undefined node 99"},
+      {nodes + "*ELEMENT_SHELL\n1,1,1,2,1,3\n",
+       "bad.k:6: *ELEMENT_SHELL: element 1 repeats node 1"},
       {nodes + "*ELEMENT_SHELL_COMPOSITE\n", "bad.k:5: *ELEMENT_SHELL_COMPOSITE"},
       {nodes + "*INCLUDE_TRANSFORM\nx.k\n", "bad.k:5: *INCLUDE_TRANSFORM"},
       {nodes + "*NODE\n1,0.,0.,0.\n", "duplicate node id 1"},
@@ -53,8 +57,7 @@ TEST(LsDynaDeck, BadInputIsAnErrorNamingFileLineAndKeyword) {
   for (const auto& c : cases) {
     absl::StatusOr<deck::Deck> d = deck::ReadLsDynaDeck(c.text, "bad.k", nullptr);
     ASSERT_FALSE(d.ok()) << c.text;
-    EXPECT_NE(std::string(d.status().message()).find(c.message), std::string::npos)
-        << d.status();
+    EXPECT_NE(std::string(d.status().message()).find(c.message), std::string::npos) << d.status();
   }
 }
 

@@ -1,13 +1,14 @@
 // Nastran decks: whole-file reading, byte-identical write-back, moved GRIDs only, connection
 // nodes, coordinate systems, includes, bad input; checked against our own strict re-read and
 // against gmsh and meshio as independent readers.
+#include "core/deck/nastran_deck.h"
+
 #include <gtest/gtest.h>
 
 #include <cstdio>
 #include <fstream>
 
 #include "core/deck/deck_mesh.h"
-#include "core/deck/nastran_deck.h"
 #include "core/deck/number_format.h"
 #include "tests/io_decks/deck_checks.h"
 
@@ -131,8 +132,8 @@ TEST(NastranDeck, MovedNodesChangeOnlyTheirGridLines) {
     const std::vector<std::string> lines = Lines(d->files[file].content);
     for (int64_t number : numbers) {
       const int64_t id = GridIdOfLine(lines, number);
-      EXPECT_TRUE(moved_ids.count(id)) << d->files[file].name << ":" << number << " changed: "
-                                       << lines[number - 1];
+      EXPECT_TRUE(moved_ids.count(id))
+          << d->files[file].name << ":" << number << " changed: " << lines[number - 1];
       changed_ids.insert(id);
     }
   }
@@ -222,8 +223,8 @@ TEST(NastranDeck, CylindricalGridsAreWrittenBackInTheirSystem) {
     EXPECT_EQ(back->nodes[n].system_id, 5);
     EXPECT_LT((back->nodes[n].xyz - d->nodes[n].new_xyz).norm(), 1e-3);
     // Written as R, theta, z: R is the distance from the z axis.
-    EXPECT_NEAR(back->nodes[n].written.x(), std::hypot(back->nodes[n].xyz.x(), back->nodes[n].xyz.y()),
-                1e-9);
+    EXPECT_NEAR(back->nodes[n].written.x(),
+                std::hypot(back->nodes[n].xyz.x(), back->nodes[n].xyz.y()), 1e-9);
   }
 }
 
@@ -382,18 +383,25 @@ struct BadDeck {
 TEST(NastranDeck, BadInputIsAnErrorNamingFileLineAndCard) {
   const std::string ok_tail = "GRID,2,,1.,0.,0.\nGRID,3,,0.,1.,0.\n";
   const BadDeck cases[] = {
-      {"bad coordinate", "GRID    1               1.0x    0.0     0.0\n", "bad.bdf:1: GRID 1: field X1 '1.0x'"},
+      {"bad coordinate", "GRID    1               1.0x    0.0     0.0\n",
+       "bad.bdf:1: GRID 1: field X1 '1.0x'"},
       {"real id", "GRID    1.5             1.0     0.0     0.0\n", "bad.bdf:1: GRID 1.5: field ID"},
-      {"missing grid", "GRID,1,,0.,0.,0.\nCTRIA3,7,1,1,2,99\n", "CTRIA3 7 references undefined GRID 99"},
-      {"repeated grid", "GRID,1,,0.,0.,0.\nCQUAD4,7,1,1,2,3,1\n", "bad.bdf:2: CQUAD4 7 has a repeated node"},
-      {"duplicate grid", "GRID,1,,0.,0.,0.\nGRID,1,,1.,0.,0.\n", "bad.bdf:2: GRID 1: duplicate GRID id 1"},
+      {"missing grid", "GRID,1,,0.,0.,0.\nCTRIA3,7,1,1,2,99\n",
+       "CTRIA3 7 references undefined GRID 99"},
+      {"repeated grid", "GRID,1,,0.,0.,0.\nCQUAD4,7,1,1,2,3,1\n",
+       "bad.bdf:2: CQUAD4 7 has a repeated node"},
+      {"duplicate grid", "GRID,1,,0.,0.,0.\nGRID,1,,1.,0.,0.\n",
+       "bad.bdf:2: GRID 1: duplicate GRID id 1"},
       {"orphan continuation", "+       1       2\n", "bad.bdf:1: continuation line '+'"},
-      {"blank corner", "GRID,1,,0.,0.,0.\nCTRIA3,7,1,1,,3\n", "bad.bdf:2: CTRIA3 7: field G2 '' is blank"},
+      {"blank corner", "GRID,1,,0.,0.,0.\nCTRIA3,7,1,1,,3\n",
+       "bad.bdf:2: CTRIA3 7: field G2 '' is blank"},
       {"no shells", "GRID,1,,0.,0.,0.\nPSHELL,1,1,1.\n", "no shell element"},
-      {"long grid", "GRID,1,,0.,0.,0.\n+\n+\n+\n+\n+\n+\n+\n+\n", "bad.bdf:9: GRID 1: more than 8 lines"},
+      {"long grid", "GRID,1,,0.,0.,0.\n+\n+\n+\n+\n+\n+\n+\n+\n",
+       "bad.bdf:9: GRID 1: more than 8 lines"},
   };
   for (const BadDeck& c : cases) {
-    absl::StatusOr<Deck> d = deck::ReadNastranDeck(std::string(c.text) + ok_tail, "bad.bdf", nullptr);
+    absl::StatusOr<Deck> d =
+        deck::ReadNastranDeck(std::string(c.text) + ok_tail, "bad.bdf", nullptr);
     ASSERT_FALSE(d.ok()) << c.what;
     EXPECT_EQ(d.status().code(), absl::StatusCode::kInvalidArgument) << c.what;
     EXPECT_NE(std::string(d.status().message()).find(c.message), std::string::npos)
@@ -419,34 +427,38 @@ TEST(NastranDeck, ConnectionCardsNameTheirGrids) {
   for (int id = 1; id <= 40; ++id) text += "GRID," + std::to_string(id) + ",,0.,0.,0.\n";
   text += "CQUAD4,1,1,1,2,3,4\n";
   text +=
-      "MPC,1,5,1,1.,6,2,-1.,+\n+,,7,3,1.\n"          // G1 G2, then G3 on the continuation
+      "MPC,1,5,1,1.,6,2,-1.,+\n+,,7,3,1.\n"  // G1 G2, then G3 on the continuation
       "SPC,1,8,123,0.\n"
       "SPCD,1,9,1,.5\n"
       "SUPORT,10,123\n"
       "RBAR,2,11,12,123456\n"
       "RBE1,3,13,123,,,,,+\n+,UM,14,456\n"
       "RBE3,4,,15,123,1.,123,16,17,+\n+,.5,123,18,UM,19,123\n"
-      "CWELD,5,1,20,GRIDID,,,,,+\n+,21,22,23\n"       // GS, then GA1-GA3
-      "CWELD,6,1,24,ELEMID,,,,,+\n+,25,26\n"           // GS only: 25, 26 are elements
+      "CWELD,5,1,20,GRIDID,,,,,+\n+,21,22,23\n"  // GS, then GA1-GA3
+      "CWELD,6,1,24,ELEMID,,,,,+\n+,25,26\n"     // GS only: 25, 26 are elements
       "CFAST,7,1,PROP,1,2,27,28,29\n"
       "SET3,1,GRID,30,THRU,31\n"
       "SET3,2,ELEM,32\n"
       "RSPLINE,8,.1,33,34,123,35\n"
-      "CBAR,9,1,36,37,38\n"                            // G0 = 38 (orientation node)
-      "CBAR,10,1,36,37,1.,0.,0.\n"                     // orientation vector: no G0
+      "CBAR,9,1,36,37,38\n"         // G0 = 38 (orientation node)
+      "CBAR,10,1,36,37,1.,0.,0.\n"  // orientation vector: no G0
       "CELAS1,11,1,39,1,40,1\n"
       "CHEXA,12,1,1,2,3,4,5,6,+\n+,7,8\n"
       "PLOAD,2,1.,1,2,3\n";
   absl::StatusOr<Deck> d = deck::ReadNastranDeck(text, "cards.bdf", nullptr);
   ASSERT_TRUE(d.ok()) << d.status();
   std::map<int64_t, std::set<std::string>> expected{
-      {5, {"MPC", "CHEXA"}}, {6, {"MPC", "CHEXA"}}, {7, {"MPC", "CHEXA"}}, {8, {"SPC", "CHEXA"}},
-      {9, {"SPCD"}}, {10, {"SUPORT"}}, {11, {"RBAR"}}, {12, {"RBAR"}}, {13, {"RBE1"}},
-      {14, {"RBE1"}}, {15, {"RBE3"}}, {16, {"RBE3"}}, {17, {"RBE3"}}, {18, {"RBE3"}},
-      {19, {"RBE3"}}, {20, {"CWELD"}}, {21, {"CWELD"}}, {22, {"CWELD"}}, {23, {"CWELD"}},
-      {24, {"CWELD"}}, {27, {"CFAST"}}, {28, {"CFAST"}}, {29, {"CFAST"}}, {30, {"SET3"}},
-      {31, {"SET3"}}, {33, {"RSPLINE"}}, {34, {"RSPLINE"}}, {35, {"RSPLINE"}},
-      {36, {"CBAR"}}, {37, {"CBAR"}}, {38, {"CBAR"}}, {39, {"CELAS1"}}, {40, {"CELAS1"}},
+      {5, {"MPC", "CHEXA"}},   {6, {"MPC", "CHEXA"}},   {7, {"MPC", "CHEXA"}},
+      {8, {"SPC", "CHEXA"}},   {9, {"SPCD"}},           {10, {"SUPORT"}},
+      {11, {"RBAR"}},          {12, {"RBAR"}},          {13, {"RBE1"}},
+      {14, {"RBE1"}},          {15, {"RBE3"}},          {16, {"RBE3"}},
+      {17, {"RBE3"}},          {18, {"RBE3"}},          {19, {"RBE3"}},
+      {20, {"CWELD"}},         {21, {"CWELD"}},         {22, {"CWELD"}},
+      {23, {"CWELD"}},         {24, {"CWELD"}},         {27, {"CFAST"}},
+      {28, {"CFAST"}},         {29, {"CFAST"}},         {30, {"SET3"}},
+      {31, {"SET3"}},          {33, {"RSPLINE"}},       {34, {"RSPLINE"}},
+      {35, {"RSPLINE"}},       {36, {"CBAR"}},          {37, {"CBAR"}},
+      {38, {"CBAR"}},          {39, {"CELAS1"}},        {40, {"CELAS1"}},
       {1, {"CHEXA", "PLOAD"}}, {2, {"CHEXA", "PLOAD"}}, {3, {"CHEXA", "PLOAD"}},
       {4, {"CHEXA"}}};
   EXPECT_EQ(ConnectionMap(*d), expected);

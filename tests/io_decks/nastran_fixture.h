@@ -6,9 +6,9 @@
 namespace shellsmooth::testing {
 
 struct NastranDeckOptions {
-  bool include = true;       // split the deck over INCLUDE files (one nested, one in case control)
-  bool cylindrical = true;   // write some GRIDs in a CORD2C system (CP = 5)
-  bool tabs = true;          // some small-field GRIDs written with tabs
+  bool include = true;      // split the deck over INCLUDE files (one nested, one in case control)
+  bool cylindrical = true;  // write some GRIDs in a CORD2C system (CP = 5)
+  bool tabs = true;         // some small-field GRIDs written with tabs
   bool large_elements = true;  // some shells in large field (meshio reads only small / free)
 };
 
@@ -67,18 +67,18 @@ inline BuiltDeck BuildNastranDeck(const ShellMesh& mesh, const NastranDeckOption
         break;
       }
       case 2:
-        g << "GRID," << id << ",," << Num(p.x(), 0) << ", " << Num(p.y(), 0) << ","
-          << Num(p.z(), 0) << "\n";
+        g << "GRID," << id << ",," << Num(p.x(), 0) << ", " << Num(p.y(), 0) << "," << Num(p.z(), 0)
+          << "\n";
         break;
       default:
         if (options.cylindrical) {
           const double r = std::hypot(p.x(), p.y());
           const double theta = std::atan2(p.y(), p.x()) * 180.0 / std::numbers::pi;
-          g << F("GRID") << R(I(id), 8) << R("5", 8) << R(Num(r, 8), 8)
-            << R(Num(theta, 8), 8) << R(Num(p.z(), 8), 8) << "\n";
+          g << F("GRID") << R(I(id), 8) << R("5", 8) << R(Num(r, 8), 8) << R(Num(theta, 8), 8)
+            << R(Num(p.z(), 8), 8) << "\n";
         } else {
-          g << F("GRID") << R(I(id), 8) << R("", 8) << R(Num(p.x(), 8), 8)
-            << R(Num(p.y(), 8), 8) << R(Num(p.z(), 8), 8) << "\n";
+          g << F("GRID") << R(I(id), 8) << R("", 8) << R(Num(p.x(), 8), 8) << R(Num(p.y(), 8), 8)
+            << R(Num(p.z(), 8), 8) << "\n";
         }
         break;
     }
@@ -90,7 +90,8 @@ inline BuiltDeck BuildNastranDeck(const ShellMesh& mesh, const NastranDeckOption
     const int64_t eid = mesh.element_tags[e];
     const int pid = mesh.element_face[e];
     std::vector<std::string> g;
-    for (int k = 0; k < mesh.NumCorners(e); ++k) g.push_back(I(mesh.node_tags[mesh.element_nodes[e][k]]));
+    for (int k = 0; k < mesh.NumCorners(e); ++k)
+      g.push_back(I(mesh.node_tags[mesh.element_nodes[e][k]]));
     ++out.shells;
     switch (e % 4 == 2 && !options.large_elements ? 0 : e % 4) {
       case 0: {
@@ -113,7 +114,7 @@ inline BuiltDeck BuildNastranDeck(const ShellMesh& mesh, const NastranDeckOption
         for (const std::string& s : g) line += F(s);
         line += F("0.0");  // THETA
         if (!quad) line += F("");
-        line += F("");     // ZOFFS
+        line += F("");  // ZOFFS
         const std::string marker = (e % 8 == 1) ? "+E" + I(e % 100000) : "";
         line = F(line, 72) + marker;
         while (!line.empty() && line.back() == ' ') line.pop_back();
@@ -175,16 +176,16 @@ inline BuiltDeck BuildNastranDeck(const ShellMesh& mesh, const NastranDeckOption
     out.connection[x.centers[s]].insert("RBE2");
   }
   extras << "PBUSH   7       K       1.+5    1.+5    1.+5    1.+3    1.+3    1.+3\n"
-         << F("CBUSH") << F("950") << F("7") << F(I(x.centers[0])) << F(I(x.centers[1]))
-         << F("") << F("") << F("") << F("0") << "\n";
+         << F("CBUSH") << F("950") << F("7") << F(I(x.centers[0])) << F(I(x.centers[1])) << F("")
+         << F("") << F("") << F("0") << "\n";
   out.connection[x.centers[0]].insert("CBUSH");
   out.connection[x.centers[1]].insert("CBUSH");
   extras << F("CONM2") << F("960") << F(I(x.centers[2])) << F("0") << F("1.5") << "\n"
          << "CONM2,961," << x.mass_node << ",0,0.1\n";
   out.connection[x.centers[2]].insert("CONM2");
   out.connection[x.mass_node].insert("CONM2");
-  extras << F("FORCE") << F("2") << F(I(x.force_node)) << F("0") << F("1.0") << F("0.0")
-         << F("0.0") << F("1.0") << "\n";
+  extras << F("FORCE") << F("2") << F(I(x.force_node)) << F("0") << F("1.0") << F("0.0") << F("0.0")
+         << F("1.0") << "\n";
   out.connection[x.force_node].insert("FORCE");
   extras << F("MOMENT*") << R("2", 16) << R(I(x.centers[1]), 16) << R("0", 16) << R("1.0", 16)
          << "*M1\n"
@@ -220,7 +221,8 @@ inline BuiltDeck BuildNastranDeck(const ShellMesh& mesh, const NastranDeckOption
 }
 
 // Writes the files of `deck` under `dir`; returns the main file's path.
-inline std::filesystem::path WriteBuiltDeck(const BuiltDeck& deck, const std::filesystem::path& dir) {
+inline std::filesystem::path WriteBuiltDeck(const BuiltDeck& deck,
+                                            const std::filesystem::path& dir) {
   for (const auto& [name, content] : deck.files) {
     const std::filesystem::path path = dir / name;
     std::filesystem::create_directories(path.parent_path());
@@ -239,8 +241,9 @@ inline std::vector<std::string> Lines(const std::string& text) {
 
 // A fresh folder under the test's temporary directory.
 inline std::filesystem::path TempDir(const std::string& name) {
-  const std::filesystem::path dir = std::filesystem::temp_directory_path() /
-                                    ("shellsmooth_decks_" + std::to_string(::getpid()) + "_" + name);
+  const std::filesystem::path dir =
+      std::filesystem::temp_directory_path() /
+      ("shellsmooth_decks_" + std::to_string(::getpid()) + "_" + name);
   std::filesystem::remove_all(dir);
   std::filesystem::create_directories(dir);
   return dir;

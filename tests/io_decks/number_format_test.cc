@@ -52,8 +52,8 @@ TEST(NumberFormat, FitsTheWidthAndReadsBackClosely) {
 }
 
 TEST(NumberFormat, ExtremeValuesFitSmallField) {
-  for (double v : {std::numeric_limits<double>::max(), -std::numeric_limits<double>::max(),
-                   1e-300, -1e-300, 0.0, -0.0, 1e22}) {
+  for (double v : {std::numeric_limits<double>::max(), -std::numeric_limits<double>::max(), 1e-300,
+                   -1e-300, 0.0, -0.0, 1e22}) {
     const std::string text = FormatReal(v, 8, RealStyle::kNastran);
     EXPECT_LE(text.size(), 8u) << text;
     std::optional<double> back = ParseReal(text, true);

@@ -43,8 +43,8 @@ inline BuiltDeck BuildLsDynaDeck(const ShellMesh& mesh, const OtherDeckOptions& 
     std::ostringstream& b = blocks[form];
     switch (form) {
       case 0:
-        b << Ri(id, 8) << R(FNum(p.x(), 16), 16) << R(FNum(p.y(), 16), 16)
-          << R(FNum(p.z(), 16), 16) << Ri(0, 8) << Ri(0, 8) << "\n";
+        b << Ri(id, 8) << R(FNum(p.x(), 16), 16) << R(FNum(p.y(), 16), 16) << R(FNum(p.z(), 16), 16)
+          << Ri(0, 8) << Ri(0, 8) << "\n";
         break;
       case 1:
         b << Ri(id, 10) << R(FNum(p.x(), 16), 16) << R(FNum(p.y(), 16), 16)
@@ -55,8 +55,7 @@ inline BuiltDeck BuildLsDynaDeck(const ShellMesh& mesh, const OtherDeckOptions& 
           << R(FNum(p.z(), 20), 20) << "\n";
         break;
       default:
-        b << id << "," << FNum(p.x(), 0) << ", " << FNum(p.y(), 0) << "," << FNum(p.z(), 0)
-          << "\n";
+        b << id << "," << FNum(p.x(), 0) << ", " << FNum(p.y(), 0) << "," << FNum(p.z(), 0) << "\n";
         break;
     }
   }
@@ -74,7 +73,8 @@ inline BuiltDeck BuildLsDynaDeck(const ShellMesh& mesh, const OtherDeckOptions& 
   comma << "*ELEMENT_SHELL\n";
   for (int32_t e = 0; e < mesh.NumElements(); ++e) {
     std::vector<int64_t> g;
-    for (int k = 0; k < mesh.NumCorners(e); ++k) g.push_back(mesh.node_tags[mesh.element_nodes[e][k]]);
+    for (int k = 0; k < mesh.NumCorners(e); ++k)
+      g.push_back(mesh.node_tags[mesh.element_nodes[e][k]]);
     if (g.size() == 3) g.push_back(g[2]);
     ++out.shells;
     const int64_t eid = mesh.element_tags[e];
@@ -109,8 +109,9 @@ inline BuiltDeck BuildLsDynaDeck(const ShellMesh& mesh, const OtherDeckOptions& 
     main << Ri(x.spc_nodes[i], 10) << ((i % 8 == 7 || i + 1 == x.spc_nodes.size()) ? "\n" : "");
     out.connection[x.spc_nodes[i]].insert("*SET_NODE_LIST_TITLE");
   }
-  main << "*BOUNDARY_SPC_SET\n" << Ri(1, 10) << Ri(0, 10) << Ri(1, 10) << Ri(1, 10) << Ri(1, 10)
-       << Ri(1, 10) << Ri(1, 10) << Ri(1, 10) << "\n";
+  main << "*BOUNDARY_SPC_SET\n"
+       << Ri(1, 10) << Ri(0, 10) << Ri(1, 10) << Ri(1, 10) << Ri(1, 10) << Ri(1, 10) << Ri(1, 10)
+       << Ri(1, 10) << "\n";
   for (size_t s = 0; s < x.centers.size(); ++s) {
     main << "*SET_NODE_LIST\n" << Ri(10 + s, 10) << "\n" << Ri(x.centers[s], 10);
     out.connection[x.centers[s]].insert("*SET_NODE_LIST");
@@ -118,30 +119,32 @@ inline BuiltDeck BuildLsDynaDeck(const ShellMesh& mesh, const OtherDeckOptions& 
       main << Ri(leg, 10);
       out.connection[leg].insert("*SET_NODE_LIST");
     }
-    main << "\n*CONSTRAINED_NODAL_RIGID_BODY\n" << Ri(100 + s, 10) << Ri(0, 10) << Ri(10 + s, 10)
-         << "\n";
+    main << "\n*CONSTRAINED_NODAL_RIGID_BODY\n"
+         << Ri(100 + s, 10) << Ri(0, 10) << Ri(10 + s, 10) << "\n";
   }
-  main << "*ELEMENT_DISCRETE\n" << Ri(950, 8) << Ri(7, 8) << Ri(x.centers[0], 8)
-       << Ri(x.centers[1], 8) << "\n";
+  main << "*ELEMENT_DISCRETE\n"
+       << Ri(950, 8) << Ri(7, 8) << Ri(x.centers[0], 8) << Ri(x.centers[1], 8) << "\n";
   out.connection[x.centers[0]].insert("*ELEMENT_DISCRETE");
   out.connection[x.centers[1]].insert("*ELEMENT_DISCRETE");
-  main << "*ELEMENT_MASS\n" << Ri(960, 8) << Ri(x.centers[2], 8) << R("1.5", 16) << "\n"
+  main << "*ELEMENT_MASS\n"
+       << Ri(960, 8) << Ri(x.centers[2], 8) << R("1.5", 16) << "\n"
        << "961," << x.mass_node << ",0.1\n";
   out.connection[x.centers[2]].insert("*ELEMENT_MASS");
   out.connection[x.mass_node].insert("*ELEMENT_MASS");
-  main << "*LOAD_NODE_POINT\n" << Ri(x.force_node, 10) << Ri(3, 10) << Ri(1, 10) << R("1.0", 10)
-       << "\n";
+  main << "*LOAD_NODE_POINT\n"
+       << Ri(x.force_node, 10) << Ri(3, 10) << Ri(1, 10) << R("1.0", 10) << "\n";
   out.connection[x.force_node].insert("*LOAD_NODE_POINT");
   main << "*BOUNDARY_SPC_NODE\n" << Ri(x.spc_nodes[0], 10) << Ri(0, 10) << Ri(1, 10) << "\n";
   out.connection[x.spc_nodes[0]].insert("*BOUNDARY_SPC_NODE");
-  main << "*CONSTRAINED_INTERPOLATION\n" << Ri(1, 10) << Ri(x.centers[2], 10) << Ri(123456, 10)
-       << Ri(0, 10) << Ri(1, 10) << "\n";
+  main << "*CONSTRAINED_INTERPOLATION\n"
+       << Ri(1, 10) << Ri(x.centers[2], 10) << Ri(123456, 10) << Ri(0, 10) << Ri(1, 10) << "\n";
   out.connection[x.centers[2]].insert("*CONSTRAINED_INTERPOLATION");
   for (int64_t r : x.rbe3_nodes) {
     main << Ri(r, 10) << Ri(123, 10) << R("1.0", 10) << "\n";
     out.connection[r].insert("*CONSTRAINED_INTERPOLATION");
   }
-  main << "*ELEMENT_BEAM\n" << Ri(980, 8) << Ri(8, 8) << Ri(x.centers[1], 8) << Ri(x.centers[2], 8)
+  main << "*ELEMENT_BEAM\n"
+       << Ri(980, 8) << Ri(8, 8) << Ri(x.centers[1], 8) << Ri(x.centers[2], 8)
        << Ri(x.rbe3_nodes[0], 8) << "\n";
   for (int64_t id : {x.centers[1], x.centers[2], x.rbe3_nodes[0]}) {
     out.connection[id].insert("*ELEMENT_BEAM");
@@ -189,7 +192,8 @@ inline BuiltDeck BuildAbaqusDeck(const ShellMesh& mesh, const OtherDeckOptions& 
   for (int32_t e = 0; e < mesh.NumElements(); ++e) {
     std::ostringstream& b = blocks[{mesh.element_face[e], mesh.IsQuad(e)}];
     b << mesh.element_tags[e];
-    for (int k = 0; k < mesh.NumCorners(e); ++k) b << ", " << mesh.node_tags[mesh.element_nodes[e][k]];
+    for (int k = 0; k < mesh.NumCorners(e); ++k)
+      b << ", " << mesh.node_tags[mesh.element_nodes[e][k]];
     b << "\n";
     ++out.shells;
   }
@@ -207,9 +211,11 @@ inline BuiltDeck BuildAbaqusDeck(const ShellMesh& mesh, const OtherDeckOptions& 
   std::vector<int64_t> sorted(mesh.node_tags.begin(), mesh.node_tags.end());
   std::sort(sorted.begin(), sorted.end());
   const int64_t lo = sorted[sorted.size() / 3], hi = lo + 3;
-  main << "*NSET, NSET=GEN, GENERATE\n" << lo << ", " << hi << ", 1\n"
+  main << "*NSET, NSET=GEN, GENERATE\n"
+       << lo << ", " << hi << ", 1\n"
        << "*NSET, NSET=BOTH\nEDGE, GEN\n"
-       << "*BOUNDARY\nBOTH, 1, 6\n" << x.spc_nodes[0] << ", ENCASTRE\n";
+       << "*BOUNDARY\nBOTH, 1, 6\n"
+       << x.spc_nodes[0] << ", ENCASTRE\n";
   for (int64_t id : sorted) {
     if (id >= lo && id <= hi) out.connection[id].insert("*BOUNDARY");
   }
@@ -230,7 +236,8 @@ inline BuiltDeck BuildAbaqusDeck(const ShellMesh& mesh, const OtherDeckOptions& 
     out.connection[x.force_node].insert("*ELEMENT TYPE=SPRING2");
     // A coupling on the element surface of the first spider's element and a kinematic coupling
     // on a node set, an MPC and an equation.
-    main << "*ELSET, ELSET=SPIDER0\n" << mesh.element_tags[(mesh.NumElements() / 4)] << "\n"
+    main << "*ELSET, ELSET=SPIDER0\n"
+         << mesh.element_tags[(mesh.NumElements() / 4)] << "\n"
          << "*SURFACE, TYPE=ELEMENT, NAME=SURF0\nSPIDER0, SPOS\n"
          << "*COUPLING, REF NODE=" << x.centers[0] << ", SURFACE=SURF0, CONSTRAINT NAME=C0\n"
          << "*KINEMATIC\n1, 6\n";
