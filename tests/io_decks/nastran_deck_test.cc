@@ -285,6 +285,32 @@ TEST(NastranDeck, CordChainsAndCord1AreResolved) {
   EXPECT_TRUE(connection.at(3).count("CORD1R"));
 }
 
+TEST(NastranDeck, GrdsetGivesBlankCpItsDefault) {
+  // GRDSET after the GRIDs still applies; an explicit CP 0 stays basic.
+  const std::string text =
+      "BEGIN BULK\n"
+      "GRID    1               2.0     90.0    0.0\n"
+      "GRID    2       0       2.0     90.0    0.0\n"
+      "GRID    3               2.0     0.0     1.0\n"
+      "CTRIA3  1       1       1       2       3\n"
+      "CORD2C  7       0       0.      0.      0.      0.      0.      1.      +\n"
+      "+       1.      0.      0.\n"
+      "GRDSET          7\n";
+  absl::StatusOr<Deck> d = deck::ReadNastranDeck(text, "grdset.bdf", nullptr);
+  ASSERT_TRUE(d.ok()) << d.status();
+  EXPECT_EQ(d->nodes[0].system_id, 7);
+  EXPECT_LT((d->nodes[0].xyz - Vec3(0, 2, 0)).norm(), 1e-12);
+  EXPECT_EQ(d->nodes[1].system_id, 0);
+  EXPECT_EQ(d->nodes[1].xyz, Vec3(2, 90, 0));
+  EXPECT_LT((d->nodes[2].xyz - Vec3(2, 0, 1)).norm(), 1e-12);
+  // Moved, GRID 1 is written back in system 7 (R, theta, z) with its CP field still blank; theta
+  // is unchanged and keeps its text.
+  d->SetNodePosition(0, Vec3(0, 3, 0));
+  absl::StatusOr<std::string> out = deck::RenderDeckFile(*d, 0);
+  ASSERT_TRUE(out.ok());
+  EXPECT_NE(out->find("GRID    1               3.      90.0    0.0\n"), std::string::npos) << *out;
+}
+
 TEST(NastranDeck, SecondOrderShellsAndMidsideNodes) {
   const std::string deck_text =
       "GRID,1,,0.,0.,0.\nGRID,2,,2.,0.,0.\nGRID,3,,2.,2.,0.\nGRID,4,,0.,2.,0.\n"
