@@ -7,7 +7,7 @@ if(NOT OpenCASCADE_FOUND)
   return()
 endif()
 add_library(shellsmooth_cad STATIC cad_reader.cc)
-target_include_directories(shellsmooth_cad PUBLIC ${PROJECT_SOURCE_DIR})
+target_include_directories(shellsmooth_cad PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}>)
 target_include_directories(shellsmooth_cad SYSTEM PRIVATE ${OpenCASCADE_INCLUDE_DIR})
 target_link_libraries(shellsmooth_cad
   PUBLIC shellsmooth_common shellsmooth_build shellsmooth_base

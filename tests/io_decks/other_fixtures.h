@@ -11,7 +11,7 @@ struct OtherDeckOptions {
   bool peer_friendly = false;  // meshio: one *NODE block, shell element types only
 };
 
-// LS-DYNA fixed field helpers: integer right-justified in `width`.
+// LS-DYNA fixed fields: an integer right-justified in `width` columns.
 inline std::string Ri(int64_t v, int width) { return R(I(v), width); }
 
 inline BuiltDeck BuildLsDynaDeck(const ShellMesh& mesh, const OtherDeckOptions& options = {}) {
