@@ -3,5 +3,8 @@
 shellsmooth_core_module(shellsmooth_edge_smoother
   SOURCES
     ${CMAKE_CURRENT_SOURCE_DIR}/edge_smoother.cc
+    ${CMAKE_CURRENT_SOURCE_DIR}/edge_gauss_seidel.cc
+    ${CMAKE_CURRENT_SOURCE_DIR}/edge_global_system.cc
+    ${CMAKE_CURRENT_SOURCE_DIR}/edge_backtracking.cc
     ${CMAKE_CURRENT_SOURCE_DIR}/hermite_lift.cc
   DEPS superlu::superlu)

@@ -246,8 +246,39 @@ class EdgeSmoother {
 
  private:
   struct SolverCache;  // pimpl around the sparse back ends (SuperLU is not movable)
+  struct Pass;         // the state of one Smooth() call (edge_smoother_pass.h)
+  struct Backtracking;  // the global scheme's step halving (edge_backtracking.cc)
 
   EdgeSmoother();
+
+  // Setup (edge_smoother.cc): the slots of chain c and their Laplacian neighbours with α.
+  absl::Status AddChainSlots(size_t c, std::span<const Vec3> initial_xyz,
+                             std::span<const uint8_t> locked,
+                             const std::vector<int32_t>& occurrences,
+                             const std::vector<double>& chain_spacing);
+  bool Adjacent(int32_t a, int32_t b) const;
+  // Fixed flags and tangents of one call from the current positions (edge_smoother.cc).
+  absl::Status PrepareSlots(Pass& pass, std::span<const uint8_t> active_chains) const;
+  // The chain results of one call (edge_smoother.cc).
+  void CollectResult(const Pass& pass, EdgeSmoothResult& result) const;
+  // Element-edge neighbours used by the checks: the adjacency if given, else the chain.
+  template <typename F>
+  void ForEachCheckNeighbour(size_t slot, F&& fn) const;
+  // Is `candidate` acceptable for the node of `slot`, with the other nodes at pass.work? `ref`
+  // gives the state the move starts from (for "does this shorten the edge";
+  // edge_backtracking.cc).
+  bool Acceptable(const Pass& pass, size_t slot, const Vec3& candidate,
+                  std::span<const Vec3> ref) const;
+  // The local scheme (edge_gauss_seidel.cc).
+  void GaussSeidel(Pass& pass) const;
+  // The global scheme: assembly and solve (edge_global_system.cc), then Backtrack.
+  absl::Status SolveGlobal(Pass& pass);
+  void AssemblePattern(const Pass& pass);
+  void FillValues(Pass& pass);
+  absl::Status SolveSystem(Pass& pass);
+  // Applies the global solution, then backtracks failing nodes towards x_i0
+  // (edge_backtracking.cc).
+  void Backtrack(Pass& pass) const;
 
   int32_t num_nodes_ = 0;
   EdgeSmoothOptions options_;
