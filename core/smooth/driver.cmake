@@ -3,6 +3,11 @@
 shellsmooth_core_module(shellsmooth_smoothing
   SOURCES
     ${CMAKE_CURRENT_SOURCE_DIR}/global_smoother.cc
+    ${CMAKE_CURRENT_SOURCE_DIR}/global_stages.cc
+    ${CMAKE_CURRENT_SOURCE_DIR}/global_validity.cc
+    ${CMAKE_CURRENT_SOURCE_DIR}/global_repair.cc
+    ${CMAKE_CURRENT_SOURCE_DIR}/global_extrapolation.cc
+    ${CMAKE_CURRENT_SOURCE_DIR}/global_lift.cc
     ${CMAKE_CURRENT_SOURCE_DIR}/smoothing.cc
   DEPS shellsmooth_geometry shellsmooth_face_smoother shellsmooth_edge_smoother
        shellsmooth_quality TBB::tbb)
