@@ -52,6 +52,7 @@ add_subdirectory(proto)
 add_subdirectory(core)
 add_subdirectory(client)
 add_subdirectory(server)
+add_subdirectory(tools)
 add_subdirectory(tests)
 
 # `cmake --install` (programs, headers, static libraries, CMake package) and `cpack -G DEB`.

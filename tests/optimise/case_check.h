@@ -19,6 +19,7 @@
 #include "core/quality/reference_normals.h"
 #include "gtest/gtest.h"
 #include "tests/common/test_data.h"
+#include "tools/failure_classes/failure_classes.h"
 
 namespace shellsmooth::testing {
 
@@ -38,25 +39,7 @@ inline absl::StatusOr<LoadedCase> LoadCase(const std::filesystem::path& dir) {
   return LoadedCase{*std::move(mesh), *std::move(geometry)};
 }
 
-// Per element: which constraint bounds hold (bit i), in force as RunLocalSmoothing applies them.
-inline std::vector<uint32_t> HeldConstraints(const ShellMesh& mesh,
-                                             const LocalSmoothOptions& options,
-                                             const quality::Thresholds& thresholds,
-                                             const std::vector<Vec3>& normals) {
-  std::vector<uint32_t> held(mesh.NumElements(), 0);
-  for (int32_t e = 0; e < mesh.NumElements(); ++e) {
-    const int nc = mesh.NumCorners(e);
-    std::array<Vec3, 4> c;
-    for (int k = 0; k < nc; ++k) c[k] = mesh.xyz[mesh.element_nodes[e][k]];
-    const quality::Corners p(c.data(), nc);
-    for (size_t i = 0; i < options.constraints.size(); ++i) {
-      if (nc == 3 && !quality::AppliesToTriangles(options.constraints[i].metric)) continue;
-      const MetricBound b = ConstraintBoundFor(options.constraints[i], nc, thresholds);
-      if (b.Holds(MetricValue(b.metric, p, normals[e]))) held[e] |= 1u << i;
-    }
-  }
-  return held;
-}
+using diagnostics::HeldConstraints;
 
 // Checks the invariants of a smoothed mesh against its input: no constraint that held on an
 // element fails after, zero inverted elements (reference normals of the input), every face /

@@ -1,7 +1,7 @@
-// The diagnostics of tests/optimise/failure_classes.h on the bundled sample's input mesh, whose
+// The diagnostics of tools/failure_classes/failure_classes.h on the bundled sample's input mesh, whose
 // four quads failing taper RunLocalSmoothing fixes: ClassifyFailures must claim none of them out
 // of reach, and StrongRepair must only ever fix failures, keeping the local stage's invariants.
-#include "tests/optimise/failure_classes.h"
+#include "tools/failure_classes/failure_classes.h"
 
 #include <numeric>
 #include <vector>
@@ -39,7 +39,7 @@ TEST(FailureClassesTest, NothingClaimedWhereTheSmootherFixesAll) {
   const int failing0 = CountFailing(mesh, options.target, s.normals);
   ASSERT_GE(failing0, 1) << "the sample's input mesh has quads failing taper";
 
-  const testing::FailureClasses fc = testing::ClassifyFailures(
+  const diagnostics::FailureClasses fc = diagnostics::ClassifyFailures(
       mesh, *binding, s.normals, testing::HeldConstraints(mesh, options, thresholds, s.normals));
   EXPECT_EQ(fc.failing, failing0);
   EXPECT_EQ(fc.out_of_reach, 0);
@@ -61,7 +61,7 @@ TEST(FailureClassesTest, StrongRepairOnlyFixes) {
   const int failing0 = CountFailing(mesh, options.target, s.normals);
   ASSERT_GE(failing0, 1);
 
-  auto fixed = testing::StrongRepair(mesh, s.loaded.geometry, s.normals, {}, false);
+  auto fixed = diagnostics::StrongRepair(mesh, s.loaded.geometry, s.normals, {}, false);
   ASSERT_TRUE(fixed.ok()) << fixed.status();
   const int total = std::accumulate(fixed->begin(), fixed->end(), 0);
   EXPECT_GE(total, 1);

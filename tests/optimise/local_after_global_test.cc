@@ -12,7 +12,7 @@
 #include "core/smooth/smoothing.h"
 #include "gtest/gtest.h"
 #include "tests/optimise/case_check.h"
-#include "tests/optimise/failure_classes.h"
+#include "tools/failure_classes/failure_classes.h"
 
 namespace shellsmooth {
 namespace {
@@ -324,7 +324,7 @@ TEST(LocalAfterGlobalTest, SkippingUnchangedIsExactOnCastingRibs) {
 }
 
 // The 90 % target measured against the failures within reach of an allowed node move
-// (tests/optimise/failure_classes.h, with the constraints that held on the stage's input):
+// (tools/failure_classes/failure_classes.h, with the constraints that held on the stage's input):
 // measured 674 -> 97, of which 60 out of reach (5 with every node on a B-rep vertex; 36 that no
 // searched joint position of their free nodes makes pass, 33 of them with three vertex corners
 // and one curve node, searched along its whole curve; 8 only by breaking their own angle
@@ -352,8 +352,8 @@ TEST(LocalAfterGlobalTest, CastingRibsLargeReachable) {
   auto stats = RunLocalSmoothing(mesh, *binding, LocalSmoothOptions{}, quality::Thresholds{}, {},
                                  nullptr);
   ASSERT_TRUE(stats.ok()) << stats.status();
-  const testing::FailureClasses fc =
-      testing::ClassifyFailures(mesh, *binding, *normals, held_at_start);
+  const diagnostics::FailureClasses fc =
+      diagnostics::ClassifyFailures(mesh, *binding, *normals, held_at_start);
   EXPECT_EQ(fc.failing, stats->failing_after);
   const int reachable = stats->failing_before - fc.out_of_reach;
   const int fixed = stats->failing_before - stats->failing_after;
@@ -379,11 +379,11 @@ TEST(LocalAfterGlobalTest, CastingRibsLargeReachable) {
   // (measured: 71 out of reach; 69 at 2 x the samples per node). 674 - 71 = 603 < 90 % of
   // 674: the 90 % criterion on this start is out of reach of any allowed move sequence,
   // up to this search.
-  testing::ClassifyOptions with_faces;
+  diagnostics::ClassifyOptions with_faces;
   with_faces.face_node_clusters = true;
   with_faces.whole_face_samples = 400;
-  const testing::FailureClasses fc_faces =
-      testing::ClassifyFailures(mesh, *binding, *normals, held_at_start, with_faces);
+  const diagnostics::FailureClasses fc_faces =
+      diagnostics::ClassifyFailures(mesh, *binding, *normals, held_at_start, with_faces);
   std::printf("  with face-node clusters: out of reach %d (%d clusters)\n", fc_faces.out_of_reach,
               fc_faces.classes.count("cluster_unreachable") != 0
                   ? fc_faces.classes.at("cluster_unreachable")
@@ -427,7 +427,7 @@ TEST(LocalAfterGlobalTest, CastingRibsLargeReachable) {
     expect_claims_hold(label, other);
   }
   ShellMesh repaired = mesh;
-  auto repairs = testing::StrongRepair(repaired, loaded->geometry, *normals, {}, false);
+  auto repairs = diagnostics::StrongRepair(repaired, loaded->geometry, *normals, {}, false);
   ASSERT_TRUE(repairs.ok()) << repairs.status();
   std::printf(
       "  strong repair from the output: %d -> %d\n", stats->failing_after,

@@ -1,7 +1,7 @@
 // Diagnostic tool (not a ctest): global smoothing then RunLocalSmoothing (default settings) on
-// the bundled cases, then the classification of tests/optimise/failure_classes.h of every element
-// still failing. Usage: [CLASSIFY_VERBOSE=1] [CLASSIFY_CLUSTER_SAMPLING=x (× the cluster search's
-// samples per node)] [CLASSIFY_FACE_NODE_CLUSTERS=1 (clusters with face nodes too)]
+// the bundled cases, then the classification of tools/failure_classes/failure_classes.h of every
+// element still failing. Usage: [CLASSIFY_VERBOSE=1] [CLASSIFY_CLUSTER_SAMPLING=x (× the cluster
+// search's samples per node)] [CLASSIFY_FACE_NODE_CLUSTERS=1 (clusters with face nodes too)]
 // [CLASSIFY_CLUSTER_ONLY=i,j,... (cluster claims for these element indices only)]
 // [CLASSIFY_WHOLE_FACE_SAMPLES=n (face nodes' depth-first samples cover the whole face too)]
 // [CLASSIFY_STRONG_REPAIR=1 (then StrongRepair on the output: are its failures local optima?)
@@ -18,7 +18,7 @@
 #include "core/smooth/smoothing.h"
 #include "tests/common/test_data.h"
 #include "tests/optimise/case_check.h"
-#include "tests/optimise/failure_classes.h"
+#include "tools/failure_classes/failure_classes.h"
 
 int main(int argc, char** argv) {
   using namespace shellsmooth;
@@ -37,7 +37,7 @@ int main(int argc, char** argv) {
     if (!binding.ok()) continue;
     auto normals = quality::ComputeReferenceNormals(mesh, loaded->geometry->brep);
     if (!normals.ok()) continue;
-    shellsmooth::testing::ClassifyOptions co;
+    shellsmooth::diagnostics::ClassifyOptions co;
     co.verbose = std::getenv("CLASSIFY_VERBOSE") != nullptr;
     if (const char* v = std::getenv("CLASSIFY_CLUSTER_SAMPLING"))
       co.cluster_sampling = std::atof(v);
@@ -50,14 +50,14 @@ int main(int argc, char** argv) {
         if (*p == ',') ++p;
       }
     }
-    const std::vector<uint32_t> held_at_start = shellsmooth::testing::HeldConstraints(
+    const std::vector<uint32_t> held_at_start = shellsmooth::diagnostics::HeldConstraints(
         mesh, LocalSmoothOptions{}, quality::Thresholds{}, *normals);
-    auto stats = RunLocalSmoothing(mesh, *binding, LocalSmoothOptions{}, quality::Thresholds{},
-                                   {}, nullptr);
+    auto stats =
+        RunLocalSmoothing(mesh, *binding, LocalSmoothOptions{}, quality::Thresholds{}, {}, nullptr);
     if (!stats.ok()) continue;
     std::printf("%s: %d -> %d\n", name.c_str(), stats->failing_before, stats->failing_after);
-    const shellsmooth::testing::FailureClasses fc =
-        shellsmooth::testing::ClassifyFailures(mesh, *binding, *normals, held_at_start, co);
+    const shellsmooth::diagnostics::FailureClasses fc =
+        shellsmooth::diagnostics::ClassifyFailures(mesh, *binding, *normals, held_at_start, co);
     std::printf("%s classes:", name.c_str());
     for (const auto& [k, v] : fc.classes) std::printf(" %s=%d", k.c_str(), v);
     std::printf("\n  node dims:");
@@ -70,7 +70,7 @@ int main(int argc, char** argv) {
     if (std::getenv("CLASSIFY_STRONG_REPAIR") != nullptr) {
       const bool neighbour = std::getenv("CLASSIFY_STRONG_REPAIR_NEIGHBOUR") != nullptr;
       auto fixed =
-          shellsmooth::testing::StrongRepair(mesh, loaded->geometry, *normals, co, neighbour);
+          shellsmooth::diagnostics::StrongRepair(mesh, loaded->geometry, *normals, co, neighbour);
       if (!fixed.ok()) {
         std::printf("%s strong repair: %s\n", name.c_str(),
                     std::string(fixed.status().message()).c_str());
@@ -79,7 +79,7 @@ int main(int argc, char** argv) {
       std::printf("%s strong repair%s, fixed per pass:", name.c_str(),
                   neighbour ? " (+ a neighbour node)" : "");
       for (int f : *fixed) std::printf(" %d", f);
-      const std::vector<uint32_t> held_after = shellsmooth::testing::HeldConstraints(
+      const std::vector<uint32_t> held_after = shellsmooth::diagnostics::HeldConstraints(
           mesh, LocalSmoothOptions{}, quality::Thresholds{}, *normals);
       int regressed = 0;
       for (size_t e = 0; e < held_after.size(); ++e)
