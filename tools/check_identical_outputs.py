@@ -47,10 +47,14 @@ def run(args):
                   flush=True)
 
 
+def is_timing(key):
+    key = key.lower()
+    return key == "timings" or key.startswith("t_") or any(w in key for w in TIMING_WORDS)
+
+
 def strip_timings(value):
     if isinstance(value, dict):
-        return {k: strip_timings(v) for k, v in value.items()
-                if not any(w in k.lower() for w in TIMING_WORDS)}
+        return {k: strip_timings(v) for k, v in value.items() if not is_timing(k)}
     if isinstance(value, list):
         return [strip_timings(v) for v in value]
     return value
