@@ -3,4 +3,5 @@ shellsmooth_core_module(shellsmooth_face_smoother
   SOURCES
     ${CMAKE_CURRENT_SOURCE_DIR}/knupp_principles.cc
     ${CMAKE_CURRENT_SOURCE_DIR}/knupp_stencil.cc
+    ${CMAKE_CURRENT_SOURCE_DIR}/face_setup.cc
     ${CMAKE_CURRENT_SOURCE_DIR}/face_smoother.cc)

@@ -1,23 +1,27 @@
 #include "core/smooth/face_smoother.h"
 
+#include <Eigen/Dense>
+#include <Eigen/IterativeLinearSolvers>
+#include <Eigen/Sparse>
+#include <Eigen/SparseLU>
 #include <algorithm>
 #include <cmath>
 #include <limits>
 #include <queue>
 #include <utility>
 
-#include <Eigen/Dense>
-#include <Eigen/IterativeLinearSolvers>
-#include <Eigen/Sparse>
-#include <Eigen/SparseLU>
-
 #include "absl/status/status.h"
 #include "absl/strings/str_format.h"
+#include "core/smooth/face_prepared.h"
 #include "core/smooth/knupp_principles.h"
 #include "core/smooth/knupp_stencil.h"
 
 namespace shellsmooth {
 namespace {
+
+using face_smoothing::Prepare;
+using face_smoothing::Prepared;
+using face_smoothing::ValidateInput;
 
 using Mat2 = Eigen::Matrix2d;
 
@@ -26,266 +30,6 @@ using Mat2 = Eigen::Matrix2d;
 constexpr double kSingularBlock = 1e-12;
 
 double Cross(const Vec2& a, const Vec2& b) { return a.x() * b.y() - a.y() * b.x(); }
-
-// Everything SmoothFace derives from the patch before it moves anything.
-struct Prepared {
-  std::vector<int32_t> free;       // free node ids, ascending
-  std::vector<int32_t> slot;       // node → index in `free`, or -1
-  std::vector<int32_t> st_offset;  // per free slot: range in st_nodes / st_weights
-  std::vector<int32_t> st_nodes;
-  std::vector<DerivativeWeights> st_weights;
-  std::vector<DerivativeWeights> st_center;  // per free slot
-  std::vector<int32_t> ne_offset;  // node → adjacent elements (CSR)
-  std::vector<int32_t> ne_elements;
-  std::vector<int32_t> active_elements;  // elements with at least one free node
-  std::vector<double> local_size;  // per node: mean incident edge length, model units
-  double reference_length = 1.0;
-  Vec2 origin = Vec2::Zero();
-  int topologies = 0;
-};
-
-absl::Status ValidateInput(const FacePatch& patch, const FaceSmoothOptions& o) {
-  const size_t nv = patch.uv.size();
-  if (patch.fixed.size() != nv) {
-    return absl::InvalidArgumentError(absl::StrFormat(
-        "face patch has %d uv positions but %d fixed flags", nv, patch.fixed.size()));
-  }
-  for (size_t i = 0; i < nv; ++i) {
-    if (!patch.uv[i].allFinite()) {
-      return absl::InvalidArgumentError(
-          absl::StrFormat("face patch node %d has a non-finite uv position", i));
-    }
-  }
-  for (size_t e = 0; e < patch.elements.size(); ++e) {
-    const std::array<int32_t, 4>& el = patch.elements[e];
-    const int n = el[3] < 0 ? 3 : 4;
-    if (el[3] < -1) {
-      return absl::InvalidArgumentError(absl::StrFormat(
-          "face patch element %d: 4th node index %d (use -1 for a triangle)", e, el[3]));
-    }
-    for (int c = 0; c < n; ++c) {
-      if (el[c] < 0 || static_cast<size_t>(el[c]) >= nv) {
-        return absl::InvalidArgumentError(absl::StrFormat(
-            "face patch element %d: node index %d out of range [0, %d)", e, el[c], nv));
-      }
-      for (int d = 0; d < c; ++d) {
-        if (el[c] == el[d]) {
-          return absl::InvalidArgumentError(
-              absl::StrFormat("face patch element %d repeats node %d", e, el[c]));
-        }
-      }
-    }
-  }
-  const KnuppWeights& w = o.weights;
-  for (double v : {w.length, w.area, w.orthogonality, w.winslow, w.area_orthogonality}) {
-    if (!std::isfinite(v) || v < 0.0) {
-      return absl::InvalidArgumentError("face smoothing weights must be finite and >= 0");
-    }
-  }
-  if (w.length + w.winslow + w.area_orthogonality <= 0.0) {
-    return absl::InvalidArgumentError(
-        "face smoothing needs a positive length, winslow or area_orthogonality weight (area "
-        "and orthogonality alone are not elliptic)");
-  }
-  if (!std::isfinite(o.reference_length)) {
-    return absl::InvalidArgumentError("face smoothing reference_length must be finite");
-  }
-  if (o.picard_iterations < 0) {
-    return absl::InvalidArgumentError("face smoothing picard_iterations must be >= 0");
-  }
-  if (!(o.tolerance >= 0.0)) {
-    return absl::InvalidArgumentError("face smoothing tolerance must be >= 0");
-  }
-  const double max_relaxation = o.scheme == FaceSmoothScheme::kGlobalSystem ? 1.0 : 2.0;
-  const bool relaxation_ok = o.scheme == FaceSmoothScheme::kGlobalSystem
-                                 ? (o.relaxation > 0.0 && o.relaxation <= 1.0)
-                                 : (o.relaxation > 0.0 && o.relaxation < 2.0);
-  if (!relaxation_ok) {
-    return absl::InvalidArgumentError(absl::StrFormat(
-        "face smoothing relaxation %g outside (0, %g%s", o.relaxation, max_relaxation,
-        o.scheme == FaceSmoothScheme::kGlobalSystem ? "]" : ")"));
-  }
-  if (o.free_layers < -1) {
-    return absl::InvalidArgumentError("face smoothing free_layers must be >= -1");
-  }
-  if (!(o.free_distance >= 0.0) || !std::isfinite(o.free_distance)) {
-    return absl::InvalidArgumentError("face smoothing free_distance must be finite and >= 0");
-  }
-  if (o.max_step_halvings < 0 || o.max_step_halvings > 60) {
-    return absl::InvalidArgumentError("face smoothing max_step_halvings must be in [0, 60]");
-  }
-  if (o.iterative_max_iterations < 1 || !(o.iterative_tolerance > 0.0)) {
-    return absl::InvalidArgumentError(
-        "face smoothing iterative solver needs max iterations >= 1 and tolerance > 0");
-  }
-  return absl::OkStatus();
-}
-
-absl::StatusOr<Prepared> Prepare(const FacePatch& patch, const FaceSmoothOptions& o) {
-  const int32_t nv = static_cast<int32_t>(patch.uv.size());
-  const int32_t ne = static_cast<int32_t>(patch.elements.size());
-  Prepared p;
-
-  // Node → element adjacency.
-  p.ne_offset.assign(nv + 1, 0);
-  for (const auto& el : patch.elements) {
-    for (int c = 0; c < (el[3] < 0 ? 3 : 4); ++c) ++p.ne_offset[el[c] + 1];
-  }
-  for (int32_t i = 0; i < nv; ++i) p.ne_offset[i + 1] += p.ne_offset[i];
-  p.ne_elements.resize(p.ne_offset[nv]);
-  {
-    std::vector<int32_t> fill(p.ne_offset.begin(), p.ne_offset.end() - 1);
-    for (int32_t e = 0; e < ne; ++e) {
-      const auto& el = patch.elements[e];
-      for (int c = 0; c < (el[3] < 0 ? 3 : 4); ++c) p.ne_elements[fill[el[c]]++] = e;
-    }
-  }
-
-  // Unique element edges → node adjacency, lengths.
-  std::vector<std::pair<int32_t, int32_t>> edges;
-  edges.reserve(static_cast<size_t>(ne) * 4);
-  for (const auto& el : patch.elements) {
-    const int n = el[3] < 0 ? 3 : 4;
-    for (int c = 0; c < n; ++c) {
-      const int32_t a = el[c], b = el[(c + 1) % n];
-      edges.emplace_back(std::min(a, b), std::max(a, b));
-    }
-  }
-  std::sort(edges.begin(), edges.end());
-  edges.erase(std::unique(edges.begin(), edges.end()), edges.end());
-  std::vector<int32_t> nn_offset(nv + 1, 0), nn(edges.size() * 2);
-  std::vector<double> nn_length(edges.size() * 2);
-  for (const auto& [a, b] : edges) {
-    ++nn_offset[a + 1];
-    ++nn_offset[b + 1];
-  }
-  for (int32_t i = 0; i < nv; ++i) nn_offset[i + 1] += nn_offset[i];
-  double length_sum = 0.0;
-  {
-    std::vector<int32_t> fill(nn_offset.begin(), nn_offset.end() - 1);
-    for (const auto& [a, b] : edges) {
-      const double len = (patch.uv[a] - patch.uv[b]).norm();
-      length_sum += len;
-      nn_length[fill[a]] = len;
-      nn[fill[a]++] = b;
-      nn_length[fill[b]] = len;
-      nn[fill[b]++] = a;
-    }
-  }
-  const double mean_edge = edges.empty() ? 0.0 : length_sum / static_cast<double>(edges.size());
-  p.reference_length = o.reference_length > 0.0 ? o.reference_length : mean_edge;
-  p.local_size.assign(nv, mean_edge);
-  for (int32_t i = 0; i < nv; ++i) {
-    const int32_t deg = nn_offset[i + 1] - nn_offset[i];
-    if (deg == 0) continue;
-    double s = 0.0;
-    for (int32_t j = nn_offset[i]; j < nn_offset[i + 1]; ++j) s += nn_length[j];
-    p.local_size[i] = s / deg;
-  }
-
-  // Free set: non-fixed nodes within free_layers BFS layers (and free_distance) of fixed nodes.
-  p.slot.assign(nv, -1);
-  if (o.free_layers != 0) {
-    std::vector<int32_t> layer(nv, -1);
-    std::vector<int32_t> queue;
-    queue.reserve(nv);
-    for (int32_t i = 0; i < nv; ++i) {
-      if (patch.fixed[i]) {
-        layer[i] = 0;
-        queue.push_back(i);
-      }
-    }
-    for (size_t q = 0; q < queue.size(); ++q) {
-      const int32_t i = queue[q];
-      for (int32_t j = nn_offset[i]; j < nn_offset[i + 1]; ++j) {
-        if (layer[nn[j]] < 0) {
-          layer[nn[j]] = layer[i] + 1;
-          queue.push_back(nn[j]);
-        }
-      }
-    }
-    std::vector<double> dist;
-    if (o.free_distance > 0.0) {
-      // Dijkstra along element edges in uv from all fixed nodes.
-      dist.assign(nv, std::numeric_limits<double>::infinity());
-      using Item = std::pair<double, int32_t>;
-      std::priority_queue<Item, std::vector<Item>, std::greater<>> heap;
-      for (int32_t i = 0; i < nv; ++i) {
-        if (patch.fixed[i]) {
-          dist[i] = 0.0;
-          heap.emplace(0.0, i);
-        }
-      }
-      while (!heap.empty()) {
-        const auto [d, i] = heap.top();
-        heap.pop();
-        if (d > dist[i] || d > o.free_distance) continue;
-        for (int32_t j = nn_offset[i]; j < nn_offset[i + 1]; ++j) {
-          const double nd = d + nn_length[j];
-          if (nd < dist[nn[j]]) {
-            dist[nn[j]] = nd;
-            heap.emplace(nd, nn[j]);
-          }
-        }
-      }
-    }
-    for (int32_t i = 0; i < nv; ++i) {
-      if (patch.fixed[i]) continue;
-      if (layer[i] < 0) {
-        if (o.free_layers < 0 && o.free_distance <= 0.0) {
-          return absl::InvalidArgumentError(absl::StrFormat(
-              "face patch node %d is free but not connected to any fixed node (the smoothing "
-              "problem would be singular)",
-              i));
-        }
-        continue;
-      }
-      if (o.free_layers > 0 && layer[i] > o.free_layers) continue;
-      if (o.free_distance > 0.0 && !(dist[i] <= o.free_distance)) continue;
-      p.slot[i] = static_cast<int32_t>(p.free.size());
-      p.free.push_back(i);
-    }
-  }
-  if (!p.free.empty() && !(p.reference_length > 0.0)) {
-    return absl::InvalidArgumentError(
-        "face patch has zero mean edge length; cannot non-dimensionalise uv");
-  }
-
-  // Stencils of the free nodes.
-  ReferenceStencilCache cache;
-  p.st_offset.assign(1, 0);
-  p.st_center.reserve(p.free.size());
-  std::vector<uint8_t> element_active(ne, 0);
-  for (const int32_t i : p.free) {
-    const std::span<const int32_t> adjacent(p.ne_elements.data() + p.ne_offset[i],
-                                            p.ne_offset[i + 1] - p.ne_offset[i]);
-    for (int32_t e : adjacent) element_active[e] = 1;
-    absl::StatusOr<NodeFan> fan = BuildNodeFan(i, patch.elements, adjacent);
-    if (!fan.ok()) return fan.status();
-    absl::StatusOr<const ReferenceStencil*> stencil = cache.Get(fan->sizes);
-    if (!stencil.ok()) {
-      return absl::InvalidArgumentError(
-          absl::StrFormat("face patch node %d: %s", i, stencil.status().message()));
-    }
-    for (size_t m = 0; m < fan->points.size(); ++m) {
-      p.st_nodes.push_back(fan->points[m]);
-      p.st_weights.push_back((*stencil)->weights[m]);
-    }
-    p.st_center.push_back((*stencil)->center);
-    p.st_offset.push_back(static_cast<int32_t>(p.st_nodes.size()));
-  }
-  p.topologies = static_cast<int>(cache.size());
-  for (int32_t e = 0; e < ne; ++e) {
-    if (element_active[e]) p.active_elements.push_back(e);
-  }
-
-  // Origin for the non-dimensional coordinates: the bounding-box minimum (keeps them O(1)).
-  if (nv > 0) {
-    p.origin = patch.uv[0];
-    for (const Vec2& q : patch.uv) p.origin = p.origin.cwiseMin(q);
-  }
-  return p;
-}
 
 // Largest matrix the LU fallback of a non-converged BiCGSTAB solve factorises.
 constexpr int64_t kMaxFallbackNonzeros = 4'000'000;
@@ -296,8 +40,8 @@ enum class IterativeOutcome : uint8_t { kConverged, kNotConverged, kFailed };
 // (the current positions, so the Picard correction is all that must be resolved). On
 // kNotConverged `sol` holds the last iterate.
 IterativeOutcome SolveIterative(const Eigen::SparseMatrix<double>& a, const Eigen::MatrixXd& rhs,
-                                const Eigen::MatrixXd& guess, double tolerance,
-                                int max_iterations, Eigen::MatrixXd& sol) {
+                                const Eigen::MatrixXd& guess, double tolerance, int max_iterations,
+                                Eigen::MatrixXd& sol) {
   if (a.outerIndexPtr() == nullptr || a.rows() == 0) return IterativeOutcome::kFailed;
   Eigen::BiCGSTAB<Eigen::SparseMatrix<double>, Eigen::DiagonalPreconditioner<double>> it;
   it.setTolerance(tolerance);
@@ -333,6 +77,14 @@ class FaceSmoothRun {
   bool SolveGlobal(FaceSmoothResult& r, double& max_move, double& max_rel);
 
  private:
+  void Assemble(bool coupled, std::vector<Eigen::Triplet<double>>& triplets, Eigen::MatrixXd& rhs,
+                Eigen::MatrixXd& guess);
+  void ApplyStep(const Eigen::MatrixXd& sol, bool coupled, FaceSmoothResult& r, double& max_move,
+                 double& max_rel);
+  void Backtrack(const std::vector<Vec2>& prev_x, const std::vector<Vec2>& prev_uv,
+                 const std::vector<Vec2>& d, std::vector<double>& step, std::vector<int>& halvings);
+
+ private:
   Vec2 ToLocal(const Vec2& uv) const { return (uv - p_.origin) / p_.reference_length; }
   Vec2 ToUv(const Vec2& x) const { return p_.origin + p_.reference_length * x; }
 
@@ -355,10 +107,10 @@ class FaceSmoothRun {
   const FaceSmoothOptions& o_;
   const Prepared& p_;
   const ElementValidityFn& extra_;
-  std::vector<Vec2> x_;            // non-dimensional positions of all nodes
+  std::vector<Vec2> x_;             // non-dimensional positions of all nodes
   std::vector<uint8_t> was_valid_;  // element valid at the start of the current step
-  std::vector<Mat2> blocks_;       // scratch: B_m of the current node
-  std::vector<uint32_t> stamp_;    // scratch de-duplication marks (elements)
+  std::vector<Mat2> blocks_;        // scratch: B_m of the current node
+  std::vector<uint32_t> stamp_;     // scratch de-duplication marks (elements)
   std::vector<uint32_t> node_stamp_;
   // Global scheme, direct solver: sparse LU whose column ordering and symbolic analysis are
   // computed in the first solve of the call and reused (the stencils, hence the sparsity
@@ -442,6 +194,45 @@ bool FaceSmoothRun::SolveGlobal(FaceSmoothResult& r, double& max_move, double& m
   triplets.reserve(static_cast<size_t>(p_.st_nodes.size() + n) * (coupled ? 4 : 1));
   Eigen::MatrixXd rhs = Eigen::MatrixXd::Zero(dim, coupled ? 1 : 2);
   Eigen::MatrixXd guess(dim, coupled ? 1 : 2);
+  Assemble(coupled, triplets, rhs, guess);
+  Eigen::SparseMatrix<double> a(dim, dim);
+  a.setFromTriplets(triplets.begin(), triplets.end());
+  a.makeCompressed();
+  Eigen::MatrixXd sol;
+  auto solve_direct = [&]() {
+    if (!lu_analysed_) {
+      lu_.analyzePattern(a);
+      lu_analysed_ = true;
+    }
+    lu_.factorize(a);
+    if (lu_.info() != Eigen::Success) return false;
+    sol = lu_.solve(rhs);
+    return lu_.info() == Eigen::Success;
+  };
+  if (a.nonZeros() <= o_.direct_solver_max_nonzeros) {
+    if (!solve_direct()) return false;
+  } else {
+    const IterativeOutcome outcome =
+        SolveIterative(a, rhs, guess, o_.iterative_tolerance, o_.iterative_max_iterations, sol);
+    if (outcome == IterativeOutcome::kFailed) return false;
+    // Not converged: the LU when affordable, else the last iterate (validity backtracking
+    // below still keeps every element valid).
+    if (outcome == IterativeOutcome::kNotConverged && a.nonZeros() <= kMaxFallbackNonzeros &&
+        !solve_direct()) {
+      return false;
+    }
+  }
+  if (!sol.allFinite()) return false;
+
+  ApplyStep(sol, coupled, r, max_move, max_rel);
+  return true;
+}
+
+// The frozen-T system of the free slots: 2×2 blocks (coupled) or scalars per stencil point,
+// fixed neighbours moved to the right-hand side; guess = the current positions.
+void FaceSmoothRun::Assemble(bool coupled, std::vector<Eigen::Triplet<double>>& triplets,
+                             Eigen::MatrixXd& rhs, Eigen::MatrixXd& guess) {
+  const int32_t n = static_cast<int32_t>(p_.free.size());
   for (int32_t s = 0; s < n; ++s) {
     const int32_t i = p_.free[s];
     const Mat2 b0 = Blocks(s);
@@ -475,43 +266,20 @@ bool FaceSmoothRun::SolveGlobal(FaceSmoothResult& r, double& max_move, double& m
       guess.row(s) = x_[i].transpose();
     }
   }
-  Eigen::SparseMatrix<double> a(dim, dim);
-  a.setFromTriplets(triplets.begin(), triplets.end());
-  a.makeCompressed();
-  Eigen::MatrixXd sol;
-  auto solve_direct = [&]() {
-    if (!lu_analysed_) {
-      lu_.analyzePattern(a);
-      lu_analysed_ = true;
-    }
-    lu_.factorize(a);
-    if (lu_.info() != Eigen::Success) return false;
-    sol = lu_.solve(rhs);
-    return lu_.info() == Eigen::Success;
-  };
-  if (a.nonZeros() <= o_.direct_solver_max_nonzeros) {
-    if (!solve_direct()) return false;
-  } else {
-    const IterativeOutcome outcome = SolveIterative(a, rhs, guess, o_.iterative_tolerance,
-                                                    o_.iterative_max_iterations, sol);
-    if (outcome == IterativeOutcome::kFailed) return false;
-    // Not converged: the LU when affordable, else the last iterate (validity backtracking
-    // below still keeps every element valid).
-    if (outcome == IterativeOutcome::kNotConverged && a.nonZeros() <= kMaxFallbackNonzeros &&
-        !solve_direct()) {
-      return false;
-    }
-  }
-  if (!sol.allFinite()) return false;
+}
 
-  // Relaxed step, then validity backtracking toward the previous positions.
+// Relaxed step to the solution `sol`, then validity backtracking toward the previous positions;
+// counts the rejected / shortened moves and the largest moves.
+void FaceSmoothRun::ApplyStep(const Eigen::MatrixXd& sol, bool coupled, FaceSmoothResult& r,
+                              double& max_move, double& max_rel) {
+  const int32_t n = static_cast<int32_t>(p_.free.size());
   std::vector<Vec2> prev_x(n), prev_uv(n), d(n);
   std::vector<double> step(n, 1.0);
   std::vector<int> halvings(n, 0);
   for (int32_t s = 0; s < n; ++s) {
     const int32_t i = p_.free[s];
-    const Vec2 target = coupled ? Vec2(sol(2 * s, 0), sol(2 * s + 1, 0))
-                                : Vec2(sol(s, 0), sol(s, 1));
+    const Vec2 target =
+        coupled ? Vec2(sol(2 * s, 0), sol(2 * s + 1, 0)) : Vec2(sol(s, 0), sol(s, 1));
     prev_x[s] = x_[i];
     prev_uv[s] = patch_.uv[i];
     d[s] = o_.relaxation * (target - x_[i]);
@@ -522,6 +290,29 @@ bool FaceSmoothRun::SolveGlobal(FaceSmoothResult& r, double& max_move, double& m
     x_[i] = prev_x[s] + d[s];
     patch_.uv[i] = ToUv(x_[i]);
   }
+  Backtrack(prev_x, prev_uv, d, step, halvings);
+  for (int32_t s = 0; s < n; ++s) {
+    const int32_t i = p_.free[s];
+    if (d[s].squaredNorm() == 0.0) continue;
+    if (step[s] == 0.0) {
+      ++r.rejected_moves;
+    } else if (halvings[s] > 0) {
+      ++r.shortened_moves;
+    }
+    const double move = (patch_.uv[i] - prev_uv[s]).norm();
+    max_move = std::max(max_move, move);
+    max_rel = std::max(max_rel, move / p_.local_size[i]);
+  }
+  for (int32_t e : p_.active_elements) {
+    if (!was_valid_[e] && Valid(e)) was_valid_[e] = 1;
+  }
+}
+
+// Halves the steps of the free nodes of every element that was valid and is not, until none is
+// (after max_step_halvings halvings a node goes back to its previous position).
+void FaceSmoothRun::Backtrack(const std::vector<Vec2>& prev_x, const std::vector<Vec2>& prev_uv,
+                              const std::vector<Vec2>& d, std::vector<double>& step,
+                              std::vector<int>& halvings) {
   std::vector<int32_t> check = p_.active_elements;
   std::vector<int32_t> bad, changed;
   while (!check.empty()) {
@@ -565,22 +356,6 @@ bool FaceSmoothRun::SolveGlobal(FaceSmoothResult& r, double& max_move, double& m
       }
     }
   }
-  for (int32_t s = 0; s < n; ++s) {
-    const int32_t i = p_.free[s];
-    if (d[s].squaredNorm() == 0.0) continue;
-    if (step[s] == 0.0) {
-      ++r.rejected_moves;
-    } else if (halvings[s] > 0) {
-      ++r.shortened_moves;
-    }
-    const double move = (patch_.uv[i] - prev_uv[s]).norm();
-    max_move = std::max(max_move, move);
-    max_rel = std::max(max_rel, move / p_.local_size[i]);
-  }
-  for (int32_t e : p_.active_elements) {
-    if (!was_valid_[e] && Valid(e)) was_valid_[e] = 1;
-  }
-  return true;
 }
 
 }  // namespace
