@@ -10,8 +10,10 @@
 
 namespace shellsmooth {
 
-absl::StatusOr<HermiteCurve> HermiteCurve::Create(std::span<const Vec3> polyline, bool closed,
-                                                  const HermiteLiftOptions& options) {
+namespace {
+
+absl::Status CheckPolyline(std::span<const Vec3> polyline, bool closed,
+                           const HermiteLiftOptions& options) {
   if (!(options.corner_angle_deg >= 0.0 && options.corner_angle_deg <= 180.0)) {
     return absl::InvalidArgumentError(absl::StrCat(
         "hermite lift: corner_angle_deg must be in [0, 180], got ", options.corner_angle_deg));
@@ -40,6 +42,49 @@ absl::StatusOr<HermiteCurve> HermiteCurve::Create(std::span<const Vec3> polyline
           "hermite lift: closed polyline must repeat its first vertex at the end");
     }
   }
+  return absl::OkStatus();
+}
+
+// Segments around the vertices of a polyline of `segments` segments: before / after vertex v
+// (-1 if none; a closed polyline wraps).
+struct SegmentsAround {
+  size_t segments;
+  bool closed;
+  int64_t Before(size_t v) const {
+    if (v > 0) return static_cast<int64_t>(v) - 1;
+    return closed ? static_cast<int64_t>(segments) - 1 : -1;
+  }
+  int64_t After(size_t v) const {
+    if (v < segments) return static_cast<int64_t>(v);
+    return closed ? 0 : -1;
+  }
+};
+
+// Corner flags of the m vertices (interior angle below corner_angle_deg; open ends).
+std::vector<uint8_t> CornerFlags(const std::vector<Vec3>& dir, const SegmentsAround& around,
+                                 size_t m, double corner_angle_deg) {
+  const double cos_corner = std::cos(corner_angle_deg * std::numbers::pi / 180.0);
+  std::vector<uint8_t> corner(m, 0);
+  for (size_t v = 0; v < m; ++v) {
+    const int64_t a = around.Before(v);
+    const int64_t b = around.After(v);
+    if (a < 0 || b < 0) {
+      corner[v] = 1;
+      continue;
+    }
+    // Interior angle between −δ_a and δ_b: cos = −δ_a·δ_b; corner when angle < limit.
+    const double cos_angle = -dir[static_cast<size_t>(a)].dot(dir[static_cast<size_t>(b)]);
+    if (cos_angle > cos_corner) corner[v] = 1;
+  }
+  return corner;
+}
+
+}  // namespace
+
+absl::StatusOr<HermiteCurve> HermiteCurve::Create(std::span<const Vec3> polyline, bool closed,
+                                                  const HermiteLiftOptions& options) {
+  RETURN_IF_ERROR(CheckPolyline(polyline, closed, options));
+  const size_t m = polyline.size();
   HermiteCurve curve;
   curve.deviation_samples_ = options.deviation_samples;
   curve.points_.assign(polyline.begin(), polyline.end());
@@ -57,28 +102,10 @@ absl::StatusOr<HermiteCurve> HermiteCurve::Create(std::span<const Vec3> polyline
     curve.length_[k] = l;
     dir[k] = d / l;
   }
-  // Segment before / after vertex v (-1 if none).
-  auto seg_before = [&](size_t v) -> int64_t {
-    if (v > 0) return static_cast<int64_t>(v) - 1;
-    return closed ? static_cast<int64_t>(segments) - 1 : -1;
-  };
-  auto seg_after = [&](size_t v) -> int64_t {
-    if (v < segments) return static_cast<int64_t>(v);
-    return closed ? 0 : -1;
-  };
-  const double cos_corner = std::cos(options.corner_angle_deg * std::numbers::pi / 180.0);
-  curve.corner_.assign(m, 0);
-  for (size_t v = 0; v < m; ++v) {
-    const int64_t a = seg_before(v);
-    const int64_t b = seg_after(v);
-    if (a < 0 || b < 0) {
-      curve.corner_[v] = 1;
-      continue;
-    }
-    // Interior angle between −δ_a and δ_b: cos = −δ_a·δ_b; corner when angle < limit.
-    const double cos_angle = -dir[static_cast<size_t>(a)].dot(dir[static_cast<size_t>(b)]);
-    if (cos_angle > cos_corner) curve.corner_[v] = 1;
-  }
+  const SegmentsAround around{segments, closed};
+  auto seg_before = [&](size_t v) { return around.Before(v); };
+  auto seg_after = [&](size_t v) { return around.After(v); };
+  curve.corner_ = CornerFlags(dir, around, m, options.corner_angle_deg);
   auto bessel = [&](size_t v) {
     const size_t a = static_cast<size_t>(seg_before(v));
     const size_t b = static_cast<size_t>(seg_after(v));

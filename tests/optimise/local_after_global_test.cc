@@ -275,7 +275,7 @@ TEST(LocalAfterGlobalTest, RepairMovesFixMoreOnCastingRibs) {
 
 // The output of a run with both stages can be smoothed again: every node lies within the
 // default location tolerance of its entity, measured on the output's own element sizes. Before
-// the local stage kept that (Smoother::KeepsEdges in local_smoother.cc), 4 nodes of this case
+// the local stage kept that (Smoother::KeepsEdges in local_smoother_state.h), 4 nodes of this case
 // failed a fresh Bind: lifted off their curve by the global stage, next to an element edge the
 // local stage had shortened.
 TEST(LocalAfterGlobalTest, BothStagesOutputBindsAgainOnCastingRibs) {
