@@ -245,8 +245,8 @@ class EdgeSmoother {
   const std::vector<EdgeChain>& chains() const { return chains_; }
 
  private:
-  struct SolverCache;  // pimpl around the sparse back ends (SuperLU is not movable)
-  struct Pass;         // the state of one Smooth() call (edge_smoother_pass.h)
+  struct SolverCache;   // pimpl around the sparse back ends (SuperLU is not movable)
+  struct Pass;          // the state of one Smooth() call (edge_smoother_pass.h)
   struct Backtracking;  // the global scheme's step halving (edge_backtracking.cc)
 
   EdgeSmoother();

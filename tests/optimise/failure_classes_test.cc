@@ -1,6 +1,6 @@
-// The diagnostics of tools/failure_classes/failure_classes.h on the bundled sample's input mesh, whose
-// four quads failing taper RunLocalSmoothing fixes: ClassifyFailures must claim none of them out
-// of reach, and StrongRepair must only ever fix failures, keeping the local stage's invariants.
+// The diagnostics of tools/failure_classes/failure_classes.h on the bundled sample's input mesh,
+// whose four quads failing taper RunLocalSmoothing fixes: ClassifyFailures must claim none of them
+// out of reach, and StrongRepair must only ever fix failures, keeping the local stage's invariants.
 #include "tools/failure_classes/failure_classes.h"
 
 #include <numeric>
