@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "Eigen/Geometry"
+#include "absl/strings/str_cat.h"
 #include "core/optimise/local_smoother.h"
 #include "core/optimise/nlopt_minimiser.h"
 #include "core/quality/metrics.h"
@@ -111,28 +112,98 @@ bool ClusterUnreachable(const FailureAnalyser& a, int32_t e, std::vector<bool>& 
   return false;
 }
 
-FailureClasses ClassifyFailures(const ShellMesh& mesh, const MeshBinding& binding,
-                                const std::vector<Vec3>& normals,
-                                std::vector<uint32_t> held_at_start, const ClassifyOptions& co) {
-  const bool verbose = co.verbose;
-  const LocalSmoothOptions options;
-  const quality::Thresholds thresholds;
-  FailureAnalyser a{mesh, binding, options, thresholds, normals, {}, {}, {}};
-  a.Fill(std::move(held_at_start));
-  std::vector<Vec3> x = mesh.xyz;
-  // Arc positions of the nodes on each curve.
-  const PreparedGeometry& g = binding.geometry();
-  std::map<int32_t, std::vector<double>> arcs;
-  for (int32_t i = 0; i < mesh.NumNodes(); ++i) {
-    const NodeLocation& l = binding.locations()[i];
-    if (l.dim == EntityDim::kCurve) {
-      arcs[l.entity].push_back(g.index.curve(l.entity)->ArcLength(l.segment, l.tau));
+namespace {
+
+// What the sampled moves of one failing element reach (see the file comment).
+struct ElementReach {
+  int nc = 0, nv = 0, ncv = 0, nf = 0;  // corners; vertex, curve, face nodes
+  double h = 1e300;                     // shortest edge
+  double t0 = 0.0;                      // target value now
+  int inverted_near = 0;  // inverted elements among the one-rings of e's nodes (e included)
+  double best_free = 0.0, best_con = 0.0;
+  int least_reason = 4;  // over samples where the element passes alone
+  double best_joint = 0.0;
+  double best_joint_own = 0.0;       // the same, keeping e's own constraints that held
+  double best_joint_inside = 0.0;    // joint-free, curve nodes between their neighbours
+  double best_joint_valid = 0.0;     // joint-in-intervals, own constraints, one-rings not inverted
+  std::vector<int32_t> group;        // elements moved only by e's free nodes (see FindGroup)
+  int group_failing_now = 0;         // of those, failing now
+  int best_group_failing = 1 << 30;  // fewest failing in {e} ∪ group over allowed samples
+};
+
+// The samples of one free node of the element in the joint grid.
+struct Free1 {
+  int32_t node;
+  std::vector<Vec3> samples;
+  std::vector<bool> inside;  // curve sample between the node's arc-length neighbours
+  int32_t curve = -1;        // open curve of a curve node, else -1
+  double s0 = 0.0;           // its arc position now
+  std::vector<double> arc;   // arc position of each sample (curve nodes)
+};
+
+// ClassifyFailures in steps: per failing element its census, single-node reach, joint reach,
+// class and group claim; then the cluster claims.
+class Classifier {
+ public:
+  Classifier(const ShellMesh& mesh_in, const MeshBinding& binding_in,
+             const std::vector<Vec3>& normals_in, std::vector<uint32_t> held_at_start,
+             const ClassifyOptions& co_in)
+      : mesh(mesh_in),
+        binding(binding_in),
+        normals(normals_in),
+        co(co_in),
+        verbose(co_in.verbose),
+        a{mesh_in, binding_in, options, thresholds, normals_in, {}, {}, {}},
+        x(mesh_in.xyz),
+        g(binding_in.geometry()),
+        claimed(mesh_in.NumElements(), false) {
+    a.Fill(std::move(held_at_start));
+    // Arc positions of the nodes on each curve.
+    for (int32_t i = 0; i < mesh.NumNodes(); ++i) {
+      const NodeLocation& l = binding.locations()[i];
+      if (l.dim == EntityDim::kCurve) {
+        arcs[l.entity].push_back(g.index.curve(l.entity)->ArcLength(l.segment, l.tau));
+      }
     }
+    for (auto& [c, v] : arcs) std::sort(v.begin(), v.end());
   }
-  for (auto& [c, v] : arcs) std::sort(v.begin(), v.end());
+
+  FailureClasses Run() {
+    for (int32_t e = 0; e < mesh.NumElements(); ++e) {
+      if (a.passed[e]) continue;
+      ElementReach reach;
+      Census(e, reach);
+      SingleReach(e, reach);
+      JointReach(e, reach);
+      std::string cls = Decide(e, reach);
+      GroupClaim(e, reach, cls);
+      Record(e, reach, cls);
+    }
+    std::map<std::string, int>& classes = out.classes;
+    // Cluster claims (see ClusterUnreachable) for the elements still counted as reachable.
+    for (auto& [e, cls] : class_of) {
+      if (claimed[e]) continue;
+      if (!co.cluster_only.empty() &&
+          std::find(co.cluster_only.begin(), co.cluster_only.end(), e) == co.cluster_only.end()) {
+        continue;
+      }
+      std::vector<int32_t> claim;
+      if (!ClusterUnreachable(a, e, claimed, co, claim)) continue;
+      out.claims.push_back(std::move(claim));
+      classes[cls]--;
+      if (classes[cls] == 0) classes.erase(cls);
+      classes["cluster_unreachable"]++;
+      ++out.out_of_reach;
+      out.out_of_reach_elements.push_back(e);
+    }
+    std::sort(out.out_of_reach_elements.begin(), out.out_of_reach_elements.end());
+    return out;
+  }
+
+ private:
   // Arc-length interval between the curve node's neighbours on its curve (the curve's ends
   // where it has none).
-  auto arc_interval = [&](const NodeLocation& l) {
+  std::pair<double, double> ArcInterval(const NodeLocation& l) {
     const CurveLocator* cl = g.index.curve(l.entity);
     const double s0 = cl->ArcLength(l.segment, l.tau);
     const std::vector<double>& v = arcs[l.entity];
@@ -140,25 +211,24 @@ FailureClasses ClassifyFailures(const ShellMesh& mesh, const MeshBinding& bindin
     auto jt = std::upper_bound(v.begin(), v.end(), s0);
     return std::pair<double, double>{it != v.begin() ? *(it - 1) : 0.0,
                                      jt != v.end() ? *jt : cl->Length()};
-  };
+  }
   // Unit tangent frame (e1, e2) at corner k of element e: e1 along the edge to corner k + 1.
-  auto tangent_frame = [&](int32_t e, int k) {
+  std::pair<Vec3, Vec3> TangentFrame(int32_t e, int k) const {
     const int nc = mesh.NumCorners(e);
     const Vec3& nrm = normals[e];
     Vec3 e1 = mesh.xyz[mesh.element_nodes[e][(k + 1) % nc]] - mesh.xyz[mesh.element_nodes[e][k]];
     e1 = (e1 - e1.dot(nrm) * nrm).normalized();
     return std::pair<Vec3, Vec3>{e1, nrm.cross(e1)};
-  };
-  FailureClasses out;
-  std::vector<bool> claimed(mesh.NumElements(), false);  // in the element set of a claim
-  std::map<int32_t, std::string> class_of;               // failing element -> its class
-  std::map<std::string, int>& classes = out.classes;
-  std::map<std::string, int>& dims = out.dims;
-  for (int32_t e = 0; e < mesh.NumElements(); ++e) {
-    if (a.passed[e]) continue;
-    const int nc = mesh.NumCorners(e);
-    int nv = 0, ncv = 0, nf = 0;
-    double h = 1e300;
+  }
+
+  // Node dimensions, shortest edge, target value, inverted neighbours.
+  void Census(int32_t e, ElementReach& reach) {
+    std::map<std::string, int>& dims = out.dims;
+    const int nc = reach.nc = mesh.NumCorners(e);
+    int& nv = reach.nv;
+    int& ncv = reach.ncv;
+    int& nf = reach.nf;
+    double& h = reach.h;
     for (int k = 0; k < nc; ++k) {
       const int32_t n = mesh.element_nodes[e][k];
       const EntityDim d = binding.locations()[n].dim;
@@ -167,9 +237,9 @@ FailureClasses ClassifyFailures(const ShellMesh& mesh, const MeshBinding& bindin
       nf += d == EntityDim::kFace;
       h = std::min(h, (mesh.xyz[n] - mesh.xyz[mesh.element_nodes[e][(k + 1) % nc]]).norm());
     }
-    dims["V" + std::to_string(nv) + "C" + std::to_string(ncv) + "F" + std::to_string(nf)]++;
-    const double t0 = a.Value(options.target.metric, e, x);
-    int inverted_near = 0;  // inverted elements among the one-rings of e's nodes (e included)
+    dims[absl::StrCat("V", nv, "C", ncv, "F", nf)]++;
+    reach.t0 = a.Value(options.target.metric, e, x);
+    int& inverted_near = reach.inverted_near;
     {
       std::vector<int32_t> near;
       for (int k = 0; k < nc; ++k) {
@@ -180,20 +250,29 @@ FailureClasses ClassifyFailures(const ShellMesh& mesh, const MeshBinding& bindin
       for (int32_t f : near) inverted_near += a.Inverted(f, x);
     }
     if (inverted_near > 0) dims["with_inverted_neighbourhood"]++;
-    double best_free = t0, best_con = t0;
-    int least_reason = 4;  // over samples where the element passes alone
+  }
+
+  // Single-node moves: the element alone (best_free), and refusing what the smoother refuses
+  // (best_con, least_reason).
+  void SingleReach(int32_t e, ElementReach& reach) {
+    const int nc = reach.nc;
+    const double h = reach.h;
+    double& best_free = reach.best_free;
+    double& best_con = reach.best_con;
+    int& least_reason = reach.least_reason;
+    best_free = best_con = reach.t0;
     for (int k = 0; k < nc; ++k) {
       const int32_t n = mesh.element_nodes[e][k];
       const NodeLocation& l = binding.locations()[n];
       std::vector<Vec3> samples;
       if (l.dim == EntityDim::kCurve) {
         const CurveLocator* cl = g.index.curve(l.entity);
-        const auto [lo, hi] = arc_interval(l);
+        const auto [lo, hi] = ArcInterval(l);
         for (int i = 1; i < 400; ++i)
           samples.push_back(cl->AtArcLength(lo + (hi - lo) * i / 400.0).point);
       } else if (l.dim == EntityDim::kFace) {
         const FaceLocator* fl = g.index.face(l.entity);
-        const auto [e1, e2] = tangent_frame(e, k);
+        const auto [e1, e2] = TangentFrame(e, k);
         for (const double r : kFaceReach) {
           for (int i = -20; i <= 20; ++i) {
             for (int j = -20; j <= 20; ++j) {
@@ -218,133 +297,154 @@ FailureClasses ClassifyFailures(const ShellMesh& mesh, const MeshBinding& bindin
       }
       x[n] = saved;
     }
-    // Joint reach of the element alone: every free node at once, on a grid (≤ 2e5 points);
-    // curve nodes over the whole curve (chain neighbours may be pushed along too, so this is
-    // a relaxation), face nodes over ±1.5 h and ±10 h in their tangent plane.
-    double best_joint = best_free;
-    double best_joint_own = t0;            // the same, keeping e's own constraints that held
-    double best_joint_inside = best_free;  // joint-free, curve nodes between their neighbours
-    double best_joint_valid = t0;  // joint-in-intervals, own constraints, one-rings not inverted
-    std::vector<int32_t> group;    // elements moved only by e's free nodes (see below)
-    int group_failing_now = 0;     // of those, failing now
-    int best_group_failing = 1 << 30;  // fewest failing in {e} ∪ group over allowed samples
-    if (ncv + nf > 0) {
-      struct Free1 {
-        int32_t node;
-        std::vector<Vec3> samples;
-        std::vector<bool> inside;  // curve sample between the node's arc-length neighbours
-        int32_t curve = -1;        // open curve of a curve node, else -1
-        double s0 = 0.0;           // its arc position now
-        std::vector<double> arc;   // arc position of each sample (curve nodes)
-      };
-      std::vector<Free1> fr;
-      const int free_dims = ncv + 2 * nf;
-      const int res = std::max(3, static_cast<int>(std::pow(2e5, 1.0 / free_dims)));
-      for (int k = 0; k < nc; ++k) {
-        const int32_t n = mesh.element_nodes[e][k];
-        const NodeLocation& l = binding.locations()[n];
-        Free1 f{n, {}, {}, -1, 0.0, {}};
-        if (l.dim == EntityDim::kCurve) {
-          const CurveLocator* cl = g.index.curve(l.entity);
-          const auto [lo, hi] = arc_interval(l);
-          if (!cl->closed()) f.curve = l.entity;
-          f.s0 = cl->ArcLength(l.segment, l.tau);
-          for (int i = 0; i < res; ++i) {
-            const double si = cl->Length() * (i + 0.5) / res;
-            f.samples.push_back(cl->AtArcLength(si).point);
-            f.inside.push_back(si > lo && si < hi);
-            f.arc.push_back(si);
-          }
-        } else if (l.dim == EntityDim::kFace) {
-          const FaceLocator* fl = g.index.face(l.entity);
-          const auto [e1, e2] = tangent_frame(e, k);
-          const int side = std::max(2, res);
-          for (const double r : kFaceReach) {
-            for (int i = 0; i < side; ++i) {
-              for (int j = 0; j < side; ++j) {
-                const double u = r * h * (2.0 * i / (side - 1) - 1.0);
-                const double v = r * h * (2.0 * j / (side - 1) - 1.0);
-                f.samples.push_back(fl->Closest(mesh.xyz[n] + u * e1 + v * e2, l.facet).point);
-              }
+  }
+
+  // Joint reach of the element alone: every free node at once, on a grid (≤ 2e5 points);
+  // curve nodes over the whole curve (chain neighbours may be pushed along too, so this is
+  // a relaxation), face nodes over ±1.5 h and ±10 h in their tangent plane.
+  void JointReach(int32_t e, ElementReach& reach) {
+    reach.best_joint = reach.best_free;
+    reach.best_joint_own = reach.t0;
+    reach.best_joint_inside = reach.best_free;
+    reach.best_joint_valid = reach.t0;
+    if (reach.ncv + reach.nf == 0) return;
+    const std::vector<Free1> fr = FreeSamples(e, reach);
+    FindGroup(e, fr, reach);
+    GridSearch(e, fr, reach);
+  }
+
+  std::vector<Free1> FreeSamples(int32_t e, const ElementReach& reach) {
+    const int nc = reach.nc, ncv = reach.ncv, nf = reach.nf;
+    const double h = reach.h;
+    std::vector<Free1> fr;
+    const int free_dims = ncv + 2 * nf;
+    const int res = std::max(3, static_cast<int>(std::pow(2e5, 1.0 / free_dims)));
+    for (int k = 0; k < nc; ++k) {
+      const int32_t n = mesh.element_nodes[e][k];
+      const NodeLocation& l = binding.locations()[n];
+      Free1 f{n, {}, {}, -1, 0.0, {}};
+      if (l.dim == EntityDim::kCurve) {
+        const CurveLocator* cl = g.index.curve(l.entity);
+        const auto [lo, hi] = ArcInterval(l);
+        if (!cl->closed()) f.curve = l.entity;
+        f.s0 = cl->ArcLength(l.segment, l.tau);
+        for (int i = 0; i < res; ++i) {
+          const double si = cl->Length() * (i + 0.5) / res;
+          f.samples.push_back(cl->AtArcLength(si).point);
+          f.inside.push_back(si > lo && si < hi);
+          f.arc.push_back(si);
+        }
+      } else if (l.dim == EntityDim::kFace) {
+        const FaceLocator* fl = g.index.face(l.entity);
+        const auto [e1, e2] = TangentFrame(e, k);
+        const int side = std::max(2, res);
+        for (const double r : kFaceReach) {
+          for (int i = 0; i < side; ++i) {
+            for (int j = 0; j < side; ++j) {
+              const double u = r * h * (2.0 * i / (side - 1) - 1.0);
+              const double v = r * h * (2.0 * j / (side - 1) - 1.0);
+              f.samples.push_back(fl->Closest(mesh.xyz[n] + u * e1 + v * e2, l.facet).point);
             }
           }
-        } else {
-          continue;
         }
-        fr.push_back(std::move(f));
+      } else {
+        continue;
       }
-      // No allowed move changes the order of the nodes along an open curve, so two free nodes
-      // of e on one open curve keep their order (a necessary condition; closed curves are not
-      // checked, which only widens the relaxation).
-      auto keeps_order = [&](const std::vector<size_t>& at) {
-        for (size_t p = 0; p < fr.size(); ++p) {
-          for (size_t q = p + 1; q < fr.size(); ++q) {
-            if (fr[p].curve < 0 || fr[p].curve != fr[q].curve) continue;
-            if ((fr[p].arc[at[p]] - fr[q].arc[at[q]]) * (fr[p].s0 - fr[q].s0) <= 0.0) return false;
-          }
+      fr.push_back(std::move(f));
+    }
+    return fr;
+  }
+
+  // The group of e: the other elements every corner of which is a free node of e or a
+  // B-rep vertex node, so that only e's free nodes move them.
+  void FindGroup(int32_t e, const std::vector<Free1>& fr, ElementReach& reach) const {
+    std::vector<int32_t>& group = reach.group;
+    for (const Free1& f : fr) {
+      for (int32_t r : a.ring[f.node]) {
+        if (r == e) continue;
+        bool only = true;
+        for (int k = 0; k < mesh.NumCorners(r) && only; ++k) {
+          const int32_t m = mesh.element_nodes[r][k];
+          bool of_e = binding.locations()[m].dim == EntityDim::kVertex;
+          for (const Free1& g2 : fr) of_e = of_e || g2.node == m;
+          only = of_e;
         }
-        return true;
-      };
-      // The group of e: the other elements every corner of which is a free node of e or a
-      // B-rep vertex node, so that only e's free nodes move them.
-      for (const Free1& f : fr) {
-        for (int32_t r : a.ring[f.node]) {
-          if (r == e) continue;
-          bool only = true;
-          for (int k = 0; k < mesh.NumCorners(r) && only; ++k) {
-            const int32_t m = mesh.element_nodes[r][k];
-            bool of_e = binding.locations()[m].dim == EntityDim::kVertex;
-            for (const Free1& g2 : fr) of_e = of_e || g2.node == m;
-            only = of_e;
-          }
-          if (only) group.push_back(r);
-        }
-      }
-      std::sort(group.begin(), group.end());
-      group.erase(std::unique(group.begin(), group.end()), group.end());
-      auto fails_target = [&](int32_t r, const std::vector<Vec3>& z) {
-        return (mesh.NumCorners(r) == 4 || quality::AppliesToTriangles(options.target.metric)) &&
-               !options.target.Holds(a.Value(options.target.metric, r, z));
-      };
-      for (int32_t r : group) group_failing_now += !a.passed[r];
-      std::vector<size_t> idx(fr.size(), 0);
-      std::vector<Vec3> y = x;
-      while (true) {
-        for (size_t i = 0; i < fr.size(); ++i) y[fr[i].node] = fr[i].samples[idx[i]];
-        if (keeps_order(idx) && !a.Inverted(e, y)) {
-          const double t = a.Value(options.target.metric, e, y);
-          best_joint = std::min(best_joint, t);
-          bool inside = true;
-          for (size_t q = 0; q < fr.size(); ++q) {
-            if (!fr[q].inside.empty() && !fr[q].inside[idx[q]]) inside = false;
-          }
-          if (inside) best_joint_inside = std::min(best_joint_inside, t);
-          if (t < best_joint_own && a.OwnConstraintsHold(e, y)) best_joint_own = t;
-          if (!group.empty() && best_group_failing > 0 && a.OwnConstraintsHold(e, y)) {
-            bool allowed = true;  // no group element inverted or breaking a held constraint
-            int count = !options.target.Holds(t);
-            for (int32_t r : group) {
-              if (a.Inverted(r, y) || !a.OwnConstraintsHold(r, y)) {
-                allowed = false;
-                break;
-              }
-              count += fails_target(r, y);
-            }
-            if (allowed) best_group_failing = std::min(best_group_failing, count);
-          }
-          if (t < best_joint_valid && inside && a.OwnConstraintsHold(e, y)) {
-            bool valid = true;  // no element of the free nodes' one-rings inverted
-            for (const Free1& f : fr) {
-              for (int32_t r : a.ring[f.node]) valid = valid && !a.Inverted(r, y);
-            }
-            if (valid) best_joint_valid = t;
-          }
-        }
-        size_t i = 0;
-        while (i < fr.size() && ++idx[i] == fr[i].samples.size()) idx[i++] = 0;
-        if (i == fr.size()) break;
+        if (only) group.push_back(r);
       }
     }
+    std::sort(group.begin(), group.end());
+    group.erase(std::unique(group.begin(), group.end()), group.end());
+  }
+
+  void GridSearch(int32_t e, const std::vector<Free1>& fr, ElementReach& reach) const {
+    const std::vector<int32_t>& group = reach.group;
+    int& group_failing_now = reach.group_failing_now;
+    int& best_group_failing = reach.best_group_failing;
+    double& best_joint = reach.best_joint;
+    double& best_joint_own = reach.best_joint_own;
+    double& best_joint_inside = reach.best_joint_inside;
+    double& best_joint_valid = reach.best_joint_valid;
+    // No allowed move changes the order of the nodes along an open curve, so two free nodes
+    // of e on one open curve keep their order (a necessary condition; closed curves are not
+    // checked, which only widens the relaxation).
+    auto keeps_order = [&](const std::vector<size_t>& at) {
+      for (size_t p = 0; p < fr.size(); ++p) {
+        for (size_t q = p + 1; q < fr.size(); ++q) {
+          if (fr[p].curve < 0 || fr[p].curve != fr[q].curve) continue;
+          if ((fr[p].arc[at[p]] - fr[q].arc[at[q]]) * (fr[p].s0 - fr[q].s0) <= 0.0) return false;
+        }
+      }
+      return true;
+    };
+    auto fails_target = [&](int32_t r, const std::vector<Vec3>& z) {
+      return (mesh.NumCorners(r) == 4 || quality::AppliesToTriangles(options.target.metric)) &&
+             !options.target.Holds(a.Value(options.target.metric, r, z));
+    };
+    for (int32_t r : group) group_failing_now += !a.passed[r];
+    std::vector<size_t> idx(fr.size(), 0);
+    std::vector<Vec3> y = x;
+    while (true) {
+      for (size_t i = 0; i < fr.size(); ++i) y[fr[i].node] = fr[i].samples[idx[i]];
+      if (keeps_order(idx) && !a.Inverted(e, y)) {
+        const double t = a.Value(options.target.metric, e, y);
+        best_joint = std::min(best_joint, t);
+        bool inside = true;
+        for (size_t q = 0; q < fr.size(); ++q) {
+          if (!fr[q].inside.empty() && !fr[q].inside[idx[q]]) inside = false;
+        }
+        if (inside) best_joint_inside = std::min(best_joint_inside, t);
+        if (t < best_joint_own && a.OwnConstraintsHold(e, y)) best_joint_own = t;
+        if (!group.empty() && best_group_failing > 0 && a.OwnConstraintsHold(e, y)) {
+          bool allowed = true;  // no group element inverted or breaking a held constraint
+          int count = !options.target.Holds(t);
+          for (int32_t r : group) {
+            if (a.Inverted(r, y) || !a.OwnConstraintsHold(r, y)) {
+              allowed = false;
+              break;
+            }
+            count += fails_target(r, y);
+          }
+          if (allowed) best_group_failing = std::min(best_group_failing, count);
+        }
+        if (t < best_joint_valid && inside && a.OwnConstraintsHold(e, y)) {
+          bool valid = true;  // no element of the free nodes' one-rings inverted
+          for (const Free1& f : fr) {
+            for (int32_t r : a.ring[f.node]) valid = valid && !a.Inverted(r, y);
+          }
+          if (valid) best_joint_valid = t;
+        }
+      }
+      size_t i = 0;
+      while (i < fr.size() && ++idx[i] == fr[i].samples.size()) idx[i++] = 0;
+      if (i == fr.size()) break;
+    }
+  }
+
+  // The class from the reach; a per-element claim must survive AllCanPass.
+  std::string Decide(int32_t e, const ElementReach& reach) const {
+    const int nc = reach.nc, ncv = reach.ncv, nf = reach.nf, least_reason = reach.least_reason;
+    const double best_con = reach.best_con, best_free = reach.best_free;
+    const double best_joint = reach.best_joint, best_joint_own = reach.best_joint_own;
     std::string cls;
     if (ncv + nf == 0) {
       cls = "fixed";
@@ -374,6 +474,14 @@ FailureClasses ClassifyFailures(const ShellMesh& mesh, const MeshBinding& bindin
         cls = "single_unreachable_joint_reachable";
       }
     }
+    return cls;
+  }
+
+  void GroupClaim(int32_t e, const ElementReach& reach, std::string& cls) {
+    const int nc = reach.nc;
+    const std::vector<int32_t>& group = reach.group;
+    const int group_failing_now = reach.group_failing_now;
+    const int best_group_failing = reach.best_group_failing;
     // Group-unreachable: e could pass, but not together with its group: every allowed sampled
     // position of e's free nodes leaves an element of {e} ∪ group failing. Counted only when no
     // other element of the group fails now and the group shares no element with an earlier
@@ -397,6 +505,11 @@ FailureClasses ClassifyFailures(const ShellMesh& mesh, const MeshBinding& bindin
         out.claims.push_back(members);
       }
     }
+  }
+
+  void Record(int32_t e, const ElementReach& reach, const std::string& cls) {
+    std::map<std::string, int>& classes = out.classes;
+    const ElementReach& r = reach;
     classes[cls]++;
     class_of[e] = cls;
     if (cls == "fixed" || cls == "joint_unreachable" ||
@@ -414,29 +527,34 @@ FailureClasses ClassifyFailures(const ShellMesh& mesh, const MeshBinding& bindin
           "  e%d V%dC%dF%d taper %.3f single-free %.3f single-constrained %.3f "
           "joint-free %.3f joint-own-constraints %.3f joint-in-intervals %.3f "
           "joint-valid %.3f inverted-near %d group %zu fewest-failing-in-group %d %s\n",
-          e, nv, ncv, nf, t0, best_free, best_con, best_joint, best_joint_own, best_joint_inside,
-          best_joint_valid, inverted_near, group.size(),
-          best_group_failing < (1 << 30) ? best_group_failing : -1, cls.c_str());
+          e, r.nv, r.ncv, r.nf, r.t0, r.best_free, r.best_con, r.best_joint, r.best_joint_own,
+          r.best_joint_inside, r.best_joint_valid, r.inverted_near, r.group.size(),
+          r.best_group_failing < (1 << 30) ? r.best_group_failing : -1, cls.c_str());
     }
   }
-  // Cluster claims (see ClusterUnreachable) for the elements still counted as reachable.
-  for (auto& [e, cls] : class_of) {
-    if (claimed[e]) continue;
-    if (!co.cluster_only.empty() &&
-        std::find(co.cluster_only.begin(), co.cluster_only.end(), e) == co.cluster_only.end()) {
-      continue;
-    }
-    std::vector<int32_t> claim;
-    if (!ClusterUnreachable(a, e, claimed, co, claim)) continue;
-    out.claims.push_back(std::move(claim));
-    classes[cls]--;
-    if (classes[cls] == 0) classes.erase(cls);
-    classes["cluster_unreachable"]++;
-    ++out.out_of_reach;
-    out.out_of_reach_elements.push_back(e);
-  }
-  std::sort(out.out_of_reach_elements.begin(), out.out_of_reach_elements.end());
-  return out;
+
+  const ShellMesh& mesh;
+  const MeshBinding& binding;
+  const std::vector<Vec3>& normals;
+  const ClassifyOptions& co;
+  const bool verbose;
+  const LocalSmoothOptions options;
+  const quality::Thresholds thresholds;
+  FailureAnalyser a;
+  std::vector<Vec3> x;
+  const PreparedGeometry& g;
+  std::map<int32_t, std::vector<double>> arcs;
+  FailureClasses out;
+  std::vector<bool> claimed;                // in the element set of a claim
+  std::map<int32_t, std::string> class_of;  // failing element -> its class
+};
+
+}  // namespace
+
+FailureClasses ClassifyFailures(const ShellMesh& mesh, const MeshBinding& binding,
+                                const std::vector<Vec3>& normals,
+                                std::vector<uint32_t> held_at_start, const ClassifyOptions& co) {
+  return Classifier(mesh, binding, normals, std::move(held_at_start), co).Run();
 }
 
 }  // namespace shellsmooth::diagnostics
