@@ -15,7 +15,7 @@
 #include "absl/status/statusor.h"
 #include "absl/types/span.h"
 #include "core/brep/brep.h"
-#include "core/io/msh_document.h"
+#include "core/brep/msh_document.h"
 
 namespace shellsmooth {
 

@@ -45,7 +45,7 @@
 #include "core/brep/brep_builder.h"
 #include "core/common/input_file.h"
 #include "core/common/status_macros.h"
-#include "core/io/msh_document.h"
+#include "core/brep/msh_document.h"
 
 namespace shellsmooth::cad {
 namespace {

@@ -37,7 +37,7 @@
 #include <string_view>
 
 #include "absl/status/statusor.h"
-#include "core/io/msh_document.h"
+#include "core/brep/msh_document.h"
 
 namespace shellsmooth {
 

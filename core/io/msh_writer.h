@@ -23,7 +23,7 @@
 
 #include "absl/status/status.h"
 #include "absl/status/statusor.h"
-#include "core/io/msh_document.h"
+#include "core/brep/msh_document.h"
 
 namespace shellsmooth {
 

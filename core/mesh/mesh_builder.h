@@ -7,7 +7,7 @@
 #include "absl/status/status.h"
 #include "absl/status/statusor.h"
 #include "core/brep/brep.h"
-#include "core/io/msh_document.h"
+#include "core/brep/msh_document.h"
 #include "core/mesh/shell_mesh.h"
 
 namespace shellsmooth {

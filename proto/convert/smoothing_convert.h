@@ -5,7 +5,7 @@
 #include <cstdint>
 
 #include "absl/status/statusor.h"
-#include "core/io/msh_document.h"
+#include "core/brep/msh_document.h"
 #include "core/smooth/smoothing.h"
 #include "shellsmooth/v1/mesh.pb.h"
 #include "shellsmooth/v1/smoothing.pb.h"

@@ -5,7 +5,7 @@
 #include <cstdint>
 #include <utility>
 
-#include "core/io/msh_document.h"
+#include "core/brep/msh_document.h"
 #include "core/mesh/shell_mesh.h"
 
 namespace shellsmooth::testing {

@@ -13,7 +13,7 @@
 #include <string>
 #include <vector>
 
-#include "core/io/msh_document.h"
+#include "core/brep/msh_document.h"
 #include "gtest/gtest.h"
 #include "tests/common/test_files.h"
 

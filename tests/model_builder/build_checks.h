@@ -8,7 +8,7 @@
 #include <vector>
 
 #include "core/brep/brep.h"
-#include "core/io/msh_document.h"
+#include "core/brep/msh_document.h"
 #include "core/mesh/shell_mesh.h"
 
 namespace shellsmooth::testing {

@@ -12,7 +12,7 @@
 #include <vector>
 
 #include "core/brep/topology.h"
-#include "core/io/msh_document.h"
+#include "core/brep/msh_document.h"
 
 namespace shellsmooth::testing {
 
