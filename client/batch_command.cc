@@ -20,6 +20,7 @@
 #include "client/cli_common.h"
 #include "client/html_report.h"
 #include "core/io/mesh_files.h"
+#include "core/pipeline/smoothing_job.h"
 #include "proto/convert/json.h"
 #include "proto/convert/smoothing_convert.h"
 #include "shellsmooth/v1/smoothing.pb.h"
@@ -205,25 +206,19 @@ std::vector<BatchCase> SelectShard(const std::vector<BatchCase>& cases, int shar
 
 CaseSmoother InProcessSmoother(const SmoothOptions& options) {
   return [options](const BatchCase& c) -> absl::StatusOr<SmoothedCase> {
-    auto mesh = ReadMeshFile(c.mesh);  // first: a broken mesh fails before the costly part
-    if (!mesh.ok()) return mesh.status();
-    const auto t0 = std::chrono::steady_clock::now();
-    auto brep = ReadGeometryFile(c.geometry);
-    if (!brep.ok()) return brep.status();
-    auto geometry = PrepareGeometry(std::move(*brep));
-    if (!geometry.ok()) return geometry.status();
-    const double t_init =
-        std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    auto result = SmoothMesh(*mesh, *geometry, options, {}, nullptr, t_init);
-    if (!result.ok()) return result.status();
+    absl::StatusOr<SmoothingJobInput> input = ReadSmoothingJobFiles(c.geometry, c.mesh);
+    if (!input.ok()) return input.status();
+    absl::StatusOr<SmoothingJobOutput> job = RunSmoothingJob(std::move(*input), options);
+    if (!job.ok()) return job.status();
+    SmoothResult& result = job->result;
     v1::SmoothingReport report;
-    ToProto(*result, options, &report);
+    ToProto(result, options, &report);
     auto json = ToJson(report, /*pretty=*/true);
     if (!json.ok()) return json.status();
     SmoothedCase out;
-    out.failing_before = FailingOf(result->before, options.local.target.metric);
-    out.failing_after = FailingOf(result->after, options.local.target.metric);
-    out.mesh = std::move(result->mesh);
+    out.failing_before = FailingOf(result.before, options.local.target.metric);
+    out.failing_after = FailingOf(result.after, options.local.target.metric);
+    out.mesh = std::move(result.mesh);
     out.report_json = std::move(*json);
     out.report_html = CaseReportHtml(report, c, "");
     return out;
@@ -444,12 +439,18 @@ void AddBatchCommand(CLI::App& app, int* exit_code) {
   cmd->add_option("--jobs", options->jobs, "Cases smoothed at once")
       ->check(CLI::Range(1, 256))
       ->capture_default_str();
+  AddSmoothFlags(cmd, &options->smoothing);
   cmd->callback([options, exit_code] { *exit_code = RunBatchCommand(*options); });
 }
 
 int RunBatchCommand(const BatchCommandOptions& options) {
   if (options.shards < 1 || options.shard < 0 || options.shard >= options.shards) {
     std::cerr << "shellsmooth: error: --shard must be in [0, --shards)\n";
+    return kExitUsage;
+  }
+  absl::StatusOr<SmoothOptions> parsed = SmoothOptionsFromFlags(options.smoothing);
+  if (!parsed.ok()) {
+    ReportError(parsed.status());
     return kExitUsage;
   }
   auto cases = ReadCaseList(options.list_path);
@@ -461,7 +462,7 @@ int RunBatchCommand(const BatchCommandOptions& options) {
   if (options.shards > 1) {
     run.summary_name = absl::StrCat("summary-shard-", options.shard, "-of-", options.shards, ".csv");
   }
-  const SmoothOptions smooth_options;
+  const SmoothOptions& smooth_options = *parsed;
   run.target_metric = std::string(quality::MetricName(smooth_options.local.target.metric));
   CaseSmoother smoother = InProcessSmoother(smooth_options);
   if (!options.server.empty()) {

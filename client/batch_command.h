@@ -1,5 +1,6 @@
 // `shellsmooth batch --list CASES.txt --output-dir OUT [--server HOST:PORT] [--shard I --shards N]
-// [--jobs J]` — smooths many cases, one after another (or J at a time), resumably (docs/cli.md).
+// [--jobs J] [the smoothing flags of `smooth`]` — smooths many cases, one after another (or J at a
+// time), resumably (docs/cli.md).
 //
 // Case list: one case per line, `NAME GEOMETRY MESH` or `GEOMETRY MESH` (name = the mesh's folder
 // name); blank lines and `#` comments are ignored; relative paths are relative to the list file's
@@ -32,7 +33,8 @@
 #include "absl/status/statusor.h"
 #include "client/remote/remote_client.h"
 #include "core/mesh/shell_mesh.h"
-#include "core/smooth/smoothing.h"
+#include "client/smooth_flags.h"
+#include "core/pipeline/smooth_options.h"
 
 namespace shellsmooth::cli {
 
@@ -65,8 +67,8 @@ struct SmoothedCase {
 // Smooths one case (reads its files itself). Must be callable from several threads at once.
 using CaseSmoother = std::function<absl::StatusOr<SmoothedCase>(const BatchCase&)>;
 
-// In-process smoother: ReadGeometryFile → PrepareGeometry → ReadMeshFile → SmoothMesh with
-// `options`; failures counted on options.local.target.metric.
+// In-process smoother: ReadSmoothingJobFiles → RunSmoothingJob (core/pipeline/smoothing_job.h)
+// with `options`; failures counted on options.local.target.metric.
 CaseSmoother InProcessSmoother(const SmoothOptions& options);
 
 // Remote smoother: remote::SmoothRemote (client/remote/remote_client.h) on `remote.server` with
@@ -112,6 +114,7 @@ struct BatchCommandOptions {
   std::string server;  // HOST:PORT; empty = in-process
   int shard = 0, shards = 1;
   int jobs = 1;
+  SmoothFlags smoothing;  // the same smoothing flags as `smooth` (client/smooth_flags.h)
 };
 
 // Registers the sub-command; its callback stores the process exit code in `*exit_code`.

@@ -1,6 +1,5 @@
 #include "client/inspect_command.h"
 
-#include <chrono>
 #include <iostream>
 #include <memory>
 #include <optional>
@@ -8,6 +7,7 @@
 
 #include "absl/strings/str_format.h"
 #include "client/cli_common.h"
+#include "core/common/stopwatch.h"
 #include "core/geometry/classify_by_projection.h"
 #include "core/geometry/mesh_binding.h"
 #include "core/geometry/prepared_geometry.h"
@@ -23,9 +23,6 @@ struct InspectOptions {
   bool json = false;
 };
 
-double Since(std::chrono::steady_clock::time_point t) {
-  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t).count();
-}
 
 int RunInspect(const InspectOptions& options) {
   auto brep = ReadGeometryFile(options.geometry);
@@ -48,10 +45,10 @@ int RunInspect(const InspectOptions& options) {
     }
   }
 
-  const auto start = std::chrono::steady_clock::now();
+  const Stopwatch start;
   auto prepared = PrepareGeometry(std::move(*brep));
   if (!prepared.ok()) return ReportError(prepared.status());
-  const auto locate_start = std::chrono::steady_clock::now();
+  const Stopwatch locate_start;
   std::optional<ProjectionClassification> projection;
   if (IsUnclassified(*mesh)) {  // Nastran: classify by projection first
     auto p = ClassifyByProjection(*mesh, **prepared);
@@ -60,8 +57,8 @@ int RunInspect(const InspectOptions& options) {
   }
   auto binding = MeshBinding::Bind(*mesh, *prepared);
   if (!binding.ok()) return ReportError(binding.status());
-  r.set_t_locate_s(Since(locate_start));
-  r.set_t_init_s(Since(start));
+  r.set_t_locate_s(locate_start.Seconds());
+  r.set_t_init_s(start.Seconds());
   r.set_t_index_s((*prepared)->timings.t_index);
   r.set_t_param_s((*prepared)->timings.t_param);
 

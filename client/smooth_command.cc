@@ -3,26 +3,20 @@
 #include <unistd.h>
 
 #include <algorithm>
-#include <chrono>
-#include <cstdio>
 #include <fstream>
 #include <iostream>
 #include <memory>
-#include <sstream>
+#include <utility>
 
-#include "absl/strings/numbers.h"
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
-#include "absl/strings/str_split.h"
-#include "absl/strings/strip.h"
 #include "client/cli_common.h"
 #include "client/html_report.h"
 #include "client/remote/remote_client.h"
 #include "client/report_table.h"
 #include "core/common/atomic_file.h"
-#include "core/geometry/prepared_geometry.h"
 #include "core/io/mesh_files.h"
-#include "core/smooth/smoothing.h"
+#include "core/pipeline/smoothing_job.h"
 #include "proto/convert/json.h"
 #include "proto/convert/smoothing_convert.h"
 
@@ -60,33 +54,6 @@ class ProgressPrinter {
   bool quiet_, tty_, header_ = false;
 };
 
-
-absl::Status ApplyPrinciple(const std::string& spec, v1::Principle* p) {
-  p->Clear();
-  if (spec == "winslow") {
-    p->set_winslow(1.0);
-    return absl::OkStatus();
-  }
-  for (absl::string_view part : absl::StrSplit(spec, ',', absl::SkipEmpty())) {
-    std::pair<std::string, std::string> kv = absl::StrSplit(part, absl::MaxSplits('=', 1));
-    double w = 0.0;
-    if (!absl::SimpleAtod(kv.second, &w) || !std::isfinite(w) || w < 0) {
-      return absl::InvalidArgumentError(
-          absl::StrCat("--principle: '", std::string(part), "' needs NAME=WEIGHT, WEIGHT >= 0"));
-    }
-    const std::string name(absl::StripAsciiWhitespace(kv.first));
-    if (name == "length") p->set_length(w);
-    else if (name == "area") p->set_area(w);
-    else if (name == "orthogonality") p->set_orthogonality(w);
-    else if (name == "winslow") p->set_winslow(w);
-    else if (name == "area_orthogonality") p->set_area_orthogonality(w);
-    else
-      return absl::InvalidArgumentError(absl::StrCat(
-          "--principle: unknown principle '", name,
-          "' (length, area, orthogonality, winslow, area_orthogonality)"));
-  }
-  return absl::OkStatus();
-}
 
 // What the global stage held back or undid, on stderr: failed faces always (they kept their
 // positions), held fan apexes unless quiet.
@@ -191,108 +158,10 @@ int RunSmoothRemote(const SmoothCommandOptions& o, const v1::SmoothOptions& wire
 
 }  // namespace
 
-absl::StatusOr<v1::MetricBound> ParseMetricBound(const std::string& text, const char* flag) {
-  const size_t at = text.find_first_of("<>");
-  if (at == std::string::npos) {
-    return absl::InvalidArgumentError(
-        absl::StrCat(flag, " '", text, "': expected METRIC<VALUE or METRIC>VALUE"));
-  }
-  v1::MetricBound b;
-  b.set_metric(std::string(absl::StripAsciiWhitespace(text.substr(0, at))));
-  b.set_comparison(text[at] == '<' ? v1::MetricBound::COMPARISON_LESS
-                                   : v1::MetricBound::COMPARISON_GREATER);
-  double v = 0.0;
-  const std::string value(absl::StripAsciiWhitespace(text.substr(at + 1)));
-  if (!absl::SimpleAtod(value, &v) || !std::isfinite(v)) {
-    return absl::InvalidArgumentError(
-        absl::StrCat(flag, " '", text, "': '", value, "' is not a finite number"));
-  }
-  b.set_value(v);
-  if (!quality::MetricFromName(b.metric()).has_value()) {
-    return absl::InvalidArgumentError(absl::StrCat(flag, " '", text, "': unknown metric '",
-                                                   b.metric(), "'"));
-  }
-  return b;
-}
-
-absl::StatusOr<v1::SmoothOptions> BuildSmoothOptions(const SmoothCommandOptions& o) {
-  v1::SmoothOptions out;
-  if (o.stage == "global") out.set_stage(v1::STAGE_GLOBAL);
-  else if (o.stage == "local") out.set_stage(v1::STAGE_LOCAL);
-  else if (o.stage == "both") out.set_stage(v1::STAGE_BOTH);
-  else return absl::InvalidArgumentError("--stage must be global, local or both");
-  if (o.scheme == "local") out.set_scheme(v1::SCHEME_LOCAL);
-  else if (o.scheme == "global") out.set_scheme(v1::SCHEME_GLOBAL);
-  else return absl::InvalidArgumentError("--scheme must be local or global");
-  if (o.edge_weights == "capped") out.set_edge_weights(v1::EDGE_WEIGHTS_CAPPED);
-  else if (o.edge_weights == "uniform") out.set_edge_weights(v1::EDGE_WEIGHTS_UNIFORM);
-  else if (o.edge_weights == "paper") out.set_edge_weights(v1::EDGE_WEIGHTS_INVERSE_SQUARE);
-  else return absl::InvalidArgumentError("--edge-weights must be capped, uniform or paper");
-  if (!o.principle.empty()) {
-    if (absl::Status s = ApplyPrinciple(o.principle, out.mutable_principle()); !s.ok()) return s;
-  }
-  out.set_iterations(o.iterations);
-  out.set_layers(o.layers);
-  out.set_distance(o.distance);
-  out.set_no_lift(o.no_lift);
-  if (o.convergence) {
-    if (!(*o.convergence > 0.0 && *o.convergence < 1.0)) {
-      return absl::InvalidArgumentError("--convergence must be in (0, 1)");
-    }
-    out.set_convergence(*o.convergence);
-  }
-  if (o.theta_max) {
-    if (!(*o.theta_max > 0.0 && *o.theta_max <= 180.0)) {
-      return absl::InvalidArgumentError("--theta-max must be in (0, 180] degrees");
-    }
-    out.set_theta_max_deg(*o.theta_max);
-  }
-  if (o.min_edge_ratio) {
-    if (!(*o.min_edge_ratio >= 0.0 && *o.min_edge_ratio < 1.0)) {
-      return absl::InvalidArgumentError("--min-edge-ratio must be in [0, 1)");
-    }
-    out.set_min_edge_ratio(*o.min_edge_ratio);
-  }
-  out.set_constraints_never_worse(o.constraints_never_worse);
-  if (o.max_face_valence) {
-    if (*o.max_face_valence < 0) {
-      return absl::InvalidArgumentError("--max-face-valence must be >= 0 (0 = no limit)");
-    }
-    out.set_max_face_node_valence(*o.max_face_valence);
-  }
-  out.set_local_iterations(o.local_iterations);
-  if (!o.target.empty()) {
-    auto t = ParseMetricBound(o.target, "--target");
-    if (!t.ok()) return t.status();
-    *out.mutable_target() = *t;
-  }
-  for (const std::string& c : o.constraints) {
-    auto b = ParseMetricBound(c, "--constraint");
-    if (!b.ok()) return b.status();
-    *out.add_constraints() = *b;
-  }
-  for (const std::string& spec : o.thresholds) {
-    quality::Thresholds scratch;
-    if (absl::Status s = ApplyThreshold(spec, &scratch); !s.ok()) return s;
-    const size_t eq = spec.find('=');
-    auto m = quality::MetricFromName(std::string(absl::StripAsciiWhitespace(spec.substr(0, eq))));
-    v1::MetricBound* b = out.add_thresholds();
-    b->set_metric(std::string(quality::MetricName(*m)));
-    b->set_comparison(quality::MetricDirection(*m) == quality::Direction::kHigherIsBetter
-                          ? v1::MetricBound::COMPARISON_GREATER
-                          : v1::MetricBound::COMPARISON_LESS);
-    b->set_value(scratch.Get(*m));
-  }
-  // Validate everything the core would reject, now (exit code 2 for bad flags).
-  auto core = FromProto(out);
-  if (!core.ok()) return core.status();
-  return out;
-}
-
 int RunSmooth(const SmoothCommandOptions& o) {
-  auto wire_options = BuildSmoothOptions(o);
-  if (!wire_options.ok()) {
-    ReportError(wire_options.status());
+  absl::StatusOr<SmoothOptions> options = SmoothOptionsFromFlags(o.smoothing);
+  if (!options.ok()) {
+    ReportError(options.status());
     return kExitUsage;
   }
   if (auto format = MeshFileFormatFromPath(o.output); !format.ok()) {
@@ -300,31 +169,25 @@ int RunSmooth(const SmoothCommandOptions& o) {
     return kExitUsage;
   }
   ProgressPrinter printer(o.quiet);
-  if (!o.server.empty()) return RunSmoothRemote(o, *wire_options, printer);
+  if (!o.server.empty()) {
+    v1::SmoothOptions wire_options;
+    ToProto(*options, &wire_options);
+    return RunSmoothRemote(o, wire_options, printer);
+  }
 
-  const auto start = std::chrono::steady_clock::now();
-  auto brep = ReadGeometryFile(o.geometry);
-  if (!brep.ok()) return ReportError(brep.status());
-  auto mesh = ReadMeshFile(o.mesh);
-  if (!mesh.ok()) return ReportError(mesh.status());
-  auto geometry = PrepareGeometry(std::move(*brep));
-  if (!geometry.ok()) return ReportError(geometry.status());
-  const double t_init =
-      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  auto options = FromProto(*wire_options);
-  if (!options.ok()) return ReportError(options.status());
-  auto result = SmoothMesh(
-      *mesh, *geometry, *options,
-      [&printer](const ProgressEvent& e) {
+  absl::StatusOr<SmoothingJobInput> input = ReadSmoothingJobFiles(o.geometry, o.mesh);
+  if (!input.ok()) return ReportError(input.status());
+  absl::StatusOr<SmoothingJobOutput> job =
+      RunSmoothingJob(std::move(*input), *options, [&printer](const ProgressEvent& e) {
         v1::Progress p;
         ToProto(e, &p);
         printer.Print(p);
-      },
-      nullptr, t_init);
-  if (!result.ok()) return ReportError(result.status());
+      });
+  if (!job.ok()) return ReportError(job.status());
+  const SmoothResult* result = &job->result;
 
   WriteMeshOptions write;
-  write.geometry = &(*geometry)->brep;
+  write.geometry = &job->geometry->brep;
   write.thresholds = options->thresholds;
   if (absl::Status s = WriteMeshFile(result->mesh, o.output, write); !s.ok()) {
     return ReportError(s);
@@ -390,42 +253,7 @@ void AddSmoothCommand(CLI::App& app, int* exit_code) {
   cmd->add_option("--report-html", o->report_html,
                   "Write the smoothing report as a self-contained HTML page (histograms, "
                   "convergence, timings, options, elements still failing)");
-  cmd->add_option("--stage", o->stage, "global | local | both")->capture_default_str();
-  cmd->add_option("--scheme", o->scheme, "local (Gauss–Seidel) | global (sparse system)")
-      ->capture_default_str();
-  cmd->add_option("--edge-weights", o->edge_weights,
-                  "Edge-stage Laplacian weights: capped (1, falling as 1/l^2 beyond sqrt(2) x "
-                  "the curve spacing) | uniform (1) | paper (1/l^2)")
-      ->capture_default_str();
-  cmd->add_option("--principle", o->principle,
-                  "Face principle weights, e.g. length=1,area=0.01,orthogonality=0.01 | winslow");
-  cmd->add_option("--iterations", o->iterations, "Global iterations (default 10)");
-  auto* layers = cmd->add_option("--layers", o->layers,
-                                 "Smooth only face nodes within K element layers of the edges");
-  cmd->add_option("--distance", o->distance,
-                  "Smooth only face nodes within this distance of the edges (model units)")
-      ->excludes(layers);
-  cmd->add_flag("--no-lift", o->no_lift, "Keep edge nodes on the polylines (no Hermite lift)");
-  cmd->add_option("--convergence", o->convergence,
-                  "Global: a curve / face converges when its largest move is below this fraction "
-                  "of the local element size (default 0.04)");
-  cmd->add_option("--theta-max", o->theta_max,
-                  "Global: edge nodes whose angle prev-node-next is below this stay fixed "
-                  "(degrees, default 80)");
-  cmd->add_option("--min-edge-ratio", o->min_edge_ratio,
-                  "Global and local: no element's shortest edge below this fraction of its input "
-                  "length (default 0.1, 0 = off; e.g. 0.3 for explicit crash time steps)");
-  cmd->add_option("--max-face-valence", o->max_face_valence,
-                  "Global: face nodes with more elements than this (fan apexes) stay put "
-                  "(default 12, 0 = no limit)");
-  cmd->add_option("--target", o->target, "Local stage target, e.g. \"taper<0.5\"");
-  cmd->add_flag("--constraints-never-worse", o->constraints_never_worse,
-                "Local: no move may make an element worse in a constraint it already fails "
-                "(default: only the constraints that held are protected)");
-  cmd->add_option("--constraint", o->constraints,
-                  "Local stage constraint, e.g. \"min_angle>30\"; repeatable");
-  cmd->add_option("--local-iterations", o->local_iterations, "Local iterations (default 12)");
-  cmd->add_option("--threshold", o->thresholds, "Report threshold NAME=VALUE; repeatable");
+  AddSmoothFlags(cmd, &o->smoothing);
   cmd->add_flag("--require-target", o->require_target,
                 "Exit 4 when elements still fail the local target");
   cmd->add_option("--server", o->server, "Smooth on a shellsmooth-server at HOST:PORT");

@@ -24,10 +24,9 @@ target_link_libraries(shellsmooth_common INTERFACE
   Eigen3::Eigen absl::status absl::statusor absl::strings absl::str_format
   absl::flat_hash_map absl::span Threads::Threads)
 
-foreach(module common brep mesh io quality spatial param geometry smooth optimise deck cad)
-  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${module}/CMakeLists.txt)
-    add_subdirectory(${module})
-  endif()
+# Lowest first; tools/check_include_dag.py (ctest core_include_dag) fails on an include cycle.
+foreach(module common brep io quality spatial param geometry smooth optimise pipeline deck cad)
+  add_subdirectory(${module})
 endforeach()
 
 get_property(modules GLOBAL PROPERTY SHELLSMOOTH_CORE_MODULES)

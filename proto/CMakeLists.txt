@@ -41,7 +41,7 @@ add_library(shellsmooth_proto_convert STATIC
 target_include_directories(shellsmooth_proto_convert PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}>)
 target_link_libraries(shellsmooth_proto_convert
   PUBLIC shellsmooth_proto shellsmooth_common shellsmooth_quality shellsmooth_msh
-         shellsmooth_geometry shellsmooth_face_smoother shellsmooth_edge_smoother
+         shellsmooth_pipeline
   PRIVATE shellsmooth_warnings)
 
 # Installed headers (the libraries and their CMake export: cmake/install.cmake):

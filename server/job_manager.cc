@@ -8,6 +8,8 @@
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
 #include "core/common/status_macros.h"
+#include "core/common/stopwatch.h"
+#include "core/pipeline/smoothing_job.h"
 #include "proto/convert/smoothing_convert.h"
 #include "server/byte_size.h"
 #include "server/job_name.h"
@@ -16,13 +18,6 @@
 #include "server/status_mapping.h"
 
 namespace shellsmooth::server {
-namespace {
-
-double SecondsSince(std::chrono::steady_clock::time_point start) {
-  return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-}
-
-}  // namespace
 
 void CapReportElements(v1::SmoothingReport* report) {
   v1::LocalDiagnostics* d = report->mutable_local_diagnostics();
@@ -184,38 +179,35 @@ absl::StatusOr<std::shared_ptr<Job>> JobManager::Start(JobInput input, const std
 void JobManager::Run(Job& job, JobInput& input, GeometryCache& cache) {
   // A job cancelled while queued is already finished (CANCELLED): skip it.
   if (!job.MarkRunning()) return;
-  std::shared_ptr<const PreparedGeometry> geometry = input.prepared;
-  double t_init = 0.0;
-  if (geometry == nullptr) {
-    if (!input.brep.has_value()) {
-      job.Fail(absl::InternalError("job without geometry"));
-      return;
-    }
-    const int64_t prepared_bytes = EstimatePreparedBytes(*input.brep);
-    const auto start = std::chrono::steady_clock::now();
-    absl::StatusOr<std::shared_ptr<const PreparedGeometry>> prepared =
-        PrepareGeometry(std::move(*input.brep), {}, job.cancel_token());
-    if (!prepared.ok()) {
-      job.Fail(prepared.status());
-      return;
-    }
-    t_init = SecondsSince(start);
-    geometry = *prepared;
-    if (!input.geometry_hash.empty()) {
-      cache.Insert(job.tenant(), input.geometry_hash, geometry, prepared_bytes);
-    }
-  }
-  auto sink = [&job](const ProgressEvent& event) {
-    v1::Progress progress;
-    ToProto(event, &progress);
-    job.AddProgress(progress);
-  };
-  absl::StatusOr<SmoothResult> result =
-      SmoothMesh(input.mesh, geometry, input.options, sink, job.cancel_token(), t_init);
-  if (!result.ok()) {
-    job.Fail(result.status());
+  if (input.prepared == nullptr && !input.brep.has_value()) {
+    job.Fail(absl::InternalError("job without geometry"));
     return;
   }
+  // The geometry prepared here is cached under the upload's hash (budgeted at its estimate).
+  const int64_t prepared_bytes = input.brep.has_value() ? EstimatePreparedBytes(*input.brep) : 0;
+  SmoothingJobInput job_input;
+  job_input.mesh = std::move(input.mesh);
+  job_input.prepared = input.prepared;
+  job_input.brep = std::move(input.brep);
+  absl::StatusOr<SmoothingJobOutput> ran = RunSmoothingJob(
+      std::move(job_input), input.options,
+      [&job](const ProgressEvent& event) {
+        v1::Progress progress;
+        ToProto(event, &progress);
+        job.AddProgress(progress);
+      },
+      job.cancel_token(),
+      [&](const std::shared_ptr<const PreparedGeometry>& prepared) {
+        if (!input.geometry_hash.empty()) {
+          cache.Insert(job.tenant(), input.geometry_hash, prepared, prepared_bytes);
+        }
+      });
+  if (!ran.ok()) {
+    job.Fail(ran.status());
+    return;
+  }
+  const SmoothResult* result = &ran->result;
+  const std::shared_ptr<const PreparedGeometry>& geometry = ran->geometry;
   if (job.cancel_token()->IsCancelled()) {
     job.Fail(absl::CancelledError(absl::StrCat("job ", job.name(), " was cancelled")));
     return;
@@ -252,13 +244,13 @@ absl::StatusOr<JobManager::PreparedEntry> JobManager::PrepareCached(
   GeometryCache* cache = cache_;
   absl::Status queued = runner_->Submit([=] {
     try {
-      const auto start = std::chrono::steady_clock::now();
+      const Stopwatch clock;
       auto prepared = PrepareGeometry(std::move(*shared_brep), {}, cancel.get());
       if (!prepared.ok()) {
         promise->set_value(prepared.status());
         return;
       }
-      const double t_init = SecondsSince(start);
+      const double t_init = clock.Seconds();
       cache->Insert(tenant, hash, *prepared, prepared_bytes);
       promise->set_value(PreparedEntry{*prepared, false, t_init});
     } catch (const std::exception& e) {

@@ -1,10 +1,11 @@
 // Registry and execution of smoothing jobs: admission (a per-tenant share of the queue, the
 // memory of the job and of its result booked in the server's budget), execution on the bounded
-// runner (geometry from the cache or initialised and cached, SmoothMesh with the job's progress
-// sink and cancellation token, a run-time limit, result encoding), and retention of finished
-// jobs by TTL and the result budget (oldest finished first). Jobs are owned by their tenant: a
-// name of another tenant is NOT_FOUND like an unknown one. Listed jobs (SubmitJob) are visible
-// to GetJob/ListJobs; unlisted ones (Smooth, stateless) only to the handler that started them.
+// runner (geometry from the cache or initialised and cached, RunSmoothingJob with the job's
+// progress sink and cancellation token, a run-time limit, result encoding), and retention of
+// finished jobs by TTL and the result budget (oldest finished first). Jobs are owned by their
+// tenant: a name of another tenant is NOT_FOUND like an unknown one. Listed jobs (SubmitJob) are
+// visible to GetJob/ListJobs; unlisted ones (Smooth, stateless) only to the handler that started
+// them.
 #pragma once
 
 #include <atomic>
@@ -24,7 +25,7 @@
 #include "core/brep/brep.h"
 #include "core/geometry/prepared_geometry.h"
 #include "core/mesh/shell_mesh.h"
-#include "core/smooth/smoothing.h"
+#include "core/pipeline/smooth_options.h"
 #include "server/geometry_cache.h"
 #include "server/job.h"
 #include "server/job_runner.h"

@@ -2,5 +2,8 @@
 shellsmooth_core_module(shellsmooth_model
   SOURCES topology.cc brep.cc ${CMAKE_CURRENT_SOURCE_DIR}/../mesh/shell_mesh.cc)
 
-# build.cmake -> shellsmooth_build: Brep and ShellMesh from an MSH document (and back).
-include(${CMAKE_CURRENT_SOURCE_DIR}/build.cmake OPTIONAL)
+# shellsmooth_build: faceted B-rep and shell mesh built from MSH documents, and the way back
+# (brep_builder.h, ../mesh/mesh_builder.h).
+shellsmooth_core_module(shellsmooth_build
+  SOURCES brep_builder.cc ${CMAKE_CURRENT_SOURCE_DIR}/../mesh/mesh_builder.cc
+  DEPS shellsmooth_model)

@@ -1,32 +1,23 @@
 #include "core/geometry/prepared_geometry.h"
 
-#include <chrono>
-
 #include "absl/strings/str_cat.h"
 #include "core/common/status_macros.h"
+#include "core/common/stopwatch.h"
 #include "tbb/parallel_for.h"
 
 namespace shellsmooth {
-namespace {
-
-double Seconds(std::chrono::steady_clock::time_point since) {
-  return std::chrono::duration<double>(std::chrono::steady_clock::now() - since).count();
-}
-
-}  // namespace
-
 absl::StatusOr<std::shared_ptr<const PreparedGeometry>> PrepareGeometry(
     Brep brep, const PrepareOptions& options, const CancellationToken* cancel) {
-  const auto start = std::chrono::steady_clock::now();
+  const auto start = SteadyClock::now();
   auto prepared = std::make_shared<PreparedGeometry>();
   prepared->diagonal = brep.Diagonal();
 
-  auto t = std::chrono::steady_clock::now();
+  auto t = SteadyClock::now();
   ASSIGN_OR_RETURN(prepared->index, GeometryIndex::Build(brep));
-  prepared->timings.t_index = Seconds(t);
+  prepared->timings.t_index = SecondsSince(t);
   if (IsCancelled(cancel)) return absl::CancelledError("geometry initialisation cancelled");
 
-  t = std::chrono::steady_clock::now();
+  t = SteadyClock::now();
   const int num_faces = static_cast<int>(brep.faces.size());
   prepared->params.resize(num_faces);
   prepared->uv_locators.resize(num_faces);
@@ -52,9 +43,9 @@ absl::StatusOr<std::shared_ptr<const PreparedGeometry>> PrepareGeometry(
   });
   if (IsCancelled(cancel)) return absl::CancelledError("geometry initialisation cancelled");
   for (const absl::Status& s : errors) RETURN_IF_ERROR(s);
-  prepared->timings.t_param = Seconds(t);
+  prepared->timings.t_param = SecondsSince(t);
   prepared->brep = std::move(brep);
-  prepared->timings.t_total = Seconds(start);
+  prepared->timings.t_total = SecondsSince(start);
   return std::shared_ptr<const PreparedGeometry>(std::move(prepared));
 }
 

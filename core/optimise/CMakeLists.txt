@@ -1,8 +1,8 @@
 # shellsmooth_optimise: local optimisation smoothing (paper §5, Algorithms 2–3; docs/algorithms.md
-# §4, §7): bounded Brent, Powell with exact feasible intervals, an NLopt wrapper for
-# comparison, and the local smoother driver.
+# §4, §7): the stage's options, bounded Brent, Powell with exact feasible intervals, an NLopt
+# wrapper for comparison, the local smoother driver and LockedFailures.
 find_package(NLopt CONFIG REQUIRED)
 shellsmooth_core_module(shellsmooth_optimise
-  SOURCES brent.cc powell.cc search_polygon.cc nlopt_minimiser.cc local_smoother.cc
-    locked_failures.cc
+  SOURCES local_options.cc brent.cc powell.cc search_polygon.cc nlopt_minimiser.cc
+    local_smoother.cc locked_failures.cc
   DEPS shellsmooth_geometry shellsmooth_quality NLopt::nlopt TBB::tbb)

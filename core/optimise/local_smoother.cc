@@ -1446,20 +1446,12 @@ absl::StatusOr<LocalSmoothStats> RunLocalSmoothing(ShellMesh& mesh, MeshBinding&
         "RunLocalSmoothing: the binding has ", binding.locations().size(),
         " node locations but the mesh has ", mesh.xyz.size(), " nodes"));
   }
-  if (!(options.min_edge_ratio >= 0.0 && options.min_edge_ratio < 1.0)) {
-    return absl::InvalidArgumentError(absl::StrCat(
-        "RunLocalSmoothing: min_edge_ratio must be in [0, 1), got ", options.min_edge_ratio));
-  }
+  RETURN_IF_ERROR(ValidateLocalSmoothOptions(options));
   if (!options.reference_min_edge.empty() &&
       options.reference_min_edge.size() != static_cast<size_t>(mesh.NumElements())) {
     return absl::InvalidArgumentError(absl::StrCat(
         "RunLocalSmoothing: reference_min_edge has ", options.reference_min_edge.size(),
         " values but the mesh has ", mesh.NumElements(), " elements"));
-  }
-  if (options.constraints.size() > 32) {
-    return absl::InvalidArgumentError(absl::StrCat(
-        "RunLocalSmoothing: at most 32 constraints are supported, got ",
-        options.constraints.size()));
   }
   ASSIGN_OR_RETURN(std::vector<Vec3> normals,
                    quality::ComputeReferenceNormals(mesh, binding.geometry().brep));
@@ -1485,13 +1477,13 @@ absl::StatusOr<LocalSmoothStats> RunLocalSmoothing(ShellMesh& mesh, MeshBinding&
   Objective phase = Objective::kSum;
   int restarts = 0;  // times the schedule went back from the count objective to Σ b²
   std::vector<int32_t> face_nodes, edge_nodes;
-  for (int it = 0; it < options.max_iterations; ++it) {
+  for (int it = 0; it < options.iterations; ++it) {
     if (failing.empty()) {
       stats.stop_reason = "no_failures";
       break;
     }
     if (IsCancelled(cancel)) return absl::CancelledError("local smoothing cancelled");
-    const Objective objective = it == options.max_iterations - 1 ? Objective::kWorst : phase;
+    const Objective objective = it == options.iterations - 1 ? Objective::kWorst : phase;
     smoother.set_objective(objective);
     face_nodes.clear();
     edge_nodes.clear();

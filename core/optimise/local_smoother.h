@@ -2,7 +2,7 @@
 // the nodes of elements failing a target metric, one node at a time, to minimise the target over
 // the node's one-ring under constraints, keeping every node on its geometry entity.
 //
-// Algorithm 2 (outer loop, up to options.max_iterations): collect the elements failing
+// Algorithm 2 (outer loop, up to options.iterations): collect the elements failing
 // options.target (MetricBound::Holds false; a quad-only target such as taper applies to quads
 // only); stop when none; optimise every node of the failing elements — face nodes first, then
 // curve nodes; nodes on B-rep vertices never move.
@@ -25,7 +25,7 @@
 // distortion, scaled Jacobian: 1; skew: 90; min/max angle: 90 for quads, 60 for triangles);
 // min_edge_length (no ideal) uses b = threshold / v. So b ≥ 0 and decreases as the element
 // improves. Iterations minimise Σ_ring b² (eq. 16; for taper exactly
-// Σ taper²); the last iteration (options.max_iterations − 1), and every iteration after the
+// Σ taper²); the last iteration (options.iterations − 1), and every iteration after the
 // count phase below stalled (or after Σ b² stalled when count_objective is off), minimise
 // max_ring b (eq. 17; for taper the worst taper). The loop stops with "no_progress" when a
 // worst-value iteration moves no node.
@@ -103,13 +103,14 @@
 
 #include "absl/status/statusor.h"
 #include "core/common/cancellation.h"
+#include "core/common/progress.h"
 #include "core/geometry/mesh_binding.h"
 #include "core/mesh/shell_mesh.h"
 #include "core/optimise/brent.h"
+#include "core/optimise/local_options.h"
 #include "core/optimise/nlopt_minimiser.h"
 #include "core/optimise/powell.h"
 #include "core/quality/quality_report.h"
-#include "core/smooth/smoothing.h"
 
 namespace shellsmooth {
 

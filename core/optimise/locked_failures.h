@@ -20,7 +20,7 @@
 #include "core/common/types.h"
 #include "core/geometry/mesh_binding.h"
 #include "core/mesh/shell_mesh.h"
-#include "core/smooth/smoothing.h"
+#include "core/quality/metric_bound.h"
 
 namespace shellsmooth {
 

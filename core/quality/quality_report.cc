@@ -8,8 +8,9 @@
 #include "core/common/status_macros.h"
 #include "core/mesh/shell_mesh.h"
 #include "core/quality/mesh_check.h"
-#include "core/quality/parallel_for.h"
 #include "core/quality/reference_normals.h"
+#include "tbb/blocked_range.h"
+#include "tbb/parallel_for.h"
 
 namespace shellsmooth::quality {
 
@@ -119,14 +120,17 @@ MeshQuality Evaluate(const ShellMesh& mesh, bool with_geometry, std::span<const 
   const int32_t num_elements = mesh.NumElements();
   MeshQuality out;
   out.elements.resize(num_elements);
-  internal::ParallelFor(num_elements, 2048, [&](int64_t e) {
-    const std::array<int32_t, 4>& nodes = mesh.element_nodes[e];
-    const int corners = ShellMesh::IsQuad(nodes) ? 4 : 3;
-    std::array<Vec3, 4> p;
-    for (int k = 0; k < corners; ++k) p[k] = mesh.xyz[nodes[k]];
-    const Corners c(p.data(), corners);
-    const Vec3 n_ref = with_geometry ? normals[e] : DefaultReferenceNormal(c);
-    out.elements[e] = EvaluateElement(c, n_ref);
+  tbb::parallel_for(tbb::blocked_range<int64_t>(0, num_elements, 2048),
+                    [&](const tbb::blocked_range<int64_t>& range) {
+    for (int64_t e = range.begin(); e != range.end(); ++e) {
+      const std::array<int32_t, 4>& nodes = mesh.element_nodes[e];
+      const int corners = ShellMesh::IsQuad(nodes) ? 4 : 3;
+      std::array<Vec3, 4> p;
+      for (int k = 0; k < corners; ++k) p[k] = mesh.xyz[nodes[k]];
+      const Corners c(p.data(), corners);
+      const Vec3 n_ref = with_geometry ? normals[e] : DefaultReferenceNormal(c);
+      out.elements[e] = EvaluateElement(c, n_ref);
+    }
   });
   std::vector<bool> is_quad(num_elements);
   for (int32_t e = 0; e < num_elements; ++e) is_quad[e] = mesh.IsQuad(e);

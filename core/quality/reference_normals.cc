@@ -12,7 +12,8 @@
 #include "core/common/status_macros.h"
 #include "core/mesh/shell_mesh.h"
 #include "core/quality/mesh_check.h"
-#include "core/quality/parallel_for.h"
+#include "tbb/blocked_range.h"
+#include "tbb/parallel_for.h"
 
 namespace shellsmooth::quality {
 namespace {
@@ -291,13 +292,16 @@ absl::StatusOr<ReferenceNormalIndex> ReferenceNormalIndex::Build(const ShellMesh
   }
   index.grids_.resize(num_faces);
   std::vector<absl::Status> errors(used.size());
-  internal::ParallelFor(static_cast<int64_t>(used.size()), 1, [&](int64_t i) {
-    const int f = used[i];
-    absl::StatusOr<FacetGrid> grid = FacetGrid::Build(geometry, f, radius_sum[f] / count[f]);
-    if (grid.ok()) {
-      index.grids_[f].emplace(*std::move(grid));
-    } else {
-      errors[i] = grid.status();
+  tbb::parallel_for(tbb::blocked_range<int64_t>(0, static_cast<int64_t>(used.size()), 1),
+                    [&](const tbb::blocked_range<int64_t>& range) {
+    for (int64_t i = range.begin(); i != range.end(); ++i) {
+      const int f = used[i];
+      absl::StatusOr<FacetGrid> grid = FacetGrid::Build(geometry, f, radius_sum[f] / count[f]);
+      if (grid.ok()) {
+        index.grids_[f].emplace(*std::move(grid));
+      } else {
+        errors[i] = grid.status();
+      }
     }
   });
   for (size_t i = 0; i < used.size(); ++i) {
@@ -326,12 +330,15 @@ absl::StatusOr<std::vector<Vec3>> ReferenceNormalIndex::Compute(const ShellMesh&
     }
   }
   std::vector<Vec3> normals(num_elements);
-  internal::ParallelFor(num_elements, 1024, [&](int64_t e) {
-    const int corners = mesh.NumCorners(static_cast<int32_t>(e));
-    std::array<Vec3, 4> p;
-    for (int k = 0; k < corners; ++k) p[k] = mesh.xyz[mesh.element_nodes[e][k]];
-    const ElementBall ball = ElementBallOf(Corners(p.data(), corners));
-    normals[e] = grids_[face_of_[e]]->ReferenceNormal(ball.centre, ball.radius);
+  tbb::parallel_for(tbb::blocked_range<int64_t>(0, num_elements, 1024),
+                    [&](const tbb::blocked_range<int64_t>& range) {
+    for (int64_t e = range.begin(); e != range.end(); ++e) {
+      const int corners = mesh.NumCorners(static_cast<int32_t>(e));
+      std::array<Vec3, 4> p;
+      for (int k = 0; k < corners; ++k) p[k] = mesh.xyz[mesh.element_nodes[e][k]];
+      const ElementBall ball = ElementBallOf(Corners(p.data(), corners));
+      normals[e] = grids_[face_of_[e]]->ReferenceNormal(ball.centre, ball.radius);
+    }
   });
   return normals;
 }

@@ -243,16 +243,7 @@ absl::Status Driver::Setup() {
     return absl::InvalidArgumentError(absl::StrCat("global smoothing: ", normals_.size(),
                                                    " reference normals for ", ne, " elements"));
   }
-  if (options_.max_iterations < 1 || !(options_.convergence > 0.0)) {
-    return absl::InvalidArgumentError(
-        absl::StrCat("global smoothing: max_iterations (", options_.max_iterations,
-                     ") must be >= 1 and convergence (", options_.convergence, ") > 0"));
-  }
-  if (options_.max_face_node_valence < 0) {
-    return absl::InvalidArgumentError(absl::StrCat("global smoothing: max_face_node_valence (",
-                                                   options_.max_face_node_valence,
-                                                   ") must be >= 0 (0 = no limit)"));
-  }
+  if (absl::Status valid = ValidateGlobalSmoothOptions(options_); !valid.ok()) return valid;
   topo_ = BuildTopology(mesh_, binding_);
   protected_.assign(static_cast<size_t>(ne), 0);
   floor_.assign(static_cast<size_t>(ne), 0.0);
@@ -809,7 +800,7 @@ absl::StatusOr<GlobalSmoothStats> Driver::Run() {
   // Faces bounding each chain's curve.
   const double conv = options_.convergence;
   stats_.stop_reason = "max_iterations";
-  for (int it = 1; it <= options_.max_iterations; ++it) {
+  for (int it = 1; it <= options_.iterations; ++it) {
     if (IsCancelled(cancel_)) return absl::CancelledError("global smoothing cancelled");
     const int ac = static_cast<int>(std::count(active_chains.begin(), active_chains.end(), 1));
     std::fill(chain_move.begin(), chain_move.end(), 0.0);

@@ -51,10 +51,11 @@
 
 #include "absl/status/statusor.h"
 #include "core/common/cancellation.h"
+#include "core/common/progress.h"
 #include "core/geometry/mesh_binding.h"
 #include "core/mesh/shell_mesh.h"
 #include "core/quality/quality_report.h"
-#include "core/smooth/smoothing.h"
+#include "core/smooth/global_options.h"
 
 namespace shellsmooth {
 

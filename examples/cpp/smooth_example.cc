@@ -11,7 +11,7 @@
 #include "core/geometry/prepared_geometry.h"
 #include "core/io/mesh_files.h"
 #include "core/quality/metrics.h"
-#include "core/smooth/smoothing.h"
+#include "core/pipeline/smooth_mesh.h"
 
 namespace ss = shellsmooth;
 

@@ -10,16 +10,6 @@
 #include "proto/convert/quality_convert.h"
 
 namespace shellsmooth {
-namespace {
-
-absl::Status RequireFinite(double v, const char* field) {
-  if (!std::isfinite(v)) {
-    return absl::InvalidArgumentError(absl::StrCat("options.", field, " is not finite"));
-  }
-  return absl::OkStatus();
-}
-
-}  // namespace
 
 absl::StatusOr<MetricBound> FromProto(const v1::MetricBound& in) {
   auto metric = quality::MetricFromName(in.metric());
@@ -82,58 +72,22 @@ absl::StatusOr<SmoothOptions> FromProto(const v1::SmoothOptions& in) {
   }
   if (in.has_principle()) {
     const v1::Principle& p = in.principle();
-    for (double w : {p.length(), p.area(), p.orthogonality(), p.winslow(),
-                     p.area_orthogonality()}) {
-      if (!std::isfinite(w) || w < 0) {
-        return absl::InvalidArgumentError("options.principle: weights must be finite and >= 0");
-      }
-    }
-    if (p.length() + p.area() + p.orthogonality() + p.winslow() + p.area_orthogonality() <= 0) {
-      return absl::InvalidArgumentError("options.principle: all weights are zero");
-    }
     out.global.principle = {p.length(), p.area(), p.orthogonality(), p.winslow(),
                             p.area_orthogonality()};
   }
-  if (in.iterations() < 0 || in.layers() < 0 || in.local_iterations() < 0) {
-    return absl::InvalidArgumentError(
-        "options: iterations, layers and local_iterations must be >= 0");
-  }
-  if (in.iterations() > kMaxIterations || in.local_iterations() > kMaxLocalIterations) {
-    return absl::InvalidArgumentError(absl::StrCat(
-        "options: iterations must be at most ", kMaxIterations, " and local_iterations at most ",
-        kMaxLocalIterations, " (got ", in.iterations(), " and ", in.local_iterations(), ")"));
-  }
-  if (in.iterations() > 0) out.global.max_iterations = in.iterations();
+  // Zero means "the core default" for the counts and tolerances below.
+  if (in.iterations() != 0) out.global.iterations = in.iterations();
+  if (in.local_iterations() != 0) out.local.iterations = in.local_iterations();
+  if (in.convergence() != 0) out.global.convergence = in.convergence();
+  if (in.theta_max_deg() != 0) out.global.theta_max_deg = in.theta_max_deg();
   out.global.layers = in.layers();
-  RETURN_IF_ERROR(RequireFinite(in.distance(), "distance"));
-  RETURN_IF_ERROR(RequireFinite(in.convergence(), "convergence"));
-  RETURN_IF_ERROR(RequireFinite(in.theta_max_deg(), "theta_max_deg"));
-  if (in.distance() < 0 || in.convergence() < 0 || in.theta_max_deg() < 0 ||
-      in.theta_max_deg() > 180) {
-    return absl::InvalidArgumentError(
-        "options: distance and convergence must be >= 0, theta_max_deg in [0, 180]");
-  }
   out.global.distance = in.distance();
   out.global.hermite_lift = !in.no_lift();
-  if (in.convergence() > 0) out.global.convergence = in.convergence();
-  if (in.has_min_edge_ratio()) {
-    if (!(in.min_edge_ratio() >= 0.0 && in.min_edge_ratio() < 1.0)) {
-      return absl::InvalidArgumentError(
-          absl::StrCat("options.min_edge_ratio must be in [0, 1), got ", in.min_edge_ratio()));
-    }
-    out.global.min_edge_ratio = in.min_edge_ratio();
-    out.local.min_edge_ratio = in.min_edge_ratio();
-  }
-  out.local.constraints_never_worse = in.constraints_never_worse();
+  if (in.has_min_edge_ratio()) out.min_edge_ratio = in.min_edge_ratio();
   if (in.has_max_face_node_valence()) {
-    if (in.max_face_node_valence() < 0) {
-      return absl::InvalidArgumentError(
-          absl::StrCat("options.max_face_node_valence must be >= 0 (0 = no limit), got ",
-                       in.max_face_node_valence()));
-    }
     out.global.max_face_node_valence = in.max_face_node_valence();
   }
-  if (in.theta_max_deg() > 0) out.global.theta_max_deg = in.theta_max_deg();
+  out.local.constraints_never_worse = in.constraints_never_worse();
   if (in.has_target()) {
     auto target = FromProto(in.target());
     if (!target.ok()) return target.status();
@@ -151,12 +105,12 @@ absl::StatusOr<SmoothOptions> FromProto(const v1::SmoothOptions& in) {
       }
     }
   }
-  if (in.local_iterations() > 0) out.local.max_iterations = in.local_iterations();
   for (const v1::MetricBound& t : in.thresholds()) {
     auto bound = FromProto(t);
     if (!bound.ok()) return bound.status();
     out.thresholds.Set(bound->metric, bound->value);
   }
+  RETURN_IF_ERROR(ValidateSmoothOptions(out));
   return out;
 }
 
@@ -184,17 +138,17 @@ void ToProto(const SmoothOptions& in, v1::SmoothOptions* out) {
   p->set_orthogonality(in.global.principle.orthogonality);
   p->set_winslow(in.global.principle.winslow);
   p->set_area_orthogonality(in.global.principle.area_orthogonality);
-  out->set_iterations(in.global.max_iterations);
+  out->set_iterations(in.global.iterations);
   out->set_layers(in.global.layers);
   out->set_distance(in.global.distance);
   out->set_no_lift(!in.global.hermite_lift);
   out->set_convergence(in.global.convergence);
   out->set_theta_max_deg(in.global.theta_max_deg);
-  out->set_min_edge_ratio(in.global.min_edge_ratio);
+  out->set_min_edge_ratio(in.min_edge_ratio);
   out->set_max_face_node_valence(in.global.max_face_node_valence);
   ToProto(in.local.target, out->mutable_target());
   for (const MetricBound& c : in.local.constraints) ToProto(c, out->add_constraints());
-  out->set_local_iterations(in.local.max_iterations);
+  out->set_local_iterations(in.local.iterations);
   out->set_constraints_never_worse(in.local.constraints_never_worse);
   for (quality::Metric m : quality::kAllMetrics) {
     const double v = in.thresholds.Get(m);

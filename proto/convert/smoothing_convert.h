@@ -6,19 +6,19 @@
 
 #include "absl/status/statusor.h"
 #include "core/brep/msh_document.h"
-#include "core/smooth/smoothing.h"
+#include "core/common/progress.h"
+#include "core/pipeline/smooth_mesh.h"
+#include "core/pipeline/smooth_options.h"
+#include "core/quality/metric_bound.h"
 #include "shellsmooth/v1/mesh.pb.h"
 #include "shellsmooth/v1/smoothing.pb.h"
 
 namespace shellsmooth {
 
-// Upper bounds of the iteration counts accepted from the wire (the defaults are 10 and 12).
-inline constexpr int kMaxIterations = 1000;
-inline constexpr int kMaxLocalIterations = 1000;
-
-// Options from the wire; unset (zero) fields take the core defaults. Errors name the field:
-// unknown metric names, a bound without comparison, non-finite values, negative counts,
-// iterations above kMaxIterations / local_iterations above kMaxLocalIterations.
+// Options from the wire; a zero / unset field takes the core default (core/pipeline/
+// smooth_options.h). The result is checked by ValidateSmoothOptions, the rule the CLI applies
+// too. Errors (InvalidArgument) name the field: unknown enum values or metric names, a bound
+// without comparison or with a non-finite value, and every range ValidateSmoothOptions checks.
 absl::StatusOr<SmoothOptions> FromProto(const v1::SmoothOptions& in);
 // The options in force, every field filled (for the report).
 void ToProto(const SmoothOptions& in, v1::SmoothOptions* out);

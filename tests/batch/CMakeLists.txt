@@ -1,12 +1,4 @@
-# Tests of `shellsmooth batch` (client/batch_command.h). They need the smoothing driver
-# (shellsmooth_smoothing) and the report conversion (smoothing_convert.cc); until both exist
-# the tests are not built (a STATUS message says so).
-if(NOT TARGET shellsmooth_smoothing OR NOT TARGET shellsmooth_remote OR
-   NOT EXISTS ${PROJECT_SOURCE_DIR}/proto/convert/smoothing_convert.cc)
-  message(STATUS "tests/batch: skipped (shellsmooth_smoothing, shellsmooth_remote or "
-                 "smoothing_convert.cc not there yet)")
-  return()
-endif()
+# Tests of `shellsmooth batch` (client/batch_command.h).
 
 set(batch_lib shellsmooth_cli_smoothing)
 
@@ -16,17 +8,17 @@ function(batch_add_test name)
   shellsmooth_add_test(${name} ${ARGN} TEST_PREFIX "batch.")
 endfunction()
 
-batch_add_test(batch_test batch_test.cc LIBS ${batch_lib} shellsmooth_smoothing absl::strings)
+batch_add_test(batch_test batch_test.cc LIBS ${batch_lib} shellsmooth_pipeline absl::strings)
 batch_add_test(batch_all_cases_test batch_all_cases_test.cc
-  LIBS ${batch_lib} shellsmooth_smoothing absl::strings LABELS slow)
+  LIBS ${batch_lib} shellsmooth_pipeline absl::strings LABELS slow)
 
 # End to end: the real `shellsmooth batch --server` against the real shellsmooth-server binary
 # (127.0.0.1, free port); both binaries come from SHELLSMOOTH_BINARY_DIR/bin.
 if(TARGET shellsmooth-server AND TARGET shellsmooth)
   batch_add_test(batch_server_test batch_server_test.cc
-    LIBS ${batch_lib} shellsmooth_smoothing absl::strings)
+    LIBS ${batch_lib} shellsmooth_pipeline absl::strings)
   batch_add_test(batch_server_all_cases_test batch_server_all_cases_test.cc
-    LIBS ${batch_lib} shellsmooth_smoothing absl::strings LABELS slow)
+    LIBS ${batch_lib} shellsmooth_pipeline absl::strings LABELS slow)
   foreach(t batch_server_test batch_server_all_cases_test)
     add_dependencies(${t} shellsmooth shellsmooth-server)
   endforeach()

@@ -13,7 +13,7 @@
 
 #include "core/geometry/prepared_geometry.h"
 #include "core/io/mesh_files.h"
-#include "core/smooth/smoothing.h"
+#include "core/pipeline/smooth_mesh.h"
 #include "tests/common/test_data.h"
 
 namespace {

@@ -12,7 +12,7 @@ add_dependencies(cli_smooth_test shellsmooth)
 # The HTML pages (client/html_report.h): the writer on an in-process report of the bundled
 # sample, then the real CLI's pages (smooth --report-html locally and with --server, batch).
 shellsmooth_add_test(html_report_test html_report_test.cc
-  LIBS shellsmooth_html_report shellsmooth_smoothing shellsmooth_files shellsmooth_proto_convert)
+  LIBS shellsmooth_html_report shellsmooth_pipeline shellsmooth_files shellsmooth_proto_convert)
 if(TARGET shellsmooth-server)
   shellsmooth_add_test(cli_html_report_test cli_html_report_test.cc
     LIBS shellsmooth_html_report shellsmooth_proto_convert)

@@ -139,16 +139,44 @@ TEST_F(CliSmooth, ElementsStillFailingAreCountedAndListed) {
 
 TEST_F(CliSmooth, OutOfRangeGlobalTuningIsAUsageError) {
   for (const auto& [flags, message] :
-       {std::pair{"--convergence 0", "--convergence must be in (0, 1)"},
-        std::pair{"--theta-max 200", "--theta-max must be in (0, 180] degrees"},
-        std::pair{"--min-edge-ratio 1", "--min-edge-ratio must be in [0, 1)"},
-        std::pair{"--min-edge-ratio -0.1", "--min-edge-ratio must be in [0, 1)"},
-        std::pair{"--max-face-valence -1", "--max-face-valence must be >= 0"}}) {
+       {std::pair{"--convergence 0", "--convergence: convergence must be in (0, 1)"},
+        std::pair{"--theta-max 200", "--theta-max: theta_max_deg must be in (0, 180] degrees"},
+        std::pair{"--min-edge-ratio 1", "--min-edge-ratio: min_edge_ratio must be in [0, 1)"},
+        std::pair{"--min-edge-ratio -0.1", "--min-edge-ratio: min_edge_ratio must be in [0, 1)"},
+        std::pair{"--max-face-valence -1",
+                  "--max-face-valence: max_face_node_valence must be >= 0"},
+        std::pair{"--iterations 1001", "--iterations: iterations must be in [1, 1000]"},
+        std::pair{"--local-iterations -2",
+                  "--local-iterations: local_iterations must be in [1, 1000]"}}) {
     const CliResult r = Smooth("bad", flags);
     EXPECT_EQ(r.exit_code, 2) << flags;
     EXPECT_NE(r.err.find(message), std::string::npos) << flags << ": " << r.err;
     EXPECT_FALSE(std::filesystem::exists(scratch_ / "bad.msh")) << flags;
   }
+}
+
+// `batch` takes the smoothing flags of `smooth` (client/smooth_flags.h): they reach every case's
+// report, and a bad value is the same usage error naming the flag, before any case runs.
+TEST_F(CliSmooth, BatchTakesTheSmoothingFlags) {
+  const auto dir = BundledSampleDir();
+  {
+    std::ofstream list(scratch_ / "cases.txt");
+    list << "sample " << testing::CaseGeometry(dir).string() << " "
+         << testing::CaseMesh(dir).string() << "\n";
+  }
+  const std::string batch =
+      "batch --list '" + Path("cases.txt") + "' --output-dir '" + Path("out") + "' ";
+  const CliResult r = RunCli(batch + "--iterations 2 --min-edge-ratio 0.3", scratch_);
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  std::string report = testing::ReadFileContent(scratch_ / "out" / "sample" / "report.json");
+  std::erase_if(report, [](char c) { return c == ' ' || c == '\n'; });
+  for (const char* field : {"\"iterations\":2", "\"min_edge_ratio\":0.3"}) {
+    EXPECT_NE(report.find(field), std::string::npos) << field << ": " << report.substr(0, 600);
+  }
+  const CliResult bad = RunCli(batch + "--theta-max 200", scratch_);
+  EXPECT_EQ(bad.exit_code, 2) << bad.err;
+  EXPECT_NE(bad.err.find("--theta-max: theta_max_deg must be in (0, 180]"), std::string::npos)
+      << bad.err;
 }
 
 }  // namespace

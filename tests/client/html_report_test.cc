@@ -18,7 +18,7 @@
 #include "client/svg_plot.h"
 #include "core/geometry/prepared_geometry.h"
 #include "core/io/mesh_files.h"
-#include "core/smooth/smoothing.h"
+#include "core/pipeline/smooth_mesh.h"
 #include "proto/convert/json.h"
 #include "proto/convert/smoothing_convert.h"
 #include "tests/client/html_checks.h"

@@ -2,9 +2,7 @@
 shellsmooth_add_test(build_brep_builder_test brep_builder_test.cc LIBS shellsmooth_build)
 shellsmooth_add_test(build_mesh_builder_test mesh_builder_test.cc LIBS shellsmooth_build)
 
-# Real cases (tests/data) need the MSH reader / writer (core/io/msh.cmake).
-if(TARGET shellsmooth_msh)
-  shellsmooth_add_test(build_real_data_test real_data_test.cc
-                       LIBS shellsmooth_build shellsmooth_msh protobuf::libprotobuf)
-endif()
+# Real cases (tests/data) need the MSH reader / writer.
+shellsmooth_add_test(build_real_data_test real_data_test.cc
+                     LIBS shellsmooth_build shellsmooth_msh protobuf::libprotobuf)
 shellsmooth_add_test(build_robustness_test robustness_test.cc LIBS shellsmooth_build)

@@ -11,21 +11,19 @@ add_executable(local_bench local_bench.cc)
 target_link_libraries(local_bench PRIVATE shellsmooth_optimise shellsmooth_files
                       shellsmooth_test_support shellsmooth_warnings)
 
-# After global smoothing (SmoothMesh), when the driver module exists: the local stage's
+# After global smoothing (SmoothMesh): the local stage's
 # acceptance tests and the same benchmark (not a ctest).
-if(TARGET shellsmooth_smoothing)
-  shellsmooth_add_test(local_after_global_test local_after_global_test.cc
-    LIBS shellsmooth_optimise shellsmooth_smoothing shellsmooth_files)
-  shellsmooth_add_test(failure_classes_test failure_classes_test.cc
-    LIBS shellsmooth_optimise shellsmooth_files)
-  shellsmooth_add_test(local_after_global_large_test local_after_global_test.cc
-    LIBS shellsmooth_optimise shellsmooth_smoothing shellsmooth_files LABELS slow)
-  target_compile_definitions(local_after_global_large_test PRIVATE SHELLSMOOTH_LARGE_CASE)
-  add_executable(local_after_global_bench local_after_global_bench.cc)
-  target_link_libraries(local_after_global_bench PRIVATE shellsmooth_optimise shellsmooth_smoothing
-                        shellsmooth_files shellsmooth_test_support shellsmooth_warnings)
-  # Classification of the elements still failing after local smoothing (not a ctest).
-  add_executable(local_failure_classify local_failure_classify.cc)
-  target_link_libraries(local_failure_classify PRIVATE shellsmooth_optimise shellsmooth_smoothing
-                        shellsmooth_files shellsmooth_test_support shellsmooth_warnings)
-endif()
+shellsmooth_add_test(local_after_global_test local_after_global_test.cc
+  LIBS shellsmooth_optimise shellsmooth_pipeline shellsmooth_files)
+shellsmooth_add_test(failure_classes_test failure_classes_test.cc
+  LIBS shellsmooth_optimise shellsmooth_files)
+shellsmooth_add_test(local_after_global_large_test local_after_global_test.cc
+  LIBS shellsmooth_optimise shellsmooth_pipeline shellsmooth_files LABELS slow)
+target_compile_definitions(local_after_global_large_test PRIVATE SHELLSMOOTH_LARGE_CASE)
+add_executable(local_after_global_bench local_after_global_bench.cc)
+target_link_libraries(local_after_global_bench PRIVATE shellsmooth_optimise shellsmooth_pipeline
+                      shellsmooth_files shellsmooth_test_support shellsmooth_warnings)
+# Classification of the elements still failing after local smoothing (not a ctest).
+add_executable(local_failure_classify local_failure_classify.cc)
+target_link_libraries(local_failure_classify PRIVATE shellsmooth_optimise shellsmooth_pipeline
+                      shellsmooth_files shellsmooth_test_support shellsmooth_warnings)

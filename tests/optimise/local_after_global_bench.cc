@@ -20,7 +20,7 @@
 
 #include "core/optimise/local_smoother.h"
 #include "core/quality/reference_normals.h"
-#include "core/smooth/smoothing.h"
+#include "core/pipeline/smooth_mesh.h"
 #include "tests/common/test_data.h"
 #include "tests/optimise/case_check.h"
 
@@ -47,7 +47,7 @@ int main(int argc, char** argv) {
       so.global.scheme = SmoothScheme::kLocal;
     }
     if (const char* v = std::getenv("LOCAL_BENCH_GLOBAL_ITERATIONS")) {
-      so.global.max_iterations = std::atoi(v);
+      so.global.iterations = std::atoi(v);
     }
     auto global = SmoothMesh(loaded->mesh, loaded->geometry, so);
     if (!global.ok()) {
@@ -99,7 +99,7 @@ int main(int argc, char** argv) {
       if (const char* v = std::getenv("LOCAL_BENCH_REPAIR_REACH"))
         settings.repair_reach = std::atof(v);
       LocalSmoothOptions options;
-      if (const char* n = std::getenv("LOCAL_BENCH_ITERATIONS")) options.max_iterations = std::atoi(n);
+      if (const char* n = std::getenv("LOCAL_BENCH_ITERATIONS")) options.iterations = std::atoi(n);
       if (std::getenv("LOCAL_BENCH_NEVER_WORSE") != nullptr) options.constraints_never_worse = true;
       auto normals = quality::ComputeReferenceNormals(mesh, loaded->geometry->brep);
       if (!normals.ok()) {

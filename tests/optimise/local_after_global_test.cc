@@ -9,7 +9,7 @@
 
 #include "core/optimise/locked_failures.h"
 #include "core/quality/reference_normals.h"
-#include "core/smooth/smoothing.h"
+#include "core/pipeline/smooth_mesh.h"
 #include "gtest/gtest.h"
 #include "tests/optimise/case_check.h"
 #include "tests/optimise/failure_classes.h"

@@ -15,7 +15,7 @@
 
 #include "core/optimise/local_smoother.h"
 #include "core/quality/reference_normals.h"
-#include "core/smooth/smoothing.h"
+#include "core/pipeline/smooth_mesh.h"
 #include "tests/common/test_data.h"
 #include "tests/optimise/case_check.h"
 #include "tests/optimise/failure_classes.h"

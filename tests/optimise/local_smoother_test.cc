@@ -163,7 +163,7 @@ TEST(LocalSmootherTest, ShortestEdgeFloorHolds) {
     EXPECT_TRUE(binding.ok()) << binding.status();
     LocalSmoothOptions options;
     options.target.value = 0.01;
-    options.max_iterations = 3;
+    options.iterations = 3;
     options.min_edge_ratio = ratio;
     options.reference_min_edge = std::move(reference);
     auto stats = RunLocalSmoothing(mesh, *binding, options, {}, {}, nullptr);
@@ -198,7 +198,7 @@ TEST(LocalSmootherTest, ConstraintsNeverWorseHolds) {
   ASSERT_TRUE(normals.ok()) << normals.status();
   LocalSmoothOptions options;
   options.target.value = 0.01;
-  options.max_iterations = 3;
+  options.iterations = 3;
   options.constraints = {{quality::Metric::kMinAngle, MetricBound::Comparison::kGreater, 85.0},
                          {quality::Metric::kMaxAngle, MetricBound::Comparison::kLess, 95.0}};
   const quality::Thresholds thresholds;

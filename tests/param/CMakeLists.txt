@@ -6,7 +6,5 @@ target_link_libraries(shellsmooth_param_test_patches
 shellsmooth_add_test(param_test parametrize_face_test.cc
   LIBS shellsmooth_param shellsmooth_param_test_patches)
 
-if(TARGET shellsmooth_build AND TARGET shellsmooth_msh)
-  shellsmooth_add_test(param_real_data_test param_real_data_test.cc
-    LIBS shellsmooth_param shellsmooth_build shellsmooth_msh)
-endif()
+shellsmooth_add_test(param_real_data_test param_real_data_test.cc
+  LIBS shellsmooth_param shellsmooth_build shellsmooth_msh)

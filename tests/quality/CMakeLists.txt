@@ -9,10 +9,8 @@ add_executable(quality_bench quality_bench.cc)
 target_link_libraries(quality_bench PRIVATE shellsmooth_quality shellsmooth_warnings)
 
 # Real cases (needs the MSH reader and the B-rep / mesh builders of core/io and core/brep).
-if(TARGET shellsmooth_msh AND TARGET shellsmooth_build)
-  shellsmooth_add_test(quality_real_data_test real_data_test.cc
-                       LIBS shellsmooth_quality shellsmooth_msh shellsmooth_build)
-  target_compile_definitions(quality_bench PRIVATE QUALITY_BENCH_REAL_DATA)
-  target_link_libraries(quality_bench PRIVATE shellsmooth_msh shellsmooth_build
-                        shellsmooth_test_support)
-endif()
+shellsmooth_add_test(quality_real_data_test real_data_test.cc
+                     LIBS shellsmooth_quality shellsmooth_msh shellsmooth_build)
+target_compile_definitions(quality_bench PRIVATE QUALITY_BENCH_REAL_DATA)
+target_link_libraries(quality_bench PRIVATE shellsmooth_msh shellsmooth_build
+                      shellsmooth_test_support)

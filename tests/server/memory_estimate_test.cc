@@ -14,7 +14,7 @@
 #include "core/io/msh_reader.h"
 #include "core/io/nastran_reader.h"
 #include "core/mesh/mesh_builder.h"
-#include "core/smooth/smoothing.h"
+#include "core/pipeline/smooth_mesh.h"
 #include "gtest/gtest.h"
 #include "proto/convert/smoothing_convert.h"
 #include "server/memory_budget.h"

@@ -244,7 +244,7 @@ TEST(Limits, IterationBounds) {
     if (local) {
       spec.mutable_options()->set_local_iterations(::shellsmooth::kMaxLocalIterations + 1);
     } else {
-      spec.mutable_options()->set_iterations(::shellsmooth::kMaxIterations + 1);
+      spec.mutable_options()->set_iterations(::shellsmooth::kMaxGlobalIterations + 1);
     }
     v1::Job job;
     grpc::Status status =
@@ -255,7 +255,7 @@ TEST(Limits, IterationBounds) {
         << status.error_message();
   }
   v1::UploadSpec spec = Spec();
-  spec.mutable_options()->set_iterations(::shellsmooth::kMaxIterations);
+  spec.mutable_options()->set_iterations(::shellsmooth::kMaxGlobalIterations);
   spec.mutable_options()->set_local_iterations(::shellsmooth::kMaxLocalIterations);
   EXPECT_TRUE(::shellsmooth::FromProto(spec.options()).ok());
 }

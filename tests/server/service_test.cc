@@ -16,7 +16,7 @@
 #include "core/io/msh_reader.h"
 #include "core/io/nastran_reader.h"
 #include "core/mesh/mesh_builder.h"
-#include "core/smooth/smoothing.h"
+#include "core/pipeline/smooth_mesh.h"
 #include "google/protobuf/util/message_differencer.h"
 #include "proto/convert/quality_convert.h"
 #include "proto/convert/smoothing_convert.h"
@@ -108,11 +108,15 @@ TEST(Convert, MinEdgeRatioReachesBothStages) {
   in.set_min_edge_ratio(0.3);
   auto options = FromProto(in);
   ASSERT_TRUE(options.ok()) << options.status();
-  EXPECT_EQ(options->global.min_edge_ratio, 0.3);
-  EXPECT_EQ(options->local.min_edge_ratio, 0.3);
+  EXPECT_EQ(options->min_edge_ratio, 0.3);
+  EXPECT_EQ(GlobalStageOptions(*options).min_edge_ratio, 0.3);
+  EXPECT_EQ(LocalStageOptions(*options).min_edge_ratio, 0.3);
+  v1::SmoothOptions written;
+  ToProto(*options, &written);
+  EXPECT_EQ(written.min_edge_ratio(), 0.3);
   auto defaults = FromProto(v1::SmoothOptions());
   ASSERT_TRUE(defaults.ok()) << defaults.status();
-  EXPECT_EQ(defaults->local.min_edge_ratio, LocalSmoothOptions{}.min_edge_ratio);
+  EXPECT_EQ(defaults->min_edge_ratio, kDefaultMinEdgeRatio);
 }
 
 // The proto's constraints_never_worse reaches the local stage and back (off by default).

@@ -1,16 +1,10 @@
 # Global smoothing driver (Algorithm 1) on the real cases, both schemes.
-if(TARGET shellsmooth_smoothing AND TARGET shellsmooth_files)
-  shellsmooth_add_test(global_smoothing_test global_smoothing_test.cc
-    LIBS shellsmooth_smoothing shellsmooth_files)
-  # Analytic driver tests on meshes and B-reps built in code.
-  shellsmooth_add_test(global_smoothing_analytic_test analytic_test.cc
-    LIBS shellsmooth_smoothing shellsmooth_build)
-  # The large case (casting_ribs_large) takes longer than the default budget.
-  shellsmooth_add_test(global_smoothing_slow_test global_smoothing_test.cc
-    LIBS shellsmooth_smoothing shellsmooth_files LABELS slow)
-  target_compile_definitions(global_smoothing_slow_test PRIVATE SHELLSMOOTH_SLOW_CASES)
-  if(EXISTS ${PROJECT_SOURCE_DIR}/core/optimise/local_smoother.cc)
-    target_compile_definitions(global_smoothing_test PRIVATE SHELLSMOOTH_HAVE_LOCAL_SMOOTHER=1)
-    target_compile_definitions(global_smoothing_slow_test PRIVATE SHELLSMOOTH_HAVE_LOCAL_SMOOTHER=1)
-  endif()
-endif()
+shellsmooth_add_test(global_smoothing_test global_smoothing_test.cc
+  LIBS shellsmooth_pipeline shellsmooth_files)
+# Analytic driver tests on meshes and B-reps built in code.
+shellsmooth_add_test(global_smoothing_analytic_test analytic_test.cc
+  LIBS shellsmooth_pipeline shellsmooth_build)
+# The large case (casting_ribs_large) takes longer than the default budget.
+shellsmooth_add_test(global_smoothing_slow_test global_smoothing_test.cc
+  LIBS shellsmooth_pipeline shellsmooth_files LABELS slow)
+target_compile_definitions(global_smoothing_slow_test PRIVATE SHELLSMOOTH_SLOW_CASES)

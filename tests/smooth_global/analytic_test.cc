@@ -26,7 +26,7 @@
 #include "core/brep/brep_builder.h"
 #include "core/geometry/prepared_geometry.h"
 #include "core/mesh/mesh_builder.h"
-#include "core/smooth/smoothing.h"
+#include "core/pipeline/smooth_mesh.h"
 #include "gtest/gtest.h"
 #include "tests/model_builder/msh_fixtures.h"
 
@@ -124,7 +124,7 @@ SmoothOptions TightOptions(SmoothScheme scheme) {
   o.global.scheme = scheme;
   o.global.hermite_lift = false;
   o.global.convergence = 1e-4;
-  o.global.max_iterations = 60;
+  o.global.iterations = 60;
   o.global.face_picard_iterations = 20;
   return o;
 }
@@ -268,7 +268,7 @@ TEST(GlobalSmoothingAnalytic, EdgeExtrapolationKeepsTheFixedPointInFewerIteratio
   ASSERT_FALSE(::testing::Test::HasFailure());
   for (SmoothScheme scheme : {SmoothScheme::kLocal, SmoothScheme::kGlobal}) {
     SmoothOptions plain = TightOptions(scheme);
-    plain.global.max_iterations = 400;  // the plain iteration's tail is long at 1e-4
+    plain.global.iterations = 400;  // the plain iteration's tail is long at 1e-4
     plain.global.edge_extrapolation = 0.0;
     plain.global.edge_weights = EdgeWeights::kUniform;
     SmoothOptions fast = plain;
@@ -351,7 +351,7 @@ TEST(GlobalSmoothingAnalytic, CurveMovesAreMeasuredAgainstTheCurveSpacing) {
   for (SmoothScheme scheme : {SmoothScheme::kLocal, SmoothScheme::kGlobal}) {
     SCOPED_TRACE(scheme == SmoothScheme::kLocal ? "local" : "global");
     SmoothOptions options = TightOptions(scheme);
-    options.global.max_iterations = 1;  // one edge stage; the strip has no face nodes
+    options.global.iterations = 1;  // one edge stage; the strip has no face nodes
     std::vector<ProgressEvent> events;
     auto r = SmoothMesh(m.mesh, m.geometry, options,
                         [&](const ProgressEvent& e) { events.push_back(e); });

@@ -15,7 +15,7 @@
 #include "core/io/mesh_files.h"
 #include "core/quality/reference_normals.h"
 #include "core/smooth/global_smoother.h"
-#include "core/smooth/smoothing.h"
+#include "core/pipeline/smooth_mesh.h"
 #include "gtest/gtest.h"
 #include "tests/common/test_data.h"
 
@@ -135,7 +135,7 @@ TEST_P(GlobalSmoothingCase, ValidInValidOutAndImproved) {
   for (int32_t e = 0; e < out.NumElements(); ++e) {
     // The Hermite lift moves edge nodes by ≤ 0.5 % of their shortest edge after the checks.
     ASSERT_GE(shortest_edge(out, e),
-              options.global.min_edge_ratio * shortest_edge(in.mesh, e) * (1.0 - 0.011))
+              options.min_edge_ratio * shortest_edge(in.mesh, e) * (1.0 - 0.011))
         << "element " << out.element_tags[e];
     if (shortest_edge(out, e) < 0.2 * shortest_edge(in.mesh, e)) ++shrunk;
   }
@@ -255,18 +255,14 @@ TEST(GlobalSmoothing, BothStagesKeepTheMeshValid) {
   SmoothOptions options;
   options.stage = SmoothStage::kBoth;
   auto result = SmoothMesh(sample->mesh, sample->geometry, options);
-#ifdef SHELLSMOOTH_HAVE_LOCAL_SMOOTHER
   ASSERT_TRUE(result.ok()) << result.status();
   ASSERT_TRUE(result->after.inverted.has_value());
   EXPECT_EQ(*result->after.inverted, 0);
   EXPECT_FALSE(result->local_stop_reason.empty());
   EXPECT_FALSE(result->stop_reason.empty());
-#else
-  EXPECT_EQ(result.status().code(), absl::StatusCode::kUnimplemented);
-#endif
 }
 
-// GlobalSmoothOptions::min_edge_ratio floors every element's shortest edge (e.g. 0.3 for an
+// SmoothOptions::min_edge_ratio floors every element's shortest edge (e.g. 0.3 for an
 // explicit crash analysis, whose time step follows the smallest element).
 TEST(GlobalSmoothing, MinEdgeRatioFloorsEveryShortestEdge) {
   auto sample = LoadBundledSample();
@@ -278,7 +274,7 @@ TEST(GlobalSmoothing, MinEdgeRatioFloorsEveryShortestEdge) {
     auto plain = SmoothMesh(sample->mesh, sample->geometry, options);
     ASSERT_TRUE(plain.ok()) << plain.status();
     EXPECT_LT(SmallestShortestEdgeRatio(sample->mesh, plain->mesh), 0.8);  // the floor below binds
-    options.global.min_edge_ratio = 0.9;
+    options.min_edge_ratio = 0.9;
     auto floored = SmoothMesh(sample->mesh, sample->geometry, options);
     ASSERT_TRUE(floored.ok()) << floored.status();
     EXPECT_GE(SmallestShortestEdgeRatio(sample->mesh, floored->mesh), 0.9 * (1.0 - 1e-12));

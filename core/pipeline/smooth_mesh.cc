@@ -1,46 +1,28 @@
-#include "core/smooth/smoothing.h"
+#include "core/pipeline/smooth_mesh.h"
 
 #include <algorithm>
 #include <array>
-#include <chrono>
 #include <utility>
 
 #include "absl/strings/str_cat.h"
+#include "core/common/stopwatch.h"
 #include "core/geometry/mesh_binding.h"
 #include "core/quality/metrics.h"
 #include "core/quality/reference_normals.h"
 #include "core/smooth/global_smoother.h"
-#ifdef SHELLSMOOTH_HAVE_LOCAL_SMOOTHER
 #include "core/optimise/local_smoother.h"
 #include "core/optimise/locked_failures.h"
-#endif
 
 namespace shellsmooth {
-namespace {
-
-using Clock = std::chrono::steady_clock;
-
-double Since(Clock::time_point t) {
-  return std::chrono::duration<double>(Clock::now() - t).count();
-}
-
-}  // namespace
-
 absl::StatusOr<SmoothResult> SmoothMesh(const ShellMesh& mesh,
                                         std::shared_ptr<const PreparedGeometry> geometry,
                                         const SmoothOptions& options,
                                         const ProgressSink& progress,
                                         const CancellationToken* cancel, double t_init_s) {
-  const Clock::time_point start = Clock::now();
+  const Stopwatch clock;
+  const SteadyClock::time_point start = clock.start();
   if (geometry == nullptr) return absl::InvalidArgumentError("SmoothMesh: no geometry");
-#ifndef SHELLSMOOTH_HAVE_LOCAL_SMOOTHER
-  if (options.stage != SmoothStage::kGlobal) {
-    // The local optimisation smoother (paper §5, core/optimise) is not in this build.
-    return absl::UnimplementedError(
-        "SmoothMesh: the local optimisation stage (stage local / both) is not available in "
-        "this build; use stage global");
-  }
-#endif
+  if (absl::Status valid = ValidateSmoothOptions(options); !valid.ok()) return valid;
   SmoothResult result;
   result.mesh = mesh;
   ShellMesh& work = result.mesh;
@@ -60,38 +42,37 @@ absl::StatusOr<SmoothResult> SmoothMesh(const ShellMesh& mesh,
   result.before = std::move(before->report);
   const std::vector<int32_t> invalid_before = InvalidElements(work, *binding, *normals);
   const std::vector<NodeLocation> locations0 = binding->locations();
-  result.timings.t_init = Since(start) + t_init_s;
+  result.timings.t_init = clock.Seconds() + t_init_s;
   {
     ProgressEvent ev;
     ev.stage = "init";
-    ev.elapsed_s = Since(start);
+    ev.elapsed_s = clock.Seconds();
     if (progress) progress(ev);
   }
   if (IsCancelled(cancel)) return absl::CancelledError("smoothing cancelled");
 
   GlobalSmoothStats global;
   if (options.stage != SmoothStage::kLocal) {
-    auto stats = RunGlobalSmoothing(work, *binding, options.global, options.thresholds, *normals,
-                                    progress, cancel, start);
+    auto stats = RunGlobalSmoothing(work, *binding, GlobalStageOptions(options),
+                                    options.thresholds, *normals, progress, cancel, start);
     if (!stats.ok()) return stats.status();
     global = std::move(*stats);
   }
-#ifdef SHELLSMOOTH_HAVE_LOCAL_SMOOTHER
   if (options.stage != SmoothStage::kGlobal) {
     if (options.stage == SmoothStage::kBoth) {
       // Locate the nodes afresh, as a separate local run on the global output does, so that
       // one run with both stages equals two runs (but for the shortest-edge floor below).
       // After the global stage (whose Hermite lift moves curve nodes off their polylines) the
       // stored locations differ from a fresh projection, and the local stage's search spaces
-      // start from them; fresh ones leave fewer failures (docs/benchmarks.md "Stage both").
+      // start from them (docs/benchmarks.md "Stage both").
       auto rebound = MeshBinding::Bind(work, geometry);
       if (!rebound.ok()) return rebound.status();
       *binding = std::move(*rebound);
     }
-    const auto t_local = Clock::now();
+    const Stopwatch local_clock;
     // The shortest-edge floor refers to the input mesh, so that both stages together keep it
     // (a local-only run's stage input is the input mesh: RunLocalSmoothing's own default).
-    LocalSmoothOptions local_options = options.local;
+    LocalSmoothOptions local_options = LocalStageOptions(options);
     if (options.stage == SmoothStage::kBoth && local_options.min_edge_ratio > 0.0 &&
         local_options.reference_min_edge.empty()) {
       local_options.reference_min_edge.resize(mesh.NumElements());
@@ -107,7 +88,7 @@ absl::StatusOr<SmoothResult> SmoothMesh(const ShellMesh& mesh,
         RunLocalSmoothing(work, *binding, local_options, options.thresholds, progress, cancel);
     if (!local.ok()) return local.status();
     result.local_stop_reason = local->stop_reason;
-    result.timings.t_local = Since(t_local);
+    result.timings.t_local = local_clock.Seconds();
     result.timings.edge_optimisations = local->edge_optimisations;
     result.timings.face_optimisations = local->face_optimisations;
     result.timings.t_edge_optimisation = local->t_edge_optimisation;
@@ -116,7 +97,6 @@ absl::StatusOr<SmoothResult> SmoothMesh(const ShellMesh& mesh,
     result.timings.t_joint_optimisation = local->t_joint_optimisation;
     global.events.insert(global.events.end(), local->iterations.begin(), local->iterations.end());
   }
-#endif
   GlobalSmoothStats* stats = &global;
 
   // Valid in, valid out: undo every move of an element that is invalid now but was not on
@@ -152,7 +132,6 @@ absl::StatusOr<SmoothResult> SmoothMesh(const ShellMesh& mesh,
   auto after = quality::EvaluateMeshWithNormals(work, *normals_now, options.thresholds);
   if (!after.ok()) return after.status();
   result.after = std::move(after->report);
-#ifdef SHELLSMOOTH_HAVE_LOCAL_SMOOTHER
   if (options.stage != SmoothStage::kGlobal) {
     // What still fails the local target on the output, and which of it needs remeshing.
     const std::vector<int32_t> failing = FailingElements(work, options.local.target, *normals_now);
@@ -161,7 +140,6 @@ absl::StatusOr<SmoothResult> SmoothMesh(const ShellMesh& mesh,
       result.local.locked_elements.push_back(work.element_tags[e]);
     }
   }
-#endif
   if (result.projection) {
     // The output keeps the input's own (absent) classification and its element_face (PIDs).
     work.classification = mesh.classification;
@@ -182,7 +160,7 @@ absl::StatusOr<SmoothResult> SmoothMesh(const ShellMesh& mesh,
   result.timings.t_proj = stats->t_proj;
   result.timings.n_edge = stats->n_edge;
   result.timings.n_face = stats->n_face;
-  result.timings.t_total = Since(start) + t_init_s;
+  result.timings.t_total = clock.Seconds() + t_init_s;
   {
     ProgressEvent ev;
     ev.stage = "done";
@@ -193,7 +171,7 @@ absl::StatusOr<SmoothResult> SmoothMesh(const ShellMesh& mesh,
       ev.mean_distortion = last.mean_distortion;
       ev.failing = last.failing;
     }
-    ev.elapsed_s = Since(start);
+    ev.elapsed_s = clock.Seconds();
     if (progress) progress(ev);
   }
   return result;

@@ -1,0 +1,26 @@
+// Progress reporting of long-running core calls: one row per stage step, delivered through a
+// callback passed per call (never global). The per-iteration rows of a smoothing report are the
+// same rows.
+#pragma once
+
+#include <functional>
+#include <string>
+
+namespace shellsmooth {
+
+struct ProgressEvent {
+  std::string stage;  // "init", "global", "local", "done"
+  int iteration = 0;
+  int active_curves = 0;
+  int active_faces = 0;
+  int failing = 0;  // local: elements failing the target; global: distortion below threshold
+  double max_move_rel = 0.0;     // largest node move / local element size (fraction)
+  double min_distortion = 0.0;
+  double mean_distortion = 0.0;
+  double elapsed_s = 0.0;        // seconds since the call started
+};
+
+// Called from the calling thread of the core function, between units of work. May be empty.
+using ProgressSink = std::function<void(const ProgressEvent&)>;
+
+}  // namespace shellsmooth

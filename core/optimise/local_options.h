@@ -1,0 +1,45 @@
+// Options of the local optimisation stage (paper §5, Algorithms 2–3; docs/algorithms.md §7):
+// each field's default and valid range are written here and checked by
+// ValidateLocalSmoothOptions, the one rule for the CLI, the gRPC service and the C++ API.
+#pragma once
+
+#include <vector>
+
+#include "absl/status/status.h"
+#include "core/quality/edge_floor.h"
+#include "core/quality/metric_bound.h"
+
+namespace shellsmooth {
+
+// Largest accepted `iterations`.
+inline constexpr int kMaxLocalIterations = 1000;
+// Most constraints a local run takes.
+inline constexpr int kMaxLocalConstraints = 32;
+
+struct LocalSmoothOptions {
+  // The metric bound failing elements are optimised towards (finite value).
+  MetricBound target{quality::Metric::kTaper, MetricBound::Comparison::kLess, 0.5};
+  // Bounds no move may break where they held (at most kMaxLocalConstraints, finite values).
+  // Default: min and max angle of the paper's Table 3 (its min edge length has no scale-free
+  // default; see min_edge_ratio).
+  std::vector<MetricBound> constraints = {
+      {quality::Metric::kMinAngle, MetricBound::Comparison::kGreater, 30.0},
+      {quality::Metric::kMaxAngle, MetricBound::Comparison::kLess, 150.0}};
+  int iterations = 12;  // n_max of Algorithm 2 (at most), in [1, kMaxLocalIterations]
+  // The shortest-edge floor (core/quality/edge_floor.h) against reference_min_edge[e] when given,
+  // else against the stage's input. SmoothMesh sets it from SmoothOptions::min_edge_ratio (and
+  // the reference to the input mesh's for stage both); set it here only when calling
+  // RunLocalSmoothing directly.
+  double min_edge_ratio = kDefaultMinEdgeRatio;
+  std::vector<double> reference_min_edge;  // per element (model units), or empty
+  // Also refuse a move that makes an element worse in a constraint it already fails (by more
+  // than a relative 1e-9). Off by default: only the constraints that held are protected
+  // (docs/algorithms.md §7.7).
+  bool constraints_never_worse = false;
+};
+
+// OK when every field is in the range written above; else InvalidArgument naming the field and
+// its value.
+absl::Status ValidateLocalSmoothOptions(const LocalSmoothOptions& options);
+
+}  // namespace shellsmooth

@@ -1,0 +1,40 @@
+// The options of one smoothing job: which stages run, each stage's options (with their stage:
+// core/smooth/global_options.h, core/optimise/local_options.h), the shortest-edge floor both
+// stages share, and the report thresholds. ValidateSmoothOptions is the one validation the CLI,
+// the gRPC service (proto/convert) and the C++ API apply.
+#pragma once
+
+#include "absl/status/status.h"
+#include "core/optimise/local_options.h"
+#include "core/quality/edge_floor.h"
+#include "core/quality/quality_report.h"
+#include "core/smooth/global_options.h"
+
+namespace shellsmooth {
+
+enum class SmoothStage { kGlobal, kLocal, kBoth };
+
+struct SmoothOptions {
+  SmoothStage stage = SmoothStage::kGlobal;
+  GlobalSmoothOptions global;
+  LocalSmoothOptions local;
+  // The shortest-edge floor of both stages (core/quality/edge_floor.h: in [0, 1), 0 = off):
+  // no element's shortest edge below this fraction of its input shortest edge. SmoothMesh
+  // passes it to each stage (GlobalStageOptions, LocalStageOptions); global.min_edge_ratio and
+  // local.min_edge_ratio, the stages' own copies for direct calls of the stage drivers, must
+  // keep their default here (ValidateSmoothOptions refuses a SmoothOptions that sets them).
+  double min_edge_ratio = kDefaultMinEdgeRatio;
+  quality::Thresholds thresholds;  // for the before/after quality reports
+};
+
+// OK when the stage options (ValidateGlobalSmoothOptions, ValidateLocalSmoothOptions) and
+// min_edge_ratio are in range and the stages' own min_edge_ratio copies are untouched; else
+// InvalidArgument naming the field and its value.
+absl::Status ValidateSmoothOptions(const SmoothOptions& options);
+
+// The options each stage runs with: `options.global` / `options.local` with min_edge_ratio
+// taken from `options.min_edge_ratio`.
+GlobalSmoothOptions GlobalStageOptions(const SmoothOptions& options);
+LocalSmoothOptions LocalStageOptions(const SmoothOptions& options);
+
+}  // namespace shellsmooth

@@ -1,0 +1,65 @@
+// Options of the global smoothing stage (paper §4, Algorithm 1; docs/algorithms.md §6): each
+// field's default and valid range are written here and checked by ValidateGlobalSmoothOptions,
+// the one rule for the CLI, the gRPC service and the C++ API.
+#pragma once
+
+#include "absl/status/status.h"
+#include "core/quality/edge_floor.h"
+#include "core/smooth/edge_smoother.h"
+#include "core/smooth/face_smoother.h"
+
+namespace shellsmooth {
+
+enum class SmoothScheme { kLocal, kGlobal };  // Gauss–Seidel node by node / one sparse system
+
+// Largest accepted `iterations`.
+inline constexpr int kMaxGlobalIterations = 1000;
+
+struct GlobalSmoothOptions {
+  // Both schemes end every stage valid (the global one by backtracking and the stage repairs);
+  // the global one is the default (docs/benchmarks.md "Scheme").
+  SmoothScheme scheme = SmoothScheme::kGlobal;
+  // Algorithm 1 outer iterations (at most; the stage stops earlier when converged), in
+  // [1, kMaxGlobalIterations].
+  int iterations = 10;
+  // A curve / face is converged when its largest node move in the last iteration is below this
+  // fraction of the local element size, in (0, 1) (paper: 4 %).
+  double convergence = 0.04;
+  // Edge nodes with angle prev–node–next below this stay fixed; degrees, in (0, 180].
+  double theta_max_deg = 80.0;
+  double beta = 0.0005;    // relative regularisation of the edge Laplacian (paper Eq. 1), >= 0
+  KnuppWeights principle;  // face variational principle: finite weights >= 0, not all zero
+  // Face smoothing subset: nodes within `layers` (>= 0) element layers of the face's edges (0 =
+  // all interior nodes), or within `distance` (model units, >= 0, 0 = unused) of them.
+  int layers = 0;
+  double distance = 0.0;
+  bool hermite_lift = true;  // lift edge nodes onto the cubic Hermite curve at the end
+  // Refuse moves that make an element's shortest edge shorter than this (model units, >= 0;
+  // 0 = off; an element whose input edge is already shorter keeps at least its input length).
+  double min_edge_length = 0.0;
+  // The shortest-edge floor (core/quality/edge_floor.h). SmoothMesh sets it from
+  // SmoothOptions::min_edge_ratio; set it here only when calling RunGlobalSmoothing directly.
+  double min_edge_ratio = kDefaultMinEdgeRatio;
+  // Edge-stage Laplacian weights (neighbours: all element-edge neighbours, face nodes fixed):
+  // α = 1, capped by the paper's 1/ℓ0² fall-off beyond √2 × the chain spacing
+  // (docs/algorithms.md §3.5).
+  EdgeWeights edge_weights = EdgeWeights::kCappedInverseSquare;
+  // Edge stage: anticipated following γ ∈ [0, 1) of the face nodes (EdgeSmoothOptions::
+  // face_follow; same fixed point). 0 = the paper's scheme. API only.
+  double edge_face_follow = 0.0;
+  // Edge stage: largest Aitken extrapolation factor of a chain whose steps in two consecutive
+  // iterations point the same way (>= 0, 0 = off; docs/algorithms.md §6.5). Same fixed point.
+  // API only.
+  double edge_extrapolation = 4.0;
+  // Face stage: Picard iterations of SmoothFace per outer iteration, >= 0.
+  int face_picard_iterations = 10;
+  // Face stage: a face node with more incident elements than this (a fan apex) stays where it
+  // is (>= 0, 0 = no limit; docs/algorithms.md §6.7).
+  int max_face_node_valence = 12;
+};
+
+// OK when every field is in the range written above; else InvalidArgument naming the field and
+// its value.
+absl::Status ValidateGlobalSmoothOptions(const GlobalSmoothOptions& options);
+
+}  // namespace shellsmooth

@@ -1,0 +1,2 @@
+# SmoothOptions: the one validation of a job's options and the value each stage runs with.
+shellsmooth_add_test(pipeline_options_test smooth_options_test.cc LIBS shellsmooth_pipeline)
