@@ -30,7 +30,7 @@
 // tolerance), so a lifted output mesh can be bound and smoothed again. Every trial move and
 // every repair applies one rule besides (Driver::Accepts3d): no element's distortion drops below
 // min(its input value, the input minimum) and no element's shortest edge below
-// GlobalSmoothOptions::min_edge_ratio (default 10 %) of its input length.
+// GlobalSmoothOptions::min_edge_ratio (SmoothOptions::min_edge_ratio) of its input length.
 //
 // Edge weights (GlobalSmoothOptions::edge_weights): the paper's α = 1/ℓ0² keeps uneven spacing
 // and converges slowly; α = 1 smooths better but lets a long sliver or fan triangle pull every
