@@ -27,20 +27,12 @@ absl::Status CheckInputs(const ShellMesh& mesh, const MeshBinding& binding,
         absl::StrCat("RunLocalSmoothing: the binding has ", binding.locations().size(),
                      " node locations but the mesh has ", mesh.xyz.size(), " nodes"));
   }
-  if (!(options.min_edge_ratio >= 0.0 && options.min_edge_ratio < 1.0)) {
-    return absl::InvalidArgumentError(absl::StrCat(
-        "RunLocalSmoothing: min_edge_ratio must be in [0, 1), got ", options.min_edge_ratio));
-  }
+  RETURN_IF_ERROR(ValidateLocalSmoothOptions(options));
   if (!options.reference_min_edge.empty() &&
       options.reference_min_edge.size() != static_cast<size_t>(mesh.NumElements())) {
     return absl::InvalidArgumentError(absl::StrCat(
         "RunLocalSmoothing: reference_min_edge has ", options.reference_min_edge.size(),
         " values but the mesh has ", mesh.NumElements(), " elements"));
-  }
-  if (options.constraints.size() > 32) {
-    return absl::InvalidArgumentError(
-        absl::StrCat("RunLocalSmoothing: at most 32 constraints are supported, got ",
-                     options.constraints.size()));
   }
   return absl::OkStatus();
 }
@@ -195,14 +187,14 @@ absl::StatusOr<LocalSmoothStats> RunLocalSmoothing(ShellMesh& mesh, MeshBinding&
   stats.stop_reason = "max_iterations";
   // The last iteration always uses eq. 17.
   Schedule schedule;
-  for (int it = 0; it < options.max_iterations; ++it) {
+  for (int it = 0; it < options.iterations; ++it) {
     if (failing.empty()) {
       stats.stop_reason = "no_failures";
       break;
     }
     if (IsCancelled(cancel)) return Cancelled();
     const Objective objective =
-        it == options.max_iterations - 1 ? Objective::kWorst : schedule.phase;
+        it == options.iterations - 1 ? Objective::kWorst : schedule.phase;
     ASSIGN_OR_RETURN(const int moved,
                      Iterate(smoother, mesh, binding, failing, objective, settings, stats, cancel));
     const size_t failing_previous = failing.size();

@@ -9,9 +9,7 @@ target_link_libraries(shellsmooth_failure_classes
 
 # Classification of the elements still failing after local smoothing on the bundled cases
 # (a program, not a ctest; reads the cases through the test-data helpers).
-if(TARGET shellsmooth_smoothing)
-  add_executable(local_failure_classify local_failure_classify.cc)
-  target_link_libraries(local_failure_classify PRIVATE shellsmooth_failure_classes
-                        shellsmooth_smoothing shellsmooth_files shellsmooth_test_support
-                        shellsmooth_warnings)
-endif()
+add_executable(local_failure_classify local_failure_classify.cc)
+target_link_libraries(local_failure_classify PRIVATE shellsmooth_failure_classes
+                      shellsmooth_pipeline shellsmooth_files shellsmooth_test_support
+                      shellsmooth_warnings)
