@@ -12,6 +12,11 @@ inline double SecondsSince(SteadyClock::time_point start) {
   return std::chrono::duration<double>(SteadyClock::now() - start).count();
 }
 
+// Seconds from `a` to `b`.
+inline double SecondsBetween(SteadyClock::time_point a, SteadyClock::time_point b) {
+  return std::chrono::duration<double>(b - a).count();
+}
+
 // Starts on construction; Seconds() is the time since then.
 class Stopwatch {
  public:

@@ -411,7 +411,7 @@ int Smoother::RunJointAround(int32_t e, int& optimisations) {
     moves += m;
     repair_optimisations_ += optimisations - before;
     repair_moves_ += m;
-    t_repair_ += Seconds(t0, Clock::now());
+    t_repair_ += SecondsBetween(t0, Clock::now());
   }
   return moves;
 }

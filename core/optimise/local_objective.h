@@ -9,6 +9,7 @@
 #include <cmath>
 #include <cstdint>
 
+#include "core/common/stopwatch.h"
 #include "core/optimise/local_smoother.h"
 #include "core/quality/metrics.h"
 
@@ -29,11 +30,6 @@ inline constexpr double kMustPassWeight = 100.0;
 enum class Objective { kSum, kWorst, kCount };
 
 using Clock = std::chrono::steady_clock;
-
-// Seconds from a to b.
-inline double Seconds(Clock::time_point a, Clock::time_point b) {
-  return std::chrono::duration<double>(b - a).count();
-}
 
 // Whether metric m applies to an element of `corners` corners.
 inline bool Applies(quality::Metric m, int corners) {

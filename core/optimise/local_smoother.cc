@@ -17,7 +17,6 @@ namespace {
 
 using local_smoothing::Clock;
 using local_smoothing::Objective;
-using local_smoothing::Seconds;
 using local_smoothing::Smoother;
 
 absl::Status CheckInputs(const ShellMesh& mesh, const MeshBinding& binding,
@@ -133,17 +132,17 @@ absl::StatusOr<int> Iterate(Smoother& smoother, const ShellMesh& mesh, const Mes
                             stats.face_optimisations, stats.face_moves, cancel));
   moved += face_moved;
   Clock::time_point t1 = Clock::now();
-  stats.t_face_optimisation += Seconds(t0, t1);
+  stats.t_face_optimisation += SecondsBetween(t0, t1);
   ASSIGN_OR_RETURN(const int edge_moved,
                    NodePass(smoother, &Smoother::OptimiseEdgeNode, edge_nodes,
                             stats.edge_optimisations, stats.edge_moves, cancel));
   moved += edge_moved;
   Clock::time_point t2 = Clock::now();
-  stats.t_edge_optimisation += Seconds(t1, t2);
+  stats.t_edge_optimisation += SecondsBetween(t1, t2);
   if (objective != Objective::kSum && settings.joint_moves) {
     ASSIGN_OR_RETURN(const int joint_moved, JointPass(smoother, stats, cancel));
     moved += joint_moved;
-    stats.t_joint_optimisation += Seconds(t2, Clock::now());
+    stats.t_joint_optimisation += SecondsBetween(t2, Clock::now());
   }
   return moved;
 }
@@ -177,7 +176,7 @@ absl::StatusOr<LocalSmoothStats> RunLocalSmoothing(ShellMesh& mesh, MeshBinding&
     ev.stage = "local";
     ev.iteration = iteration;
     ev.failing = failing;
-    ev.elapsed_s = Seconds(start, Clock::now());
+    ev.elapsed_s = SecondsBetween(start, Clock::now());
     stats.iterations.push_back(ev);
     if (progress) progress(ev);
   };
@@ -212,7 +211,7 @@ absl::StatusOr<LocalSmoothStats> RunLocalSmoothing(ShellMesh& mesh, MeshBinding&
   stats.repair_optimisations = smoother.repair_optimisations();
   stats.repair_moves = smoother.repair_moves();
   stats.t_repair = smoother.t_repair();
-  stats.t_total = Seconds(start, Clock::now());
+  stats.t_total = SecondsBetween(start, Clock::now());
   return stats;
 }
 

@@ -43,7 +43,7 @@ void Smoother::BuildEdgeFloors() {
   edge_floor_.resize(mesh_.NumElements());
   for (int32_t e = 0; e < mesh_.NumElements(); ++e) {
     const std::array<Vec3, 4> c = CornersOf(e);
-    const double now = ShortestEdge(quality::Corners(c.data(), Corners(mesh_.element_nodes[e])));
+    const double now = quality::ShortestEdge(quality::Corners(c.data(), Corners(mesh_.element_nodes[e])));
     const double reference =
         options_.reference_min_edge.empty() ? now : options_.reference_min_edge[e];
     // An element already below the floor may not get shorter than it is.

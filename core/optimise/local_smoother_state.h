@@ -80,8 +80,6 @@ class Smoother {
   void SetMoving(std::span<const int32_t> nodes);
   // The rules on element e's shortest edge (corners p): its floor, and the mesh binds again.
   bool KeepsEdges(int32_t e, const quality::Corners& p) const;
-  // quality::MinEdgeLength without its full element analysis (this is on the hot path).
-  static double ShortestEdge(const quality::Corners& p);
   // Element e with corners c fails the target (false when the target does not apply to it).
   bool Fails(int32_t e, const std::array<Vec3, 4>& c) const;
   // Corners of element e at mesh_.xyz (the 4th unset for a triangle).
@@ -222,13 +220,6 @@ class Smoother {
 
 // ---- Hot-path constraint checks, inline (called per candidate and element).
 
-inline double Smoother::ShortestEdge(const quality::Corners& p) {
-  const int nc = static_cast<int>(p.size());
-  double shortest = std::numeric_limits<double>::infinity();
-  for (int k = 0; k < nc; ++k) shortest = std::min(shortest, (p[(k + 1) % nc] - p[k]).norm());
-  return shortest;
-}
-
 // The two rules on element e's shortest edge (corners p), from one computation of it:
 // * the floor: at least edge_floor_[e] (LocalSmoothOptions::min_edge_ratio);
 // * the mesh binds again: every corner not being moved lies within MeshBinding's default
@@ -237,7 +228,7 @@ inline double Smoother::ShortestEdge(const quality::Corners& p) {
 //   move that shortened an element edge next to such a node could make the output fail a
 //   fresh Bind (docs/benchmarks.md "Local stage", the re-binding rule).
 inline bool Smoother::KeepsEdges(int32_t e, const quality::Corners& p) const {
-  const double shortest = ShortestEdge(p);
+  const double shortest = quality::ShortestEdge(p);
   if (!edge_floor_.empty() && shortest < edge_floor_[e]) return false;
   const double tolerance = LocateOptions{}.relative_tolerance * shortest;
   const auto& en = mesh_.element_nodes[e];

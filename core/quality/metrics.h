@@ -15,7 +15,10 @@
 // input. Corner coordinates must be finite (EvaluateMesh checks this for whole meshes).
 #pragma once
 
+#include <algorithm>
 #include <array>
+#include <cmath>
+#include <limits>
 #include <optional>
 #include <span>
 #include <string_view>
@@ -25,20 +28,20 @@
 namespace shellsmooth::quality {
 
 enum class Metric : int {
-  kDistortion = 0,   // Lee–Lo, 1 ideal, <= 0 degenerate/inverted; fails below threshold
-  kTaper,            // NX taper (quads only), 0 ideal; fails above
-  kSkew,             // NX skew (quads only), degrees, 90 ideal; fails below
-  kWarp,             // NX warp (quads only), 0 ideal; fails above
-  kMinAngle,         // degrees; fails below
-  kMaxAngle,         // degrees; fails above
-  kAspectRatio,      // longest / shortest edge, 1 ideal; fails above
-  kScaledJacobian,   // Verdict, 1 ideal; fails below
-  kMinEdgeLength,    // model units; fails below
+  kDistortion = 0,  // Lee–Lo, 1 ideal, <= 0 degenerate/inverted; fails below threshold
+  kTaper,           // NX taper (quads only), 0 ideal; fails above
+  kSkew,            // NX skew (quads only), degrees, 90 ideal; fails below
+  kWarp,            // NX warp (quads only), 0 ideal; fails above
+  kMinAngle,        // degrees; fails below
+  kMaxAngle,        // degrees; fails above
+  kAspectRatio,     // longest / shortest edge, 1 ideal; fails above
+  kScaledJacobian,  // Verdict, 1 ideal; fails below
+  kMinEdgeLength,   // model units; fails below
 };
 inline constexpr int kNumMetrics = 9;
 inline constexpr std::array<Metric, kNumMetrics> kAllMetrics = {
-    Metric::kDistortion, Metric::kTaper,       Metric::kSkew,
-    Metric::kWarp,       Metric::kMinAngle,    Metric::kMaxAngle,
+    Metric::kDistortion,  Metric::kTaper,          Metric::kSkew,
+    Metric::kWarp,        Metric::kMinAngle,       Metric::kMaxAngle,
     Metric::kAspectRatio, Metric::kScaledJacobian, Metric::kMinEdgeLength};
 
 // Relative tolerance for "vanishing" lengths (× the element's bounding-box diagonal); Verdict's
@@ -109,6 +112,17 @@ double ScaledJacobian(Corners p);
 
 // Shortest edge length (model units). Ideal: the target size; worst 0.
 double MinEdgeLength(Corners p);
+
+// Length of the shortest of the edges p[k]–p[k+1] (cyclic) of any polygon p (model units);
+// +infinity for no points. The smoothers' shortest-edge floor check (hot path, hence inline).
+inline double ShortestEdge(Corners p) {
+  const size_t n = p.size();
+  double shortest = std::numeric_limits<double>::infinity();
+  for (size_t k = 0; k < n; ++k) {
+    shortest = std::min(shortest, (p[(k + 1) % n] - p[k]).squaredNorm());
+  }
+  return std::sqrt(shortest);
+}
 
 // The default reference normal when no geometry is given: n̂ for a quad, the triangle's unit
 // normal (P1−P0)×(P2−P0) normalised. Zero vector when that normal vanishes.

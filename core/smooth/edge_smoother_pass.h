@@ -11,14 +11,11 @@
 #include <vector>
 
 #include "Eigen/Core"
+#include "core/common/stopwatch.h"
 #include "core/common/types.h"
 #include "core/smooth/edge_smoother.h"
 
 namespace shellsmooth {
-
-inline double SecondsSince(std::chrono::steady_clock::time_point start) {
-  return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-}
 
 struct EdgeSmoother::Pass {
   std::span<const Vec3> xyz;  // the positions at the start of the call (x_i0)

@@ -18,6 +18,7 @@
 #include <vector>
 
 #include "absl/status/status.h"
+#include "core/common/stopwatch.h"
 #include "core/quality/metrics.h"
 #include "core/smooth/edge_smoother.h"
 #include "core/smooth/face_smoother.h"
@@ -29,10 +30,6 @@ using Clock = std::chrono::steady_clock;
 
 // Largest Hermite lift of an edge node, relative to its shortest element edge.
 inline constexpr double kMaxLiftRel = 0.005;
-
-inline double Since(Clock::time_point t) {
-  return std::chrono::duration<double>(Clock::now() - t).count();
-}
 
 // Static mesh topology used by all stages.
 struct MeshTopo {
@@ -57,7 +54,6 @@ int GatherCorners(const ShellMesh& mesh, int32_t e, std::span<const Vec3> xyz, i
 bool Valid3d(const ShellMesh& mesh, int32_t e, std::span<const Vec3> xyz,
              std::span<const Vec3> normals);
 // Shortest edge of the element with corners p[0..k).
-double ShortestEdge(const std::array<Vec3, 4>& p, int k);
 // Positive signed area in the face's uv of every corner triangle of element e with at least
 // one free (face) node (see InvalidElements).
 bool ValidUv(const MeshBinding& binding, const MeshTopo& topo, int32_t e);
@@ -152,7 +148,7 @@ class Driver {
   // face trial moves, the stage repairs): a protected element not inverted, the distortion not
   // below floor_[e], the shortest edge not below edge_floor_[e]. (The repairs add ValidUv.)
   bool Accepts3d(int32_t e, const std::array<Vec3, 4>& p, int k) const {
-    if (ShortestEdge(p, k) < edge_floor_[e]) return false;
+    if (quality::ShortestEdge(quality::Corners(p.data(), k)) < edge_floor_[e]) return false;
     const quality::InversionAndDistortion q = quality::InvertedAndDistortion(
         quality::Corners(p.data(), static_cast<size_t>(k)), normals_[e]);
     return !(protected_[e] && q.inverted) && q.distortion >= floor_[e];

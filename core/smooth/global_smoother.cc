@@ -277,7 +277,7 @@ ProgressEvent Driver::Measure(int iteration, int active_curves, int active_faces
     if (v < threshold) ++ev.failing;
   }
   ev.mean_distortion = ne > 0 ? sum / ne : 0.0;
-  ev.elapsed_s = Since(start_);
+  ev.elapsed_s = SecondsSince(start_);
   return ev;
 }
 

@@ -22,7 +22,7 @@ absl::Status Driver::EdgeStage(const std::vector<uint8_t>& active_chains,
   const Clock::time_point t0 = Clock::now();
   auto result = edge_->Smooth(mesh_.xyz, active_chains);
   if (!result.ok()) return result.status();
-  stats_.t_edge += Since(t0);
+  stats_.t_edge += SecondsSince(t0);
   if (stats_.n_edge == 0) stats_.n_edge = result->stats.free_nodes;
 
   const Clock::time_point t1 = Clock::now();
@@ -43,7 +43,7 @@ absl::Status Driver::EdgeStage(const std::vector<uint8_t>& active_chains,
     }
     move[c] = m;
   }
-  stats_.t_proj += Since(t1);
+  stats_.t_proj += SecondsSince(t1);
   return absl::OkStatus();
 }
 
@@ -113,7 +113,7 @@ void Driver::FaceStage(const std::vector<uint8_t>& active_faces, std::vector<dou
   if (stats_.n_face == 0) {
     for (int v : free_nodes) stats_.n_face += v;
   }
-  stats_.t_face += Since(t0);
+  stats_.t_face += SecondsSince(t0);
   const Clock::time_point t1 = Clock::now();
   std::vector<int32_t> moved;
   for (const auto& v : moved_per_face) moved.insert(moved.end(), v.begin(), v.end());
@@ -128,7 +128,7 @@ void Driver::FaceStage(const std::vector<uint8_t>& active_faces, std::vector<dou
       move[f] = m;
     }
   }
-  stats_.t_proj += Since(t1);
+  stats_.t_proj += SecondsSince(t1);
 }
 
 namespace {

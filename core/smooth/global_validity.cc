@@ -30,12 +30,6 @@ bool Valid3d(const ShellMesh& mesh, int32_t e, std::span<const Vec3> xyz,
 }
 
 // Shortest edge of the element with corners p[0..k).
-double ShortestEdge(const std::array<Vec3, 4>& p, int k) {
-  double shortest = std::numeric_limits<double>::infinity();
-  for (int c = 0; c < k; ++c) shortest = std::min(shortest, (p[(c + 1) % k] - p[c]).squaredNorm());
-  return std::sqrt(shortest);
-}
-
 // Positive signed area in the face's uv of every corner triangle (prev, corner, next) of
 // element e (a triangle: the element itself) that has at least one free (face) node. A corner
 // triangle made only of boundary nodes (on curves / vertices) is skipped: its uv shape is set
