@@ -11,6 +11,27 @@ Job::Job(std::string name, std::string tenant, std::string label, v1::FileFormat
       result_format_(result_format),
       created_unix_s_(absl::ToDoubleSeconds(absl::Now() - absl::UnixEpoch())) {}
 
+Job::Job(std::string name, std::string tenant, std::string label, v1::FileFormat result_format,
+         double created_unix_s)
+    : name_(std::move(name)),
+      tenant_(std::move(tenant)),
+      label_(std::move(label)),
+      result_format_(result_format),
+      created_unix_s_(created_unix_s) {}
+
+void Job::RestoreFinished(v1::JobState state, absl::Status error, v1::SmoothingReport report,
+                          std::string result, absl::Time finished,
+                          MemoryBudget::Reservation result_memory) {
+  std::lock_guard<std::mutex> lock(mu_);
+  state_ = state;
+  error_ = state == v1::JOB_STATE_SUCCEEDED ? absl::OkStatus() : std::move(error);
+  report_ = std::move(report);
+  result_ = std::move(result);
+  finished_at_ = finished;
+  result_memory_ = std::move(result_memory);
+  cv_.notify_all();
+}
+
 void Job::HoldMemory(MemoryBudget::Reservation work, MemoryBudget::Reservation result) {
   std::lock_guard<std::mutex> lock(mu_);
   work_memory_ = std::move(work);

@@ -21,6 +21,9 @@ namespace shellsmooth::server {
 class Job {
  public:
   Job(std::string name, std::string tenant, std::string label, v1::FileFormat result_format);
+  // A job reloaded from the state directory: its original creation time (UNIX seconds).
+  Job(std::string name, std::string tenant, std::string label, v1::FileFormat result_format,
+      double created_unix_s);
 
   const std::string& name() const { return name_; }
   // The tenant that submitted the job (the only one that sees it).
@@ -57,6 +60,15 @@ class Job {
   void Succeed(v1::SmoothingReport report, std::string result);
   // Stores the failure; CANCELLED statuses (or a fired token) end as JOB_STATE_CANCELLED.
   void Fail(const absl::Status& status);
+
+  // State directory: a finished job as it was stored (state SUCCEEDED with its report and
+  // result, else FAILED / CANCELLED with `error`), finished at `finished`, its result held in
+  // `result_memory`. Only on a job that is still queued and has not been run.
+  void RestoreFinished(v1::JobState state, absl::Status error, v1::SmoothingReport report,
+                       std::string result, absl::Time finished,
+                       MemoryBudget::Reservation result_memory);
+  const std::string& label() const { return label_; }
+  double created_unix_s() const { return created_unix_s_; }
 
   // Client side. Sets the token; a queued job ends as JOB_STATE_CANCELLED at once (done, with a
   // CANCELLED error), a running one when the core next polls. No effect on a finished job.

@@ -3,6 +3,7 @@
 #include <chrono>
 #include <exception>
 #include <future>
+#include <iostream>
 
 #include "absl/strings/numbers.h"
 #include "absl/strings/str_cat.h"
@@ -22,7 +23,26 @@ double SecondsSince(std::chrono::steady_clock::time_point start) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
 }
 
+void LogStateError(const absl::Status& status) {
+  std::cerr << "shellsmooth-server: state dir: " << status.message() << std::endl;
+}
+
 }  // namespace
+
+void StoreOutcome(StateStore* store, const Job& job) {
+  const v1::Job snapshot = job.Snapshot();
+  StoredOutcome outcome;
+  outcome.state = snapshot.state();
+  outcome.error = job.error();
+  outcome.finished_unix_s = snapshot.finished_unix_s();
+  if (outcome.state == v1::JOB_STATE_SUCCEEDED) {
+    outcome.report = job.report();
+    outcome.result = *job.result();
+  }
+  if (absl::Status saved = store->SaveOutcome(job.name(), outcome); !saved.ok()) {
+    LogStateError(saved);
+  }
+}
 
 void CapReportElements(v1::SmoothingReport* report) {
   v1::LocalDiagnostics* d = report->mutable_local_diagnostics();
@@ -102,10 +122,8 @@ absl::Status JobManager::CheckAdmission(const std::string& tenant) const {
   return absl::OkStatus();
 }
 
-absl::StatusOr<std::shared_ptr<Job>> JobManager::Start(JobInput input, const std::string& tenant,
-                                                       bool listed) {
-  RETURN_IF_ERROR(CheckAdmission(tenant));
-  const std::string name = NewJobName(options_.instance_id);
+absl::StatusOr<MemoryBudget::Reservation> JobManager::BookMemory(JobInput& input,
+                                                                 const std::string& tenant) {
   // The result is booked now, at acceptance: a job whose result could not be kept is refused
   // before it runs.
   const int64_t result_bytes = EstimateResultBytes(input.mesh, input.result_format);
@@ -131,13 +149,30 @@ absl::StatusOr<std::shared_ptr<Job>> JobManager::Start(JobInput input, const std
   RETURN_IF_ERROR(input.memory.Grow(work, absl::StrCat("this job (", input.mesh.NumNodes(),
                                                        " nodes, ", input.mesh.NumElements(),
                                                        " elements)")));
+  return result;
+}
+
+absl::StatusOr<std::shared_ptr<Job>> JobManager::Start(JobInput input, const std::string& tenant,
+                                                       bool listed) {
+  RETURN_IF_ERROR(CheckAdmission(tenant));
+  const std::string name = NewJobName(options_.instance_id);
+  ASSIGN_OR_RETURN(MemoryBudget::Reservation result, BookMemory(input, tenant));
   auto job = std::make_shared<Job>(name, tenant, input.label, input.result_format);
-  job->HoldMemory(std::move(input.memory), std::move(*result));
+  job->HoldMemory(std::move(input.memory), std::move(result));
+  if (listed && options_.store != nullptr && !input.stored_upload.empty()) {
+    // Stored before it is queued: once accepted, a crash cannot lose it.
+    RETURN_IF_ERROR(options_.store->SaveJob(
+        StoredJob{name, tenant, input.label, job->created_unix_s(), input.result_format},
+        input.stored_upload));
+    input.stored_upload.clear();
+  }
   auto shared_input = std::make_shared<JobInput>(std::move(input));
-  GeometryCache* cache = cache_;
   {
     std::lock_guard<std::mutex> lock(mu_);
-    if (!accepting_) return absl::UnavailableError("server is shutting down; not accepting jobs");
+    if (!accepting_) {
+      RemoveStoredLocked(name);
+      return absl::UnavailableError("server is shutting down; not accepting jobs");
+    }
     SweepLocked(absl::Now());
     // Registered before it is queued: a worker may finish it before Submit returns.
     if (listed) {
@@ -148,20 +183,7 @@ absl::StatusOr<std::shared_ptr<Job>> JobManager::Start(JobInput input, const std
       unlisted_[name] = job;
     }
   }
-  absl::Status queued = runner_->Submit([job, shared_input, cache] {
-    // Broken invariants throw; they are caught once here and become INTERNAL.
-    try {
-      Run(*job, *shared_input, *cache);
-    } catch (const std::exception& e) {
-      job->Fail(absl::InternalError(absl::StrCat("internal error in job ", job->name(), ": ",
-                                                 e.what())));
-    } catch (...) {
-      job->Fail(absl::InternalError(absl::StrCat("internal error in job ", job->name())));
-    }
-    // Free the inputs as soon as the job is done (results are retained, uploads are not).
-    *shared_input = JobInput();
-    job->ReleaseWorkMemory();
-  });
+  absl::Status queued = Enqueue(job, shared_input, listed);
   if (!queued.ok()) {
     std::lock_guard<std::mutex> lock(mu_);
     if (listed) {
@@ -170,6 +192,7 @@ absl::StatusOr<std::shared_ptr<Job>> JobManager::Start(JobInput input, const std
         listed_.erase(it->second);
         listed_names_.erase(it);
       }
+      RemoveStoredLocked(name);
     } else {
       unlisted_.erase(name);
     }
@@ -179,6 +202,95 @@ absl::StatusOr<std::shared_ptr<Job>> JobManager::Start(JobInput input, const std
   }
   ++jobs_started_;
   return job;
+}
+
+absl::Status JobManager::Enqueue(const std::shared_ptr<Job>& job,
+                                 std::shared_ptr<JobInput> shared_input, bool listed) {
+  GeometryCache* cache = cache_;
+  StateStore* store = listed ? options_.store : nullptr;
+  std::shared_ptr<DrainFlags> drain = drain_;
+  return runner_->Submit([job, shared_input, cache, store, drain] {
+    if (drain->hold_queued.load() && job->state() == v1::JOB_STATE_QUEUED) {
+      // Draining: a stored job stays queued on disk for the next start; a job that would be
+      // lost (unlisted, or no state directory) is not held.
+      if (store != nullptr) {
+        *shared_input = JobInput();
+        job->ReleaseWorkMemory();
+        return;
+      }
+    }
+    // Broken invariants throw; they are caught once here and become INTERNAL.
+    try {
+      Run(*job, *shared_input, *cache);
+    } catch (const std::exception& e) {
+      job->Fail(
+          absl::InternalError(absl::StrCat("internal error in job ", job->name(), ": ", e.what())));
+    } catch (...) {
+      job->Fail(absl::InternalError(absl::StrCat("internal error in job ", job->name())));
+    }
+    // Free the inputs as soon as the job is done (results are retained, uploads are not).
+    *shared_input = JobInput();
+    job->ReleaseWorkMemory();
+    // An interrupted job (drain past its grace) keeps no outcome: it runs again after a restart.
+    if (store != nullptr && job->done() && !drain->interrupted.load()) StoreOutcome(store, *job);
+  });
+}
+
+void JobManager::Adopt(std::shared_ptr<Job> job) {
+  std::lock_guard<std::mutex> lock(mu_);
+  const int64_t seq = next_sequence_++;
+  listed_names_[job->name()] = seq;
+  listed_[seq] = std::move(job);
+}
+
+void JobManager::Resubmit(const std::shared_ptr<Job>& job, JobInput input) {
+  absl::StatusOr<MemoryBudget::Reservation> result = BookMemory(input, job->tenant());
+  if (!result.ok()) {
+    job->Fail(absl::Status(result.status().code(),
+                           absl::StrCat("after the restart: ", result.status().message())));
+    return;
+  }
+  job->HoldMemory(std::move(input.memory), std::move(*result));
+  auto shared_input = std::make_shared<JobInput>(std::move(input));
+  for (;;) {
+    absl::Status queued = Enqueue(job, shared_input, /*listed=*/true);
+    if (queued.ok()) {
+      ++jobs_started_;
+      return;
+    }
+    // Shutting down: the job stays queued on disk for the next start.
+    if (!absl::IsResourceExhausted(queued)) return;
+    std::unique_lock<std::mutex> lock(mu_);
+    if (stopping_ || !accepting_) return;  // stays queued on disk
+    stop_cv_.wait_for(lock, std::chrono::milliseconds(100));
+  }
+}
+
+void JobManager::HoldQueued() { drain_->hold_queued.store(true); }
+
+bool JobManager::WaitRunning(absl::Duration timeout) const {
+  const absl::Time deadline = absl::Now() + timeout;
+  for (;;) {
+    bool running = false;
+    {
+      std::lock_guard<std::mutex> lock(mu_);
+      for (const auto& [seq, job] : listed_) running |= job->state() == v1::JOB_STATE_RUNNING;
+      for (const auto& [name, job] : unlisted_) running |= job->state() == v1::JOB_STATE_RUNNING;
+    }
+    if (!running && runner_->running() == 0) return true;
+    if (absl::Now() >= deadline) return false;
+    absl::SleepFor(absl::Milliseconds(50));
+  }
+}
+
+void JobManager::Interrupt() {
+  drain_->hold_queued.store(true);
+  drain_->interrupted.store(true);
+  CancelAll();
+}
+
+void JobManager::RemoveStoredLocked(const std::string& name) {
+  if (options_.store != nullptr) options_.store->Remove(name);
 }
 
 void JobManager::Run(Job& job, JobInput& input, GeometryCache& cache) {
@@ -336,6 +448,7 @@ absl::Status JobManager::Delete(const std::string& name, const std::string& tena
     job = listed_.at(it->second);
     listed_.erase(it->second);
     listed_names_.erase(it);
+    RemoveStoredLocked(name);
   }
   job->RequestCancel();
   return absl::OkStatus();
@@ -361,6 +474,7 @@ void JobManager::SweepLocked(absl::Time now) {
   for (auto it = listed_.begin(); it != listed_.end();) {
     const absl::Time finished = it->second->finished_at();
     if (finished != absl::InfiniteFuture() && now - finished > options_.result_ttl) {
+      RemoveStoredLocked(it->second->name());
       listed_names_.erase(it->second->name());
       it = listed_.erase(it);
     } else {
@@ -376,6 +490,7 @@ bool JobManager::DropOldestResultsLocked(const std::string& tenant) {
     for (auto it = listed_.begin(); it != listed_.end(); ++it) {
       if (own != (it->second->tenant() == tenant)) continue;
       if (!it->second->done() || it->second->result_bytes() == 0) continue;
+      RemoveStoredLocked(it->second->name());
       listed_names_.erase(it->second->name());
       listed_.erase(it);
       return true;

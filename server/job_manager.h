@@ -29,6 +29,7 @@
 #include "server/job.h"
 #include "server/job_runner.h"
 #include "server/memory_budget.h"
+#include "server/state_store.h"
 
 namespace shellsmooth::server {
 
@@ -37,6 +38,9 @@ namespace shellsmooth::server {
 inline constexpr int kMaxReportElements = 100000;
 // Cuts the element lists of `report` to kMaxReportElements (the counts stay, the cut is flagged).
 void CapReportElements(v1::SmoothingReport* report);
+
+// Records the outcome of finished `job` in `store` (errors are logged).
+void StoreOutcome(StateStore* store, const Job& job);
 
 // Everything a job needs, already converted and validated.
 struct JobInput {
@@ -50,6 +54,9 @@ struct JobInput {
   std::string geometry_hash;
   // The decoded model's memory (MemoryUse::kJob): Start grows it by the job's working estimate.
   MemoryBudget::Reservation memory;
+  // State directory: the upload as received (EncodeUpload), stored at acceptance of a listed
+  // job ("" = nothing to store).
+  std::string stored_upload;
 };
 
 struct JobManagerOptions {
@@ -60,6 +67,9 @@ struct JobManagerOptions {
   absl::Duration max_run_time = absl::InfiniteDuration();
   // This server's instance id: the <instance> of "jobs/<instance>-<id>".
   std::string instance_id = "local";
+  // The state directory (null: in memory only). Listed jobs are stored at acceptance and when
+  // they finish, removed when deleted or expired (server/state_store.h).
+  StateStore* store = nullptr;
 };
 
 class JobManager {
@@ -94,6 +104,21 @@ class JobManager {
   void StopAccepting();
   void CancelAll();
 
+  // Drain (SIGTERM, docs/api.md "Drain"). HoldQueued: with a state directory, jobs that have
+  // not started stay queued (on disk) instead of starting; without one they still run.
+  // WaitRunning: waits until no job is running, up to `timeout`; true when none is.
+  // Interrupt: cancels what still runs without recording an outcome, so a restart on the same
+  // state directory runs those jobs again.
+  void HoldQueued();
+  bool WaitRunning(absl::Duration timeout) const;
+  void Interrupt();
+
+  // State directory, at start-up: registers a reloaded listed job (finished or to run again).
+  void Adopt(std::shared_ptr<Job> job);
+  // Books the memory of a reloaded job and queues it, waiting for room in the queue; the job
+  // fails with the reason when its memory cannot be booked.
+  void Resubmit(const std::shared_ptr<Job>& job, JobInput input);
+
   // Initialises a geometry (or finds it in the cache) on the runner, waiting for it: for
   // UploadGeometry. Returns (prepared, was cached, t_init seconds).
   struct PreparedEntry {
@@ -121,6 +146,12 @@ class JobManager {
   bool DropOldestResultsLocked(const std::string& tenant);
   int QueuedLocked(const std::string& tenant) const;
   static void Run(Job& job, JobInput& input, GeometryCache& cache);
+  // Hands a registered job to the runner (the runner's status when it refuses it).
+  absl::Status Enqueue(const std::shared_ptr<Job>& job, std::shared_ptr<JobInput> input,
+                       bool listed);
+  // The result and work memory of `input` for `tenant`, as Start books them.
+  absl::StatusOr<MemoryBudget::Reservation> BookMemory(JobInput& input, const std::string& tenant);
+  void RemoveStoredLocked(const std::string& name);
   void WatchRunTimes();
 
   JobRunner* const runner_;
@@ -139,6 +170,12 @@ class JobManager {
   std::condition_variable stop_cv_;
   bool stopping_ = false;
   std::thread deadline_thread_;
+  // Drain flags, shared with queued tasks (which may outlive the manager).
+  struct DrainFlags {
+    std::atomic<bool> hold_queued{false};
+    std::atomic<bool> interrupted{false};
+  };
+  std::shared_ptr<DrainFlags> drain_ = std::make_shared<DrainFlags>();
 };
 
 }  // namespace shellsmooth::server

@@ -1,6 +1,8 @@
 // shellsmooth-server: the gRPC smoothing service (docs/api.md). Prints "listening on HOST:PORT"
-// once ready. SIGTERM / SIGINT: health NOT_SERVING, no new calls, running jobs get up to
-// --grace-period seconds to finish, then they are cancelled. Every flag and its default:
+// once ready. SIGTERM / SIGINT (docs/api.md "Drain"): health NOT_SERVING, new jobs refused
+// UNAVAILABLE, running jobs get up to --grace-period seconds to finish; then what is left is
+// cancelled — with --state-dir it stays on disk (queued jobs are not started) and runs again
+// after a restart — open calls are ended and the process exits 0. Every flag and its default:
 // docs/api.md "Server flags" (and --help).
 #include <malloc.h>
 #include <pthread.h>
@@ -17,10 +19,12 @@
 #include "absl/time/time.h"
 #include "server/auth.h"
 #include "server/byte_size.h"
+#include "server/drain.h"
 #include "server/job_name.h"
 #include "server/server_limits.h"
 #include "server/server_setup.h"
 #include "server/smoothing_service.h"
+#include "server/state_store.h"
 
 namespace {
 
@@ -68,7 +72,10 @@ int main(int argc, char** argv) {
   TransportOptions transport;
   ServiceOptions service_options;
   double result_ttl_s = 3600.0;
-  double grace_period_s = 30.0;
+  // Matches deploy/base: terminationGracePeriodSeconds 600 = preStop 5 s + this + 25 s for the
+  // checkpoint and the end of open calls (tests/deploy checks the three agree).
+  double grace_period_s = shellsmooth::server::kDefaultGracePeriodSeconds;
+  std::string state_dir;
   double upload_idle_s = 30.0, write_timeout_s = 60.0, max_job_s = 3600.0;
   double keepalive_time_s = 60.0, keepalive_timeout_s = 20.0;
   std::string memory_budget = absl::StrCat(default_budget);
@@ -160,6 +167,9 @@ int main(int argc, char** argv) {
                  "Seconds running jobs may take to finish after SIGTERM")
       ->check(CLI::NonNegativeNumber)
       ->capture_default_str();
+  app.add_option("--state-dir", state_dir,
+                 "Directory keeping accepted jobs' inputs, states and results across restarts "
+                 "(a PersistentVolume; default: none, in memory only)");
   app.add_flag("--print-config", print_config,
                "Print the effective limits (one 'name value' a line) and exit");
   try {
@@ -236,7 +246,20 @@ int main(int argc, char** argv) {
     return 0;
   }
 
+  std::unique_ptr<shellsmooth::server::StateStore> store;
+  if (!state_dir.empty()) {
+    auto opened = shellsmooth::server::StateStore::Open(state_dir);
+    if (!opened.ok()) {
+      std::cerr << "shellsmooth-server: error: " << opened.status().message() << "\n";
+      return 2;
+    }
+    store = std::move(*opened);
+    service_options.state_store = store.get();
+  }
   shellsmooth::server::SmoothingServiceImpl service(service_options);
+  for (const std::string& problem : service.RestoreState()) {
+    std::cerr << "shellsmooth-server: " << problem << std::endl;
+  }
   transport.auth = service.authenticator();
   int port = 0;
   auto server = shellsmooth::server::StartServer(transport, &service, &port);
@@ -256,15 +279,17 @@ int main(int argc, char** argv) {
     std::cerr << "shellsmooth-server: signal " << signal_number << ": draining (grace "
               << grace_period_s << " s)" << std::endl;
     shellsmooth::server::SetServing(*running, false);
-    const absl::Time deadline = absl::Now() + absl::Seconds(grace_period_s);
-    // Stop accepting calls; in-flight calls get until the deadline, then are cancelled
-    // (Smooth handlers cancel their jobs).
-    running->Shutdown(absl::ToChronoTime(deadline));
-    // Jobs submitted with SubmitJob: what the grace period has left, then cancel.
-    const bool finished = service.DrainJobs(std::max(absl::ZeroDuration(), deadline - absl::Now()));
+    // Jobs first (new ones are refused UNAVAILABLE from now on): the grace period is theirs,
+    // not gRPC's. Then the open calls (watchers, result streams of finished jobs) get a few
+    // seconds and the listener closes.
+    const bool finished = service.DrainJobs(absl::Seconds(grace_period_s));
     std::cerr << "shellsmooth-server: "
-              << (finished ? "all jobs finished" : "grace period over; jobs cancelled")
+              << (finished ? "all running jobs finished"
+                           : (store != nullptr ? "grace period over; unfinished jobs kept in the "
+                                                 "state dir"
+                                               : "grace period over; jobs cancelled"))
               << std::endl;
+    running->Shutdown(absl::ToChronoTime(absl::Now() + absl::Seconds(5)));
   });
   running->Wait();
   signal_thread.join();

@@ -102,7 +102,7 @@ SmoothingServiceImpl::SmoothingServiceImpl(const ServiceOptions& options)
                 auth_->multi_tenant()
                     ? std::max(1, static_cast<int>(options_.max_queue * options_.tenant_share))
                     : 0,
-                options_.max_job_time, options_.instance_id}) {
+                options_.max_job_time, options_.instance_id, options_.state_store}) {
   budget_.SetMultiTenant(auth_->multi_tenant());
   budget_.SetReclaimer([this](MemoryUse, const std::string& tenant, int64_t bytes) {
     return cache_.Reclaim(tenant, bytes);
@@ -111,6 +111,7 @@ SmoothingServiceImpl::SmoothingServiceImpl(const ServiceOptions& options)
 
 SmoothingServiceImpl::~SmoothingServiceImpl() {
   jobs_.StopAccepting();
+  if (restore_thread_.joinable()) restore_thread_.join();
   runner_.StopAccepting();
   decoder_.StopAccepting();
   jobs_.CancelAll();
@@ -118,14 +119,24 @@ SmoothingServiceImpl::~SmoothingServiceImpl() {
 
 bool SmoothingServiceImpl::DrainJobs(absl::Duration grace) {
   jobs_.StopAccepting();
-  runner_.StopAccepting();
   decoder_.StopAccepting();
-  const bool idle = runner_.WaitIdle(grace);
-  if (!idle) {
-    jobs_.CancelAll();
-    runner_.WaitIdle(absl::Seconds(30));
+  if (options_.state_store == nullptr) {
+    runner_.StopAccepting();
+    const bool idle = runner_.WaitIdle(grace);
+    if (!idle) {
+      jobs_.CancelAll();
+      runner_.WaitIdle(absl::Seconds(30));
+    }
+    return idle;
   }
-  return idle;
+  // Queued jobs stay queued (on disk); running ones get the grace period.
+  jobs_.HoldQueued();
+  if (restore_thread_.joinable()) restore_thread_.join();
+  runner_.StopAccepting();
+  const bool finished = jobs_.WaitRunning(grace);
+  jobs_.Interrupt();
+  runner_.WaitIdle(absl::Seconds(30));
+  return finished;
 }
 
 template <typename Writer, typename Response>
@@ -195,7 +206,7 @@ absl::StatusOr<T> SmoothingServiceImpl::OnDecoder(grpc::ServerContext* context,
                : queued;
   }
   while (future.wait_for(absl::ToChronoNanoseconds(kPollInterval)) != std::future_status::ready) {
-    if (context->IsCancelled()) {
+    if (context != nullptr && context->IsCancelled()) {
       return absl::CancelledError("the client cancelled during decoding");
     }
   }
@@ -351,9 +362,12 @@ grpc::Status SmoothingServiceImpl::SubmitJob(grpc::ServerContext* context,
   absl::StatusOr<Upload> upload =
       ReadUpload<v1::SubmitJobRequest>(context, reader, /*require_spec=*/true, &upload_memory);
   if (!upload.ok()) return ToGrpcStatus(upload.status());
+  // State directory: the upload as received is stored with the job at acceptance.
+  std::string stored_upload = options_.state_store != nullptr ? EncodeUpload(*upload) : "";
   absl::StatusOr<JobInput> input =
       MakeJobInput(context, std::move(*upload), std::move(upload_memory), *tenant);
   if (!input.ok()) return ToGrpcStatus(input.status());
+  input->stored_upload = std::move(stored_upload);
   absl::StatusOr<std::shared_ptr<Job>> job =
       jobs_.Start(std::move(*input), *tenant, /*listed=*/true);
   if (!job.ok()) return ToGrpcStatus(job.status());

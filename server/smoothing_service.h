@@ -12,6 +12,7 @@
 #include <cstdint>
 #include <memory>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include "absl/time/time.h"
@@ -21,6 +22,7 @@
 #include "server/job_manager.h"
 #include "server/job_runner.h"
 #include "server/memory_budget.h"
+#include "server/state_store.h"
 #include "server/upload.h"
 #include "shellsmooth/v1/service.grpc.pb.h"
 
@@ -50,6 +52,9 @@ struct ServiceOptions {
   absl::Duration max_job_time = absl::Hours(1);            // run time of one job
   int max_concurrent_calls = 64;  // streaming calls at once (uploads, watchers, results)
   int max_watchers_per_job = 8;
+  // The state directory (--state-dir; null: nothing persisted). Owned by the caller; it must
+  // outlive the service.
+  StateStore* state_store = nullptr;
 };
 
 // `options` with every default filled in (and the instance id drawn).
@@ -94,7 +99,15 @@ class SmoothingServiceImpl final : public v1::SmoothingService::Service {
 
   // Shutdown (SIGTERM): refuse new jobs, wait for running ones up to `grace`, then cancel
   // what is left. Returns true when every job finished within the grace period.
+  // With a state directory, jobs that have not started stay queued on disk, and what still
+  // runs after `grace` is cancelled without an outcome (it runs again after a restart).
   bool DrainJobs(absl::Duration grace);
+
+  // State directory, before serving (server/state_restore.cc): finished jobs are served again
+  // under their names, queued and interrupted ones are queued again (a background thread
+  // decodes their stored inputs; one that cannot be used fails with the reason). Returns one
+  // line per job file that could not be read.
+  std::vector<std::string> RestoreState();
 
   const ServiceOptions& options() const { return options_; }
   GeometryCacheStats cache_stats() const { return cache_.stats(); }
@@ -135,6 +148,7 @@ class SmoothingServiceImpl final : public v1::SmoothingService::Service {
   JobRunner runner_;
   JobManager jobs_;
   std::atomic<int> calls_{0};
+  std::thread restore_thread_;  // feeds reloaded jobs to the runner (RestoreState)
 };
 
 }  // namespace shellsmooth::server

@@ -32,6 +32,16 @@ if(TARGET shellsmooth-server)
                          RESOURCE_LOCK build_tree_npm)
   endforeach()
   set_tests_properties(server_smoke_load PROPERTIES LABELS "smoke;slow")
+  # --state-dir and the drain on the real binary: SIGKILL / SIGTERM and restart, results
+  # byte-identical to the in-process CLI run, corrupt files never served.
+  if(TARGET shellsmooth)
+    foreach(mode crash drain corrupt)
+      add_test(NAME server_state_dir_${mode}
+               COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/state_dir_test.py
+                       ${CMAKE_BINARY_DIR} ${PROJECT_SOURCE_DIR} ${mode})
+      set_tests_properties(server_state_dir_${mode} PROPERTIES TIMEOUT 600 LABELS smoke)
+    endforeach()
+  endif()
   # The acceptance checks of bounded memory and admission on the real binaries, and 60 s of
   # mixed hostile load (64 clients) with the server's RSS under its budget.
   foreach(mode acceptance mixed)
