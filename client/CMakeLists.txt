@@ -1,4 +1,5 @@
 find_package(CLI11 CONFIG REQUIRED)
+find_package(OpenSSL REQUIRED)
 
 # The CLI's in-process commands as a library, so tests can drive them.
 add_library(shellsmooth_cli STATIC
@@ -21,11 +22,11 @@ target_link_libraries(shellsmooth_html_report
   PRIVATE shellsmooth_quality shellsmooth_base absl::strings absl::str_format shellsmooth_warnings)
 
 # Commands that run locally or remotely: smooth and batch.
-add_library(shellsmooth_cli_smoothing STATIC smooth_command.cc batch_command.cc)
+add_library(shellsmooth_cli_smoothing STATIC smooth_command.cc batch_command.cc batch_remote.cc)
 target_include_directories(shellsmooth_cli_smoothing PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(shellsmooth_cli_smoothing
   PUBLIC shellsmooth_cli shellsmooth_remote shellsmooth_smoothing shellsmooth_proto_convert
-  PRIVATE shellsmooth_html_report shellsmooth_warnings)
+  PRIVATE shellsmooth_html_report OpenSSL::Crypto shellsmooth_warnings)
 
 add_executable(shellsmooth main.cc)
 target_link_libraries(shellsmooth PRIVATE shellsmooth_cli_smoothing shellsmooth_warnings)

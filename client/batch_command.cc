@@ -13,10 +13,11 @@
 #include <sstream>
 #include <thread>
 
-#include "absl/strings/str_cat.h"
 #include "absl/strings/match.h"
+#include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
 #include "absl/strings/str_split.h"
+#include "client/batch_remote.h"
 #include "client/cli_common.h"
 #include "client/html_report.h"
 #include "core/io/mesh_files.h"
@@ -33,6 +34,8 @@ constexpr char kMeshName[] = "smoothed.msh";
 constexpr char kReportName[] = "report.json";
 constexpr char kReportHtmlName[] = "report.html";
 constexpr char kErrorName[] = "error.txt";
+// The fingerprint of the inputs and options a case's outputs came from (CaseInputHash).
+constexpr char kInputHashName[] = "inputs.sha256";
 
 std::string Trim(const std::string& s) {
   const auto b = s.find_first_not_of(" \t\r");
@@ -41,7 +44,7 @@ std::string Trim(const std::string& s) {
   return s.substr(b, e - b + 1);
 }
 
-// Writes `text` to `path` atomically: a temporary file beside it, then rename.
+// Writes `text` to `path` atomically and durably: a temporary file beside it, fsync, rename.
 absl::Status WriteFileAtomically(const fs::path& path, const std::string& text) {
   std::ostringstream tmp_name;
   tmp_name << path.filename().string() << ".tmp." << getpid() << "."
@@ -56,6 +59,11 @@ absl::Status WriteFileAtomically(const fs::path& path, const std::string& text) 
       fs::remove(tmp, ignored);
       return absl::InternalError(absl::StrCat("cannot write ", tmp.string()));
     }
+  }
+  if (absl::Status synced = SyncFile(tmp); !synced.ok()) {
+    std::error_code ignored;
+    fs::remove(tmp, ignored);
+    return synced;
   }
   std::error_code ec;
   fs::rename(tmp, path, ec);
@@ -288,7 +296,13 @@ absl::StatusOr<std::vector<BatchCaseOutcome>> RunBatch(const std::vector<BatchCa
     outcome.name = c.name;
     const fs::path dir = options.output_dir / c.name;
     const fs::path mesh_out = dir / kMeshName, report_out = dir / kReportName;
-    if (fs::exists(mesh_out) && fs::exists(report_out)) {
+    // Resume: a finished case counts as done only when its inputs and options are unchanged.
+    outcome.input_hash = CaseInputHash(c, options.options_fingerprint);
+    std::ifstream stored_hash(dir / kInputHashName);
+    std::string previous_hash;
+    std::getline(stored_hash, previous_hash);
+    if (!outcome.input_hash.empty() && previous_hash == outcome.input_hash &&
+        fs::exists(mesh_out) && fs::exists(report_out)) {
       if (auto counts = ReadFinishedCounts(report_out, options.target_metric)) {
         outcome.status = BatchCaseOutcome::Status::kDone;
         outcome.failing_before = counts->first;
@@ -317,11 +331,19 @@ absl::StatusOr<std::vector<BatchCaseOutcome>> RunBatch(const std::vector<BatchCa
       if (!smoothed.ok()) {
         status = smoothed.status();
       } else {
+        outcome.tries = smoothed->tries;
+        // The report is removed first: until the new one is written the case is not done.
+        fs::remove(report_out, dir_ec);
+        dir_ec.clear();
         status = smoothed->mesh_bytes.empty()
                      ? WriteMeshFile(smoothed->mesh, mesh_out)
                      : WriteFileAtomically(mesh_out, smoothed->mesh_bytes);
+        if (status.ok() && smoothed->mesh_bytes.empty()) status = SyncFile(mesh_out);
         if (status.ok() && !smoothed->report_html.empty()) {
           status = WriteFileAtomically(dir / kReportHtmlName, smoothed->report_html);
+        }
+        if (status.ok()) {
+          status = WriteFileAtomically(dir / kInputHashName, outcome.input_hash + "\n");
         }
         if (status.ok()) status = WriteFileAtomically(report_out, smoothed->report_json);
         outcome.failing_before = smoothed->failing_before;
@@ -336,6 +358,7 @@ absl::StatusOr<std::vector<BatchCaseOutcome>> RunBatch(const std::vector<BatchCa
       outcome.status = BatchCaseOutcome::Status::kFailed;
       outcome.failing_before = outcome.failing_after = -1;
       outcome.message = std::string(status.message());
+      outcome.tries = remote::RetryTries(status);
       if (!dir_ec) {
         (void)WriteFileAtomically(dir / kErrorName, status.ToString() + "\n");
       }
@@ -369,11 +392,11 @@ absl::StatusOr<std::vector<BatchCaseOutcome>> RunBatch(const std::vector<BatchCa
   for (std::thread& t : threads) t.join();
 
   std::ostringstream csv;
-  csv << "case,seconds,failing_before,failing_after,status,message\n";
+  csv << "case,seconds,failing_before,failing_after,status,message,tries,input_hash\n";
   for (const BatchCaseOutcome& o : outcomes) {
-    csv << CsvField(o.name) << "," << absl::StrFormat("%.3f", o.seconds) << ","
-        << o.failing_before << "," << o.failing_after << "," << BatchStatusName(o.status) << ","
-        << CsvField(o.message) << "\n";
+    csv << CsvField(o.name) << "," << absl::StrFormat("%.3f", o.seconds) << "," << o.failing_before
+        << "," << o.failing_after << "," << BatchStatusName(o.status) << "," << CsvField(o.message)
+        << "," << o.tries << "," << o.input_hash << "\n";
   }
   if (absl::Status s = WriteFileAtomically(options.output_dir / options.summary_name, csv.str());
       !s.ok()) {
@@ -402,6 +425,7 @@ void PrintBatchTable(const std::vector<BatchCaseOutcome>& outcomes, std::ostream
     out << absl::StrFormat("%-*s  %9.2f  %14s  %13s  %s", w, o.name, o.seconds,
                            count(o.failing_before), count(o.failing_after),
                            std::string(BatchStatusName(o.status)));
+    if (o.tries > 1) out << "  [" << o.tries << " tries]";
     if (!o.message.empty()) out << "  (" << o.message << ")";
     out << "\n";
     total += o.seconds;
@@ -437,6 +461,23 @@ void AddBatchCommand(CLI::App& app, int* exit_code) {
   cmd->add_option("--output-dir", options->output_dir, "Output folder (OUT/NAME/...)")
       ->required();
   cmd->add_option("--server", options->server, "HOST:PORT of a shellsmooth-server");
+  cmd->add_option("--token-file", options->token_file, "Remote: file holding the bearer token");
+  cmd->add_option("--ca-cert", options->ca_cert, "Remote: TLS root certificate (PEM)");
+  cmd->add_option("--client-cert", options->client_cert, "Remote: mutual TLS client certificate");
+  cmd->add_option("--client-key", options->client_key, "Remote: mutual TLS client key");
+  cmd->add_option("--deadline", options->deadline_s,
+                  "Remote: seconds one Smooth call may take (then DEADLINE_EXCEEDED, retried)")
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
+  cmd->add_option("--max-tries", options->max_tries,
+                  "Remote: calls per case (and for the first health check) on UNAVAILABLE, busy "
+                  "or DEADLINE_EXCEEDED; 1 = no retry")
+      ->check(CLI::Range(1, 1000))
+      ->capture_default_str();
+  cmd->add_option("--retry-time", options->retry_time_s,
+                  "Remote: seconds after a case's first call within which retries may start")
+      ->check(CLI::NonNegativeNumber)
+      ->capture_default_str();
   cmd->add_option("--shard", options->shard, "This shard (0-based)")->capture_default_str();
   cmd->add_option("--shards", options->shards, "Number of shards (case index % N)")
       ->check(CLI::PositiveNumber)
@@ -463,18 +504,33 @@ int RunBatchCommand(const BatchCommandOptions& options) {
   }
   const SmoothOptions smooth_options;
   run.target_metric = std::string(quality::MetricName(smooth_options.local.target.metric));
+  v1::SmoothOptions wire_options;
+  ToProto(smooth_options, &wire_options);
+  run.options_fingerprint = absl::StrCat(wire_options.SerializeAsString(), "\nresult msh");
   CaseSmoother smoother = InProcessSmoother(smooth_options);
   if (!options.server.empty()) {
     remote::RemoteOptions remote_options;
     remote_options.server = options.server;
-    // Unreachable server: exit 5 before touching any case (not one failure per case).
-    auto serving = remote::HealthRemote(remote_options);
-    if (!serving.ok()) return ReportError(serving.status());
-    if (!*serving) {
-      return ReportError(
-          absl::UnavailableError(absl::StrCat("server ", options.server, " is not serving")));
+    remote_options.ca_cert = options.ca_cert;
+    remote_options.client_cert = options.client_cert;
+    remote_options.client_key = options.client_key;
+    remote_options.deadline_s = options.deadline_s;
+    if (!options.token_file.empty()) {
+      std::ifstream in(options.token_file);
+      if (!in) {
+        return ReportError(absl::InvalidArgumentError(
+            absl::StrCat(options.token_file, ": cannot read the token file")));
+      }
+      std::getline(in, remote_options.token);
     }
-    smoother = RemoteSmoother(remote_options, smooth_options);
+    remote::RetryPolicy policy;
+    policy.max_tries = options.max_tries;
+    policy.max_total = absl::Seconds(options.retry_time_s);
+    // Unreachable server (after the retries): exit 5 before touching any case.
+    if (absl::Status up = WaitForServer(remote_options, policy, &std::cerr); !up.ok()) {
+      return ReportError(up);
+    }
+    smoother = RetryingRemoteSmoother(remote_options, policy, smooth_options, &std::cerr);
   }
   auto outcomes = RunBatch(mine, smoother, run, &std::cerr);
   if (!outcomes.ok()) return ReportError(outcomes.status());

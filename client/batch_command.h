@@ -7,13 +7,20 @@
 //
 // Outputs, per case: OUT/NAME/smoothed.msh, OUT/NAME/report.html (the report as a page, see
 // client/html_report.h) and OUT/NAME/report.json (v1::SmoothingReport as JSON), each written
-// atomically (temporary file + rename; the JSON report last, so a JSON report implies the other
-// two). A case whose mesh and JSON report exist is skipped ("done") — rerunning an interrupted
-// batch resumes it. A failing case writes OUT/NAME/error.txt and does not stop the batch.
+// atomically and durably (temporary file, fsync, rename; the JSON report last, so a JSON report
+// implies the others), and OUT/NAME/inputs.sha256, the CaseInputHash (client/batch_remote.h) of
+// the inputs and options. A case whose mesh and JSON report exist and whose inputs.sha256 matches
+// is skipped ("done") — rerunning an interrupted batch resumes it; a changed input file or
+// option redoes the case. A failing case writes OUT/NAME/error.txt and does not stop the batch.
 // Summary: OUT/summary.csv (OUT/summary-shard-I-of-N.csv when sharded), the same as a page
 // OUT/summary.html (…-of-N.html; linking each case's report.html) and a readable table on
 // stdout: case, time, failures before/after (elements failing the local target metric, taper by
-// default), status (ok / done / failed). Progress for the whole batch on stderr.
+// default), status (ok / done / failed), and in the CSV the tries each case took and its input
+// hash. Progress for the whole batch on stderr.
+//
+// Remote (--server): --token-file / --ca-cert / --client-cert / --client-key as for `smooth`,
+// --deadline per call, and retries with backoff (client/remote/retry_policy.h, --max-tries,
+// --retry-time) of UNAVAILABLE, busy RESOURCE_EXHAUSTED and DEADLINE_EXCEEDED, never of bad input.
 //
 // Sharding: shard I of N takes the cases whose 0-based list index % N == I.
 //
@@ -61,6 +68,7 @@ struct SmoothedCase {
   std::string report_json;
   std::string report_html;  // the report as an HTML page; empty = none written
   int failing_before = 0, failing_after = 0;
+  int tries = 1;  // remote calls it took (RetryingRemoteSmoother)
 };
 // Smooths one case (reads its files itself). Must be callable from several threads at once.
 using CaseSmoother = std::function<absl::StatusOr<SmoothedCase>(const BatchCase&)>;
@@ -81,6 +89,8 @@ struct BatchCaseOutcome {
   double seconds = 0.0;  // 0 for kDone
   int failing_before = -1, failing_after = -1;  // -1 unknown (failed)
   std::string message;                          // error message when kFailed
+  int tries = 0;           // smoothing calls the case took (0: done before, not run)
+  std::string input_hash;  // CaseInputHash of the case ("" when a file was unreadable)
 };
 std::string_view BatchStatusName(BatchCaseOutcome::Status status);
 
@@ -89,6 +99,9 @@ struct BatchRunOptions {
   int jobs = 1;  // cases smoothed at once (>= 1)
   std::string summary_name = "summary.csv";
   std::string target_metric = "taper";  // metric whose failing counts a "done" report is read for
+  // What besides the input files decides the outputs (the serialized options): part of the
+  // resume check's CaseInputHash.
+  std::string options_fingerprint;
 };
 
 // Runs `cases` (skipping finished ones), writes outputs and the summary CSV and HTML (the CSV's
@@ -112,6 +125,11 @@ struct BatchCommandOptions {
   std::string server;  // HOST:PORT; empty = in-process
   int shard = 0, shards = 1;
   int jobs = 1;
+  // Remote: credentials as for `smooth`, the per-call deadline and the retry policy.
+  std::string token_file, ca_cert, client_cert, client_key;
+  double deadline_s = 1800;
+  int max_tries = 8;
+  double retry_time_s = 600;
 };
 
 // Registers the sub-command; its callback stores the process exit code in `*exit_code`.

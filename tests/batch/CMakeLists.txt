@@ -17,6 +17,7 @@ function(batch_add_test name)
 endfunction()
 
 batch_add_test(batch_test batch_test.cc LIBS ${batch_lib} shellsmooth_smoothing absl::strings)
+batch_add_test(batch_retry_policy_test retry_policy_test.cc LIBS shellsmooth_remote)
 batch_add_test(batch_all_cases_test batch_all_cases_test.cc
   LIBS ${batch_lib} shellsmooth_smoothing absl::strings LABELS slow)
 

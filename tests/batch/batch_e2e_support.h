@@ -38,9 +38,9 @@ inline std::filesystem::path BuiltBinary(const std::string& name) {
 }
 
 // The real server as a child process. Start() launches `shellsmooth-server --listen
-// 127.0.0.1:0 [extra args]` with stdout/stderr in files under `scratch` and waits (up to
-// `timeout`) for its "listening on HOST:PORT" line. Stop() (also the destructor) sends SIGTERM
-// and reaps it (SIGKILL after 30 s).
+// 127.0.0.1:0 [extra args]` (set_listen: another address) with stdout/stderr in files under
+// `scratch` and waits (up to `timeout`) for its "listening on HOST:PORT" line. Stop() (also the
+// destructor) sends SIGTERM and reaps it (SIGKILL after 30 s).
 class ServerProcess {
  public:
   ServerProcess() = default;
@@ -55,7 +55,7 @@ class ServerProcess {
     out_path_ = scratch / "server.stdout";
     err_path_ = scratch / "server.stderr";
     const std::string binary = BuiltBinary("shellsmooth-server").string();
-    std::vector<std::string> args = {binary, "--listen", "127.0.0.1:0"};
+    std::vector<std::string> args = {binary, "--listen", listen_};
     args.insert(args.end(), extra_args.begin(), extra_args.end());
     std::vector<char*> argv;
     for (std::string& a : args) argv.push_back(a.data());
@@ -91,6 +91,8 @@ class ServerProcess {
            testing::ReadFileContent(err_path_);
   }
 
+  // The --listen address of the next Start (default 127.0.0.1:0, a free port).
+  void set_listen(const std::string& listen) { listen_ = listen; }
   // HOST:PORT from the server's "listening on" line.
   const std::string& address() const { return address_; }
   std::string stderr_text() const { return testing::ReadFileContent(err_path_); }
@@ -116,6 +118,7 @@ class ServerProcess {
 
  private:
   pid_t pid_ = -1;
+  std::string listen_ = "127.0.0.1:0";
   std::string address_;
   std::filesystem::path out_path_, err_path_;
 };
@@ -155,8 +158,8 @@ inline std::optional<double> MaxRelativeNodeDifference(const ShellMesh& a, const
   return diagonal > 0.0 ? max_d / diagonal : max_d;
 }
 
-// Rows of a summary CSV (header dropped), each split at commas (fields here hold no quotes
-// except the message, which is last).
+// Rows of a summary CSV (header dropped), each split into its fields (a field in double quotes
+// may hold commas; "" inside it is one quote).
 inline std::vector<std::vector<std::string>> ReadSummaryRows(const std::filesystem::path& csv) {
   std::vector<std::vector<std::string>> rows;
   std::istringstream in(testing::ReadFileContent(csv));
@@ -167,15 +170,27 @@ inline std::vector<std::vector<std::string>> ReadSummaryRows(const std::filesyst
       header = false;
       continue;
     }
-    std::vector<std::string> fields;
-    size_t start = 0;
-    for (int k = 0; k < 5; ++k) {
-      const size_t comma = line.find(',', start);
-      if (comma == std::string::npos) break;
-      fields.push_back(line.substr(start, comma - start));
-      start = comma + 1;
+    std::vector<std::string> fields(1);
+    bool quoted = false;
+    for (size_t i = 0; i < line.size(); ++i) {
+      const char c = line[i];
+      if (quoted) {
+        if (c == '"' && i + 1 < line.size() && line[i + 1] == '"') {
+          fields.back() += '"';
+          ++i;
+        } else if (c == '"') {
+          quoted = false;
+        } else {
+          fields.back() += c;
+        }
+      } else if (c == '"') {
+        quoted = true;
+      } else if (c == ',') {
+        fields.emplace_back();
+      } else {
+        fields.back() += c;
+      }
     }
-    fields.push_back(line.substr(start));
     rows.push_back(std::move(fields));
   }
   return rows;

@@ -3,10 +3,15 @@
 // names), a malformed mesh and a missing mesh file. Checks the per-case outputs, the summary CSV
 // and table, the exit code (10 + failed cases, client/batch_command.h), resume, that the server's
 // results equal the in-process batch's, a 2-shard split, and exit 5 once the server is gone.
+#include <arpa/inet.h>
 #include <gtest/gtest.h>
+#include <netinet/in.h>
+#include <sys/socket.h>
 
 #include <iostream>
 #include <map>
+#include <memory>
+#include <thread>
 
 #include "core/io/mesh_files.h"
 #include "proto/convert/json.h"
@@ -71,7 +76,8 @@ TEST(BatchServerTest, RealServerMatchesInProcessAndResumes) {
   ASSERT_EQ(rows.size(), 4u) << testing::ReadFileContent(out / "summary.csv");
   std::map<std::string, std::vector<std::string>> row;
   for (const auto& r : rows) {
-    ASSERT_EQ(r.size(), 6u);
+    ASSERT_EQ(r.size(), 8u);  // ..., message, tries, input_hash
+    EXPECT_EQ(r[6], "1") << r[0];
     row[r[0]] = r;
   }
   EXPECT_EQ(rows[0][0], "sample");  // list order
@@ -182,15 +188,136 @@ TEST(BatchServerTest, RealServerMatchesInProcessAndResumes) {
   EXPECT_EQ(times_seen, (std::map<std::string, int>{
                             {"sample", 1}, {"sample_again", 1}, {"broken", 1}, {"missing", 1}}));
 
-  // ---- server gone: exit 5 before any case is touched ----
+  // ---- server gone: exit 5 before any case is touched, after the bounded retries ----
   EXPECT_EQ(server.Stop(), 0) << server.stderr_text();
   const fs::path dead_out = dir / "dead_out";
-  const CommandResult dead = RunShellsmooth("batch --list " + Quote(list) + " --output-dir " +
-                                                Quote(dead_out) + " --server " + server.address(),
-                                            dir, "dead");
+  const CommandResult dead =
+      RunShellsmooth("batch --list " + Quote(list) + " --output-dir " + Quote(dead_out) +
+                         " --server " + server.address() + " --max-tries 2",
+                     dir, "dead");
   EXPECT_EQ(dead.exit_code, 5) << dead.out << dead.err;
   EXPECT_NE(dead.err.find(server.address()), std::string::npos) << dead.err;
+  EXPECT_NE(dead.err.find("retrying in"), std::string::npos) << dead.err;
+  EXPECT_NE(dead.err.find("gave up after 2 tries"), std::string::npos) << dead.err;
   EXPECT_FALSE(fs::exists(dead_out / "sample"));
+  if (!HasFailure()) fs::remove_all(dir);
+}
+
+// A free TCP port on 127.0.0.1 (bound, then released for the server to take).
+int FreePort() {
+  const int fd = ::socket(AF_INET, SOCK_STREAM, 0);
+  sockaddr_in addr{};
+  addr.sin_family = AF_INET;
+  addr.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+  addr.sin_port = 0;
+  socklen_t len = sizeof(addr);
+  if (fd < 0 || ::bind(fd, reinterpret_cast<sockaddr*>(&addr), sizeof(addr)) != 0 ||
+      ::getsockname(fd, reinterpret_cast<sockaddr*>(&addr), &len) != 0) {
+    if (fd >= 0) ::close(fd);
+    return -1;
+  }
+  ::close(fd);
+  return ntohs(addr.sin_port);
+}
+
+// The batch farm's situation: the server comes up 5 s after `batch` starts and is restarted
+// (SIGTERM drain, down for 2 s, up again) while cases run. The retries carry every case
+// through, and the outputs equal the in-process batch's.
+TEST(BatchServerTest, RetriesThroughALateStartAndARestart) {
+  const fs::path dir = Scratch("restart");
+  const fs::path strip = testing::CaseDir("s_offset_strip");
+  ASSERT_FALSE(strip.empty());
+  constexpr int kCases = 10;
+  {
+    std::ofstream list(dir / "cases.txt");
+    for (int i = 0; i < kCases; ++i) {
+      list << "case" << i << " " << testing::CaseGeometry(strip).string() << " "
+           << testing::CaseMesh(strip).string() << "\n";
+    }
+  }
+  const fs::path list = dir / "cases.txt", out = dir / "remote_out", local = dir / "local_out";
+  const int port = FreePort();
+  ASSERT_GT(port, 0);
+  const std::string address = "127.0.0.1:" + std::to_string(port);
+
+  CommandResult batch;
+  const auto begun = std::chrono::steady_clock::now();
+  std::thread runner([&] {
+    batch = RunShellsmooth("batch --list " + Quote(list) + " --output-dir " + Quote(out) +
+                               " --server " + address +
+                               " --jobs 2 --max-tries 40 --retry-time 120 --deadline 120",
+                           dir, "remote");
+  });
+  std::this_thread::sleep_for(std::chrono::seconds(5));
+  const fs::path first_dir = dir / "first", second_dir = dir / "second";
+  fs::create_directories(first_dir);
+  fs::create_directories(second_dir);
+  auto server = std::make_unique<ServerProcess>();
+  server->set_listen(address);
+  std::string started = server->Start(first_dir, {"--threads", "1"});
+  EXPECT_EQ(started, "");
+  // Restart once the first case is done and before the last.
+  auto reports = [&] {
+    int n = 0;
+    for (int i = 0; i < kCases; ++i)
+      n += fs::exists(out / ("case" + std::to_string(i)) / "report.json");
+    return n;
+  };
+  const auto wait_end = std::chrono::steady_clock::now() + std::chrono::seconds(120);
+  while (reports() == 0 && std::chrono::steady_clock::now() < wait_end) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
+  const int done_at_restart = reports();
+  EXPECT_EQ(server->Stop(), 0) << server->stderr_text();
+  std::this_thread::sleep_for(std::chrono::seconds(2));
+  server = std::make_unique<ServerProcess>();
+  server->set_listen(address);
+  started = server->Start(second_dir, {"--threads", "1"});
+  EXPECT_EQ(started, "");
+  runner.join();
+  const double took =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - begun).count();
+  std::cout << "batch took " << took << " s; " << done_at_restart << " of " << kCases
+            << " cases done at the restart\n";
+  EXPECT_GE(done_at_restart, 1);
+  EXPECT_LT(done_at_restart, kCases) << "the batch ended before the restart";
+  EXPECT_EQ(batch.exit_code, 0) << batch.out << batch.err;
+  // The late start: the health check before the first case was retried.
+  EXPECT_NE(batch.err.find("server " + address + ": UNAVAILABLE"), std::string::npos) << batch.err;
+  const auto rows = ReadSummaryRows(out / "summary.csv");
+  ASSERT_EQ(rows.size(), static_cast<size_t>(kCases));
+  int tries = 0;
+  for (const auto& r : rows) {
+    ASSERT_EQ(r.size(), 8u);
+    EXPECT_EQ(r[4], "ok") << r[0] << ": " << r[5];
+    tries += std::stoi(r[6]);
+    EXPECT_EQ(r[7].size(), 64u) << r[0];
+  }
+  // The restart: calls refused while it drained or was down were tried again.
+  EXPECT_GT(tries, kCases) << testing::ReadFileContent(out / "summary.csv");
+  EXPECT_NE(batch.err.find("retrying in"), std::string::npos) << batch.err;
+
+  const CommandResult in_process = RunShellsmooth(
+      "batch --list " + Quote(list) + " --output-dir " + Quote(local) + " --jobs 2", dir, "local");
+  EXPECT_EQ(in_process.exit_code, 0) << in_process.out << in_process.err;
+  const auto local_rows = ReadSummaryRows(local / "summary.csv");
+  ASSERT_EQ(local_rows.size(), rows.size());
+  for (size_t i = 0; i < rows.size(); ++i) {
+    SCOPED_TRACE(rows[i][0]);
+    EXPECT_EQ(local_rows[i][2], rows[i][2]);
+    EXPECT_EQ(local_rows[i][3], rows[i][3]);
+    EXPECT_EQ(local_rows[i][7], rows[i][7]) << "the same inputs and options";
+    auto remote_mesh = ReadMeshFile(out / rows[i][0] / "smoothed.msh");
+    auto local_mesh = ReadMeshFile(local / rows[i][0] / "smoothed.msh");
+    ASSERT_TRUE(remote_mesh.ok() && local_mesh.ok());
+    EXPECT_EQ(remote_mesh->element_nodes, local_mesh->element_nodes);
+    const auto diff = MaxRelativeNodeDifference(*local_mesh, *remote_mesh);
+    ASSERT_TRUE(diff.has_value());
+    EXPECT_LE(*diff, kSameResultTolerance);
+    EXPECT_EQ(testing::ReadFileContent(out / rows[i][0] / "smoothed.msh"),
+              testing::ReadFileContent(local / rows[i][0] / "smoothed.msh"))
+        << "byte-identical mesh files";
+  }
   if (!HasFailure()) fs::remove_all(dir);
 }
 

@@ -233,5 +233,69 @@ TEST(RunBatchTest, ResumesAnInterruptedRun) {
   EXPECT_EQ(calls, (std::vector<int>{0, 1, 1}));
 }
 
+TEST(RunBatchTest, ResumeRedoesCasesWhoseInputsOrOptionsChanged) {
+  const fs::path dir = Scratch("changed");
+  const fs::path sample = testing::BundledSampleDir();
+  const fs::path other = testing::CaseDir("s_offset_strip");
+  ASSERT_FALSE(other.empty());
+  fs::copy_file(testing::CaseGeometry(sample), dir / "g.msh.gz");
+  fs::copy_file(testing::CaseMesh(sample), dir / "m.msh.gz");
+  WriteText(dir / "cases.txt", "kept " + testing::CaseGeometry(sample).string() + " " +
+                                   testing::CaseMesh(sample).string() +
+                                   "\nswapped g.msh.gz m.msh.gz\n");
+  auto cases = ReadCaseList(dir / "cases.txt");
+  ASSERT_TRUE(cases.ok()) << cases.status();
+  BatchRunOptions run;
+  run.output_dir = dir / "out";
+  run.options_fingerprint = "options A";
+  std::vector<int> calls(2, 0);
+  const CaseSmoother real = InProcessSmoother(SmoothOptions{});
+  CaseSmoother counting = [&](const BatchCase& c) {
+    ++calls[c.index];
+    return real(c);
+  };
+  auto first = RunBatch(*cases, counting, run, nullptr);
+  ASSERT_TRUE(first.ok());
+  for (const auto& o : *first) {
+    ASSERT_EQ(o.status, Status::kOk) << o.name << ": " << o.message;
+    EXPECT_EQ(o.tries, 1);
+    EXPECT_EQ(o.input_hash.size(), 64u);
+    EXPECT_EQ(testing::ReadFileContent(run.output_dir / o.name / "inputs.sha256"),
+              o.input_hash + "\n");
+  }
+  // Same geometry and mesh bytes under another name: the same hash.
+  EXPECT_EQ((*first)[0].input_hash, (*first)[1].input_hash);
+  EXPECT_EQ(calls, (std::vector<int>{1, 1}));
+  // The files of "swapped" now hold another case: only it is redone.
+  fs::copy_file(testing::CaseGeometry(other), dir / "g.msh.gz",
+                fs::copy_options::overwrite_existing);
+  fs::copy_file(testing::CaseMesh(other), dir / "m.msh.gz", fs::copy_options::overwrite_existing);
+  auto second = RunBatch(*cases, counting, run, nullptr);
+  ASSERT_TRUE(second.ok());
+  auto by = ByName(*second);
+  EXPECT_EQ(by["kept"].status, Status::kDone);
+  EXPECT_EQ(by["swapped"].status, Status::kOk) << by["swapped"].message;
+  EXPECT_NE(by["swapped"].input_hash, (*first)[1].input_hash);
+  EXPECT_EQ(calls, (std::vector<int>{1, 2}));
+  auto swapped = ReadMeshFile(run.output_dir / "swapped" / "smoothed.msh");
+  auto other_input = ReadMeshFile(testing::CaseMesh(other));
+  ASSERT_TRUE(swapped.ok() && other_input.ok());
+  EXPECT_EQ(swapped->NumElements(), other_input->NumElements());
+  // Other options: every case is redone.
+  run.options_fingerprint = "options B";
+  auto third = RunBatch(*cases, counting, run, nullptr);
+  ASSERT_TRUE(third.ok());
+  for (const auto& o : *third) EXPECT_EQ(o.status, Status::kOk) << o.name;
+  EXPECT_EQ(calls, (std::vector<int>{2, 3}));
+  // A case whose outputs exist but whose inputs.sha256 is missing (written before this check
+  // existed, or lost) is redone too.
+  fs::remove(run.output_dir / "kept" / "inputs.sha256");
+  auto fourth = RunBatch(*cases, counting, run, nullptr);
+  ASSERT_TRUE(fourth.ok());
+  EXPECT_EQ(ByName(*fourth)["kept"].status, Status::kOk);
+  EXPECT_EQ(ByName(*fourth)["swapped"].status, Status::kDone);
+  EXPECT_EQ(calls, (std::vector<int>{3, 3}));
+}
+
 }  // namespace
 }  // namespace shellsmooth::cli

@@ -145,7 +145,7 @@ TEST_F(CliHtmlReport, BatchWritesCasePagesAndASummaryPage) {
   ASSERT_EQ(rows.size(), 3u);
   size_t at = 0;
   for (const auto& row : rows) {
-    const std::string name = row[0] == "\"<b>x&amp;\"\"q'%?\"" ? evil : row[0];
+    const std::string& name = row[0];  // the CSV field unquoted
     at = html.find("<td data-col=\"case\">" + cli::svg::Escape(name) + "</td>", at);
     ASSERT_NE(at, std::string::npos) << name;
     const std::string tr = html.substr(at, html.find("</tr>", at) - at);

@@ -1,0 +1,113 @@
+#include "client/batch_remote.h"
+
+#include <fcntl.h>
+#include <openssl/evp.h>
+#include <unistd.h>
+
+#include <cerrno>
+#include <cstring>
+#include <fstream>
+#include <memory>
+#include <ostream>
+#include <sstream>
+
+#include "absl/strings/str_cat.h"
+#include "absl/strings/str_format.h"
+
+namespace shellsmooth::cli {
+namespace {
+
+namespace fs = std::filesystem;
+
+void LogRetry(std::ostream* log, const std::string& what, const absl::Status& status,
+              absl::Duration pause) {
+  if (log == nullptr) return;
+  *log << absl::StrFormat("%s: %s: %s; retrying in %.1f s\n", what,
+                          absl::StatusCodeToString(status.code()), status.message(),
+                          absl::ToDoubleSeconds(pause))
+       << std::flush;
+}
+
+}  // namespace
+
+CaseSmoother RetryingRemoteSmoother(const remote::RemoteOptions& remote,
+                                    const remote::RetryPolicy& policy, const SmoothOptions& options,
+                                    std::ostream* log) {
+  CaseSmoother once = RemoteSmoother(remote, options);
+  return [once, policy, log](const BatchCase& c) -> absl::StatusOr<SmoothedCase> {
+    remote::RetryStats stats;
+    absl::StatusOr<SmoothedCase> out = remote::RetryValue<SmoothedCase>(
+        policy, [&] { return once(c); }, &stats,
+        [&](const absl::Status& status, absl::Duration pause) {
+          LogRetry(log, absl::StrCat("case ", c.name, " try ", stats.tries), status, pause);
+        });
+    if (out.ok()) out->tries = stats.tries;
+    return out;
+  };
+}
+
+absl::Status WaitForServer(const remote::RemoteOptions& remote, const remote::RetryPolicy& policy,
+                           std::ostream* log) {
+  remote::RemoteOptions probe = remote;
+  probe.deadline_s = 5;
+  remote::RetryStats stats;
+  return remote::Retry(
+      policy,
+      [&]() -> absl::Status {
+        absl::StatusOr<bool> serving = remote::HealthRemote(probe);
+        if (!serving.ok()) return serving.status();
+        if (!*serving) {
+          return absl::UnavailableError(absl::StrCat("server ", remote.server, " is not serving"));
+        }
+        return absl::OkStatus();
+      },
+      &stats,
+      [&](const absl::Status& status, absl::Duration pause) {
+        LogRetry(log, absl::StrCat("server ", remote.server), status, pause);
+      });
+}
+
+std::string CaseInputHash(const BatchCase& c, const std::string& options_fingerprint) {
+  std::unique_ptr<EVP_MD_CTX, decltype(&EVP_MD_CTX_free)> ctx(EVP_MD_CTX_new(), EVP_MD_CTX_free);
+  if (ctx == nullptr || EVP_DigestInit_ex(ctx.get(), EVP_sha256(), nullptr) != 1) return "";
+  auto add = [&](const std::string& bytes) {
+    const std::string length = absl::StrCat(bytes.size(), ":");
+    EVP_DigestUpdate(ctx.get(), length.data(), length.size());
+    EVP_DigestUpdate(ctx.get(), bytes.data(), bytes.size());
+  };
+  add("shellsmooth batch inputs v1");
+  add(options_fingerprint);
+  for (const fs::path& path : {c.geometry, c.mesh}) {
+    std::ifstream in(path, std::ios::binary);
+    if (!in) return "";
+    std::ostringstream bytes;
+    bytes << in.rdbuf();
+    if (in.bad()) return "";
+    add(bytes.str());
+  }
+  unsigned char digest[EVP_MAX_MD_SIZE];
+  unsigned int size = 0;
+  if (EVP_DigestFinal_ex(ctx.get(), digest, &size) != 1) return "";
+  std::string hex;
+  for (unsigned int i = 0; i < size; ++i) absl::StrAppendFormat(&hex, "%02x", digest[i]);
+  return hex;
+}
+
+absl::Status SyncFile(const fs::path& path) {
+  const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
+  if (fd < 0 || ::fsync(fd) != 0) {
+    const std::string why = std::strerror(errno);
+    if (fd >= 0) ::close(fd);
+    return absl::InternalError(absl::StrCat("cannot fsync ", path.string(), ": ", why));
+  }
+  ::close(fd);
+  const fs::path parent = path.has_parent_path() ? path.parent_path() : fs::path(".");
+  const int dir = ::open(parent.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC);
+  if (dir >= 0) {
+    ::fsync(dir);
+    ::close(dir);
+  }
+  return absl::OkStatus();
+}
+
+}  // namespace shellsmooth::cli
