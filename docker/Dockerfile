@@ -45,7 +45,11 @@ RUN if ldd /usr/local/bin/* | grep "not found"; then exit 1; fi \
 USER 10001:10001
 WORKDIR /work
 EXPOSE 50051
+# The health check speaks TLS, verifying the server with the CA of the Secret, when that CA is
+# mounted (deploy/base), plaintext otherwise (tests/server/smoke_test.py tls runs this command).
+ENV SHELLSMOOTH_HEALTH_SERVER=127.0.0.1:50051 \
+    SHELLSMOOTH_HEALTH_CA=/etc/shellsmooth/secrets/ca.crt
 HEALTHCHECK --interval=30s --timeout=5s --start-period=10s --retries=3 \
-  CMD ["shellsmooth", "health", "--server", "127.0.0.1:50051"]
+  CMD ["/bin/sh", "-c", "if [ -r \"$SHELLSMOOTH_HEALTH_CA\" ]; then exec shellsmooth health --server \"$SHELLSMOOTH_HEALTH_SERVER\" --ca-cert \"$SHELLSMOOTH_HEALTH_CA\" --deadline 4; else exec shellsmooth health --server \"$SHELLSMOOTH_HEALTH_SERVER\" --deadline 4; fi"]
 ENTRYPOINT ["shellsmooth-server"]
 CMD ["--listen", "0.0.0.0:50051"]

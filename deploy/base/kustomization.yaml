@@ -1,4 +1,7 @@
-# shellsmooth server: Deployment + Service + HPA + PDB + ConfigMap of server flags.
+# shellsmooth server: Deployment + Service + HPA + PDB + NetworkPolicy + state PVC + ConfigMap of
+# server flags. Tokens and TLS come from the Secret shellsmooth-secrets (keys tokens, token,
+# tls.crt, tls.key, ca.crt), which is not part of the base: deploy/overlays/secrets-example shows
+# a secretGenerator for it.
 # Render: kubectl kustomize deploy/base   Apply: kubectl apply -k deploy/base
 apiVersion: kustomize.config.k8s.io/v1beta1
 kind: Kustomization
@@ -12,6 +15,8 @@ resources:
   - server-service.yaml
   - server-hpa.yaml
   - server-pdb.yaml
+  - server-networkpolicy.yaml
+  - state-pvc.yaml
 images:
   - name: shellsmooth
     newName: localhost/shellsmooth

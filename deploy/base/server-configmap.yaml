@@ -15,3 +15,6 @@ data:
   # Results and the cache default to a quarter of it each, an upload to a quarter
   # (tests/deploy/check_budgets.py checks that these add up under the limit).
   MEMORY_BUDGET: "3Gi"
+  # Seconds running jobs get after SIGTERM: terminationGracePeriodSeconds (600) - preStop (5)
+  # - 25 s for the checkpoint (tests/deploy checks the sum).
+  GRACE_PERIOD: "570"

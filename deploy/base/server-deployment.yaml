@@ -16,9 +16,13 @@ spec:
         app.kubernetes.io/name: shellsmooth
         app.kubernetes.io/component: server
     spec:
-      # A running smoothing job may take minutes on a large case: let it finish after SIGTERM
-      # (the server stops accepting, drains, then exits).
+      # The drain (docs/deployment.md "Drain"): preStop 5 s, then SIGTERM; running jobs get
+      # --grace-period (GRACE_PERIOD, 570 s), then what is left is checkpointed to the state
+      # dir within the remaining 25 s. These three add up (tests/deploy checks it; the server's
+      # default --grace-period is the same, server/drain.h).
       terminationGracePeriodSeconds: 600
+      # The server calls no Kubernetes API: no service-account token in the pod.
+      automountServiceAccountToken: false
       securityContext:
         runAsNonRoot: true
         runAsUser: 10001
@@ -38,6 +42,14 @@ spec:
             # Job names carry the pod name: a name asked of another replica is NOT_FOUND
             # naming the pod that holds it.
             - --instance-id=$(POD_NAME)
+            - --grace-period=$(GRACE_PERIOD)
+            # Accepted jobs, their states and results survive a restart or crash of the
+            # container (docs/deployment.md "State directory").
+            - --state-dir=/state/$(POD_NAME)
+            # Tenants' tokens and TLS from the Secret (deploy/overlays/secrets-example).
+            - --auth-tokens-file=/etc/shellsmooth/secrets/tokens
+            - --tls-cert=/etc/shellsmooth/secrets/tls.crt
+            - --tls-key=/etc/shellsmooth/secrets/tls.key
           env:
             - name: POD_NAME
               valueFrom:
@@ -50,18 +62,29 @@ spec:
             - name: grpc
               containerPort: 50051
               protocol: TCP
-          # Native gRPC probes against grpc.health.v1.Health (Kubernetes >= 1.27 GA).
+          # grpc.health.v1 over TLS (native gRPC probes speak plaintext only): the CLI's health
+          # check inside the container, verifying the server against the Secret's CA (the
+          # certificate must name 127.0.0.1). Health needs no token.
           readinessProbe:
-            grpc:
-              port: 50051
+            exec:
+              command: ["shellsmooth", "health", "--server", "127.0.0.1:50051", "--ca-cert",
+                        "/etc/shellsmooth/secrets/ca.crt", "--deadline", "4"]
             periodSeconds: 5
+            timeoutSeconds: 5
             failureThreshold: 2
           livenessProbe:
-            grpc:
-              port: 50051
+            exec:
+              command: ["shellsmooth", "health", "--server", "127.0.0.1:50051", "--ca-cert",
+                        "/etc/shellsmooth/secrets/ca.crt", "--deadline", "4"]
             initialDelaySeconds: 10
             periodSeconds: 15
+            timeoutSeconds: 5
             failureThreshold: 4
+          # Leave the Service's endpoints before the drain starts.
+          lifecycle:
+            preStop:
+              exec:
+                command: ["sleep", "5"]
           resources:
             requests:
               cpu: "1"
@@ -78,7 +101,29 @@ spec:
           volumeMounts:
             - name: tmp
               mountPath: /tmp
+            - name: state
+              mountPath: /state
+            - name: secrets
+              mountPath: /etc/shellsmooth/secrets
+              readOnly: true
       volumes:
         - name: tmp
           emptyDir:
             sizeLimit: 1Gi
+        # One directory per pod (/state/<pod name>) on a shared volume.
+        - name: state
+          persistentVolumeClaim:
+            claimName: shellsmooth-state
+        - name: secrets
+          secret:
+            secretName: shellsmooth-secrets
+            defaultMode: 0440
+            items:
+              - key: tokens
+                path: tokens
+              - key: tls.crt
+                path: tls.crt
+              - key: tls.key
+                path: tls.key
+              - key: ca.crt
+                path: ca.crt

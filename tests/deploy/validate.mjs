@@ -12,6 +12,11 @@
 //  3. cross references: Service/PDB selectors match a pod template, HPA targets exist, $(VAR)
 //     arguments are defined, the Indexed Job's --shards equals its completions, every
 //     component is used by an overlay;
+//  4. security and the drain: every pod template has automountServiceAccountToken: false; a
+//     rendering with the server has a NetworkPolicy selecting it and mounts the Secret
+//     shellsmooth-secrets, and its terminationGracePeriodSeconds, preStop sleep and
+//     GRACE_PERIOD agree with the server's own drain budget (server/drain.h); a batch Job has
+//     activeDeadlineSeconds and a podFailurePolicy that fails the Job on bad input (exit 2, 3);
 // and lints docker/Dockerfile with dockerfile-utils (any error or warning fails).
 import { execFileSync } from "node:child_process";
 import fs from "node:fs";
@@ -243,6 +248,60 @@ function crossCheck(renderings, errors) {
   }
 }
 
+// The drain budget the server is built with (server/drain.h): name -> seconds.
+function drainBudget() {
+  const text = fs.readFileSync(path.join(repo, "server", "drain.h"), "utf8");
+  const out = {};
+  for (const m of text.matchAll(/constexpr double (k\w+Seconds) = (\d+(?:\.\d+)?);/g)) out[m[1]] = Number(m[2]);
+  return out;
+}
+
+function securityCheck(renderings, errors) {
+  const budget = drainBudget();
+  for (const { name, docs } of renderings) {
+    const configMaps = docs.filter((o) => o.kind === "ConfigMap");
+    for (const t of podTemplates(docs)) {
+      const where = `kustomize ${name} → ${t.owner}`;
+      const spec = t.obj.spec.template.spec;
+      if (spec.automountServiceAccountToken !== false) {
+        errors.push(`${where}: automountServiceAccountToken is not false`);
+      }
+      if (t.obj.kind === "Job") {
+        if (!(t.obj.spec.activeDeadlineSeconds > 0)) errors.push(`${where}: no activeDeadlineSeconds`);
+        const failJob = (t.obj.spec.podFailurePolicy?.rules ?? []).find((r) => r.action === "FailJob");
+        const codes = failJob?.onExitCodes?.values ?? [];
+        if (!codes.includes(2) || !codes.includes(3)) {
+          errors.push(`${where}: podFailurePolicy does not fail the Job on bad input (exit 2, 3)`);
+        }
+      }
+      if (t.labels["app.kubernetes.io/component"] !== "server") continue;
+      if (!docs.some((o) => o.kind === "NetworkPolicy" && matches(o.spec?.podSelector?.matchLabels, t.labels))) {
+        errors.push(`${where}: no NetworkPolicy selects the server pods`);
+      }
+      if (!(spec.volumes ?? []).some((v) => v.secret?.secretName === "shellsmooth-secrets")) {
+        errors.push(`${where}: does not mount the Secret shellsmooth-secrets`);
+      }
+      const c = (spec.containers ?? []).find((x) => x.name === "server");
+      const vars = {};
+      for (const ef of c?.envFrom ?? []) {
+        Object.assign(vars, configMaps.find((m) => m.metadata?.name === ef.configMapRef?.name)?.data ?? {});
+      }
+      const arg = (c?.args ?? []).find((a) => a.startsWith("--grace-period="));
+      const grace = arg === undefined ? NaN
+        : Number(arg.slice("--grace-period=".length).replace(/\$\((\w+)\)/g, (_, v) => vars[v]));
+      const stop = c?.lifecycle?.preStop?.exec?.command ?? [];
+      const preStop = stop[0] === "sleep" ? Number(stop[1]) : NaN;
+      const total = spec.terminationGracePeriodSeconds;
+      if (total !== budget.kTerminationGracePeriodSeconds || preStop !== budget.kPreStopSeconds ||
+          preStop + grace + budget.kDrainMarginSeconds !== total) {
+        errors.push(`${where}: drain budget disagrees: terminationGracePeriodSeconds ${total}, preStop ` +
+                    `sleep ${preStop}, --grace-period ${grace}, margin ${budget.kDrainMarginSeconds} ` +
+                    `(server/drain.h: ${JSON.stringify(budget)})`);
+      }
+    }
+  }
+}
+
 function lintDocker(file, errors) {
   const text = fs.readFileSync(file, "utf8");
   for (const d of lintDockerfile(text)) {
@@ -263,6 +322,7 @@ async function validateTree(deployDir, dockerfile, tsDir) {
   await validateModels(objects, errors);
   typeCheck(objects, tsDir, errors);
   crossCheck(renderings, errors);
+  securityCheck(renderings, errors);
   if (dockerfile) lintDocker(dockerfile, errors);
   return { errors, objects: objects.length, renderings: kustomizations.length };
 }
@@ -317,6 +377,14 @@ if (selfTest) {
      /--shards 4 != completions 5/],
     ["undefined-variable", (d) => edit(dep(d), "--threads=$(THREADS)", "--threads=$(THREAD)"),
      /\$\(THREAD\) is not defined/],
+    ["service-account-token", (d) => edit(dep(d), "automountServiceAccountToken: false", "automountServiceAccountToken: true"),
+     /automountServiceAccountToken is not false/],
+    ["grace-mismatch", (d) => edit(path.join(d, "deploy", "base", "server-configmap.yaml"), 'GRACE_PERIOD: "570"', 'GRACE_PERIOD: "590"'),
+     /drain budget disagrees/],
+    ["no-network-policy", (d) => edit(path.join(d, "deploy", "base", "kustomization.yaml"), "  - server-networkpolicy.yaml\n", ""),
+     /no NetworkPolicy selects the server pods/],
+    ["batch-no-fail-fast", (d) => edit(job(d), "values: [2, 3]", "values: [2]"),
+     /fails the Job on bad input|does not fail the Job on bad input/],
     ["dockerfile-typo", (d) => edit(path.join(d, "docker", "Dockerfile"), "EXPOSE 50051", "EXPOSE fifty"),
      /Dockerfile:\d+: /],
   ];

@@ -10,12 +10,18 @@ resident memory, and checks:
   * the budget plus the idle server's RSS fits the container's memory limit;
   * the reservable part, gRPC's share and the process's headroom make up the budget;
   * retained results + geometry cache + the largest upload fit the reservable part together;
-  * the defaults the server derives from a cgroup limit (no --memory-budget) add up too.
+  * the defaults the server derives from a cgroup limit (no --memory-budget) add up too;
+  * the drain: the Deployment's --grace-period is the server's default, and preStop + grace +
+    the 25 s margin of server/drain.h = terminationGracePeriodSeconds.
+The Deployment's volume mounts (state, Secret) are replaced by scratch folders with throwaway
+files (a self-signed certificate, a tokens file), so auth and TLS are on as deployed.
 Exits 0 when every check holds, 1 otherwise.
 """
 
+import atexit
 import os
 import re
+import shutil
 import subprocess
 import sys
 import tempfile
@@ -77,6 +83,43 @@ def idle_rss(args):
     raise RuntimeError("no VmRSS")
 
 
+def local_mounts(args, container, pod):
+    """`args` with the container's volume mounts (the state volume, the Secret) moved into a
+    scratch folder: an empty folder per volume, and for the Secret throwaway files of each key
+    it projects (a self-signed certificate for 127.0.0.1, a tokens file)."""
+    scratch = tempfile.mkdtemp(prefix="shellsmooth-deploy-")
+    atexit.register(shutil.rmtree, scratch, True)
+    volumes = {v["name"]: v for v in pod.get("volumes", [])}
+    moved = {}
+    for mount in container.get("volumeMounts", []):
+        local = os.path.join(scratch, mount["name"])
+        os.makedirs(local, exist_ok=True)
+        moved[mount["mountPath"]] = local
+        secret = volumes[mount["name"]].get("secret")
+        if secret is None:
+            continue
+        keys = [item["path"] for item in secret.get("items", [])]
+        if "tls.crt" in keys or "tls.key" in keys:
+            subprocess.run(["openssl", "req", "-x509", "-newkey", "rsa:2048", "-nodes", "-days", "1",
+                            "-subj", "/CN=127.0.0.1", "-addext", "subjectAltName=IP:127.0.0.1",
+                            "-keyout", os.path.join(local, "tls.key"),
+                            "-out", os.path.join(local, "tls.crt")],
+                           check=True, capture_output=True)
+            shutil.copy(os.path.join(local, "tls.crt"), os.path.join(local, "ca.crt"))
+        for key in keys:
+            if not os.path.exists(os.path.join(local, key)):
+                with open(os.path.join(local, key), "w") as f:
+                    f.write("batch 0123456789abcdef0123456789abcdef\n" if key == "tokens"
+                            else "0123456789abcdef0123456789abcdef\n")
+    out = []
+    for a in args:
+        for path, local in sorted(moved.items(), key=lambda kv: -len(kv[0])):
+            if path != "/tmp" and ("=" + path + "/") in a:
+                a = a.replace("=" + path + "/", "=" + local + "/")
+        out.append(a)
+    return out
+
+
 def main():
     base = os.path.join(SOURCE, "deploy", "base")
     deployment = load(os.path.join(base, "server-deployment.yaml"))[0]
@@ -89,6 +132,7 @@ def main():
         variables[e["name"]] = "shellsmooth-0"  # fieldRef metadata.name: a pod name
     args = [re.sub(r"\$\((\w+)\)", lambda m: variables[m.group(1)], a)
             for a in container["args"]]
+    args = local_mounts(args, container, deployment["spec"]["template"]["spec"])
     print("container limit", limit, "args", " ".join(args))
 
     config = {k: v for k, v in print_config(args).items()}
@@ -125,6 +169,21 @@ def main():
     check(int(detected["max_retained_bytes"]) + int(detected["geometry_cache_bytes"]) +
           int(detected["max_upload_bytes"]) <= derived_reservable,
           "derived defaults: results + cache + upload <= reservable")
+    # The drain: the server's own default --grace-period (its --help), the Deployment's
+    # --grace-period, its preStop sleep and terminationGracePeriodSeconds leave the drain
+    # margin (server/drain.h: 25 s for the checkpoint and the end of open calls).
+    help_text = subprocess.run([SERVER, "--help"], capture_output=True, text=True,
+                               timeout=60).stdout
+    default_grace = float(re.search(r"--grace-period \S*=(\d+(?:\.\d+)?)", help_text).group(1))
+    grace = float(next(a.split("=", 1)[1] for a in args if a.startswith("--grace-period=")))
+    pod = deployment["spec"]["template"]["spec"]
+    total = pod["terminationGracePeriodSeconds"]
+    stop = container["lifecycle"]["preStop"]["exec"]["command"]
+    pre_stop = float(stop[1]) if stop[0] == "sleep" else float("nan")
+    check(grace == default_grace,
+          f"the Deployment's --grace-period {grace} is the server's default {default_grace}")
+    check(pre_stop + grace + 25 == total,
+          f"preStop {pre_stop} + grace {grace} + 25 s margin = terminationGracePeriodSeconds {total}")
     print(f"{len(FAILURES) == 0 and 'all' or len(FAILURES)} checks "
           f"{'passed' if not FAILURES else 'failed'}")
     return 1 if FAILURES else 0

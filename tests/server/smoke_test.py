@@ -226,6 +226,15 @@ def check_call(address, credentials):
             return e.code()
 
 
+def dockerfile_healthcheck():
+    """The exec-form CMD of docker/Dockerfile's HEALTHCHECK (a JSON array)."""
+    with open(os.path.join(SOURCE, "docker", "Dockerfile")) as f:
+        text = f.read()
+    at = text.index("HEALTHCHECK ")
+    start = text.index("CMD [", at) + len("CMD ")
+    return json.loads(text[start:text.index("\n", start)])
+
+
 def tls():
     if shutil.which("openssl") is None:
         print("SKIP tls: openssl not found")
@@ -246,6 +255,18 @@ def tls():
         report, _ = shellsmooth_client.smooth(GEOMETRY, MESH, server=server.address,
                                               ca_cert=f"{d}/ca.pem")
         check(report is not None, "python client over TLS")
+        # The image's HEALTHCHECK command (docker/Dockerfile) against this TLS server: with the
+        # CA mounted it passes, without it (plaintext) it fails.
+        health = dockerfile_healthcheck()
+        env = dict(os.environ, PATH=os.path.join(BUILD, "bin") + os.pathsep + os.environ["PATH"],
+                   SHELLSMOOTH_HEALTH_SERVER=server.address)
+        r = subprocess.run(health, env=dict(env, SHELLSMOOTH_HEALTH_CA=f"{d}/ca.pem"),
+                           capture_output=True, text=True, timeout=30)
+        check(r.returncode == 0 and "SERVING" in r.stdout,
+              f"image health check with TLS passes ({r.returncode}: {r.stdout}{r.stderr})")
+        r = subprocess.run(health, env=dict(env, SHELLSMOOTH_HEALTH_CA=f"{d}/missing.pem"),
+                           capture_output=True, text=True, timeout=30)
+        check(r.returncode == 5, f"image health check in plaintext against TLS fails ({r.returncode})")
     finally:
         server.stop()
     server = Server("--tls-cert", f"{d}/server.pem", "--tls-key", f"{d}/server.key",

@@ -9,12 +9,28 @@ spec:
   completionMode: Indexed
   completions: 4
   parallelism: 4
-  # A failed shard is retried; the retry resumes (finished cases are skipped).
+  # The whole farm ends within a day, whatever happens.
+  activeDeadlineSeconds: 86400
+  # A failed shard is retried; the retry resumes (finished cases are skipped). Transient
+  # failures (exit 5: server unreachable after the batch's own retries; a crashed pod) count
+  # against backoffLimitPerIndex; bad input fails at once.
   backoffLimitPerIndex: 2
   maxFailedIndexes: 4
   podFailurePolicy:
     rules:
-      # Exit 11..60 = some cases failed (their error.txt is on the volume): retrying will not help.
+      # Evicted or preempted (node drain, scale-down): not the shard's fault, retried for free.
+      - action: Ignore
+        onPodConditions:
+          - type: DisruptionTarget
+            status: "True"
+      # Exit 2 (usage) or 3 (unreadable or malformed case list): the whole farm is wrong.
+      - action: FailJob
+        onExitCodes:
+          containerName: batch
+          operator: In
+          values: [2, 3]
+      # Exit 11..60 = some cases failed for good (bad input; transient errors were retried):
+      # their error.txt is on the volume, another try would fail the same way.
       - action: FailIndex
         onExitCodes:
           containerName: batch
@@ -26,8 +42,11 @@ spec:
       labels:
         app.kubernetes.io/name: shellsmooth
         app.kubernetes.io/component: batch
+        # Admitted by the server's NetworkPolicy (remote mode).
+        shellsmooth.io/client: "true"
     spec:
       restartPolicy: Never
+      automountServiceAccountToken: false
       securityContext:
         runAsNonRoot: true
         runAsUser: 10001
