@@ -1,5 +1,5 @@
-# shellsmooth server: Deployment + Service + HPA + PDB + NetworkPolicy + state PVC + ConfigMap of
-# server flags. Tokens and TLS come from the Secret shellsmooth-secrets (keys tokens, token,
+# shellsmooth server: StatefulSet (a state volume per replica) + Service + HPA + PDB +
+# NetworkPolicy + ConfigMap of server flags. Tokens and TLS come from the Secret shellsmooth-secrets (keys tokens, token,
 # tls.crt, tls.key, ca.crt), which is not part of the base: deploy/overlays/secrets-example shows
 # a secretGenerator for it.
 # Render: kubectl kustomize deploy/base   Apply: kubectl apply -k deploy/base
@@ -11,12 +11,11 @@ labels:
     includeSelectors: false
 resources:
   - server-configmap.yaml
-  - server-deployment.yaml
+  - server-statefulset.yaml
   - server-service.yaml
   - server-hpa.yaml
   - server-pdb.yaml
   - server-networkpolicy.yaml
-  - state-pvc.yaml
 images:
   - name: shellsmooth
     newName: localhost/shellsmooth

@@ -1,4 +1,4 @@
-# Server flags (shellsmooth-server --help). The Deployment passes them as $(VAR) arguments.
+# Server flags (shellsmooth-server --help). The StatefulSet passes them as $(VAR) arguments.
 apiVersion: v1
 kind: ConfigMap
 metadata:
@@ -10,7 +10,7 @@ data:
   LISTEN: "0.0.0.0:50051"
   THREADS: "2"
   MAX_QUEUE: "16"
-  # One budget for uploads, decoding, jobs, results and the geometry cache; the Deployment's
+  # One budget for uploads, decoding, jobs, results and the geometry cache; the StatefulSet's
   # memory limit (4Gi) keeps 1 GiB for the process itself (code, threads, allocator slack).
   # Results and the cache default to a quarter of it each, an upload to a quarter
   # (tests/deploy/check_budgets.py checks that these add up under the limit).

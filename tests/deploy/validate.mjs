@@ -216,7 +216,7 @@ function crossCheck(renderings, errors) {
           errors.push(`${where}: scaleTargetRef ${ref.kind}/${ref.name} not in the rendering`);
         }
       }
-      if (o.kind === "Deployment" && !matches(o.spec?.selector?.matchLabels,
+      if ((o.kind === "Deployment" || o.kind === "StatefulSet") && !matches(o.spec?.selector?.matchLabels,
                                               o.spec?.template?.metadata?.labels ?? {})) {
         errors.push(`${where}: selector does not match its pod template labels`);
       }
@@ -360,7 +360,7 @@ console.log(`${result.objects} objects (files + ${result.renderings} kustomize r
 let failed = result.errors.length > 0;
 
 if (selfTest) {
-  const dep = (d) => path.join(d, "deploy", "base", "server-deployment.yaml");
+  const dep = (d) => path.join(d, "deploy", "base", "server-statefulset.yaml");
   const job = (d) => path.join(d, "deploy", "components", "batch-farm", "batch-job.yaml");
   const checks = [
     // A misspelled field: only the TypeScript check sees it.
@@ -370,7 +370,7 @@ if (selfTest) {
      /tsc: .*readOnlyRootFileSystem/],
     // A wrong type: the model validation sees it.
     ["wrong-type", (d) => edit(dep(d), "containerPort: 50051", "containerPort: fifty"),
-     /server-deployment\.yaml#0: .*containerPort/],
+     /server-statefulset\.yaml#0: .*containerPort/],
     ["bad-enum", (d) => edit(job(d), "completionMode: Indexed", "completionMode: Indexd"),
      /batch-job\.yaml#0: .*completionMode/],
     ["shards-mismatch", (d) => edit(job(d), "completions: 4", "completions: 5"),

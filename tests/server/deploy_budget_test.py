@@ -3,7 +3,7 @@
 
 usage: deploy_budget_test.py BUILD_DIR SOURCE_DIR
 
-Reads deploy/base (the Deployment's container limit and arguments, the ConfigMap of flags),
+Reads deploy/base (the StatefulSet's container limit and arguments, the ConfigMap of flags),
 expands the $(VAR) arguments as Kubernetes does, asks the real server binary for its effective
 limits with those arguments (--print-config), starts it once on loopback to measure its own
 resident memory, and checks:
@@ -11,9 +11,9 @@ resident memory, and checks:
   * the reservable part, gRPC's share and the process's headroom make up the budget;
   * retained results + geometry cache + the largest upload fit the reservable part together;
   * the defaults the server derives from a cgroup limit (no --memory-budget) add up too;
-  * the drain: the Deployment's --grace-period is the server's default, and preStop + grace +
+  * the drain: the StatefulSet's --grace-period is the server's default, and preStop + grace +
     the 25 s margin of server/drain.h = terminationGracePeriodSeconds.
-The Deployment's volume mounts (state, Secret) are replaced by scratch folders with throwaway
+The StatefulSet's volume mounts (state, Secret) are replaced by scratch folders with throwaway
 files (a self-signed certificate, a tokens file), so auth and TLS are on as deployed.
 Exits 0 when every check holds, 1 otherwise.
 """
@@ -95,7 +95,7 @@ def local_mounts(args, container, pod):
         local = os.path.join(scratch, mount["name"])
         os.makedirs(local, exist_ok=True)
         moved[mount["mountPath"]] = local
-        secret = volumes[mount["name"]].get("secret")
+        secret = volumes.get(mount["name"], {}).get("secret")
         if secret is None:
             continue
         keys = [item["path"] for item in secret.get("items", [])]
@@ -122,7 +122,7 @@ def local_mounts(args, container, pod):
 
 def main():
     base = os.path.join(SOURCE, "deploy", "base")
-    deployment = load(os.path.join(base, "server-deployment.yaml"))[0]
+    deployment = load(os.path.join(base, "server-statefulset.yaml"))[0]
     configmap = load(os.path.join(base, "server-configmap.yaml"))[0]
     container = next(c for c in deployment["spec"]["template"]["spec"]["containers"]
                      if c["name"] == "server")
@@ -169,7 +169,7 @@ def main():
     check(int(detected["max_retained_bytes"]) + int(detected["geometry_cache_bytes"]) +
           int(detected["max_upload_bytes"]) <= derived_reservable,
           "derived defaults: results + cache + upload <= reservable")
-    # The drain: the server's own default --grace-period (its --help), the Deployment's
+    # The drain: the server's own default --grace-period (its --help), the StatefulSet's
     # --grace-period, its preStop sleep and terminationGracePeriodSeconds leave the drain
     # margin (server/drain.h: 25 s for the checkpoint and the end of open calls).
     help_text = subprocess.run([SERVER, "--help"], capture_output=True, text=True,
@@ -181,7 +181,7 @@ def main():
     stop = container["lifecycle"]["preStop"]["exec"]["command"]
     pre_stop = float(stop[1]) if stop[0] == "sleep" else float("nan")
     check(grace == default_grace,
-          f"the Deployment's --grace-period {grace} is the server's default {default_grace}")
+          f"the StatefulSet's --grace-period {grace} is the server's default {default_grace}")
     check(pre_stop + grace + 25 == total,
           f"preStop {pre_stop} + grace {grace} + 25 s margin = terminationGracePeriodSeconds {total}")
     print(f"{len(FAILURES) == 0 and 'all' or len(FAILURES)} checks "

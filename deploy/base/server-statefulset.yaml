@@ -1,11 +1,23 @@
+# The server replicas. A StatefulSet, not a Deployment: each replica keeps its name
+# (shellsmooth-0, -1, ...) and its own volume (the state directory) across restarts,
+# rescheduling and rolling updates, so the jobs it accepted are found again by the pod that
+# serves their names (docs/deployment.md "State directory and drain").
 apiVersion: apps/v1
-kind: Deployment
+kind: StatefulSet
 metadata:
   name: shellsmooth
   labels:
     app.kubernetes.io/name: shellsmooth
     app.kubernetes.io/component: server
 spec:
+  # Pod DNS names under the headless Service of overlays/server-headless (optional).
+  serviceName: shellsmooth-headless
+  # Replicas start and stop independently (no ordering needed).
+  podManagementPolicy: Parallel
+  # A removed replica's volume is kept: scaled up again, it runs the jobs it had queued.
+  persistentVolumeClaimRetentionPolicy:
+    whenScaled: Retain
+    whenDeleted: Retain
   selector:
     matchLabels:
       app.kubernetes.io/name: shellsmooth
@@ -16,7 +28,7 @@ spec:
         app.kubernetes.io/name: shellsmooth
         app.kubernetes.io/component: server
     spec:
-      # The drain (docs/deployment.md "Drain"): preStop 5 s, then SIGTERM; running jobs get
+      # The drain (docs/deployment.md "State directory and drain"): preStop 5 s, then SIGTERM; running jobs get
       # --grace-period (GRACE_PERIOD, 570 s), then what is left is checkpointed to the state
       # dir within the remaining 25 s. These three add up (tests/deploy checks it; the server's
       # default --grace-period is the same, server/drain.h).
@@ -43,9 +55,9 @@ spec:
             # naming the pod that holds it.
             - --instance-id=$(POD_NAME)
             - --grace-period=$(GRACE_PERIOD)
-            # Accepted jobs, their states and results survive a restart or crash of the
-            # container (docs/deployment.md "State directory").
-            - --state-dir=/state/$(POD_NAME)
+            # Accepted jobs, their states and results survive a restart, a crash or a
+            # rescheduling of the pod (docs/deployment.md "State directory and drain").
+            - --state-dir=/state
             # Tenants' tokens and TLS from the Secret (deploy/overlays/secrets-example).
             - --auth-tokens-file=/etc/shellsmooth/secrets/tokens
             - --tls-cert=/etc/shellsmooth/secrets/tls.crt
@@ -110,10 +122,6 @@ spec:
         - name: tmp
           emptyDir:
             sizeLimit: 1Gi
-        # One directory per pod (/state/<pod name>) on a shared volume.
-        - name: state
-          persistentVolumeClaim:
-            claimName: shellsmooth-state
         - name: secrets
           secret:
             secretName: shellsmooth-secrets
@@ -127,3 +135,15 @@ spec:
                 path: tls.key
               - key: ca.crt
                 path: ca.crt
+  # One volume per replica (state-shellsmooth-0, ...): its state directory.
+  volumeClaimTemplates:
+    - metadata:
+        name: state
+        labels:
+          app.kubernetes.io/name: shellsmooth
+          app.kubernetes.io/component: server
+      spec:
+        accessModes: ["ReadWriteOnce"]
+        resources:
+          requests:
+            storage: 20Gi
