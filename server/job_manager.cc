@@ -13,6 +13,7 @@
 #include "server/byte_size.h"
 #include "server/job_name.h"
 #include "server/memory_estimate.h"
+#include "server/metrics.h"
 #include "server/result_encoding.h"
 #include "server/status_mapping.h"
 
@@ -233,7 +234,24 @@ absl::Status JobManager::Enqueue(const std::shared_ptr<Job>& job,
     job->ReleaseWorkMemory();
     // An interrupted job (drain past its grace) keeps no outcome: it runs again after a restart.
     if (store != nullptr && job->done() && !drain->interrupted.load()) StoreOutcome(store, *job);
+    if (job->done()) RecordFinished(*job);
   });
+}
+
+void JobManager::RecordFinished(const Job& job) {
+  const absl::Time created = absl::UnixEpoch() + absl::Seconds(job.created_unix_s());
+  const absl::Time started = job.started_at(), finished = job.finished_at();
+  const bool ran = started != absl::InfiniteFuture() && finished != absl::InfiniteFuture();
+  Metrics().JobFinished(job.state(), ran ? absl::ToDoubleSeconds(finished - started) : -1,
+                        ran ? std::max(0.0, absl::ToDoubleSeconds(started - created)) : -1);
+}
+
+std::map<v1::JobState, int> JobManager::CountStates() const {
+  std::map<v1::JobState, int> out;
+  std::lock_guard<std::mutex> lock(mu_);
+  for (const auto& [seq, job] : listed_) ++out[job->state()];
+  for (const auto& [name, job] : unlisted_) ++out[job->state()];
+  return out;
 }
 
 void JobManager::Adopt(std::shared_ptr<Job> job) {

@@ -134,6 +134,8 @@ class JobManager {
                                               const std::function<bool()>& caller_cancelled);
 
   int64_t jobs_started() const { return jobs_started_.load(); }
+  // Jobs registered now (listed and running Smooth calls), by state.
+  std::map<v1::JobState, int> CountStates() const;
   const std::string& instance_id() const { return options_.instance_id; }
   // NOT_FOUND for `name` ("job ... not found ..."), naming the instance when it is another's.
   absl::Status NotFound(const std::string& name) const;
@@ -152,6 +154,8 @@ class JobManager {
   // The result and work memory of `input` for `tenant`, as Start books them.
   absl::StatusOr<MemoryBudget::Reservation> BookMemory(JobInput& input, const std::string& tenant);
   void RemoveStoredLocked(const std::string& name);
+  // The metrics of a finished job (server/metrics.h).
+  static void RecordFinished(const Job& job);
   void WatchRunTimes();
 
   JobRunner* const runner_;

@@ -21,6 +21,7 @@
 #include "server/byte_size.h"
 #include "server/drain.h"
 #include "server/job_name.h"
+#include "server/metrics_http.h"
 #include "server/server_limits.h"
 #include "server/server_setup.h"
 #include "server/smoothing_service.h"
@@ -76,6 +77,7 @@ int main(int argc, char** argv) {
   // checkpoint and the end of open calls (tests/deploy checks the three agree).
   double grace_period_s = shellsmooth::server::kDefaultGracePeriodSeconds;
   std::string state_dir;
+  std::string metrics_listen;
   double upload_idle_s = 30.0, write_timeout_s = 60.0, max_job_s = 3600.0;
   double keepalive_time_s = 60.0, keepalive_timeout_s = 20.0;
   std::string memory_budget = absl::StrCat(default_budget);
@@ -170,6 +172,10 @@ int main(int argc, char** argv) {
   app.add_option("--state-dir", state_dir,
                  "Directory keeping accepted jobs' inputs, states and results across restarts "
                  "(a PersistentVolume; default: none, in memory only)");
+  app.add_option(
+      "--metrics-listen", metrics_listen,
+      "HOST:PORT (or PORT, on 127.0.0.1) serving Prometheus metrics at GET /metrics over "
+      "plain HTTP (default: none)");
   app.add_flag("--print-config", print_config,
                "Print the effective limits (one 'name value' a line) and exit");
   try {
@@ -266,6 +272,18 @@ int main(int argc, char** argv) {
   if (!server.ok()) {
     std::cerr << "shellsmooth-server: error: " << server.status().message() << "\n";
     return 5;
+  }
+  std::unique_ptr<shellsmooth::server::MetricsEndpoint> metrics;
+  if (!metrics_listen.empty()) {
+    auto started = shellsmooth::server::MetricsEndpoint::Start(
+        metrics_listen, [&service] { return service.MetricsText(); });
+    if (!started.ok()) {
+      std::cerr << "shellsmooth-server: error: " << started.status().message() << "\n";
+      return 5;
+    }
+    metrics = std::move(*started);
+    // Before "listening on": a caller that waits for that line finds both addresses.
+    std::cout << "metrics on " << metrics->address() << std::endl;
   }
   const std::string host = transport.listen.substr(0, transport.listen.rfind(':'));
   std::cout << "listening on " << host << ":" << port << std::endl;

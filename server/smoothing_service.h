@@ -111,6 +111,9 @@ class SmoothingServiceImpl final : public v1::SmoothingService::Service {
 
   const ServiceOptions& options() const { return options_; }
   GeometryCacheStats cache_stats() const { return cache_.stats(); }
+  // Every metric (server/metrics.h) in the Prometheus text format: the recorded counters and
+  // histograms, and gauges of the jobs by state, the memory against the budget, the cache.
+  std::string MetricsText() const;
   JobManager& jobs() { return jobs_; }
   MemoryBudget& budget() { return budget_; }
   const CallWatchdog& watchdog() const { return watchdog_; }

@@ -3,6 +3,7 @@
 #include <string>
 
 #include "absl/strings/str_cat.h"
+#include "server/metrics.h"
 #include "shellsmooth/v1/service.pb.h"
 
 namespace shellsmooth::server {
@@ -51,6 +52,7 @@ bool IsServerBusy(const absl::Status& status) {
 
 grpc::Status ToGrpcStatus(const absl::Status& status) {
   if (status.ok()) return grpc::Status::OK;
+  Metrics().CallRejected(status);
   grpc::Status out = ToGrpcStatus(status.raw_code(), std::string(status.message()));
   v1::RpcStatus details;
   status.ForEachPayload([&details](absl::string_view type_url, const absl::Cord& payload) {

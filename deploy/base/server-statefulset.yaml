@@ -24,6 +24,11 @@ spec:
       app.kubernetes.io/component: server
   template:
     metadata:
+      # Prometheus scrapes the metrics port (docs/api.md "Metrics").
+      annotations:
+        prometheus.io/scrape: "true"
+        prometheus.io/port: "9464"
+        prometheus.io/path: /metrics
       labels:
         app.kubernetes.io/name: shellsmooth
         app.kubernetes.io/component: server
@@ -55,6 +60,8 @@ spec:
             # naming the pod that holds it.
             - --instance-id=$(POD_NAME)
             - --grace-period=$(GRACE_PERIOD)
+            # Plain HTTP, on the pod network: the NetworkPolicy admits only the scraper.
+            - --metrics-listen=0.0.0.0:9464
             # Accepted jobs, their states and results survive a restart, a crash or a
             # rescheduling of the pod (docs/deployment.md "State directory and drain").
             - --state-dir=/state
@@ -73,6 +80,9 @@ spec:
           ports:
             - name: grpc
               containerPort: 50051
+              protocol: TCP
+            - name: metrics
+              containerPort: 9464
               protocol: TCP
           # grpc.health.v1 over TLS (native gRPC probes speak plaintext only): the CLI's health
           # check inside the container, verifying the server against the Secret's CA (the

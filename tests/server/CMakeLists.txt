@@ -42,6 +42,11 @@ if(TARGET shellsmooth-server)
       set_tests_properties(server_state_dir_${mode} PROPERTIES TIMEOUT 600 LABELS smoke)
     endforeach()
   endif()
+  # --metrics-listen: the Prometheus page moves with the load and agrees with ListJobs.
+  add_test(NAME server_metrics
+           COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/metrics_test.py
+                   ${CMAKE_BINARY_DIR} ${PROJECT_SOURCE_DIR})
+  set_tests_properties(server_metrics PROPERTIES TIMEOUT 300 LABELS smoke)
   # The acceptance checks of bounded memory and admission on the real binaries, and 60 s of
   # mixed hostile load (64 clients) with the server's RSS under its budget.
   foreach(mode acceptance mixed)

@@ -65,11 +65,15 @@ def print_config(args, env=None):
 
 def idle_rss(args):
     """VmRSS of the server started with `args` on loopback, once it is listening."""
-    args = [a for a in args if not a.startswith("--listen")] + ["--listen", "127.0.0.1:0"]
+    args = [a for a in args if not a.startswith("--listen") and
+            not a.startswith("--metrics-listen")] + ["--listen", "127.0.0.1:0",
+                                                      "--metrics-listen", "127.0.0.1:0"]
     proc = subprocess.Popen([SERVER, *args], stdout=subprocess.PIPE, stderr=subprocess.PIPE,
                             text=True)
     try:
         line = proc.stdout.readline()
+        if line.startswith("metrics on"):
+            line = proc.stdout.readline()
         if not line.startswith("listening on"):
             raise RuntimeError("server did not start: " + line + proc.stderr.read())
         time.sleep(0.5)
