@@ -8,7 +8,7 @@ add_library(shellsmooth_service STATIC
   byte_size.cc content_hash.cc status_mapping.cc memory_budget.cc memory_estimate.cc
   call_watchdog.cc job_name.cc auth.cc job_runner.cc geometry_cache.cc upload.cc job.cc
   result_encoding.cc state_store.cc job_manager.cc smoothing_service.cc state_restore.cc
-  server_limits.cc server_setup.cc metrics.cc metrics_http.cc service_metrics.cc)
+  server_limits.cc server_setup.cc metrics.cc metrics_http.cc service_metrics.cc json_log.cc)
 target_include_directories(shellsmooth_service PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(shellsmooth_service
   PUBLIC shellsmooth_proto shellsmooth_proto_convert shellsmooth_build shellsmooth_msh

@@ -3,7 +3,6 @@
 #include <chrono>
 #include <exception>
 #include <future>
-#include <iostream>
 
 #include "absl/strings/numbers.h"
 #include "absl/strings/str_cat.h"
@@ -12,6 +11,7 @@
 #include "proto/convert/smoothing_convert.h"
 #include "server/byte_size.h"
 #include "server/job_name.h"
+#include "server/json_log.h"
 #include "server/memory_estimate.h"
 #include "server/metrics.h"
 #include "server/result_encoding.h"
@@ -25,7 +25,7 @@ double SecondsSince(std::chrono::steady_clock::time_point start) {
 }
 
 void LogStateError(const absl::Status& status) {
-  std::cerr << "shellsmooth-server: state dir: " << status.message() << std::endl;
+  LogEvent("state_dir_error", {{"error", std::string(status.message())}});
 }
 
 }  // namespace
@@ -202,6 +202,11 @@ absl::StatusOr<std::shared_ptr<Job>> JobManager::Start(JobInput input, const std
                : queued;
   }
   ++jobs_started_;
+  LogEvent("job_accepted", {{"job", name},
+                            {"tenant", tenant},
+                            {"label", job->label()},
+                            {"kind", listed ? "job" : "smooth"},
+                            {"stored", listed && options_.store != nullptr ? 1 : 0}});
   return job;
 }
 
@@ -242,8 +247,20 @@ void JobManager::RecordFinished(const Job& job) {
   const absl::Time created = absl::UnixEpoch() + absl::Seconds(job.created_unix_s());
   const absl::Time started = job.started_at(), finished = job.finished_at();
   const bool ran = started != absl::InfiniteFuture() && finished != absl::InfiniteFuture();
-  Metrics().JobFinished(job.state(), ran ? absl::ToDoubleSeconds(finished - started) : -1,
-                        ran ? std::max(0.0, absl::ToDoubleSeconds(started - created)) : -1);
+  const double run_s = ran ? absl::ToDoubleSeconds(finished - started) : -1;
+  const double wait_s = ran ? std::max(0.0, absl::ToDoubleSeconds(started - created)) : -1;
+  Metrics().JobFinished(job.state(), run_s, wait_s);
+  std::vector<std::pair<std::string, LogValue>> fields = {
+      {"job", job.name()}, {"tenant", job.tenant()}, {"state", v1::JobState_Name(job.state())}};
+  if (ran) {
+    fields.push_back({"run_s", run_s});
+    fields.push_back({"queue_wait_s", wait_s});
+  }
+  if (!job.error().ok()) {
+    fields.push_back({"code", std::string(absl::StatusCodeToString(job.error().code()))});
+    fields.push_back({"error", std::string(job.error().message())});
+  }
+  LogEvent("job_finished", fields);
 }
 
 std::map<v1::JobState, int> JobManager::CountStates() const {

@@ -21,6 +21,7 @@
 #include "server/byte_size.h"
 #include "server/drain.h"
 #include "server/job_name.h"
+#include "server/json_log.h"
 #include "server/metrics_http.h"
 #include "server/server_limits.h"
 #include "server/server_setup.h"
@@ -264,7 +265,7 @@ int main(int argc, char** argv) {
   }
   shellsmooth::server::SmoothingServiceImpl service(service_options);
   for (const std::string& problem : service.RestoreState()) {
-    std::cerr << "shellsmooth-server: " << problem << std::endl;
+    shellsmooth::server::LogEvent("state_dir_problem", {{"error", problem}});
   }
   transport.auth = service.authenticator();
   int port = 0;

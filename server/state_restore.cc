@@ -1,9 +1,9 @@
 // SmoothingServiceImpl::RestoreState: reloading the state directory at start-up
 // (server/state_store.h, docs/api.md "State directory").
-#include <iostream>
 
 #include "absl/strings/str_cat.h"
 #include "server/byte_size.h"
+#include "server/json_log.h"
 #include "server/smoothing_service.h"
 #include "server/status_mapping.h"
 
@@ -54,9 +54,11 @@ std::vector<std::string> SmoothingServiceImpl::RestoreState() {
     jobs_.Adopt(job);
     pending.push_back(job);
   }
-  std::cerr << "shellsmooth-server: state dir " << store->dir().string() << ": " << finished
-            << " finished jobs reloaded, " << pending.size() << " queued again, " << expired
-            << " expired" << std::endl;
+  LogEvent("state_restored", {{"dir", store->dir().string()},
+                              {"finished", finished},
+                              {"queued", static_cast<int64_t>(pending.size())},
+                              {"expired", expired},
+                              {"problems", static_cast<int64_t>(problems.size())}});
   // Decoding the stored inputs and waiting for room in the queue happen in the background, so
   // the server serves (health, finished results) at once.
   restore_thread_ = std::thread([this, store, pending] {

@@ -451,17 +451,21 @@ def mixed():
         stub = service_pb2_grpc.SmoothingServiceStub(ch)
         deadline = time.monotonic() + 120
         for name in accepted:
+            job = None
             while True:
                 try:
                     job = stub.GetJob(service_pb2.GetJobRequest(name=name), timeout=30).job
                 except grpc.RpcError as e:
                     if e.code() == grpc.StatusCode.NOT_FOUND:  # dropped for the result budget
                         states["DROPPED"] = states.get("DROPPED", 0) + 1
+                        job = None
                         break
                     raise
                 if job.done or time.monotonic() > deadline:
                     break
                 time.sleep(0.2)
+            if job is None:
+                continue
             if not job.done:
                 unfinished.append(name)
                 continue

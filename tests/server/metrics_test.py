@@ -6,6 +6,7 @@ usage: metrics_test.py BUILD_DIR SOURCE_DIR
 Exits 0 on success, 1 on a failed check.
 """
 
+import json
 import os
 import re
 import subprocess
@@ -135,6 +136,19 @@ def main():
     finally:
         proc.kill()
         proc.wait(timeout=30)
+    # Structured logs: one JSON object per line for every job event, with job and tenant.
+    events = {}
+    for line in proc.stderr.read().splitlines():
+        if line.startswith("{"):
+            entry = json.loads(line)
+            check("ts" in entry and "event" in entry, "log line has ts and event: " + line)
+            events.setdefault(entry["event"], []).append(entry)
+    for event in ("job_accepted", "job_finished"):
+        got = sorted(e.get("job") for e in events.get(event, []) if e.get("kind", "job") == "job")
+        check(got == sorted(names) and all("tenant" in e for e in events.get(event, [])),
+              f"{event}: one JSON log line per job with its name and tenant")
+    check(all(e.get("state") == "JOB_STATE_SUCCEEDED" and e.get("run_s", -1) >= 0
+              for e in events.get("job_finished", [])), "job_finished carries state and run time")
     if FAILURES:
         print(f"{len(FAILURES)} check(s) failed")
         return 1
