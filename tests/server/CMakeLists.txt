@@ -2,6 +2,8 @@
 if(TARGET shellsmooth_service AND TARGET shellsmooth_remote)
   shellsmooth_add_test(server_service_test service_test.cc
     LIBS shellsmooth_service shellsmooth_remote)
+  shellsmooth_add_test(server_state_store_test state_store_test.cc LIBS shellsmooth_service)
+  shellsmooth_add_test(server_json_log_test json_log_test.cc LIBS shellsmooth_service)
   shellsmooth_add_test(server_limits_test service_limits_test.cc
     LIBS shellsmooth_service shellsmooth_remote)
   # With the counting allocator of tests/io_memory: the estimates bound the measured peaks.
@@ -32,6 +34,21 @@ if(TARGET shellsmooth-server)
                          RESOURCE_LOCK build_tree_npm)
   endforeach()
   set_tests_properties(server_smoke_load PROPERTIES LABELS "smoke;slow")
+  # --state-dir and the drain on the real binary: SIGKILL / SIGTERM and restart, results
+  # byte-identical to the in-process CLI run, corrupt files never served.
+  if(TARGET shellsmooth)
+    foreach(mode crash drain corrupt)
+      add_test(NAME server_state_dir_${mode}
+               COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/state_dir_test.py
+                       ${CMAKE_BINARY_DIR} ${PROJECT_SOURCE_DIR} ${mode})
+      set_tests_properties(server_state_dir_${mode} PROPERTIES TIMEOUT 600 LABELS smoke)
+    endforeach()
+  endif()
+  # --metrics-listen: the Prometheus page moves with the load and agrees with ListJobs.
+  add_test(NAME server_metrics
+           COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/metrics_test.py
+                   ${CMAKE_BINARY_DIR} ${PROJECT_SOURCE_DIR})
+  set_tests_properties(server_metrics PROPERTIES TIMEOUT 300 LABELS smoke)
   # The acceptance checks of bounded memory and admission on the real binaries, and 60 s of
   # mixed hostile load (64 clients) with the server's RSS under its budget.
   foreach(mode acceptance mixed)
