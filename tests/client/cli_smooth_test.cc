@@ -53,7 +53,8 @@ TEST_F(CliSmooth, EdgeWeightsReachTheCoreAndTheReport) {
   EXPECT_EQ(testing::ReadFileContent(scratch_ / "default.msh"), capped);
   EXPECT_NE(testing::ReadFileContent(scratch_ / "uniform.msh"), capped);
   EXPECT_NE(testing::ReadFileContent(scratch_ / "paper.msh"), capped);
-  EXPECT_NE(testing::ReadFileContent(scratch_ / "paper.msh"), testing::ReadFileContent(scratch_ / "uniform.msh"));
+  EXPECT_NE(testing::ReadFileContent(scratch_ / "paper.msh"),
+            testing::ReadFileContent(scratch_ / "uniform.msh"));
   for (const auto& [name, value] :
        {std::pair{"default", "EDGE_WEIGHTS_CAPPED"}, std::pair{"capped", "EDGE_WEIGHTS_CAPPED"},
         std::pair{"uniform", "EDGE_WEIGHTS_UNIFORM"},
@@ -81,7 +82,8 @@ TEST_F(CliSmooth, GlobalTuningFlagsReachTheCoreAndTheReport) {
                              "--convergence 0.01 --theta-max 60 --min-edge-ratio 0.9 "
                              "--max-face-valence 0");
   ASSERT_EQ(r.exit_code, 0) << r.err;
-  EXPECT_NE(testing::ReadFileContent(scratch_ / "tuned.msh"), testing::ReadFileContent(scratch_ / "default.msh"));
+  EXPECT_NE(testing::ReadFileContent(scratch_ / "tuned.msh"),
+            testing::ReadFileContent(scratch_ / "default.msh"));
   std::string report = testing::ReadFileContent(scratch_ / "tuned.json");
   std::erase_if(report, [](char c) { return c == ' ' || c == '\n'; });
   for (const char* field : {"\"convergence\":0.01", "\"theta_max_deg\":60",
@@ -104,7 +106,8 @@ TEST_F(CliSmooth, ConstraintsNeverWorseReachesTheCoreAndTheReport) {
   ASSERT_EQ(Smooth("protect_held", local).exit_code, 0);
   const CliResult r = Smooth("never_worse", local + " --constraints-never-worse");
   ASSERT_EQ(r.exit_code, 0) << r.err;
-  EXPECT_NE(testing::ReadFileContent(scratch_ / "never_worse.msh"), testing::ReadFileContent(scratch_ / "protect_held.msh"));
+  EXPECT_NE(testing::ReadFileContent(scratch_ / "never_worse.msh"),
+            testing::ReadFileContent(scratch_ / "protect_held.msh"));
   std::string report = testing::ReadFileContent(scratch_ / "never_worse.json");
   std::erase_if(report, [](char c) { return c == ' ' || c == '\n'; });
   EXPECT_NE(report.find("\"constraints_never_worse\":true"), std::string::npos)
@@ -190,15 +193,12 @@ namespace {
 TEST_F(CliSmooth, GzOutputsAreCompressedAndEqualThePlainOnes) {
   ASSERT_EQ(Smooth("plain", "").exit_code, 0);
   const auto dir = BundledSampleDir();
-  const CliResult packed = RunCli("smooth -q --geometry '" + CaseGeometry(dir).string() +
-                                      "' --mesh '" + CaseMesh(dir).string() + "' -o '" +
-                                      Path("packed.msh.gz") + "'",
-                                  scratch_);
+  const CliResult packed =
+      RunCli("smooth -q --geometry '" + CaseGeometry(dir).string() + "' --mesh '" +
+                 CaseMesh(dir).string() + "' -o '" + Path("packed.msh.gz") + "'",
+             scratch_);
   ASSERT_EQ(packed.exit_code, 0) << packed.err;
-  const std::string raw = [&] {
-    std::ifstream in(scratch_ / "packed.msh.gz", std::ios::binary);
-    return std::string((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-  }();
+  const std::string raw = ReadFileBytes(scratch_ / "packed.msh.gz");
   ASSERT_GE(raw.size(), 2u);
   EXPECT_EQ(static_cast<unsigned char>(raw[0]), 0x1f);
   EXPECT_EQ(static_cast<unsigned char>(raw[1]), 0x8b);
@@ -209,8 +209,11 @@ TEST_F(CliSmooth, GzOutputsAreCompressedAndEqualThePlainOnes) {
   const CliResult q = RunCli("quality '" + Path("packed.msh.gz") + "' --json", scratch_);
   EXPECT_EQ(q.exit_code, 0) << q.err;
   for (const char* ext : {".bdf", ".vtu"}) {
-    const CliResult a = RunCli("convert '" + Path("plain.msh") + "' '" + Path(std::string("c") + ext) + "'", scratch_);
-    const CliResult b = RunCli("convert '" + Path("packed.msh.gz") + "' '" + Path(std::string("c") + ext + ".gz") + "'", scratch_);
+    const CliResult a = RunCli(
+        "convert '" + Path("plain.msh") + "' '" + Path(std::string("c") + ext) + "'", scratch_);
+    const CliResult b = RunCli(
+        "convert '" + Path("packed.msh.gz") + "' '" + Path(std::string("c") + ext + ".gz") + "'",
+        scratch_);
     ASSERT_EQ(a.exit_code, 0) << a.err;
     ASSERT_EQ(b.exit_code, 0) << b.err;
     EXPECT_EQ(ReadFileContent(scratch_ / (std::string("c") + ext + ".gz")),

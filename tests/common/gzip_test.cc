@@ -16,6 +16,7 @@
 #include "core/common/atomic_file.h"
 #include "core/common/input_file.h"
 #include "tests/common/gzip_bomb.h"
+#include "tests/common/test_files.h"
 
 namespace shellsmooth {
 namespace {
@@ -152,8 +153,7 @@ TEST(AtomicFile, GzNamesAreWrittenCompressed) {
                   out << text;
                   return absl::OkStatus();
                 }).ok());
-    std::ifstream in(dir / name, std::ios::binary);
-    const std::string raw((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    const std::string raw = ::shellsmooth::testing::ReadFileBytes(dir / name);
     EXPECT_EQ(IsGzip(raw), std::string(name).ends_with(".gz")) << name;
     absl::StatusOr<std::string> back = ReadInputFile(dir / name, "file");
     ASSERT_TRUE(back.ok());

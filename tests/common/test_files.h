@@ -5,6 +5,8 @@
 #include <gtest/gtest.h>
 
 #include <filesystem>
+#include <fstream>
+#include <iterator>
 #include <string>
 
 #include "core/common/input_file.h"
@@ -20,6 +22,17 @@ inline std::string ReadFileContent(const std::filesystem::path& path) {
     return {};
   }
   return *std::move(content);
+}
+
+// The bytes of `path` as stored (gzip stays compressed); "" (and a test failure) when it cannot
+// be read.
+inline std::string ReadFileBytes(const std::filesystem::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) {
+    ADD_FAILURE() << path << ": cannot open";
+    return {};
+  }
+  return std::string((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
 }
 
 }  // namespace shellsmooth::testing

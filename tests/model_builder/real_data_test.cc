@@ -18,8 +18,9 @@
 #include "core/io/msh_reader.h"
 #include "core/io/msh_writer.h"
 #include "core/mesh/mesh_builder.h"
-#include "tests/model_builder/build_checks.h"
 #include "tests/common/test_data.h"
+#include "tests/common/test_files.h"
+#include "tests/model_builder/build_checks.h"
 
 namespace shellsmooth {
 namespace {
@@ -28,11 +29,9 @@ using google::protobuf::Struct;
 using google::protobuf::Value;
 
 Struct ReadCaseJson(const std::filesystem::path& path) {
-  std::ifstream in(path);
-  std::stringstream text;
-  text << in.rdbuf();
   Struct json;
-  const auto status = google::protobuf::util::JsonStringToMessage(text.str(), &json);
+  const auto status = google::protobuf::util::JsonStringToMessage(
+      ::shellsmooth::testing::ReadFileContent(path), &json);
   EXPECT_TRUE(status.ok()) << path << ": " << status.ToString();
   return json;
 }
@@ -121,7 +120,8 @@ TEST_P(RealCaseTest, BuildsWithCaseJsonCountsAndRoundTrips) {
   EXPECT_EQ(seams, SortedTags(json, "seam_curve_tags"));
   EXPECT_EQ(degenerate, SortedTags(json, "degenerate_curve_tags"));
   for (const BrepFace& f : brep->faces) facets += static_cast<int64_t>(f.facets.size());
-  EXPECT_EQ(static_cast<int64_t>(brep->points.size()), Count(json, {"counts", "geometry", "nodes"}));
+  EXPECT_EQ(static_cast<int64_t>(brep->points.size()),
+            Count(json, {"counts", "geometry", "nodes"}));
   EXPECT_EQ(facets, Count(json, {"counts", "geometry", "facets"}));
   EXPECT_EQ(segments, Count(json, {"counts", "geometry", "curve_segments"}));
   testing::ExpectLoopsChain(*brep);
@@ -158,7 +158,8 @@ TEST_P(RealCaseTest, BuildsWithCaseJsonCountsAndRoundTrips) {
   EXPECT_EQ(on_faces, Count(json, {"counts", "mesh", "nodes_on_surfaces"}));
   EXPECT_EQ(quads, Count(json, {"counts", "mesh", "quads"}));
   EXPECT_EQ(mesh->NumElements() - quads, Count(json, {"counts", "mesh", "tris"}));
-  EXPECT_EQ(static_cast<int64_t>(mesh->lines.size()), Count(json, {"counts", "mesh", "line_elements"}));
+  EXPECT_EQ(static_cast<int64_t>(mesh->lines.size()),
+            Count(json, {"counts", "mesh", "line_elements"}));
   EXPECT_EQ(static_cast<int64_t>(mesh->points.size()),
             Count(json, {"counts", "mesh", "point_elements"}));
 
@@ -270,8 +271,8 @@ TEST(RealDataTimingTest, CastingRibsLargeLoad) {
   EXPECT_TRUE(check.ok()) << check;
   std::cout << "casting_ribs_large: parse " << seconds(t0, t1) << " s, BuildBrep "
             << seconds(t1, t2) << " s, BuildShellMesh " << seconds(t2, t3)
-            << " s, CheckMeshAgainstBrep " << seconds(t3, t4) << " s, total "
-            << seconds(t0, t4) << " s\n";
+            << " s, CheckMeshAgainstBrep " << seconds(t3, t4) << " s, total " << seconds(t0, t4)
+            << " s\n";
   RecordProperty("build_brep_s", std::to_string(seconds(t1, t2)));
   RecordProperty("build_shell_mesh_s", std::to_string(seconds(t2, t3)));
   EXPECT_LT(seconds(t1, t3), 5.0);

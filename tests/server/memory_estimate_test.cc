@@ -2,6 +2,8 @@
 // heap of decoding each upload format, of initialising a geometry and of running a job,
 // measured with the counting allocator on the bundled cases and on adversarial files, and the
 // result size per format.
+#include "server/memory_estimate.h"
+
 #include <fstream>
 #include <iterator>
 #include <sstream>
@@ -18,7 +20,6 @@
 #include "gtest/gtest.h"
 #include "proto/convert/smoothing_convert.h"
 #include "server/memory_budget.h"
-#include "server/memory_estimate.h"
 #include "server/result_encoding.h"
 #include "server/upload.h"
 #include "tests/common/test_data.h"
@@ -57,8 +58,8 @@ void ExpectDecodeWithinEstimate(UploadPayload payload, bool geometry, const std:
     absl::StatusOr<ShellMesh> mesh = DecodeMesh(payload, &decode);
     ASSERT_TRUE(mesh.ok()) << what << ": " << mesh.status();
   }
-  std::cout << what << ": estimate " << decode.bytes() << ", peak " << peak.PeakGrowth()
-            << " (" << static_cast<double>(decode.bytes()) / std::max<int64_t>(1, peak.PeakGrowth())
+  std::cout << what << ": estimate " << decode.bytes() << ", peak " << peak.PeakGrowth() << " ("
+            << static_cast<double>(decode.bytes()) / std::max<int64_t>(1, peak.PeakGrowth())
             << "x)\n";
   EXPECT_LE(peak.PeakGrowth(), decode.bytes()) << what;
 }
@@ -72,8 +73,7 @@ TEST(MemoryEstimate, DecodingTheBundledCasesStaysWithinTheEstimate) {
       ExpectDecodeWithinEstimate(FilePayload(raw, v1::FILE_FORMAT_MSH), geometry,
                                  absl::StrCat(name, geometry ? " geometry" : " mesh"));
       // As uploaded: gzip.
-      std::ifstream in(path, std::ios::binary);
-      std::string gz((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+      const std::string gz = ::shellsmooth::testing::ReadFileBytes(path);
       if (IsGzip(gz)) {
         ExpectDecodeWithinEstimate(FilePayload(gz, v1::FILE_FORMAT_MSH), geometry,
                                    absl::StrCat(name, geometry ? " geometry.gz" : " mesh.gz"));
@@ -151,8 +151,7 @@ TEST(MemoryEstimate, JobsStayWithinTheEstimate) {
           << name << " format " << f;
     }
     std::cout << name << ": job estimate " << estimate << ", peak " << peak.PeakGrowth() << " ("
-              << static_cast<double>(estimate) / std::max<int64_t>(1, peak.PeakGrowth())
-              << "x)\n";
+              << static_cast<double>(estimate) / std::max<int64_t>(1, peak.PeakGrowth()) << "x)\n";
     EXPECT_LE(peak.PeakGrowth(), estimate) << name;
   }
 }

@@ -22,6 +22,7 @@
 #include "proto/convert/smoothing_convert.h"
 #include "server/content_hash.h"
 #include "tests/common/gzip_bomb.h"
+#include "tests/common/test_files.h"
 #include "tests/server/service_test_support.h"
 
 namespace shellsmooth::server::testing {
@@ -29,7 +30,9 @@ namespace {
 
 using ::shellsmooth::testing::BundledSampleDir;
 
-std::string SampleGeometry() { return testing::ReadFileContent(testing::CaseGeometry(BundledSampleDir())); }
+std::string SampleGeometry() {
+  return testing::ReadFileContent(testing::CaseGeometry(BundledSampleDir()));
+}
 std::string SampleMesh() { return testing::ReadFileContent(testing::CaseMesh(BundledSampleDir())); }
 
 v1::UploadSpec DefaultSpec() {
@@ -76,10 +79,12 @@ TEST(JobManager, CancelledQueuedJobEndsCancelledAtOnce) {
   std::promise<void> release;
   std::shared_future<void> gate = release.get_future().share();
   std::atomic<bool> blocker_started{false};
-  ASSERT_TRUE(runner.Submit([&blocker_started, gate] {
-                      blocker_started = true;
-                      gate.wait();
-                    }).ok());
+  ASSERT_TRUE(runner
+                  .Submit([&blocker_started, gate] {
+                    blocker_started = true;
+                    gate.wait();
+                  })
+                  .ok());
   while (!blocker_started) std::this_thread::sleep_for(std::chrono::milliseconds(1));
 
   absl::StatusOr<std::shared_ptr<Job>> job = jobs.Start(JobInput(), "", /*listed=*/true);
@@ -156,16 +161,13 @@ TEST(Service, EvaluateQualityMatchesLocalReport) {
 // answered RESOURCE_EXHAUSTED with the upload-limit message, and the server keeps serving.
 TEST(Service, GzipUploadsAreInflatedWithinTheUploadLimit) {
   InProcessServer server(SmallOptions());
-  const auto raw = [](const std::filesystem::path& p) {
-    std::ifstream in(p, std::ios::binary);
-    return std::string((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-  };
-  const std::string gz_geometry = raw(CaseGeometry(BundledSampleDir()));
-  const std::string gz_mesh = raw(CaseMesh(BundledSampleDir()));
+  const std::string gz_geometry =
+      ::shellsmooth::testing::ReadFileBytes(CaseGeometry(BundledSampleDir()));
+  const std::string gz_mesh = ::shellsmooth::testing::ReadFileBytes(CaseMesh(BundledSampleDir()));
   ASSERT_TRUE(IsGzip(gz_geometry) && IsGzip(gz_mesh));
   v1::EvaluateQualityResponse plain, packed;
-  ASSERT_TRUE(Evaluate(server.stub(), MakeParts(nullptr, SampleGeometry(), SampleMesh()), &plain)
-                  .ok());
+  ASSERT_TRUE(
+      Evaluate(server.stub(), MakeParts(nullptr, SampleGeometry(), SampleMesh()), &plain).ok());
   grpc::Status status = Evaluate(server.stub(), MakeParts(nullptr, gz_geometry, gz_mesh), &packed);
   ASSERT_TRUE(status.ok()) << status.error_message();
   EXPECT_TRUE(google::protobuf::util::MessageDifferencer::Equals(plain.report(), packed.report()));
@@ -190,10 +192,13 @@ TEST(Service, EvaluateQualityRunsOnTheBoundedPool) {
   std::promise<void> release;
   std::shared_future<void> gate = release.get_future().share();
   std::atomic<bool> blocker_started{false};
-  ASSERT_TRUE(server.service().runner().Submit([&blocker_started, gate] {
-    blocker_started = true;
-    gate.wait();
-  }).ok());
+  ASSERT_TRUE(server.service()
+                  .runner()
+                  .Submit([&blocker_started, gate] {
+                    blocker_started = true;
+                    gate.wait();
+                  })
+                  .ok());
   while (!blocker_started) std::this_thread::sleep_for(std::chrono::milliseconds(1));
   const auto parts = MakeParts(nullptr, SampleGeometry(), SampleMesh());
   v1::EvaluateQualityResponse refused;
@@ -329,7 +334,8 @@ TEST(Service, JobLifecycleWithSeveralWatchers) {
     auto reader = server.stub().WatchJob(&context, request);
     v1::WatchJobResponse response;
     while (reader->Read(&response)) {
-      if (response.event().has_progress()) seen->push_back(response.event().progress().SerializeAsString());
+      if (response.event().has_progress())
+        seen->push_back(response.event().progress().SerializeAsString());
       if (response.event().has_report()) *got_report = true;
     }
     return reader->Finish();
@@ -483,8 +489,7 @@ TEST(Service, MalformedRequestsGetTheRightCode) {
   // Bad options (unknown metric).
   v1::UploadSpec bad = spec;
   bad.mutable_options()->mutable_target()->set_metric("no_such_metric");
-  EXPECT_EQ(code(MakeParts(&bad, geometry, mesh)).error_code(),
-            grpc::StatusCode::INVALID_ARGUMENT);
+  EXPECT_EQ(code(MakeParts(&bad, geometry, mesh)).error_code(), grpc::StatusCode::INVALID_ARGUMENT);
   // Bad options (an edge-weights value this server does not know, from a newer client).
   bad = spec;
   bad.mutable_options()->set_edge_weights(static_cast<v1::EdgeWeights>(42));
@@ -517,7 +522,8 @@ TEST(Service, MalformedRequestsGetTheRightCode) {
   nan.mutable_node_blocks(0)->set_xyz(0, std::nan(""));
   EXPECT_EQ(with_document(nan).error_code(), grpc::StatusCode::INVALID_ARGUMENT);
   v1::MeshDocument out_of_range = packed;
-  v1::ElementBlock* block = out_of_range.mutable_element_blocks(out_of_range.element_blocks_size() - 1);
+  v1::ElementBlock* block =
+      out_of_range.mutable_element_blocks(out_of_range.element_blocks_size() - 1);
   block->set_node_tags(0, 99999999);
   s = with_document(out_of_range);
   EXPECT_EQ(s.error_code(), grpc::StatusCode::INVALID_ARGUMENT);
@@ -568,7 +574,8 @@ TEST(Service, DisconnectMidUploadLeavesServerServing) {
     EXPECT_EQ(stream->Finish().error_code(), grpc::StatusCode::CANCELLED);
   }
   v1::UploadSpec spec = DefaultSpec();
-  EXPECT_TRUE(CallSmooth(server.stub(), MakeParts(&spec, SampleGeometry(), SampleMesh())).status.ok());
+  EXPECT_TRUE(
+      CallSmooth(server.stub(), MakeParts(&spec, SampleGeometry(), SampleMesh())).status.ok());
   grpc::ClientContext list_context;
   v1::ListJobsResponse list;
   ASSERT_TRUE(server.stub().ListJobs(&list_context, v1::ListJobsRequest(), &list).ok());
@@ -579,10 +586,10 @@ TEST(Service, RemoteClientLibraryOnInProcessChannel) {
   InProcessServer server(SmallOptions());
   remote::RemoteOptions options;
   int progress = 0;
-  auto outcome = remote::SmoothOnChannel(
-      server.channel(), options, testing::CaseGeometry(BundledSampleDir()), "",
-      testing::CaseMesh(BundledSampleDir()), v1::SmoothOptions(), v1::FILE_FORMAT_VTU,
-      [&](const v1::Progress&) { ++progress; });
+  auto outcome =
+      remote::SmoothOnChannel(server.channel(), options, testing::CaseGeometry(BundledSampleDir()),
+                              "", testing::CaseMesh(BundledSampleDir()), v1::SmoothOptions(),
+                              v1::FILE_FORMAT_VTU, [&](const v1::Progress&) { ++progress; });
   ASSERT_TRUE(outcome.ok()) << outcome.status();
   EXPECT_GT(progress, 0);
   EXPECT_EQ(outcome->result_format, v1::FILE_FORMAT_VTU);
