@@ -22,6 +22,7 @@
 #include "proto/convert/json.h"
 #include "proto/convert/smoothing_convert.h"
 #include "tests/client/html_checks.h"
+#include "tests/common/case_loading.h"
 #include "tests/common/test_data.h"
 
 namespace shellsmooth::cli {
@@ -34,15 +35,11 @@ using ::shellsmooth::testing::KeyedElements;
 // The report of smoothing the bundled sample with both stages (computed once).
 const v1::SmoothingReport& SampleReport() {
   static const v1::SmoothingReport* report = [] {
-    const auto dir = ::shellsmooth::testing::BundledSampleDir();
-    auto mesh = ReadMeshFile(testing::CaseMesh(dir));
-    auto brep = ReadGeometryFile(testing::CaseGeometry(dir));
-    EXPECT_TRUE(mesh.ok() && brep.ok());
-    auto geometry = PrepareGeometry(std::move(*brep));
-    EXPECT_TRUE(geometry.ok()) << geometry.status();
+    auto loaded = ::shellsmooth::testing::LoadCase(::shellsmooth::testing::BundledSampleDir());
+    EXPECT_TRUE(loaded.ok()) << loaded.status();
     SmoothOptions options;
     options.stage = SmoothStage::kBoth;
-    auto result = SmoothMesh(*mesh, *geometry, options);
+    auto result = SmoothMesh(loaded->mesh, loaded->geometry, options);
     EXPECT_TRUE(result.ok()) << result.status();
     auto* r = new v1::SmoothingReport;
     ToProto(*result, options, r);

@@ -10,6 +10,7 @@
 #include "core/geometry/mesh_binding.h"
 #include "core/geometry/prepared_geometry.h"
 #include "core/io/mesh_files.h"
+#include "tests/common/case_loading.h"
 #include "tests/common/test_data.h"
 
 namespace shellsmooth {
@@ -25,19 +26,12 @@ double SignedArea(const std::array<Vec2, 4>& p, int n) {
   return 0.5 * a;
 }
 
-struct Loaded {
-  ShellMesh mesh;
-  std::shared_ptr<const PreparedGeometry> geometry;
-};
+using Loaded = testing::LoadedCase;
 
 Loaded Load(const std::filesystem::path& dir) {
-  auto brep = ReadGeometryFile(testing::CaseGeometry(dir));
-  EXPECT_TRUE(brep.ok()) << brep.status();
-  auto mesh = ReadMeshFile(testing::CaseMesh(dir));
-  EXPECT_TRUE(mesh.ok()) << mesh.status();
-  auto geometry = PrepareGeometry(std::move(*brep));
-  EXPECT_TRUE(geometry.ok()) << geometry.status();
-  return {std::move(*mesh), *geometry};
+  absl::StatusOr<Loaded> loaded = testing::LoadCase(dir);
+  EXPECT_TRUE(loaded.ok()) << loaded.status();
+  return loaded.ok() ? *std::move(loaded) : Loaded{};
 }
 
 class BindingOnCase : public ::testing::TestWithParam<std::string> {};

@@ -18,26 +18,11 @@
 #include "core/quality/metrics.h"
 #include "core/quality/reference_normals.h"
 #include "gtest/gtest.h"
+#include "tests/common/case_loading.h"
 #include "tests/common/test_data.h"
 #include "tools/failure_classes/failure_classes.h"
 
 namespace shellsmooth::testing {
-
-struct LoadedCase {
-  ShellMesh mesh;
-  std::shared_ptr<const PreparedGeometry> geometry;
-};
-
-inline absl::StatusOr<LoadedCase> LoadCase(const std::filesystem::path& dir) {
-  absl::StatusOr<Brep> brep = ReadGeometryFile(testing::CaseGeometry(dir));
-  if (!brep.ok()) return brep.status();
-  absl::StatusOr<ShellMesh> mesh = ReadMeshFile(testing::CaseMesh(dir));
-  if (!mesh.ok()) return mesh.status();
-  absl::StatusOr<std::shared_ptr<const PreparedGeometry>> geometry =
-      PrepareGeometry(*std::move(brep));
-  if (!geometry.ok()) return geometry.status();
-  return LoadedCase{*std::move(mesh), *std::move(geometry)};
-}
 
 using diagnostics::HeldConstraints;
 

@@ -17,6 +17,7 @@
 #include "core/smooth/global_smoother.h"
 #include "core/pipeline/smooth_mesh.h"
 #include "gtest/gtest.h"
+#include "tests/common/case_loading.h"
 #include "tests/common/test_data.h"
 
 namespace shellsmooth {
@@ -233,20 +234,11 @@ INSTANTIATE_TEST_SUITE_P(Cases, GlobalSmoothingCase, ::testing::ValuesIn(Params(
 GTEST_ALLOW_UNINSTANTIATED_PARAMETERIZED_TEST(GlobalSmoothingCase);
 
 // The bundled sample, read and prepared; nullopt (with a test failure) on error.
-struct Sample {
-  ShellMesh mesh;
-  std::shared_ptr<const PreparedGeometry> geometry;
-};
-std::optional<Sample> LoadBundledSample() {
-  const auto dir = testing::BundledSampleDir();
-  auto brep = ReadGeometryFile(testing::CaseGeometry(dir));
-  auto mesh = ReadMeshFile(testing::CaseMesh(dir));
-  EXPECT_TRUE(brep.ok() && mesh.ok());
-  if (!brep.ok() || !mesh.ok()) return std::nullopt;
-  auto geometry = PrepareGeometry(std::move(*brep));
-  EXPECT_TRUE(geometry.ok()) << geometry.status();
-  if (!geometry.ok()) return std::nullopt;
-  return Sample{std::move(*mesh), std::move(*geometry)};
+std::optional<testing::LoadedCase> LoadBundledSample() {
+  absl::StatusOr<testing::LoadedCase> loaded = testing::LoadCase(testing::BundledSampleDir());
+  EXPECT_TRUE(loaded.ok()) << loaded.status();
+  if (!loaded.ok()) return std::nullopt;
+  return *std::move(loaded);
 }
 
 TEST(GlobalSmoothing, BothStagesKeepTheMeshValid) {
