@@ -316,6 +316,7 @@ void Smoother::Commit(const std::vector<int32_t>& nodes, const std::vector<Place
 }
 
 bool Smoother::Free(int32_t node) const {
+  if (fixed_[node]) return false;
   const EntityDim d = binding_.locations()[node].dim;
   return d == EntityDim::kFace || (d == EntityDim::kCurve && prev_[node] >= 0);
 }

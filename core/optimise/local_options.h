@@ -3,6 +3,7 @@
 // ValidateLocalSmoothOptions, the one rule for the CLI, the gRPC service and the C++ API.
 #pragma once
 
+#include <cstdint>
 #include <vector>
 
 #include "absl/status/status.h"
@@ -32,6 +33,9 @@ struct LocalSmoothOptions {
   // RunLocalSmoothing directly.
   double min_edge_ratio = kDefaultMinEdgeRatio;
   std::vector<double> reference_min_edge;  // per element (model units), or empty
+  // Nodes no move of the stage touches (single-node, joint and repair moves; indices into the
+  // mesh's nodes, each in [0, #nodes)). SmoothMesh sets it from SmoothOptions::fixed_nodes.
+  std::vector<int32_t> fixed_nodes;
   // Also refuse a move that makes an element worse in a constraint it already fails (by more
   // than a relative 1e-9). Off by default: only the constraints that held are protected
   // (docs/algorithms.md §7.7).

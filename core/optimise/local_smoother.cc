@@ -33,19 +33,28 @@ absl::Status CheckInputs(const ShellMesh& mesh, const MeshBinding& binding,
         "RunLocalSmoothing: reference_min_edge has ", options.reference_min_edge.size(),
         " values but the mesh has ", mesh.NumElements(), " elements"));
   }
+  for (int32_t v : options.fixed_nodes) {
+    if (v < 0 || v >= mesh.NumNodes()) {
+      return absl::InvalidArgumentError(absl::StrCat("RunLocalSmoothing: fixed node index ", v,
+                                                     " outside [0, ", mesh.NumNodes(), ")"));
+    }
+  }
   return absl::OkStatus();
 }
 
 absl::Status Cancelled() { return absl::CancelledError("local smoothing cancelled"); }
 
-// The face nodes and the curve nodes of the elements `failing`, each ascending and distinct.
-void NodesOf(const ShellMesh& mesh, const MeshBinding& binding, const std::vector<int32_t>& failing,
-             std::vector<int32_t>& face_nodes, std::vector<int32_t>& edge_nodes) {
+// The face nodes and the curve nodes of the elements `failing` that are not fixed, each
+// ascending and distinct.
+void NodesOf(const ShellMesh& mesh, const MeshBinding& binding, const Smoother& smoother,
+             const std::vector<int32_t>& failing, std::vector<int32_t>& face_nodes,
+             std::vector<int32_t>& edge_nodes) {
   face_nodes.clear();
   edge_nodes.clear();
   for (int32_t e : failing) {
     const auto& en = mesh.element_nodes[e];
     for (int k = 0; k < local_smoothing::Corners(en); ++k) {
+      if (smoother.Fixed(en[k])) continue;
       const EntityDim dim = binding.locations()[en[k]].dim;
       if (dim == EntityDim::kFace) face_nodes.push_back(en[k]);
       if (dim == EntityDim::kCurve) edge_nodes.push_back(en[k]);
@@ -124,7 +133,7 @@ absl::StatusOr<int> Iterate(Smoother& smoother, const ShellMesh& mesh, const Mes
                             const CancellationToken* cancel) {
   smoother.set_objective(objective);
   std::vector<int32_t> face_nodes, edge_nodes;
-  NodesOf(mesh, binding, failing, face_nodes, edge_nodes);
+  NodesOf(mesh, binding, smoother, failing, face_nodes, edge_nodes);
   int moved = 0;
   Clock::time_point t0 = Clock::now();
   ASSIGN_OR_RETURN(const int face_moved,

@@ -16,6 +16,8 @@ Smoother::Smoother(ShellMesh& mesh, MeshBinding& binding, const LocalSmoothOptio
       normals_(std::move(normals)) {
   BuildRings();
   moving_.assign(mesh.NumNodes(), 0);
+  fixed_.assign(mesh.NumNodes(), 0);
+  for (int32_t v : options.fixed_nodes) fixed_[v] = 1;
   BuildEdgeFloors();
   BuildChainNeighbours();
 }

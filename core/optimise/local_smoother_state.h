@@ -117,6 +117,8 @@ class Smoother {
   double EvaluateUnionSoft(int32_t must_pass);
 
   // ---- Single-node moves, Algorithm 3 (single_node_moves.cc). True when the node moved.
+  // Node `node` is in LocalSmoothOptions::fixed_nodes: no move touches it.
+  bool Fixed(int32_t node) const { return fixed_[node] != 0; }
   bool OptimiseFaceNode(int32_t node);
   bool OptimiseEdgeNode(int32_t node);
   // Mean edge length of the prepared one-ring.
@@ -148,7 +150,7 @@ class Smoother {
   // mesh_.xyz of `nodes`, and putting them back.
   std::vector<Vec3> PositionsOf(const std::vector<int32_t>& nodes) const;
   void Restore(const std::vector<int32_t>& nodes, const std::vector<Vec3>& saved);
-  // The node may move: on a face, or on a curve with chain neighbours.
+  // The node may move: not fixed, and on a face or on a curve with chain neighbours.
   bool Free(int32_t node) const;
   int OptimiseJointAround(int32_t e, int& optimisations);
   void Touch(int32_t node) { node_version_[node] = ++version_clock_; }
@@ -194,6 +196,7 @@ class Smoother {
   std::vector<Vec3> normals_;
   std::vector<int32_t> ring_start_, ring_;
   std::vector<int32_t> prev_, next_;
+  std::vector<uint8_t> fixed_;  // per node: 1 for LocalSmoothOptions::fixed_nodes
   std::vector<RingElement> ring_state_;
   std::vector<MetricBound> ring_bounds_;  // the ring elements' bounds in force (RingElement)
   std::vector<NodeSpace> spaces_;

@@ -196,6 +196,7 @@ bool Smoother::TangentFrame(const Vec3& p, Vec3& e1, Vec3& e2) const {
 
 // Returns true when the node moved.
 bool Smoother::OptimiseFaceNode(int32_t node) {
+  if (fixed_[node]) return false;
   NodeLocation& loc = binding_.mutable_locations()[node];
   const FaceLocator* face = binding_.geometry().index.face(loc.entity);
   if (face == nullptr) return false;
@@ -267,6 +268,7 @@ double Smoother::ArcOf(const CurveLocator& curve, int curve_index, int32_t node,
 
 // Returns true when the node moved.
 bool Smoother::OptimiseEdgeNode(int32_t node) {
+  if (fixed_[node]) return false;
   const int32_t prev = prev_[node], next = next_[node];
   if (prev < 0 || next < 0) return false;
   NodeLocation& loc = binding_.mutable_locations()[node];

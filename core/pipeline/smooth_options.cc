@@ -10,6 +10,11 @@ absl::Status ValidateSmoothOptions(const SmoothOptions& options) {
         "min_edge_ratio: set SmoothOptions::min_edge_ratio (one value for both stages), not "
         "global.min_edge_ratio or local.min_edge_ratio");
   }
+  if (!options.global.fixed_nodes.empty() || !options.local.fixed_nodes.empty()) {
+    return absl::InvalidArgumentError(
+        "fixed_nodes: set SmoothOptions::fixed_nodes (one set for both stages), not "
+        "global.fixed_nodes or local.fixed_nodes");
+  }
   if (absl::Status s = ValidateGlobalSmoothOptions(GlobalStageOptions(options)); !s.ok()) {
     return s;
   }
@@ -19,12 +24,14 @@ absl::Status ValidateSmoothOptions(const SmoothOptions& options) {
 GlobalSmoothOptions GlobalStageOptions(const SmoothOptions& options) {
   GlobalSmoothOptions global = options.global;
   global.min_edge_ratio = options.min_edge_ratio;
+  global.fixed_nodes = options.fixed_nodes;
   return global;
 }
 
 LocalSmoothOptions LocalStageOptions(const SmoothOptions& options) {
   LocalSmoothOptions local = options.local;
   local.min_edge_ratio = options.min_edge_ratio;
+  local.fixed_nodes = options.fixed_nodes;
   return local;
 }
 

@@ -4,6 +4,9 @@
 // the gRPC service (proto/convert) and the C++ API apply.
 #pragma once
 
+#include <cstdint>
+#include <vector>
+
 #include "absl/status/status.h"
 #include "core/optimise/local_options.h"
 #include "core/quality/edge_floor.h"
@@ -24,16 +27,22 @@ struct SmoothOptions {
   // local.min_edge_ratio, the stages' own copies for direct calls of the stage drivers, must
   // keep their default here (ValidateSmoothOptions refuses a SmoothOptions that sets them).
   double min_edge_ratio = kDefaultMinEdgeRatio;
+  // Nodes neither stage moves (indices into ShellMesh::xyz, any order, duplicates allowed):
+  // on output they are bit-identical to the input. Empty = only the vertex nodes stay (as
+  // always). SmoothMesh hands them to each stage (GlobalStageOptions, LocalStageOptions);
+  // global.fixed_nodes and local.fixed_nodes must stay empty here.
+  std::vector<int32_t> fixed_nodes;
   quality::Thresholds thresholds;  // for the before/after quality reports
 };
 
 // OK when the stage options (ValidateGlobalSmoothOptions, ValidateLocalSmoothOptions) and
-// min_edge_ratio are in range and the stages' own min_edge_ratio copies are untouched; else
+// min_edge_ratio are in range, fixed_nodes holds no negative index and the stages' own
+// min_edge_ratio and fixed_nodes copies are untouched; else
 // InvalidArgument naming the field and its value.
 absl::Status ValidateSmoothOptions(const SmoothOptions& options);
 
 // The options each stage runs with: `options.global` / `options.local` with min_edge_ratio
-// taken from `options.min_edge_ratio`.
+// and fixed_nodes taken from `options`.
 GlobalSmoothOptions GlobalStageOptions(const SmoothOptions& options);
 LocalSmoothOptions LocalStageOptions(const SmoothOptions& options);
 

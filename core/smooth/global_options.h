@@ -3,6 +3,9 @@
 // the one rule for the CLI, the gRPC service and the C++ API.
 #pragma once
 
+#include <cstdint>
+#include <vector>
+
 #include "absl/status/status.h"
 #include "core/quality/edge_floor.h"
 #include "core/smooth/edge_smoother.h"
@@ -40,6 +43,11 @@ struct GlobalSmoothOptions {
   // The shortest-edge floor (core/quality/edge_floor.h). SmoothMesh sets it from
   // SmoothOptions::min_edge_ratio; set it here only when calling RunGlobalSmoothing directly.
   double min_edge_ratio = kDefaultMinEdgeRatio;
+  // Nodes the stage never moves (indices into the mesh's nodes, each in [0, #nodes)): the edge
+  // stage locks them like vertex nodes, the face stage holds them like fan apexes, so that the
+  // repairs, the extrapolation and the Hermite lift leave them too. SmoothMesh sets it from
+  // SmoothOptions::fixed_nodes.
+  std::vector<int32_t> fixed_nodes;
   // Edge-stage Laplacian weights (neighbours: all element-edge neighbours, face nodes fixed):
   // α = 1, capped by the paper's 1/ℓ0² fall-off beyond √2 × the chain spacing
   // (docs/algorithms.md §3.5).

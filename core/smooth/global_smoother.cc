@@ -88,7 +88,9 @@ absl::Status Driver::Setup() {
   // "Curve-node local size").
   const std::vector<double> spacing = MeanChainEdgeLengths(chains, mesh_.xyz);
   for (int32_t i = 0; i < n; ++i) {
-    if (!locked_[i] && spacing[i] > 0.0) topo_.h[i] = spacing[i];
+    if (binding_.locations()[i].dim == EntityDim::kCurve && spacing[i] > 0.0) {
+      topo_.h[i] = spacing[i];
+    }
   }
   BuildPairIndex();
   const EdgeSmoothOptions eo = EdgeOptions();
@@ -106,6 +108,12 @@ absl::Status Driver::CheckOptions() const {
   if (static_cast<int32_t>(normals_.size()) != ne) {
     return absl::InvalidArgumentError(absl::StrCat("global smoothing: ", normals_.size(),
                                                    " reference normals for ", ne, " elements"));
+  }
+  for (int32_t v : options_.fixed_nodes) {
+    if (v < 0 || v >= mesh_.NumNodes()) {
+      return absl::InvalidArgumentError(absl::StrCat("global smoothing: fixed node index ", v,
+                                                     " outside [0, ", mesh_.NumNodes(), ")"));
+    }
   }
   return ValidateGlobalSmoothOptions(options_);
 }
@@ -137,7 +145,8 @@ void Driver::BuildFloors() {
   }
 }
 
-// held_ (face nodes above max_face_node_valence) and locked_ (every node not on a curve).
+// held_ (face nodes above max_face_node_valence, and the fixed nodes) and locked_ (every node not
+// on a curve, and the fixed nodes).
 void Driver::BuildHeldAndLocked() {
   const int32_t n = mesh_.NumNodes();
   const auto& locs = binding_.locations();
@@ -154,6 +163,10 @@ void Driver::BuildHeldAndLocked() {
   locked_.assign(static_cast<size_t>(n), 1);
   for (int32_t i = 0; i < n; ++i) {
     if (locs[i].dim == EntityDim::kCurve) locked_[i] = 0;
+  }
+  for (int32_t v : options_.fixed_nodes) {
+    held_[v] = 1;
+    locked_[v] = 1;
   }
 }
 

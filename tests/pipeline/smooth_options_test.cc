@@ -65,5 +65,15 @@ TEST(SmoothOptions, MinEdgeRatioIsOneValueForBothStages) {
   ExpectRefused(o, "SmoothOptions::min_edge_ratio");
 }
 
+TEST(SmoothOptions, FixedNodesAreOneSetForBothStages) {
+  SmoothOptions o;
+  o.fixed_nodes = {3, 1, 4};
+  ASSERT_TRUE(ValidateSmoothOptions(o).ok());
+  EXPECT_EQ(GlobalStageOptions(o).fixed_nodes, o.fixed_nodes);
+  EXPECT_EQ(LocalStageOptions(o).fixed_nodes, o.fixed_nodes);
+  o.local.fixed_nodes = {2};
+  ExpectRefused(o, "SmoothOptions::fixed_nodes");
+}
+
 }  // namespace
 }  // namespace shellsmooth
