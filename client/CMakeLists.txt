@@ -21,10 +21,12 @@ target_link_libraries(shellsmooth_html_report
   PRIVATE shellsmooth_quality shellsmooth_base absl::strings absl::str_format shellsmooth_warnings)
 
 # Commands that run locally or remotely: smooth and batch, and the smoothing flags they share.
-add_library(shellsmooth_cli_smoothing STATIC smooth_flags.cc smooth_command.cc batch_command.cc)
+add_library(shellsmooth_cli_smoothing STATIC smooth_flags.cc smooth_command.cc smooth_deck.cc
+            batch_command.cc)
 target_include_directories(shellsmooth_cli_smoothing PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(shellsmooth_cli_smoothing
-  PUBLIC shellsmooth_cli shellsmooth_remote shellsmooth_pipeline shellsmooth_proto_convert
+  PUBLIC shellsmooth_cli shellsmooth_remote shellsmooth_pipeline shellsmooth_deck
+         shellsmooth_proto_convert
   PRIVATE shellsmooth_html_report shellsmooth_warnings)
 
 add_executable(shellsmooth main.cc)

@@ -6,7 +6,10 @@
 #include <fstream>
 #include <iostream>
 #include <memory>
+#include <optional>
+#include <string>
 #include <utility>
+#include <vector>
 
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
@@ -14,7 +17,13 @@
 #include "client/html_report.h"
 #include "client/remote/remote_client.h"
 #include "client/report_table.h"
+#include "client/smooth_deck.h"
 #include "core/common/atomic_file.h"
+#include "core/common/status_macros.h"
+#include "core/common/stopwatch.h"
+#include "core/deck/deck_reader.h"
+#include "core/deck/deck_writer.h"
+#include "core/geometry/classify_by_projection.h"
 #include "core/io/mesh_files.h"
 #include "core/pipeline/smoothing_job.h"
 #include "proto/convert/json.h"
@@ -156,6 +165,40 @@ int RunSmoothRemote(const SmoothCommandOptions& o, const v1::SmoothOptions& wire
   return kExitOk;
 }
 
+// A deck job's inputs: the geometry read and prepared, the deck read whole, its shell mesh
+// classified by projection (so that each shell's face is known for its midside nodes) and the
+// fixed nodes into `options`.
+absl::StatusOr<SmoothingJobInput> ReadDeckInput(const SmoothCommandOptions& o,
+                                                const std::vector<ListedNodeId>& listed,
+                                                SmoothOptions& options,
+                                                std::optional<DeckJob>& deck_job,
+                                                ProjectionClassification& projection) {
+  const Stopwatch clock;
+  ASSIGN_OR_RETURN(Brep brep, ReadGeometryFile(o.geometry));
+  ASSIGN_OR_RETURN(DeckJob job, ReadDeckJob(o.mesh, o.move_connected_nodes, listed, o.fix_nodes));
+  ASSIGN_OR_RETURN(std::shared_ptr<const PreparedGeometry> prepared,
+                   PrepareGeometry(std::move(brep)));
+  SmoothingJobInput input;
+  input.mesh = job.mesh.mesh;
+  ASSIGN_OR_RETURN(projection, ClassifyByProjection(input.mesh, *prepared));
+  input.prepared = std::move(prepared);
+  options.fixed_nodes = job.fixed.nodes;
+  deck_job = std::move(job);
+  input.t_read = clock.Seconds();
+  return input;
+}
+
+// "12 fixed node(s): RBE2 8, SPC1 4"
+std::string FixedNodesLine(const FixedNodeSet& fixed) {
+  std::string line = absl::StrCat(fixed.nodes.size(), " fixed node(s)");
+  const char* sep = ": ";
+  for (const auto& [reason, count] : fixed.reasons) {
+    absl::StrAppend(&line, sep, reason, " ", count);
+    sep = ", ";
+  }
+  return line;
+}
+
 }  // namespace
 
 int RunSmooth(const SmoothCommandOptions& o) {
@@ -164,19 +207,54 @@ int RunSmooth(const SmoothCommandOptions& o) {
     ReportError(options.status());
     return kExitUsage;
   }
-  if (auto format = MeshFileFormatFromPath(o.output); !format.ok()) {
+  const std::optional<deck::DeckFormat> in_deck = deck::DeckFormatFromPath(o.mesh);
+  const std::optional<deck::DeckFormat> out_deck = deck::DeckFormatFromPath(o.output);
+  if (in_deck && out_deck && *in_deck != *out_deck) {
+    ReportError(absl::InvalidArgumentError(absl::StrCat(
+        "-o ", o.output, ": a ", std::string(deck::DeckFormatName(*in_deck)),
+        " deck is written back in its own format (give -o the extension of --mesh, or .msh / .vtu "
+        "for the mesh alone)")));
+    return kExitUsage;
+  }
+  if (in_deck && out_deck) {
+    // Written back by the deck writer.
+  } else if (auto format = MeshFileFormatFromPath(o.output); !format.ok()) {
     ReportError(format.status());
     return kExitUsage;
   }
   ProgressPrinter printer(o.quiet);
   if (!o.server.empty()) {
+    if (!o.fix_nodes.empty() || o.move_connected_nodes) {
+      ReportError(absl::InvalidArgumentError(
+          "--fix-nodes and --move-connected-nodes run in-process only (not with --server)"));
+      return kExitUsage;
+    }
     v1::SmoothOptions wire_options;
     ToProto(*options, &wire_options);
     return RunSmoothRemote(o, wire_options, printer);
   }
 
-  absl::StatusOr<SmoothingJobInput> input = ReadSmoothingJobFiles(o.geometry, o.mesh);
+  std::vector<ListedNodeId> listed;
+  if (!o.fix_nodes.empty()) {
+    absl::StatusOr<std::vector<ListedNodeId>> ids = ReadNodeIdFile(o.fix_nodes);
+    if (!ids.ok()) return ReportError(ids.status());
+    listed = *std::move(ids);
+  }
+  std::optional<DeckJob> deck_job;
+  ProjectionClassification projection;
+  FixedNodeSet mesh_fixed;  // --fix-nodes on a mesh file
+  absl::StatusOr<SmoothingJobInput> input =
+      in_deck ? ReadDeckInput(o, listed, *options, deck_job, projection)
+              : ReadSmoothingJobFiles(o.geometry, o.mesh);
   if (!input.ok()) return ReportError(input.status());
+  if (!in_deck && !listed.empty()) {
+    if (absl::Status s = AddListedMeshNodes(input->mesh, listed, o.fix_nodes, mesh_fixed);
+        !s.ok()) {
+      return ReportError(s);
+    }
+    options->fixed_nodes = mesh_fixed.nodes;
+  }
+  const FixedNodeSet& fixed = deck_job ? deck_job->fixed : mesh_fixed;
   absl::StatusOr<SmoothingJobOutput> job =
       RunSmoothingJob(std::move(*input), *options, [&printer](const ProgressEvent& e) {
         v1::Progress p;
@@ -184,16 +262,28 @@ int RunSmooth(const SmoothCommandOptions& o) {
         printer.Print(p);
       });
   if (!job.ok()) return ReportError(job.status());
+  if (deck_job) job->result.projection = projection;
   const SmoothResult* result = &job->result;
 
-  WriteMeshOptions write;
-  write.geometry = &job->geometry->brep;
-  write.thresholds = options->thresholds;
-  if (absl::Status s = WriteMeshFile(result->mesh, o.output, write); !s.ok()) {
-    return ReportError(s);
+  int64_t midside_moved = 0;
+  if (deck_job && out_deck) {
+    absl::StatusOr<int64_t> placed = ApplySmoothedMesh(*deck_job, result->mesh, *job->geometry);
+    if (!placed.ok()) return ReportError(placed.status());
+    midside_moved = *placed;
+    if (absl::Status s = deck::WriteDeck(deck_job->deck, o.output); !s.ok()) {
+      return ReportError(s);
+    }
+  } else {
+    WriteMeshOptions write;
+    write.geometry = &job->geometry->brep;
+    write.thresholds = options->thresholds;
+    if (absl::Status s = WriteMeshFile(result->mesh, o.output, write); !s.ok()) {
+      return ReportError(s);
+    }
   }
   v1::SmoothingReport report;
   ToProto(*result, *options, &report);
+  AddFixedNodeReasons(fixed, &report);
   if (!o.report.empty()) {
     auto json = ToJson(report, /*pretty=*/true);
     if (!json.ok()) return ReportError(json.status());
@@ -212,6 +302,12 @@ int RunSmooth(const SmoothCommandOptions& o) {
           "\n%s has no classification: classified by projection on the geometry (%d vertex, "
           "%d curve, %d face nodes; largest distance %.3g)\n",
           o.mesh, p.vertex_nodes, p.curve_nodes, p.face_nodes, p.max_distance);
+    }
+    if (!fixed.nodes.empty() || !fixed.reasons.empty()) {
+      std::cerr << "\n" << FixedNodesLine(fixed) << "\n";
+    }
+    if (midside_moved > 0) {
+      std::cerr << midside_moved << " midside node(s) placed on the geometry\n";
     }
     std::cerr << "\nbefore:\n";
     PrintQualityTable(result->before, std::cerr);
@@ -247,8 +343,19 @@ void AddSmoothCommand(CLI::App& app, int* exit_code) {
   CLI::App* cmd = app.add_subcommand(
       "smooth", "Smooth a shell mesh on its faceted B-rep geometry (paper §4 and §5)");
   cmd->add_option("--geometry", o->geometry, "Faceted B-rep (.msh)")->required();
-  cmd->add_option("--mesh", o->mesh, "Shell mesh (.msh or Nastran)")->required();
-  cmd->add_option("-o,--output", o->output, "Smoothed mesh (.msh, .bdf/.nas, .vtu)")->required();
+  cmd->add_option("--mesh", o->mesh,
+                  "Shell mesh (.msh) or analysis deck (Nastran .bdf/.nas/.dat, LS-DYNA .k/.key/.dyn, "
+                  "Abaqus .inp; also .gz)")
+      ->required();
+  cmd->add_option("-o,--output", o->output,
+                  "Smoothed mesh (.msh, .bdf/.nas, .vtu); for a deck, the same deck in its own "
+                  "format with only the moved nodes rewritten")
+      ->required();
+  cmd->add_option("--fix-nodes", o->fix_nodes,
+                  "File of node ids (blank or newline separated; # comments) that do not move");
+  cmd->add_flag("--move-connected-nodes", o->move_connected_nodes,
+                "Deck: let nodes that constraints, loads, rigid / spring / mass elements or sets "
+                "reference move (fixed by default)");
   cmd->add_option("--report", o->report, "Write the smoothing report (JSON)");
   cmd->add_option("--report-html", o->report_html,
                   "Write the smoothing report as a self-contained HTML page (histograms, "

@@ -15,6 +15,9 @@ struct SmoothCommandOptions {
   std::string report_html;  // --report-html: the report as a self-contained HTML page
   SmoothFlags smoothing;    // the flags shared with `batch` (client/smooth_flags.h)
   bool require_target = false;
+  // Analysis decks (client/smooth_deck.h) and any mesh: nodes held fixed.
+  std::string fix_nodes;              // --fix-nodes FILE: node ids
+  bool move_connected_nodes = false;  // --move-connected-nodes: connection nodes may move
   std::string server, token_file, ca_cert, client_cert, client_key;
   bool quiet = false;
 };

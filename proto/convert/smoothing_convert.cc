@@ -1,7 +1,10 @@
 #include "proto/convert/smoothing_convert.h"
 
+#include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <string>
+#include <vector>
 
 #include "absl/strings/str_cat.h"
 #include "absl/strings/strip.h"
@@ -199,6 +202,12 @@ void ToProto(const SmoothResult& result, const SmoothOptions& options,
   t->set_t_joint_optimisation(s.t_joint_optimisation);
   out->set_stop_reason(result.stop_reason);
   out->set_local_stop_reason(result.local_stop_reason);
+  if (!options.fixed_nodes.empty()) {
+    std::vector<int32_t> fixed = options.fixed_nodes;
+    std::sort(fixed.begin(), fixed.end());
+    fixed.erase(std::unique(fixed.begin(), fixed.end()), fixed.end());
+    out->mutable_fixed_nodes()->set_total(static_cast<int64_t>(fixed.size()));
+  }
   v1::GlobalDiagnostics* d = out->mutable_global_diagnostics();
   d->set_held_face_nodes(result.global.held_face_nodes);
   d->set_restored_nodes(result.global.restored_nodes);

@@ -52,3 +52,9 @@ with chromium --dump-dom only'")
   set_tests_properties(html_report_browser PROPERTIES
     FIXTURES_REQUIRED html_browser_npm LABELS browser SKIP_RETURN_CODE 77 TIMEOUT 120)
 endif()
+
+# smooth on analysis decks built from a bundled case (the tests/io_decks fixtures): the deck comes
+# back with only moved nodes' lines changed, connection nodes fixed and counted by reason.
+shellsmooth_add_test(cli_smooth_deck_test cli_smooth_deck_test.cc
+  LIBS shellsmooth_deck shellsmooth_files shellsmooth_proto_convert)
+add_dependencies(cli_smooth_deck_test shellsmooth)

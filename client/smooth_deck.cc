@@ -1,0 +1,159 @@
+#include "client/smooth_deck.h"
+
+#include <algorithm>
+#include <cctype>
+#include <string_view>
+#include <utility>
+
+#include "absl/strings/numbers.h"
+#include "absl/strings/str_cat.h"
+#include "core/common/input_file.h"
+#include "core/common/status_macros.h"
+#include "core/deck/connection_nodes.h"
+#include "core/deck/deck_reader.h"
+
+namespace shellsmooth::cli {
+namespace {
+
+constexpr char kUnresolvedReason[] = "unresolved coordinate system";
+
+void Normalise(std::vector<int32_t>& nodes) {
+  std::sort(nodes.begin(), nodes.end());
+  nodes.erase(std::unique(nodes.begin(), nodes.end()), nodes.end());
+}
+
+}  // namespace
+
+absl::StatusOr<std::vector<ListedNodeId>> ReadNodeIdFile(const std::filesystem::path& path) {
+  ASSIGN_OR_RETURN(const std::string content, ReadInputFile(path, "--fix-nodes file"));
+  std::vector<ListedNodeId> ids;
+  int64_t line = 1;
+  size_t i = 0;
+  while (i < content.size()) {
+    const char c = content[i];
+    if (c == '\n') {
+      ++line;
+      ++i;
+    } else if (c == '#' || c == '$') {
+      while (i < content.size() && content[i] != '\n') ++i;
+    } else if (std::isspace(static_cast<unsigned char>(c)) || c == ',') {
+      ++i;
+    } else {
+      size_t end = i;
+      while (end < content.size() && !std::isspace(static_cast<unsigned char>(content[end])) &&
+             content[end] != ',' && content[end] != '#' && content[end] != '$') {
+        ++end;
+      }
+      const std::string token(content.data() + i, end - i);
+      int64_t id = 0;
+      if (!absl::SimpleAtoi(token, &id) || id <= 0) {
+        return absl::InvalidArgumentError(
+            absl::StrCat(path.string(), ":", line, ": '", token.substr(0, 40),
+                         "' is not a node id (a positive integer)"));
+      }
+      ids.push_back({id, line});
+      i = end;
+    }
+  }
+  return ids;
+}
+
+absl::Status AddListedMeshNodes(const ShellMesh& mesh, const std::vector<ListedNodeId>& listed,
+                                const std::filesystem::path& file, FixedNodeSet& fixed) {
+  const absl::flat_hash_map<int64_t, int32_t>* index = &mesh.node_index;
+  absl::flat_hash_map<int64_t, int32_t> own;
+  if (mesh.node_index.size() != mesh.node_tags.size()) {
+    for (int32_t v = 0; v < mesh.NumNodes(); ++v) own.emplace(mesh.node_tags[v], v);
+    index = &own;
+  }
+  std::vector<int32_t> added;
+  for (const ListedNodeId& n : listed) {
+    auto it = index->find(n.id);
+    if (it == index->end()) {
+      return absl::InvalidArgumentError(absl::StrCat(file.string(), ":", n.line, ": node ", n.id,
+                                                     " is not a node of the mesh"));
+    }
+    added.push_back(it->second);
+  }
+  Normalise(added);
+  fixed.reasons[kFixNodesReason] += static_cast<int64_t>(added.size());
+  fixed.nodes.insert(fixed.nodes.end(), added.begin(), added.end());
+  Normalise(fixed.nodes);
+  return absl::OkStatus();
+}
+
+absl::StatusOr<DeckJob> ReadDeckJob(const std::filesystem::path& path, bool move_connected,
+                                    const std::vector<ListedNodeId>& listed,
+                                    const std::filesystem::path& fix_file) {
+  DeckJob job;
+  job.move_connected = move_connected;
+  ASSIGN_OR_RETURN(job.deck, deck::ReadDeckFile(path));
+  ASSIGN_OR_RETURN(job.mesh, deck::BuildDeckMesh(job.deck));
+  if (job.mesh.mesh.NumElements() == 0) {
+    return absl::InvalidArgumentError(
+        absl::StrCat(path.string(), ": the deck has no shell elements to smooth"));
+  }
+  for (const deck::ConnectionNode& c : deck::ConnectionNodes(job.deck)) {
+    const int32_t m = job.mesh.mesh_nodes[c.node];
+    if (m < 0) continue;  // not a shell corner: never moved by the smoother
+    bool held = false;
+    for (const std::string& reason : c.reasons) {
+      if (move_connected && reason != kUnresolvedReason) continue;
+      ++job.fixed.reasons[reason];
+      held = true;
+    }
+    if (held) job.fixed.nodes.push_back(m);
+  }
+  Normalise(job.fixed.nodes);
+  std::vector<int32_t> added;
+  for (const ListedNodeId& n : listed) {
+    const int32_t d = job.deck.NodeIndex(n.id);
+    if (d < 0) {
+      return absl::InvalidArgumentError(absl::StrCat(fix_file.string(), ":", n.line, ": node ",
+                                                     n.id, " is not a node of the deck"));
+    }
+    job.listed_deck_nodes.push_back(d);
+    if (job.mesh.mesh_nodes[d] >= 0) added.push_back(job.mesh.mesh_nodes[d]);
+  }
+  Normalise(job.listed_deck_nodes);
+  Normalise(added);
+  if (!listed.empty()) job.fixed.reasons[kFixNodesReason] += static_cast<int64_t>(added.size());
+  job.fixed.nodes.insert(job.fixed.nodes.end(), added.begin(), added.end());
+  Normalise(job.fixed.nodes);
+  return job;
+}
+
+absl::StatusOr<int64_t> ApplySmoothedMesh(DeckJob& job, const ShellMesh& mesh,
+                                          const PreparedGeometry& geometry) {
+  RETURN_IF_ERROR(deck::ApplyMeshPositions(job.mesh, mesh.xyz, job.deck));
+  // A midside node goes onto the face its shell was classified on (element s of the mesh is
+  // shell s of the deck).
+  const deck::ProjectPoint project = [&](const Vec3& p, int32_t shell) {
+    if (shell < 0 || shell >= mesh.NumElements()) return p;
+    const int face = geometry.brep.FaceIndex(mesh.element_face[shell]);
+    const FaceLocator* locator = face >= 0 ? geometry.index.face(face) : nullptr;
+    return locator != nullptr ? locator->Closest(p).point : p;
+  };
+  const int64_t placed = deck::PlaceMidsideNodes(job.deck, project, job.move_connected);
+  // Listed nodes stay where they were read, midside ones included.
+  int64_t undone = 0;
+  for (int32_t d : job.listed_deck_nodes) {
+    if (!job.deck.nodes[d].moved) continue;
+    job.deck.SetNodePosition(d, job.deck.nodes[d].xyz);
+    if (job.mesh.mesh_nodes[d] < 0) ++undone;
+  }
+  return placed - undone;
+}
+
+void AddFixedNodeReasons(const FixedNodeSet& fixed, v1::SmoothingReport* report) {
+  if (fixed.nodes.empty() && fixed.reasons.empty()) return;
+  v1::FixedNodes* out = report->mutable_fixed_nodes();
+  out->set_total(static_cast<int64_t>(fixed.nodes.size()));
+  for (const auto& [reason, count] : fixed.reasons) {
+    v1::FixedNodeReason* r = out->add_by_reason();
+    r->set_reason(reason);
+    r->set_count(count);
+  }
+}
+
+}  // namespace shellsmooth::cli

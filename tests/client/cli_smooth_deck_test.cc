@@ -1,0 +1,185 @@
+// `shellsmooth smooth` on analysis decks built from a bundled case (tests/io_decks fixtures:
+// properties, materials, SPC1 on a free edge, RBE2 spiders, CBUSH, CONM2, loads, comments,
+// includes, and their LS-DYNA and Abaqus counterparts): the written deck differs from the input
+// only in node lines of moved nodes, every connection node keeps its position bit for bit, the
+// report counts the fixed nodes by reason, and the quality improves as the MSH run of the same
+// case does.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cstdio>
+#include <filesystem>
+#include <map>
+#include <set>
+#include <string>
+#include <vector>
+
+#include "core/deck/connection_nodes.h"
+#include "core/deck/deck_reader.h"
+#include "proto/convert/json.h"
+#include "shellsmooth/v1/smoothing.pb.h"
+#include "tests/client/cli_runner.h"
+#include "tests/io_decks/other_fixtures.h"
+
+namespace shellsmooth {
+namespace {
+
+using testing::BuiltDeck;
+using testing::CliResult;
+using testing::RunCli;
+
+constexpr char kCase[] = "plate_hole_annuli";
+
+std::string Q(const std::filesystem::path& p) { return "'" + p.string() + "'"; }
+
+int TaperFailing(const v1::QualityReport& q) {
+  auto it = q.metrics().find("taper");
+  return it == q.metrics().end() ? -1 : it->second.failing();
+}
+
+v1::SmoothingReport ReadReport(const std::filesystem::path& path) {
+  v1::SmoothingReport report;
+  const std::string json = testing::ReadFileContent(path);
+  const absl::Status s = FromJson(json, &report);
+  EXPECT_TRUE(s.ok()) << s << "\n" << json.substr(0, 400);
+  return report;
+}
+
+// 1-based line of byte offset `offset` in `text`.
+int64_t LineOf(const std::string& text, int64_t offset) {
+  return 1 + std::count(text.begin(), text.begin() + std::min<int64_t>(offset, text.size()), '\n');
+}
+
+// The MSH run of the case (stage both): taper failures after.
+int MshTaperAfter(const std::filesystem::path& scratch) {
+  const std::filesystem::path dir = testing::CaseDir(kCase);
+  const CliResult r = RunCli("smooth -q --stage both --geometry " +
+                                 Q(testing::CaseGeometry(dir)) + " --mesh " +
+                                 Q(testing::CaseMesh(dir)) + " -o " + Q(scratch / "msh.msh") +
+                                 " --report " + Q(scratch / "msh.json"),
+                             scratch);
+  EXPECT_EQ(r.exit_code, 0) << r.err;
+  return TaperFailing(ReadReport(scratch / "msh.json").after());
+}
+
+void CheckDeckRun(const BuiltDeck& built, const std::string& tag) {
+  SHELLSMOOTH_REQUIRE_CASE(dir, kCase);
+  const std::filesystem::path scratch = testing::TempDir("cli_" + tag);
+  const std::filesystem::path in_dir = scratch / "in", out_dir = scratch / "out";
+  std::filesystem::create_directories(in_dir);
+  std::filesystem::create_directories(out_dir);
+  const std::filesystem::path input = testing::WriteBuiltDeck(built, in_dir);
+  const std::filesystem::path output = out_dir / built.main_name;
+  const auto start = std::chrono::steady_clock::now();
+  const CliResult r = RunCli("smooth -q --stage both --geometry " +
+                                 Q(testing::CaseGeometry(dir)) + " --mesh " + Q(input) + " -o " +
+                                 Q(output) + " --report " + Q(scratch / "deck.json"),
+                             scratch);
+  const double seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+
+  auto before = deck::ReadDeckFile(input);
+  ASSERT_TRUE(before.ok()) << before.status();
+  auto after = deck::ReadDeckFile(output);
+  ASSERT_TRUE(after.ok()) << after.status();
+  ASSERT_EQ(before->files.size(), after->files.size());
+  ASSERT_EQ(before->nodes.size(), after->nodes.size());
+
+  // Lines of each node's card or data line, per file.
+  std::vector<std::map<int64_t, int32_t>> node_lines(before->files.size());
+  for (int32_t n = 0; n < static_cast<int32_t>(before->nodes.size()); ++n) {
+    const deck::DeckNode& node = before->nodes[n];
+    const std::string& text = before->files[node.file].content;
+    const int64_t last = std::max(node.line, LineOf(text, node.card_end - 1));
+    for (int64_t l = node.line; l <= last; ++l) node_lines[node.file][l] = n;
+  }
+  std::set<int32_t> connection;
+  for (const deck::ConnectionNode& c : deck::ConnectionNodes(*before)) connection.insert(c.node);
+
+  // A line diff of every file: only node lines of moved, unconnected nodes differ.
+  std::set<int32_t> changed_nodes;
+  int changed_lines = 0;
+  for (size_t f = 0; f < before->files.size(); ++f) {
+    const std::vector<std::string> a = testing::Lines(before->files[f].content);
+    const std::vector<std::string> b = testing::Lines(after->files[f].content);
+    EXPECT_EQ(a.size(), b.size()) << before->files[f].name;
+    for (size_t i = 0; i < std::min(a.size(), b.size()); ++i) {
+      if (a[i] == b[i]) continue;
+      ++changed_lines;
+      auto it = node_lines[f].find(static_cast<int64_t>(i + 1));
+      if (it == node_lines[f].end()) {
+        ADD_FAILURE() << before->files[f].name << ":" << i + 1 << " changed but holds no node:\n"
+                      << a[i] << "\n" << b[i];
+        continue;
+      }
+      changed_nodes.insert(it->second);
+      EXPECT_EQ(connection.count(it->second), 0u)
+          << "connection node " << before->nodes[it->second].id << " rewritten";
+    }
+  }
+  // Every referenced node unmoved (bit for bit as read back), and every node whose lines did not
+  // change reads back the same.
+  int moved = 0;
+  for (int32_t n = 0; n < static_cast<int32_t>(before->nodes.size()); ++n) {
+    const bool same = before->nodes[n].xyz.x() == after->nodes[n].xyz.x() &&
+                      before->nodes[n].xyz.y() == after->nodes[n].xyz.y() &&
+                      before->nodes[n].xyz.z() == after->nodes[n].xyz.z();
+    moved += !same;
+    if (connection.count(n) != 0 || changed_nodes.count(n) == 0) {
+      EXPECT_TRUE(same) << "node " << before->nodes[n].id << " moved";
+    }
+  }
+
+  // The fixed nodes by reason: the connection reasons of the shell nodes.
+  const v1::SmoothingReport report = ReadReport(scratch / "deck.json");
+  std::set<int64_t> shell_ids(built.shell_node_ids.begin(), built.shell_node_ids.end());
+  std::map<std::string, int64_t> expected;
+  int64_t expected_total = 0;
+  for (const auto& [id, reasons] : built.connection) {
+    if (shell_ids.count(id) == 0) continue;
+    ++expected_total;
+    for (const std::string& reason : reasons) ++expected[reason];
+  }
+  std::map<std::string, int64_t> got;
+  for (const v1::FixedNodeReason& fr : report.fixed_nodes().by_reason()) {
+    got[fr.reason()] = fr.count();
+  }
+  EXPECT_EQ(report.fixed_nodes().total(), expected_total);
+  EXPECT_EQ(got, expected);
+
+  const int msh_after = MshTaperAfter(scratch);
+  const int deck_before = TaperFailing(report.before()), deck_after = TaperFailing(report.after());
+  std::string reasons;
+  for (const auto& [reason, count] : got) reasons += " " + reason + "=" + std::to_string(count);
+  std::printf("%s %s: %d nodes moved (%d lines changed); %lld fixed:%s; taper failing %d -> %d "
+              "(MSH run: -> %d); inverted after %d; %.2f s\n",
+              kCase, tag.c_str(), moved, changed_lines,
+              static_cast<long long>(report.fixed_nodes().total()), reasons.c_str(), deck_before,
+              deck_after, msh_after, report.after().inverted(), seconds);
+  EXPECT_GT(moved, 300);
+  EXPECT_EQ(report.after().inverted(), 0);
+  EXPECT_GT(deck_before, 0);
+  EXPECT_LT(deck_after, deck_before);
+  // As good as the MSH run, but for the few elements whose nodes the deck holds fixed.
+  EXPECT_LE(deck_after, msh_after + 3);
+  std::filesystem::remove_all(scratch);
+}
+
+TEST(CliSmoothDeck, NastranDeckComesBackWithOnlyMovedGrids) {
+  const ShellMesh mesh = testing::LoadCaseMesh(kCase);
+  CheckDeckRun(testing::BuildNastranDeck(mesh), "nastran");
+}
+
+TEST(CliSmoothDeck, LsDynaDeckComesBackWithOnlyMovedNodes) {
+  const ShellMesh mesh = testing::LoadCaseMesh(kCase);
+  CheckDeckRun(testing::BuildLsDynaDeck(mesh), "lsdyna");
+}
+
+TEST(CliSmoothDeck, AbaqusDeckComesBackWithOnlyMovedNodes) {
+  const ShellMesh mesh = testing::LoadCaseMesh(kCase);
+  CheckDeckRun(testing::BuildAbaqusDeck(mesh), "abaqus");
+}
+
+}  // namespace
+}  // namespace shellsmooth
