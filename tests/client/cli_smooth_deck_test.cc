@@ -8,7 +8,9 @@
 
 #include <algorithm>
 #include <cstdio>
+#include <chrono>
 #include <filesystem>
+#include <fstream>
 #include <map>
 #include <set>
 #include <string>
@@ -179,6 +181,131 @@ TEST(CliSmoothDeck, LsDynaDeckComesBackWithOnlyMovedNodes) {
 TEST(CliSmoothDeck, AbaqusDeckComesBackWithOnlyMovedNodes) {
   const ShellMesh mesh = testing::LoadCaseMesh(kCase);
   CheckDeckRun(testing::BuildAbaqusDeck(mesh), "abaqus");
+}
+
+// Runs smooth on the Nastran deck of the case with `flags`; returns the exit code and fills
+// `before` / `after` (the decks read back) and `report`.
+struct FlagRun {
+  CliResult cli;
+  absl::StatusOr<deck::Deck> before, after;
+  v1::SmoothingReport report;
+  std::filesystem::path scratch, output;
+};
+
+FlagRun RunNastranWith(const std::string& tag, const std::string& flags,
+                       const std::string& fix_file_text = "") {
+  FlagRun run;
+  const std::filesystem::path dir = testing::CaseDir(kCase);
+  run.scratch = testing::TempDir("cli_" + tag);
+  const BuiltDeck built = testing::BuildNastranDeck(testing::LoadCaseMesh(kCase));
+  std::filesystem::create_directories(run.scratch / "in");
+  std::filesystem::create_directories(run.scratch / "out");
+  const std::filesystem::path input = testing::WriteBuiltDeck(built, run.scratch / "in");
+  run.output = run.scratch / "out" / built.main_name;
+  std::string extra = flags;
+  if (!fix_file_text.empty()) {
+    std::ofstream(run.scratch / "fix.txt") << fix_file_text;
+    extra += " --fix-nodes " + Q(run.scratch / "fix.txt");
+  }
+  run.cli = RunCli("smooth -q --stage both --geometry " + Q(testing::CaseGeometry(dir)) +
+                       " --mesh " + Q(input) + " -o " + Q(run.output) + " --report " +
+                       Q(run.scratch / "r.json") + " " + extra,
+                   run.scratch);
+  run.before = deck::ReadDeckFile(input);
+  if (run.cli.exit_code == 0) {
+    run.after = deck::ReadDeckFile(run.output);
+    run.report = ReadReport(run.scratch / "r.json");
+  } else {
+    run.after = absl::NotFoundError("no output");
+  }
+  return run;
+}
+
+bool Same(const Vec3& a, const Vec3& b) { return a.x() == b.x() && a.y() == b.y() && a.z() == b.z(); }
+
+TEST(CliSmoothDeck, FixNodesFileHoldsItsNodes) {
+  SHELLSMOOTH_REQUIRE_CASE(dir, kCase);
+  const ShellMesh mesh = testing::LoadCaseMesh(kCase);
+  // Every 7th shell node, blank- and newline-separated, with a comment.
+  std::string text = "# nodes to hold\n";
+  std::vector<int64_t> ids;
+  for (int32_t v = 3; v < mesh.NumNodes(); v += 7) {
+    ids.push_back(mesh.node_tags[v]);
+    text += std::to_string(mesh.node_tags[v]) + (ids.size() % 5 == 0 ? "\n" : " ");
+  }
+  FlagRun run = RunNastranWith("fix_nodes", "", text);
+  ASSERT_EQ(run.cli.exit_code, 0) << run.cli.err;
+  ASSERT_TRUE(run.before.ok() && run.after.ok());
+  for (int64_t id : ids) {
+    const int32_t n = run.before->NodeIndex(id);
+    ASSERT_GE(n, 0);
+    EXPECT_TRUE(Same(run.before->nodes[n].xyz, run.after->nodes[n].xyz)) << "node " << id;
+  }
+  int64_t listed = -1;
+  for (const v1::FixedNodeReason& r : run.report.fixed_nodes().by_reason()) {
+    if (r.reason() == "fix-nodes") listed = r.count();
+  }
+  EXPECT_EQ(listed, static_cast<int64_t>(ids.size()));
+  EXPECT_GE(run.report.fixed_nodes().total(), static_cast<int64_t>(ids.size()));
+  EXPECT_EQ(run.report.after().inverted(), 0);
+  std::filesystem::remove_all(run.scratch);
+}
+
+TEST(CliSmoothDeck, MoveConnectedNodesLetsThemMove) {
+  SHELLSMOOTH_REQUIRE_CASE(dir, kCase);
+  FlagRun run = RunNastranWith("move_connected", "--move-connected-nodes");
+  ASSERT_EQ(run.cli.exit_code, 0) << run.cli.err;
+  ASSERT_TRUE(run.before.ok() && run.after.ok());
+  // Only the nodes of the unresolved systems could stay fixed; the fixture has none.
+  EXPECT_FALSE(run.report.has_fixed_nodes());
+  int moved_connected = 0;
+  for (const deck::ConnectionNode& c : deck::ConnectionNodes(*run.before)) {
+    moved_connected += !Same(run.before->nodes[c.node].xyz, run.after->nodes[c.node].xyz);
+  }
+  EXPECT_GT(moved_connected, 5);
+  std::filesystem::remove_all(run.scratch);
+}
+
+TEST(CliSmoothDeck, BadFixNodesFileIsBadInputAndWritesNothing) {
+  SHELLSMOOTH_REQUIRE_CASE(dir, kCase);
+  FlagRun unknown = RunNastranWith("fix_unknown", "", "1 2\n999999999\n");
+  EXPECT_EQ(unknown.cli.exit_code, 3) << unknown.cli.err;
+  EXPECT_NE(unknown.cli.err.find("fix.txt:2"), std::string::npos) << unknown.cli.err;
+  EXPECT_NE(unknown.cli.err.find("999999999"), std::string::npos) << unknown.cli.err;
+  EXPECT_FALSE(std::filesystem::exists(unknown.output));
+  FlagRun word = RunNastranWith("fix_word", "", "12\n\n  abc\n");
+  EXPECT_EQ(word.cli.exit_code, 3) << word.cli.err;
+  EXPECT_NE(word.cli.err.find("fix.txt:3"), std::string::npos) << word.cli.err;
+  EXPECT_FALSE(std::filesystem::exists(word.output));
+  std::filesystem::remove_all(unknown.scratch);
+  std::filesystem::remove_all(word.scratch);
+}
+
+TEST(CliSmoothDeck, MalformedGridNamesFileLineAndCardAndWritesNothing) {
+  SHELLSMOOTH_REQUIRE_CASE(dir, kCase);
+  const std::filesystem::path scratch = testing::TempDir("cli_bad_grid");
+  BuiltDeck built = testing::BuildNastranDeck(testing::LoadCaseMesh(kCase));
+  std::string& main = built.files.at(built.main_name);
+  const size_t at = main.find("\nGRID    ");
+  ASSERT_NE(at, std::string::npos);
+  const int64_t line = 2 + std::count(main.begin(), main.begin() + at, '\n');
+  main.replace(at + 1 + 24, 8, "1.2.3.4 ");  // X1 of that GRID
+  std::filesystem::create_directories(scratch / "in");
+  const std::filesystem::path input = testing::WriteBuiltDeck(built, scratch / "in");
+  const std::filesystem::path output = scratch / "out.bdf";
+  const CliResult r = RunCli("smooth -q --geometry " + Q(testing::CaseGeometry(dir)) + " --mesh " +
+                                 Q(input) + " -o " + Q(output),
+                             scratch);
+  EXPECT_EQ(r.exit_code, 3) << r.err;
+  EXPECT_NE(r.err.find("deck.bdf:" + std::to_string(line)), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("GRID"), std::string::npos) << r.err;
+  EXPECT_FALSE(std::filesystem::exists(output));
+  // A deck is written back in its own format only.
+  const CliResult other = RunCli("smooth -q --geometry " + Q(testing::CaseGeometry(dir)) +
+                                     " --mesh " + Q(input) + " -o " + Q(scratch / "out.k"),
+                                 scratch);
+  EXPECT_EQ(other.exit_code, 2) << other.err;
+  std::filesystem::remove_all(scratch);
 }
 
 }  // namespace
