@@ -13,6 +13,7 @@
 #include <fstream>
 #include <map>
 #include <set>
+#include <sstream>
 #include <string>
 #include <vector>
 
@@ -305,6 +306,85 @@ TEST(CliSmoothDeck, MalformedGridNamesFileLineAndCardAndWritesNothing) {
                                      " --mesh " + Q(input) + " -o " + Q(scratch / "out.k"),
                                  scratch);
   EXPECT_EQ(other.exit_code, 2) << other.err;
+  std::filesystem::remove_all(scratch);
+}
+
+// A second-order Nastran deck of the case (CQUAD8 / CTRIA6, free field, midside grids at the
+// chord middles): midside nodes of moved edges go to the middle of the new edge, projected on the
+// face (within a small fraction of the edge length of the chord middle), the others stay.
+TEST(CliSmoothDeck, MidsideNodesFollowTheirCorners) {
+  SHELLSMOOTH_REQUIRE_CASE(dir, "s_offset_strip");
+  const ShellMesh mesh = testing::LoadCaseMesh("s_offset_strip");
+  const std::filesystem::path scratch = testing::TempDir("cli_midside");
+  std::ostringstream bdf;
+  bdf.precision(17);
+  bdf << "SOL 101\nCEND\nBEGIN BULK\n";
+  for (int32_t v = 0; v < mesh.NumNodes(); ++v) {
+    bdf << "GRID," << mesh.node_tags[v] << ",," << mesh.xyz[v].x() << "," << mesh.xyz[v].y()
+        << "," << mesh.xyz[v].z() << "\n";
+  }
+  int64_t next_id = 0;
+  for (int64_t t : mesh.node_tags) next_id = std::max(next_id, t);
+  std::map<std::pair<int32_t, int32_t>, int64_t> midside;
+  std::map<int64_t, std::pair<int64_t, int64_t>> corners_of;  // midside id -> corner ids
+  for (int32_t e = 0; e < mesh.NumElements(); ++e) {
+    const int nc = mesh.NumCorners(e);
+    std::vector<int64_t> mids;
+    for (int k = 0; k < nc; ++k) {
+      const int32_t a = mesh.element_nodes[e][k], b = mesh.element_nodes[e][(k + 1) % nc];
+      auto [it, fresh] = midside.try_emplace({std::min(a, b), std::max(a, b)}, next_id + 1);
+      if (fresh) {
+        ++next_id;
+        const Vec3 m = 0.5 * (mesh.xyz[a] + mesh.xyz[b]);
+        bdf << "GRID," << it->second << ",," << m.x() << "," << m.y() << "," << m.z() << "\n";
+        corners_of[it->second] = {mesh.node_tags[a], mesh.node_tags[b]};
+      }
+      mids.push_back(it->second);
+    }
+    std::vector<int64_t> fields = {mesh.element_tags[e], 1};
+    for (int k = 0; k < nc; ++k) fields.push_back(mesh.node_tags[mesh.element_nodes[e][k]]);
+    fields.insert(fields.end(), mids.begin(), mids.end());
+    bdf << (nc == 4 ? "CQUAD8" : "CTRIA6");
+    for (size_t i = 0; i < fields.size(); ++i) {
+      if (i == 8) bdf << ",+\n+";  // eight data fields per line, then a continuation
+      bdf << "," << fields[i];
+    }
+    bdf << "\n";
+  }
+  bdf << "PSHELL,1,1,1.0\nMAT1,1,210000.,,0.3\nENDDATA\n";
+  const std::filesystem::path input = scratch / "quad8.bdf", output = scratch / "out.bdf";
+  std::ofstream(input) << bdf.str();
+  const CliResult r = RunCli("smooth --stage both --geometry " + Q(testing::CaseGeometry(dir)) +
+                                 " --mesh " + Q(input) + " -o " + Q(output),
+                             scratch);
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.err.find("midside node(s) placed on the geometry"), std::string::npos) << r.err;
+  auto before = deck::ReadDeckFile(input);
+  auto after = deck::ReadDeckFile(output);
+  ASSERT_TRUE(before.ok() && after.ok());
+  int placed = 0, kept = 0;
+  double worst = 0.0;
+  for (const auto& [id, ends] : corners_of) {
+    const int32_t m = after->NodeIndex(id);
+    const int32_t a = after->NodeIndex(ends.first), b = after->NodeIndex(ends.second);
+    ASSERT_TRUE(m >= 0 && a >= 0 && b >= 0);
+    const bool corner_moved = !Same(before->nodes[a].xyz, after->nodes[a].xyz) ||
+                              !Same(before->nodes[b].xyz, after->nodes[b].xyz);
+    if (!corner_moved) {
+      EXPECT_TRUE(Same(before->nodes[m].xyz, after->nodes[m].xyz)) << "midside " << id;
+      ++kept;
+      continue;
+    }
+    ++placed;
+    const Vec3 middle = 0.5 * (after->nodes[a].xyz + after->nodes[b].xyz);
+    const double length = (after->nodes[a].xyz - after->nodes[b].xyz).norm();
+    worst = std::max(worst, (after->nodes[m].xyz - middle).norm() / length);
+  }
+  std::printf("s_offset_strip second order: %d midside nodes placed, %d kept; largest distance "
+              "from the chord middle %.3g x edge length\n",
+              placed, kept, worst);
+  EXPECT_GT(placed, 500);
+  EXPECT_LT(worst, 0.05);
   std::filesystem::remove_all(scratch);
 }
 
