@@ -14,6 +14,7 @@
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
 #include "client/cli_common.h"
+#include "client/geometry_file.h"
 #include "client/html_report.h"
 #include "client/remote/remote_client.h"
 #include "client/report_table.h"
@@ -174,16 +175,35 @@ absl::StatusOr<SmoothingJobInput> ReadDeckInput(const SmoothCommandOptions& o,
                                                 std::optional<DeckJob>& deck_job,
                                                 ProjectionClassification& projection) {
   const Stopwatch clock;
-  ASSIGN_OR_RETURN(Brep brep, ReadGeometryFile(o.geometry));
+  std::string summary;
+  ASSIGN_OR_RETURN(Brep brep,
+                   ReadJobGeometry(o.geometry, o.facet_deflection, &options.locate, &summary));
+  if (!o.quiet && !summary.empty()) std::cerr << summary << "\n";
   ASSIGN_OR_RETURN(DeckJob job, ReadDeckJob(o.mesh, o.move_connected_nodes, listed, o.fix_nodes));
   ASSIGN_OR_RETURN(std::shared_ptr<const PreparedGeometry> prepared,
                    PrepareGeometry(std::move(brep)));
   SmoothingJobInput input;
   input.mesh = job.mesh.mesh;
-  ASSIGN_OR_RETURN(projection, ClassifyByProjection(input.mesh, *prepared));
+  ASSIGN_OR_RETURN(projection, ClassifyByProjection(input.mesh, *prepared, options.locate));
   input.prepared = std::move(prepared);
   options.fixed_nodes = job.fixed.nodes;
   deck_job = std::move(job);
+  input.t_read = clock.Seconds();
+  return input;
+}
+
+// A mesh file's job inputs on a CAD geometry (ReadJobGeometry; the tolerances into `options`),
+// the geometry read first as ReadSmoothingJobFiles does.
+absl::StatusOr<SmoothingJobInput> ReadCadGeometryInput(const SmoothCommandOptions& o,
+                                                       SmoothOptions& options) {
+  const Stopwatch clock;
+  std::string summary;
+  ASSIGN_OR_RETURN(Brep brep,
+                   ReadJobGeometry(o.geometry, o.facet_deflection, &options.locate, &summary));
+  if (!o.quiet && !summary.empty()) std::cerr << summary << "\n";
+  SmoothingJobInput input;
+  ASSIGN_OR_RETURN(input.mesh, ReadMeshFile(o.mesh));
+  input.brep = std::move(brep);
   input.t_read = clock.Seconds();
   return input;
 }
@@ -224,9 +244,10 @@ int RunSmooth(const SmoothCommandOptions& o) {
   }
   ProgressPrinter printer(o.quiet);
   if (!o.server.empty()) {
-    if (!o.fix_nodes.empty() || o.move_connected_nodes) {
+    if (!o.fix_nodes.empty() || o.move_connected_nodes || IsCadGeometryPath(o.geometry)) {
       ReportError(absl::InvalidArgumentError(
-          "--fix-nodes and --move-connected-nodes run in-process only (not with --server)"));
+          "--fix-nodes, --move-connected-nodes and CAD geometry run in-process only (not with "
+          "--server)"));
       return kExitUsage;
     }
     v1::SmoothOptions wire_options;
@@ -244,8 +265,9 @@ int RunSmooth(const SmoothCommandOptions& o) {
   ProjectionClassification projection;
   FixedNodeSet mesh_fixed;  // --fix-nodes on a mesh file
   absl::StatusOr<SmoothingJobInput> input =
-      in_deck ? ReadDeckInput(o, listed, *options, deck_job, projection)
-              : ReadSmoothingJobFiles(o.geometry, o.mesh);
+      in_deck                          ? ReadDeckInput(o, listed, *options, deck_job, projection)
+      : IsCadGeometryPath(o.geometry) ? ReadCadGeometryInput(o, *options)
+                                       : ReadSmoothingJobFiles(o.geometry, o.mesh);
   if (!input.ok()) return ReportError(input.status());
   if (!in_deck && !listed.empty()) {
     if (absl::Status s = AddListedMeshNodes(input->mesh, listed, o.fix_nodes, mesh_fixed);
@@ -342,7 +364,13 @@ void AddSmoothCommand(CLI::App& app, int* exit_code) {
   auto o = std::make_shared<SmoothCommandOptions>();
   CLI::App* cmd = app.add_subcommand(
       "smooth", "Smooth a shell mesh on its faceted B-rep geometry (paper §4 and §5)");
-  cmd->add_option("--geometry", o->geometry, "Faceted B-rep (.msh)")->required();
+  cmd->add_option("--geometry", o->geometry,
+                  "Faceted B-rep (.msh) or CAD model (.step/.stp, .iges/.igs, .brep; also .gz)")
+      ->required();
+  cmd->add_option("--facet-deflection", o->facet_deflection,
+                  "CAD geometry: chordal deflection of the tessellation, model units (0 = 2e-4 x "
+                  "the model's bounding-box diagonal)")
+      ->check(CLI::NonNegativeNumber);
   cmd->add_option("--mesh", o->mesh,
                   "Shell mesh (.msh) or analysis deck (Nastran .bdf/.nas/.dat, LS-DYNA .k/.key/.dyn, "
                   "Abaqus .inp; also .gz)")

@@ -46,7 +46,7 @@ absl::Status RunLocalStage(const ShellMesh& mesh, std::shared_ptr<const Prepared
     // After the global stage (whose Hermite lift moves curve nodes off their polylines) the
     // stored locations differ from a fresh projection, and the local stage's search spaces
     // start from them (docs/benchmarks.md "Stage both").
-    auto rebound = MeshBinding::Bind(work, geometry);
+    auto rebound = MeshBinding::Bind(work, geometry, options.locate);
     if (!rebound.ok()) return rebound.status();
     binding = std::move(*rebound);
   }
@@ -157,9 +157,9 @@ absl::StatusOr<SmoothResult> SmoothMesh(const ShellMesh& mesh,
   result.mesh = mesh;
   ShellMesh& work = result.mesh;
   if (IsUnclassified(work)) {
-    ASSIGN_OR_RETURN(result.projection, ClassifyByProjection(work, *geometry));
+    ASSIGN_OR_RETURN(result.projection, ClassifyByProjection(work, *geometry, options.locate));
   }
-  ASSIGN_OR_RETURN(MeshBinding binding, MeshBinding::Bind(work, geometry));
+  ASSIGN_OR_RETURN(MeshBinding binding, MeshBinding::Bind(work, geometry, options.locate));
   ASSIGN_OR_RETURN(const quality::ReferenceNormalIndex normal_index,
                    quality::ReferenceNormalIndex::Build(work, geometry->brep));
   ASSIGN_OR_RETURN(const std::vector<Vec3> normals, normal_index.Compute(work));

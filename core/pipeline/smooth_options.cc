@@ -1,5 +1,9 @@
 #include "core/pipeline/smooth_options.h"
 
+#include <cmath>
+
+#include "absl/strings/str_cat.h"
+
 namespace shellsmooth {
 
 absl::Status ValidateSmoothOptions(const SmoothOptions& options) {
@@ -9,6 +13,19 @@ absl::Status ValidateSmoothOptions(const SmoothOptions& options) {
     return absl::InvalidArgumentError(
         "min_edge_ratio: set SmoothOptions::min_edge_ratio (one value for both stages), not "
         "global.min_edge_ratio or local.min_edge_ratio");
+  }
+  if (!(options.locate.relative_tolerance > 0.0) ||
+      !std::isfinite(options.locate.relative_tolerance)) {
+    return absl::InvalidArgumentError(absl::StrCat(
+        "locate.relative_tolerance must be finite and > 0, got ",
+        options.locate.relative_tolerance));
+  }
+  if (!(options.locate.diagonal_floor >= 0.0 && options.locate.diagonal_floor < 1.0)) {
+    return absl::InvalidArgumentError(absl::StrCat("locate.diagonal_floor must be in [0, 1), got ",
+                                                   options.locate.diagonal_floor));
+  }
+  for (int32_t v : options.fixed_nodes) {
+    if (v < 0) return absl::InvalidArgumentError(absl::StrCat("fixed_nodes: negative index ", v));
   }
   if (!options.global.fixed_nodes.empty() || !options.local.fixed_nodes.empty()) {
     return absl::InvalidArgumentError(

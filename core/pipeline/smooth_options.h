@@ -11,6 +11,7 @@
 #include "core/optimise/local_options.h"
 #include "core/quality/edge_floor.h"
 #include "core/quality/quality_report.h"
+#include "core/spatial/node_location.h"
 #include "core/smooth/global_options.h"
 
 namespace shellsmooth {
@@ -32,11 +33,17 @@ struct SmoothOptions {
   // always). SmoothMesh hands them to each stage (GlobalStageOptions, LocalStageOptions);
   // global.fixed_nodes and local.fixed_nodes must stay empty here.
   std::vector<int32_t> fixed_nodes;
+  // How far a node may lie from its geometry entity when the mesh is classified by projection
+  // and bound (core/spatial/node_location.h). A geometry tessellated from CAD (core/cad) needs
+  // diagonal_floor >= a few chordal deflections / the model diagonal: a mesh made on the exact
+  // CAD lies up to the deflection off the facets.
+  LocateOptions locate;
   quality::Thresholds thresholds;  // for the before/after quality reports
 };
 
 // OK when the stage options (ValidateGlobalSmoothOptions, ValidateLocalSmoothOptions) and
-// min_edge_ratio are in range, fixed_nodes holds no negative index and the stages' own
+// min_edge_ratio are in range, fixed_nodes holds no negative index, locate's tolerances are
+// finite with relative_tolerance > 0 and diagonal_floor in [0, 1), and the stages' own
 // min_edge_ratio and fixed_nodes copies are untouched; else
 // InvalidArgument naming the field and its value.
 absl::Status ValidateSmoothOptions(const SmoothOptions& options);
