@@ -58,3 +58,10 @@ endif()
 shellsmooth_add_test(cli_smooth_deck_test cli_smooth_deck_test.cc
   LIBS shellsmooth_deck shellsmooth_files shellsmooth_proto_convert)
 add_dependencies(cli_smooth_deck_test shellsmooth)
+
+# smooth --geometry STEP (core/cad, when OpenCASCADE is installed): a gmsh deck of linkrods.
+if(TARGET shellsmooth_cad)
+  shellsmooth_add_test(cli_smooth_cad_test cli_smooth_cad_test.cc
+    LIBS shellsmooth_cad shellsmooth_geometry shellsmooth_deck shellsmooth_proto_convert)
+  add_dependencies(cli_smooth_cad_test shellsmooth)
+endif()

@@ -22,6 +22,7 @@
 #include "proto/convert/json.h"
 #include "shellsmooth/v1/smoothing.pb.h"
 #include "tests/client/cli_runner.h"
+#include "tests/client/deck_diff.h"
 #include "tests/io_decks/other_fixtures.h"
 
 namespace shellsmooth {
@@ -46,11 +47,6 @@ v1::SmoothingReport ReadReport(const std::filesystem::path& path) {
   const absl::Status s = FromJson(json, &report);
   EXPECT_TRUE(s.ok()) << s << "\n" << json.substr(0, 400);
   return report;
-}
-
-// 1-based line of byte offset `offset` in `text`.
-int64_t LineOf(const std::string& text, int64_t offset) {
-  return 1 + std::count(text.begin(), text.begin() + std::min<int64_t>(offset, text.size()), '\n');
 }
 
 // The MSH run of the case (stage both): taper failures after.
@@ -89,50 +85,8 @@ void CheckDeckRun(const BuiltDeck& built, const std::string& tag) {
   ASSERT_EQ(before->files.size(), after->files.size());
   ASSERT_EQ(before->nodes.size(), after->nodes.size());
 
-  // Lines of each node's card or data line, per file.
-  std::vector<std::map<int64_t, int32_t>> node_lines(before->files.size());
-  for (int32_t n = 0; n < static_cast<int32_t>(before->nodes.size()); ++n) {
-    const deck::DeckNode& node = before->nodes[n];
-    const std::string& text = before->files[node.file].content;
-    const int64_t last = std::max(node.line, LineOf(text, node.card_end - 1));
-    for (int64_t l = node.line; l <= last; ++l) node_lines[node.file][l] = n;
-  }
-  std::set<int32_t> connection;
-  for (const deck::ConnectionNode& c : deck::ConnectionNodes(*before)) connection.insert(c.node);
-
-  // A line diff of every file: only node lines of moved, unconnected nodes differ.
-  std::set<int32_t> changed_nodes;
-  int changed_lines = 0;
-  for (size_t f = 0; f < before->files.size(); ++f) {
-    const std::vector<std::string> a = testing::Lines(before->files[f].content);
-    const std::vector<std::string> b = testing::Lines(after->files[f].content);
-    EXPECT_EQ(a.size(), b.size()) << before->files[f].name;
-    for (size_t i = 0; i < std::min(a.size(), b.size()); ++i) {
-      if (a[i] == b[i]) continue;
-      ++changed_lines;
-      auto it = node_lines[f].find(static_cast<int64_t>(i + 1));
-      if (it == node_lines[f].end()) {
-        ADD_FAILURE() << before->files[f].name << ":" << i + 1 << " changed but holds no node:\n"
-                      << a[i] << "\n" << b[i];
-        continue;
-      }
-      changed_nodes.insert(it->second);
-      EXPECT_EQ(connection.count(it->second), 0u)
-          << "connection node " << before->nodes[it->second].id << " rewritten";
-    }
-  }
-  // Every referenced node unmoved (bit for bit as read back), and every node whose lines did not
-  // change reads back the same.
-  int moved = 0;
-  for (int32_t n = 0; n < static_cast<int32_t>(before->nodes.size()); ++n) {
-    const bool same = before->nodes[n].xyz.x() == after->nodes[n].xyz.x() &&
-                      before->nodes[n].xyz.y() == after->nodes[n].xyz.y() &&
-                      before->nodes[n].xyz.z() == after->nodes[n].xyz.z();
-    moved += !same;
-    if (connection.count(n) != 0 || changed_nodes.count(n) == 0) {
-      EXPECT_TRUE(same) << "node " << before->nodes[n].id << " moved";
-    }
-  }
+  const testing::DeckDiff diff = testing::DiffDecks(*before, *after);
+  const int moved = diff.moved_nodes, changed_lines = diff.changed_lines;
 
   // The fixed nodes by reason: the connection reasons of the shell nodes.
   const v1::SmoothingReport report = ReadReport(scratch / "deck.json");
