@@ -285,7 +285,7 @@ int RunSmooth(const SmoothCommandOptions& o) {
       });
   if (!job.ok()) return ReportError(job.status());
   if (deck_job) job->result.projection = projection;
-  const SmoothResult* result = &job->result;
+  SmoothResult* result = &job->result;
 
   int64_t midside_moved = 0;
   if (deck_job && out_deck) {
@@ -296,6 +296,15 @@ int RunSmooth(const SmoothCommandOptions& o) {
       return ReportError(s);
     }
   } else {
+    if (deck_job) {
+      // The deck's shell mesh as a mesh file keeps its own (absent) classification and its
+      // element_face (PIDs), as SmoothMesh keeps them for a Nastran mesh it classifies.
+      const ShellMesh& read = deck_job->mesh.mesh;
+      result->mesh.classification = read.classification;
+      result->mesh.element_face = read.element_face;
+      result->mesh.curve_chains = read.curve_chains;
+      result->mesh.topology = read.topology;
+    }
     WriteMeshOptions write;
     write.geometry = &job->geometry->brep;
     write.thresholds = options->thresholds;
