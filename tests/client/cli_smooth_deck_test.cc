@@ -342,5 +342,31 @@ TEST(CliSmoothDeck, MidsideNodesFollowTheirCorners) {
   std::filesystem::remove_all(scratch);
 }
 
+// A gzip-compressed deck reads as the plain one; smoothed into a .msh it gives the deck's shell
+// mesh with one element per shell carrying its PID.
+TEST(CliSmoothDeck, GzipDeckIntoMshKeepsThePids) {
+  SHELLSMOOTH_REQUIRE_CASE(dir, kCase);
+  const std::filesystem::path scratch = testing::TempDir("cli_gz");
+  testing::NastranDeckOptions options;
+  options.include = false;
+  const BuiltDeck built = testing::BuildNastranDeck(testing::LoadCaseMesh(kCase), options);
+  const std::filesystem::path plain = testing::WriteBuiltDeck(built, scratch);
+  ASSERT_EQ(std::system(("gzip -k " + Q(plain)).c_str()), 0);
+  const std::filesystem::path gz = plain.string() + ".gz";
+  const CliResult r = RunCli("smooth -q --geometry " + Q(testing::CaseGeometry(dir)) + " --mesh " +
+                                 Q(gz) + " -o " + Q(scratch / "out.msh"),
+                             scratch);
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  absl::StatusOr<ShellMesh> out = ReadMeshFile(scratch / "out.msh");
+  ASSERT_TRUE(out.ok()) << out.status();
+  auto d = deck::ReadDeckFile(plain);
+  ASSERT_TRUE(d.ok()) << d.status();
+  ASSERT_EQ(out->NumElements(), static_cast<int32_t>(d->shells.size()));
+  for (int32_t e = 0; e < out->NumElements(); ++e) {
+    EXPECT_EQ(out->element_face[e], d->shells[e].part) << "element " << out->element_tags[e];
+  }
+  std::filesystem::remove_all(scratch);
+}
+
 }  // namespace
 }  // namespace shellsmooth
