@@ -22,12 +22,18 @@ target_link_libraries(shellsmooth_html_report
   PRIVATE shellsmooth_quality shellsmooth_base absl::strings absl::str_format shellsmooth_warnings)
 
 # Commands that run locally or remotely: smooth and batch, and the smoothing flags they share.
-add_library(shellsmooth_cli_smoothing STATIC smooth_flags.cc smooth_command.cc batch_command.cc
-  batch_remote.cc)
+add_library(shellsmooth_cli_smoothing STATIC smooth_flags.cc smooth_command.cc smooth_deck.cc
+            geometry_file.cc batch_command.cc batch_remote.cc)
 target_include_directories(shellsmooth_cli_smoothing PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(shellsmooth_cli_smoothing
-  PUBLIC shellsmooth_cli shellsmooth_remote shellsmooth_pipeline shellsmooth_proto_convert
+  PUBLIC shellsmooth_cli shellsmooth_remote shellsmooth_pipeline shellsmooth_deck
+         shellsmooth_proto_convert
   PRIVATE shellsmooth_html_report OpenSSL::Crypto shellsmooth_warnings)
+# STEP / IGES / BREP geometry for `smooth` when OpenCASCADE is installed (core/cad).
+if(TARGET shellsmooth_cad)
+  target_link_libraries(shellsmooth_cli_smoothing PRIVATE shellsmooth_cad)
+  target_compile_definitions(shellsmooth_cli_smoothing PRIVATE SHELLSMOOTH_HAVE_CAD=1)
+endif()
 
 add_executable(shellsmooth main.cc)
 target_link_libraries(shellsmooth PRIVATE shellsmooth_cli_smoothing shellsmooth_warnings)

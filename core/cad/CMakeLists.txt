@@ -1,6 +1,7 @@
 # shellsmooth_cad: STEP / IGES / BREP geometry through OpenCASCADE (Debian libocct-*-dev 7.6),
 # tessellated into the faceted Brep. Built when OpenCASCADE is installed (.ci/install-deps).
-# Not part of shellsmooth_core yet: only what links it (its tests) needs OpenCASCADE at run time.
+# Linked by the CLI (`smooth --geometry part.step`); the container image installs its runtime
+# libraries (docker/runtime-packages.txt).
 find_package(OpenCASCADE CONFIG QUIET)
 if(NOT OpenCASCADE_FOUND)
   message(STATUS "OpenCASCADE not found: shellsmooth_cad (STEP / IGES geometry) is not built")
