@@ -31,24 +31,13 @@ SECONDS = float(sys.argv[4]) if len(sys.argv) > 4 else 60.0
 sys.path[:0] = [os.path.join(BUILD, "python")]
 import grpc  # noqa: E402
 from shellsmooth.v1 import mesh_pb2, service_pb2, service_pb2_grpc  # noqa: E402
+from script_checks import FAILURES, check, read  # noqa: E402
 
 SERVER_BIN = os.path.join(BUILD, "bin", "shellsmooth-server")
 CLI_BIN = os.path.join(BUILD, "bin", "shellsmooth")
 DATA = os.path.join(SOURCE, "tests", "data")
-FAILURES = []
 MIB = 1 << 20
 MSH, NASTRAN, VTU = 1, 2, 3
-
-
-def check(cond, what):
-    print(("ok   " if cond else "FAIL ") + what, flush=True)
-    if not cond:
-        FAILURES.append(what)
-
-
-def read(path):
-    with open(path, "rb") as f:
-        return f.read()
 
 
 def rss_bytes(pid):

@@ -19,24 +19,13 @@ BUILD, SOURCE = sys.argv[1], sys.argv[2]
 sys.path[:0] = [os.path.join(BUILD, "python"), os.path.join(SOURCE, "client", "python")]
 import grpc  # noqa: E402
 from shellsmooth.v1 import mesh_pb2, service_pb2, service_pb2_grpc  # noqa: E402
+from script_checks import FAILURES, check, read  # noqa: E402
 
 SERVER_BIN = os.path.join(BUILD, "bin", "shellsmooth-server")
 CASE = os.path.join(SOURCE, "tests", "data", "smoke_bent_strip")
 GEOMETRY, MESH = os.path.join(CASE, "geometry.msh.gz"), os.path.join(CASE, "mesh.msh.gz")
 MSH = mesh_pb2.FILE_FORMAT_MSH
-FAILURES = []
 JOBS = 3
-
-
-def check(cond, what):
-    print(("ok   " if cond else "FAIL ") + what, flush=True)
-    if not cond:
-        FAILURES.append(what)
-
-
-def read(path):
-    with open(path, "rb") as f:
-        return f.read()
 
 
 def parts(mesh_bytes):

@@ -26,30 +26,19 @@ BUILD, SOURCE, MODE = sys.argv[1], sys.argv[2], sys.argv[3]
 sys.path[:0] = [os.path.join(BUILD, "python"), os.path.join(SOURCE, "client", "python")]
 import grpc  # noqa: E402
 from shellsmooth.v1 import mesh_pb2, service_pb2, service_pb2_grpc, smoothing_pb2  # noqa: E402
+from script_checks import FAILURES, check, read  # noqa: E402
 
 SERVER_BIN = os.path.join(BUILD, "bin", "shellsmooth-server")
 CLI_BIN = os.path.join(BUILD, "bin", "shellsmooth")
 CASE = os.path.join(SOURCE, "tests", "data", "linkrods_fillets")
 GEOMETRY, MESH = os.path.join(CASE, "geometry.msh.gz"), os.path.join(CASE, "mesh.msh.gz")
 MSH = mesh_pb2.FILE_FORMAT_MSH
-FAILURES = []
 # The jobs: distinct options (each a distinct result, checked) so that a result given to the
 # wrong job would show. The convergence test is off, so every iteration runs: the job with
 # SLOW iterations takes seconds, long enough for the others to be uploaded while it runs.
 SLOW = 80
 ITERATIONS = [2, SLOW, 3, 4, 5, 6]
 CONVERGENCE = 1e-9
-
-
-def check(cond, what):
-    print(("ok   " if cond else "FAIL ") + what, flush=True)
-    if not cond:
-        FAILURES.append(what)
-
-
-def read(path):
-    with open(path, "rb") as f:
-        return f.read()
 
 
 class Server:
