@@ -19,6 +19,7 @@
 #include "client/batch_remote.h"
 #include "client/cli_common.h"
 #include "client/html_report.h"
+#include "core/common/atomic_file.h"
 #include "core/common/stopwatch.h"
 #include "core/io/mesh_files.h"
 #include "core/pipeline/smoothing_job.h"
@@ -43,36 +44,6 @@ std::string Trim(const std::string& s) {
   if (b == std::string::npos) return "";
   const auto e = s.find_last_not_of(" \t\r");
   return s.substr(b, e - b + 1);
-}
-
-// Writes `text` to `path` atomically and durably: a temporary file beside it, fsync, rename.
-absl::Status WriteFileAtomically(const fs::path& path, const std::string& text) {
-  std::ostringstream tmp_name;
-  tmp_name << path.filename().string() << ".tmp." << getpid() << "."
-           << std::hash<std::thread::id>{}(std::this_thread::get_id());
-  const fs::path tmp = path.parent_path() / tmp_name.str();
-  {
-    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
-    out << text;
-    out.flush();
-    if (!out) {
-      std::error_code ignored;
-      fs::remove(tmp, ignored);
-      return absl::InternalError(absl::StrCat("cannot write ", tmp.string()));
-    }
-  }
-  if (absl::Status synced = SyncFile(tmp); !synced.ok()) {
-    std::error_code ignored;
-    fs::remove(tmp, ignored);
-    return synced;
-  }
-  std::error_code ec;
-  fs::rename(tmp, path, ec);
-  if (ec) {
-    fs::remove(tmp, ec);
-    return absl::InternalError(absl::StrCat("cannot rename to ", path.string()));
-  }
-  return absl::OkStatus();
 }
 
 int FailingOf(const quality::QualityReport& report, quality::Metric metric) {
@@ -312,9 +283,9 @@ absl::StatusOr<std::vector<BatchCaseOutcome>> RunBatch(const std::vector<BatchCa
     if (dir_ec) {
       status = absl::InternalError(absl::StrCat("cannot create ", dir.string()));
     } else {
-      // Temporary files left by an interrupted run.
+      // Temporary files left by an interrupted run (WriteFileAtomically's ".NAME.tmp-…").
       for (const auto& entry : fs::directory_iterator(dir, dir_ec)) {
-        if (entry.path().filename().string().find(".tmp.") != std::string::npos) {
+        if (entry.path().filename().string().find(".tmp") != std::string::npos) {
           std::error_code ignored;
           fs::remove(entry.path(), ignored);
         }
@@ -333,7 +304,6 @@ absl::StatusOr<std::vector<BatchCaseOutcome>> RunBatch(const std::vector<BatchCa
         status = smoothed->mesh_bytes.empty()
                      ? WriteMeshFile(smoothed->mesh, mesh_out)
                      : WriteFileAtomically(mesh_out, smoothed->mesh_bytes);
-        if (status.ok() && smoothed->mesh_bytes.empty()) status = SyncFile(mesh_out);
         if (status.ok() && !smoothed->report_html.empty()) {
           status = WriteFileAtomically(dir / kReportHtmlName, smoothed->report_html);
         }

@@ -93,21 +93,4 @@ std::string CaseInputHash(const BatchCase& c, const std::string& options_fingerp
   return hex;
 }
 
-absl::Status SyncFile(const fs::path& path) {
-  const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
-  if (fd < 0 || ::fsync(fd) != 0) {
-    const std::string why = std::strerror(errno);
-    if (fd >= 0) ::close(fd);
-    return absl::InternalError(absl::StrCat("cannot fsync ", path.string(), ": ", why));
-  }
-  ::close(fd);
-  const fs::path parent = path.has_parent_path() ? path.parent_path() : fs::path(".");
-  const int dir = ::open(parent.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC);
-  if (dir >= 0) {
-    ::fsync(dir);
-    ::close(dir);
-  }
-  return absl::OkStatus();
-}
-
 }  // namespace shellsmooth::cli

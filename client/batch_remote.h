@@ -32,7 +32,5 @@ absl::Status WaitForServer(const remote::RemoteOptions& remote, const remote::Re
 // length-prefixed. "" when a file cannot be read (the case then fails on its own).
 std::string CaseInputHash(const BatchCase& c, const std::string& options_fingerprint);
 
-// Makes `path`'s data durable (fsync of the file, then of its directory); the error names it.
-absl::Status SyncFile(const std::filesystem::path& path);
 
 }  // namespace shellsmooth::cli

@@ -1,5 +1,6 @@
 #include "core/common/atomic_file.h"
 
+#include <fcntl.h>
 #include <unistd.h>
 
 #include <atomic>
@@ -11,6 +12,18 @@
 #include "core/common/input_file.h"
 
 namespace shellsmooth {
+namespace {
+
+// fsync of the file or folder `path`; false when it cannot be opened or synced.
+bool Sync(const std::filesystem::path& path, bool folder) {
+  const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC | (folder ? O_DIRECTORY : 0));
+  if (fd < 0) return false;
+  const bool synced = ::fsync(fd) == 0;
+  ::close(fd);
+  return synced;
+}
+
+}  // namespace
 
 absl::Status WriteFileAtomically(const std::filesystem::path& path,
                                  absl::FunctionRef<absl::Status(std::ostream&)> write) {
@@ -39,6 +52,10 @@ absl::Status WriteFileAtomically(const std::filesystem::path& path,
                                                 ": writing failed (disk full?)"));
     }
   }
+  if (status.ok() && !Sync(temp, false)) {
+    status = absl::DataLossError(
+        absl::StrCat("cannot write ", path.string(), ": fsync failed (disk full or I/O error?)"));
+  }
   std::error_code ec;
   if (status.ok()) {
     std::filesystem::rename(temp, path, ec);
@@ -47,8 +64,21 @@ absl::Status WriteFileAtomically(const std::filesystem::path& path,
           absl::StrCat("cannot write ", path.string(), ": ", ec.message()));
     }
   }
-  if (!status.ok()) std::filesystem::remove(temp, ec);
+  if (!status.ok()) {
+    std::filesystem::remove(temp, ec);
+    return status;
+  }
+  // The rename is durable once the folder is; a folder that cannot be synced (some network
+  // file systems) does not undo a complete write.
+  (void)Sync(path.has_parent_path() ? path.parent_path() : std::filesystem::path("."), true);
   return status;
+}
+
+absl::Status WriteFileAtomically(const std::filesystem::path& path, std::string_view content) {
+  return WriteFileAtomically(path, [&](std::ostream& out) {
+    out.write(content.data(), static_cast<std::streamsize>(content.size()));
+    return absl::OkStatus();
+  });
 }
 
 }  // namespace shellsmooth

@@ -124,7 +124,7 @@ TEST(BatchServerTest, RealServerMatchesInProcessAndResumes) {
     report_time[name] = fs::last_write_time(out / name / "report.json");
   }
   for (const auto& e : fs::recursive_directory_iterator(out)) {
-    EXPECT_EQ(e.path().string().find(".tmp."), std::string::npos) << e.path();
+    EXPECT_EQ(e.path().filename().string().find(".tmp"), std::string::npos) << e.path();
   }
 
   // ---- resume: the finished cases are skipped, the failed ones are retried ----

@@ -171,7 +171,7 @@ TEST(RunBatchTest, BrokenCaseFailsAloneAndOutputsAreComplete) {
   }
   // No temporary files left behind.
   for (const auto& e : fs::recursive_directory_iterator(run.output_dir)) {
-    EXPECT_EQ(e.path().string().find(".tmp."), std::string::npos) << e.path();
+    EXPECT_EQ(e.path().filename().string().find(".tmp"), std::string::npos) << e.path();
   }
   // Summary CSV: header + one row per case; progress counts to N/N.
   const std::string csv = testing::ReadFileContent(run.output_dir / "summary.csv");
@@ -205,7 +205,7 @@ TEST(RunBatchTest, ResumesAnInterruptedRun) {
   // Interrupted case "two": mesh written, report not (plus a stale temporary file).
   fs::create_directories(run.output_dir / "two");
   fs::copy_file(run.output_dir / "one" / "smoothed.msh", run.output_dir / "two" / "smoothed.msh");
-  WriteText(run.output_dir / "two" / "report.json.tmp.1.2", "{\"trunc");
+  WriteText(run.output_dir / "two" / ".report.json.tmp-1-2", "{\"trunc");
   const auto one_time = fs::last_write_time(run.output_dir / "one" / "report.json");
 
   std::vector<int> calls(3, 0);
@@ -223,7 +223,7 @@ TEST(RunBatchTest, ResumesAnInterruptedRun) {
   EXPECT_EQ(by["two"].status, Status::kOk);
   EXPECT_EQ(by["three"].status, Status::kOk);
   EXPECT_EQ(calls, (std::vector<int>{0, 1, 1}));
-  EXPECT_FALSE(fs::exists(run.output_dir / "two" / "report.json.tmp.1.2"));  // stale temp removed
+  EXPECT_FALSE(fs::exists(run.output_dir / "two" / ".report.json.tmp-1-2"));  // stale temp removed
   EXPECT_EQ(fs::last_write_time(run.output_dir / "one" / "report.json"), one_time);
   EXPECT_EQ(BatchExitCode(*second), 0);
   // A third run does nothing.

@@ -35,6 +35,17 @@
 namespace shellsmooth::server::testing {
 namespace {
 
+// The memory the budget holds once the server has finished with a call: the client gets the
+// status before the server thread has released the call's reservations, so this waits up to
+// 10 s for them to reach 0 and returns what is held then.
+int64_t UsedAfterTheCallEnds(InProcessServer& server) {
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(10);
+  while (server.service().budget().used() != 0 && std::chrono::steady_clock::now() < deadline) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+  return server.service().budget().used();
+}
+
 using ::shellsmooth::testing::BundledSampleDir;
 
 std::string SampleGeometry() { return ReadFileContent(CaseGeometry(BundledSampleDir())); }
@@ -154,7 +165,7 @@ TEST(Limits, MemoryBudgetRefusesAnUploadTooLargeToDecode) {
       << status.error_message();
   std::cout << "refused in " << seconds << " s: " << status.error_message() << "\n";
   // Nothing stays reserved, nothing was registered.
-  EXPECT_EQ(server.service().budget().used(), 0);
+  EXPECT_EQ(UsedAfterTheCallEnds(server), 0);
   EXPECT_EQ(server.service().jobs().jobs_started(), 0);
   ExpectServing(server.stub());
 }
@@ -281,7 +292,7 @@ TEST(Limits, IdleUploadIsDeadlineExceeded) {
   EXPECT_NE(status.error_message().find("--upload-idle-timeout"), std::string::npos)
       << status.error_message();
   EXPECT_LT(seconds, 5.0);
-  EXPECT_EQ(server.service().budget().used(), 0);
+  EXPECT_EQ(UsedAfterTheCallEnds(server), 0);
   ExpectServing(server.stub());
 }
 
