@@ -47,10 +47,10 @@ class ProgressPrinter {
                                      "mean dist", "time");
         header_ = true;
       }
-      std::cerr << absl::StrFormat("%-7s %5d %8d %8d %8d %9.2f%% %9.4f %9.4f %7.2fs\n",
-                                   p.stage(), p.iteration(), p.active_curves(),
-                                   p.active_faces(), p.failing(), 100.0 * p.max_move_rel(),
-                                   p.min_distortion(), p.mean_distortion(), p.elapsed_s());
+      std::cerr << absl::StrFormat("%-7s %5d %8d %8d %8d %9.2f%% %9.4f %9.4f %7.2fs\n", p.stage(),
+                                   p.iteration(), p.active_curves(), p.active_faces(), p.failing(),
+                                   100.0 * p.max_move_rel(), p.min_distortion(),
+                                   p.mean_distortion(), p.elapsed_s());
     } else {
       std::cerr << absl::StrFormat(
           "progress stage=%s iteration=%d active_curves=%d active_faces=%d failing=%d "
@@ -63,7 +63,6 @@ class ProgressPrinter {
  private:
   bool quiet_, tty_, header_ = false;
 };
-
 
 // What the global stage held back or undid, on stderr: failed faces always (they kept their
 // positions), held fan apexes unless quiet.
@@ -110,10 +109,23 @@ absl::Status WriteHtmlReport(const SmoothCommandOptions& o, const v1::SmoothingR
   });
 }
 
+// --require-target: kExitGuarantee when a local stage ran and elements of the output still fail
+// its target (said on stderr), else kExitOk. The same check for in-process and --server runs.
+int RequiredTargetExit(const SmoothCommandOptions& o, const SmoothOptions& options,
+                       const v1::SmoothingReport& report) {
+  if (!o.require_target || options.stage == SmoothStage::kGlobal) return kExitOk;
+  // The elements of the output failing the local target (counted in full even where the
+  // server cut the list).
+  const int32_t failing = report.local_diagnostics().failing_count();
+  if (failing == 0) return kExitOk;
+  std::cerr << "shellsmooth: " << failing << " elements still fail the target\n";
+  return kExitGuarantee;
+}
+
 // --server: the same options over gRPC; the server returns the report and the result in the
 // format of the output's extension.
-int RunSmoothRemote(const SmoothCommandOptions& o, const v1::SmoothOptions& wire_options,
-                    ProgressPrinter& printer) {
+int RunSmoothRemote(const SmoothCommandOptions& o, const SmoothOptions& options,
+                    const v1::SmoothOptions& wire_options, ProgressPrinter& printer) {
   remote::RemoteOptions remote_options;
   remote_options.server = o.server;
   remote_options.ca_cert = o.ca_cert;
@@ -122,8 +134,8 @@ int RunSmoothRemote(const SmoothCommandOptions& o, const v1::SmoothOptions& wire
   if (!o.token_file.empty()) {
     std::ifstream in(o.token_file);
     if (!in) {
-      return ReportError(absl::InvalidArgumentError(
-          absl::StrCat(o.token_file, ": cannot read the token file")));
+      return ReportError(
+          absl::InvalidArgumentError(absl::StrCat(o.token_file, ": cannot read the token file")));
     }
     std::getline(in, remote_options.token);
   }
@@ -132,20 +144,23 @@ int RunSmoothRemote(const SmoothCommandOptions& o, const v1::SmoothOptions& wire
   auto outcome = remote::SmoothRemote(remote_options, o.geometry, o.mesh, wire_options, *format,
                                       [&printer](const v1::Progress& p) { printer.Print(p); });
   if (!outcome.ok()) return ReportError(outcome.status());
-  if (absl::Status s = WriteFileAtomically(o.output, [&](std::ostream& out) {
-        out.write(outcome->result.data(), static_cast<std::streamsize>(outcome->result.size()));
-        return absl::OkStatus();
-      });
+  if (absl::Status s = WriteFileAtomically(
+          o.output,
+          [&](std::ostream& out) {
+            out.write(outcome->result.data(), static_cast<std::streamsize>(outcome->result.size()));
+            return absl::OkStatus();
+          });
       !s.ok()) {
     return ReportError(s);
   }
   if (!o.report.empty()) {
     auto json = ToJson(outcome->report, /*pretty=*/true);
     if (!json.ok()) return ReportError(json.status());
-    if (absl::Status s = WriteFileAtomically(o.report, [&](std::ostream& out) {
-          out << *json << "\n";
-          return absl::OkStatus();
-        });
+    if (absl::Status s = WriteFileAtomically(o.report,
+                                             [&](std::ostream& out) {
+                                               out << *json << "\n";
+                                               return absl::OkStatus();
+                                             });
         !s.ok()) {
       return ReportError(s);
     }
@@ -153,17 +168,17 @@ int RunSmoothRemote(const SmoothCommandOptions& o, const v1::SmoothOptions& wire
   if (absl::Status s = WriteHtmlReport(o, outcome->report); !s.ok()) return ReportError(s);
   if (!o.quiet) {
     const v1::Timings& t = outcome->report.timings();
-    std::cerr << absl::StrFormat(
-        "\nwrote %s (job %s on %s) — %s; t_init %.3f s, t_total %.3f s\n", o.output,
-        outcome->job_name, o.server, outcome->report.stop_reason(), t.t_init(), t.t_total());
+    std::cerr << absl::StrFormat("\nwrote %s (job %s on %s) — %s; t_init %.3f s, t_total %.3f s\n",
+                                 o.output, outcome->job_name, o.server,
+                                 outcome->report.stop_reason(), t.t_init(), t.t_total());
   }
   PrintGlobalDiagnostics(outcome->report.global_diagnostics(), o.quiet);
   PrintLocalDiagnostics(outcome->report.local_diagnostics(), o.quiet);
   if (outcome->report.after().has_inverted() && outcome->report.after().inverted() > 0) {
-    return ReportError(absl::InternalError(absl::StrCat(
-        outcome->report.after().inverted(), " elements are inverted after smoothing")));
+    return ReportError(absl::InternalError(absl::StrCat(outcome->report.after().inverted(),
+                                                        " elements are inverted after smoothing")));
   }
-  return kExitOk;
+  return RequiredTargetExit(o, options, outcome->report);
 }
 
 // A deck job's inputs: the geometry read and prepared, the deck read whole, its shell mesh
@@ -252,7 +267,7 @@ int RunSmooth(const SmoothCommandOptions& o) {
     }
     v1::SmoothOptions wire_options;
     ToProto(*options, &wire_options);
-    return RunSmoothRemote(o, wire_options, printer);
+    return RunSmoothRemote(o, *options, wire_options, printer);
   }
 
   std::vector<ListedNodeId> listed;
@@ -265,9 +280,9 @@ int RunSmooth(const SmoothCommandOptions& o) {
   ProjectionClassification projection;
   FixedNodeSet mesh_fixed;  // --fix-nodes on a mesh file
   absl::StatusOr<SmoothingJobInput> input =
-      in_deck                          ? ReadDeckInput(o, listed, *options, deck_job, projection)
+      in_deck                         ? ReadDeckInput(o, listed, *options, deck_job, projection)
       : IsCadGeometryPath(o.geometry) ? ReadCadGeometryInput(o, *options)
-                                       : ReadSmoothingJobFiles(o.geometry, o.mesh);
+                                      : ReadSmoothingJobFiles(o.geometry, o.mesh);
   if (!input.ok()) return ReportError(input.status());
   if (!in_deck && !listed.empty()) {
     if (absl::Status s = AddListedMeshNodes(input->mesh, listed, o.fix_nodes, mesh_fixed);
@@ -318,10 +333,12 @@ int RunSmooth(const SmoothCommandOptions& o) {
   if (!o.report.empty()) {
     auto json = ToJson(report, /*pretty=*/true);
     if (!json.ok()) return ReportError(json.status());
-    if (absl::Status s = WriteFileAtomically(o.report, [&](std::ostream& out) {
-          out << *json << "\n";
-          return absl::OkStatus();
-        }); !s.ok()) {
+    if (absl::Status s = WriteFileAtomically(o.report,
+                                             [&](std::ostream& out) {
+                                               out << *json << "\n";
+                                               return absl::OkStatus();
+                                             });
+        !s.ok()) {
       return ReportError(s);
     }
   }
@@ -357,16 +374,7 @@ int RunSmooth(const SmoothCommandOptions& o) {
     return ReportError(absl::InternalError(
         absl::StrCat(*result->after.inverted, " elements are inverted after smoothing")));
   }
-  if (o.require_target && options->stage != SmoothStage::kGlobal) {
-    const auto& metrics = result->after.metrics;
-    for (const quality::MetricSummary& m : metrics) {
-      if (m.metric == options->local.target.metric && m.failing > 0) {
-        std::cerr << "shellsmooth: " << m.failing << " elements still fail the target\n";
-        return kExitGuarantee;
-      }
-    }
-  }
-  return kExitOk;
+  return RequiredTargetExit(o, *options, report);
 }
 
 void AddSmoothCommand(CLI::App& app, int* exit_code) {
@@ -380,9 +388,10 @@ void AddSmoothCommand(CLI::App& app, int* exit_code) {
                   "CAD geometry: chordal deflection of the tessellation, model units (0 = 2e-4 x "
                   "the model's bounding-box diagonal)")
       ->check(CLI::NonNegativeNumber);
-  cmd->add_option("--mesh", o->mesh,
-                  "Shell mesh (.msh) or analysis deck (Nastran .bdf/.nas/.dat, LS-DYNA .k/.key/.dyn, "
-                  "Abaqus .inp; also .gz)")
+  cmd->add_option(
+         "--mesh", o->mesh,
+         "Shell mesh (.msh) or analysis deck (Nastran .bdf/.nas/.dat, LS-DYNA .k/.key/.dyn, "
+         "Abaqus .inp; also .gz)")
       ->required();
   cmd->add_option("-o,--output", o->output,
                   "Smoothed mesh (.msh, .bdf/.nas, .vtu); for a deck, the same deck in its own "

@@ -17,6 +17,9 @@ if(TARGET shellsmooth-server)
   shellsmooth_add_test(cli_html_report_test cli_html_report_test.cc
     LIBS shellsmooth_html_report shellsmooth_proto_convert)
   add_dependencies(cli_html_report_test shellsmooth shellsmooth-server)
+  # --require-target's exit code, in-process and with --server.
+  shellsmooth_add_test(cli_require_target_test cli_require_target_test.cc)
+  add_dependencies(cli_require_target_test shellsmooth shellsmooth-server)
 endif()
 
 # The pages in headless Chromium (tests/client/browser/html_report_browser.mjs): laid out,
