@@ -160,13 +160,17 @@ health_cmd=$(python3 -c '
 import json, sys
 hc = json.loads(sys.argv[1] or "null") or {}
 test = hc.get("Test") or []
-if len(test) < 2 or test[0] != "CMD" or "shellsmooth" not in test[1] or "health" not in test:
-    sys.exit("no exec-form `shellsmooth health` HEALTHCHECK")
+words = " ".join(test[1:])
+if len(test) < 2 or test[0] != "CMD" or "shellsmooth health" not in words.replace("\"", ""):
+    sys.exit("no `shellsmooth health` HEALTHCHECK")
 print(json.dumps([a.replace(":50051", ":" + sys.argv[2]) for a in test[1:]]))
 ' "$declared" "$port") || fail "image declares no 'shellsmooth health' HEALTHCHECK: $declared"
 name=shellsmooth-test-$$
 containers+=("$name")
+# The image's command reads the address from SHELLSMOOTH_HEALTH_SERVER (and speaks TLS only when
+# the Secret's CA is mounted, which it is not here).
 podman run -d --name "$name" --network host --read-only --tmpfs /tmp \
+  -e SHELLSMOOTH_HEALTH_SERVER="127.0.0.1:$port" \
   --health-cmd "$health_cmd" --health-interval disable \
   "$image" --listen "127.0.0.1:$port" >/dev/null || fail "podman run the server image"
 if [[ -x $host_build/bin/shellsmooth ]] && "$host_build/bin/shellsmooth" health --help >/dev/null 2>&1; then
