@@ -485,14 +485,9 @@ int RunBatchCommand(const BatchCommandOptions& options) {
     remote_options.client_cert = options.client_cert;
     remote_options.client_key = options.client_key;
     remote_options.deadline_s = options.deadline_s;
-    if (!options.token_file.empty()) {
-      std::ifstream in(options.token_file);
-      if (!in) {
-        return ReportError(absl::InvalidArgumentError(
-            absl::StrCat(options.token_file, ": cannot read the token file")));
-      }
-      std::getline(in, remote_options.token);
-    }
+    absl::StatusOr<std::string> token = ReadTokenFile(options.token_file);
+    if (!token.ok()) return ReportError(token.status());
+    remote_options.token = *std::move(token);
     remote::RetryPolicy policy;
     policy.max_tries = options.max_tries;
     policy.max_total = absl::Seconds(options.retry_time_s);

@@ -1,6 +1,7 @@
 #include "client/cli_common.h"
 
 #include <cmath>
+#include <fstream>
 #include <iostream>
 #include <string>
 
@@ -46,6 +47,15 @@ int ReportError(const absl::Status& status) {
   }
   std::cerr << "shellsmooth: error: " << message << "\n";
   return ExitCodeFor(status);
+}
+
+absl::StatusOr<std::string> ReadTokenFile(const std::string& path) {
+  std::string token;
+  if (path.empty()) return token;
+  std::ifstream in(path);
+  if (!in) return absl::InvalidArgumentError(absl::StrCat(path, ": cannot read the token file"));
+  std::getline(in, token);
+  return token;
 }
 
 absl::Status ApplyThreshold(std::string_view spec, quality::Thresholds* thresholds) {

@@ -40,6 +40,10 @@ int ExitCodeFor(const absl::Status& status);
 int ReportError(const absl::Status& status);
 
 // Parses "name=value" (e.g. "taper=0.4") into a threshold; names as quality::MetricName.
+// The bearer token of --token-file: its first line; "" when `path` is empty. InvalidArgument
+// naming the file when it cannot be read.
+absl::StatusOr<std::string> ReadTokenFile(const std::string& path);
+
 absl::Status ApplyThreshold(std::string_view spec, quality::Thresholds* thresholds);
 
 }  // namespace shellsmooth::cli

@@ -131,14 +131,9 @@ int RunSmoothRemote(const SmoothCommandOptions& o, const SmoothOptions& options,
   remote_options.ca_cert = o.ca_cert;
   remote_options.client_cert = o.client_cert;
   remote_options.client_key = o.client_key;
-  if (!o.token_file.empty()) {
-    std::ifstream in(o.token_file);
-    if (!in) {
-      return ReportError(
-          absl::InvalidArgumentError(absl::StrCat(o.token_file, ": cannot read the token file")));
-    }
-    std::getline(in, remote_options.token);
-  }
+  absl::StatusOr<std::string> token = ReadTokenFile(o.token_file);
+  if (!token.ok()) return ReportError(token.status());
+  remote_options.token = *std::move(token);
   auto format = remote::FileFormatFromPath(o.output);
   if (!format.ok()) return ReportError(format.status());
   auto outcome = remote::SmoothRemote(remote_options, o.geometry, o.mesh, wire_options, *format,
