@@ -82,7 +82,7 @@ void Job::RemoveWatcher() {
 
 bool Job::MarkRunning() {
   std::lock_guard<std::mutex> lock(mu_);
-  if (state_ != v1::JOB_STATE_QUEUED) return false;
+  if (state_ != v1::JOB_STATE_QUEUED || finishing_) return false;
   state_ = v1::JOB_STATE_RUNNING;
   started_at_ = absl::Now();
   cv_.notify_all();
@@ -96,44 +96,60 @@ void Job::AddProgress(const v1::Progress& progress) {
 }
 
 void Job::Succeed(v1::SmoothingReport report, std::string result) {
-  std::lock_guard<std::mutex> lock(mu_);
-  if (finished_at_ != absl::InfiniteFuture()) return;  // already finished (cancelled queued)
-  report_ = std::move(report);
-  result_ = std::move(result);
-  state_ = v1::JOB_STATE_SUCCEEDED;
-  finished_at_ = absl::Now();
-  cv_.notify_all();
+  {
+    std::lock_guard<std::mutex> lock(mu_);
+    if (finished_at_ != absl::InfiniteFuture() || finishing_) return;  // already ended
+    finishing_ = true;
+  }
+  Finish(v1::JOB_STATE_SUCCEEDED, absl::OkStatus(), std::move(report), std::move(result));
 }
 
 void Job::Fail(const absl::Status& status) {
-  std::lock_guard<std::mutex> lock(mu_);
-  if (finished_at_ != absl::InfiniteFuture()) return;  // already finished (cancelled queued)
-  result_memory_.Release();
-  finished_at_ = absl::Now();
-  if (!expired_.empty()) {
-    error_ = absl::DeadlineExceededError(expired_);
-    state_ = v1::JOB_STATE_FAILED;
-    cv_.notify_all();
-    return;
+  v1::JobState state = v1::JOB_STATE_FAILED;
+  absl::Status error;
+  {
+    std::lock_guard<std::mutex> lock(mu_);
+    if (finished_at_ != absl::InfiniteFuture() || finishing_) return;  // already ended
+    finishing_ = true;
+    if (!expired_.empty()) {
+      error = absl::DeadlineExceededError(expired_);
+    } else {
+      const bool cancelled = absl::IsCancelled(status) || cancel_.IsCancelled();
+      error = cancelled && !absl::IsCancelled(status)
+                  ? absl::CancelledError(absl::StrCat("job ", name_, " was cancelled"))
+                  : status;
+      if (cancelled) state = v1::JOB_STATE_CANCELLED;
+    }
   }
-  const bool cancelled = absl::IsCancelled(status) || cancel_.IsCancelled();
-  error_ = cancelled && !absl::IsCancelled(status)
-               ? absl::CancelledError(absl::StrCat("job ", name_, " was cancelled"))
-               : status;
-  state_ = cancelled ? v1::JOB_STATE_CANCELLED : v1::JOB_STATE_FAILED;
-  cv_.notify_all();
+  Finish(state, std::move(error), v1::SmoothingReport(), std::string());
 }
 
 void Job::RequestCancel() {
   cancel_.Cancel();
+  {
+    std::lock_guard<std::mutex> lock(mu_);
+    if (state_ != v1::JOB_STATE_QUEUED || finishing_) return;
+    // Not started yet: nothing to stop, so it ends now (the worker that later picks the task up
+    // finds it ended and skips it).
+    finishing_ = true;
+  }
+  Finish(v1::JOB_STATE_CANCELLED,
+         absl::CancelledError(absl::StrCat("job ", name_, " was cancelled while queued")),
+         v1::SmoothingReport(), std::string());
+}
+
+void Job::Finish(v1::JobState state, absl::Status error, v1::SmoothingReport report,
+                 std::string result) {
+  const absl::Time finished = absl::Now();
+  if (finish_hook_) finish_hook_(name_, JobOutcome{state, error, finished, report, result});
   std::lock_guard<std::mutex> lock(mu_);
-  if (state_ != v1::JOB_STATE_QUEUED) return;
-  // Not started yet: nothing to stop, so it ends now (the worker that later picks the task up
-  // finds it finished and skips it).
-  error_ = absl::CancelledError(absl::StrCat("job ", name_, " was cancelled while queued"));
-  state_ = v1::JOB_STATE_CANCELLED;
-  finished_at_ = absl::Now();
-  result_memory_.Release();
+  if (state != v1::JOB_STATE_SUCCEEDED) result_memory_.Release();
+  error_ = std::move(error);
+  report_ = std::move(report);
+  result_ = std::move(result);
+  state_ = state;
+  finished_at_ = finished;
+  finishing_ = false;
   cv_.notify_all();
 }
 

@@ -6,6 +6,7 @@
 
 #include <condition_variable>
 #include <cstdint>
+#include <functional>
 #include <mutex>
 #include <string>
 #include <vector>
@@ -18,8 +19,23 @@
 
 namespace shellsmooth::server {
 
+// How a job ended, as handed to its finish hook (the references live for the hook's call).
+struct JobOutcome {
+  v1::JobState state;           // SUCCEEDED, FAILED or CANCELLED
+  const absl::Status& error;    // OK when SUCCEEDED
+  absl::Time finished_at;
+  const v1::SmoothingReport& report;  // SUCCEEDED; empty otherwise
+  const std::string& result;          // SUCCEEDED: the result mesh file bytes; empty otherwise
+};
+
 class Job {
  public:
+  // Called once with the job's outcome, on the thread that ends the job, before the end becomes
+  // visible (state(), done(), WaitDone, watchers): whoever sees a job finished may rely on what
+  // the hook did (the state directory has the outcome on disk). Set before the job is shared.
+  using FinishHook = std::function<void(const std::string& name, const JobOutcome& outcome)>;
+  void SetFinishHook(FinishHook hook) { finish_hook_ = std::move(hook); }
+
   Job(std::string name, std::string tenant, std::string label, v1::FileFormat result_format);
   // A job reloaded from the state directory: its original creation time (UNIX seconds).
   Job(std::string name, std::string tenant, std::string label, v1::FileFormat result_format,
@@ -94,12 +110,17 @@ class Job {
   const std::string* result() const;
 
  private:
+  // Publishes the end (after the finish hook) once Succeed / Fail / RequestCancel has claimed it.
+  void Finish(v1::JobState state, absl::Status error, v1::SmoothingReport report,
+              std::string result);
+
   const std::string name_;
   const std::string tenant_;
   const std::string label_;
   const v1::FileFormat result_format_;
   const double created_unix_s_;
   CancellationToken cancel_;
+  FinishHook finish_hook_;
 
   mutable std::mutex mu_;
   mutable std::condition_variable cv_;
@@ -109,6 +130,7 @@ class Job {
   v1::SmoothingReport report_;
   std::string result_;
   absl::Time finished_at_ = absl::InfiniteFuture();
+  bool finishing_ = false;  // the end is claimed (its hook may be running); state_ not yet final
   absl::Time started_at_ = absl::InfiniteFuture();
   std::string expired_;  // non-empty: the run-time limit cancelled the job
   int watchers_ = 0;

@@ -28,21 +28,6 @@ void LogStateError(const absl::Status& status) {
 
 }  // namespace
 
-void StoreOutcome(StateStore* store, const Job& job) {
-  const v1::Job snapshot = job.Snapshot();
-  StoredOutcome outcome;
-  outcome.state = snapshot.state();
-  outcome.error = job.error();
-  outcome.finished_unix_s = snapshot.finished_unix_s();
-  if (outcome.state == v1::JOB_STATE_SUCCEEDED) {
-    outcome.report = job.report();
-    outcome.result = *job.result();
-  }
-  if (absl::Status saved = store->SaveOutcome(job.name(), outcome); !saved.ok()) {
-    LogStateError(saved);
-  }
-}
-
 void CapReportElements(v1::SmoothingReport* report) {
   v1::LocalDiagnostics* d = report->mutable_local_diagnostics();
   for (google::protobuf::RepeatedField<int64_t>* list :
@@ -157,6 +142,7 @@ absl::StatusOr<std::shared_ptr<Job>> JobManager::Start(JobInput input, const std
   const std::string name = NewJobName(options_.instance_id);
   ASSIGN_OR_RETURN(MemoryBudget::Reservation result, BookMemory(input, tenant));
   auto job = std::make_shared<Job>(name, tenant, input.label, input.result_format);
+  if (listed && options_.store != nullptr) job->SetFinishHook(OutcomeStorer());
   job->HoldMemory(std::move(input.memory), std::move(result));
   if (listed && options_.store != nullptr && !input.stored_upload.empty()) {
     // Stored before it is queued: once accepted, a crash cannot lose it.
@@ -235,9 +221,9 @@ absl::Status JobManager::Enqueue(const std::shared_ptr<Job>& job,
     // Free the inputs as soon as the job is done (results are retained, uploads are not).
     *shared_input = JobInput();
     job->ReleaseWorkMemory();
-    // An interrupted job (drain past its grace) keeps no outcome: it runs again after a restart.
-    if (store != nullptr && job->done() && !drain->interrupted.load()) StoreOutcome(store, *job);
-    if (job->done()) RecordFinished(*job);
+    // Run ended the job, or a cancel that came while it was queued is ending it on another
+    // thread (its finish hook may still be saving the outcome).
+    if (job->WaitDone(absl::Seconds(60))) RecordFinished(*job);
   });
 }
 
@@ -269,7 +255,26 @@ std::map<v1::JobState, int> JobManager::CountStates() const {
   return out;
 }
 
+Job::FinishHook JobManager::OutcomeStorer() const {
+  StateStore* store = options_.store;
+  std::shared_ptr<DrainFlags> drain = drain_;
+  return [store, drain](const std::string& name, const JobOutcome& ended) {
+    // An interrupted job (drain past its grace) keeps no outcome: it runs again after a restart.
+    if (drain->interrupted.load()) return;
+    StoredOutcome outcome;
+    outcome.state = ended.state;
+    outcome.error = ended.error;
+    outcome.finished_unix_s = absl::ToDoubleSeconds(ended.finished_at - absl::UnixEpoch());
+    if (ended.state == v1::JOB_STATE_SUCCEEDED) {
+      outcome.report = ended.report;
+      outcome.result = ended.result;
+    }
+    if (absl::Status saved = store->SaveOutcome(name, outcome); !saved.ok()) LogStateError(saved);
+  };
+}
+
 void JobManager::Adopt(std::shared_ptr<Job> job) {
+  if (!job->done() && options_.store != nullptr) job->SetFinishHook(OutcomeStorer());
   std::lock_guard<std::mutex> lock(mu_);
   const int64_t seq = next_sequence_++;
   listed_names_[job->name()] = seq;

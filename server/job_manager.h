@@ -40,9 +40,6 @@ inline constexpr int kMaxReportElements = 100000;
 // Cuts the element lists of `report` to kMaxReportElements (the counts stay, the cut is flagged).
 void CapReportElements(v1::SmoothingReport* report);
 
-// Records the outcome of finished `job` in `store` (errors are logged).
-void StoreOutcome(StateStore* store, const Job& job);
-
 // Everything a job needs, already converted and validated.
 struct JobInput {
   std::string label;
@@ -114,7 +111,8 @@ class JobManager {
   bool WaitRunning(absl::Duration timeout) const;
   void Interrupt();
 
-  // State directory, at start-up: registers a reloaded listed job (finished or to run again).
+  // State directory, at start-up: registers a reloaded listed job (finished or to run again;
+  // the outcome of one to run again is stored when it ends).
   void Adopt(std::shared_ptr<Job> job);
   // Books the memory of a reloaded job and queues it, waiting for room in the queue; the job
   // fails with the reason when its memory cannot be booked.
@@ -155,6 +153,9 @@ class JobManager {
   // The result and work memory of `input` for `tenant`, as Start books them.
   absl::StatusOr<MemoryBudget::Reservation> BookMemory(JobInput& input, const std::string& tenant);
   void RemoveStoredLocked(const std::string& name);
+  // The finish hook of a stored job: saves its outcome in the state directory before the end is
+  // visible, so a job seen finished survives a crash (errors are logged).
+  Job::FinishHook OutcomeStorer() const;
   // The metrics of a finished job (server/metrics.h).
   static void RecordFinished(const Job& job);
   void WatchRunTimes();

@@ -63,10 +63,7 @@ std::vector<std::string> SmoothingServiceImpl::RestoreState() {
   // the server serves (health, finished results) at once.
   restore_thread_ = std::thread([this, store, pending] {
     for (const std::shared_ptr<Job>& job : pending) {
-      if (job->done()) {  // cancelled while waiting here
-        StoreOutcome(store, *job);
-        continue;
-      }
+      if (job->done()) continue;  // cancelled while waiting here (its outcome is stored)
       absl::StatusOr<Upload> upload = store->LoadUpload(job->name());
       absl::StatusOr<JobInput> input = absl::UnknownError("not decoded");
       for (int attempt = 0;; ++attempt) {
@@ -89,11 +86,9 @@ std::vector<std::string> SmoothingServiceImpl::RestoreState() {
         job->Fail(absl::Status(input.status().code(),
                                absl::StrCat("after a restart the stored input of job ", job->name(),
                                             " could not be used: ", input.status().message())));
-        StoreOutcome(store, *job);
         continue;
       }
       jobs_.Resubmit(job, std::move(*input));
-      if (job->done()) StoreOutcome(store, *job);
     }
   });
   return problems;

@@ -6,8 +6,11 @@
 #include <fstream>
 #include <future>
 #include <iterator>
+#include <optional>
 #include <sstream>
 #include <thread>
+
+#include <unistd.h>
 
 #include "client/remote/remote_client.h"
 #include "core/brep/brep_builder.h"
@@ -21,6 +24,7 @@
 #include "proto/convert/quality_convert.h"
 #include "proto/convert/smoothing_convert.h"
 #include "server/content_hash.h"
+#include "server/state_store.h"
 #include "tests/common/gzip_bomb.h"
 #include "tests/common/test_files.h"
 #include "tests/server/service_test_support.h"
@@ -105,6 +109,93 @@ TEST(JobManager, CancelledQueuedJobEndsCancelledAtOnce) {
   EXPECT_EQ((*job)->Snapshot().state(), v1::JOB_STATE_CANCELLED);
   EXPECT_EQ((*job)->error().code(), absl::StatusCode::kCancelled);
   EXPECT_FALSE((*job)->MarkRunning());
+}
+
+// The finish hook runs once, before the end is visible: a reader that sees the job finished
+// may rely on what the hook did (the state directory's outcome on disk).
+TEST(Job, FinishHookRunsOnceBeforeTheEndIsVisible) {
+  for (int how = 0; how < 3; ++how) {
+    auto job = std::make_shared<Job>("jobs/t-1", "", "lbl", v1::FILE_FORMAT_MSH);
+    int calls = 0;
+    bool seen_done = true;
+    v1::JobState seen_state = v1::JOB_STATE_UNSPECIFIED, hook_state = v1::JOB_STATE_UNSPECIFIED;
+    std::string hook_result;
+    job->SetFinishHook([&](const std::string& name, const JobOutcome& outcome) {
+      ++calls;
+      EXPECT_EQ(name, "jobs/t-1");
+      seen_done = job->done();  // the job's lock is not held during the hook
+      seen_state = job->state();
+      hook_state = outcome.state;
+      hook_result = outcome.result;
+    });
+    if (how == 0) {
+      ASSERT_TRUE(job->MarkRunning());
+      job->Succeed(v1::SmoothingReport(), "result bytes");
+      job->Fail(absl::InternalError("too late"));  // no effect, no second call
+      EXPECT_EQ(hook_state, v1::JOB_STATE_SUCCEEDED);
+      EXPECT_EQ(hook_result, "result bytes");
+      EXPECT_EQ(seen_state, v1::JOB_STATE_RUNNING);
+    } else if (how == 1) {
+      ASSERT_TRUE(job->MarkRunning());
+      job->Fail(absl::InvalidArgumentError("bad"));
+      EXPECT_EQ(hook_state, v1::JOB_STATE_FAILED);
+      EXPECT_EQ(seen_state, v1::JOB_STATE_RUNNING);
+    } else {
+      job->RequestCancel();  // queued: ends at once
+      job->RequestCancel();
+      EXPECT_EQ(hook_state, v1::JOB_STATE_CANCELLED);
+      EXPECT_EQ(seen_state, v1::JOB_STATE_QUEUED);
+      EXPECT_FALSE(job->MarkRunning());
+    }
+    EXPECT_EQ(calls, 1) << how;
+    EXPECT_FALSE(seen_done) << how;
+    EXPECT_TRUE(job->done()) << how;
+    EXPECT_EQ(job->state(), hook_state) << how;
+  }
+}
+
+// With a state directory, a job seen finished already has its outcome on disk: a crash right
+// after GetJob said CANCELLED / FAILED cannot bring the job back as queued.
+TEST(JobManager, StoredJobSeenFinishedHasItsOutcomeOnDisk) {
+  const std::filesystem::path dir = std::filesystem::temp_directory_path() /
+                                    ("shellsmooth_outcome_" + std::to_string(::getpid()));
+  std::filesystem::remove_all(dir);
+  auto store = StateStore::Open(dir);
+  ASSERT_TRUE(store.ok()) << store.status();
+  JobRunner runner(/*threads=*/1, /*max_queue=*/4);
+  MemoryBudget budget(MemoryLimits{});
+  GeometryCache cache(&budget);
+  JobManagerOptions options;
+  options.store = store->get();
+  JobManager jobs(&runner, &cache, &budget, options);
+  std::promise<void> release;
+  std::shared_future<void> gate = release.get_future().share();
+  ASSERT_TRUE(runner.Submit([gate] { gate.wait(); }).ok());  // the worker is busy
+
+  auto outcome_of = [&](const std::string& name) -> std::optional<v1::JobState> {
+    std::vector<std::string> problems;
+    for (LoadedJob& loaded : (*store)->LoadAll(&problems)) {
+      if (loaded.job.name == name && loaded.outcome.has_value() && loaded.outcome->ok()) {
+        return (*loaded.outcome)->state;
+      }
+    }
+    return std::nullopt;
+  };
+  JobInput cancelled_input, failed_input;
+  cancelled_input.stored_upload = failed_input.stored_upload = "upload bytes";
+  absl::StatusOr<std::shared_ptr<Job>> cancelled = jobs.Start(std::move(cancelled_input), "", true);
+  absl::StatusOr<std::shared_ptr<Job>> failed = jobs.Start(std::move(failed_input), "", true);
+  ASSERT_TRUE(cancelled.ok() && failed.ok());
+  EXPECT_FALSE(outcome_of((*cancelled)->name()).has_value());  // queued: no outcome
+  (*cancelled)->RequestCancel();
+  ASSERT_TRUE((*cancelled)->done());  // at once, while the worker is still busy
+  EXPECT_EQ(outcome_of((*cancelled)->name()), v1::JOB_STATE_CANCELLED);
+
+  release.set_value();
+  ASSERT_TRUE((*failed)->WaitDone(absl::Seconds(30)));  // no geometry: FAILED / INTERNAL
+  EXPECT_EQ(outcome_of((*failed)->name()), v1::JOB_STATE_FAILED);
+  ASSERT_TRUE(runner.WaitIdle(absl::Seconds(10)));
+  std::filesystem::remove_all(dir);
 }
 
 // The proto's min_edge_ratio floors both stages' shortest edges (--min-edge-ratio too).
