@@ -43,6 +43,8 @@ struct ByteSizeValidator : public CLI::Validator {
 
 }  // namespace
 
+using shellsmooth::server::LogEvent;
+
 int main(int argc, char** argv) {
   using shellsmooth::server::ParseByteSize;
   using shellsmooth::server::ServiceOptions;
@@ -265,7 +267,7 @@ int main(int argc, char** argv) {
   }
   shellsmooth::server::SmoothingServiceImpl service(service_options);
   for (const std::string& problem : service.RestoreState()) {
-    shellsmooth::server::LogEvent("state_dir_problem", {{"error", problem}});
+    LogEvent("state_dir_problem", {{"error", problem}});
   }
   transport.auth = service.authenticator();
   int port = 0;
@@ -288,29 +290,41 @@ int main(int argc, char** argv) {
   }
   const std::string host = transport.listen.substr(0, transport.listen.rfind(':'));
   std::cout << "listening on " << host << ":" << port << std::endl;
-  std::cerr << "shellsmooth-server: instance " << service.options().instance_id
-            << ", memory budget " << shellsmooth::server::FormatBytes(total) << std::endl;
+  LogEvent("server_started",
+           {{"instance", service.options().instance_id},
+            {"listen", absl::StrCat(host, ":", port)},
+            {"metrics", metrics != nullptr ? metrics->address() : std::string()},
+            {"tls", transport.tls_cert.empty() ? 0 : 1},
+            {"auth", service_options.mtls_tenants ? "mtls"
+                     : !service_options.auth_token.empty() || !service_options.tenants.empty()
+                         ? "token"
+                         : "none"},
+            {"memory_budget_bytes", total},
+            {"threads", effective.threads},
+            {"state_dir", state_dir},
+            {"grace_period_s", grace_period_s}});
 
   grpc::Server* running = server->get();
   std::thread signal_thread([&] {
     int signal_number = 0;
     sigwait(&signals, &signal_number);
-    std::cerr << "shellsmooth-server: signal " << signal_number << ": draining (grace "
-              << grace_period_s << " s)" << std::endl;
+    LogEvent("drain_started", {{"signal", signal_number}, {"grace_period_s", grace_period_s}});
     shellsmooth::server::SetServing(*running, false);
     // Jobs first (new ones are refused UNAVAILABLE from now on): the grace period is theirs,
     // not gRPC's. Then the open calls (watchers, result streams of finished jobs) get a few
     // seconds and the listener closes.
+    const absl::Time drain_start = absl::Now();
     const bool finished = service.DrainJobs(absl::Seconds(grace_period_s));
-    std::cerr << "shellsmooth-server: "
-              << (finished ? "all running jobs finished"
-                           : (store != nullptr ? "grace period over; unfinished jobs kept in the "
-                                                 "state dir"
-                                               : "grace period over; jobs cancelled"))
-              << std::endl;
+    LogEvent("drain_finished",
+             {{"result", finished ? "all running jobs finished"
+                                  : (store != nullptr ? "grace period over; unfinished jobs kept "
+                                                        "in the state dir"
+                                                      : "grace period over; jobs cancelled")},
+              {"drain_s", absl::ToDoubleSeconds(absl::Now() - drain_start)}});
     running->Shutdown(absl::ToChronoTime(absl::Now() + absl::Seconds(5)));
   });
   running->Wait();
   signal_thread.join();
+  LogEvent("server_stopped", {{"instance", service.options().instance_id}});
   return 0;
 }

@@ -8,13 +8,15 @@ usage: state_dir_test.py BUILD_DIR SOURCE_DIR {crash|drain|corrupt}
            restarted on D every job completes under its name and each result is byte-identical
            to the in-process run; new names differ from the old ones.
   drain:   SIGTERM while a job runs and another waits: health NOT_SERVING, a new job is refused
-           UNAVAILABLE, the running job finishes within --grace-period, the process exits 0;
+           UNAVAILABLE, the running job finishes within --grace-period, the process exits 0
+           and every stderr line is a JSON log event (server_started … server_stopped);
            after a restart on D the finished result is served and the waiting job runs.
   corrupt: a stored result with a flipped byte is never served: the job runs again; a stored
            input with a flipped byte makes the job fail with a reason naming the file.
 Exits 0 on success, 1 on a failed check.
 """
 
+import json
 import os
 import signal
 import subprocess
@@ -195,6 +197,19 @@ def drain(tmp):
     check(code == 0, f"exit code 0 after SIGTERM (got {code})")
     check(took < grace, f"drained in {took:.1f} s, within the grace of {grace} s")
     check("all running jobs finished" in log, "the running job finished during the drain")
+    # Operators' log collectors read stderr as one JSON object per line, start to stop.
+    events = []
+    for line in log.splitlines():
+        try:
+            record = json.loads(line)
+            events.append(record["event"])
+            check("ts" in record, f"log line has ts: {line}")
+        except (ValueError, KeyError):
+            check(False, f"stderr line is a JSON log event: {line!r}")
+    for event in ("server_started", "job_accepted", "job_finished", "drain_started",
+                  "drain_finished", "server_stopped"):
+        check(event in events, f"the log has {event}: {events}")
+    check(events and events[-1] == "server_stopped", "server_stopped is the last line")
     server = Server(state_dir, "--threads", "1")
     try:
         job = state(server, names[0])
