@@ -253,24 +253,26 @@ int RunSmooth(const SmoothCommandOptions& o) {
     return kExitUsage;
   }
   ProgressPrinter printer(o.quiet);
-  if (!o.server.empty()) {
-    if (!o.fix_nodes.empty() || o.move_connected_nodes || IsCadGeometryPath(o.geometry)) {
-      ReportError(absl::InvalidArgumentError(
-          "--fix-nodes, --move-connected-nodes and CAD geometry run in-process only (not with "
-          "--server)"));
-      return kExitUsage;
-    }
-    v1::SmoothOptions wire_options;
-    ToProto(*options, &wire_options);
-    return RunSmoothRemote(o, *options, wire_options, printer);
-  }
-
   std::vector<ListedNodeId> listed;
   if (!o.fix_nodes.empty()) {
     absl::StatusOr<std::vector<ListedNodeId>> ids = ReadNodeIdFile(o.fix_nodes);
     if (!ids.ok()) return ReportError(ids.status());
     listed = *std::move(ids);
   }
+  if (!o.server.empty()) {
+    if (o.move_connected_nodes || IsCadGeometryPath(o.geometry)) {
+      ReportError(absl::InvalidArgumentError(
+          "--move-connected-nodes and CAD geometry run in-process only (not with --server)"));
+      return kExitUsage;
+    }
+    v1::SmoothOptions wire_options;
+    ToProto(*options, &wire_options);
+    // The server maps the --fix-nodes ids to the uploaded mesh's nodes (an id not in the mesh
+    // is bad input, as in-process).
+    for (const ListedNodeId& n : listed) wire_options.add_fixed_node_tags(n.id);
+    return RunSmoothRemote(o, *options, wire_options, printer);
+  }
+
   std::optional<DeckJob> deck_job;
   ProjectionClassification projection;
   FixedNodeSet mesh_fixed;  // --fix-nodes on a mesh file

@@ -379,6 +379,11 @@ void JobManager::Run(Job& job, JobInput& input, GeometryCache& cache) {
   }
   v1::SmoothingReport report;
   ToProto(*result, input.options, &report);
+  if (report.has_fixed_nodes()) {  // the upload's anchors are the only fixed nodes of a job
+    v1::FixedNodeReason* reason = report.mutable_fixed_nodes()->add_by_reason();
+    reason->set_reason(kFixedNodeTagsReason);
+    reason->set_count(report.fixed_nodes().total());
+  }
   CapReportElements(&report);
   job.Succeed(std::move(report), std::move(*bytes));
 }

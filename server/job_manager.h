@@ -37,6 +37,8 @@ namespace shellsmooth::server {
 // At most this many element tags per list of a report the server sends (LocalDiagnostics):
 // with the rest of the report it stays far below gRPC's default 4 MiB message limit.
 inline constexpr int kMaxReportElements = 100000;
+// The report's fixed_nodes reason for SmoothOptions.fixed_node_tags.
+inline constexpr char kFixedNodeTagsReason[] = "fixed_node_tags";
 // Cuts the element lists of `report` to kMaxReportElements (the counts stay, the cut is flagged).
 void CapReportElements(v1::SmoothingReport* report);
 

@@ -24,6 +24,28 @@
 namespace shellsmooth::server {
 namespace {
 
+// The mesh nodes of SmoothOptions.fixed_node_tags (ascending, distinct); INVALID_ARGUMENT naming
+// the first tag that is not a node of the mesh.
+absl::StatusOr<std::vector<int32_t>> NodesOfTags(
+    ShellMesh& mesh, const google::protobuf::RepeatedField<int64_t>& tags) {
+  std::vector<int32_t> nodes;
+  if (tags.empty()) return nodes;
+  if (mesh.node_index.size() != mesh.node_tags.size()) mesh.BuildNodeIndex();
+  nodes.reserve(static_cast<size_t>(tags.size()));
+  for (int i = 0; i < tags.size(); ++i) {
+    const int32_t node = mesh.NodeIndex(tags[i]);
+    if (node < 0) {
+      return absl::InvalidArgumentError(
+          absl::StrCat("spec.options.fixed_node_tags[", i, "]: node tag ", tags[i],
+                       " is not a node of the mesh"));
+    }
+    nodes.push_back(node);
+  }
+  std::sort(nodes.begin(), nodes.end());
+  nodes.erase(std::unique(nodes.begin(), nodes.end()), nodes.end());
+  return nodes;
+}
+
 constexpr absl::Duration kPollInterval = absl::Milliseconds(50);
 
 v1::SmoothEvent ReportEvent(const v1::SmoothingReport& report) {
@@ -223,6 +245,8 @@ absl::StatusOr<JobInput> SmoothingServiceImpl::MakeJobInput(grpc::ServerContext*
   JobInput input;
   input.label = upload.spec.label();
   ASSIGN_OR_RETURN(input.options, FromProto(upload.spec.options()));
+  const google::protobuf::RepeatedField<int64_t> fixed_tags =
+      upload.spec.options().fixed_node_tags();
   if (!v1::FileFormat_IsValid(upload.spec.result_format())) {
     return absl::InvalidArgumentError(
         absl::StrCat("spec.result_format: unknown format ", upload.spec.result_format()));
@@ -286,6 +310,7 @@ absl::StatusOr<JobInput> SmoothingServiceImpl::MakeJobInput(grpc::ServerContext*
   input.mesh = std::move(decoded.mesh);
   input.brep = std::move(decoded.brep);
   input.memory = std::move(decoded.memory);
+  ASSIGN_OR_RETURN(input.options.fixed_nodes, NodesOfTags(input.mesh, fixed_tags));
   return input;
 }
 

@@ -342,6 +342,61 @@ TEST(Service, SmoothMatchesLocalModeNodeForNode) {
   EXPECT_GT(d.max_lift_deviation(), 0.0);
 }
 
+// SmoothOptions.fixed_node_tags: the anchored nodes come back bit-identical, the rest moves as
+// in local mode with the same fixed nodes, the report counts them; a tag not in the mesh is
+// INVALID_ARGUMENT naming it.
+TEST(Service, FixedNodeTagsStayWhereTheyAre) {
+  InProcessServer server(SmallOptions());
+  auto mesh = BuildShellMesh(*ReadMsh(SampleMesh(), "m"), "m");
+  ASSERT_TRUE(mesh.ok());
+  v1::UploadSpec free_spec = DefaultSpec();
+  SmoothCall free_call = CallSmooth(server.stub(),
+                                    MakeParts(&free_spec, SampleGeometry(), SampleMesh()));
+  ASSERT_TRUE(free_call.status.ok()) << free_call.status.error_message();
+  const ShellMesh free_result = ParseMesh(free_call.result);
+  // Anchor every third node that smoothing moves.
+  std::vector<int32_t> anchored;
+  for (int32_t i = 0; i < mesh->NumNodes(); ++i) {
+    if (free_result.xyz[i] != mesh->xyz[i] && anchored.size() < 1000 && i % 3 == 0) {
+      anchored.push_back(i);
+    }
+  }
+  ASSERT_GT(anchored.size(), 3u);
+  v1::UploadSpec spec = DefaultSpec();
+  for (int32_t i : anchored) spec.mutable_options()->add_fixed_node_tags(mesh->node_tags[i]);
+  spec.mutable_options()->add_fixed_node_tags(mesh->node_tags[anchored[0]]);  // repeats are fine
+  SmoothCall call = CallSmooth(server.stub(), MakeParts(&spec, SampleGeometry(), SampleMesh()));
+  ASSERT_TRUE(call.status.ok()) << call.status.error_message();
+  const ShellMesh result = ParseMesh(call.result);
+  for (int32_t i : anchored) EXPECT_EQ(result.xyz[i], mesh->xyz[i]) << "node " << mesh->node_tags[i];
+  ASSERT_TRUE(call.report.has_fixed_nodes());
+  EXPECT_EQ(call.report.fixed_nodes().total(), static_cast<int64_t>(anchored.size()));
+  ASSERT_EQ(call.report.fixed_nodes().by_reason_size(), 1);
+  EXPECT_EQ(call.report.fixed_nodes().by_reason(0).reason(), "fixed_node_tags");
+  // Local mode with the same fixed nodes gives the same mesh.
+  auto brep = BuildBrep(*ReadMsh(SampleGeometry(), "g"), "g");
+  ASSERT_TRUE(brep.ok());
+  auto prepared = PrepareGeometry(std::move(*brep));
+  ASSERT_TRUE(prepared.ok());
+  auto options = FromProto(spec.options());
+  ASSERT_TRUE(options.ok());
+  options->fixed_nodes = anchored;
+  auto local = SmoothMesh(*mesh, *prepared, *options);
+  ASSERT_TRUE(local.ok()) << local.status();
+  for (int32_t i = 0; i < result.NumNodes(); ++i) {
+    EXPECT_EQ(result.xyz[i], local->mesh.xyz[i]) << "node " << result.node_tags[i];
+  }
+
+  v1::UploadSpec bad = DefaultSpec();
+  bad.mutable_options()->add_fixed_node_tags(mesh->node_tags[0]);
+  bad.mutable_options()->add_fixed_node_tags(987654321);
+  SmoothCall refused = CallSmooth(server.stub(), MakeParts(&bad, SampleGeometry(), SampleMesh()));
+  EXPECT_EQ(refused.status.error_code(), grpc::StatusCode::INVALID_ARGUMENT);
+  EXPECT_NE(refused.status.error_message().find("fixed_node_tags[1]: node tag 987654321"),
+            std::string::npos)
+      << refused.status.error_message();
+}
+
 // The local stage's diagnostics (the elements still failing, those no node move can fix)
 // reach the report as in local mode. A target no element can meet makes every element fail.
 TEST(Service, LocalDiagnosticsReachTheReport) {
