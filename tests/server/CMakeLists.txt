@@ -11,6 +11,29 @@ if(TARGET shellsmooth_service AND TARGET shellsmooth_remote)
     ${PROJECT_SOURCE_DIR}/tests/io_memory/counting_allocator.cc
     LIBS shellsmooth_service)
 endif()
+# libFuzzer target (clang, -DSHELLSMOOTH_FUZZ=ON): the upload assembler and decoders on
+# arbitrary upload streams, seeded with real uploads of the smoke case (written by
+# upload_fuzz_seeds); ctest label "fuzz" runs it 60 s.
+if(SHELLSMOOTH_FUZZ AND TARGET shellsmooth_service)
+  add_executable(upload_fuzz upload_fuzz.cc)
+  target_compile_options(upload_fuzz PRIVATE -fsanitize=fuzzer)
+  target_link_options(upload_fuzz PRIVATE -fsanitize=fuzzer)
+  target_link_libraries(upload_fuzz PRIVATE shellsmooth_service shellsmooth_warnings)
+  add_executable(upload_fuzz_seeds upload_fuzz_seeds.cc)
+  target_link_libraries(upload_fuzz_seeds PRIVATE shellsmooth_service shellsmooth_warnings)
+  set(upload_fuzz_dir ${CMAKE_CURRENT_BINARY_DIR}/upload_fuzz)
+  add_test(NAME upload_fuzz_seeds
+           COMMAND upload_fuzz_seeds ${upload_fuzz_dir}/seeds
+                   ${PROJECT_SOURCE_DIR}/tests/data/smoke_bent_strip
+                   ${PROJECT_SOURCE_DIR}/tests/io_formats/decks/same_mesh_small.bdf)
+  set_tests_properties(upload_fuzz_seeds PROPERTIES LABELS fuzz FIXTURES_SETUP upload_seeds)
+  file(MAKE_DIRECTORY ${upload_fuzz_dir}/corpus)
+  add_test(NAME upload_fuzz
+           COMMAND upload_fuzz -max_total_time=60 -timeout=10 -rss_limit_mb=2048
+                   -max_len=131072 ${upload_fuzz_dir}/corpus ${upload_fuzz_dir}/seeds)
+  set_tests_properties(upload_fuzz PROPERTIES LABELS fuzz TIMEOUT 180
+                       FIXTURES_REQUIRED upload_seeds)
+endif()
 if(TARGET shellsmooth_service)
   shellsmooth_add_test(server_service_slow_test service_slow_test.cc
     LIBS shellsmooth_service LABELS slow)
