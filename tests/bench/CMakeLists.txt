@@ -4,3 +4,16 @@ target_link_libraries(shellsmooth-bench PRIVATE shellsmooth_pipeline shellsmooth
   shellsmooth_test_support shellsmooth_warnings)
 set_target_properties(shellsmooth-bench PROPERTIES
   RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
+
+# side_by_side.py (shellsmooth against gmsh's smoothers) and server_throughput.py (the real
+# server on 127.0.0.1) once on the smoke case: every column printed, every value sane.
+if(TARGET shellsmooth AND TARGET shellsmooth-server)
+  if(NOT TARGET shellsmooth_python_stubs)
+    add_subdirectory(${PROJECT_SOURCE_DIR}/client/python ${CMAKE_BINARY_DIR}/client_python)
+  endif()
+  add_test(NAME bench_smoke
+           COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/bench_smoke_test.py
+                   ${CMAKE_BINARY_DIR} ${PROJECT_SOURCE_DIR})
+  set_tests_properties(bench_smoke PROPERTIES TIMEOUT 60 LABELS "bench;smoke"
+                       SKIP_RETURN_CODE 77)
+endif()
