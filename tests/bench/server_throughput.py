@@ -53,9 +53,10 @@ def percentile(sorted_values, q):
 
 class Server:
     def __init__(self, binary, threads):
+        self.log = tempfile.TemporaryFile(mode="w+")
         self.proc = subprocess.Popen(
             [binary, "--listen", "127.0.0.1:0", "--threads", str(threads)],
-            stdout=subprocess.PIPE, stderr=subprocess.DEVNULL, text=True)
+            stdout=subprocess.PIPE, stderr=self.log, text=True)
         self.address = None
         found = threading.Event()
 
@@ -64,10 +65,14 @@ class Server:
                 if line.startswith("listening on ") and self.address is None:
                     self.address = line.split()[-1]
                     found.set()
+            found.set()  # end of output: the server has exited
         threading.Thread(target=read, daemon=True).start()
-        if not found.wait(30) or self.address is None:
+        found.wait(30)
+        if self.address is None:
             self.stop()
-            raise SystemExit("server_throughput: the server printed no 'listening on' in 30 s")
+            self.log.seek(0)
+            raise SystemExit("server_throughput: the server printed no 'listening on' (it "
+                             "exited, or 30 s passed): " + self.log.read().strip()[-2000:])
 
     def stop(self):
         if self.proc.poll() is None:
