@@ -1,4 +1,4 @@
-"""Server throughput: small jobs through the real shellsmooth-server, and a large job's loopback cost.
+"""Server throughput: small jobs through the real shellsmooth-server; a large job loopback cost.
 
 Usage: PYTHONPATH=<build>/python:<source>/client/python /usr/bin/python3 server_throughput.py
            [--bin-dir DIR] [--data-dir DIR] [--threads N] [--jobs N] [--concurrency N]

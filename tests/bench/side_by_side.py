@@ -1,4 +1,4 @@
-"""Side-by-side benchmark: shellsmooth's global and both-stage smoothing against gmsh's 2D smoothers.
+"""Side by side: shellsmooth global and both-stage smoothing against gmsh's 2D smoothers.
 
 Usage: /usr/bin/python3 side_by_side.py [--bin-dir DIR] [--data-dir DIR] [--repeat N]
                                         [--niter N] [--json FILE] [CASE ...]
