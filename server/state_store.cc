@@ -235,6 +235,8 @@ absl::Status StateStore::SaveJob(const StoredJob& job, const std::string& encode
 }
 
 absl::Status StateStore::SaveOutcome(const std::string& name, const StoredOutcome& outcome) {
+  std::error_code ec;
+  if (!fs::exists(PathOf(name, ".job"), ec)) return absl::OkStatus();  // deleted: nothing to keep
   return WriteFileAtomically(
       PathOf(name, ".outcome"),
       EncodeRecord({StateName(outcome.state), absl::StrCat(outcome.error.raw_code()),

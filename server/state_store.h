@@ -71,6 +71,8 @@ class StateStore {
 
   // At acceptance: the upload, then the job file. Errors (disk full, ...) name the file.
   absl::Status SaveJob(const StoredJob& job, const std::string& encoded_upload);
+  // When a job ends. Nothing is written for a job whose files were removed (deleted while it
+  // ran or waited), so a deleted job leaves no outcome behind.
   absl::Status SaveOutcome(const std::string& name, const StoredOutcome& outcome);
   // The stored upload of job `name` (DATA_LOSS / NOT_FOUND naming the file).
   absl::StatusOr<Upload> LoadUpload(const std::string& name) const;

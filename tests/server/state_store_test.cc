@@ -100,6 +100,10 @@ TEST(StateStoreTest, SavesLoadsAndRemovesAJob) {
   (*store)->Remove("jobs/inst-1");
   EXPECT_TRUE((*store)->LoadAll(&problems).empty());
   EXPECT_EQ((*store)->DiskBytes(), 0);
+  // A job deleted while it ran ends later: its outcome is not written.
+  ASSERT_TRUE((*store)->SaveOutcome("jobs/inst-1", outcome).ok());
+  EXPECT_FALSE(fs::exists(dir / "jobs" / "inst-1.outcome"));
+  EXPECT_EQ((*store)->DiskBytes(), 0);
   fs::remove_all(dir);
 }
 
