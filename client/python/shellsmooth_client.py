@@ -44,12 +44,15 @@ def file_format(path):
 
 def _options(**options):
     """SmoothOptions from keyword arguments named as its fields (e.g. iterations=5,
-    stage="STAGE_BOTH", layers=2, no_lift=True)."""
+    stage="STAGE_BOTH", layers=2, no_lift=True, fixed_node_tags=[12, 40])."""
     message = smoothing_pb2.SmoothOptions()
     for key, value in options.items():
         field = message.DESCRIPTOR.fields_by_name.get(key)
         if field is None:
             raise ValueError(f"unknown smoothing option '{key}'")
+        if field.label == field.LABEL_REPEATED:
+            getattr(message, key).extend(value)
+            continue
         if field.enum_type is not None and isinstance(value, str):
             value = field.enum_type.values_by_name[value].number
         setattr(message, key, value)

@@ -15,6 +15,7 @@ Exits 0 on success, 1 on a failed check; prints SKIP lines for missing optional 
 """
 
 import base64
+import gzip
 import json
 import os
 import shutil
@@ -146,6 +147,15 @@ def basic():
                                                    on_progress=progress.append, iterations=3)
         check(len(progress) > 0 and report.after.elements > 0 and result.startswith(b"$MeshFormat"),
               f"python smooth(): {len(progress)} progress events")
+        # Anchors: fixed_node_tags come back where they were (node tags of the mesh file).
+        anchored = [int(t) for t in node_tags(MESH)[::5]]
+        report, result = shellsmooth_client.smooth(GEOMETRY, MESH, server=server.address,
+                                                   fixed_node_tags=anchored)
+        before, after = node_coordinates(read(MESH)), node_coordinates(result)
+        check(report.fixed_nodes.total == len(anchored) and
+              all(before[t] == after[t] for t in anchored) and
+              any(before[t] != after[t] for t in before),
+              f"python smooth(fixed_node_tags=...): {len(anchored)} anchored nodes unmoved")
         try:
             bad = os.path.join(token_dir, "truncated.msh")
             with open(bad, "wb") as f:
@@ -213,6 +223,28 @@ def make_certs(d):
 def read(path):
     with open(path, "rb") as f:
         return f.read()
+
+
+def node_coordinates(msh_bytes):
+    """{node tag: (x, y, z)} of an ASCII MSH 4.1 file's $Nodes section (gzip allowed)."""
+    if msh_bytes[:2] == b"\x1f\x8b":
+        msh_bytes = gzip.decompress(msh_bytes)
+    lines = msh_bytes.decode().split("\n")
+    at = lines.index("$Nodes") + 1
+    blocks = int(lines[at].split()[0])
+    at += 1
+    out = {}
+    for _ in range(blocks):
+        count = int(lines[at].split()[3])
+        tags = [int(lines[at + 1 + i]) for i in range(count)]
+        for i, tag in enumerate(tags):
+            out[tag] = tuple(float(v) for v in lines[at + 1 + count + i].split()[:3])
+        at += 1 + 2 * count
+    return out
+
+
+def node_tags(path):
+    return sorted(node_coordinates(read(path)))
 
 
 def check_call(address, credentials):
