@@ -19,7 +19,9 @@
 #include "client/batch_remote.h"
 #include "client/cli_common.h"
 #include "client/html_report.h"
+#include "client/smooth_deck.h"
 #include "core/common/atomic_file.h"
+#include "core/common/status_macros.h"
 #include "core/common/stopwatch.h"
 #include "core/io/mesh_files.h"
 #include "core/pipeline/smoothing_job.h"
@@ -147,12 +149,24 @@ absl::StatusOr<std::vector<BatchCase>> ReadCaseList(const fs::path& list_path) {
     if (line.empty()) continue;
     std::vector<std::string> fields = absl::StrSplit(line, absl::ByAnyChar(" \t"), absl::SkipEmpty());
     const std::string where = absl::StrCat(list_path.string(), ":", line_no);
+    BatchCase c;
+    constexpr absl::string_view kFixNodes = "fix-nodes=";
+    while (!fields.empty() && absl::StartsWith(fields.back(), kFixNodes)) {
+      if (!c.fix_nodes.empty()) {
+        return absl::InvalidArgumentError(absl::StrCat(where, ": fix-nodes= given twice"));
+      }
+      c.fix_nodes = fields.back().substr(kFixNodes.size());
+      if (c.fix_nodes.empty()) {
+        return absl::InvalidArgumentError(absl::StrCat(where, ": fix-nodes= names no file"));
+      }
+      if (c.fix_nodes.is_relative()) c.fix_nodes = base / c.fix_nodes;
+      fields.pop_back();
+    }
     if (fields.size() != 2 && fields.size() != 3) {
       return absl::InvalidArgumentError(absl::StrCat(
-          where, ": expected 'NAME GEOMETRY MESH' or 'GEOMETRY MESH', got ", fields.size(),
-          " fields"));
+          where, ": expected 'NAME GEOMETRY MESH' or 'GEOMETRY MESH' (then optionally "
+                 "fix-nodes=FILE), got ", fields.size(), " fields"));
     }
-    BatchCase c;
     c.line = line_no;
     c.geometry = fields[fields.size() - 2];
     c.mesh = fields[fields.size() - 1];
@@ -187,11 +201,19 @@ CaseSmoother InProcessSmoother(const SmoothOptions& options) {
   return [options](const BatchCase& c) -> absl::StatusOr<SmoothedCase> {
     absl::StatusOr<SmoothingJobInput> input = ReadSmoothingJobFiles(c.geometry, c.mesh);
     if (!input.ok()) return input.status();
-    absl::StatusOr<SmoothingJobOutput> job = RunSmoothingJob(std::move(*input), options);
+    SmoothOptions case_options = options;
+    FixedNodeSet fixed;
+    if (!c.fix_nodes.empty()) {
+      ASSIGN_OR_RETURN(std::vector<ListedNodeId> ids, ReadNodeIdFile(c.fix_nodes));
+      RETURN_IF_ERROR(AddListedMeshNodes(input->mesh, ids, c.fix_nodes, fixed));
+      case_options.fixed_nodes = fixed.nodes;
+    }
+    absl::StatusOr<SmoothingJobOutput> job = RunSmoothingJob(std::move(*input), case_options);
     if (!job.ok()) return job.status();
     SmoothResult& result = job->result;
     v1::SmoothingReport report;
-    ToProto(result, options, &report);
+    ToProto(result, case_options, &report);
+    AddFixedNodeReasons(fixed, &report);
     auto json = ToJson(report, /*pretty=*/true);
     if (!json.ok()) return json.status();
     SmoothedCase out;
@@ -209,7 +231,13 @@ CaseSmoother RemoteSmoother(const remote::RemoteOptions& remote, const SmoothOpt
   ToProto(options, &wire);
   const std::string metric(quality::MetricName(options.local.target.metric));
   return [remote, wire, metric](const BatchCase& c) -> absl::StatusOr<SmoothedCase> {
-    auto outcome = remote::SmoothRemote(remote, c.geometry, c.mesh, wire, v1::FILE_FORMAT_MSH, {});
+    v1::SmoothOptions case_wire = wire;
+    if (!c.fix_nodes.empty()) {
+      ASSIGN_OR_RETURN(std::vector<ListedNodeId> ids, ReadNodeIdFile(c.fix_nodes));
+      for (const ListedNodeId& n : ids) case_wire.add_fixed_node_tags(n.id);
+    }
+    auto outcome =
+        remote::SmoothRemote(remote, c.geometry, c.mesh, case_wire, v1::FILE_FORMAT_MSH, {});
     if (!outcome.ok()) return NameLocalFile(outcome.status(), c, remote.server);
     if (outcome->result.empty()) {
       return absl::InternalError(absl::StrCat("server ", remote.server, " sent no result mesh"));

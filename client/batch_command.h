@@ -3,8 +3,9 @@
 // time), resumably (docs/cli.md).
 //
 // Case list: one case per line, `NAME GEOMETRY MESH` or `GEOMETRY MESH` (name = the mesh's folder
-// name); blank lines and `#` comments are ignored; relative paths are relative to the list file's
-// folder. Names must be unique (they name the output folders).
+// name), optionally followed by `fix-nodes=FILE` (node ids that stay where they are, the format
+// of smooth --fix-nodes); blank lines and `#` comments are ignored; relative paths are relative
+// to the list file's folder. Names must be unique (they name the output folders).
 //
 // Outputs, per case: OUT/NAME/smoothed.msh, OUT/NAME/report.html (the report as a page, see
 // client/html_report.h) and OUT/NAME/report.json (v1::SmoothingReport as JSON), each written
@@ -48,6 +49,7 @@ namespace shellsmooth::cli {
 struct BatchCase {
   std::string name;
   std::filesystem::path geometry, mesh;  // absolute or relative to the working directory
+  std::filesystem::path fix_nodes;       // `fix-nodes=FILE` (empty: none)
   int line = 0;                          // 1-based line of the list file
   int index = 0;                         // 0-based position among the list's cases
 };

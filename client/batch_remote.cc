@@ -77,7 +77,12 @@ std::string CaseInputHash(const BatchCase& c, const std::string& options_fingerp
   };
   add("shellsmooth batch inputs v1");
   add(options_fingerprint);
-  for (const fs::path& path : {c.geometry, c.mesh}) {
+  std::vector<fs::path> files = {c.geometry, c.mesh};
+  if (!c.fix_nodes.empty()) {
+    add("fix-nodes");
+    files.push_back(c.fix_nodes);
+  }
+  for (const fs::path& path : files) {
     std::ifstream in(path, std::ios::binary);
     if (!in) return "";
     std::ostringstream bytes;

@@ -28,8 +28,8 @@ absl::Status WaitForServer(const remote::RemoteOptions& remote, const remote::Re
                            std::ostream* log);
 
 // Hex SHA-256 of what decides a case's result: `options_fingerprint` (the serialized smoothing
-// options and result format), the geometry file's bytes and the mesh file's bytes, each
-// length-prefixed. "" when a file cannot be read (the case then fails on its own).
+// options and result format), the geometry file's bytes, the mesh file's bytes and the
+// fix-nodes file's bytes when the case has one, each length-prefixed. "" when a file cannot be read (the case then fails on its own).
 std::string CaseInputHash(const BatchCase& c, const std::string& options_fingerprint);
 
 

@@ -8,6 +8,7 @@
 #include <netinet/in.h>
 #include <sys/socket.h>
 
+#include <fstream>
 #include <iostream>
 #include <map>
 #include <memory>
@@ -200,6 +201,52 @@ TEST(BatchServerTest, RealServerMatchesInProcessAndResumes) {
   EXPECT_NE(dead.err.find("retrying in"), std::string::npos) << dead.err;
   EXPECT_NE(dead.err.find("gave up after 2 tries"), std::string::npos) << dead.err;
   EXPECT_FALSE(fs::exists(dead_out / "sample"));
+  if (!HasFailure()) fs::remove_all(dir);
+}
+
+// A case's fix-nodes file over the server (SmoothOptions.fixed_node_tags): the listed nodes come
+// back bit-identical and the result equals the in-process batch's.
+TEST(BatchServerTest, FixNodesOverTheServerMatchInProcess) {
+  const fs::path dir = Scratch("fix");
+  const fs::path sample = BundledSampleDir();
+  auto input = ReadMeshFile(testing::CaseMesh(sample));
+  ASSERT_TRUE(input.ok()) << input.status();
+  std::vector<int32_t> held;
+  {
+    std::ofstream ids(dir / "ids.txt");
+    for (int32_t v = 2; v < input->NumNodes(); v += 3) {
+      held.push_back(v);
+      ids << input->node_tags[v] << "\n";
+    }
+    std::ofstream(dir / "cases.txt") << "held " << testing::CaseGeometry(sample).string() << " "
+                                     << testing::CaseMesh(sample).string()
+                                     << " fix-nodes=ids.txt\n";
+  }
+  ServerProcess server;
+  ASSERT_EQ(server.Start(dir), "");
+  const std::string list = " --list " + Quote(dir / "cases.txt") + " --output-dir ";
+  const CommandResult remote = RunShellsmooth(
+      "batch" + list + Quote(dir / "remote") + " --server " + server.address(), dir, "remote");
+  ASSERT_EQ(remote.exit_code, 0) << remote.out << remote.err << server.stderr_text();
+  const CommandResult local = RunShellsmooth("batch" + list + Quote(dir / "local"), dir, "local");
+  ASSERT_EQ(local.exit_code, 0) << local.out << local.err;
+  auto remote_mesh = ReadMeshFile(dir / "remote" / "held" / "smoothed.msh");
+  auto local_mesh = ReadMeshFile(dir / "local" / "held" / "smoothed.msh");
+  ASSERT_TRUE(remote_mesh.ok() && local_mesh.ok());
+  for (int32_t v : held) {
+    EXPECT_EQ(remote_mesh->xyz[v], input->xyz[v]) << "node " << input->node_tags[v];
+    EXPECT_EQ(local_mesh->xyz[v], input->xyz[v]) << "node " << input->node_tags[v];
+  }
+  const auto diff = MaxRelativeNodeDifference(*local_mesh, *remote_mesh);
+  ASSERT_TRUE(diff.has_value());
+  EXPECT_LE(*diff, kSameResultTolerance);
+  const auto moved = MaxRelativeNodeDifference(*input, *remote_mesh);
+  ASSERT_TRUE(moved.has_value());
+  EXPECT_GT(*moved, 0.0) << "the other nodes still move";
+  v1::SmoothingReport report;
+  ASSERT_TRUE(
+      FromJson(testing::ReadFileContent(dir / "remote" / "held" / "report.json"), &report).ok());
+  EXPECT_EQ(report.fixed_nodes().total(), static_cast<int64_t>(held.size()));
   if (!HasFailure()) fs::remove_all(dir);
 }
 

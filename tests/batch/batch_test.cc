@@ -78,6 +78,89 @@ TEST(ReadCaseListTest, ErrorsNameFileAndLine) {
   EXPECT_EQ(missing.status().code(), absl::StatusCode::kNotFound);
 }
 
+// `fix-nodes=FILE` after the paths: relative to the list's folder; given twice or empty is an
+// error naming file and line.
+TEST(ReadCaseListTest, FixNodesFileAfterThePaths) {
+  const fs::path dir = Scratch("list_fix");
+  WriteText(dir / "cases.txt",
+            "held a/geometry.msh a/mesh.msh fix-nodes=a/ids.txt\n"
+            "b/geometry.msh b/mesh.msh\n");
+  auto cases = ReadCaseList(dir / "cases.txt");
+  ASSERT_TRUE(cases.ok()) << cases.status();
+  ASSERT_EQ(cases->size(), 2u);
+  EXPECT_EQ((*cases)[0].name, "held");
+  EXPECT_EQ((*cases)[0].fix_nodes, dir / "a/ids.txt");
+  EXPECT_EQ((*cases)[0].mesh, dir / "a/mesh.msh");
+  EXPECT_TRUE((*cases)[1].fix_nodes.empty());
+  WriteText(dir / "twice.txt", "g.msh m.msh fix-nodes=a fix-nodes=b\n");
+  auto twice = ReadCaseList(dir / "twice.txt");
+  ASSERT_FALSE(twice.ok());
+  EXPECT_NE(twice.status().message().find("twice.txt:1: fix-nodes= given twice"),
+            std::string::npos)
+      << twice.status();
+  WriteText(dir / "empty.txt", "\ng.msh m.msh fix-nodes=\n");
+  auto empty = ReadCaseList(dir / "empty.txt");
+  ASSERT_FALSE(empty.ok());
+  EXPECT_NE(empty.status().message().find("empty.txt:2"), std::string::npos) << empty.status();
+}
+
+// A case's fix-nodes file: its nodes come back bit-identical, the report counts them, the file
+// is part of the input hash (changing it redoes the case), and an id not in the mesh fails the
+// case alone, naming file and line.
+TEST(RunBatchTest, FixNodesHoldTheCaseNodes) {
+  const fs::path dir = Scratch("fix_nodes");
+  const fs::path sample = testing::BundledSampleDir();
+  auto input = ReadMeshFile(testing::CaseMesh(sample));
+  ASSERT_TRUE(input.ok()) << input.status();
+  std::string ids;
+  std::vector<int32_t> held;
+  for (int32_t v = 1; v < input->NumNodes(); v += 4) {
+    held.push_back(v);
+    ids += std::to_string(input->node_tags[v]) + "\n";
+  }
+  WriteText(dir / "ids.txt", ids);
+  WriteText(dir / "bad.txt", "# one id too many\n1\n987654321\n");
+  const std::string paths =
+      testing::CaseGeometry(sample).string() + " " + testing::CaseMesh(sample).string();
+  WriteText(dir / "cases.txt", "held " + paths + " fix-nodes=ids.txt\nfree " + paths +
+                                   "\nbad " + paths + " fix-nodes=bad.txt\n");
+  auto cases = ReadCaseList(dir / "cases.txt");
+  ASSERT_TRUE(cases.ok()) << cases.status();
+  BatchRunOptions run;
+  run.output_dir = dir / "out";
+  auto first = RunBatch(*cases, InProcessSmoother(SmoothOptions{}), run, nullptr);
+  ASSERT_TRUE(first.ok());
+  auto by = ByName(*first);
+  ASSERT_EQ(by["held"].status, Status::kOk) << by["held"].message;
+  ASSERT_EQ(by["free"].status, Status::kOk) << by["free"].message;
+  EXPECT_EQ(by["bad"].status, Status::kFailed);
+  EXPECT_NE(by["bad"].message.find("bad.txt:3: node 987654321"), std::string::npos)
+      << by["bad"].message;
+  EXPECT_NE(by["held"].input_hash, by["free"].input_hash);
+  auto held_out = ReadMeshFile(run.output_dir / "held" / "smoothed.msh");
+  auto free_out = ReadMeshFile(run.output_dir / "free" / "smoothed.msh");
+  ASSERT_TRUE(held_out.ok() && free_out.ok());
+  int moved_free = 0;
+  for (int32_t v : held) {
+    EXPECT_EQ(held_out->xyz[v], input->xyz[v]) << "node " << input->node_tags[v];
+    moved_free += free_out->xyz[v] != input->xyz[v];
+  }
+  EXPECT_GT(moved_free, 0) << "without the file those nodes move";
+  v1::SmoothingReport report;
+  ASSERT_TRUE(FromJson(testing::ReadFileContent(run.output_dir / "held" / "report.json"), &report)
+                  .ok());
+  EXPECT_EQ(report.fixed_nodes().total(), static_cast<int64_t>(held.size()));
+  // Another fix-nodes file content: only that case is redone.
+  WriteText(dir / "ids.txt", ids + std::to_string(input->node_tags[0]) + "\n");
+  WriteText(dir / "bad.txt", "1\n");
+  auto second = RunBatch(*cases, InProcessSmoother(SmoothOptions{}), run, nullptr);
+  ASSERT_TRUE(second.ok());
+  by = ByName(*second);
+  EXPECT_EQ(by["held"].status, Status::kOk);
+  EXPECT_EQ(by["free"].status, Status::kDone);
+  EXPECT_EQ(by["bad"].status, Status::kOk) << by["bad"].message;
+}
+
 TEST(SelectShardTest, ShardsCoverEveryCaseExactlyOnce) {
   std::vector<BatchCase> cases(23);
   for (int i = 0; i < 23; ++i) {
