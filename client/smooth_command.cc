@@ -18,6 +18,7 @@
 #include "client/html_report.h"
 #include "client/remote/remote_client.h"
 #include "client/report_table.h"
+#include "client/element_selection.h"
 #include "client/smooth_deck.h"
 #include "core/common/atomic_file.h"
 #include "core/common/status_macros.h"
@@ -218,6 +219,19 @@ absl::StatusOr<SmoothingJobInput> ReadCadGeometryInput(const SmoothCommandOption
   return input;
 }
 
+// --select: the nodes touching unselected elements into `fixed`. A deck's shells give pid= its
+// property ids (Nastran PID, LS-DYNA PID); an Abaqus deck or a mesh file has none.
+absl::Status HoldUnselected(const std::string& select, const ShellMesh& mesh, const DeckJob* deck,
+                            FixedNodeSet& fixed) {
+  ASSIGN_OR_RETURN(ElementSelection selection, ParseElementSelection(select));
+  std::vector<int64_t> parts;
+  if (deck != nullptr && deck->deck.format != deck::DeckFormat::kAbaqus) {
+    parts.reserve(deck->deck.shells.size());
+    for (const deck::DeckShell& shell : deck->deck.shells) parts.push_back(shell.part);
+  }
+  return AddUnselectedNodes(mesh, parts.empty() ? nullptr : &parts, selection, fixed);
+}
+
 // "12 fixed node(s): RBE2 8, SPC1 4"
 std::string FixedNodesLine(const FixedNodeSet& fixed) {
   std::string line = absl::StrCat(fixed.nodes.size(), " fixed node(s)");
@@ -270,6 +284,16 @@ int RunSmooth(const SmoothCommandOptions& o) {
     // The server maps the --fix-nodes ids to the uploaded mesh's nodes (an id not in the mesh
     // is bad input, as in-process).
     for (const ListedNodeId& n : listed) wire_options.add_fixed_node_tags(n.id);
+    if (!o.select.empty()) {
+      // The selection's held nodes, found on the mesh read here, travel as node tags too.
+      absl::StatusOr<ShellMesh> mesh = ReadMeshFile(o.mesh);
+      if (!mesh.ok()) return ReportError(mesh.status());
+      FixedNodeSet held;
+      if (absl::Status s = HoldUnselected(o.select, *mesh, nullptr, held); !s.ok()) {
+        return ReportError(s);
+      }
+      for (int32_t v : held.nodes) wire_options.add_fixed_node_tags(mesh->node_tags[v]);
+    }
     return RunSmoothRemote(o, *options, wire_options, printer);
   }
 
@@ -288,7 +312,15 @@ int RunSmooth(const SmoothCommandOptions& o) {
     }
     options->fixed_nodes = mesh_fixed.nodes;
   }
-  const FixedNodeSet& fixed = deck_job ? deck_job->fixed : mesh_fixed;
+  FixedNodeSet& fixed = deck_job ? deck_job->fixed : mesh_fixed;
+  if (!o.select.empty()) {
+    if (absl::Status s = HoldUnselected(o.select, input->mesh, deck_job ? &*deck_job : nullptr,
+                                        fixed);
+        !s.ok()) {
+      return ReportError(s);
+    }
+    options->fixed_nodes = fixed.nodes;
+  }
   absl::StatusOr<SmoothingJobOutput> job =
       RunSmoothingJob(std::move(*input), *options, [&printer](const ProgressEvent& e) {
         v1::Progress p;
@@ -394,6 +426,9 @@ void AddSmoothCommand(CLI::App& app, int* exit_code) {
                   "Smoothed mesh (.msh, .bdf/.nas, .vtu); for a deck, the same deck in its own "
                   "format with only the moved nodes rewritten")
       ->required();
+  cmd->add_option("--select", o->select,
+                  "Improve only these elements: pid=ID[,ID...] (a Nastran / LS-DYNA deck's "
+                  "property ids) or elements=FILE (element ids); nodes of other elements stay");
   cmd->add_option("--fix-nodes", o->fix_nodes,
                   "File of node ids (blank or newline separated; # comments) that do not move");
   cmd->add_flag("--move-connected-nodes", o->move_connected_nodes,

@@ -17,6 +17,7 @@ struct SmoothCommandOptions {
   bool require_target = false;
   // Analysis decks (client/smooth_deck.h) and any mesh: nodes held fixed.
   std::string fix_nodes;              // --fix-nodes FILE: node ids
+  std::string select;                 // --select pid=ID,... | elements=FILE
   bool move_connected_nodes = false;  // --move-connected-nodes: connection nodes may move
   double facet_deflection = 0.0;      // --facet-deflection: CAD geometry (0 = core/cad default)
   std::string server, token_file, ca_cert, client_cert, client_key;

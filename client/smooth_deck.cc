@@ -25,7 +25,13 @@ void Normalise(std::vector<int32_t>& nodes) {
 }  // namespace
 
 absl::StatusOr<std::vector<ListedNodeId>> ReadNodeIdFile(const std::filesystem::path& path) {
-  ASSIGN_OR_RETURN(const std::string content, ReadInputFile(path, "--fix-nodes file"));
+  return ReadIdFile(path, "--fix-nodes file", "node");
+}
+
+absl::StatusOr<std::vector<ListedNodeId>> ReadIdFile(const std::filesystem::path& path,
+                                                     std::string_view what,
+                                                     std::string_view noun) {
+  ASSIGN_OR_RETURN(const std::string content, ReadInputFile(path, what));
   std::vector<ListedNodeId> ids;
   int64_t line = 1;
   size_t i = 0;
@@ -49,7 +55,8 @@ absl::StatusOr<std::vector<ListedNodeId>> ReadNodeIdFile(const std::filesystem::
       if (!absl::SimpleAtoi(token, &id) || id <= 0) {
         return absl::InvalidArgumentError(
             absl::StrCat(path.string(), ":", line, ": '", token.substr(0, 40),
-                         "' is not a node id (a positive integer)"));
+                         "' is not ", noun == "element" ? "an " : "a ", std::string(noun),
+                         " id (a positive integer)"));
       }
       ids.push_back({id, line});
       i = end;

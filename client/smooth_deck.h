@@ -9,6 +9,7 @@
 #include <filesystem>
 #include <map>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "absl/status/statusor.h"
@@ -33,6 +34,10 @@ struct ListedNodeId {
 // end of the line. InvalidArgumentError naming file and line for anything else; NotFoundError when
 // the file cannot be read.
 absl::StatusOr<std::vector<ListedNodeId>> ReadNodeIdFile(const std::filesystem::path& path);
+// The same format for other ids: `what` names the file in read errors ("--select elements
+// file"), `noun` the id in parse errors ("element").
+absl::StatusOr<std::vector<ListedNodeId>> ReadIdFile(const std::filesystem::path& path,
+                                                     std::string_view what, std::string_view noun);
 
 // The mesh nodes a job keeps fixed and why (the report's fixed_nodes.by_reason).
 struct FixedNodeSet {

@@ -23,6 +23,10 @@ if(TARGET shellsmooth-server)
   # --fix-nodes on a mesh file, in-process and with --server (SmoothOptions.fixed_node_tags).
   shellsmooth_add_test(cli_fix_nodes_server_test cli_fix_nodes_server_test.cc LIBS shellsmooth_files)
   add_dependencies(cli_fix_nodes_server_test shellsmooth shellsmooth-server)
+  # --select: unselected elements unchanged, in-process and with --server.
+  shellsmooth_add_test(cli_select_test cli_select_test.cc
+    LIBS shellsmooth_files shellsmooth_proto_convert)
+  add_dependencies(cli_select_test shellsmooth shellsmooth-server)
 endif()
 
 # The pages in headless Chromium (tests/client/browser/html_report_browser.mjs): laid out,

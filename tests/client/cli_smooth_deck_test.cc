@@ -206,6 +206,39 @@ TEST(CliSmoothDeck, FixNodesFileHoldsItsNodes) {
   std::filesystem::remove_all(run.scratch);
 }
 
+// --select pid=: only the shells of that property are improved; every node of another
+// property's shells keeps its coordinates (a deck line diff shows only that property's GRIDs).
+TEST(CliSmoothDeck, SelectPidImprovesOnlyThatProperty) {
+  SHELLSMOOTH_REQUIRE_CASE(dir, kCase);
+  const ShellMesh mesh = testing::LoadCaseMesh(kCase);
+  std::map<int, int> per_face;
+  for (int face : mesh.element_face) ++per_face[face];
+  ASSERT_GT(per_face.size(), 1u);
+  const int pid = std::max_element(per_face.begin(), per_face.end(), [](auto& a, auto& b) {
+                    return a.second < b.second;
+                  })->first;
+  FlagRun run = RunNastranWith("select_pid", "--select pid=" + std::to_string(pid));
+  ASSERT_EQ(run.cli.exit_code, 0) << run.cli.err;
+  ASSERT_TRUE(run.before.ok() && run.after.ok());
+  std::set<int32_t> other, selected;
+  for (const deck::DeckShell& shell : run.before->shells) {
+    for (int k = 0; k < deck::CornerCount(shell.kind); ++k) {
+      (shell.part == pid ? selected : other).insert(shell.nodes[k]);
+    }
+  }
+  int moved = 0;
+  for (int32_t d : other) {
+    EXPECT_TRUE(Same(run.before->nodes[d].xyz, run.after->nodes[d].xyz))
+        << "node " << run.before->NodeLabel(d) << " of another property moved";
+  }
+  for (int32_t d : selected) {
+    moved += other.count(d) == 0 && !Same(run.before->nodes[d].xyz, run.after->nodes[d].xyz);
+  }
+  EXPECT_GT(moved, 0) << "property " << pid << "'s interior nodes move";
+  EXPECT_EQ(run.report.after().inverted(), 0);
+  std::filesystem::remove_all(run.scratch);
+}
+
 TEST(CliSmoothDeck, MoveConnectedNodesLetsThemMove) {
   SHELLSMOOTH_REQUIRE_CASE(dir, kCase);
   FlagRun run = RunNastranWith("move_connected", "--move-connected-nodes");
