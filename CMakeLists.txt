@@ -24,9 +24,24 @@ option(SHELLSMOOTH_SANITIZE "Build with AddressSanitizer + UBSan" OFF)
 option(SHELLSMOOTH_FUZZ "Build libFuzzer targets (needs clang)" OFF)
 option(SHELLSMOOTH_WERROR "Treat warnings in our code as errors" OFF)
 
+option(SHELLSMOOTH_TSAN "Build with ThreadSanitizer (clang; tests/server/tsan.supp, .ci/tsan)" OFF)
+
+if(SHELLSMOOTH_SANITIZE AND SHELLSMOOTH_TSAN)
+  message(FATAL_ERROR "SHELLSMOOTH_SANITIZE (ASan + UBSan) and SHELLSMOOTH_TSAN (ThreadSanitizer) "
+                      "cannot be combined in one build: configure one build directory for each "
+                      "(presets asan-ubsan and tsan)")
+endif()
 if(SHELLSMOOTH_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
   add_link_options(-fsanitize=address,undefined)
+endif()
+if(SHELLSMOOTH_TSAN)
+  if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+    message(FATAL_ERROR "SHELLSMOOTH_TSAN needs clang (-DCMAKE_CXX_COMPILER=clang++ or the tsan "
+                        "preset); the compiler is ${CMAKE_CXX_COMPILER_ID}")
+  endif()
+  add_compile_options(-fsanitize=thread -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=thread)
 endif()
 
 # Third-party packages (Debian). Protobuf must be found before gRPC (module mode).
