@@ -59,3 +59,10 @@ if(TARGET shellsmooth-server)
                          RUN_SERIAL TRUE)
   endforeach()
 endif()
+
+# ThreadSanitizer (.ci/tsan, preset tsan): the concurrency stress of the job machinery and the
+# RPCs. It also runs in every other build (about 10 s in Release).
+if(TARGET shellsmooth_service)
+  shellsmooth_add_test(server_concurrency_stress_test concurrency_stress_test.cc
+    LIBS shellsmooth_service)
+endif()
