@@ -24,6 +24,7 @@
 
 #include "absl/strings/str_cat.h"
 #include "core/brep/brep_builder.h"
+#include "core/geometry/prepared_geometry.h"
 #include "core/io/msh_reader.h"
 #include "core/mesh/mesh_builder.h"
 #include "proto/convert/smoothing_convert.h"
@@ -353,6 +354,73 @@ TEST(MemoryBudgetStress, ConcurrentReservationsNeverExceedTheTotal) {
   reader.join();
   EXPECT_EQ(budget.used(), 0);
   for (int t = 0; t < 3; ++t) EXPECT_EQ(budget.tenant_used(absl::StrCat("tenant-", t)), 0);
+}
+
+// Three tenants' threads find, insert and hold entries of one small cache at once, while the
+// budget's reclaimer (wired as the service wires it) evicts idle entries for other uses: the
+// cache stays within its cap, a found geometry stays valid while held, and everything is
+// released with the cache.
+TEST(GeometryCacheStress, FindInsertAndReclaimAtOnceStayWithinTheCap) {
+  absl::StatusOr<std::shared_ptr<const PreparedGeometry>> prepared =
+      PrepareGeometry(TheSample().brep);
+  ASSERT_TRUE(prepared.ok()) << prepared.status();
+  const size_t faces = (*prepared)->brep.faces.size();
+  MemoryLimits limits;
+  limits.total = 1 << 20;
+  // Room for six 40 KiB entries of nine keys: evictions all the time, hits too.
+  limits.cache = 256 << 10;
+  {
+    MemoryBudget budget(limits);
+    GeometryCache cache(&budget);
+    budget.SetReclaimer([&cache](MemoryUse, const std::string& tenant, int64_t bytes) {
+      return cache.Reclaim(tenant, bytes);
+    });
+    constexpr int kThreads = 6, kRounds = 400;
+    StartLine start(kThreads + 1);
+    std::atomic<bool> stop{false};
+    std::thread other_use([&] {  // decoding uploads: presses the total, the reclaimer evicts
+      start.Arrive();
+      while (!stop.load()) {
+        absl::StatusOr<MemoryBudget::Reservation> r =
+            budget.Reserve(MemoryUse::kDecode, "tenant-0", 800 << 10, "stress decode");
+        if (!r.ok()) {
+          EXPECT_TRUE(IsServerBusy(r.status())) << r.status();
+        }
+        std::this_thread::sleep_for(std::chrono::milliseconds(1));
+      }
+    });
+    std::vector<std::thread> threads;
+    for (int t = 0; t < kThreads; ++t) {
+      threads.emplace_back([&, t] {
+        start.Arrive();
+        const std::string tenant = absl::StrCat("tenant-", t % 3);
+        std::vector<std::shared_ptr<const PreparedGeometry>> held;
+        for (int i = 0; i < kRounds; ++i) {
+          const std::string hash = absl::StrCat("geometry-", (i * 5 + t) % 3);
+          std::shared_ptr<const PreparedGeometry> hit = cache.Find(tenant, hash);
+          if (hit == nullptr) {
+            cache.Insert(tenant, hash, *prepared, 40 << 10);
+          } else {
+            EXPECT_EQ(hit->brep.faces.size(), faces);  // intact while held
+            held.push_back(std::move(hit));
+            if (held.size() > 3) held.erase(held.begin());
+          }
+          EXPECT_LE(budget.used(MemoryUse::kCache), limits.cache);
+          (void)cache.Contains(tenant, hash);
+          (void)cache.tenant_bytes(tenant);
+        }
+      });
+    }
+    for (std::thread& t : threads) t.join();
+    stop.store(true);
+    other_use.join();
+    const GeometryCacheStats stats = cache.stats();
+    EXPECT_GT(stats.hits, 0);
+    EXPECT_GT(stats.evictions, 0);
+    EXPECT_EQ(stats.bytes, budget.used(MemoryUse::kCache));
+    EXPECT_LE(stats.bytes, limits.cache);
+    budget.SetReclaimer(nullptr);
+  }
 }
 
 // Many threads submit real jobs to one JobManager (two workers, the geometry cache, a state
