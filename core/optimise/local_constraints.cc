@@ -57,6 +57,11 @@ void Smoother::AppendBoundsInForce(int32_t e, const quality::Corners& p,
   }
 }
 
+quality::ElementFloors Smoother::FloorsNow(int32_t e, const quality::Corners& p) const {
+  if (!options_.keep_extremes) return {};
+  return quality::FloorsOf(floors_, quality::EvaluateExtremes(p, normals_[e]));
+}
+
 void Smoother::PrepareRing(int32_t node) {
   const int32_t moving[] = {node};
   SetMoving(moving);
@@ -78,6 +83,7 @@ void Smoother::PrepareRing(int32_t node) {
     r.bounds_begin = static_cast<int>(ring_bounds_.size());
     AppendBoundsInForce(e, p, ring_bounds_);
     r.bounds_end = static_cast<int>(ring_bounds_.size());
+    r.floors = FloorsNow(e, p);
     r.target_passed = !Applies(options_.target.metric, r.nc) ||
                       options_.target.Holds(MetricValue(options_.target.metric, p, normals_[e]));
     ring_failing_ += !r.target_passed;
@@ -97,6 +103,7 @@ void Smoother::PrepareUnion(const std::vector<int32_t>& nodes) {
   union_bounds_.clear();
   union_bounds_start_.assign(1, 0);
   union_failed_.assign(union_.size(), 0);
+  union_floors_.resize(union_.size());
   union_failing_ = 0;
   for (size_t i = 0; i < union_.size(); ++i) {
     const int32_t e = union_[i];
@@ -104,6 +111,7 @@ void Smoother::PrepareUnion(const std::vector<int32_t>& nodes) {
     const int nc = Corners(mesh_.element_nodes[e]);
     const quality::Corners p(c.data(), nc);
     AppendBoundsInForce(e, p, union_bounds_);
+    union_floors_[i] = FloorsNow(e, p);
     union_bounds_start_.push_back(static_cast<int>(union_bounds_.size()));
     union_failed_[i] = Fails(e, c);
     union_failing_ += union_failed_[i];
@@ -123,10 +131,11 @@ bool Smoother::OwnValid(size_t i) const {
   return KeepsHeld(i, quality::Corners(c.data(), Corners(mesh_.element_nodes[e])), normals_[e]);
 }
 
-// Union element i with corners p and reference normal n is not inverted and keeps every
-// bound in force on it (union_bounds_: what held before, see AppendBoundsInForce).
+// Union element i with corners p and reference normal n is not inverted, meets its extreme
+// floors and keeps every bound in force on it (union_bounds_: what held before, see
+// AppendBoundsInForce).
 bool Smoother::KeepsHeld(size_t i, const quality::Corners& p, const Vec3& n) const {
-  return !quality::IsInverted(p, n) && KeepsEdges(union_[i], p) &&
+  return ValidWithin(union_floors_[i], p, n) && KeepsEdges(union_[i], p) &&
          MeetsBounds(union_bounds_.data() + union_bounds_start_[i],
                      union_bounds_.data() + union_bounds_start_[i + 1], p, n);
 }

@@ -106,7 +106,7 @@ double Smoother::Evaluate(const Vec3& x) {
     r.c[r.corner] = x;
     const quality::Corners p(r.c.data(), r.nc);
     const Vec3& n = normals_[r.e];
-    bool refused = quality::IsInverted(p, n) || !KeepsEdges(r.e, p) ||
+    bool refused = !ValidWithin(r.floors, p, n) || !KeepsEdges(r.e, p) ||
                    !MeetsBounds(ring_bounds_.data() + r.bounds_begin,
                                 ring_bounds_.data() + r.bounds_end, p, n);
     if (!refused && Applies(options_.target.metric, r.nc)) {
@@ -173,7 +173,7 @@ SoftTerms Smoother::SoftTermsOf(size_t i, int32_t must_pass) const {
   const int nc = Corners(mesh_.element_nodes[e]);
   const quality::Corners p(c.data(), nc);
   const Vec3& n = normals_[e];
-  bool bad = quality::IsInverted(p, n) || !KeepsEdges(e, p);
+  bool bad = !ValidWithin(union_floors_[i], p, n) || !KeepsEdges(e, p);
   for (int k = union_bounds_start_[i]; k < union_bounds_start_[i + 1]; ++k) {
     const MetricBound& b = union_bounds_[k];
     const double v = MetricValue(b.metric, p, n);

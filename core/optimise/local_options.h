@@ -4,11 +4,13 @@
 #pragma once
 
 #include <cstdint>
+#include <optional>
 #include <vector>
 
 #include "absl/status/status.h"
 #include "core/quality/edge_floor.h"
 #include "core/quality/metric_bound.h"
+#include "core/quality/quality_floors.h"
 
 namespace shellsmooth {
 
@@ -40,6 +42,13 @@ struct LocalSmoothOptions {
   // than a relative 1e-9). Off by default: only the constraints that held are protected
   // (docs/algorithms.md §7.7).
   bool constraints_never_worse = false;
+  // Extremes never worse (core/quality/quality_floors.h): refuse every candidate that takes a
+  // one-ring element below its ElementFloors (FloorsOf `floors` and the element's state before
+  // the move). API only; SmoothMesh keeps it on.
+  bool keep_extremes = true;
+  // The mesh-wide floors; unset: the extremes of the stage's input. SmoothMesh sets them from
+  // the job's input mesh for stage both, so that both stages together keep them.
+  std::optional<quality::QualityFloors> floors;
 };
 
 // OK when every field is in the range written above; else InvalidArgument naming the field and

@@ -20,6 +20,9 @@ Smoother::Smoother(ShellMesh& mesh, MeshBinding& binding, const LocalSmoothOptio
   for (int32_t v : options.fixed_nodes) fixed_[v] = 1;
   BuildEdgeFloors();
   BuildChainNeighbours();
+  if (options.keep_extremes) {
+    floors_ = options.floors ? *options.floors : quality::ComputeQualityFloors(mesh, normals_);
+  }
 }
 
 // ring_[ring_start_[n], ring_start_[n + 1]): the elements of node n, ascending.

@@ -26,6 +26,7 @@
 #include "core/optimise/local_smoother.h"
 #include "core/optimise/search_polygon.h"
 #include "core/quality/metrics.h"
+#include "core/quality/quality_floors.h"
 #include "core/spatial/node_location.h"
 
 namespace shellsmooth::local_smoothing {
@@ -40,6 +41,7 @@ class Smoother {
     std::array<Vec3, 4> c;
     int bounds_begin = 0, bounds_end = 0;  // its bounds in force: ring_bounds_[begin, end)
     bool target_passed = false;
+    quality::ElementFloors floors;  // its extreme floors for a move from here (FloorsNow)
   };
 
   // Search space of one node in a joint move: a face node moves in its tangent plane (uv, the
@@ -84,6 +86,12 @@ class Smoother {
   bool Fails(int32_t e, const std::array<Vec3, 4>& c) const;
   // Corners of element e at mesh_.xyz (the 4th unset for a triangle).
   std::array<Vec3, 4> CornersOf(int32_t e) const;
+  // Extreme floors of element e with corners p (its state before a move): FloorsOf the mesh-wide
+  // floors_ and its metrics now; no floor when LocalSmoothOptions::keep_extremes is off.
+  quality::ElementFloors FloorsNow(int32_t e, const quality::Corners& p) const;
+  // Element e with corners p (reference normal n) is not inverted and meets the floors f.
+  bool ValidWithin(const quality::ElementFloors& f, const quality::Corners& p,
+                   const Vec3& n) const;
   // Elements failing the target, ascending.
   std::vector<int32_t> FailingElements() const;
   // Appends the constraint bounds in force on element e (corners p) for a move from here.
@@ -203,6 +211,8 @@ class Smoother {
   std::vector<int32_t> union_;
   std::vector<MetricBound> union_bounds_;  // union element i's: [start[i], start[i + 1])
   std::vector<int> union_bounds_start_;
+  std::vector<quality::ElementFloors> union_floors_;  // union element i's extreme floors
+  quality::QualityFloors floors_;  // the mesh-wide extreme floors (LocalSmoothOptions::floors)
   std::vector<uint8_t> moving_;     // per node: moved by the candidates evaluated next
   std::vector<double> edge_floor_;  // per element: the shortest edge it may have (empty: none)
   std::vector<int32_t> moving_list_;
@@ -254,6 +264,13 @@ inline bool Smoother::Fails(int32_t e, const std::array<Vec3, 4>& c) const {
   if (!Applies(options_.target.metric, nc)) return false;
   return !options_.target.Holds(
       MetricValue(options_.target.metric, quality::Corners(c.data(), nc), normals_[e]));
+}
+
+inline bool Smoother::ValidWithin(const quality::ElementFloors& f, const quality::Corners& p,
+                                  const Vec3& n) const {
+  if (!options_.keep_extremes) return !quality::IsInverted(p, n);
+  const quality::ExtremeMetrics m = quality::EvaluateExtremes(p, n);
+  return !m.inverted && quality::Meets(f, m);
 }
 
 inline std::array<Vec3, 4> Smoother::CornersOf(int32_t e) const {

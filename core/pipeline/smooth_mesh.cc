@@ -11,6 +11,7 @@
 #include "core/optimise/local_smoother.h"
 #include "core/optimise/locked_failures.h"
 #include "core/quality/metrics.h"
+#include "core/quality/quality_floors.h"
 #include "core/quality/reference_normals.h"
 #include "core/smooth/global_smoother.h"
 
@@ -37,7 +38,8 @@ std::vector<double> InputShortestEdges(const ShellMesh& mesh) {
 // The local stage on `work` (bound by `binding`), its figures into `result` and its progress
 // events appended to `global.events`.
 absl::Status RunLocalStage(const ShellMesh& mesh, std::shared_ptr<const PreparedGeometry> geometry,
-                           const SmoothOptions& options, const ProgressSink& progress,
+                           const SmoothOptions& options, const quality::QualityFloors& floors,
+                           const ProgressSink& progress,
                            const CancellationToken* cancel, ShellMesh& work, MeshBinding& binding,
                            GlobalSmoothStats& global, SmoothResult& result) {
   if (options.stage == SmoothStage::kBoth) {
@@ -58,6 +60,8 @@ absl::Status RunLocalStage(const ShellMesh& mesh, std::shared_ptr<const Prepared
       local_options.reference_min_edge.empty()) {
     local_options.reference_min_edge = InputShortestEdges(mesh);
   }
+  // Extremes never worse against the job's input, not the global stage's output.
+  local_options.floors = floors;
   auto local =
       RunLocalSmoothing(work, binding, local_options, options.thresholds, progress, cancel);
   if (!local.ok()) return local.status();
@@ -167,6 +171,8 @@ absl::StatusOr<SmoothResult> SmoothMesh(const ShellMesh& mesh,
                    quality::EvaluateMeshWithNormals(work, normals, options.thresholds));
   result.before = std::move(before.report);
   const std::vector<int32_t> invalid_before = InvalidElements(work, binding, normals);
+  // The input's extremes, which neither stage makes worse (core/quality/quality_floors.h).
+  const quality::QualityFloors floors = quality::ComputeQualityFloors(work, normals);
   const std::vector<NodeLocation> locations0 = binding.locations();
   result.timings.t_init = clock.Seconds() + t_init_s;
   {
@@ -185,7 +191,8 @@ absl::StatusOr<SmoothResult> SmoothMesh(const ShellMesh& mesh,
   }
   if (options.stage != SmoothStage::kGlobal) {
     RETURN_IF_ERROR(
-        RunLocalStage(mesh, geometry, options, progress, cancel, work, binding, global, result));
+        RunLocalStage(mesh, geometry, options, floors, progress, cancel, work, binding, global,
+                      result));
   }
   ASSIGN_OR_RETURN(
       const std::vector<Vec3> normals_now,

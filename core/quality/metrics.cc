@@ -261,6 +261,23 @@ InversionAndDistortion InvertedAndDistortion(Corners p, const Vec3& n_ref) {
   return {IsInvertedOf(g, n_ref, alpha), QuadDistortion(alpha)};
 }
 
+ExtremeMetrics EvaluateExtremes(Corners p, const Vec3& n_ref) {
+  ExtremeMetrics out;
+  if (!IsElement(p)) return out;
+  const Geometry g = Analyse(p);
+  const std::array<double, 4> alpha =
+      g.n == 4 ? CornerAlphas(g, n_ref) : std::array<double, 4>{};
+  out.distortion =
+      g.n == 4 ? QuadDistortion(alpha) : SignedAlpha(p[0], p[1], p[2], n_ref, g.area_tol);
+  const AngleRange angles = AnglesOf(g, n_ref);
+  out.min_angle = angles.min;
+  out.max_angle = angles.max;
+  out.aspect_ratio = AspectRatioOf(g);
+  out.scaled_jacobian = ScaledJacobianOf(g);
+  out.inverted = IsInvertedOf(g, n_ref, alpha);
+  return out;
+}
+
 ElementMetrics EvaluateElement(Corners p, const Vec3& n_ref) {
   ElementMetrics out;
   out.values.fill(std::numeric_limits<double>::quiet_NaN());

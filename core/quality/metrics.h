@@ -141,6 +141,17 @@ struct InversionAndDistortion {
 };
 InversionAndDistortion InvertedAndDistortion(Corners p, const Vec3& n_ref);
 
+// The metrics the extreme floors watch (quality_floors.h), from a single analysis of the
+// corners: each equals its function above (ScaledJacobian, Distortion, MinAngle, MaxAngle,
+// AspectRatio, IsInverted) for the same p and n_ref, bit for bit.
+struct ExtremeMetrics {
+  double scaled_jacobian = 0.0, distortion = 0.0;
+  double min_angle = 0.0, max_angle = 0.0;  // degrees
+  double aspect_ratio = 0.0;
+  bool inverted = false;
+};
+ExtremeMetrics EvaluateExtremes(Corners p, const Vec3& n_ref);
+
 // All metrics of one element. Metrics that do not apply (quad-only on a triangle) are NaN in
 // `values` and `applies[m]` is false; every applying value is finite.
 struct ElementMetrics {

@@ -20,6 +20,7 @@
 #include "absl/status/status.h"
 #include "core/common/stopwatch.h"
 #include "core/quality/metrics.h"
+#include "core/quality/quality_floors.h"
 #include "core/smooth/edge_smoother.h"
 #include "core/smooth/face_smoother.h"
 #include "core/smooth/global_smoother.h"
@@ -144,13 +145,21 @@ class Driver {
   // Per element: its shortest edge may not drop below this (GlobalSmoothOptions::min_edge_ratio
   // × its input shortest edge, or min_edge_length where that is larger and the input allowed it).
   std::vector<double> edge_floor_;
+  // Per element (GlobalSmoothOptions::keep_extremes): quality::FloorsOf the stage input's
+  // extremes and the element's input metrics, its distortion floor raised to floor_[e].
+  std::vector<quality::ElementFloors> extreme_floors_;
   // The 3D rule every stage applies to element e with corners p[0..k) in mesh order (edge and
-  // face trial moves, the stage repairs): a protected element not inverted, the distortion not
-  // below floor_[e], the shortest edge not below edge_floor_[e]. (The repairs add ValidUv.)
+  // face trial moves, the stage repairs, the Hermite lift's repair): a protected element not
+  // inverted, the distortion not below floor_[e], the shortest edge not below edge_floor_[e],
+  // and with keep_extremes every floor of extreme_floors_[e]. (The repairs add ValidUv.)
   bool Accepts3d(int32_t e, const std::array<Vec3, 4>& p, int k) const {
-    if (quality::ShortestEdge(quality::Corners(p.data(), k)) < edge_floor_[e]) return false;
-    const quality::InversionAndDistortion q = quality::InvertedAndDistortion(
-        quality::Corners(p.data(), static_cast<size_t>(k)), normals_[e]);
+    const quality::Corners c(p.data(), static_cast<size_t>(k));
+    if (quality::ShortestEdge(c) < edge_floor_[e]) return false;
+    if (!extreme_floors_.empty()) {
+      const quality::ExtremeMetrics m = quality::EvaluateExtremes(c, normals_[e]);
+      return !(protected_[e] && m.inverted) && quality::Meets(extreme_floors_[e], m);
+    }
+    const quality::InversionAndDistortion q = quality::InvertedAndDistortion(c, normals_[e]);
     return !(protected_[e] && q.inverted) && q.distortion >= floor_[e];
   }
   std::vector<uint8_t> locked_;       // node never moved by the edge stage

@@ -64,6 +64,10 @@ struct GlobalSmoothOptions {
   // Face stage: a face node with more incident elements than this (a fan apex) stays where it
   // is (>= 0, 0 = no limit; docs/algorithms.md §6.7).
   int max_face_node_valence = 12;
+  // Extremes never worse (core/quality/quality_floors.h): refuse every move that takes an
+  // element it touches below its ElementFloors (the stage input's extremes and the 0.05 scaled
+  // Jacobian rule). Off: only the distortion floor holds (as before the rule). API only.
+  bool keep_extremes = true;
 };
 
 // OK when every field is in the range written above; else InvalidArgument naming the field and

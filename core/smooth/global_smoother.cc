@@ -118,7 +118,8 @@ absl::Status Driver::CheckOptions() const {
   return ValidateGlobalSmoothOptions(options_);
 }
 
-// protected_, floor_ (distortion) and edge_floor_ (shortest edge) of every element.
+// protected_, floor_ (distortion), extreme_floors_ and edge_floor_ (shortest edge) of every
+// element.
 void Driver::BuildFloors() {
   const int32_t ne = mesh_.NumElements();
   protected_.assign(static_cast<size_t>(ne), 0);
@@ -136,6 +137,20 @@ void Driver::BuildFloors() {
   // not drop below its input value either.
   for (int32_t e = 0; e < ne; ++e) {
     if (protected_[e]) floor_[e] = std::min(floor_[e], global_min);
+  }
+  extreme_floors_.clear();
+  if (options_.keep_extremes) {
+    const quality::QualityFloors floors = quality::ComputeQualityFloors(mesh_, normals_);
+    extreme_floors_.resize(static_cast<size_t>(ne));
+    for (int32_t e = 0; e < ne; ++e) {
+      std::array<Vec3, 4> p;
+      const int nc = GatherCorners(mesh_, e, mesh_.xyz, -1, Vec3::Zero(), p);
+      extreme_floors_[e] = quality::FloorsOf(
+          floors,
+          quality::EvaluateExtremes(quality::Corners(p.data(), static_cast<size_t>(nc)),
+                                    normals_[e]));
+      extreme_floors_[e].distortion = std::max(extreme_floors_[e].distortion, floor_[e]);
+    }
   }
   edge_floor_.assign(static_cast<size_t>(ne), 0.0);
   for (int32_t e = 0; e < ne; ++e) {

@@ -26,3 +26,6 @@ add_executable(local_after_global_bench local_after_global_bench.cc)
 target_link_libraries(local_after_global_bench PRIVATE shellsmooth_optimise
                       shellsmooth_failure_classes shellsmooth_pipeline
                       shellsmooth_files shellsmooth_test_support shellsmooth_warnings)
+# Extremes never worse: a move that would make the worst element worse is refused.
+shellsmooth_add_test(local_extremes_test extremes_rule_test.cc
+  LIBS shellsmooth_optimise shellsmooth_build)

@@ -2,3 +2,9 @@
 shellsmooth_add_test(pipeline_options_test smooth_options_test.cc LIBS shellsmooth_pipeline)
 # SmoothOptions::fixed_nodes: fixed nodes stay bit-identical through both stages.
 shellsmooth_add_test(pipeline_fixed_nodes_test fixed_nodes_test.cc LIBS shellsmooth_pipeline)
+# Extremes never worse on every bundled case and stage; the large case is labelled slow.
+shellsmooth_add_test(pipeline_extremes_test extremes_never_worse_test.cc
+  LIBS shellsmooth_pipeline shellsmooth_files)
+shellsmooth_add_test(pipeline_extremes_slow_test extremes_never_worse_test.cc
+  LIBS shellsmooth_pipeline shellsmooth_files LABELS slow)
+target_compile_definitions(pipeline_extremes_slow_test PRIVATE SHELLSMOOTH_SLOW_CASES)

@@ -14,3 +14,5 @@ shellsmooth_add_test(quality_real_data_test real_data_test.cc
 target_compile_definitions(quality_bench PRIVATE QUALITY_BENCH_REAL_DATA)
 target_link_libraries(quality_bench PRIVATE shellsmooth_msh shellsmooth_build
                       shellsmooth_test_support)
+# Extreme floors (quality_floors.h).
+shellsmooth_add_test(quality_floors_test quality_floors_test.cc LIBS shellsmooth_quality)
