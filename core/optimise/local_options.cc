@@ -31,6 +31,12 @@ absl::Status ValidateLocalSmoothOptions(const LocalSmoothOptions& options) {
                                                    kMaxLocalIterations, "], got ",
                                                    options.iterations));
   }
+  if (options.floors) {
+    const quality::QualityFloors& f = *options.floors;
+    for (double v : {f.scaled_jacobian, f.distortion, f.min_angle, f.max_angle, f.aspect_ratio}) {
+      if (std::isnan(v)) return absl::InvalidArgumentError("floors: a value is NaN");
+    }
+  }
   return ValidateMinEdgeRatio(options.min_edge_ratio);
 }
 

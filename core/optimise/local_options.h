@@ -44,10 +44,11 @@ struct LocalSmoothOptions {
   bool constraints_never_worse = false;
   // Extremes never worse (core/quality/quality_floors.h): refuse every candidate that takes a
   // one-ring element below its ElementFloors (FloorsOf `floors` and the element's state before
-  // the move). API only; SmoothMesh keeps it on.
+  // the move). API only (SmoothOptions::local carries it).
   bool keep_extremes = true;
-  // The mesh-wide floors; unset: the extremes of the stage's input. SmoothMesh sets them from
-  // the job's input mesh for stage both, so that both stages together keep them.
+  // The mesh-wide floors (no value NaN; ±infinity: no floor); unset: the extremes of the stage's
+  // input. SmoothMesh sets them, when unset, from the job's input mesh, so that for stage both
+  // the two stages together keep the input's extremes.
   std::optional<quality::QualityFloors> floors;
 };
 

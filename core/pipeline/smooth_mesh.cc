@@ -60,8 +60,9 @@ absl::Status RunLocalStage(const ShellMesh& mesh, std::shared_ptr<const Prepared
       local_options.reference_min_edge.empty()) {
     local_options.reference_min_edge = InputShortestEdges(mesh);
   }
-  // Extremes never worse against the job's input, not the global stage's output.
-  local_options.floors = floors;
+  // Extremes never worse against the job's input, not the global stage's output (unless the
+  // caller gave floors).
+  if (!local_options.floors) local_options.floors = floors;
   auto local =
       RunLocalSmoothing(work, binding, local_options, options.thresholds, progress, cancel);
   if (!local.ok()) return local.status();

@@ -66,7 +66,8 @@ struct GlobalSmoothOptions {
   int max_face_node_valence = 12;
   // Extremes never worse (core/quality/quality_floors.h): refuse every move that takes an
   // element it touches below its ElementFloors (the stage input's extremes and the 0.05 scaled
-  // Jacobian rule). Off: only the distortion floor holds (as before the rule). API only.
+  // Jacobian rule). Off: only the distortion floor holds (as before the rule). API only
+  // (SmoothOptions::global carries it).
   bool keep_extremes = true;
 };
 

@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "core/optimise/locked_failures.h"
+#include "core/quality/quality_floors.h"
 #include "core/quality/reference_normals.h"
 #include "core/pipeline/smooth_mesh.h"
 #include "gtest/gtest.h"
@@ -200,7 +201,9 @@ TEST(LocalAfterGlobalTest, SkippingUnchangedIsExactOnLinkrods) {
 // One SmoothMesh run with both stages equals a global run followed by a local run on its
 // output, node for node: the local stage locates the nodes afresh either way. (Where the
 // local stage's shortest-edge floor binds they may differ: one run refers it to the original
-// input, the second of two runs to the global output. It does not bind on this case.)
+// input, the second of two runs to the global output. It does not bind on this case.) The
+// extreme floors (quality_floors.h) refer to the original input in one run; the second run is
+// given the same (without them, 49 nodes differ: the global output's extremes are better).
 TEST(LocalAfterGlobalTest, BothStagesInOneRunEqualTwoRuns) {
   SHELLSMOOTH_REQUIRE_CASE(dir, "linkrods_fillets");
   auto loaded = testing::LoadCase(dir);
@@ -209,6 +212,9 @@ TEST(LocalAfterGlobalTest, BothStagesInOneRunEqualTwoRuns) {
   ASSERT_TRUE(global.ok()) << global.status();
   SmoothOptions local_only;
   local_only.stage = SmoothStage::kLocal;
+  auto normals = quality::ComputeReferenceNormals(loaded->mesh, loaded->geometry->brep);
+  ASSERT_TRUE(normals.ok()) << normals.status();
+  local_only.local.floors = quality::ComputeQualityFloors(loaded->mesh, *normals);
   auto two_runs = SmoothMesh(*global, loaded->geometry, local_only);
   ASSERT_TRUE(two_runs.ok()) << two_runs.status();
   SmoothOptions both;
