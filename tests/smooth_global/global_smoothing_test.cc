@@ -87,6 +87,10 @@ TEST_P(GlobalSmoothingCase, ValidInValidOutAndImproved) {
   SmoothOptions options;
   options.global.scheme = scheme;
   options.global.hermite_lift = lift;
+  // casting_ribs_large, local scheme: 11 iterations since the extreme floors
+  // (quality_floors.h) hold back some face nodes (measured; 10 before them).
+  const size_t max_iterations = name == kLargeCase && scheme == SmoothScheme::kLocal ? 11 : 10;
+  options.global.iterations = static_cast<int>(max_iterations);
   int events = 0;
   auto result = SmoothMesh(in.mesh, *geometry, options,
                            [&](const ProgressEvent&) { ++events; });
@@ -168,10 +172,11 @@ TEST_P(GlobalSmoothingCase, ValidInValidOutAndImproved) {
   EXPECT_GT(a.mean, b.mean);
   EXPECT_LT(a.failing, b.failing);
   EXPECT_EQ(result->stop_reason, "converged");
-  // Within the default 10 iterations. casting_ribs_large takes exactly 10 in both schemes (18 /
+  // Within the default 10 iterations (11 above). casting_ribs_large takes exactly 10 in both
+  // schemes before the extreme floors, 10 / 11 (global / local scheme) with them (18 /
   // 18 with its fan apexes free, 12 / 11 with a curve node's size taken from all its element
   // edges, 10 / 11 with the local face stage's former SOR factor 1.6), sweep_channel 9 / 10.
-  EXPECT_LE(result->iterations.size(), 10u);
+  EXPECT_LE(result->iterations.size(), max_iterations);
   EXPECT_EQ(events, static_cast<int>(result->iterations.size()) + 2);  // init + iterations + done
   std::printf("[ %s %s lift=%d ] distortion min %.4f -> %.4f, mean %.4f -> %.4f, below 0.3: "
               "%d -> %d (%+d), iterations %zu, max lift deviation %.3g (%.3g of diagonal), "
