@@ -274,4 +274,52 @@ inline MshElementBlock* FindElementBlock(MshDocument& doc, int dim, int entity, 
   return nullptr;
 }
 
+// A four-sided surface (points 1..4, curves 1: bottom, 2: right, 3: top, 4: left, surface 1)
+// meshed by a grid of nx × ny cells at xyz(i, j), node tags 1 + i + j (nx + 1).
+inline Grid FourSidedGrid(int nx, int ny, std::function<Vec3(int, int)> xyz) {
+  Grid g;
+  g.nx = nx;
+  g.ny = ny;
+  g.xyz = std::move(xyz);
+  g.tag = [nx](int i, int j) { return static_cast<int64_t>(1 + i + j * (nx + 1)); };
+  g.on = [nx, ny](int i, int j) -> EntityRef {
+    const bool left = i == 0, right = i == nx, bottom = j == 0, top = j == ny;
+    if (bottom && left) return {EntityDim::kVertex, 1};
+    if (bottom && right) return {EntityDim::kVertex, 2};
+    if (top && right) return {EntityDim::kVertex, 3};
+    if (top && left) return {EntityDim::kVertex, 4};
+    if (bottom) return {EntityDim::kCurve, 1};
+    if (right) return {EntityDim::kCurve, 2};
+    if (top) return {EntityDim::kCurve, 3};
+    if (left) return {EntityDim::kCurve, 4};
+    return {EntityDim::kFace, 1};
+  };
+  return g;
+}
+
+// The document of a FourSidedGrid: its entities, its cells as quads or triangles, the corner
+// points and the four boundary polylines.
+inline MshDocument FourSidedDocument(const Grid& g, bool quads) {
+  DocBuilder b;
+  b.Point(1, g.xyz(0, 0));
+  b.Point(2, g.xyz(g.nx, 0));
+  b.Point(3, g.xyz(g.nx, g.ny));
+  b.Point(4, g.xyz(0, g.ny));
+  b.Curve(1, {1, -2});
+  b.Curve(2, {2, -3});
+  b.Curve(3, {3, -4});
+  b.Curve(4, {4, -1});
+  b.Surface(1, {1, 2, 3, 4});
+  AddGrid(b, 1, g, quads);
+  b.Element(0, 1, kPoint, {g.tag(0, 0)});
+  b.Element(0, 2, kPoint, {g.tag(g.nx, 0)});
+  b.Element(0, 3, kPoint, {g.tag(g.nx, g.ny)});
+  b.Element(0, 4, kPoint, {g.tag(0, g.ny)});
+  b.Lines(1, GridLine(g, 0, 0, 1, 0, g.nx + 1));
+  b.Lines(2, GridLine(g, g.nx, 0, 0, 1, g.ny + 1));
+  b.Lines(3, GridLine(g, g.nx, g.ny, -1, 0, g.nx + 1));
+  b.Lines(4, GridLine(g, 0, g.ny, 0, -1, g.ny + 1));
+  return b.Build();
+}
+
 }  // namespace shellsmooth::testing

@@ -20,57 +20,8 @@
 namespace shellsmooth {
 namespace {
 
-using testing::AddGrid;
-using testing::DocBuilder;
-using testing::Grid;
-using testing::GridLine;
-using testing::kPoint;
-
-// A four-sided surface (points 1..4, curves 1: bottom, 2: right, 3: top, 4: left) meshed by
-// grid g (tags 1 + i + j (nx + 1)).
-Grid FourSided(int nx, int ny, std::function<Vec3(int, int)> xyz) {
-  Grid g;
-  g.nx = nx;
-  g.ny = ny;
-  g.xyz = std::move(xyz);
-  g.tag = [nx](int i, int j) { return static_cast<int64_t>(1 + i + j * (nx + 1)); };
-  g.on = [nx, ny](int i, int j) -> EntityRef {
-    const bool left = i == 0, right = i == nx, bottom = j == 0, top = j == ny;
-    if (bottom && left) return {EntityDim::kVertex, 1};
-    if (bottom && right) return {EntityDim::kVertex, 2};
-    if (top && right) return {EntityDim::kVertex, 3};
-    if (top && left) return {EntityDim::kVertex, 4};
-    if (bottom) return {EntityDim::kCurve, 1};
-    if (right) return {EntityDim::kCurve, 2};
-    if (top) return {EntityDim::kCurve, 3};
-    if (left) return {EntityDim::kCurve, 4};
-    return {EntityDim::kFace, 1};
-  };
-  return g;
-}
-
-MshDocument Document(const Grid& g, bool quads) {
-  DocBuilder b;
-  b.Point(1, g.xyz(0, 0));
-  b.Point(2, g.xyz(g.nx, 0));
-  b.Point(3, g.xyz(g.nx, g.ny));
-  b.Point(4, g.xyz(0, g.ny));
-  b.Curve(1, {1, -2});
-  b.Curve(2, {2, -3});
-  b.Curve(3, {3, -4});
-  b.Curve(4, {4, -1});
-  b.Surface(1, {1, 2, 3, 4});
-  AddGrid(b, 1, g, quads);
-  b.Element(0, 1, kPoint, {g.tag(0, 0)});
-  b.Element(0, 2, kPoint, {g.tag(g.nx, 0)});
-  b.Element(0, 3, kPoint, {g.tag(g.nx, g.ny)});
-  b.Element(0, 4, kPoint, {g.tag(0, g.ny)});
-  b.Lines(1, GridLine(g, 0, 0, 1, 0, g.nx + 1));
-  b.Lines(2, GridLine(g, g.nx, 0, 0, 1, g.ny + 1));
-  b.Lines(3, GridLine(g, g.nx, g.ny, -1, 0, g.nx + 1));
-  b.Lines(4, GridLine(g, 0, g.ny, 0, -1, g.ny + 1));
-  return b.Build();
-}
+using testing::FourSidedDocument;
+using testing::FourSidedGrid;
 
 struct Model {
   std::shared_ptr<const PreparedGeometry> geometry;
@@ -82,7 +33,7 @@ struct Model {
 Model Build() {
   Model m;
   auto plane = [](int I, int J) { return Vec3(0.1 * I, 0.1 * J, 0.0); };
-  auto brep = BuildBrep(Document(FourSided(20, 20, plane), false), "geometry");
+  auto brep = BuildBrep(FourSidedDocument(FourSidedGrid(20, 20, plane), false), "geometry");
   EXPECT_TRUE(brep.ok()) << brep.status();
   if (!brep.ok()) return m;
   auto geometry = PrepareGeometry(std::move(*brep));
@@ -94,7 +45,7 @@ Model Build() {
       {{{3, 0}, {10, 9}, {11, 20}}},   // i = 1
       {{{20, 0}, {20, 3}, {20, 20}}},  // i = 2
   }};
-  auto mesh = BuildShellMesh(Document(FourSided(2, 2,
+  auto mesh = BuildShellMesh(FourSidedDocument(FourSidedGrid(2, 2,
                                                 [&](int i, int j) {
                                                   const auto [I, J] = place[i][j];
                                                   return plane(I, J);
