@@ -192,8 +192,13 @@ absl::StatusOr<v1::FileFormat> FileFormatFromPath(const std::filesystem::path& p
       return v1::FILE_FORMAT_NASTRAN;
     case MeshFileFormat::kVtu:
       return v1::FILE_FORMAT_VTU;
+    case MeshFileFormat::kLsDyna:
+    case MeshFileFormat::kAbaqus:
+      break;
   }
-  return absl::InternalError("unreachable format");
+  return absl::InvalidArgumentError(absl::StrCat(
+      path.string(), ": the server reads and writes .msh and Nastran; convert the mesh or "
+                     "smooth in-process"));
 }
 
 absl::StatusOr<RemoteSmoothOutcome> SmoothOnChannel(

@@ -6,12 +6,14 @@ shellsmooth_core_module(shellsmooth_msh
   DEPS shellsmooth_model shellsmooth_base)
 
 shellsmooth_core_module(shellsmooth_formats
-  SOURCES nastran_reader.cc nastran_writer.cc vtu_writer.cc
-  DEPS shellsmooth_model shellsmooth_base absl::flat_hash_set)
+  SOURCES abaqus_writer.cc lsdyna_writer.cc mesh_write_check.cc nastran_reader.cc
+    nastran_writer.cc vtu_writer.cc
+  DEPS shellsmooth_model shellsmooth_base shellsmooth_deck absl::flat_hash_set)
 
 shellsmooth_core_module(shellsmooth_files
   SOURCES mesh_files.cc
-  DEPS shellsmooth_msh shellsmooth_formats shellsmooth_build shellsmooth_quality)
+  DEPS shellsmooth_msh shellsmooth_formats shellsmooth_deck shellsmooth_build
+    shellsmooth_quality)
 
 if(SHELLSMOOTH_FUZZ)
   # Coverage instrumentation for libFuzzer (tests/io_msh/msh_fuzz.cc and

@@ -11,6 +11,10 @@
 #include "core/common/atomic_file.h"
 #include "core/common/input_file.h"
 #include "core/common/status_macros.h"
+#include "core/deck/deck_mesh.h"
+#include "core/deck/deck_reader.h"
+#include "core/io/abaqus_writer.h"
+#include "core/io/lsdyna_writer.h"
 #include "core/io/msh_reader.h"
 #include "core/io/msh_writer.h"
 #include "core/io/nastran_reader.h"
@@ -69,9 +73,12 @@ absl::StatusOr<MeshFileFormat> MeshFileFormatFromPath(const std::filesystem::pat
   if (ext == ".msh") return MeshFileFormat::kMsh;
   if (ext == ".bdf" || ext == ".nas" || ext == ".dat") return MeshFileFormat::kNastran;
   if (ext == ".vtu") return MeshFileFormat::kVtu;
-  return absl::InvalidArgumentError(
-      absl::StrCat(path.string(), ": unknown mesh format '", ext,
-                   "' (expected .msh, .bdf, .nas, .dat or .vtu, optionally followed by .gz)"));
+  if (ext == ".k" || ext == ".key" || ext == ".dyn") return MeshFileFormat::kLsDyna;
+  if (ext == ".inp") return MeshFileFormat::kAbaqus;
+  return absl::InvalidArgumentError(absl::StrCat(
+      path.string(), ": unknown mesh format '", ext,
+      "' (expected .msh, .bdf, .nas, .dat, .k, .key, .dyn, .inp or .vtu, optionally followed by "
+      ".gz)"));
 }
 
 absl::StatusOr<ShellMesh> ReadMeshFile(const std::filesystem::path& path) {
@@ -83,11 +90,17 @@ absl::StatusOr<ShellMesh> ReadMeshFile(const std::filesystem::path& path) {
     }
     case MeshFileFormat::kNastran:
       return ReadNastranFile(path);
+    case MeshFileFormat::kLsDyna:
+    case MeshFileFormat::kAbaqus: {
+      ASSIGN_OR_RETURN(deck::Deck deck, deck::ReadDeckFile(path));
+      ASSIGN_OR_RETURN(deck::DeckMesh deck_mesh, deck::BuildDeckMesh(deck));
+      return std::move(deck_mesh.mesh);
+    }
     case MeshFileFormat::kVtu:
       break;
   }
   return absl::InvalidArgumentError(
-      absl::StrCat(path.string(), ": VTU is an output format only; read .msh or Nastran"));
+      absl::StrCat(path.string(), ": VTU is an output format only; read .msh or a deck"));
 }
 
 absl::StatusOr<Brep> ReadGeometryFile(const std::filesystem::path& path) {
@@ -155,6 +168,10 @@ absl::Status WriteMesh(const ShellMesh& mesh, MeshFileFormat format, std::ostrea
       return WriteNastran(mesh, out,
                           options.nastran_free_field ? NastranFormat::kFreeField
                                                      : NastranFormat::kLargeField);
+    case MeshFileFormat::kLsDyna:
+      return WriteLsDyna(mesh, out);
+    case MeshFileFormat::kAbaqus:
+      return WriteAbaqus(mesh, out);
     case MeshFileFormat::kVtu: {
       ASSIGN_OR_RETURN(std::vector<VtuCellArray> cells, QualityCellData(mesh, options));
       return WriteVtu(mesh, cells, out,

@@ -1,6 +1,9 @@
 // Reading and writing mesh and geometry files by extension (docs/formats.md):
 //   .msh              Gmsh MSH 4.1 (ASCII or binary in; ASCII out) — keeps tags + classification
 //   .bdf .nas .dat    Nastran bulk data (GRID / CTRIA3 / CQUAD4) — no classification
+//   .k .key .dyn      LS-DYNA keyword: read as a deck's shell mesh (core/deck), written as
+//                     *NODE / *ELEMENT_SHELL — no classification
+//   .inp              Abaqus input: read as a deck's shell mesh, written as *NODE / *ELEMENT
 //   .vtu              VTK XML unstructured grid (out only), with every quality metric as cell data
 // Any of them may carry a final `.gz`: inputs are inflated when their bytes are gzip (whatever
 // the name), outputs named `*.gz` are written gzip-compressed.
@@ -17,13 +20,16 @@
 
 namespace shellsmooth {
 
-enum class MeshFileFormat { kMsh, kNastran, kVtu };
+enum class MeshFileFormat { kMsh, kNastran, kVtu, kLsDyna, kAbaqus };
 
 // The format named by the file's extension (case-insensitive, a final `.gz` skipped); the error
 // names the extension.
 absl::StatusOr<MeshFileFormat> MeshFileFormatFromPath(const std::filesystem::path& path);
 
-// Reads a shell mesh (.msh or Nastran). Errors name the file and line / node / element.
+// Reads a shell mesh (.msh, Nastran, LS-DYNA or Abaqus). Errors name the file and line / node /
+// element. An LS-DYNA or Abaqus file is read whole as a deck (includes relative to it) and gives
+// its shells' corner nodes and elements (core/deck/deck_mesh.h: midside nodes and nodes of no
+// shell are not in the mesh; element_face = the part).
 absl::StatusOr<ShellMesh> ReadMeshFile(const std::filesystem::path& path);
 
 // Reads a faceted B-rep geometry (.msh only).

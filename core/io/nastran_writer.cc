@@ -10,10 +10,10 @@
 #include <string_view>
 #include <system_error>
 
-#include "absl/container/flat_hash_set.h"
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
 #include "core/common/status_macros.h"
+#include "core/io/mesh_write_check.h"
 
 namespace shellsmooth {
 namespace {
@@ -207,68 +207,6 @@ std::string_view FormatName(NastranFormat format) {
   return "?";
 }
 
-absl::Status CheckMesh(const ShellMesh& mesh) {
-  const size_t n = mesh.xyz.size();
-  if (mesh.node_tags.size() != n) {
-    return absl::InvalidArgumentError(absl::StrFormat(
-        "Nastran writer: mesh has %d nodes but %d node tags", n, mesh.node_tags.size()));
-  }
-  const size_t e = mesh.element_nodes.size();
-  if (mesh.element_tags.size() != e || mesh.element_face.size() != e) {
-    return absl::InvalidArgumentError(absl::StrFormat(
-        "Nastran writer: mesh has %d elements but %d element tags and %d element faces", e,
-        mesh.element_tags.size(), mesh.element_face.size()));
-  }
-  absl::flat_hash_set<int64_t> seen;
-  seen.reserve(n);
-  for (size_t i = 0; i < n; ++i) {
-    const int64_t tag = mesh.node_tags[i];
-    if (tag < 1 || tag > kMaxNastranId) {
-      return absl::InvalidArgumentError(absl::StrFormat(
-          "Nastran writer: node %d (index %d): GRID id must be in [1, %d]", tag, i,
-          kMaxNastranId));
-    }
-    if (!seen.insert(tag).second) {
-      return absl::InvalidArgumentError(
-          absl::StrFormat("Nastran writer: duplicate node tag %d (index %d)", tag, i));
-    }
-    if (!mesh.xyz[i].allFinite()) {
-      return absl::InvalidArgumentError(
-          absl::StrFormat("Nastran writer: node %d has a non-finite coordinate", tag));
-    }
-  }
-  seen.clear();
-  for (size_t k = 0; k < e; ++k) {
-    const int64_t tag = mesh.element_tags[k];
-    if (tag < 1 || tag > kMaxNastranId) {
-      return absl::InvalidArgumentError(absl::StrFormat(
-          "Nastran writer: element %d (index %d): element id must be in [1, %d]", tag, k,
-          kMaxNastranId));
-    }
-    if (!seen.insert(tag).second) {
-      return absl::InvalidArgumentError(
-          absl::StrFormat("Nastran writer: duplicate element tag %d (index %d)", tag, k));
-    }
-    const std::array<int32_t, 4>& nodes = mesh.element_nodes[k];
-    const int corners = ShellMesh::IsQuad(nodes) ? 4 : 3;
-    for (int c = 0; c < corners; ++c) {
-      if (nodes[c] < 0 || static_cast<size_t>(nodes[c]) >= n) {
-        return absl::InvalidArgumentError(absl::StrFormat(
-            "Nastran writer: element %d corner %d references node index %d of %d nodes", tag,
-            c + 1, nodes[c], n));
-      }
-      for (int j = 0; j < c; ++j) {
-        if (nodes[j] == nodes[c]) {
-          return absl::InvalidArgumentError(absl::StrFormat(
-              "Nastran writer: element %d repeats node %d (corners %d and %d)", tag,
-              mesh.node_tags[static_cast<size_t>(nodes[c])], j + 1, c + 1));
-        }
-      }
-    }
-  }
-  return absl::OkStatus();
-}
-
 }  // namespace
 
 std::string FormatNastranReal(double value, int width) {
@@ -313,7 +251,9 @@ absl::StatusOr<std::vector<int>> NastranPropertyIds(const ShellMesh& mesh) {
 }
 
 absl::Status WriteNastran(const ShellMesh& mesh, std::ostream& out, NastranFormat format) {
-  RETURN_IF_ERROR(CheckMesh(mesh));
+  RETURN_IF_ERROR(CheckMeshForWriting(
+      mesh, {.writer = "Nastran", .node_id = "GRID id", .element_id = "element id",
+             .max_id = kMaxNastranId}));
   ASSIGN_OR_RETURN(std::vector<int> pids, NastranPropertyIds(mesh));
   const int width = RealWidth(format);
   int64_t remapped = 0;

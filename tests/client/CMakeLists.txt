@@ -69,6 +69,12 @@ shellsmooth_add_test(cli_smooth_deck_test cli_smooth_deck_test.cc
   LIBS shellsmooth_deck shellsmooth_files shellsmooth_proto_convert)
 add_dependencies(cli_smooth_deck_test shellsmooth)
 
+# convert between MSH, Nastran, LS-DYNA and Abaqus: decks built from a bundled case keep every
+# shell node and shell; what a mesh format cannot carry is named.
+shellsmooth_add_test(cli_convert_test cli_convert_test.cc
+  LIBS shellsmooth_deck shellsmooth_files)
+add_dependencies(cli_convert_test shellsmooth)
+
 # smooth --geometry STEP (core/cad, when OpenCASCADE is installed): a gmsh deck of linkrods.
 if(TARGET shellsmooth_cad)
   shellsmooth_add_test(cli_smooth_cad_test cli_smooth_cad_test.cc

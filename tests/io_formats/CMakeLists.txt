@@ -1,10 +1,11 @@
-# Tests of core/io Nastran and VTU (target shellsmooth_formats).
+# Tests of core/io Nastran, LS-DYNA, Abaqus and VTU (target shellsmooth_formats).
 shellsmooth_add_test(io_formats_test
+  deck_mesh_writer_test.cc
   nastran_reader_test.cc
   nastran_bad_input_test.cc
   nastran_writer_test.cc
   vtu_writer_test.cc
-  LIBS shellsmooth_formats)
+  LIBS shellsmooth_formats shellsmooth_deck shellsmooth_files)
 
 # libFuzzer target (clang, -DSHELLSMOOTH_FUZZ=ON): seeds are the good decks and the bad-input
 # corpus; new inputs go to a corpus folder in the build tree. ctest label "fuzz" runs it 20 s.
