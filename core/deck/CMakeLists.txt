@@ -8,6 +8,7 @@ shellsmooth_core_module(shellsmooth_deck
     deck.cc
     deck_mesh.cc
     deck_reader.cc
+    deck_sets.cc
     deck_source.cc
     deck_writer.cc
     lsdyna_deck.cc

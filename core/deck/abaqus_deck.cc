@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <array>
 #include <optional>
+#include <tuple>
 #include <utility>
 #include <vector>
 
@@ -15,6 +16,7 @@
 #include "absl/strings/str_join.h"
 #include "core/common/status_macros.h"
 #include "core/deck/connection_nodes.h"
+#include "core/deck/deck_sets.h"
 #include "core/deck/deck_text.h"
 #include "core/deck/number_format.h"
 
@@ -296,6 +298,10 @@ class AbaqusParser {
       RefParam("PINNSET", false);
       RefParam("TIENSET", false);
       RefParam("ELSET", true);
+    } else if (k == "*SHELL SECTION" || k == "*SHELL GENERAL SECTION") {
+      if (const Parameter* e = Param("ELSET"); e != nullptr && !e->value.empty()) {
+        section_sets_.push_back(SetKey(scope_, UpperText(e->value)));
+      }
     } else if (k == "*MPC") {
       block_ = Block::kMpc;
     } else if (k == "*EQUATION") {
@@ -672,15 +678,25 @@ class AbaqusParser {
     if (!visiting.insert({scope, name}).second) return;
     auto it = nsets_.find({scope, name});
     if (it == nsets_.end()) {
-      missing_sets_.insert(Cat(deck_.scopes[scope].empty() ? "" : deck_.scopes[scope] + ".", name));
+      if (!named_mode_) {
+        missing_sets_.insert(
+            Cat(deck_.scopes[scope].empty() ? "" : deck_.scopes[scope] + ".", name));
+      }
       return;
     }
     const NamedSet& set = it->second;
+    if (named_mode_) named_work_ += 1 + static_cast<int64_t>(set.ids.size() + set.sets.size());
     for (int64_t id : set.ids) {
       const int32_t n = deck_.NodeIndex(id, scope);
       if (n >= 0) out.push_back(n);
     }
-    for (const auto& [lo, hi] : set.ranges) refs_.AddRange(lo, hi, scope, reason);
+    for (const auto& [lo, hi] : set.ranges) {
+      if (named_mode_) {
+        named_ranges_.emplace_back(scope, lo, hi);
+      } else {
+        refs_.AddRange(lo, hi, scope, reason);
+      }
+    }
     for (const SetItem& item : set.sets) {
       if (item.name.empty()) {
         const int32_t n = deck_.NodeIndex(item.id, item.scope);
@@ -700,17 +716,25 @@ class AbaqusParser {
     if (!visiting.insert({scope, "\x01" + name}).second) return;
     auto it = elsets_.find({scope, name});
     if (it == elsets_.end()) {
-      missing_sets_.insert(name);
+      if (!named_mode_) missing_sets_.insert(name);
       return;
     }
+    // The shell's nodes, or with elements_out_ the shell itself (Deck::element_sets).
+    const bool shells = elements_out_;
+    elements_out_ = false;  // nested *NSET, ELSET= expansions want nodes
     auto add_element = [&](int64_t id) {
       auto s = shell_index_.find({scope, id});
       if (s == shell_index_.end()) return;
+      if (shells) {
+        out.push_back(static_cast<int32_t>(s->second));
+        return;
+      }
       for (int32_t n : deck_.shells[s->second].nodes) {
         if (n >= 0) out.push_back(n);
       }
     };
     const NamedSet& set = it->second;
+    if (named_mode_) named_work_ += 1 + static_cast<int64_t>(set.ids.size() + set.sets.size());
     for (int64_t id : set.ids) add_element(id);
     // Overlapping ranges merged: each shell is visited at most once.
     std::vector<std::pair<int64_t, int64_t>> ranges = set.ranges;
@@ -724,6 +748,9 @@ class AbaqusParser {
       }
     }
     for (const auto& [lo, hi] : merged) {
+      if (named_mode_) {
+        named_work_ += std::min<int64_t>(hi - lo, static_cast<int64_t>(deck_.shells.size()));
+      }
       if (hi - lo <= static_cast<int64_t>(deck_.shells.size())) {
         for (int64_t id = lo; id <= hi; ++id) add_element(id);
       } else {
@@ -736,10 +763,71 @@ class AbaqusParser {
       if (item.name.empty()) {
         add_element(item.id);
       } else {
+        elements_out_ = shells;
         ExpandElementSet(item.scope, item.name, out, visiting, reason);
       }
     }
+    elements_out_ = false;
     (void)reason;
+  }
+
+  // "NAME", or "PART.NAME" inside a part (upper case): the key of a set in Deck::node_sets /
+  // element_sets.
+  std::string SetKey(int32_t scope, const std::string& name) const {
+    return scope == 0 ? name : Cat(UpperText(deck_.scopes[scope]), ".", name);
+  }
+
+  // Every *NSET and *ELSET (nested sets, GENERATE ranges, *NSET ELSET= expanded) into
+  // Deck::node_sets / element_sets, through the expansions the connection nodes use.
+  void StoreNamedSets() {
+    if (nsets_.empty() && elsets_.empty()) return;
+    named_mode_ = true;
+    SetStore store(deck_);
+    const int64_t work_cap =
+        SetStore::kMinMembers +
+        SetStore::kMembersPerItem * static_cast<int64_t>(deck_.nodes.size() + deck_.shells.size());
+    absl::flat_hash_map<int32_t, LabelTable> tables;  // node labels per scope, built on demand
+    absl::flat_hash_set<std::pair<int32_t, std::string>> visiting;
+    std::vector<int32_t> members;
+    // In name order, so that what the caps keep does not depend on hashing.
+    std::vector<std::pair<int32_t, std::string>> names;
+    for (bool element : {false, true}) {
+      names.clear();
+      for (const auto& [key, set] : element ? elsets_ : nsets_) names.push_back(key);
+      std::sort(names.begin(), names.end());
+      for (const auto& [scope, name] : names) {
+        if (named_work_ > work_cap) {
+          deck_.Warn(Cat(deck_.files[0].name, ": expanding the named sets takes more than ",
+                         SetStore::kMembersPerItem, " steps per node and shell; ",
+                         element ? "*ELSET " : "*NSET ", name, " and later ones are not kept"));
+          named_mode_ = false;
+          return;
+        }
+        members.clear();
+        named_ranges_.clear();
+        visiting.clear();
+        if (element) {
+          elements_out_ = true;
+          ExpandElementSet(scope, name, members, visiting, 0);
+        } else {
+          ExpandNodeSet(scope, name, members, visiting, 0);
+        }
+        for (const auto& [range_scope, lo, hi] : named_ranges_) {
+          auto [table, fresh] = tables.try_emplace(range_scope);
+          if (fresh) table->second = NodeLabelTable(deck_, range_scope);
+          SetLabels labels;
+          labels.AddRange(lo, hi);
+          ResolveLabels(labels, table->second, members);
+        }
+        named_work_ += static_cast<int64_t>(members.size());
+        store.Store(element, SetKey(scope, name), members);
+      }
+    }
+    named_mode_ = false;
+    std::sort(section_sets_.begin(), section_sets_.end());
+    section_sets_.erase(std::unique(section_sets_.begin(), section_sets_.end()),
+                        section_sets_.end());
+    deck_.section_sets = section_sets_;
   }
 
   absl::StatusOr<Deck> Finish() {
@@ -830,6 +918,7 @@ class AbaqusParser {
                      " referenced set(s) are not defined, e.g. ", absl::StrJoin(names, ", ")));
     }
     refs_.Resolve(deck_);
+    StoreNamedSets();
     return std::move(deck_);
   }
 
@@ -876,6 +965,13 @@ class AbaqusParser {
   std::vector<SetReference> set_refs_;
   absl::flat_hash_set<std::string> set_ref_keys_;
   absl::flat_hash_set<std::string> missing_sets_;
+  // StoreNamedSets: the expansions fill Deck::node_sets / element_sets (no connection
+  // references, no missing-set warnings); node ranges are collected, not referenced.
+  bool named_mode_ = false;
+  bool elements_out_ = false;  // ExpandElementSet: shell indices instead of their nodes
+  int64_t named_work_ = 0;
+  std::vector<std::tuple<int32_t, int64_t, int64_t>> named_ranges_;  // scope, lo, hi
+  std::vector<std::string> section_sets_;  // *SHELL SECTION ELSET= keys
 
   std::vector<PendingShell> pending_;
   std::vector<int32_t> shell_scope_;

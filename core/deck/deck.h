@@ -13,6 +13,7 @@
 
 #include <array>
 #include <cstdint>
+#include <map>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -111,6 +112,17 @@ struct Deck {
   absl::flat_hash_map<int64_t, CoordinateSystem> systems;
   // Abaqus part names (scopes[0] = "" for nodes outside any part).
   std::vector<std::string> scopes{""};
+  // Named sets as the deck defines them (docs/formats.md "Named sets"), by name: Nastran SET1 by
+  // its SID ("12"); LS-DYNA *SET_NODE / *SET_SHELL by SID; Abaqus *NSET / *ELSET by upper-case
+  // name, "PART.NAME" (upper case) for a set defined inside a *PART or with INSTANCE= (the
+  // instance's part). Node sets hold indices into `nodes`, element sets indices into `shells` (other
+  // elements of a set are not kept); ascending and distinct. Labels no node / shell has are
+  // dropped.
+  std::map<std::string, std::vector<int32_t>> node_sets;
+  std::map<std::string, std::vector<int32_t>> element_sets;
+  // Abaqus: the element sets a *SHELL SECTION assigns (keys of element_sets), what `--select
+  // pid=NAME` names.
+  std::vector<std::string> section_sets;
   // Non-fatal findings: unresolved systems, references to undefined nodes, unknown lines.
   std::vector<std::string> warnings;
   int64_t warnings_dropped = 0;  // beyond kMaxWarnings

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <array>
+#include <map>
 #include <optional>
 #include <utility>
 #include <vector>
@@ -14,6 +15,7 @@
 #include "absl/strings/str_format.h"
 #include "core/common/status_macros.h"
 #include "core/deck/connection_nodes.h"
+#include "core/deck/deck_sets.h"
 #include "core/deck/deck_text.h"
 #include "core/deck/number_format.h"
 
@@ -29,8 +31,8 @@ enum class Block : uint8_t {
   kNode,
   kShell,
   kInclude,
-  kSetList,      // ids of a node set (after the header line)
-  kSetGenerate,  // ranges
+  kSetList,      // ids of a node or shell set (after the header line)
+  kSetGenerate,  // ranges of a node or shell set
   kFirstField,   // node in field 1 of every data line (*BOUNDARY_..._NODE, *LOAD_NODE)
   kFields,       // nodes at fixed field positions of the element's node line
   kSolid,
@@ -162,6 +164,8 @@ class LsDynaParser {
     skip_first_ = 0;
     positions_.clear();
     title_ = false;
+    shell_set_ = false;
+    set_ = nullptr;
     name_index_ = -1;  // named on its first reference (Reason())
     if (name == "KEYWORD") {
       std::string upper;
@@ -221,6 +225,15 @@ class LsDynaParser {
       } else {
         Unchecked(line.number);
       }
+      skip_first_ = 1 + (title_ ? 1 : 0);
+      return absl::OkStatus();
+    }
+    if (name == "SET_SHELL" || name == "SET_SHELL_TITLE" || name == "SET_SHELL_LIST" ||
+        name == "SET_SHELL_LIST_TITLE" || name == "SET_SHELL_LIST_GENERATE" ||
+        name == "SET_SHELL_LIST_GENERATE_TITLE") {
+      // Shell sets reference no node: read for their names only (Deck::element_sets).
+      block_ = Contains(name, "GENERATE") ? Block::kSetGenerate : Block::kSetList;
+      shell_set_ = true;
       skip_first_ = 1 + (title_ ? 1 : 0);
       return absl::OkStatus();
     }
@@ -365,20 +378,27 @@ class LsDynaParser {
         if (index % lines_per_entry_ != 0) return absl::OkStatus();
         return ShellLine(line);
       case Block::kSetList: {
-        if (index < skip_first_) return absl::OkStatus();
+        if (index < skip_first_ - 1) return absl::OkStatus();  // the title
         const int w = CardWidth();
         SplitFields(line, {w});
-        for (size_t i = 0; i < fields_.size(); ++i) RefAt(i);
+        if (index == skip_first_ - 1) return SetHeader();
+        for (size_t i = 0; i < fields_.size(); ++i) {
+          if (!shell_set_) RefAt(i);
+          std::optional<int64_t> id = ParseInteger(FieldText(i));
+          if (set_ != nullptr && id.has_value() && *id > 0) set_->Add(*id);
+        }
         return absl::OkStatus();
       }
       case Block::kSetGenerate: {
-        if (index < skip_first_) return absl::OkStatus();
+        if (index < skip_first_ - 1) return absl::OkStatus();
         const int w = CardWidth();
         SplitFields(line, {w});
+        if (index == skip_first_ - 1) return SetHeader();
         for (size_t i = 0; i + 1 < fields_.size(); i += 2) {
           std::optional<int64_t> lo = ParseInteger(fields_[i]), hi = ParseInteger(fields_[i + 1]);
           if (lo.has_value() && hi.has_value() && *lo > 0) {
-            refs_.AddRange(*lo, *hi, 0, Reason());
+            if (!shell_set_) refs_.AddRange(*lo, *hi, 0, Reason());
+            if (set_ != nullptr) set_->AddRange(*lo, *hi);
           }
         }
         return absl::OkStatus();
@@ -437,6 +457,14 @@ class LsDynaParser {
         return absl::OkStatus();
       }
     }
+    return absl::OkStatus();
+  }
+
+  // The first card of a set (SID DA1 ... in fields_): the set its data lines go to. A blank or
+  // non-positive SID names no set (the lines are still read for connection nodes).
+  absl::Status SetHeader() {
+    std::optional<int64_t> sid = ParseInteger(FieldText(0));
+    set_ = sid.has_value() && *sid > 0 ? &(shell_set_ ? shell_sets_ : node_sets_)[*sid] : nullptr;
     return absl::OkStatus();
   }
 
@@ -580,6 +608,24 @@ class LsDynaParser {
     }
     pending_.clear();
     refs_.Resolve(deck_);
+    SetStore store(deck_);
+    std::vector<int32_t> members;
+    if (!node_sets_.empty()) {
+      const LabelTable nodes = NodeLabelTable(deck_, 0);
+      for (const auto& [sid, labels] : node_sets_) {
+        members.clear();
+        ResolveLabels(labels, nodes, members);
+        store.Store(/*element_set=*/false, Cat(sid), members);
+      }
+    }
+    if (!shell_sets_.empty()) {
+      const LabelTable shells = ShellLabelTable(deck_);
+      for (const auto& [sid, labels] : shell_sets_) {
+        members.clear();
+        ResolveLabels(labels, shells, members);
+        store.Store(/*element_set=*/true, Cat(sid), members);
+      }
+    }
     return std::move(deck_);
   }
 
@@ -613,6 +659,11 @@ class LsDynaParser {
 
   std::vector<PendingShell> pending_;
   absl::flat_hash_map<int64_t, size_t> shell_index_;
+
+  // *SET_NODE* / *SET_SHELL* by SID (std::map: stored in SID order); set_ is the one being read.
+  bool shell_set_ = false;
+  SetLabels* set_ = nullptr;
+  std::map<int64_t, SetLabels> node_sets_, shell_sets_;
 };
 
 }  // namespace

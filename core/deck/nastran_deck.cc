@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <array>
+#include <map>
 #include <optional>
 #include <utility>
 #include <vector>
@@ -12,6 +13,7 @@
 #include "absl/strings/str_format.h"
 #include "core/common/status_macros.h"
 #include "core/deck/connection_nodes.h"
+#include "core/deck/deck_sets.h"
 #include "core/deck/deck_text.h"
 #include "core/deck/number_format.h"
 
@@ -118,6 +120,7 @@ class ReferenceCollector {
  public:
   void Start(const Rule* rule, int16_t name) {
     rule_ = rule;
+    set_ = nullptr;
     name_ = name;
     previous_ = 0;
     has_previous_ = false;
@@ -127,6 +130,10 @@ class ReferenceCollector {
     gridid_ = false;
     set3_grids_ = false;
   }
+
+  // The grids of the list fields (ids and THRU ranges) from now on are also added to `set`
+  // (SET1, once its SID is read).
+  void CollectInto(SetLabels* set) { set_ = set; }
 
   void Field(int index, std::string_view text, PendingReferences& refs) {
     if (rule_ == nullptr || text.empty()) return;
@@ -194,11 +201,15 @@ class ReferenceCollector {
     }
     if (thru_) {
       refs.AddRange(previous_, *id, 0, name_);
+      if (set_ != nullptr) set_->AddRange(previous_, *id);
       thru_ = false;
       has_previous_ = false;
       return;
     }
-    if (*id > 0) refs.Add(*id, 0, name_);
+    if (*id > 0) {
+      refs.Add(*id, 0, name_);
+      if (set_ != nullptr) set_->Add(*id);
+    }
     previous_ = *id;
     has_previous_ = true;
   }
@@ -240,6 +251,7 @@ class ReferenceCollector {
   }
 
   const Rule* rule_ = nullptr;
+  SetLabels* set_ = nullptr;
   int16_t name_ = 0;
   int64_t previous_ = 0;
   bool has_previous_ = false, thru_ = false, stopped_ = false;
@@ -522,6 +534,7 @@ class NastranParser {
       kind_ = CardKind::kGrdset;
     } else if (auto it = Rules().find(name); it != Rules().end()) {
       kind_ = CardKind::kRefs;
+      set1_ = name == "SET1";
       collector_.Start(&it->second, deck_.NameIndex(name));
     }
   }
@@ -574,6 +587,11 @@ class NastranParser {
                 int16_t width, bool right) {
     const int index = data_index_++;
     if (kind_ == CardKind::kRefs) {
+      if (set1_ && index == 0) {
+        // SET1 SID G1 G2 ... (THRU): a node set named by its SID; repeated SIDs merge.
+        const int64_t sid = ParseInteger(text).value_or(0);
+        if (sid > 0) collector_.CollectInto(&set1_sets_[sid]);
+      }
       collector_.Field(index, text, refs_);
       return;
     }
@@ -853,6 +871,17 @@ class NastranParser {
     pending_shells_.clear();
     pending_shells_.shrink_to_fit();
     refs_.Resolve(deck_);
+    if (!set1_sets_.empty()) {
+      const LabelTable nodes = NodeLabelTable(deck_, 0);
+      SetStore store(deck_);
+      std::vector<int32_t> members;
+      for (const auto& [sid, labels] : set1_sets_) {
+        members.clear();
+        ResolveLabels(labels, nodes, members);
+        store.Store(/*element_set=*/false, Cat(sid), members);
+      }
+      set1_sets_.clear();
+    }
     return absl::OkStatus();
   }
 
@@ -957,6 +986,9 @@ class NastranParser {
   std::string first_field_;
   std::vector<std::string_view> tokens_;
   ReferenceCollector collector_;
+  // Reading a SET1 card; every SID's labels (std::map: stored in SID order).
+  bool set1_ = false;
+  std::map<int64_t, SetLabels> set1_sets_;
 
   int64_t grdset_cp_ = 0;
   std::vector<PendingShell> pending_shells_;

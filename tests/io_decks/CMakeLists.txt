@@ -8,4 +8,5 @@ shellsmooth_add_test(io_decks_test
   abaqus_deck_test.cc
   deck_memory_test.cc
   deck_robustness_test.cc
+  deck_sets_test.cc
   LIBS shellsmooth_deck shellsmooth_files)
