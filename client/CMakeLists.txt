@@ -23,7 +23,7 @@ target_link_libraries(shellsmooth_html_report
 
 # Commands that run locally or remotely: smooth and batch, and the smoothing flags they share.
 add_library(shellsmooth_cli_smoothing STATIC smooth_flags.cc smooth_command.cc smooth_deck.cc
-            element_selection.cc geometry_file.cc batch_command.cc batch_remote.cc)
+            element_selection.cc named_sets.cc geometry_file.cc batch_command.cc batch_remote.cc)
 target_include_directories(shellsmooth_cli_smoothing PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(shellsmooth_cli_smoothing
   PUBLIC shellsmooth_cli shellsmooth_remote shellsmooth_pipeline shellsmooth_deck

@@ -19,6 +19,7 @@
 #include "client/batch_remote.h"
 #include "client/cli_common.h"
 #include "client/html_report.h"
+#include "client/named_sets.h"
 #include "client/smooth_deck.h"
 #include "core/common/atomic_file.h"
 #include "core/common/status_macros.h"
@@ -151,7 +152,21 @@ absl::StatusOr<std::vector<BatchCase>> ReadCaseList(const fs::path& list_path) {
     const std::string where = absl::StrCat(list_path.string(), ":", line_no);
     BatchCase c;
     constexpr absl::string_view kFixNodes = "fix-nodes=";
-    while (!fields.empty() && absl::StartsWith(fields.back(), kFixNodes)) {
+    constexpr absl::string_view kFixSet = "fix-set=";
+    // The optional trailing fields, in any order.
+    while (!fields.empty() && (absl::StartsWith(fields.back(), kFixNodes) ||
+                               absl::StartsWith(fields.back(), kFixSet))) {
+      if (absl::StartsWith(fields.back(), kFixSet)) {
+        if (!c.fix_sets.empty()) {
+          return absl::InvalidArgumentError(absl::StrCat(where, ": fix-set= given twice"));
+        }
+        absl::StatusOr<std::vector<std::string>> sets = ParseSetNames(
+            fields.back().substr(kFixSet.size()), absl::StrCat(where, ": fix-set="));
+        if (!sets.ok()) return sets.status();
+        c.fix_sets = *std::move(sets);
+        fields.pop_back();
+        continue;
+      }
       if (!c.fix_nodes.empty()) {
         return absl::InvalidArgumentError(absl::StrCat(where, ": fix-nodes= given twice"));
       }
@@ -165,7 +180,7 @@ absl::StatusOr<std::vector<BatchCase>> ReadCaseList(const fs::path& list_path) {
     if (fields.size() != 2 && fields.size() != 3) {
       return absl::InvalidArgumentError(absl::StrCat(
           where, ": expected 'NAME GEOMETRY MESH' or 'GEOMETRY MESH' (then optionally "
-                 "fix-nodes=FILE), got ", fields.size(), " fields"));
+                 "fix-nodes=FILE and fix-set=NAME[,NAME...]), got ", fields.size(), " fields"));
     }
     c.line = line_no;
     c.geometry = fields[fields.size() - 2];
@@ -208,6 +223,11 @@ CaseSmoother InProcessSmoother(const SmoothOptions& options) {
       RETURN_IF_ERROR(AddListedMeshNodes(input->mesh, ids, c.fix_nodes, fixed));
       case_options.fixed_nodes = fixed.nodes;
     }
+    if (!c.fix_sets.empty()) {
+      ASSIGN_OR_RETURN(const InputSets sets, ReadInputSets(c.mesh));
+      RETURN_IF_ERROR(AddSetNodes(input->mesh, sets, c.fix_sets, "fix-set=", fixed));
+      case_options.fixed_nodes = fixed.nodes;
+    }
     absl::StatusOr<SmoothingJobOutput> job = RunSmoothingJob(std::move(*input), case_options);
     if (!job.ok()) return job.status();
     SmoothResult& result = job->result;
@@ -235,6 +255,14 @@ CaseSmoother RemoteSmoother(const remote::RemoteOptions& remote, const SmoothOpt
     if (!c.fix_nodes.empty()) {
       ASSIGN_OR_RETURN(std::vector<ListedNodeId> ids, ReadNodeIdFile(c.fix_nodes));
       for (const ListedNodeId& n : ids) case_wire.add_fixed_node_tags(n.id);
+    }
+    if (!c.fix_sets.empty()) {
+      // The sets' nodes, found on the mesh read here, travel as node tags.
+      ASSIGN_OR_RETURN(const ShellMesh mesh, ReadMeshFile(c.mesh));
+      ASSIGN_OR_RETURN(const InputSets sets, ReadInputSets(c.mesh));
+      FixedNodeSet held;
+      RETURN_IF_ERROR(AddSetNodes(mesh, sets, c.fix_sets, "fix-set=", held));
+      for (int32_t v : held.nodes) case_wire.add_fixed_node_tags(mesh.node_tags[v]);
     }
     auto outcome =
         remote::SmoothRemote(remote, c.geometry, c.mesh, case_wire, v1::FILE_FORMAT_MSH, {});

@@ -4,7 +4,8 @@
 //
 // Case list: one case per line, `NAME GEOMETRY MESH` or `GEOMETRY MESH` (name = the mesh's folder
 // name), optionally followed by `fix-nodes=FILE` (node ids that stay where they are, the format
-// of smooth --fix-nodes); blank lines and `#` comments are ignored; relative paths are relative
+// of smooth --fix-nodes) and / or `fix-set=NAME[,NAME...]` (named sets of the mesh whose nodes
+// stay, as smooth --fix-set); blank lines and `#` comments are ignored; relative paths are relative
 // to the list file's folder. Names must be unique (they name the output folders).
 //
 // Outputs, per case: OUT/NAME/smoothed.msh, OUT/NAME/report.html (the report as a page, see
@@ -50,6 +51,7 @@ struct BatchCase {
   std::string name;
   std::filesystem::path geometry, mesh;  // absolute or relative to the working directory
   std::filesystem::path fix_nodes;       // `fix-nodes=FILE` (empty: none)
+  std::vector<std::string> fix_sets;     // `fix-set=NAME[,NAME...]` (empty: none)
   int line = 0;                          // 1-based line of the list file
   int index = 0;                         // 0-based position among the list's cases
 };

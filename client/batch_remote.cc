@@ -12,6 +12,7 @@
 #include <sstream>
 
 #include "absl/strings/str_cat.h"
+#include "absl/strings/str_join.h"
 #include "absl/strings/str_format.h"
 
 namespace shellsmooth::cli {
@@ -81,6 +82,10 @@ std::string CaseInputHash(const BatchCase& c, const std::string& options_fingerp
   if (!c.fix_nodes.empty()) {
     add("fix-nodes");
     files.push_back(c.fix_nodes);
+  }
+  if (!c.fix_sets.empty()) {
+    add("fix-set");
+    add(absl::StrJoin(c.fix_sets, ","));
   }
   for (const fs::path& path : files) {
     std::ifstream in(path, std::ios::binary);

@@ -29,7 +29,7 @@ absl::Status WaitForServer(const remote::RemoteOptions& remote, const remote::Re
 
 // Hex SHA-256 of what decides a case's result: `options_fingerprint` (the serialized smoothing
 // options and result format), the geometry file's bytes, the mesh file's bytes and the
-// fix-nodes file's bytes when the case has one, each length-prefixed. "" when a file cannot be read (the case then fails on its own).
+// fix-nodes file's bytes when the case has one and its fix-set names, each length-prefixed. "" when a file cannot be read (the case then fails on its own).
 std::string CaseInputHash(const BatchCase& c, const std::string& options_fingerprint);
 
 

@@ -7,6 +7,7 @@
 #include "absl/strings/match.h"
 #include "absl/strings/numbers.h"
 #include "absl/strings/str_cat.h"
+#include "absl/strings/str_join.h"
 #include "absl/strings/str_split.h"
 #include "core/common/status_macros.h"
 
@@ -19,13 +20,23 @@ absl::StatusOr<ElementSelection> ParseElementSelection(std::string_view text) {
   if (absl::StartsWith(value, "pid=")) {
     out.kind = ElementSelection::Kind::kParts;
     for (absl::string_view item : absl::StrSplit(value.substr(4), ',')) {
+      if (item.empty()) {
+        return absl::InvalidArgumentError(
+            absl::StrCat("--select ", out.text, ": an empty property id"));
+      }
+      out.part_names.emplace_back(item);
       int64_t id = 0;
       if (!absl::SimpleAtoi(item, &id) || id <= 0) {
-        return absl::InvalidArgumentError(absl::StrCat(
-            "--select ", out.text, ": '", item, "' is not a property id (a positive integer)"));
+        if (out.bad_part.empty()) out.bad_part = std::string(item);
+        continue;
       }
       out.parts.push_back(id);
     }
+    return out;
+  }
+  if (absl::StartsWith(value, "set=")) {
+    out.kind = ElementSelection::Kind::kSets;
+    ASSIGN_OR_RETURN(out.sets, ParseSetNames(text.substr(4), absl::StrCat("--select ", out.text)));
     return out;
   }
   if (absl::StartsWith(value, "elements=") && value.size() > 9) {
@@ -34,19 +45,49 @@ absl::StatusOr<ElementSelection> ParseElementSelection(std::string_view text) {
     return out;
   }
   return absl::InvalidArgumentError(absl::StrCat(
-      "--select ", out.text, ": expected pid=ID[,ID...] or elements=FILE (element ids)"));
+      "--select ", out.text,
+      ": expected pid=ID[,ID...], elements=FILE (element ids) or set=NAME[,NAME...]"));
 }
 
 absl::Status AddUnselectedNodes(const ShellMesh& mesh, const std::vector<int64_t>* element_parts,
-                                const ElementSelection& selection, FixedNodeSet& fixed) {
+                                const InputSets* sets, const ElementSelection& selection,
+                                FixedNodeSet& fixed) {
   const int32_t n = mesh.NumElements();
   std::vector<bool> selected(static_cast<size_t>(n), false);
-  if (selection.kind == ElementSelection::Kind::kParts) {
+  const std::string flag = absl::StrCat("--select ", selection.text);
+  const bool section_names = sets != nullptr && !sets->section_sets.empty();
+  if (selection.kind == ElementSelection::Kind::kSets) {
+    if (sets == nullptr) {
+      return absl::InvalidArgumentError(
+          absl::StrCat(flag, ": this input has no named sets (decks and .msh files have)"));
+    }
+    RETURN_IF_ERROR(MarkSetElements(mesh, *sets, selection.sets, flag, selected));
+  } else if (selection.kind == ElementSelection::Kind::kParts && section_names) {
+    // Abaqus: pid=NAME is the element set a *SHELL SECTION assigns.
+    for (const std::string& name : selection.part_names) {
+      const std::string key = sets->Key(name);
+      if (std::find(sets->section_sets.begin(), sets->section_sets.end(), key) ==
+          sets->section_sets.end()) {
+        std::vector<std::string> listed(sets->section_sets.begin(),
+                                        sets->section_sets.begin() +
+                                            std::min<size_t>(8, sets->section_sets.size()));
+        return absl::InvalidArgumentError(absl::StrCat(
+            flag, ": no *SHELL SECTION assigns an element set named '", name, "' (sections: ",
+            absl::StrJoin(listed, ", "), sets->section_sets.size() > 8 ? ", ..." : "", ")"));
+      }
+    }
+    RETURN_IF_ERROR(MarkSetElements(mesh, *sets, selection.part_names, flag, selected));
+  } else if (selection.kind == ElementSelection::Kind::kParts) {
+    if (!selection.bad_part.empty()) {
+      return absl::InvalidArgumentError(absl::StrCat(
+          flag, ": '", selection.bad_part, "' is not a property id (a positive integer)"));
+    }
     if (element_parts == nullptr) {
       return absl::InvalidArgumentError(absl::StrCat(
-          "--select ", selection.text,
+          flag,
           ": this mesh has no property ids (pid= selects the shells of a Nastran or LS-DYNA "
-          "deck); use elements=FILE"));
+          "deck by PID, of an Abaqus deck by *SHELL SECTION ELSET name); use elements=FILE or "
+          "set=NAME"));
     }
     const absl::flat_hash_set<int64_t> wanted(selection.parts.begin(), selection.parts.end());
     absl::flat_hash_set<int64_t> seen;

@@ -19,10 +19,12 @@
 #include "client/remote/remote_client.h"
 #include "client/report_table.h"
 #include "client/element_selection.h"
+#include "client/named_sets.h"
 #include "client/smooth_deck.h"
 #include "core/common/atomic_file.h"
 #include "core/common/status_macros.h"
 #include "core/common/stopwatch.h"
+#include "core/deck/deck_mesh.h"
 #include "core/deck/deck_reader.h"
 #include "core/deck/deck_writer.h"
 #include "core/geometry/classify_by_projection.h"
@@ -182,6 +184,7 @@ int RunSmoothRemote(const SmoothCommandOptions& o, const SmoothOptions& options,
 // fixed nodes into `options`.
 absl::StatusOr<SmoothingJobInput> ReadDeckInput(const SmoothCommandOptions& o,
                                                 const std::vector<ListedNodeId>& listed,
+                                                const std::vector<std::string>& fix_sets,
                                                 SmoothOptions& options,
                                                 std::optional<DeckJob>& deck_job,
                                                 ProjectionClassification& projection) {
@@ -190,7 +193,8 @@ absl::StatusOr<SmoothingJobInput> ReadDeckInput(const SmoothCommandOptions& o,
   ASSIGN_OR_RETURN(Brep brep,
                    ReadJobGeometry(o.geometry, o.facet_deflection, &options.locate, &summary));
   if (!o.quiet && !summary.empty()) std::cerr << summary << "\n";
-  ASSIGN_OR_RETURN(DeckJob job, ReadDeckJob(o.mesh, o.move_connected_nodes, listed, o.fix_nodes));
+  ASSIGN_OR_RETURN(DeckJob job,
+                   ReadDeckJob(o.mesh, o.move_connected_nodes, listed, o.fix_nodes, fix_sets));
   ASSIGN_OR_RETURN(std::shared_ptr<const PreparedGeometry> prepared,
                    PrepareGeometry(std::move(brep)));
   SmoothingJobInput input;
@@ -220,16 +224,53 @@ absl::StatusOr<SmoothingJobInput> ReadCadGeometryInput(const SmoothCommandOption
 }
 
 // --select: the nodes touching unselected elements into `fixed`. A deck's shells give pid= its
-// property ids (Nastran PID, LS-DYNA PID); an Abaqus deck or a mesh file has none.
-absl::Status HoldUnselected(const std::string& select, const ShellMesh& mesh, const DeckJob* deck,
-                            FixedNodeSet& fixed) {
+// property ids (Nastran PID, LS-DYNA PID; an Abaqus deck's *SHELL SECTION element sets by name);
+// a mesh file has none. `sets`: the input's named sets (set=), null when not read.
+absl::Status HoldUnselected(const std::string& select, const ShellMesh& mesh,
+                            const deck::Deck* deck, const InputSets* sets, FixedNodeSet& fixed) {
   ASSIGN_OR_RETURN(ElementSelection selection, ParseElementSelection(select));
   std::vector<int64_t> parts;
-  if (deck != nullptr && deck->deck.format != deck::DeckFormat::kAbaqus) {
-    parts.reserve(deck->deck.shells.size());
-    for (const deck::DeckShell& shell : deck->deck.shells) parts.push_back(shell.part);
+  if (deck != nullptr && deck->format != deck::DeckFormat::kAbaqus) {
+    parts.reserve(deck->shells.size());
+    for (const deck::DeckShell& shell : deck->shells) parts.push_back(shell.part);
   }
-  return AddUnselectedNodes(mesh, parts.empty() ? nullptr : &parts, selection, fixed);
+  return AddUnselectedNodes(mesh, parts.empty() ? nullptr : &parts, sets, selection, fixed);
+}
+
+// Whether the input's named sets are needed: --fix-set or --select set=.
+bool NeedsSets(const SmoothCommandOptions& o) {
+  return !o.fix_set.empty() || o.select.rfind("set=", 0) == 0;
+}
+
+// --server: the nodes --fix-set and --select hold, found on the input read here (a deck read
+// whole, else the mesh file), as node tags for SmoothOptions.fixed_node_tags.
+absl::StatusOr<std::vector<int64_t>> LocalHeldTags(const SmoothCommandOptions& o, bool deck_input,
+                                                   const std::vector<std::string>& fix_sets) {
+  ShellMesh mesh;
+  std::optional<deck::Deck> d;
+  std::optional<InputSets> sets;
+  if (deck_input) {
+    ASSIGN_OR_RETURN(deck::Deck read, deck::ReadDeckFile(o.mesh));
+    ASSIGN_OR_RETURN(deck::DeckMesh deck_mesh, deck::BuildDeckMesh(read));
+    mesh = std::move(deck_mesh.mesh);
+    sets = DeckSets(read);
+    d = std::move(read);
+  } else {
+    ASSIGN_OR_RETURN(mesh, ReadMeshFile(o.mesh));
+    if (NeedsSets(o)) {
+      ASSIGN_OR_RETURN(sets, ReadInputSets(o.mesh));
+    }
+  }
+  FixedNodeSet held;
+  if (!fix_sets.empty()) RETURN_IF_ERROR(AddSetNodes(mesh, *sets, fix_sets, "--fix-set", held));
+  if (!o.select.empty()) {
+    RETURN_IF_ERROR(HoldUnselected(o.select, mesh, d ? &*d : nullptr, sets ? &*sets : nullptr,
+                                   held));
+  }
+  std::vector<int64_t> tags;
+  tags.reserve(held.nodes.size());
+  for (int32_t v : held.nodes) tags.push_back(mesh.node_tags[v]);
+  return tags;
 }
 
 // "12 fixed node(s): RBE2 8, SPC1 4"
@@ -273,6 +314,12 @@ int RunSmooth(const SmoothCommandOptions& o) {
     if (!ids.ok()) return ReportError(ids.status());
     listed = *std::move(ids);
   }
+  std::vector<std::string> fix_sets;
+  if (!o.fix_set.empty()) {
+    absl::StatusOr<std::vector<std::string>> names = ParseSetNames(o.fix_set, "--fix-set");
+    if (!names.ok()) return ReportError(names.status());
+    fix_sets = *std::move(names);
+  }
   if (!o.server.empty()) {
     if (o.move_connected_nodes || IsCadGeometryPath(o.geometry)) {
       ReportError(absl::InvalidArgumentError(
@@ -284,15 +331,12 @@ int RunSmooth(const SmoothCommandOptions& o) {
     // The server maps the --fix-nodes ids to the uploaded mesh's nodes (an id not in the mesh
     // is bad input, as in-process).
     for (const ListedNodeId& n : listed) wire_options.add_fixed_node_tags(n.id);
-    if (!o.select.empty()) {
-      // The selection's held nodes, found on the mesh read here, travel as node tags too.
-      absl::StatusOr<ShellMesh> mesh = ReadMeshFile(o.mesh);
-      if (!mesh.ok()) return ReportError(mesh.status());
-      FixedNodeSet held;
-      if (absl::Status s = HoldUnselected(o.select, *mesh, nullptr, held); !s.ok()) {
-        return ReportError(s);
-      }
-      for (int32_t v : held.nodes) wire_options.add_fixed_node_tags(mesh->node_tags[v]);
+    if (!o.select.empty() || !fix_sets.empty()) {
+      // The nodes the selection and the sets hold, found on the input read here, travel as node
+      // tags too.
+      absl::StatusOr<std::vector<int64_t>> tags = LocalHeldTags(o, in_deck.has_value(), fix_sets);
+      if (!tags.ok()) return ReportError(tags.status());
+      for (int64_t tag : *tags) wire_options.add_fixed_node_tags(tag);
     }
     return RunSmoothRemote(o, *options, wire_options, printer);
   }
@@ -301,7 +345,7 @@ int RunSmooth(const SmoothCommandOptions& o) {
   ProjectionClassification projection;
   FixedNodeSet mesh_fixed;  // --fix-nodes on a mesh file
   absl::StatusOr<SmoothingJobInput> input =
-      in_deck                         ? ReadDeckInput(o, listed, *options, deck_job, projection)
+      in_deck ? ReadDeckInput(o, listed, fix_sets, *options, deck_job, projection)
       : IsCadGeometryPath(o.geometry) ? ReadCadGeometryInput(o, *options)
                                       : ReadSmoothingJobFiles(o.geometry, o.mesh);
   if (!input.ok()) return ReportError(input.status());
@@ -312,10 +356,25 @@ int RunSmooth(const SmoothCommandOptions& o) {
     }
     options->fixed_nodes = mesh_fixed.nodes;
   }
+  std::optional<InputSets> sets;  // --fix-set / --select set=
+  if (NeedsSets(o)) {
+    absl::StatusOr<InputSets> read =
+        deck_job ? absl::StatusOr<InputSets>(DeckSets(deck_job->deck)) : ReadInputSets(o.mesh);
+    if (!read.ok()) return ReportError(read.status());
+    sets = *std::move(read);
+  }
+  if (!in_deck && !fix_sets.empty()) {
+    if (absl::Status s = AddSetNodes(input->mesh, *sets, fix_sets, "--fix-set", mesh_fixed);
+        !s.ok()) {
+      return ReportError(s);
+    }
+    options->fixed_nodes = mesh_fixed.nodes;
+  }
   FixedNodeSet& fixed = deck_job ? deck_job->fixed : mesh_fixed;
   if (!o.select.empty()) {
-    if (absl::Status s = HoldUnselected(o.select, input->mesh, deck_job ? &*deck_job : nullptr,
-                                        fixed);
+    if (absl::Status s = HoldUnselected(o.select, input->mesh,
+                                        deck_job ? &deck_job->deck : nullptr,
+                                        sets ? &*sets : nullptr, fixed);
         !s.ok()) {
       return ReportError(s);
     }
@@ -428,9 +487,13 @@ void AddSmoothCommand(CLI::App& app, int* exit_code) {
       ->required();
   cmd->add_option("--select", o->select,
                   "Improve only these elements: pid=ID[,ID...] (a Nastran / LS-DYNA deck's "
-                  "property ids) or elements=FILE (element ids); nodes of other elements stay");
+                  "property ids, an Abaqus *SHELL SECTION's ELSET), elements=FILE (element ids) "
+                  "or set=NAME[,NAME...] (named sets); nodes of other elements stay");
   cmd->add_option("--fix-nodes", o->fix_nodes,
                   "File of node ids (blank or newline separated; # comments) that do not move");
+  cmd->add_option("--fix-set", o->fix_set,
+                  "Named sets whose nodes do not move: NAME[,NAME...] (deck SET1 / *SET_NODE / "
+                  "*NSET ..., .msh physical groups)");
   cmd->add_flag("--move-connected-nodes", o->move_connected_nodes,
                 "Deck: let nodes that constraints, loads, rigid / spring / mass elements or sets "
                 "reference move (fixed by default)");

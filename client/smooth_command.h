@@ -17,7 +17,8 @@ struct SmoothCommandOptions {
   bool require_target = false;
   // Analysis decks (client/smooth_deck.h) and any mesh: nodes held fixed.
   std::string fix_nodes;              // --fix-nodes FILE: node ids
-  std::string select;                 // --select pid=ID,... | elements=FILE
+  std::string fix_set;                // --fix-set NAME[,NAME...]: named sets held (named_sets.h)
+  std::string select;                 // --select pid=ID,... | elements=FILE | set=NAME,...
   bool move_connected_nodes = false;  // --move-connected-nodes: connection nodes may move
   double facet_deflection = 0.0;      // --facet-deflection: CAD geometry (0 = core/cad default)
   std::string server, token_file, ca_cert, client_cert, client_key;

@@ -7,6 +7,7 @@
 
 #include "absl/strings/numbers.h"
 #include "absl/strings/str_cat.h"
+#include "client/named_sets.h"
 #include "core/common/input_file.h"
 #include "core/common/status_macros.h"
 #include "core/deck/connection_nodes.h"
@@ -91,7 +92,8 @@ absl::Status AddListedMeshNodes(const ShellMesh& mesh, const std::vector<ListedN
 
 absl::StatusOr<DeckJob> ReadDeckJob(const std::filesystem::path& path, bool move_connected,
                                     const std::vector<ListedNodeId>& listed,
-                                    const std::filesystem::path& fix_file) {
+                                    const std::filesystem::path& fix_file,
+                                    const std::vector<std::string>& fix_sets) {
   DeckJob job;
   job.move_connected = move_connected;
   ASSIGN_OR_RETURN(job.deck, deck::ReadDeckFile(path));
@@ -127,6 +129,25 @@ absl::StatusOr<DeckJob> ReadDeckJob(const std::filesystem::path& path, bool move
   if (!listed.empty()) job.fixed.reasons[kFixNodesReason] += static_cast<int64_t>(added.size());
   job.fixed.nodes.insert(job.fixed.nodes.end(), added.begin(), added.end());
   Normalise(job.fixed.nodes);
+  if (!fix_sets.empty()) {
+    const InputSets sets = DeckSets(job.deck);
+    RETURN_IF_ERROR(AddSetNodes(job.mesh.mesh, sets, fix_sets, "--fix-set", job.fixed));
+    // Every deck node of the sets stays where it was read, midside nodes included.
+    for (const std::string& name : fix_sets) {
+      const std::string key = sets.Key(name);
+      if (auto it = job.deck.node_sets.find(key); it != job.deck.node_sets.end()) {
+        job.listed_deck_nodes.insert(job.listed_deck_nodes.end(), it->second.begin(),
+                                     it->second.end());
+      } else if (auto el = job.deck.element_sets.find(key); el != job.deck.element_sets.end()) {
+        for (int32_t shell : el->second) {
+          for (int32_t d : job.deck.shells[shell].nodes) {
+            if (d >= 0) job.listed_deck_nodes.push_back(d);
+          }
+        }
+      }
+    }
+    Normalise(job.listed_deck_nodes);
+  }
   return job;
 }
 

@@ -55,17 +55,19 @@ struct DeckJob {
   deck::Deck deck;
   deck::DeckMesh mesh;
   FixedNodeSet fixed;
-  std::vector<int32_t> listed_deck_nodes;  // deck nodes of the --fix-nodes file
+  std::vector<int32_t> listed_deck_nodes;  // deck nodes of the --fix-nodes file and --fix-set sets
   bool move_connected = false;
 };
 
 // Reads the deck at `path` (deck::ReadDeckFile: includes relative to the including file) and
 // builds its shell mesh; fixes the connection nodes (unless `move_connected`; nodes in an
-// unresolved coordinate system stay fixed always) and the nodes of `listed` (from `fix_file`).
-// Errors name file, line and card (the deck reader's), or the --fix-nodes file and line.
+// unresolved coordinate system stay fixed always), the nodes of `listed` (from `fix_file`) and
+// every node of the named sets `fix_sets` (--fix-set, client/named_sets.h; midside nodes too).
+// Errors name file, line and card (the deck reader's), the --fix-nodes file and line, or the set.
 absl::StatusOr<DeckJob> ReadDeckJob(const std::filesystem::path& path, bool move_connected,
                                     const std::vector<ListedNodeId>& listed,
-                                    const std::filesystem::path& fix_file);
+                                    const std::filesystem::path& fix_file,
+                                    const std::vector<std::string>& fix_sets = {});
 
 // Moves the deck's nodes to the smoothed `mesh` (one position per mesh node, classified by
 // projection on `geometry`: element_face holds face tags) and places the midside nodes of

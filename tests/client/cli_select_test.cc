@@ -104,7 +104,7 @@ TEST_F(CliSelect, BadSelectionsAreBadInputNamingWhatIsWrong) {
            Case{"elements=" + (scratch_ / "bad.txt").string(),
                 "bad.txt:2: element 987654 is not an element of the mesh"},
            Case{"pid=3", "this mesh has no property ids"},
-           Case{"faces=1", "expected pid=ID[,ID...] or elements=FILE"},
+           Case{"faces=1", "expected pid=ID[,ID...], elements=FILE"},
            Case{"pid=1,x", "'x' is not a property id"},
        }) {
     SCOPED_TRACE(c.select);
