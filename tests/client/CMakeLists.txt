@@ -27,6 +27,10 @@ if(TARGET shellsmooth-server)
   shellsmooth_add_test(cli_select_test cli_select_test.cc
     LIBS shellsmooth_files shellsmooth_proto_convert)
   add_dependencies(cli_select_test shellsmooth shellsmooth-server)
+  # --fix-set / --select set= on decks and .msh physical groups, in-process and with --server.
+  shellsmooth_add_test(cli_named_sets_test cli_named_sets_test.cc
+    LIBS shellsmooth_deck shellsmooth_files shellsmooth_proto_convert)
+  add_dependencies(cli_named_sets_test shellsmooth shellsmooth-server)
 endif()
 
 # The pages in headless Chromium (tests/client/browser/html_report_browser.mjs): laid out,
