@@ -1,5 +1,5 @@
 // `shellsmooth batch` machinery: case list parsing, shard split, a batch with a broken case,
-// resume after an interrupted run, exit codes. Smoothing runs in-process on the bundled sample
+// resume after an interrupted run, fix-nodes= and fix-set=, exit codes. Smoothing runs in-process on the bundled sample
 // and two small bundled cases.
 #include <gtest/gtest.h>
 
@@ -10,6 +10,8 @@
 
 #include "client/batch_command.h"
 #include "core/io/mesh_files.h"
+#include "core/io/msh_reader.h"
+#include "core/io/msh_writer.h"
 #include "proto/convert/json.h"
 #include "shellsmooth/v1/smoothing.pb.h"
 #include "tests/common/test_data.h"
@@ -159,6 +161,101 @@ TEST(RunBatchTest, FixNodesHoldTheCaseNodes) {
   EXPECT_EQ(by["held"].status, Status::kOk);
   EXPECT_EQ(by["free"].status, Status::kDone);
   EXPECT_EQ(by["bad"].status, Status::kOk) << by["bad"].message;
+}
+
+TEST(ReadCaseListTest, FixSetNamesAfterThePaths) {
+  const fs::path dir = Scratch("fix_set_list");
+  WriteText(dir / "cases.txt",
+            "a g.msh m.msh fix-set=Flange,9\n"
+            "b g.msh m.msh fix-set=Top fix-nodes=ids.txt\n"
+            "c g.msh m.msh fix-nodes=ids.txt fix-set=Top\n");
+  auto cases = ReadCaseList(dir / "cases.txt");
+  ASSERT_TRUE(cases.ok()) << cases.status();
+  ASSERT_EQ(cases->size(), 3u);
+  EXPECT_EQ((*cases)[0].fix_sets, (std::vector<std::string>{"Flange", "9"}));
+  EXPECT_TRUE((*cases)[0].fix_nodes.empty());
+  for (int i : {1, 2}) {
+    EXPECT_EQ((*cases)[i].fix_sets, std::vector<std::string>{"Top"});
+    EXPECT_EQ((*cases)[i].fix_nodes, dir / "ids.txt");
+  }
+  for (const auto& [line, message] : std::vector<std::pair<std::string, std::string>>{
+           {"a g.msh m.msh fix-set=\n", "an empty set name"},
+           {"a g.msh m.msh fix-set=A,,B\n", "an empty set name"},
+           {"a g.msh m.msh fix-set=A fix-set=B\n", "fix-set= given twice"},
+       }) {
+    WriteText(dir / "bad.txt", line);
+    auto bad = ReadCaseList(dir / "bad.txt");
+    ASSERT_FALSE(bad.ok()) << line;
+    EXPECT_NE(bad.status().message().find("bad.txt:1"), std::string::npos) << bad.status();
+    EXPECT_NE(bad.status().message().find(message), std::string::npos) << bad.status();
+  }
+}
+
+// fix-set=: the named set of the case's mesh (here a physical group of an MSH file) stays where
+// it is; the names are part of the input hash (another set redoes the case on resume).
+TEST(RunBatchTest, FixSetHoldsTheCaseSet) {
+  const fs::path dir = Scratch("fix_set");
+  const fs::path sample = testing::BundledSampleDir();
+  auto doc = ReadMshFile(testing::CaseMesh(sample));
+  ASSERT_TRUE(doc.ok()) << doc.status();
+  const int surface = doc->entities.surfaces.at(0).tag;
+  doc->entities.surfaces.at(0).physical_tags = {5};
+  doc->physical_names.push_back({2, 5, "Flange"});
+  ASSERT_TRUE(WriteMshFile(*doc, dir / "grouped.msh").ok());
+  std::set<int64_t> flange;
+  for (const MshElementBlock& b : doc->element_blocks) {
+    if (b.entity_dim == 2 && b.entity_tag == surface) {
+      flange.insert(b.node_tags.begin(), b.node_tags.end());
+    }
+  }
+  const std::string paths = testing::CaseGeometry(sample).string() + " grouped.msh";
+  WriteText(dir / "cases.txt", "held " + paths + " fix-set=Flange\nfree " + paths +
+                                   "\nunknown " + paths + " fix-set=Nope\n");
+  auto cases = ReadCaseList(dir / "cases.txt");
+  ASSERT_TRUE(cases.ok()) << cases.status();
+  BatchRunOptions run;
+  run.output_dir = dir / "out";
+  auto first = RunBatch(*cases, InProcessSmoother(SmoothOptions{}), run, nullptr);
+  ASSERT_TRUE(first.ok());
+  auto by = ByName(*first);
+  ASSERT_EQ(by["held"].status, Status::kOk) << by["held"].message;
+  ASSERT_EQ(by["free"].status, Status::kOk) << by["free"].message;
+  EXPECT_EQ(by["unknown"].status, Status::kFailed);
+  EXPECT_NE(by["unknown"].message.find("no node or element set named 'Nope'"), std::string::npos)
+      << by["unknown"].message;
+  EXPECT_NE(by["unknown"].message.find("Flange"), std::string::npos) << by["unknown"].message;
+  EXPECT_NE(by["held"].input_hash, by["free"].input_hash);
+  auto input = ReadMeshFile(dir / "grouped.msh");
+  auto held_out = ReadMeshFile(run.output_dir / "held" / "smoothed.msh");
+  auto free_out = ReadMeshFile(run.output_dir / "free" / "smoothed.msh");
+  ASSERT_TRUE(input.ok() && held_out.ok() && free_out.ok());
+  int moved_free = 0, moved_other = 0;
+  for (int32_t v = 0; v < input->NumNodes(); ++v) {
+    if (flange.count(input->node_tags[v]) != 0) {
+      EXPECT_EQ(held_out->xyz[v], input->xyz[v]) << "node " << input->node_tags[v];
+      moved_free += free_out->xyz[v] != input->xyz[v];
+    } else {
+      moved_other += held_out->xyz[v] != input->xyz[v];
+    }
+  }
+  EXPECT_GT(moved_free, 0) << "without fix-set= those nodes move";
+  EXPECT_GT(moved_other, 0) << "the nodes outside the set move";
+  v1::SmoothingReport report;
+  ASSERT_TRUE(FromJson(testing::ReadFileContent(run.output_dir / "held" / "report.json"), &report)
+                  .ok());
+  ASSERT_EQ(report.fixed_nodes().by_reason_size(), 1);
+  EXPECT_EQ(report.fixed_nodes().by_reason(0).reason(), "fix-set Flange");
+  EXPECT_EQ(report.fixed_nodes().by_reason(0).count(), static_cast<int64_t>(flange.size()));
+  // Another set for "held": only that case is redone.
+  WriteText(dir / "cases.txt", "held " + paths + " fix-set=Flange,5\nfree " + paths +
+                                   "\nunknown " + paths + " fix-set=Nope\n");
+  cases = ReadCaseList(dir / "cases.txt");
+  ASSERT_TRUE(cases.ok()) << cases.status();
+  auto second = RunBatch(*cases, InProcessSmoother(SmoothOptions{}), run, nullptr);
+  ASSERT_TRUE(second.ok());
+  by = ByName(*second);
+  EXPECT_EQ(by["held"].status, Status::kOk) << by["held"].message;
+  EXPECT_EQ(by["free"].status, Status::kDone);
 }
 
 TEST(SelectShardTest, ShardsCoverEveryCaseExactlyOnce) {
