@@ -356,8 +356,8 @@ int RunSmooth(const SmoothCommandOptions& o) {
     }
     options->fixed_nodes = mesh_fixed.nodes;
   }
-  std::optional<InputSets> sets;  // --fix-set / --select set=
-  if (NeedsSets(o)) {
+  std::optional<InputSets> sets;  // --fix-set, --select set= (and an Abaqus deck's pid=NAME)
+  if (NeedsSets(o) || (deck_job && !o.select.empty())) {
     absl::StatusOr<InputSets> read =
         deck_job ? absl::StatusOr<InputSets>(DeckSets(deck_job->deck)) : ReadInputSets(o.mesh);
     if (!read.ok()) return ReportError(read.status());

@@ -385,6 +385,54 @@ TEST_P(CliNamedSets, ServerGivesTheInProcessOutput) {
   }
 }
 
+// Abaqus: --select pid=NAME selects the element set a *SHELL SECTION assigns (case-insensitive);
+// other sections' elements keep every node; a name no section has is bad input listing them.
+TEST(CliNamedSetsAbaqus, SelectPidNamesAShellSectionElset) {
+  const fs::path scratch = fs::temp_directory_path() /
+                           ("shellsmooth_cli_sets_pid_" + std::to_string(::getpid()));
+  fs::remove_all(scratch);
+  const ShellMesh mesh = LoadCaseMesh(kCase);
+  OtherDeckOptions options;
+  options.include = false;
+  fs::create_directories(scratch / "in");
+  const fs::path input = WriteBuiltDeck(BuildAbaqusDeck(mesh, options), scratch / "in");
+  const int face = mesh.element_face.at(0);
+  std::set<int64_t> other;
+  for (int32_t e = 0; e < mesh.NumElements(); ++e) {
+    if (mesh.element_face[e] == face) continue;
+    for (int k = 0; k < mesh.NumCorners(e); ++k) {
+      other.insert(mesh.node_tags[mesh.element_nodes[e][k]]);
+    }
+  }
+  auto run = [&](const std::string& select, const fs::path& out) {
+    return RunCli("smooth -q --stage both --move-connected-nodes --geometry " +
+                      Q(CaseGeometry(CaseDir(kCase))) + " --mesh " + Q(input) + " -o " + Q(out) +
+                      " --select " + select,
+                  scratch);
+  };
+  const fs::path out = scratch / "out.inp";
+  const CliResult r = run("pid=face" + std::to_string(face), out);
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const std::map<int64_t, Vec3> before = Positions(input, true), after = Positions(out, true);
+  int moved = 0;
+  for (const auto& [id, xyz] : before) {
+    if (other.count(id) != 0) {
+      EXPECT_TRUE(Same(xyz, after.at(id))) << "node " << id << " of another section moved";
+    } else {
+      moved += !Same(xyz, after.at(id));
+    }
+  }
+  EXPECT_GT(moved, 0);
+  const CliResult bad = run("pid=NOPE", scratch / "bad.inp");
+  EXPECT_EQ(bad.exit_code, kExitBadInput) << bad.err;
+  EXPECT_NE(bad.err.find("no *SHELL SECTION assigns an element set named 'NOPE'"),
+            std::string::npos)
+      << bad.err;
+  EXPECT_NE(bad.err.find("FACE" + std::to_string(face)), std::string::npos) << bad.err;
+  EXPECT_FALSE(fs::exists(scratch / "bad.inp"));
+  fs::remove_all(scratch);
+}
+
 INSTANTIATE_TEST_SUITE_P(Formats, CliNamedSets,
                          ::testing::Values(Format::kNastran, Format::kLsDyna, Format::kAbaqus,
                                            Format::kMsh),
