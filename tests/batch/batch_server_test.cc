@@ -12,9 +12,12 @@
 #include <iostream>
 #include <map>
 #include <memory>
+#include <set>
 #include <thread>
 
 #include "core/io/mesh_files.h"
+#include "core/io/msh_reader.h"
+#include "core/io/msh_writer.h"
 #include "proto/convert/json.h"
 #include "shellsmooth/v1/smoothing.pb.h"
 #include "tests/batch/batch_e2e_support.h"
@@ -234,6 +237,67 @@ TEST(BatchServerTest, FixNodesOverTheServerMatchInProcess) {
   auto local_mesh = ReadMeshFile(dir / "local" / "held" / "smoothed.msh");
   ASSERT_TRUE(remote_mesh.ok() && local_mesh.ok());
   for (int32_t v : held) {
+    EXPECT_EQ(remote_mesh->xyz[v], input->xyz[v]) << "node " << input->node_tags[v];
+    EXPECT_EQ(local_mesh->xyz[v], input->xyz[v]) << "node " << input->node_tags[v];
+  }
+  const auto diff = MaxRelativeNodeDifference(*local_mesh, *remote_mesh);
+  ASSERT_TRUE(diff.has_value());
+  EXPECT_LE(*diff, kSameResultTolerance);
+  const auto moved = MaxRelativeNodeDifference(*input, *remote_mesh);
+  ASSERT_TRUE(moved.has_value());
+  EXPECT_GT(*moved, 0.0) << "the other nodes still move";
+  v1::SmoothingReport report;
+  ASSERT_TRUE(
+      FromJson(testing::ReadFileContent(dir / "remote" / "held" / "report.json"), &report).ok());
+  EXPECT_EQ(report.fixed_nodes().total(), static_cast<int64_t>(held.size()));
+  if (!HasFailure()) fs::remove_all(dir);
+}
+
+// A case's fix-set= over the server: the set (a physical group of the MSH file, resolved on the
+// file read by the client) travels as node tags; its nodes come back bit-identical and the result
+// equals the in-process batch's.
+TEST(BatchServerTest, FixSetOverTheServerMatchesInProcess) {
+  const fs::path dir = Scratch("fix_set");
+  const fs::path sample = BundledSampleDir();
+  auto doc = ReadMshFile(testing::CaseMesh(sample));
+  ASSERT_TRUE(doc.ok()) << doc.status();
+  const int curve = doc->entities.curves.at(0).tag;
+  const int surface = doc->entities.surfaces.at(1).tag;
+  doc->entities.curves.at(0).physical_tags = {3};
+  doc->entities.surfaces.at(1).physical_tags = {4};
+  doc->physical_names.push_back({2, 4, "Web"});
+  ASSERT_TRUE(WriteMshFile(*doc, dir / "grouped.msh").ok());
+  // Nodes of the Web surface's elements, and of curve 3 with its end points.
+  std::set<int64_t> held;
+  for (const MshElementBlock& b : doc->element_blocks) {
+    if (b.entity_dim == 2 && b.entity_tag == surface) {
+      held.insert(b.node_tags.begin(), b.node_tags.end());
+    }
+  }
+  std::set<int> ends;
+  for (int p : doc->entities.curves.at(0).bounding_points) ends.insert(p < 0 ? -p : p);
+  for (const MshNodeBlock& b : doc->node_blocks) {
+    if ((b.entity_dim == 1 && b.entity_tag == curve) ||
+        (b.entity_dim == 0 && ends.count(b.entity_tag) != 0)) {
+      held.insert(b.tags.begin(), b.tags.end());
+    }
+  }
+  std::ofstream(dir / "cases.txt") << "held " << testing::CaseGeometry(sample).string()
+                                   << " grouped.msh fix-set=Web,3\n";
+  ServerProcess server;
+  ASSERT_EQ(server.Start(dir), "");
+  const std::string list = " --list " + Quote(dir / "cases.txt") + " --output-dir ";
+  const CommandResult remote = RunShellsmooth(
+      "batch" + list + Quote(dir / "remote") + " --server " + server.address(), dir, "remote");
+  ASSERT_EQ(remote.exit_code, 0) << remote.out << remote.err << server.stderr_text();
+  const CommandResult local = RunShellsmooth("batch" + list + Quote(dir / "local"), dir, "local");
+  ASSERT_EQ(local.exit_code, 0) << local.out << local.err;
+  auto input = ReadMeshFile(dir / "grouped.msh");
+  auto remote_mesh = ReadMeshFile(dir / "remote" / "held" / "smoothed.msh");
+  auto local_mesh = ReadMeshFile(dir / "local" / "held" / "smoothed.msh");
+  ASSERT_TRUE(input.ok() && remote_mesh.ok() && local_mesh.ok());
+  for (int32_t v = 0; v < input->NumNodes(); ++v) {
+    if (held.count(input->node_tags[v]) == 0) continue;
     EXPECT_EQ(remote_mesh->xyz[v], input->xyz[v]) << "node " << input->node_tags[v];
     EXPECT_EQ(local_mesh->xyz[v], input->xyz[v]) << "node " << input->node_tags[v];
   }
