@@ -43,8 +43,8 @@ std::string Available(const InputSets& sets) {
 }
 
 absl::Status Unknown(const InputSets& sets, std::string_view flag, std::string_view name) {
-  return absl::InvalidArgumentError(absl::StrCat(A(flag), ": no node or element set named '", A(name),
-                                                 "' (", Available(sets), ")"));
+  return absl::InvalidArgumentError(absl::StrCat(A(flag), ": no node or element set named '",
+                                                 A(name), "' (", Available(sets), ")"));
 }
 
 // node tag -> mesh node (node_index when it is built).
@@ -130,7 +130,8 @@ InputSets MshSets(const MshDocument& doc, std::string source) {
     }
     for (const auto& entity : closure) {
       if (auto it = node_blocks.find(entity); it != node_blocks.end()) {
-        for (const MshNodeBlock* b : it->second) nodes.insert(nodes.end(), b->tags.begin(), b->tags.end());
+        for (const MshNodeBlock* b : it->second)
+          nodes.insert(nodes.end(), b->tags.begin(), b->tags.end());
       }
     }
     for (int e : entity_tags) {
@@ -203,7 +204,8 @@ absl::Status AddSetNodes(const ShellMesh& mesh, const InputSets& sets,
       }
     } else if (auto el = sets.element_sets.find(key); el != sets.element_sets.end()) {
       if (element_index.empty()) {
-        for (int32_t e = 0; e < mesh.NumElements(); ++e) element_index.emplace(mesh.element_tags[e], e);
+        for (int32_t e = 0; e < mesh.NumElements(); ++e)
+          element_index.emplace(mesh.element_tags[e], e);
       }
       for (int64_t id : el->second) {
         auto e = element_index.find(id);
@@ -218,8 +220,8 @@ absl::Status AddSetNodes(const ShellMesh& mesh, const InputSets& sets,
     std::sort(added.begin(), added.end());
     added.erase(std::unique(added.begin(), added.end()), added.end());
     if (added.empty()) {
-      return absl::InvalidArgumentError(absl::StrCat(
-          A(flag), ": set '", name, "' of ", sets.source, " holds no node of the smoothed mesh"));
+      return absl::InvalidArgumentError(absl::StrCat(A(flag), ": set '", name, "' of ", sets.source,
+                                                     " holds no node of the smoothed mesh"));
     }
     fixed.reasons[absl::StrCat(kFixSetReason, " ", key)] += static_cast<int64_t>(added.size());
     fixed.nodes.insert(fixed.nodes.end(), added.begin(), added.end());
@@ -239,7 +241,8 @@ absl::Status MarkSetElements(const ShellMesh& mesh, const InputSets& sets,
     const std::string key = sets.Key(name);
     if (auto el = sets.element_sets.find(key); el != sets.element_sets.end()) {
       if (element_index.empty()) {
-        for (int32_t e = 0; e < mesh.NumElements(); ++e) element_index.emplace(mesh.element_tags[e], e);
+        for (int32_t e = 0; e < mesh.NumElements(); ++e)
+          element_index.emplace(mesh.element_tags[e], e);
       }
       for (int64_t id : el->second) {
         auto e = element_index.find(id);

@@ -24,8 +24,8 @@ namespace shellsmooth::cli {
 inline constexpr char kFixSetReason[] = "fix-set";
 
 struct InputSets {
-  std::string source;        // the file the sets come from (messages)
-  bool upper_case = false;   // Abaqus: names are compared in upper case
+  std::string source;       // the file the sets come from (messages)
+  bool upper_case = false;  // Abaqus: names are compared in upper case
   // name -> ids, ascending, distinct. Element sets hold shell elements only.
   std::map<std::string, std::vector<int64_t>> node_sets;
   std::map<std::string, std::vector<int64_t>> element_sets;

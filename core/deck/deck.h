@@ -115,9 +115,9 @@ struct Deck {
   // Named sets as the deck defines them (docs/formats.md "Named sets"), by name: Nastran SET1 by
   // its SID ("12"); LS-DYNA *SET_NODE / *SET_SHELL by SID; Abaqus *NSET / *ELSET by upper-case
   // name, "PART.NAME" (upper case) for a set defined inside a *PART or with INSTANCE= (the
-  // instance's part). Node sets hold indices into `nodes`, element sets indices into `shells` (other
-  // elements of a set are not kept); ascending and distinct. Labels no node / shell has are
-  // dropped.
+  // instance's part). Node sets hold indices into `nodes`, element sets indices into `shells`
+  // (other elements of a set are not kept); ascending and distinct. Labels no node / shell has
+  // are dropped.
   std::map<std::string, std::vector<int32_t>> node_sets;
   std::map<std::string, std::vector<int32_t>> element_sets;
   // Abaqus: the element sets a *SHELL SECTION assigns (keys of element_sets), what `--select

@@ -43,8 +43,8 @@ void ResolveLabels(const SetLabels& labels, const LabelTable& table, std::vector
 
 SetStore::SetStore(Deck& deck)
     : deck_(deck),
-      budget_(kMinMembers + kMembersPerItem * static_cast<int64_t>(deck.nodes.size() +
-                                                                   deck.shells.size())) {}
+      budget_(kMinMembers +
+              kMembersPerItem * static_cast<int64_t>(deck.nodes.size() + deck.shells.size())) {}
 
 void SetStore::Store(bool element_set, const std::string& name, std::vector<int32_t> members) {
   std::vector<int32_t>& set = (element_set ? deck_.element_sets : deck_.node_sets)[name];

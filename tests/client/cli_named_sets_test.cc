@@ -40,10 +40,14 @@ enum class Format { kNastran, kLsDyna, kAbaqus, kMsh };
 
 const char* FormatName(Format f) {
   switch (f) {
-    case Format::kNastran: return "nastran";
-    case Format::kLsDyna: return "lsdyna";
-    case Format::kAbaqus: return "abaqus";
-    case Format::kMsh: return "msh";
+    case Format::kNastran:
+      return "nastran";
+    case Format::kLsDyna:
+      return "lsdyna";
+    case Format::kAbaqus:
+      return "abaqus";
+    case Format::kMsh:
+      return "msh";
   }
   return "";
 }
@@ -54,6 +58,8 @@ const char* FormatName(Format f) {
 struct SetInput {
   fs::path mesh;
   std::string node_set, element_set;
+  std::string empty_set;            // a node set of ids no node has (decks)
+  std::string empty_select;         // a set that selects no element
   std::set<int64_t> set_nodes;      // ids of the node set
   std::set<int64_t> outside_nodes;  // ids of the nodes of elements outside the element set
   bool deck = true;
@@ -111,7 +117,9 @@ SetInput BuildInput(Format format, const ShellMesh& mesh, const fs::path& dir) {
         }
         set1 += "\n";
       }
+      set1 += "SET1,99,99999999\n";
       insert_before(built.files.at(built.main_name), "ENDDATA\n", set1);
+      in.empty_set = in.empty_select = "99";
       in.mesh = WriteBuiltDeck(built, dir);
       in.node_set = "77";
       in.element_set = "78";
@@ -137,7 +145,9 @@ SetInput BuildInput(Format format, const ShellMesh& mesh, const fs::path& dir) {
       const std::string sets = "*SET_NODE_LIST_TITLE\nanchors\n        77\n" +
                                IdLines(nodes, "", 8, 10) + "*SET_SHELL_LIST\n        78\n" +
                                IdLines(elements, "", 8, 10);
-      insert_before(built.files.at(built.main_name), "*FOO_UNKNOWN_KEYWORD", sets);
+      insert_before(built.files.at(built.main_name), "*FOO_UNKNOWN_KEYWORD",
+                    sets + "*SET_NODE_LIST\n        99\n  99999999\n");
+      in.empty_set = in.empty_select = "99";
       in.mesh = WriteBuiltDeck(built, dir);
       in.node_set = "77";
       in.element_set = "78";
@@ -149,7 +159,9 @@ SetInput BuildInput(Format format, const ShellMesh& mesh, const fs::path& dir) {
       BuiltDeck built = BuildAbaqusDeck(mesh, options);
       const std::string sets = "*Nset, nset=Anchors\n" + IdLines(nodes, ", ", 8) +
                                "*ELSET, ELSET=FirstHalf\n" + IdLines(elements, ", ", 8);
-      insert_before(built.files.at(built.main_name), "*STEP", sets);
+      insert_before(built.files.at(built.main_name), "*STEP",
+                    sets + "*NSET, NSET=Empty\n99999999\n");
+      in.empty_set = in.empty_select = "Empty";
       in.mesh = WriteBuiltDeck(built, dir);
       in.node_set = "anchors";  // Abaqus names are case-insensitive
       in.element_set = "firsthalf";
@@ -175,6 +187,7 @@ SetInput BuildInput(Format format, const ShellMesh& mesh, const fs::path& dir) {
       in.mesh = dir / "grouped.msh";
       EXPECT_TRUE(WriteMshFile(*doc, in.mesh).ok());
       in.node_set = "Flange";
+      in.empty_select = "9";  // a curve group: no element has all its corners on one curve
       in.element_set = "5";
       break;
     }
@@ -190,8 +203,8 @@ fs::path PlainNastran(const fs::path& input, const ShellMesh& mesh) {
   bdf.precision(17);
   bdf << "BEGIN BULK\n";
   for (int32_t v = 0; v < mesh.NumNodes(); ++v) {
-    bdf << "GRID," << mesh.node_tags[v] << ",," << mesh.xyz[v].x() << "," << mesh.xyz[v].y()
-        << "," << mesh.xyz[v].z() << "\n";
+    bdf << "GRID," << mesh.node_tags[v] << ",," << mesh.xyz[v].x() << "," << mesh.xyz[v].y() << ","
+        << mesh.xyz[v].z() << "\n";
   }
   for (int32_t e = 0; e < mesh.NumElements(); ++e) {
     bdf << (mesh.NumCorners(e) == 4 ? "CQUAD4," : "CTRIA3,") << mesh.element_tags[e] << ",1";
@@ -246,9 +259,9 @@ v1::SmoothingReport ReadReport(const fs::path& path) {
 class CliNamedSets : public ::testing::TestWithParam<Format> {
  protected:
   void SetUp() override {
-    scratch_ = fs::temp_directory_path() /
-               ("shellsmooth_cli_sets_" + std::string(FormatName(GetParam())) + "_" +
-                std::to_string(::getpid()));
+    scratch_ =
+        fs::temp_directory_path() / ("shellsmooth_cli_sets_" + std::string(FormatName(GetParam())) +
+                                     "_" + std::to_string(::getpid()));
     fs::remove_all(scratch_);
     fs::create_directories(scratch_);
     mesh_ = LoadCaseMesh(kCase);
@@ -274,9 +287,9 @@ TEST_P(CliNamedSets, FixSetHoldsItsNodesBitIdentical) {
   const fs::path out = Output("fixed");
   // Connection nodes may move (so that only --fix-set holds the deck sets' nodes, which are
   // connection nodes of LS-DYNA and Nastran decks).
-  const CliResult r = Smooth(out, "--fix-set " + input_.node_set + " --report " +
-                                      Q(scratch_ / "r.json") +
-                                      (input_.deck ? " --move-connected-nodes" : ""));
+  const CliResult r =
+      Smooth(out, "--fix-set " + input_.node_set + " --report " + Q(scratch_ / "r.json") +
+                      (input_.deck ? " --move-connected-nodes" : ""));
   ASSERT_EQ(r.exit_code, 0) << r.err;
   const std::map<int64_t, Vec3> before = Positions(input_.mesh, input_.deck);
   const std::map<int64_t, Vec3> after = Positions(out, input_.deck);
@@ -308,9 +321,9 @@ TEST_P(CliNamedSets, FixSetHoldsItsNodesBitIdentical) {
 TEST_P(CliNamedSets, SelectSetKeepsUnselectedElementsBitIdentical) {
   const fs::path out = Output("selected");
   // Connection nodes may move (a Nastran deck's SET1 nodes are connection nodes).
-  const CliResult r = Smooth(out, "--select set=" + input_.element_set + " --report " +
-                                      Q(scratch_ / "r.json") +
-                                      (input_.deck ? " --move-connected-nodes" : ""));
+  const CliResult r =
+      Smooth(out, "--select set=" + input_.element_set + " --report " + Q(scratch_ / "r.json") +
+                      (input_.deck ? " --move-connected-nodes" : ""));
   ASSERT_EQ(r.exit_code, 0) << r.err;
   const std::map<int64_t, Vec3> before = Positions(input_.mesh, input_.deck);
   const std::map<int64_t, Vec3> after = Positions(out, input_.deck);
@@ -327,9 +340,9 @@ TEST_P(CliNamedSets, SelectSetKeepsUnselectedElementsBitIdentical) {
 }
 
 TEST_P(CliNamedSets, UnknownOrEmptySetIsBadInputAndWritesNothing) {
-  for (const std::string& flags : {std::string("--fix-set NO_SUCH_SET"),
-                                   "--fix-set " + input_.node_set + ",NO_SUCH_SET",
-                                   std::string("--select set=NO_SUCH_SET")}) {
+  for (const std::string& flags :
+       {std::string("--fix-set NO_SUCH_SET"), "--fix-set " + input_.node_set + ",NO_SUCH_SET",
+        std::string("--select set=NO_SUCH_SET")}) {
     SCOPED_TRACE(flags);
     const fs::path out = Output("unknown");
     const CliResult r = Smooth(out, flags);
@@ -343,13 +356,29 @@ TEST_P(CliNamedSets, UnknownOrEmptySetIsBadInputAndWritesNothing) {
   }
 }
 
+TEST_P(CliNamedSets, EmptySetIsBadInput) {
+  std::vector<std::pair<std::string, std::string>> cases = {
+      {"--select set=" + input_.empty_select, "selects no element"}};
+  if (!input_.empty_set.empty()) {
+    cases.push_back({"--fix-set " + input_.empty_set, "holds no node of the smoothed mesh"});
+  }
+  for (const auto& [flags, message] : cases) {
+    SCOPED_TRACE(flags);
+    const fs::path out = Output("empty");
+    const CliResult r = Smooth(out, flags);
+    EXPECT_EQ(r.exit_code, kExitBadInput) << r.err;
+    EXPECT_NE(r.err.find(message), std::string::npos) << r.err;
+    EXPECT_FALSE(fs::exists(out));
+  }
+}
+
 TEST_P(CliNamedSets, ServerGivesTheInProcessOutput) {
   ServerProcess server;
   ASSERT_EQ(server.Start(scratch_), "");
   // The sets are resolved on the input read here: an unknown one is bad input before anything
   // is sent, whatever the format.
-  const CliResult bad = Smooth(scratch_ / "bad.msh", "--fix-set NO_SUCH_SET --server " +
-                                                         server.address());
+  const CliResult bad =
+      Smooth(scratch_ / "bad.msh", "--fix-set NO_SUCH_SET --server " + server.address());
   EXPECT_EQ(bad.exit_code, kExitBadInput) << bad.err;
   EXPECT_NE(bad.err.find("NO_SUCH_SET"), std::string::npos) << bad.err;
   EXPECT_FALSE(fs::exists(scratch_ / "bad.msh"));
@@ -388,8 +417,8 @@ TEST_P(CliNamedSets, ServerGivesTheInProcessOutput) {
 // Abaqus: --select pid=NAME selects the element set a *SHELL SECTION assigns (case-insensitive);
 // other sections' elements keep every node; a name no section has is bad input listing them.
 TEST(CliNamedSetsAbaqus, SelectPidNamesAShellSectionElset) {
-  const fs::path scratch = fs::temp_directory_path() /
-                           ("shellsmooth_cli_sets_pid_" + std::to_string(::getpid()));
+  const fs::path scratch =
+      fs::temp_directory_path() / ("shellsmooth_cli_sets_pid_" + std::to_string(::getpid()));
   fs::remove_all(scratch);
   const ShellMesh mesh = LoadCaseMesh(kCase);
   OtherDeckOptions options;

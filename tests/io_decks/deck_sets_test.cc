@@ -140,8 +140,8 @@ std::string AbaqusStrip(const std::string& part) {
   out += "*Node\n";
   for (int r = 0; r < 3; ++r) {
     for (int c = 0; c < 5; ++c) {
-      out += std::to_string(1 + 5 * r + c) + ", " + std::to_string(c) + ".," +
-             std::to_string(r) + ".,0.\n";
+      out += std::to_string(1 + 5 * r + c) + ", " + std::to_string(c) + ".," + std::to_string(r) +
+             ".,0.\n";
     }
   }
   out += "*Element, type=S4R, elset=Strip\n";
