@@ -1,6 +1,8 @@
 // Named sets of decks (Deck::node_sets / element_sets): Nastran SET1 (THRU, continuation lines,
 // free and fixed field), LS-DYNA *SET_NODE_LIST(_TITLE) / _GENERATE and *SET_SHELL_LIST, Abaqus
 // *NSET / *ELSET (GENERATE, nested sets, ELSET=, parts, case-insensitive names, *SHELL SECTION).
+#include "core/deck/deck_sets.h"
+
 #include <gtest/gtest.h>
 
 #include <string>
@@ -193,6 +195,37 @@ TEST(DeckSets, AbaqusSetsInsidePartsAreKeyedByPart) {
   EXPECT_EQ(Ids(deck, "PLATE.TOP"), (std::vector<int64_t>{11, 12, 13, 14, 15}));
   EXPECT_EQ(Ids(deck, "FIX"), std::vector<int64_t>{-1});
   EXPECT_EQ(deck.section_sets, std::vector<std::string>{"PLATE.STRIP"});
+}
+
+// Ranges make many sets of the same nodes out of few bytes: what all sets hold together is
+// capped (deck_sets.h), the rest dropped with a warning, in both the Nastran and the Abaqus
+// reader.
+TEST(DeckSets, RangesOverEveryNodeAreCapped) {
+  constexpr int kNodes = 20000, kSets = 1000;
+  for (DeckFormat format : {DeckFormat::kNastran, DeckFormat::kAbaqus}) {
+    const bool nastran = format == DeckFormat::kNastran;
+    std::string text = nastran ? "BEGIN BULK\n" : "*NODE\n";
+    for (int i = 1; i <= kNodes; ++i) {
+      text += (nastran ? "GRID," : "") + std::to_string(i) + (nastran ? ",," : ", ") +
+              std::to_string(i) + ".,0.,0.\n";
+    }
+    text += nastran ? "CTRIA3,1,1,1,2,3\n" : "*ELEMENT, TYPE=S3\n1, 1, 2, 3\n";
+    for (int k = 1; k <= kSets; ++k) {
+      text += nastran ? "SET1," + std::to_string(k) + ",1,THRU,99999999\n"
+                      : "*NSET, NSET=S" + std::to_string(k) + ", GENERATE\n1, 99999999\n";
+    }
+    const Deck deck = Read(text, format);
+    size_t members = 0;
+    for (const auto& [name, nodes] : deck.node_sets) members += nodes.size();
+    EXPECT_LT(deck.node_sets.size(), static_cast<size_t>(kSets));
+    EXPECT_GT(deck.node_sets.size(), 100u);
+    EXPECT_LE(static_cast<int64_t>(members),
+              deck::SetStore::kMinMembers + deck::SetStore::kMembersPerItem * (kNodes + 1));
+    bool warned = false;
+    for (const std::string& w : deck.warnings)
+      warned |= w.find("are not kept") != std::string::npos;
+    EXPECT_TRUE(warned) << (nastran ? "Nastran" : "Abaqus");
+  }
 }
 
 }  // namespace
