@@ -84,6 +84,7 @@ absl::StatusOr<v1::SmoothOptions> WireOptionsFromFlags(const SmoothFlags& o) {
   out.set_distance(o.distance);
   out.set_no_lift(o.no_lift);
   if (o.min_edge_ratio) out.set_min_edge_ratio(*o.min_edge_ratio);
+  if (o.max_move) out.set_max_move(*o.max_move);
   out.set_constraints_never_worse(o.constraints_never_worse);
   if (o.max_face_valence) out.set_max_face_node_valence(*o.max_face_valence);
   out.set_local_iterations(o.local_iterations);
@@ -121,6 +122,7 @@ absl::Status NameTheFlag(const absl::Status& status) {
       {"convergence", "--convergence"},
       {"theta_max_deg", "--theta-max"},
       {"min_edge_ratio", "--min-edge-ratio"},
+      {"max_move", "--max-move"},
       {"max_face_node_valence", "--max-face-valence"},
       {"layers", "--layers"},
       {"distance", "--distance"},
@@ -205,6 +207,10 @@ void AddSmoothFlags(CLI::App* cmd, SmoothFlags* o) {
                   absl::StrCat("Global and local: no element's shortest edge below this fraction "
                                "of its input length (default ",
                                defaults.min_edge_ratio, ", 0 = off)"));
+  cmd->add_option("--max-move", o->max_move,
+                  "Global and local: no node ends farther than F x its local element size (the "
+                  "mean length of its input edges) from where it started; along the curve for "
+                  "curve nodes (default off)");
   cmd->add_option("--max-face-valence", o->max_face_valence,
                   absl::StrCat("Global: face nodes with more elements than this (fan apexes) "
                                "stay put (default ",

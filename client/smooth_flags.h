@@ -24,7 +24,7 @@ struct SmoothFlags {
   int layers = 0;
   double distance = 0.0;
   bool no_lift = false;
-  std::optional<double> convergence, theta_max, min_edge_ratio;
+  std::optional<double> convergence, theta_max, min_edge_ratio, max_move;
   std::optional<int> max_face_valence;
   std::string target;
   std::vector<std::string> constraints, thresholds;

@@ -90,7 +90,8 @@ bool Smoother::BuildCurveSpace(int32_t node, NodeSpace& sp) {
   return sp.hi[0] > sp.lo[0];
 }
 
-// Position of a node at parameters x (1 or 2 values); nullopt outside the search space.
+// Position of a node at parameters x (1 or 2 values); nullopt outside the search space or beyond
+// the node's move limit.
 std::optional<Smoother::Placed> Smoother::Place(const NodeSpace& sp, const double* x) const {
   Placed out;
   if (sp.on_face) {
@@ -98,11 +99,16 @@ std::optional<Smoother::Placed> Smoother::Place(const NodeSpace& sp, const doubl
     if (!q) return std::nullopt;
     out.fp = sp.face->Closest(*q, binding_.locations()[sp.node].facet);
     out.point = out.fp.point;
+    if (!WithinLimitAt(sp.node, out.point)) return std::nullopt;
     return out;
   }
   if (!(x[0] > sp.lo[0] && x[0] < sp.hi[0])) return std::nullopt;
   out.cp = sp.curve->AtArcLength(sp.s0 + sp.sign * x[0]);
   out.point = out.cp.point;
+  if (!WithinLimitOnCurve(sp.node, binding_.locations()[sp.node].entity, *sp.curve,
+                          sp.curve->ArcLength(out.cp.segment, out.cp.tau), out.point)) {
+    return std::nullopt;
+  }
   return out;
 }
 

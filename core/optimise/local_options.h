@@ -4,10 +4,12 @@
 #pragma once
 
 #include <cstdint>
+#include <memory>
 #include <optional>
 #include <vector>
 
 #include "absl/status/status.h"
+#include "core/geometry/move_limit.h"
 #include "core/quality/edge_floor.h"
 #include "core/quality/metric_bound.h"
 #include "core/quality/quality_floors.h"
@@ -50,6 +52,11 @@ struct LocalSmoothOptions {
   // input. SmoothMesh sets them, when unset, from the job's input mesh, so that for stage both
   // the two stages together keep the input's extremes.
   std::optional<quality::QualityFloors> floors;
+  // The move limit (core/geometry/move_limit.h), built from the job's input and its binding
+  // (for stage both: the global stage's start, not its output); null: none. Every candidate that
+  // puts a moved node beyond its limit is refused. Set by SmoothMesh from
+  // SmoothOptions::max_move; API callers of the stage build their own.
+  std::shared_ptr<const MoveLimit> move_limit;
 };
 
 // OK when every field is in the range written above; else InvalidArgument naming the field and

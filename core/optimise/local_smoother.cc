@@ -33,6 +33,11 @@ absl::Status CheckInputs(const ShellMesh& mesh, const MeshBinding& binding,
         "RunLocalSmoothing: reference_min_edge has ", options.reference_min_edge.size(),
         " values but the mesh has ", mesh.NumElements(), " elements"));
   }
+  if (options.move_limit != nullptr && options.move_limit->NumNodes() != mesh.NumNodes()) {
+    return absl::InvalidArgumentError(
+        absl::StrCat("RunLocalSmoothing: move limit of ", options.move_limit->NumNodes(),
+                     " nodes for a mesh of ", mesh.NumNodes()));
+  }
   for (int32_t v : options.fixed_nodes) {
     if (v < 0 || v >= mesh.NumNodes()) {
       return absl::InvalidArgumentError(absl::StrCat("RunLocalSmoothing: fixed node index ", v,

@@ -92,6 +92,12 @@ class Smoother {
   // Element e with corners p (reference normal n) is not inverted and meets the floors f.
   bool ValidWithin(const quality::ElementFloors& f, const quality::Corners& p,
                    const Vec3& n) const;
+  // Move limit (LocalSmoothOptions::move_limit; core/geometry/move_limit.h; true without one):
+  // face (or other non-curve) node `node` at x, and curve node `node` at arc length s along
+  // curve `curve_index` (locator `curve`, point x), lie within its limit.
+  bool WithinLimitAt(int32_t node, const Vec3& x) const;
+  bool WithinLimitOnCurve(int32_t node, int32_t curve_index, const CurveLocator& curve, double s,
+                          const Vec3& x) const;
   // Elements failing the target, ascending.
   std::vector<int32_t> FailingElements() const;
   // Appends the constraint bounds in force on element e (corners p) for a move from here.
@@ -271,6 +277,20 @@ inline bool Smoother::ValidWithin(const quality::ElementFloors& f, const quality
   if (!options_.keep_extremes) return !quality::IsInverted(p, n);
   const quality::ExtremeMetrics m = quality::EvaluateExtremes(p, n);
   return !m.inverted && quality::Meets(f, m);
+}
+
+inline bool Smoother::WithinLimitAt(int32_t node, const Vec3& x) const {
+  const MoveLimit* limit = options_.move_limit.get();
+  return limit == nullptr || limit->Allows(node, (x - limit->start(node)).norm());
+}
+
+inline bool Smoother::WithinLimitOnCurve(int32_t node, int32_t curve_index,
+                                         const CurveLocator& curve, double s,
+                                         const Vec3& x) const {
+  const MoveLimit* limit = options_.move_limit.get();
+  if (limit == nullptr) return true;
+  if (limit->start_curve(node) != curve_index) return WithinLimitAt(node, x);
+  return limit->Allows(node, limit->ArcMoved(node, s, curve));
 }
 
 inline std::array<Vec3, 4> Smoother::CornersOf(int32_t e) const {

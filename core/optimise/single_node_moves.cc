@@ -1,7 +1,8 @@
 // Single-node moves of the local stage, the paper's Algorithm 3 (core/optimise/local_smoother.h):
 // a face node by Powell (or NLopt) in uv over its projected one-ring, put back on its face; a
 // curve node by Brent (or NLopt) along the line or circle through its chain neighbours, put
-// back on its curve polyline strictly between them.
+// back on its curve polyline strictly between them. A candidate beyond the node's move limit is
+// refused (LocalSmoothOptions::move_limit).
 #include <algorithm>
 #include <array>
 #include <cmath>
@@ -226,7 +227,7 @@ bool Smoother::OptimiseFaceNode(int32_t node) {
   };
   auto objective = [&](const Vec2& uv) {
     const std::optional<FacePoint> fp = locate(uv);
-    return fp ? Evaluate(fp->point) : kBarrier;
+    return fp && WithinLimitAt(node, fp->point) ? Evaluate(fp->point) : kBarrier;
   };
   Vec2 best = Vec2::Zero();
   double f_best = kBarrier;
@@ -236,7 +237,7 @@ bool Smoother::OptimiseFaceNode(int32_t node) {
   }
   if (!Accept(f_best, f_old)) return false;
   const std::optional<FacePoint> fp = locate(best);
-  if (!fp || Evaluate(fp->point) != f_best) return false;
+  if (!fp || !WithinLimitAt(node, fp->point) || Evaluate(fp->point) != f_best) return false;
   mesh_.xyz[node] = fp->point;
   Touch(node);
   loc.facet = fp->facet;
@@ -295,7 +296,10 @@ bool Smoother::OptimiseEdgeNode(int32_t node) {
   auto locate = [&](double t) { return curve->ClosestNear(line.PointAt(t), loc.segment, h); };
   auto objective = [&](double t) {
     const CurvePoint cp = locate(t);
-    if (!window.Between(curve->ArcLength(cp.segment, cp.tau))) return kBarrier;
+    const double s = curve->ArcLength(cp.segment, cp.tau);
+    if (!window.Between(s) || !WithinLimitOnCurve(node, loc.entity, *curve, s, cp.point)) {
+      return kBarrier;
+    }
     return Evaluate(cp.point);
   };
   double t_best = t0, f_best = kBarrier;
@@ -305,7 +309,9 @@ bool Smoother::OptimiseEdgeNode(int32_t node) {
   }
   if (!Accept(f_best, f_old)) return false;
   const CurvePoint cp = locate(t_best);
-  if (!window.Between(curve->ArcLength(cp.segment, cp.tau)) || Evaluate(cp.point) != f_best) {
+  const double s_best = curve->ArcLength(cp.segment, cp.tau);
+  if (!window.Between(s_best) || !WithinLimitOnCurve(node, loc.entity, *curve, s_best, cp.point) ||
+      Evaluate(cp.point) != f_best) {
     return false;
   }
   mesh_.xyz[node] = cp.point;

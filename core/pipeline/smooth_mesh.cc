@@ -39,6 +39,7 @@ std::vector<double> InputShortestEdges(const ShellMesh& mesh) {
 // events appended to `global.events`.
 absl::Status RunLocalStage(const ShellMesh& mesh, std::shared_ptr<const PreparedGeometry> geometry,
                            const SmoothOptions& options, const quality::QualityFloors& floors,
+                           std::shared_ptr<const MoveLimit> move_limit,
                            const ProgressSink& progress,
                            const CancellationToken* cancel, ShellMesh& work, MeshBinding& binding,
                            GlobalSmoothStats& global, SmoothResult& result) {
@@ -63,6 +64,8 @@ absl::Status RunLocalStage(const ShellMesh& mesh, std::shared_ptr<const Prepared
   // Extremes never worse against the job's input, not the global stage's output (unless the
   // caller gave floors).
   if (!local_options.floors) local_options.floors = floors;
+  // The move limit from the job's input, so that both stages together keep it.
+  local_options.move_limit = std::move(move_limit);
   auto local =
       RunLocalSmoothing(work, binding, local_options, options.thresholds, progress, cancel);
   if (!local.ok()) return local.status();
@@ -175,6 +178,12 @@ absl::StatusOr<SmoothResult> SmoothMesh(const ShellMesh& mesh,
   // The input's extremes, which neither stage makes worse (core/quality/quality_floors.h).
   const quality::QualityFloors floors = quality::ComputeQualityFloors(work, normals);
   const std::vector<NodeLocation> locations0 = binding.locations();
+  // The move limit of both stages, from the input (core/geometry/move_limit.h).
+  std::shared_ptr<const MoveLimit> move_limit;
+  if (options.max_move > 0.0) {
+    move_limit = std::make_shared<const MoveLimit>(
+        MoveLimit::Build(work, binding, options.max_move));
+  }
   result.timings.t_init = clock.Seconds() + t_init_s;
   {
     ProgressEvent ev;
@@ -186,19 +195,21 @@ absl::StatusOr<SmoothResult> SmoothMesh(const ShellMesh& mesh,
 
   GlobalSmoothStats global;
   if (options.stage != SmoothStage::kLocal) {
-    ASSIGN_OR_RETURN(
-        global, RunGlobalSmoothing(work, binding, GlobalStageOptions(options), options.thresholds,
-                                   normals, progress, cancel, start));
+    GlobalSmoothOptions global_options = GlobalStageOptions(options);
+    global_options.move_limit = move_limit;
+    ASSIGN_OR_RETURN(global, RunGlobalSmoothing(work, binding, global_options, options.thresholds,
+                                                normals, progress, cancel, start));
   }
   if (options.stage != SmoothStage::kGlobal) {
     RETURN_IF_ERROR(
-        RunLocalStage(mesh, geometry, options, floors, progress, cancel, work, binding, global,
-                      result));
+        RunLocalStage(mesh, geometry, options, floors, move_limit, progress, cancel, work,
+                      binding, global, result));
   }
   ASSIGN_OR_RETURN(
       const std::vector<Vec3> normals_now,
       RestoreValidity(mesh, normal_index, normals, invalid_before, locations0, work, binding));
 
+  if (move_limit != nullptr) result.max_move = SummariseMoves(*move_limit, work, binding);
   ASSIGN_OR_RETURN(auto after,
                    quality::EvaluateMeshWithNormals(work, normals_now, options.thresholds));
   result.after = std::move(after.report);

@@ -15,6 +15,7 @@
 #include "core/common/cancellation.h"
 #include "core/common/progress.h"
 #include "core/geometry/classify_by_projection.h"
+#include "core/geometry/move_limit.h"
 #include "core/geometry/prepared_geometry.h"
 #include "core/mesh/shell_mesh.h"
 #include "core/pipeline/smooth_options.h"
@@ -60,6 +61,9 @@ struct SmoothResult {
   // Set when the input carried no classification (Nastran) and was classified by projection
   // on the geometry (ClassifyByProjection); the output mesh still has none.
   std::optional<ProjectionClassification> projection;
+  // With SmoothOptions::max_move: the output's largest moves against the limit (within it:
+  // worst_ratio <= 1 up to kMoveLimitTolerance). Unset when the limit is off.
+  std::optional<MoveSummary> max_move;
 };
 
 // Smooths `mesh` on `geometry` with `options` (checked by ValidateSmoothOptions first).
@@ -67,7 +71,7 @@ struct SmoothResult {
 // timings.t_init and t_total. Errors: InvalidArgument for invalid options or bad input naming
 // node / element / entity (mesh not on the geometry), CANCELLED when `cancel` fires. A valid input
 // mesh gives a valid output mesh: no element inverted (in uv or 3D), every node on its entity,
-// vertex nodes unmoved.
+// vertex nodes unmoved, and with max_move every node within its move limit.
 absl::StatusOr<SmoothResult> SmoothMesh(const ShellMesh& mesh,
                                         std::shared_ptr<const PreparedGeometry> geometry,
                                         const SmoothOptions& options,

@@ -24,6 +24,16 @@ absl::Status ValidateSmoothOptions(const SmoothOptions& options) {
     return absl::InvalidArgumentError(absl::StrCat("locate.diagonal_floor must be in [0, 1), got ",
                                                    options.locate.diagonal_floor));
   }
+  if (!(options.max_move >= 0.0 && options.max_move <= kMaxMoveFactor)) {
+    return absl::InvalidArgumentError(absl::StrCat(
+        "max_move must be 0 (off) or in (0, ", kMaxMoveFactor,
+        "] (x the local element size), got ", options.max_move));
+  }
+  if (options.global.move_limit != nullptr || options.local.move_limit != nullptr) {
+    return absl::InvalidArgumentError(
+        "max_move: set SmoothOptions::max_move (one limit for both stages), not "
+        "global.move_limit or local.move_limit");
+  }
   for (int32_t v : options.fixed_nodes) {
     if (v < 0) return absl::InvalidArgumentError(absl::StrCat("fixed_nodes: negative index ", v));
   }

@@ -16,6 +16,10 @@
 
 namespace shellsmooth {
 
+// Largest accepted SmoothOptions::max_move (× the local element size): beyond a few element
+// sizes the limit no longer binds.
+inline constexpr double kMaxMoveFactor = 1000.0;
+
 enum class SmoothStage { kGlobal, kLocal, kBoth };
 
 struct SmoothOptions {
@@ -38,13 +42,21 @@ struct SmoothOptions {
   // diagonal_floor >= a few chordal deflections / the model diagonal: a mesh made on the exact
   // CAD lies up to the deflection off the facets.
   LocateOptions locate;
+  // The move limit of both stages (core/geometry/move_limit.h; docs/algorithms.md "Move
+  // limit"): no node ends farther than max_move × its local element size from its input
+  // position — the mean length of the input's element edges at the node, model units; along
+  // the curve for a curve node, straight in 3D for a face node. 0 = off (the default); else
+  // finite and in (0, kMaxMoveFactor]. SmoothMesh builds the limit from the input and hands it
+  // to each stage (GlobalSmoothOptions::move_limit, LocalSmoothOptions::move_limit), which must
+  // stay null here.
+  double max_move = 0.0;
   quality::Thresholds thresholds;  // for the before/after quality reports
 };
 
 // OK when the stage options (ValidateGlobalSmoothOptions, ValidateLocalSmoothOptions) and
-// min_edge_ratio are in range, fixed_nodes holds no negative index, locate's tolerances are
+// min_edge_ratio and max_move are in range, fixed_nodes holds no negative index, locate's tolerances are
 // finite with relative_tolerance > 0 and diagonal_floor in [0, 1), and the stages' own
-// min_edge_ratio and fixed_nodes copies are untouched; else
+// min_edge_ratio, fixed_nodes and move_limit copies are untouched; else
 // InvalidArgument naming the field and its value.
 absl::Status ValidateSmoothOptions(const SmoothOptions& options);
 

@@ -123,6 +123,13 @@ class Driver {
     binding_.mutable_locations()[v] = prev_loc_[v];
   }
   double ArcOf(const OrderPair& p, bool first) const;
+  // Move limit (GlobalSmoothOptions::move_limit; core/geometry/move_limit.h). Whether node v,
+  // where it is now, is within its limit (true without a limit).
+  bool WithinMoveLimit(int32_t v) const;
+  // q, a new point of curve node v on curve `curve_index` (locator `curve`), pulled back along
+  // the curve to v's limit when beyond it (q itself without a limit or off v's start curve).
+  CurvePoint ClampOnCurve(int32_t v, int32_t curve_index, const CurveLocator& curve,
+                          const CurvePoint& q) const;
   double PairDelta(const OrderPair& p) const;
   void HermiteLift();
   ProgressEvent Measure(int iteration, int active_curves, int active_faces, double max_move);

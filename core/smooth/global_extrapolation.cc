@@ -34,7 +34,8 @@ double Driver::ArcStep(int32_t v) const {
 // |s_{k-1}|² in (0, 1), the geometric tail r/(1−r)·s_k is added at once (factor capped by
 // GlobalSmoothOptions::edge_extrapolation), along the curve's arc length. A fixed point (no step)
 // is never changed, and a repair after the extrapolation restores the stage's own positions, not
-// the previous iteration's.
+// the previous iteration's. A node the extrapolation would take beyond its move limit stops at
+// it (ClampOnCurve).
 void Driver::Extrapolate(const std::vector<uint8_t>& active_chains) {
   const auto& chains = edge_->chains();
   auto& locs = binding_.mutable_locations();
@@ -77,7 +78,7 @@ void Driver::Extrapolate(const std::vector<uint8_t>& active_chains) {
       double arc = curve->ArcLength(loc.segment, loc.tau) + factor * steps[c][k];
       arc =
           curve->closed() ? arc - length * std::floor(arc / length) : std::clamp(arc, 0.0, length);
-      const CurvePoint q = curve->AtArcLength(arc);
+      const CurvePoint q = ClampOnCurve(v, loc.entity, *curve, curve->AtArcLength(arc));
       loc.segment = q.segment;
       loc.tau = q.tau;
       mesh_.xyz[v] = q.point;

@@ -1,7 +1,7 @@
 // The cubic Hermite lift of the global stage (core/smooth/global_smoother.h, hermite_lift.h):
 // after the iterations, every free curve node moves from its polyline onto the C¹ curve through
-// the polyline's points, capped at kMaxLiftRel × its shortest element edge; a repair undoes the
-// lifts that would break an element.
+// the polyline's points, capped at kMaxLiftRel × its shortest element edge and never beyond its
+// move limit; a repair undoes the lifts that would break an element.
 #include <algorithm>
 #include <array>
 #include <limits>
@@ -51,6 +51,14 @@ void Driver::HermiteLift() {
       const double cap = kMaxLiftRel * shortest;
       if (offset.norm() > cap) x = mesh_.xyz[v] + offset * (cap / offset.norm());
       if (x == mesh_.xyz[v]) continue;
+      // Move limit: a lifted node is measured at its closest point on the polyline (a fresh
+      // Bind of the output locates it there); a lift that moves that point beyond the limit is
+      // not made.
+      if (const MoveLimit* limit = options_.move_limit.get();
+          limit != nullptr && limit->start_curve(v) == ci &&
+          !limit->Allows(v, limit->MovedAtPoint(v, x, loc, geometry_.index.curve(ci)))) {
+        continue;
+      }
       mesh_.xyz[v] = x;
       lifted.push_back(v);
     }

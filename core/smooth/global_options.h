@@ -4,9 +4,11 @@
 #pragma once
 
 #include <cstdint>
+#include <memory>
 #include <vector>
 
 #include "absl/status/status.h"
+#include "core/geometry/move_limit.h"
 #include "core/quality/edge_floor.h"
 #include "core/smooth/edge_smoother.h"
 #include "core/smooth/face_smoother.h"
@@ -69,6 +71,11 @@ struct GlobalSmoothOptions {
   // Jacobian rule). Off: only the distortion floor holds (as before the rule). API only
   // (SmoothOptions::global carries it).
   bool keep_extremes = true;
+  // The move limit (core/geometry/move_limit.h), built from the job's input and its binding;
+  // null: none. Every curve-node move is clamped along its curve and every face-node move back
+  // along its uv step to stay within it, and the stage repairs refuse a node beyond it. Set by
+  // SmoothMesh from SmoothOptions::max_move; API callers of the stage build their own.
+  std::shared_ptr<const MoveLimit> move_limit;
 };
 
 // OK when every field is in the range written above; else InvalidArgument naming the field and

@@ -1,7 +1,8 @@
 // The stage repairs of the global stage (core/smooth/global_smoother.h, "valid in, valid out"):
 // nodes moved by a stage are put back to the stage's snapshot until no element they touch breaks
 // the 3D rule (Driver::Accepts3d) or, if valid on input, the uv rule, and no pair of consecutive
-// chain nodes has swapped its order along the curve.
+// chain nodes has swapped its order along the curve, and no moved node lies beyond its move limit
+// (GlobalSmoothOptions::move_limit; the snapshot is within it).
 #include <cmath>
 #include <utility>
 #include <vector>
@@ -47,6 +48,7 @@ int Driver::Repair(std::vector<int32_t> moved) {
     };
     for (int32_t v : moved) flag[v] = 1;
     for (int32_t v : moved) {
+      if (!WithinMoveLimit(v)) flag_moved(v);
       for (int32_t k = topo_.ne_off[v]; k < topo_.ne_off[v + 1]; ++k) {
         const int32_t e = topo_.ne_idx[k];
         if (checked_in[e] == pass) continue;

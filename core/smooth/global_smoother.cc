@@ -115,6 +115,11 @@ absl::Status Driver::CheckOptions() const {
                                                      " outside [0, ", mesh_.NumNodes(), ")"));
     }
   }
+  if (options_.move_limit != nullptr && options_.move_limit->NumNodes() != mesh_.NumNodes()) {
+    return absl::InvalidArgumentError(
+        absl::StrCat("global smoothing: move limit of ", options_.move_limit->NumNodes(),
+                     " nodes for a mesh of ", mesh_.NumNodes()));
+  }
   return ValidateGlobalSmoothOptions(options_);
 }
 

@@ -48,7 +48,8 @@ absl::Status Driver::EdgeStage(const std::vector<uint8_t>& active_chains,
 }
 
 // Every moved free chain node goes to the closest point of its curve polyline near its segment
-// (within its local size); returns those nodes, ascending and distinct.
+// (within its local size), pulled back along the curve to its move limit; returns those nodes,
+// ascending and distinct.
 std::vector<int32_t> Driver::PlaceEdgeResult(const EdgeSmoothResult& result) {
   auto& locs = binding_.mutable_locations();
   std::vector<int32_t> moved;
@@ -61,7 +62,8 @@ std::vector<int32_t> Driver::PlaceEdgeResult(const EdgeSmoothResult& result) {
       NodeLocation& loc = locs[v];
       const CurveLocator* curve = geometry_.index.curve(loc.entity);
       if (curve == nullptr) continue;
-      const CurvePoint q = curve->ClosestNear(r.xyz[k], loc.segment, topo_.h[v]);
+      const CurvePoint q =
+          ClampOnCurve(v, loc.entity, *curve, curve->ClosestNear(r.xyz[k], loc.segment, topo_.h[v]));
       loc.segment = q.segment;
       loc.tau = q.tau;
       loc.distance = 0.0;
@@ -162,6 +164,32 @@ struct FaceMap {
   }
 };
 
+// Move limit of a face node (GlobalSmoothOptions::move_limit): node `node` (patch node v of
+// `map`) moved from uv `from` (its position before the stage, within its limit) to `to`, mapped
+// to x / q. When x is beyond its limit, x / q become the farthest point within it on the uv
+// step from → to (bisection on the step's fraction, to 1e-12 of it); false when none but the
+// start is (the node stays).
+bool ClampFaceStep(const MoveLimit& limit, int32_t node, const FaceMap& map, size_t v,
+                   const Vec2& from, const Vec2& to, Vec3& x, UvPoint& q) {
+  if (limit.Allows(node, (x - limit.start(node)).norm())) return true;
+  double lo = 0.0, hi = 1.0;
+  bool found = false;
+  for (int i = 0; i < 60 && hi - lo > 1e-12; ++i) {
+    const double t = 0.5 * (lo + hi);
+    UvPoint w;
+    const Vec3 y = map.MapTo3d(v, from + t * (to - from), &w);
+    if ((y - limit.start(node)).norm() <= limit.limit(node)) {  // strictly: no slack
+      lo = t;
+      x = y;
+      q = w;
+      found = true;
+    } else {
+      hi = t;
+    }
+  }
+  return found;
+}
+
 }  // namespace
 
 // The face smoother on face f (active, with interior nodes and a uv locator): its free nodes
@@ -215,8 +243,12 @@ void Driver::SmoothOneFace(int f, const FaceSmoothOptions& fo, int& free_nodes,
   for (size_t v = 0; v < nv; ++v) {
     if (P.fixed[v] || fp.uv[v] == uv0[v]) continue;
     const int32_t node = P.nodes[v].node;
-    const Vec3 x = map.PointOf(v, fp.uv);
-    const UvPoint& q = map.mapped_where[v];  // PointOf mapped fp.uv[v] != uv0[v] at least once
+    Vec3 x = map.PointOf(v, fp.uv);
+    UvPoint q = map.mapped_where[v];  // PointOf mapped fp.uv[v] != uv0[v] at least once
+    if (options_.move_limit != nullptr &&
+        !ClampFaceStep(*options_.move_limit, node, map, v, uv0[v], fp.uv[v], x, q)) {
+      continue;
+    }
     NodeLocation& loc = locs[node];
     loc.facet = q.facet;
     loc.bary = q.bary;

@@ -1,5 +1,6 @@
 // The validity predicates of the global stage (core/smooth/global_smoother.h): an element not
-// inverted in 3D, and positive in its face's uv where it has a face node.
+// inverted in 3D, and positive in its face's uv where it has a face node; a node within its move
+// limit.
 #include <algorithm>
 #include <array>
 #include <cmath>
@@ -9,6 +10,24 @@
 #include "core/smooth/global_driver.h"
 
 namespace shellsmooth::global_smoothing {
+
+bool Driver::WithinMoveLimit(int32_t v) const {
+  const MoveLimit* limit = options_.move_limit.get();
+  if (limit == nullptr) return true;
+  const NodeLocation& loc = binding_.locations()[v];
+  const CurveLocator* curve =
+      loc.dim == EntityDim::kCurve ? geometry_.index.curve(loc.entity) : nullptr;
+  return limit->Allows(v, limit->Moved(v, mesh_.xyz[v], loc, curve));
+}
+
+CurvePoint Driver::ClampOnCurve(int32_t v, int32_t curve_index, const CurveLocator& curve,
+                                const CurvePoint& q) const {
+  const MoveLimit* limit = options_.move_limit.get();
+  if (limit == nullptr || limit->start_curve(v) != curve_index) return q;
+  const double s = curve.ArcLength(q.segment, q.tau);
+  const double clamped = limit->ClampArc(v, s, curve);
+  return clamped == s ? q : curve.AtArcLength(clamped);
+}
 
 // Corners of element e in mesh order from `xyz`, with `node` (if ≥ 0) at `at`.
 int GatherCorners(const ShellMesh& mesh, int32_t e, std::span<const Vec3> xyz, int32_t node,

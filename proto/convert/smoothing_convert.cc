@@ -87,6 +87,7 @@ absl::StatusOr<SmoothOptions> FromProto(const v1::SmoothOptions& in) {
   out.global.distance = in.distance();
   out.global.hermite_lift = !in.no_lift();
   if (in.has_min_edge_ratio()) out.min_edge_ratio = in.min_edge_ratio();
+  if (in.has_max_move()) out.max_move = in.max_move();
   if (in.has_max_face_node_valence()) {
     out.global.max_face_node_valence = in.max_face_node_valence();
   }
@@ -153,6 +154,7 @@ void ToProto(const SmoothOptions& in, v1::SmoothOptions* out) {
   for (const MetricBound& c : in.local.constraints) ToProto(c, out->add_constraints());
   out->set_local_iterations(in.local.iterations);
   out->set_constraints_never_worse(in.local.constraints_never_worse);
+  if (in.max_move > 0.0) out->set_max_move(in.max_move);
   for (quality::Metric m : quality::kAllMetrics) {
     const double v = in.thresholds.Get(m);
     if (v == quality::Thresholds::DefaultValues()[static_cast<int>(m)]) continue;
@@ -207,6 +209,17 @@ void ToProto(const SmoothResult& result, const SmoothOptions& options,
     std::sort(fixed.begin(), fixed.end());
     fixed.erase(std::unique(fixed.begin(), fixed.end()), fixed.end());
     out->mutable_fixed_nodes()->set_total(static_cast<int64_t>(fixed.size()));
+  }
+  if (result.max_move) {
+    const MoveSummary& m = *result.max_move;
+    v1::MoveLimitReport* r = out->mutable_max_move();
+    r->set_limit(m.factor);
+    r->set_worst_ratio(m.worst_ratio);
+    r->set_nodes_at_limit(m.nodes_at_limit);
+    if (m.worst_node >= 0 && m.worst_node < static_cast<int32_t>(result.mesh.node_tags.size())) {
+      r->set_worst_node_tag(result.mesh.node_tags[m.worst_node]);
+    }
+    r->set_max_distance(m.max_distance);
   }
   v1::GlobalDiagnostics* d = out->mutable_global_diagnostics();
   d->set_held_face_nodes(result.global.held_face_nodes);
