@@ -16,8 +16,9 @@
 // beyond its limit is clamped or refused, never undone at the end): the global stage clamps
 // curve nodes along the curve and face nodes back along their uv step (then its repair refuses
 // whatever still breaks a rule), the local stage refuses candidates. Since every distance is
-// measured from the fixed start, rounding cannot accumulate: Allows compares with the relative
-// tolerance kMoveLimitTolerance.
+// measured from the fixed start, rounding cannot accumulate: the global stage's repair compares
+// with the relative tolerance kMoveLimitTolerance (Allows; a clamp along the curve lands on the
+// limit up to rounding), every other check exactly.
 #pragma once
 
 #include <cstdint>

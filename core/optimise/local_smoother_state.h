@@ -94,7 +94,8 @@ class Smoother {
                    const Vec3& n) const;
   // Move limit (LocalSmoothOptions::move_limit; core/geometry/move_limit.h; true without one):
   // face (or other non-curve) node `node` at x, and curve node `node` at arc length s along
-  // curve `curve_index` (locator `curve`, point x), lie within its limit.
+  // curve `curve_index` (locator `curve`, point x), lie within its limit (strictly: a candidate
+  // needs none of MoveLimit::Allows's slack).
   bool WithinLimitAt(int32_t node, const Vec3& x) const;
   bool WithinLimitOnCurve(int32_t node, int32_t curve_index, const CurveLocator& curve, double s,
                           const Vec3& x) const;
@@ -281,7 +282,7 @@ inline bool Smoother::ValidWithin(const quality::ElementFloors& f, const quality
 
 inline bool Smoother::WithinLimitAt(int32_t node, const Vec3& x) const {
   const MoveLimit* limit = options_.move_limit.get();
-  return limit == nullptr || limit->Allows(node, (x - limit->start(node)).norm());
+  return limit == nullptr || (x - limit->start(node)).norm() <= limit->limit(node);
 }
 
 inline bool Smoother::WithinLimitOnCurve(int32_t node, int32_t curve_index,
@@ -290,7 +291,7 @@ inline bool Smoother::WithinLimitOnCurve(int32_t node, int32_t curve_index,
   const MoveLimit* limit = options_.move_limit.get();
   if (limit == nullptr) return true;
   if (limit->start_curve(node) != curve_index) return WithinLimitAt(node, x);
-  return limit->Allows(node, limit->ArcMoved(node, s, curve));
+  return limit->ArcMoved(node, s, curve) <= limit->limit(node);
 }
 
 inline std::array<Vec3, 4> Smoother::CornersOf(int32_t e) const {

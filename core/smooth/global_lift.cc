@@ -56,7 +56,7 @@ void Driver::HermiteLift() {
       // not made.
       if (const MoveLimit* limit = options_.move_limit.get();
           limit != nullptr && limit->start_curve(v) == ci &&
-          !limit->Allows(v, limit->MovedAtPoint(v, x, loc, geometry_.index.curve(ci)))) {
+          !(limit->MovedAtPoint(v, x, loc, geometry_.index.curve(ci)) <= limit->limit(v))) {
         continue;
       }
       mesh_.xyz[v] = x;

@@ -8,3 +8,10 @@ shellsmooth_add_test(pipeline_extremes_test extremes_never_worse_test.cc
 shellsmooth_add_test(pipeline_extremes_slow_test extremes_never_worse_test.cc
   LIBS shellsmooth_pipeline shellsmooth_files LABELS slow)
 target_compile_definitions(pipeline_extremes_slow_test PRIVATE SHELLSMOOTH_SLOW_CASES)
+# The move limit (SmoothOptions::max_move) on every bundled case and stage; the large case is
+# labelled slow.
+shellsmooth_add_test(pipeline_max_move_test max_move_test.cc
+  LIBS shellsmooth_pipeline shellsmooth_files)
+shellsmooth_add_test(pipeline_max_move_slow_test max_move_test.cc
+  LIBS shellsmooth_pipeline shellsmooth_files LABELS slow)
+target_compile_definitions(pipeline_max_move_slow_test PRIVATE SHELLSMOOTH_SLOW_CASES)

@@ -3,6 +3,8 @@
 // both stages receive.
 #include "core/pipeline/smooth_options.h"
 
+#include <cmath>
+#include <memory>
 #include <string>
 
 #include "gtest/gtest.h"
@@ -52,6 +54,24 @@ TEST(SmoothOptions, RangesAreEnforcedNamingTheField) {
     o.min_edge_ratio = ratio;
     ExpectRefused(o, "min_edge_ratio");
   }
+}
+
+TEST(SmoothOptions, MaxMoveIsOffOrAFactorInRange) {
+  SmoothOptions o;
+  EXPECT_EQ(o.max_move, 0.0);  // off by default
+  for (double f : {0.2, 1.0, kMaxMoveFactor}) {
+    o.max_move = f;
+    EXPECT_TRUE(ValidateSmoothOptions(o).ok()) << f;
+  }
+  for (double f : {-0.1, kMaxMoveFactor * 2, std::nan(""), HUGE_VAL}) {
+    o = {};
+    o.max_move = f;
+    ExpectRefused(o, "max_move");
+  }
+  // The stages' limits are SmoothMesh's to build: setting one here is refused.
+  o = {};
+  o.global.move_limit = std::make_shared<const MoveLimit>();
+  ExpectRefused(o, "SmoothOptions::max_move");
 }
 
 TEST(SmoothOptions, MinEdgeRatioIsOneValueForBothStages) {
