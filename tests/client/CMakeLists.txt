@@ -75,3 +75,7 @@ if(TARGET shellsmooth_cad)
     LIBS shellsmooth_cad shellsmooth_geometry shellsmooth_deck shellsmooth_proto_convert)
   add_dependencies(cli_smooth_cad_test shellsmooth)
 endif()
+
+# smooth --max-move: the limit reaches both stages and the report; bad values exit 2.
+shellsmooth_add_test(cli_max_move_test cli_max_move_test.cc)
+add_dependencies(cli_max_move_test shellsmooth)

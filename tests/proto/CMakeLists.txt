@@ -7,6 +7,10 @@ set_tests_properties(proto_buf_lint PROPERTIES LABELS unit TIMEOUT 300 RESOURCE_
 shellsmooth_add_test(proto_convert_bounds_test convert_bounds_test.cc
   LIBS shellsmooth_proto_convert)
 
+# SmoothOptions and the report on the wire: max_move maps both ways and is range checked.
+shellsmooth_add_test(proto_convert_options_test convert_options_test.cc
+  LIBS shellsmooth_proto_convert)
+
 # libFuzzer target (clang, -DSHELLSMOOTH_FUZZ=ON): FromProto on arbitrary mesh documents and
 # options, seeded with the smoke case as uploads carry it; ctest label "fuzz" runs it 60 s.
 if(SHELLSMOOTH_FUZZ)
