@@ -79,3 +79,15 @@ endif()
 # smooth --max-move: the limit reaches both stages and the report; bad values exit 2.
 shellsmooth_add_test(cli_max_move_test cli_max_move_test.cc)
 add_dependencies(cli_max_move_test shellsmooth)
+
+# The Python client passes max_move (every SmoothOptions field by name) onto the wire (its stubs
+# are built with the server, as for tests/server's smoke tests).
+if(TARGET shellsmooth-server)
+  if(NOT TARGET shellsmooth_python_stubs)
+    add_subdirectory(${PROJECT_SOURCE_DIR}/client/python ${CMAKE_BINARY_DIR}/client_python)
+  endif()
+  add_test(NAME cli_python_options
+           COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/python_options_test.py
+                   ${CMAKE_BINARY_DIR} ${PROJECT_SOURCE_DIR})
+  set_tests_properties(cli_python_options PROPERTIES TIMEOUT 60 LABELS unit)
+endif()
