@@ -63,9 +63,7 @@ class MoveLimit {
   double MovedAtPoint(int32_t v, const Vec3& x, const NodeLocation& loc,
                       const CurveLocator* start_curve) const;
   // Whether a distance d of node v from its start is within its limit.
-  bool Allows(int32_t v, double d) const {
-    return d <= limit_[v] * (1.0 + kMoveLimitTolerance);
-  }
+  bool Allows(int32_t v, double d) const { return d <= limit_[v] * (1.0 + kMoveLimitTolerance); }
   // The arc length closest to s along v's start curve that lies within the limit (s itself when
   // it does): s0 ± limit. Open curves stay in [0, Length()], closed ones wrap into it.
   double ClampArc(int32_t v, double s, const CurveLocator& curve) const;
@@ -79,8 +77,8 @@ class MoveLimit {
 
 // The largest moves of an output relative to its limit (the report's max_move).
 struct MoveSummary {
-  double factor = 0.0;       // MoveLimit::factor
-  double worst_ratio = 0.0;  // max over the nodes with a positive limit of distance / limit
+  double factor = 0.0;         // MoveLimit::factor
+  double worst_ratio = 0.0;    // max over the nodes with a positive limit of distance / limit
   int64_t nodes_at_limit = 0;  // nodes with distance >= kAtMoveLimit × limit (limit > 0)
   int32_t worst_node = -1;     // node index of worst_ratio, -1 when no node moved
   double max_distance = 0.0;   // largest distance of any node from its start, model units

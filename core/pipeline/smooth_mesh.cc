@@ -181,8 +181,8 @@ absl::StatusOr<SmoothResult> SmoothMesh(const ShellMesh& mesh,
   // The move limit of both stages, from the input (core/geometry/move_limit.h).
   std::shared_ptr<const MoveLimit> move_limit;
   if (options.max_move > 0.0) {
-    move_limit = std::make_shared<const MoveLimit>(
-        MoveLimit::Build(work, binding, options.max_move));
+    move_limit =
+        std::make_shared<const MoveLimit>(MoveLimit::Build(work, binding, options.max_move));
   }
   result.timings.t_init = clock.Seconds() + t_init_s;
   {
@@ -201,9 +201,8 @@ absl::StatusOr<SmoothResult> SmoothMesh(const ShellMesh& mesh,
                                                 normals, progress, cancel, start));
   }
   if (options.stage != SmoothStage::kGlobal) {
-    RETURN_IF_ERROR(
-        RunLocalStage(mesh, geometry, options, floors, move_limit, progress, cancel, work,
-                      binding, global, result));
+    RETURN_IF_ERROR(RunLocalStage(mesh, geometry, options, floors, move_limit, progress, cancel,
+                                  work, binding, global, result));
   }
   ASSIGN_OR_RETURN(
       const std::vector<Vec3> normals_now,

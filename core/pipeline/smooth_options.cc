@@ -25,9 +25,9 @@ absl::Status ValidateSmoothOptions(const SmoothOptions& options) {
                                                    options.locate.diagonal_floor));
   }
   if (!(options.max_move >= 0.0 && options.max_move <= kMaxMoveFactor)) {
-    return absl::InvalidArgumentError(absl::StrCat(
-        "max_move must be 0 (off) or in (0, ", kMaxMoveFactor,
-        "] (x the local element size), got ", options.max_move));
+    return absl::InvalidArgumentError(
+        absl::StrCat("max_move must be 0 (off) or in (0, ", kMaxMoveFactor,
+                     "] (x the local element size), got ", options.max_move));
   }
   if (options.global.move_limit != nullptr || options.local.move_limit != nullptr) {
     return absl::InvalidArgumentError(

@@ -54,10 +54,10 @@ struct SmoothOptions {
 };
 
 // OK when the stage options (ValidateGlobalSmoothOptions, ValidateLocalSmoothOptions) and
-// min_edge_ratio and max_move are in range, fixed_nodes holds no negative index, locate's tolerances are
-// finite with relative_tolerance > 0 and diagonal_floor in [0, 1), and the stages' own
-// min_edge_ratio, fixed_nodes and move_limit copies are untouched; else
-// InvalidArgument naming the field and its value.
+// min_edge_ratio and max_move are in range, fixed_nodes holds no negative index, locate's
+// tolerances are finite with relative_tolerance > 0 and diagonal_floor in [0, 1), and the stages'
+// own min_edge_ratio, fixed_nodes and move_limit copies are untouched; else InvalidArgument naming
+// the field and its value.
 absl::Status ValidateSmoothOptions(const SmoothOptions& options);
 
 // The options each stage runs with: `options.global` / `options.local` with min_edge_ratio

@@ -62,8 +62,8 @@ std::vector<int32_t> Driver::PlaceEdgeResult(const EdgeSmoothResult& result) {
       NodeLocation& loc = locs[v];
       const CurveLocator* curve = geometry_.index.curve(loc.entity);
       if (curve == nullptr) continue;
-      const CurvePoint q =
-          ClampOnCurve(v, loc.entity, *curve, curve->ClosestNear(r.xyz[k], loc.segment, topo_.h[v]));
+      const CurvePoint q = ClampOnCurve(v, loc.entity, *curve,
+                                        curve->ClosestNear(r.xyz[k], loc.segment, topo_.h[v]));
       loc.segment = q.segment;
       loc.tau = q.tau;
       loc.distance = 0.0;

@@ -149,12 +149,13 @@ TEST_P(MaxMoveCase, EveryNodeWithinItsLimit) {
   const auto& d_out = Summary(result->after, quality::Metric::kDistortion);
   const auto& t_in = Summary(result->before, options.local.target.metric);
   const auto& t_out = Summary(result->after, options.local.target.metric);
-  std::printf("[ %s %s F=%g ] worst ratio %.9f, nodes at limit %lld, moved %d; mean distortion "
-              "%.4f -> %.4f; %s failing %d -> %d\n",
-              name.c_str(), StageName(stage).c_str(), factor, result->max_move->worst_ratio,
-              static_cast<long long>(result->max_move->nodes_at_limit), moved, d_in.mean,
-              d_out.mean, std::string(quality::MetricName(options.local.target.metric)).c_str(),
-              t_in.failing, t_out.failing);
+  std::printf(
+      "[ %s %s F=%g ] worst ratio %.9f, nodes at limit %lld, moved %d; mean distortion "
+      "%.4f -> %.4f; %s failing %d -> %d\n",
+      name.c_str(), StageName(stage).c_str(), factor, result->max_move->worst_ratio,
+      static_cast<long long>(result->max_move->nodes_at_limit), moved, d_in.mean, d_out.mean,
+      std::string(quality::MetricName(options.local.target.metric)).c_str(), t_in.failing,
+      t_out.failing);
   if (stage == SmoothStage::kGlobal) {
     EXPECT_GT(d_out.mean, d_in.mean);
   } else {

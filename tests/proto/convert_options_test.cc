@@ -43,8 +43,7 @@ TEST(ConvertOptionsTest, MaxMoveOutOfRangeIsRefusedNamingTheField) {
     auto options = FromProto(in);
     ASSERT_FALSE(options.ok()) << bad;
     EXPECT_EQ(options.status().code(), absl::StatusCode::kInvalidArgument);
-    EXPECT_NE(options.status().message().find("max_move"), std::string::npos)
-        << options.status();
+    EXPECT_NE(options.status().message().find("max_move"), std::string::npos) << options.status();
   }
 }
 
