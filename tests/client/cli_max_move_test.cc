@@ -1,4 +1,4 @@
-// `shellsmooth smooth --max-move F` on the bundled sample: the limit reaches both stages (the
+// `shellsmooth smooth --max-move F` (and `batch`, which shares the flag) on the bundled sample: the limit reaches both stages (the
 // output changes, the report's max_move shows every node within F × its local size, a tighter F
 // gives a smaller largest move), the report's options record it, no limit means no max_move in
 // the report, and a bad value is a usage error (exit 2) naming the flag, before any file is
@@ -9,6 +9,7 @@
 #include <algorithm>
 #include <cstdlib>
 #include <filesystem>
+#include <fstream>
 #include <string>
 
 #include "tests/client/cli_runner.h"
@@ -86,6 +87,26 @@ TEST_F(CliMaxMove, BadValueIsAUsageErrorNamingTheFlag) {
     EXPECT_NE(r.err.find("--max-move"), std::string::npos) << value << ": " << r.err;
     EXPECT_FALSE(std::filesystem::exists(scratch_ / "bad.msh")) << value;
   }
+}
+
+// batch shares the smoothing flags: the limit reaches each case's report, a bad value exits 2.
+TEST_F(CliMaxMove, BatchTakesTheSameFlag) {
+  const auto dir = BundledSampleDir();
+  const std::string list = Path("cases.txt");
+  std::ofstream(list) << "sample " << CaseGeometry(dir).string() << " " << CaseMesh(dir).string()
+                      << "\n";
+  const CliResult bad = RunCli(
+      "batch --list '" + list + "' --output-dir '" + Path("bad") + "' --max-move -1", scratch_);
+  EXPECT_EQ(bad.exit_code, 2) << bad.err;
+  EXPECT_NE(bad.err.find("--max-move"), std::string::npos) << bad.err;
+  const CliResult ok = RunCli(
+      "batch --list '" + list + "' --output-dir '" + Path("out") + "' --stage both --max-move 0.2",
+      scratch_);
+  ASSERT_EQ(ok.exit_code, 0) << ok.err;
+  std::string report = ReadFileContent(scratch_ / "out" / "sample" / "report.json");
+  std::erase_if(report, [](char c) { return c == ' ' || c == '\n'; });
+  EXPECT_NE(report.find("\"max_move\":{\"limit\":0.2,"), std::string::npos)
+      << report.substr(0, 800);
 }
 
 }  // namespace
