@@ -1,8 +1,8 @@
-// `shellsmooth smooth --max-move F` (and `batch`, which shares the flag) on the bundled sample: the limit reaches both stages (the
-// output changes, the report's max_move shows every node within F × its local size, a tighter F
-// gives a smaller largest move), the report's options record it, no limit means no max_move in
-// the report, and a bad value is a usage error (exit 2) naming the flag, before any file is
-// written.
+// `shellsmooth smooth --max-move F` (and `batch`, which shares the flag) on the bundled sample:
+// the limit reaches both stages (the output changes, the report's max_move shows every node
+// within F × its local size, a tighter F gives a smaller largest move), the report's options
+// record it, no limit means no max_move in the report, and a bad value is a usage error (exit 2)
+// naming the flag, before any file is written.
 #include <gtest/gtest.h>
 #include <unistd.h>
 
