@@ -20,6 +20,7 @@
 #include "client/cli_common.h"
 #include "client/html_report.h"
 #include "client/smooth_deck.h"
+#include "core/deck/deck_reader.h"
 #include "core/common/atomic_file.h"
 #include "core/common/status_macros.h"
 #include "core/common/stopwatch.h"
@@ -231,6 +232,13 @@ CaseSmoother RemoteSmoother(const remote::RemoteOptions& remote, const SmoothOpt
   ToProto(options, &wire);
   const std::string metric(quality::MetricName(options.local.target.metric));
   return [remote, wire, metric](const BatchCase& c) -> absl::StatusOr<SmoothedCase> {
+    if (deck::DeckFormatFromPath(c.mesh).has_value()) {
+      // The server reads a deck whole (connection nodes fixed), in-process batch as a plain
+      // mesh: rather than two different results, a deck case is refused here.
+      return absl::InvalidArgumentError(absl::StrCat(
+          c.mesh.string(), ": an analysis deck; batch --server smooths mesh files (.msh) only — "
+          "smooth the deck with `shellsmooth smooth --server` (the whole deck comes back)"));
+    }
     v1::SmoothOptions case_wire = wire;
     if (!c.fix_nodes.empty()) {
       ASSIGN_OR_RETURN(std::vector<ListedNodeId> ids, ReadNodeIdFile(c.fix_nodes));

@@ -232,6 +232,33 @@ absl::Status HoldUnselected(const std::string& select, const ShellMesh& mesh, co
   return AddUnselectedNodes(mesh, parts.empty() ? nullptr : &parts, selection, fixed);
 }
 
+// --select with --server: the nodes the selection holds, found on the mesh or deck read here,
+// as node tags of the upload (a deck's node ids; an Abaqus node inside a *PART has no id the
+// server can take, which is an error naming it).
+absl::Status AddSelectionTags(const SmoothCommandOptions& o, bool deck_input,
+                              v1::SmoothOptions& wire_options) {
+  FixedNodeSet held;
+  if (deck_input) {
+    ASSIGN_OR_RETURN(DeckJob job, ReadDeckJob(o.mesh, /*move_connected=*/true, {}, {}));
+    FixedNodeSet selection;
+    RETURN_IF_ERROR(HoldUnselected(o.select, job.mesh.mesh, &job, selection));
+    for (int32_t v : selection.nodes) {
+      const int32_t d = job.mesh.deck_nodes[v];
+      if (job.deck.nodes[d].scope != 0) {
+        return absl::InvalidArgumentError(absl::StrCat(
+            "--select with --server: node ", job.deck.NodeLabel(d),
+            " is inside an Abaqus *PART, which the server's node ids cannot name; run in-process"));
+      }
+      wire_options.add_fixed_node_tags(job.deck.nodes[d].id);
+    }
+    return absl::OkStatus();
+  }
+  ASSIGN_OR_RETURN(ShellMesh mesh, ReadMeshFile(o.mesh));
+  RETURN_IF_ERROR(HoldUnselected(o.select, mesh, nullptr, held));
+  for (int32_t v : held.nodes) wire_options.add_fixed_node_tags(mesh.node_tags[v]);
+  return absl::OkStatus();
+}
+
 // "12 fixed node(s): RBE2 8, SPC1 4"
 std::string FixedNodesLine(const FixedNodeSet& fixed) {
   std::string line = absl::StrCat(fixed.nodes.size(), " fixed node(s)");
@@ -274,25 +301,26 @@ int RunSmooth(const SmoothCommandOptions& o) {
     listed = *std::move(ids);
   }
   if (!o.server.empty()) {
-    if (o.move_connected_nodes || IsCadGeometryPath(o.geometry)) {
+    if (IsCadGeometryPath(o.geometry)) {
       ReportError(absl::InvalidArgumentError(
-          "--move-connected-nodes and CAD geometry run in-process only (not with --server)"));
+          "CAD geometry runs in-process only (not with --server); give --geometry a faceted "
+          ".msh B-rep"));
       return kExitUsage;
     }
     v1::SmoothOptions wire_options;
     ToProto(*options, &wire_options);
+    // A deck travels whole (its format from the extension); the server fixes its connection
+    // nodes unless told otherwise, and writes the whole deck back.
+    wire_options.set_move_connected_nodes(o.move_connected_nodes);
     // The server maps the --fix-nodes ids to the uploaded mesh's nodes (an id not in the mesh
     // is bad input, as in-process).
     for (const ListedNodeId& n : listed) wire_options.add_fixed_node_tags(n.id);
     if (!o.select.empty()) {
-      // The selection's held nodes, found on the mesh read here, travel as node tags too.
-      absl::StatusOr<ShellMesh> mesh = ReadMeshFile(o.mesh);
-      if (!mesh.ok()) return ReportError(mesh.status());
-      FixedNodeSet held;
-      if (absl::Status s = HoldUnselected(o.select, *mesh, nullptr, held); !s.ok()) {
+      // The selection's held nodes, found on the mesh (or deck) read here, travel as node tags
+      // too.
+      if (absl::Status s = AddSelectionTags(o, in_deck.has_value(), wire_options); !s.ok()) {
         return ReportError(s);
       }
-      for (int32_t v : held.nodes) wire_options.add_fixed_node_tags(mesh->node_tags[v]);
     }
     return RunSmoothRemote(o, *options, wire_options, printer);
   }

@@ -9,6 +9,7 @@
 #include "absl/strings/str_format.h"
 #include "core/common/status_macros.h"
 #include "core/common/stopwatch.h"
+#include "core/geometry/classify_by_projection.h"
 #include "core/pipeline/smoothing_job.h"
 #include "proto/convert/smoothing_convert.h"
 #include "server/byte_size.h"
@@ -110,7 +111,10 @@ absl::StatusOr<MemoryBudget::Reservation> JobManager::BookMemory(JobInput& input
                                                                  const std::string& tenant) {
   // The result is booked now, at acceptance: a job whose result could not be kept is refused
   // before it runs.
-  const int64_t result_bytes = EstimateResultBytes(input.mesh, input.result_format);
+  const int64_t result_bytes =
+      input.deck != nullptr && DeckFormatOf(input.result_format).has_value()
+          ? EstimateDeckResultBytes(input.deck->deck)
+          : EstimateResultBytes(input.mesh, input.result_format);
   absl::StatusOr<MemoryBudget::Reservation> result =
       budget_->Reserve(MemoryUse::kResult, tenant, result_bytes,
                        absl::StrCat("the result of this job (up to ", FormatBytes(result_bytes),
@@ -344,6 +348,41 @@ void JobManager::Run(Job& job, JobInput& input, GeometryCache& cache) {
   job_input.mesh = std::move(input.mesh);
   job_input.prepared = input.prepared;
   job_input.brep = std::move(input.brep);
+  // A deck's shell mesh is classified by projection before smoothing, as the CLI's in-process
+  // run does (so that both smooth the same classified mesh and each shell's face is known for
+  // its midside nodes); a mesh file result keeps the deck mesh's own (absent) classification.
+  std::optional<ProjectionClassification> projection;
+  ShellMesh unclassified;
+  if (input.deck != nullptr) {
+    if (job_input.prepared == nullptr) {
+      const Stopwatch clock;
+      absl::StatusOr<std::shared_ptr<const PreparedGeometry>> prepared =
+          PrepareGeometry(std::move(*job_input.brep), {}, job.cancel_token());
+      if (!prepared.ok()) {
+        job.Fail(prepared.status());
+        return;
+      }
+      job_input.brep.reset();
+      job_input.prepared = *prepared;
+      job_input.t_read += clock.Seconds();
+      if (!input.geometry_hash.empty()) {
+        cache.Insert(job.tenant(), input.geometry_hash, job_input.prepared, prepared_bytes);
+      }
+    }
+    unclassified.classification = job_input.mesh.classification;
+    unclassified.element_face = job_input.mesh.element_face;
+    unclassified.curve_chains = job_input.mesh.curve_chains;
+    unclassified.topology = job_input.mesh.topology;
+    const Stopwatch clock;
+    absl::StatusOr<ProjectionClassification> classified =
+        ClassifyByProjection(job_input.mesh, *job_input.prepared, input.options.locate);
+    if (!classified.ok()) {
+      job.Fail(classified.status());
+      return;
+    }
+    projection = *classified;
+    job_input.t_read += clock.Seconds();
+  }
   absl::StatusOr<SmoothingJobOutput> ran = RunSmoothingJob(
       std::move(job_input), input.options,
       [&job](const ProgressEvent& event) {
@@ -361,14 +400,27 @@ void JobManager::Run(Job& job, JobInput& input, GeometryCache& cache) {
     job.Fail(ran.status());
     return;
   }
-  const SmoothResult* result = &ran->result;
+  SmoothResult* result = &ran->result;
+  if (projection.has_value()) result->projection = projection;
   const std::shared_ptr<const PreparedGeometry>& geometry = ran->geometry;
   if (job.cancel_token()->IsCancelled()) {
     job.Fail(absl::CancelledError(absl::StrCat("job ", job.name(), " was cancelled")));
     return;
   }
-  absl::StatusOr<std::string> bytes = EncodeResultMesh(
-      result->mesh, job.result_format(), &geometry->brep, input.options.thresholds);
+  absl::StatusOr<std::string> bytes;
+  if (input.deck != nullptr && DeckFormatOf(job.result_format()).has_value()) {
+    bytes = EncodeDeckResult(*input.deck, result->mesh, *geometry);
+  } else {
+    if (input.deck != nullptr) {
+      // The deck's shell mesh as a mesh file: its element_face stays the PIDs.
+      result->mesh.classification = std::move(unclassified.classification);
+      result->mesh.element_face = std::move(unclassified.element_face);
+      result->mesh.curve_chains = std::move(unclassified.curve_chains);
+      result->mesh.topology = std::move(unclassified.topology);
+    }
+    bytes = EncodeResultMesh(result->mesh, job.result_format(), &geometry->brep,
+                             input.options.thresholds);
+  }
   if (!bytes.ok()) {
     job.Fail(bytes.status());
     return;
@@ -379,7 +431,9 @@ void JobManager::Run(Job& job, JobInput& input, GeometryCache& cache) {
   }
   v1::SmoothingReport report;
   ToProto(*result, input.options, &report);
-  if (report.has_fixed_nodes()) {  // the upload's anchors are the only fixed nodes of a job
+  if (input.deck != nullptr) {
+    SetDeckFixedNodes(input.deck->fixed, &report);  // by reason, as in-process
+  } else if (report.has_fixed_nodes()) {  // the upload's anchors are the only fixed nodes
     v1::FixedNodeReason* reason = report.mutable_fixed_nodes()->add_by_reason();
     reason->set_reason(kFixedNodeTagsReason);
     reason->set_count(report.fixed_nodes().total());

@@ -26,6 +26,7 @@
 #include "core/geometry/prepared_geometry.h"
 #include "core/mesh/shell_mesh.h"
 #include "core/pipeline/smooth_options.h"
+#include "server/deck_job.h"
 #include "server/geometry_cache.h"
 #include "server/job.h"
 #include "server/job_runner.h"
@@ -52,6 +53,10 @@ struct JobInput {
   std::shared_ptr<const PreparedGeometry> prepared;
   std::optional<Brep> brep;
   std::string geometry_hash;
+  // A deck upload (server/deck_job.h): the deck, written back as the result when result_format
+  // is its format; null for MSH uploads. `mesh` is its shell mesh, options.fixed_nodes its fixed
+  // nodes.
+  std::shared_ptr<DeckJob> deck;
   // The decoded model's memory (MemoryUse::kJob): Start grows it by the job's working estimate.
   MemoryBudget::Reservation memory;
   // State directory: the upload as received (EncodeUpload), stored at acceptance of a listed

@@ -17,12 +17,16 @@ namespace {
 // Peak heap per unit a pass over the bytes counts, measured on the bundled cases and on the
 // adversarial files of tests/io_memory and tests/server/memory_estimate_test.cc (docs/formats.md
 // "Memory"): an ASCII MSH number costs at most 8 bytes in the document and about as much again
-// in the mesh or B-rep built from it, with the vectors' growth on top; a Nastran card at most
-// one record, an index entry and its mesh node or element; binary MSH numbers are 8 bytes on
-// both sides.
+// in the mesh or B-rep built from it, with the vectors' growth on top; binary MSH numbers are 8
+// bytes on both sides.
 constexpr int64_t kMshAsciiPerNumber = 64;
 constexpr int64_t kMshBinaryPerByte = 4;
-constexpr int64_t kNastranPerCard = 320;
+// A deck (core/deck, any format) read whole: the text it keeps (the input, moved in) plus the
+// parser's transients (under 1.7 x the input for set lines, tests/io_decks/deck_memory_test.cc),
+// and per line at most one node (about 200 bytes with its index entry) or shell (70), a
+// reference and its shell-mesh node or element (docs/formats.md "Analysis decks" Memory).
+constexpr int64_t kDeckPerByte = 4;
+constexpr int64_t kDeckPerLine = 480;
 constexpr int64_t kDocumentPerDecodedByte = 4;
 constexpr int64_t kFixedDecodeBytes = int64_t{1} << 20;
 
@@ -32,16 +36,15 @@ class Scanner {
   explicit Scanner(v1::FileFormat format) : format_(format) {}
 
   void Feed(std::string_view piece) {
-    if (format_ == v1::FILE_FORMAT_NASTRAN) {
+    if (format_ == v1::FILE_FORMAT_NASTRAN || format_ == v1::FILE_FORMAT_LSDYNA ||
+        format_ == v1::FILE_FORMAT_ABAQUS) {
+      // Every line that is not blank (a card, a continuation, a data or keyword line).
       for (char c : piece) {
-        if (at_line_start_) {
-          // A line that can start a card: field 1 not blank, '+', '*', '$' or ','.
-          if (c != ' ' && c != '\t' && c != '\r' && c != '\n' && c != '+' && c != '*' &&
-              c != '$' && c != ',') {
-            ++units_;
-          }
+        if (at_line_start_ && c != ' ' && c != '\t' && c != '\r' && c != '\n') {
+          ++units_;
+          at_line_start_ = false;
         }
-        at_line_start_ = c == '\n';
+        if (c == '\n') at_line_start_ = true;
       }
       return;
     }
@@ -56,7 +59,10 @@ class Scanner {
   }
 
   int64_t PeakBytes(int64_t bytes) const {
-    if (format_ == v1::FILE_FORMAT_NASTRAN) return kFixedDecodeBytes + kNastranPerCard * units_;
+    if (format_ == v1::FILE_FORMAT_NASTRAN || format_ == v1::FILE_FORMAT_LSDYNA ||
+        format_ == v1::FILE_FORMAT_ABAQUS) {
+      return kFixedDecodeBytes + kDeckPerByte * bytes + kDeckPerLine * units_;
+    }
     if (header_.binary()) return kFixedDecodeBytes + kMshBinaryPerByte * bytes;
     return kFixedDecodeBytes + kMshAsciiPerNumber * units_;
   }
@@ -255,6 +261,29 @@ int64_t EstimateJobBytes(const ShellMesh& mesh, const Brep* brep_to_prepare,
 
 int64_t EstimateEvaluationBytes(const ShellMesh& mesh) {
   return kFixedJobBytes + 4 * ModelBytes(mesh);
+}
+
+int64_t ModelBytes(const deck::Deck& deck) {
+  int64_t bytes = ArrayBytes(deck.files) + ArrayBytes(deck.nodes) + ArrayBytes(deck.shells) +
+                  ArrayBytes(deck.references) + MapBytes(deck.node_index) +
+                  MapBytes(deck.card_counts) + MapBytes(deck.name_lookup);
+  for (const deck::DeckFile& f : deck.files) bytes += static_cast<int64_t>(f.content.capacity());
+  for (const std::string& n : deck.names) bytes += static_cast<int64_t>(n.capacity()) + 32;
+  for (const std::string& w : deck.warnings) bytes += static_cast<int64_t>(w.capacity()) + 32;
+  return bytes;
+}
+
+int64_t ModelBytes(const deck::DeckMesh& mesh) {
+  return ModelBytes(mesh.mesh) + ArrayBytes(mesh.deck_nodes) + ArrayBytes(mesh.mesh_nodes) +
+         static_cast<int64_t>(mesh.connection.size() / 8);
+}
+
+int64_t EstimateDeckResultBytes(const deck::Deck& deck) {
+  // The text as read; a rewritten free-format value takes at most 24 characters more than it had,
+  // a large-field GRID without its continuation gains one 81-character line.
+  int64_t bytes = int64_t{64} << 10;
+  for (const deck::DeckFile& f : deck.files) bytes += static_cast<int64_t>(f.content.size());
+  return bytes + (3 * 24 + 82) * static_cast<int64_t>(deck.nodes.size());
 }
 
 int64_t EstimateResultBytes(const ShellMesh& mesh, v1::FileFormat format) {

@@ -12,6 +12,8 @@
 
 #include "absl/status/statusor.h"
 #include "core/brep/brep.h"
+#include "core/deck/deck.h"
+#include "core/deck/deck_mesh.h"
 #include "core/mesh/shell_mesh.h"
 #include "shellsmooth/v1/mesh.pb.h"
 
@@ -25,7 +27,7 @@ struct DecodeCost {
 
 // Scans file bytes (inflating gzip piece by piece, keeping nothing): their inflated size and
 // the decoders' peak, from counts a pass over the bytes gives (ASCII MSH: whitespace-separated
-// numbers; binary MSH: bytes; Nastran: lines that start a card). Gzip beyond `inflate_limit`
+// numbers; binary MSH: bytes; decks: bytes and lines that are not blank). Gzip beyond `inflate_limit`
 // bytes (or the ratio bound of core/common/gzip.h) is a TooLargeError naming
 // --max-upload-bytes; corrupt gzip INVALID_ARGUMENT naming `source`.
 absl::StatusOr<DecodeCost> EstimateFileDecode(std::string_view bytes, v1::FileFormat format,
@@ -37,6 +39,13 @@ DecodeCost EstimateDocumentDecode(int64_t decoded_bytes);
 // Bytes held by a decoded mesh / B-rep (array sizes and indexes).
 int64_t ModelBytes(const ShellMesh& mesh);
 int64_t ModelBytes(const Brep& brep);
+// Bytes held by a deck read whole (its text, nodes, shells, references, indexes) and by the
+// deck-to-mesh maps of its shell mesh.
+int64_t ModelBytes(const deck::Deck& deck);
+int64_t ModelBytes(const deck::DeckMesh& mesh);
+// Upper bound of the deck written back (the text as read, every node's coordinate fields
+// rewritten at their longest).
+int64_t EstimateDeckResultBytes(const deck::Deck& deck);
 
 // Peak a job needs beyond its inputs while it runs: the smoothing state on `mesh`, the
 // initialisation of `brep` when it is not prepared yet (null when it is), and the result

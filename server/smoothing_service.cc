@@ -11,11 +11,13 @@
 #include "absl/cleanup/cleanup.h"
 #include "absl/strings/str_cat.h"
 #include "core/common/status_macros.h"
+#include "core/geometry/classify_by_projection.h"
 #include "core/mesh/mesh_builder.h"
 #include "core/quality/quality_report.h"
 #include "proto/convert/quality_convert.h"
 #include "proto/convert/smoothing_convert.h"
 #include "server/byte_size.h"
+#include "server/deck_job.h"
 #include "server/job_name.h"
 #include "server/memory_estimate.h"
 #include "server/status_mapping.h"
@@ -252,6 +254,19 @@ absl::StatusOr<JobInput> SmoothingServiceImpl::MakeJobInput(grpc::ServerContext*
         absl::StrCat("spec.result_format: unknown format ", upload.spec.result_format()));
   }
   input.result_format = ResultFormat(upload.spec.result_format(), upload.mesh);
+  const bool deck_upload = upload.mesh.kind == UploadPayload::Kind::kFileBytes &&
+                           DeckFormatOf(upload.mesh.format).has_value();
+  if (DeckFormatOf(input.result_format).has_value() &&
+      (deck_upload ? input.result_format != upload.mesh.format
+                   : input.result_format != v1::FILE_FORMAT_NASTRAN)) {
+    return absl::InvalidArgumentError(absl::StrCat(
+        "spec.result_format: ", v1::FileFormat_Name(input.result_format), " is the result of ",
+        deck_upload ? absl::StrCat("a ", v1::FileFormat_Name(input.result_format), " deck upload")
+                    : "a deck upload of that format",
+        "; a ", v1::FileFormat_Name(upload.mesh.format),
+        " mesh upload gives its own format, FILE_FORMAT_MSH or FILE_FORMAT_VTU"));
+  }
+  const bool move_connected = upload.spec.options().move_connected_nodes();
   const std::string& named = upload.spec.geometry_hash();
   if (!named.empty()) {
     if (upload.geometry.kind != UploadPayload::Kind::kNone) {
@@ -277,6 +292,7 @@ absl::StatusOr<JobInput> SmoothingServiceImpl::MakeJobInput(grpc::ServerContext*
   // Decoding and the mesh / geometry check run on the decode pool, with their peak reserved.
   struct Decoded {
     ShellMesh mesh;
+    std::shared_ptr<DeckJob> deck;
     std::optional<Brep> brep;
     MemoryBudget::Reservation memory;
   };
@@ -286,23 +302,40 @@ absl::StatusOr<JobInput> SmoothingServiceImpl::MakeJobInput(grpc::ServerContext*
   MemoryBudget* budget = &budget_;
   ASSIGN_OR_RETURN(Decoded decoded,
                    OnDecoder<Decoded>(context, [shared_upload, shared_memory, prepared, budget,
-                                                tenant]() -> absl::StatusOr<Decoded> {
+                                                tenant, deck_upload, move_connected,
+                                                fixed_tags]() -> absl::StatusOr<Decoded> {
                      Decoded out;
                      out.memory = budget->Empty(MemoryUse::kDecode, tenant);
-                     ASSIGN_OR_RETURN(out.mesh, DecodeMesh(shared_upload->mesh, &out.memory));
+                     if (deck_upload) {
+                       // The whole deck, kept for the result (server/deck_job.h).
+                       ASSIGN_OR_RETURN(deck::Deck deck,
+                                        DecodeDeck(shared_upload->mesh, &out.memory));
+                       ASSIGN_OR_RETURN(DeckJob job, MakeDeckJob(std::move(deck), move_connected,
+                                                                 fixed_tags, &out.mesh));
+                       out.deck = std::make_shared<DeckJob>(std::move(job));
+                     } else {
+                       ASSIGN_OR_RETURN(out.mesh, DecodeMesh(shared_upload->mesh, &out.memory));
+                     }
                      if (prepared == nullptr) {
                        ASSIGN_OR_RETURN(Brep brep,
                                         DecodeGeometry(shared_upload->geometry, &out.memory));
                        out.brep = std::move(brep);
                      }
                      const Brep& brep = prepared != nullptr ? prepared->brep : *out.brep;
-                     RETURN_IF_ERROR(CheckMeshAgainstBrep(out.mesh, brep));
+                     // An unclassified mesh (a deck's shells: element_face holds property ids)
+                     // is classified by projection when the job runs, which checks it then.
+                     if (!IsUnclassified(out.mesh)) {
+                       RETURN_IF_ERROR(CheckMeshAgainstBrep(out.mesh, brep));
+                     }
                      // What stays is the model: the reservation shrinks to it and counts as
                      // the job's from now on; the upload bytes go.
                      *shared_upload = Upload();
                      shared_memory->Release();
                      const int64_t model =
-                         ModelBytes(out.mesh) + (out.brep.has_value() ? ModelBytes(*out.brep) : 0);
+                         ModelBytes(out.mesh) + (out.brep.has_value() ? ModelBytes(*out.brep) : 0) +
+                         (out.deck != nullptr
+                              ? ModelBytes(out.deck->deck) + ModelBytes(out.deck->mesh)
+                              : 0);
                      RETURN_IF_ERROR(out.memory.Resize(model, "the decoded model"));
                      out.memory.Convert(MemoryUse::kJob);
                      return out;
@@ -310,7 +343,12 @@ absl::StatusOr<JobInput> SmoothingServiceImpl::MakeJobInput(grpc::ServerContext*
   input.mesh = std::move(decoded.mesh);
   input.brep = std::move(decoded.brep);
   input.memory = std::move(decoded.memory);
-  ASSIGN_OR_RETURN(input.options.fixed_nodes, NodesOfTags(input.mesh, fixed_tags));
+  if (decoded.deck != nullptr) {
+    input.options.fixed_nodes = decoded.deck->fixed.nodes;  // connection nodes and the tags
+    input.deck = std::move(decoded.deck);
+  } else {
+    ASSIGN_OR_RETURN(input.options.fixed_nodes, NodesOfTags(input.mesh, fixed_tags));
+  }
   return input;
 }
 

@@ -5,10 +5,11 @@
 #include "core/common/gzip.h"
 #include "core/common/status_macros.h"
 #include "core/io/msh_reader.h"
-#include "core/io/nastran_reader.h"
+#include "core/deck/deck_mesh.h"
 #include "core/mesh/mesh_builder.h"
 #include "proto/convert/smoothing_convert.h"
 #include "server/byte_size.h"
+#include "server/deck_job.h"
 #include "server/memory_estimate.h"
 #include "server/status_mapping.h"
 
@@ -122,7 +123,7 @@ absl::Status UploadAssembler::AddChunk(v1::DataChunk* chunk, const char* what,
         }
         if (chunk->format() == v1::FILE_FORMAT_VTU) {
           return absl::InvalidArgumentError(
-              absl::StrCat(where, ": VTU is an output format only; send MSH or Nastran"));
+              absl::StrCat(where, ": VTU is an output format only; send MSH or a deck (Nastran, LS-DYNA, Abaqus)"));
         }
         if (std::string_view(what) == "geometry" && chunk->format() != v1::FILE_FORMAT_MSH) {
           return absl::InvalidArgumentError(
@@ -249,25 +250,37 @@ absl::StatusOr<ShellMesh> DecodeMesh(UploadPayload& payload, MemoryBudget::Reser
       return BuildShellMesh(doc, kName);
     }
     case UploadPayload::Kind::kFileBytes: {
-      if (payload.format == v1::FILE_FORMAT_NASTRAN) {
-        ASSIGN_OR_RETURN(DecodeCost cost, EstimateFileDecode(payload.bytes, payload.format, false,
-                                                             payload.inflate_limit, AV(kName)));
-        RETURN_IF_ERROR(decode->Grow(
-            cost.peak_bytes,
-            absl::StrCat("decoding the mesh upload (", FormatBytes(payload.size), ")")));
-        if (IsGzip(payload.bytes)) {
-          ASSIGN_OR_RETURN(std::string inflated,
-                           InflateGzip(payload.bytes, cost.inflated_bytes, kName));
-          std::string().swap(payload.bytes);
-          return ReadNastran(inflated, kName);
-        }
-        return ReadNastran(payload.bytes, kName);
+      if (DeckFormatOf(payload.format).has_value()) {
+        // A deck's shell mesh (EvaluateQuality); smoothing jobs keep the whole deck (DecodeDeck).
+        ASSIGN_OR_RETURN(deck::Deck deck, DecodeDeck(payload, decode));
+        ASSIGN_OR_RETURN(deck::DeckMesh mesh, deck::BuildDeckMesh(deck));
+        return std::move(mesh.mesh);
       }
       ASSIGN_OR_RETURN(MshDocument doc, DecodeMshDocument(payload, kName, false, decode));
       return BuildShellMesh(doc, kName);
     }
   }
   return absl::InternalError("unreachable payload kind");
+}
+
+absl::StatusOr<deck::Deck> DecodeDeck(UploadPayload& payload, MemoryBudget::Reservation* decode) {
+  constexpr std::string_view kName = "mesh upload";
+  if (payload.kind != UploadPayload::Kind::kFileBytes || !DeckFormatOf(payload.format)) {
+    return absl::InvalidArgumentError("the mesh upload is not a deck (send file bytes in a deck format)");
+  }
+  ASSIGN_OR_RETURN(DecodeCost cost, EstimateFileDecode(payload.bytes, payload.format, false,
+                                                       payload.inflate_limit, AV(kName)));
+  RETURN_IF_ERROR(decode->Grow(cost.peak_bytes, absl::StrCat("decoding the mesh upload (",
+                                                             FormatBytes(payload.size), ")")));
+  std::string content;
+  if (IsGzip(payload.bytes)) {
+    ASSIGN_OR_RETURN(content, InflateGzip(payload.bytes, cost.inflated_bytes, kName));
+    std::string().swap(payload.bytes);
+  } else {
+    content = std::move(payload.bytes);  // the deck keeps the bytes: moved, not copied
+    payload.bytes = std::string();
+  }
+  return ReadUploadedDeck(std::move(content), std::string(kName), payload.format);
 }
 
 absl::StatusOr<Brep> DecodeGeometry(UploadPayload& payload, MemoryBudget::Reservation* decode) {

@@ -15,6 +15,7 @@
 #include "absl/status/status.h"
 #include "absl/status/statusor.h"
 #include "core/brep/brep.h"
+#include "core/deck/deck.h"
 #include "core/mesh/shell_mesh.h"
 #include "server/content_hash.h"
 #include "server/memory_budget.h"
@@ -81,12 +82,19 @@ class UploadAssembler {
   Sha256 geometry_hash_, mesh_hash_;
 };
 
-// The shell mesh of a payload (MSH bytes, Nastran bytes, either gzip-compressed, or documents).
+// The shell mesh of a payload (MSH bytes, deck bytes — the deck's shells —, either
+// gzip-compressed, or documents).
 // First grows `decode` (a kDecode reservation) to the estimated peak of decoding (errors: the
 // budget's), then decodes; the payload's bytes and chunks are released as they are consumed.
 // Errors name the node / element / entity (the core's messages, source name "mesh upload");
 // gzip inflating beyond payload.inflate_limit is a TooLargeError.
 absl::StatusOr<ShellMesh> DecodeMesh(UploadPayload& payload, MemoryBudget::Reservation* decode);
+
+// The whole deck of a payload in a deck format (FILE_FORMAT_NASTRAN, _LSDYNA, _ABAQUS; possibly
+// gzip), read from memory (server/deck_job.h ReadUploadedDeck: includes refused, a content of
+// another format refused), its decoding peak reserved in `decode` first. The payload's bytes
+// become the deck's text (moved).
+absl::StatusOr<deck::Deck> DecodeDeck(UploadPayload& payload, MemoryBudget::Reservation* decode);
 
 // The faceted B-rep of a payload (MSH bytes, possibly gzip-compressed, or documents), as above.
 absl::StatusOr<Brep> DecodeGeometry(UploadPayload& payload, MemoryBudget::Reservation* decode);

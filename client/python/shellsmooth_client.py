@@ -22,6 +22,14 @@ _FORMATS = {
     ".bdf": mesh_pb2.FILE_FORMAT_NASTRAN,
     ".nas": mesh_pb2.FILE_FORMAT_NASTRAN,
     ".dat": mesh_pb2.FILE_FORMAT_NASTRAN,
+    ".fem": mesh_pb2.FILE_FORMAT_NASTRAN,
+    ".blk": mesh_pb2.FILE_FORMAT_NASTRAN,
+    ".bulk": mesh_pb2.FILE_FORMAT_NASTRAN,
+    # Analysis decks travel whole and come back whole (docs/api.md "Analysis decks").
+    ".k": mesh_pb2.FILE_FORMAT_LSDYNA,
+    ".key": mesh_pb2.FILE_FORMAT_LSDYNA,
+    ".dyn": mesh_pb2.FILE_FORMAT_LSDYNA,
+    ".inp": mesh_pb2.FILE_FORMAT_ABAQUS,
     ".vtu": mesh_pb2.FILE_FORMAT_VTU,
 }
 

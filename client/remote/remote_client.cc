@@ -2,10 +2,12 @@
 
 #include <chrono>
 #include <fstream>
+#include <optional>
 #include <sstream>
 
 #include "absl/strings/match.h"
 #include "absl/strings/str_cat.h"
+#include "core/deck/deck_reader.h"
 #include "core/io/mesh_files.h"
 #include "grpc/health/v1/health.grpc.pb.h"
 #include "grpcpp/client_context.h"
@@ -183,6 +185,17 @@ absl::StatusOr<std::shared_ptr<grpc::Channel>> MakeChannel(const RemoteOptions& 
 }
 
 absl::StatusOr<v1::FileFormat> FileFormatFromPath(const std::filesystem::path& path) {
+  // A deck extension (core/deck/deck_reader.h; .gz allowed) names the deck format.
+  if (const std::optional<deck::DeckFormat> deck = deck::DeckFormatFromPath(path)) {
+    switch (*deck) {
+      case deck::DeckFormat::kNastran:
+        return v1::FILE_FORMAT_NASTRAN;
+      case deck::DeckFormat::kLsDyna:
+        return v1::FILE_FORMAT_LSDYNA;
+      case deck::DeckFormat::kAbaqus:
+        return v1::FILE_FORMAT_ABAQUS;
+    }
+  }
   absl::StatusOr<MeshFileFormat> format = MeshFileFormatFromPath(path);
   if (!format.ok()) return format.status();
   switch (*format) {

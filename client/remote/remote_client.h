@@ -46,7 +46,8 @@ absl::Status FromGrpc(const grpc::Status& status);
 // server is empty, NOT_FOUND for an unreadable PEM file.
 absl::StatusOr<std::shared_ptr<grpc::Channel>> MakeChannel(const RemoteOptions& options);
 
-// The file format of a mesh / geometry path by extension (.msh, .bdf/.nas/.dat).
+// The file format of a mesh / geometry path by extension: .msh, .vtu, an analysis deck
+// (Nastran .bdf/.nas/.dat/.fem/.blk/.bulk, LS-DYNA .k/.key/.dyn, Abaqus .inp; each also .gz).
 absl::StatusOr<v1::FileFormat> FileFormatFromPath(const std::filesystem::path& path);
 
 // One call does it all (Smooth): streams the spec, the geometry and mesh files, calls

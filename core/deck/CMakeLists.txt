@@ -6,6 +6,7 @@ shellsmooth_core_module(shellsmooth_deck
     connection_nodes.cc
     coordinate_system.cc
     deck.cc
+    deck_job.cc
     deck_mesh.cc
     deck_reader.cc
     deck_source.cc

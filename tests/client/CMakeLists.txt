@@ -27,6 +27,10 @@ if(TARGET shellsmooth-server)
   shellsmooth_add_test(cli_select_test cli_select_test.cc
     LIBS shellsmooth_files shellsmooth_proto_convert)
   add_dependencies(cli_select_test shellsmooth shellsmooth-server)
+  # Analysis decks with --server: whole in, whole out, byte-identical to the in-process output.
+  shellsmooth_add_test(cli_deck_server_test cli_deck_server_test.cc
+    LIBS shellsmooth_deck shellsmooth_files shellsmooth_proto_convert)
+  add_dependencies(cli_deck_server_test shellsmooth shellsmooth-server)
 endif()
 
 # The pages in headless Chromium (tests/client/browser/html_report_browser.mjs): laid out,
