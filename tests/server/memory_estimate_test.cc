@@ -121,6 +121,29 @@ TEST(MemoryEstimate, AdversarialFilesStayWithinTheEstimate) {
                     "\n");
   }
   ExpectDecodeWithinEstimate(FilePayload(deck, v1::FILE_FORMAT_NASTRAN), false, "smallest cards");
+  // The keyword decks' shortest node and shell lines, and decks mostly of set lines (each line
+  // a reference the reader keeps until it is de-duplicated).
+  std::string k = "*KEYWORD\n*NODE\n", inp = "*NODE\n";
+  for (int i = 1; i <= kNodes; ++i) {
+    absl::StrAppend(&k, i, ",0,0,0\n");
+    absl::StrAppend(&inp, i, ",0,0,0\n");
+  }
+  k += "*ELEMENT_SHELL\n";
+  inp += "*ELEMENT, TYPE=S3\n";
+  for (int e = 0; e < kNodes / 3; ++e) {
+    absl::StrAppend(&k, e + 1, ",1,", 3 * e + 1, ",", 3 * e + 2, ",", 3 * e + 3, ",", 3 * e + 3,
+                    "\n");
+    absl::StrAppend(&inp, e + 1, ",", 3 * e + 1, ",", 3 * e + 2, ",", 3 * e + 3, "\n");
+  }
+  ExpectDecodeWithinEstimate(FilePayload(k, v1::FILE_FORMAT_LSDYNA), false, "smallest keywords");
+  ExpectDecodeWithinEstimate(FilePayload(inp, v1::FILE_FORMAT_ABAQUS), false, "smallest inp");
+  std::string sets = "*KEYWORD\n*SET_NODE_LIST\n1\n";
+  for (int i = 0; i < 2 * kNodes; ++i) absl::StrAppend(&sets, 1 + i % 3, "\n");
+  sets += "*NODE\n1,0.,0.,0.\n2,1.,0.,0.\n3,0.,1.,0.\n*ELEMENT_SHELL\n1,1,1,2,3,3\n";
+  ExpectDecodeWithinEstimate(FilePayload(sets, v1::FILE_FORMAT_LSDYNA), false, "set lines");
+  std::string spc = "GRID,1,,0.,0.,0.\nGRID,2,,1.,0.,0.\nGRID,3,,0.,1.,0.\nCTRIA3,1,1,1,2,3\n";
+  for (int i = 0; i < kNodes; ++i) absl::StrAppend(&spc, "SPC1,1,1,", 1 + i % 3, "\n");
+  ExpectDecodeWithinEstimate(FilePayload(spc, v1::FILE_FORMAT_NASTRAN), false, "SPC1 lines");
 }
 
 // A job's peak (geometry initialisation and smoothing, result encoding) stays within
