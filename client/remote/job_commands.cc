@@ -49,8 +49,10 @@ absl::StatusOr<v1::FileFormat> ParseFormat(const std::string& name) {
   if (name == "msh") return v1::FILE_FORMAT_MSH;
   if (name == "nastran" || name == "bdf") return v1::FILE_FORMAT_NASTRAN;
   if (name == "vtu") return v1::FILE_FORMAT_VTU;
+  if (name == "lsdyna" || name == "k") return v1::FILE_FORMAT_LSDYNA;
+  if (name == "abaqus" || name == "inp") return v1::FILE_FORMAT_ABAQUS;
   return absl::InvalidArgumentError(
-      absl::StrCat("unknown result format '", name, "' (msh, nastran, vtu)"));
+      absl::StrCat("unknown result format '", name, "' (msh, nastran, vtu, lsdyna, abaqus)"));
 }
 
 void PrintProgress(const v1::Progress& p) {
@@ -96,7 +98,9 @@ void AddRemoteCommands(CLI::App& app, int* exit_code) {
     cmd->add_option("--geometry", flags->geometry, "Faceted B-rep (.msh)")->required();
     cmd->add_option("--mesh", flags->mesh, "Shell mesh (.msh, .bdf/.nas)")->required();
     cmd->add_option("--label", flags->label, "Free text shown by `jobs`");
-    cmd->add_option("--format", flags->format, "Result format: msh, nastran, vtu");
+    cmd->add_option("--format", flags->format,
+                    "Result format: msh, nastran, vtu, lsdyna, abaqus (a deck upload's own "
+                    "format: the whole deck; unset: the mesh's format)");
     cmd->add_option("--options-json", flags->options_json,
                     "Smoothing options as shellsmooth.v1.SmoothOptions JSON");
     cmd->callback([flags, exit_code] {

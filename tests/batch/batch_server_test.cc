@@ -250,6 +250,29 @@ TEST(BatchServerTest, FixNodesOverTheServerMatchInProcess) {
   if (!HasFailure()) fs::remove_all(dir);
 }
 
+// A deck case with --server fails alone, naming the deck (the server would read it whole, the
+// in-process batch as a plain mesh); the other case runs.
+TEST(BatchServerTest, DeckCasesAreRefusedNamingTheDeck) {
+  const fs::path dir = Scratch("deck");
+  const fs::path sample = BundledSampleDir();
+  std::ofstream(dir / "model.k") << "*KEYWORD\n*NODE\n1,0.,0.,0.\n*END\n";
+  std::ofstream(dir / "cases.txt") << "sample " << testing::CaseGeometry(sample).string() << " "
+                                   << testing::CaseMesh(sample).string() << "\n"
+                                   << "deck " << testing::CaseGeometry(sample).string()
+                                   << " model.k\n";
+  ServerProcess server;
+  ASSERT_EQ(server.Start(dir), "");
+  const CommandResult remote =
+      RunShellsmooth("batch --list " + Quote(dir / "cases.txt") + " --output-dir " +
+                         Quote(dir / "out") + " --server " + server.address(),
+                     dir, "remote");
+  EXPECT_EQ(remote.exit_code, 11) << remote.out << remote.err;
+  const std::string said = remote.out + remote.err;
+  EXPECT_NE(said.find("model.k: an analysis deck"), std::string::npos) << said;
+  EXPECT_TRUE(fs::exists(dir / "out" / "sample" / "smoothed.msh"));
+  if (!HasFailure()) fs::remove_all(dir);
+}
+
 // A free TCP port on 127.0.0.1 (bound, then released for the server to take).
 int FreePort() {
   const int fd = ::socket(AF_INET, SOCK_STREAM, 0);

@@ -7,6 +7,7 @@
 #include <gtest/gtest.h>
 #include <google/protobuf/util/message_differencer.h>
 
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <map>
@@ -143,6 +144,41 @@ TEST_F(CliDeckServer, MoveConnectedNodesAsInProcess) {
   nastran.include = false;
   CheckBothModes(testing::BuildNastranDeck(testing::LoadCaseMesh(kCase), nastran),
                  "--move-connected-nodes", true);
+}
+
+// A gzip deck, --fix-nodes and --select pid= with --server: the same deck as in-process.
+TEST_F(CliDeckServer, GzipFixNodesAndSelectAsInProcess) {
+  SHELLSMOOTH_REQUIRE_CASE(dir, kCase);
+  ASSERT_EQ(server_.Start(scratch_), "");
+  const ShellMesh mesh = testing::LoadCaseMesh(kCase);
+  testing::NastranDeckOptions nastran;
+  nastran.include = false;
+  const BuiltDeck built = testing::BuildNastranDeck(mesh, nastran);
+  const std::filesystem::path plain = testing::WriteBuiltDeck(built, scratch_ / "in");
+  ASSERT_EQ(std::system(("gzip -k " + Q(plain)).c_str()), 0);
+  std::string ids;
+  for (int32_t v = 3; v < mesh.NumNodes(); v += 11) ids += std::to_string(mesh.node_tags[v]) + "\n";
+  std::ofstream(scratch_ / "ids.txt") << ids;
+  std::map<int, int> per_pid;
+  for (int face : mesh.element_face) ++per_pid[face];
+  const std::string pid = std::to_string(per_pid.begin()->first);
+  const std::string flag_sets[] = {"", "--fix-nodes " + Q(scratch_ / "ids.txt"),
+                                   "--select pid=" + pid};
+  for (const std::string& flags : flag_sets) {
+    const std::filesystem::path gz = plain.string() + ".gz";
+    const CliResult a = Smooth(gz, scratch_ / "local" / "out.bdf", scratch_ / "a.json", flags);
+    ASSERT_EQ(a.exit_code, 0) << flags << ": " << a.err;
+    const CliResult b = Smooth(gz, scratch_ / "remote" / "out.bdf", scratch_ / "b.json",
+                               flags + " --server " + server_.address());
+    ASSERT_EQ(b.exit_code, 0) << flags << ": " << b.err << server_.stderr_text();
+    const std::string local = testing::ReadFileContent(scratch_ / "local" / "out.bdf");
+    EXPECT_NE(local, testing::ReadFileContent(plain)) << flags;
+    EXPECT_TRUE(local == testing::ReadFileContent(scratch_ / "remote" / "out.bdf"))
+        << "'" << flags << "': --server output differs from the in-process output";
+    const v1::SmoothingReport ra = ReadReport(scratch_ / "a.json");
+    const v1::SmoothingReport rb = ReadReport(scratch_ / "b.json");
+    EXPECT_EQ(ra.fixed_nodes().total(), rb.fixed_nodes().total()) << flags;
+  }
 }
 
 TEST_F(CliDeckServer, AnIncludeIsBadInputNamingIt) {
