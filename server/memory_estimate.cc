@@ -22,10 +22,17 @@ namespace {
 constexpr int64_t kMshAsciiPerNumber = 64;
 constexpr int64_t kMshBinaryPerByte = 4;
 // A deck (core/deck, any format) read whole: the text it keeps (the input, moved in) plus the
-// parser's transients (under 1.7 x the input for set lines, tests/io_decks/deck_memory_test.cc),
-// and per line at most one node (about 200 bytes with its index entry) or shell (70), a
-// reference and its shell-mesh node or element (docs/formats.md "Analysis decks" Memory).
-constexpr int64_t kDeckPerByte = 4;
+// parser's transients (under 1.7 x the input for set and continuation lines,
+// tests/io_decks/deck_memory_test.cc), and per line that can hold one a node (about 200 bytes
+// with its index entry) or shell (70), a reference and its shell-mesh node or element
+// (docs/formats.md "Analysis decks" Memory; measured: at most 370 bytes per such line on the
+// shortest node and shell lines).
+// References (set members, constraint nodes) before they are resolved: 16 bytes each in a vector
+// that doubles, so up to 32 bytes per reference of at least 4 input bytes when they are distinct
+// (8 per byte, in kDeckPerByte), and repeated ones are compacted at 2^20 entries (under 32 MiB).
+constexpr int64_t kDeckPerByte = 12;
+constexpr int64_t kDeckRepeatedReferencesPerByte = 16;
+constexpr int64_t kDeckRepeatedReferencesCap = int64_t{32} << 20;
 constexpr int64_t kDeckPerLine = 480;
 constexpr int64_t kDocumentPerDecodedByte = 4;
 constexpr int64_t kFixedDecodeBytes = int64_t{1} << 20;
@@ -38,13 +45,23 @@ class Scanner {
   void Feed(std::string_view piece) {
     if (format_ == v1::FILE_FORMAT_NASTRAN || format_ == v1::FILE_FORMAT_LSDYNA ||
         format_ == v1::FILE_FORMAT_ABAQUS) {
-      // Every line that is not blank (a card, a continuation, a data or keyword line).
+      // The lines that can hold a node or a shell: Nastran, a line that starts a card (field 1
+      // not blank, '+', '*', '$' or ','; continuations add no node); keyword decks, a data line
+      // (its first non-blank character not '$' or '*', a comment or a keyword). Other lines
+      // cost what their bytes do (set lines: references, de-duplicated as they accumulate).
+      const bool nastran = format_ == v1::FILE_FORMAT_NASTRAN;
       for (char c : piece) {
-        if (at_line_start_ && c != ' ' && c != '\t' && c != '\r' && c != '\n') {
-          ++units_;
-          at_line_start_ = false;
+        if (c == '\n') {
+          at_line_start_ = true;
+          continue;
         }
-        if (c == '\n') at_line_start_ = true;
+        if (!at_line_start_) continue;
+        if (c == ' ' || c == '\t' || c == '\r') {
+          if (nastran) at_line_start_ = false;  // field 1 blank
+          continue;
+        }
+        if (c != '$' && c != '*' && (!nastran || (c != '+' && c != ','))) ++units_;
+        at_line_start_ = false;
       }
       return;
     }
@@ -61,7 +78,9 @@ class Scanner {
   int64_t PeakBytes(int64_t bytes) const {
     if (format_ == v1::FILE_FORMAT_NASTRAN || format_ == v1::FILE_FORMAT_LSDYNA ||
         format_ == v1::FILE_FORMAT_ABAQUS) {
-      return kFixedDecodeBytes + kDeckPerByte * bytes + kDeckPerLine * units_;
+      return kFixedDecodeBytes + kDeckPerByte * bytes +
+             std::min(kDeckRepeatedReferencesPerByte * bytes, kDeckRepeatedReferencesCap) +
+             kDeckPerLine * units_;
     }
     if (header_.binary()) return kFixedDecodeBytes + kMshBinaryPerByte * bytes;
     return kFixedDecodeBytes + kMshAsciiPerNumber * units_;

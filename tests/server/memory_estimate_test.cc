@@ -144,6 +144,33 @@ TEST(MemoryEstimate, AdversarialFilesStayWithinTheEstimate) {
   std::string spc = "GRID,1,,0.,0.,0.\nGRID,2,,1.,0.,0.\nGRID,3,,0.,1.,0.\nCTRIA3,1,1,1,2,3\n";
   for (int i = 0; i < kNodes; ++i) absl::StrAppend(&spc, "SPC1,1,1,", 1 + i % 3, "\n");
   ExpectDecodeWithinEstimate(FilePayload(spc, v1::FILE_FORMAT_NASTRAN), false, "SPC1 lines");
+  // Indented Abaqus data lines, and continuation lines that add no node.
+  std::string indented = "*NODE\n";
+  for (int i = 1; i <= kNodes; ++i) absl::StrAppend(&indented, "  ", i, ", 0., 0., 0.\n");
+  indented += "*ELEMENT, TYPE=S3\n";
+  for (int e = 0; e < kNodes / 3; ++e) {
+    absl::StrAppend(&indented, " ", e + 1, ", ", 3 * e + 1, ", ", 3 * e + 2, ", ", 3 * e + 3, "\n");
+  }
+  ExpectDecodeWithinEstimate(FilePayload(indented, v1::FILE_FORMAT_ABAQUS), false,
+                             "indented inp");
+  std::string continued = "GRID,1,,0.,0.,0.\nGRID,2,,1.,0.,0.\nGRID,3,,0.,1.,0.\nSET1    1       1\n";
+  for (int i = 0; i < 2 * kNodes; ++i) continued += "+,1,2,3\n";
+  continued += "CTRIA3,1,1,1,2,3\n";
+  ExpectDecodeWithinEstimate(FilePayload(continued, v1::FILE_FORMAT_NASTRAN), false,
+                             "SET1 continuations");
+  // Distinct ids (none a node), as SET1 continuations and Abaqus *NSET lines.
+  std::string distinct = "GRID,1,,0.,0.,0.\nGRID,2,,1.,0.,0.\nGRID,3,,0.,1.,0.\nSET1    1       1\n";
+  std::string nset = "*NODE\n1,0.,0.,0.\n2,1.,0.,0.\n3,0.,1.,0.\n*ELEMENT, TYPE=S3\n1,1,2,3\n"
+                     "*NSET, NSET=A\n";
+  for (int i = 0; i < kNodes; ++i) {
+    absl::StrAppend(&distinct, "+,", 10 * i + 4, ",", 10 * i + 5, ",", 10 * i + 6, "\n");
+    absl::StrAppend(&nset, 10 * i + 4, ",", 10 * i + 5, ",", 10 * i + 6, "\n");
+  }
+  distinct += "CTRIA3,1,1,1,2,3\n";
+  nset += "*BOUNDARY\nA, 1, 6\n";
+  ExpectDecodeWithinEstimate(FilePayload(distinct, v1::FILE_FORMAT_NASTRAN), false,
+                             "SET1 distinct ids");
+  ExpectDecodeWithinEstimate(FilePayload(nset, v1::FILE_FORMAT_ABAQUS), false, "NSET distinct ids");
 }
 
 // A job's peak (geometry initialisation and smoothing, result encoding) stays within
