@@ -9,13 +9,11 @@
 #include "absl/strings/str_cat.h"
 #include "core/common/input_file.h"
 #include "core/common/status_macros.h"
-#include "core/deck/connection_nodes.h"
+#include "core/deck/deck_job.h"
 #include "core/deck/deck_reader.h"
 
 namespace shellsmooth::cli {
 namespace {
-
-constexpr char kUnresolvedReason[] = "unresolved coordinate system";
 
 void Normalise(std::vector<int32_t>& nodes) {
   std::sort(nodes.begin(), nodes.end());
@@ -100,39 +98,28 @@ absl::StatusOr<DeckJob> ReadDeckJob(const std::filesystem::path& path, bool move
     return absl::InvalidArgumentError(
         absl::StrCat(path.string(), ": the deck has no shell elements to smooth"));
   }
-  for (const deck::ConnectionNode& c : deck::ConnectionNodes(job.deck)) {
-    const int32_t m = job.mesh.mesh_nodes[c.node];
-    if (m < 0) continue;  // not a shell corner: never moved by the smoother
-    bool held = false;
-    for (const std::string& reason : c.reasons) {
-      if (move_connected && reason != kUnresolvedReason) continue;
-      ++job.fixed.reasons[reason];
-      held = true;
-    }
-    if (held) job.fixed.nodes.push_back(m);
-  }
-  Normalise(job.fixed.nodes);
-  std::vector<int32_t> added;
+  // The fixed-node rules the server applies too (core/deck/deck_job.h).
+  deck::DeckFixedNodes fixed = deck::ConnectionFixedNodes(job.deck, job.mesh, move_connected);
+  std::vector<int32_t> listed_nodes;
   for (const ListedNodeId& n : listed) {
     const int32_t d = job.deck.NodeIndex(n.id);
     if (d < 0) {
       return absl::InvalidArgumentError(absl::StrCat(fix_file.string(), ":", n.line, ": node ",
                                                      n.id, " is not a node of the deck"));
     }
-    job.listed_deck_nodes.push_back(d);
-    if (job.mesh.mesh_nodes[d] >= 0) added.push_back(job.mesh.mesh_nodes[d]);
+    listed_nodes.push_back(d);
   }
-  Normalise(job.listed_deck_nodes);
-  Normalise(added);
-  if (!listed.empty()) job.fixed.reasons[kFixNodesReason] += static_cast<int64_t>(added.size());
-  job.fixed.nodes.insert(job.fixed.nodes.end(), added.begin(), added.end());
-  Normalise(job.fixed.nodes);
+  if (!listed.empty()) {
+    deck::AddListedDeckNodes(job.mesh, std::move(listed_nodes), kFixNodesReason, fixed);
+  }
+  job.fixed.nodes = std::move(fixed.nodes);
+  job.fixed.reasons = std::move(fixed.reasons);
+  job.listed_deck_nodes = std::move(fixed.listed_deck_nodes);
   return job;
 }
 
 absl::StatusOr<int64_t> ApplySmoothedMesh(DeckJob& job, const ShellMesh& mesh,
                                           const PreparedGeometry& geometry) {
-  RETURN_IF_ERROR(deck::ApplyMeshPositions(job.mesh, mesh.xyz, job.deck));
   // A midside node goes onto the face its shell was classified on (element s of the mesh is
   // shell s of the deck).
   const deck::ProjectPoint project = [&](const Vec3& p, int32_t shell) {
@@ -141,15 +128,8 @@ absl::StatusOr<int64_t> ApplySmoothedMesh(DeckJob& job, const ShellMesh& mesh,
     const FaceLocator* locator = face >= 0 ? geometry.index.face(face) : nullptr;
     return locator != nullptr ? locator->Closest(p).point : p;
   };
-  const int64_t placed = deck::PlaceMidsideNodes(job.deck, project, job.move_connected);
-  // Listed nodes stay where they were read, midside ones included.
-  int64_t undone = 0;
-  for (int32_t d : job.listed_deck_nodes) {
-    if (!job.deck.nodes[d].moved) continue;
-    job.deck.SetNodePosition(d, job.deck.nodes[d].xyz);
-    if (job.mesh.mesh_nodes[d] < 0) ++undone;
-  }
-  return placed - undone;
+  return deck::ApplySmoothedPositions(job.mesh, mesh.xyz, project, job.move_connected,
+                                      job.listed_deck_nodes, job.deck);
 }
 
 void AddFixedNodeReasons(const FixedNodeSet& fixed, v1::SmoothingReport* report) {
