@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cctype>
+#include <initializer_list>
 #include <utility>
 #include <vector>
 
@@ -30,27 +31,40 @@ bool StartsWith(std::string_view s, std::string_view prefix) {
   return s.size() >= prefix.size() && s.substr(0, prefix.size()) == prefix;
 }
 
+bool OneOf(std::string_view word, std::initializer_list<std::string_view> words) {
+  return std::find(words.begin(), words.end(), word) != words.end();
+}
+
 // The format one line tells (upper-cased, leading blanks removed), UNSPECIFIED when it does not.
+// Keyword lines tell only by words of the format's own vocabulary, so a Nastran large-field
+// continuation (`*` in column 1) never reads as a keyword.
 v1::FileFormat LineFormat(const std::string& up) {
   if (StartsWith(up, "$MESHFORMAT")) return v1::FILE_FORMAT_MSH;
   if (up.empty() || up[0] == '$' || StartsWith(up, "**")) return v1::FILE_FORMAT_UNSPECIFIED;
   if (up[0] == '*') {
-    // A keyword line: LS-DYNA keywords join words with '_' and take no parameters on the line;
-    // Abaqus keywords join words with blanks and take ", NAME=value" parameters.
+    // LS-DYNA keywords join words with '_' and take no parameters on the line; Abaqus keywords
+    // join words with blanks and take ", NAME=value" parameters.
     size_t end = 1;
-    while (end < up.size() && up[end] != ',' && up[end] != ' ' && up[end] != '\t' &&
-           up[end] != '\r') {
+    while (end < up.size() && (std::isalnum(static_cast<unsigned char>(up[end])) || up[end] == '_')) {
       ++end;
     }
     const std::string_view word = std::string_view(up).substr(1, end - 1);
-    if (word == "KEYWORD" || word.find('_') != std::string_view::npos) {
+    const std::string_view family = word.substr(0, word.find('_'));
+    if (word == "KEYWORD" ||
+        (word.find('_') != std::string_view::npos &&
+         OneOf(family, {"ELEMENT", "SET", "SECTION", "MAT", "CONSTRAINED", "BOUNDARY", "LOAD",
+                        "DEFINE", "CONTROL", "DATABASE", "PART", "NODE", "INITIAL", "CONTACT",
+                        "INCLUDE", "HOURGLASS", "EOS"}))) {
       return v1::FILE_FORMAT_LSDYNA;
     }
-    if (word == "HEADING" || up.find(',') != std::string::npos) return v1::FILE_FORMAT_ABAQUS;
-    size_t next = end;
-    while (next < up.size() && (up[next] == ' ' || up[next] == '\t')) ++next;
-    if (next < up.size() && up[next] != '\r' && std::isalpha(static_cast<unsigned char>(up[next]))) {
-      return v1::FILE_FORMAT_ABAQUS;  // "*SHELL SECTION", "*END STEP"
+    const bool parameters = end < up.size() && (up[end] == ',' || up[end] == ' ');
+    if (word == "HEADING" ||
+        (parameters && OneOf(word, {"NODE", "ELEMENT", "NSET", "ELSET", "MATERIAL", "STEP",
+                                    "PART", "INSTANCE", "ASSEMBLY", "SHELL", "SOLID", "ELASTIC",
+                                    "DENSITY", "STATIC", "CLOAD", "COUPLING", "SURFACE",
+                                    "END", "RIGID", "KINEMATIC", "EQUATION", "MPC", "ORIENTATION",
+                                    "SYSTEM", "PREPRINT", "BOUNDARY"}))) {
+      return v1::FILE_FORMAT_ABAQUS;
     }
     return v1::FILE_FORMAT_UNSPECIFIED;  // *NODE, *PART, *END, ... (both, or a continuation)
   }

@@ -18,6 +18,7 @@
 
 #include "core/io/msh_reader.h"
 #include "core/mesh/mesh_builder.h"
+#include "server/deck_job.h"
 #include "server/state_store.h"
 #include "tests/server/service_test_support.h"
 
@@ -185,7 +186,9 @@ TEST(ServiceDeck, FixedNodeTagsAndMoveConnectedNodes) {
   ASSERT_EQ(sent.size(), got.size());
   const std::string listed = "GRID," + std::to_string(mesh.node_tags[5]) + ",";
   for (size_t i = 0; i < sent.size(); ++i) {
-    if (sent[i].rfind(listed, 0) == 0) EXPECT_EQ(sent[i], got[i]);
+    if (sent[i].rfind(listed, 0) == 0) {
+      EXPECT_EQ(sent[i], got[i]);
+    }
   }
 
   spec.mutable_options()->add_fixed_node_tags(987654321);
@@ -229,6 +232,26 @@ TEST(ServiceDeck, IncludesOtherFormatsAndOtherResultFormatsAreInvalidArgument) {
   EXPECT_EQ(other.status.error_code(), grpc::StatusCode::INVALID_ARGUMENT);
   EXPECT_NE(other.status.error_message().find("spec.result_format"), std::string::npos)
       << other.status.error_message();
+}
+
+TEST(ServiceDeck, SniffFormatTellsByTheFirstTellingLine) {
+  int64_t line = 0;
+  EXPECT_EQ(SniffFormat("$ comment\nSOL 101\nCEND\n", &line), v1::FILE_FORMAT_NASTRAN);
+  EXPECT_EQ(line, 2);
+  // A large-field continuation before any GRID is no keyword.
+  EXPECT_EQ(SniffFormat("CORD2R* 5\n*,0.,0.,1.\n*G1     1.0\nGRID,1,,0.,0.,0.\n", &line),
+            v1::FILE_FORMAT_NASTRAN);
+  EXPECT_EQ(line, 4);
+  EXPECT_EQ(SniffFormat("$ title\n*KEYWORD\n*NODE\n", &line), v1::FILE_FORMAT_LSDYNA);
+  EXPECT_EQ(SniffFormat("*NODE\n1,0,0,0\n*ELEMENT_SHELL\n", &line), v1::FILE_FORMAT_LSDYNA);
+  EXPECT_EQ(line, 3);
+  EXPECT_EQ(SniffFormat("** comment\n*Heading\n", &line), v1::FILE_FORMAT_ABAQUS);
+  EXPECT_EQ(SniffFormat("*NODE\n 1, 0., 0., 0.\n*Element, type=S4R\n", &line),
+            v1::FILE_FORMAT_ABAQUS);
+  EXPECT_EQ(line, 3);
+  EXPECT_EQ(SniffFormat("$MeshFormat\n4.1 0 8\n", &line), v1::FILE_FORMAT_MSH);
+  EXPECT_EQ(SniffFormat("*NODE\n1,0,0,0\n", &line), v1::FILE_FORMAT_UNSPECIFIED);
+  EXPECT_EQ(SniffFormat("", nullptr), v1::FILE_FORMAT_UNSPECIFIED);
 }
 
 // Waits for `name` to finish and returns its result bytes ("" when it failed: `error` says why).
