@@ -229,13 +229,21 @@ absl::StatusOr<MshDocument> DecodeMshDocument(UploadPayload& payload, std::strin
                                                        payload.inflate_limit, AV(name)));
   RETURN_IF_ERROR(decode->Grow(cost.peak_bytes, absl::StrCat("decoding the ", std::string(name), " (",
                                                              FormatBytes(payload.size), ")")));
+  std::string inflated;
   if (IsGzip(payload.bytes)) {
-    ASSIGN_OR_RETURN(std::string inflated,
-                     InflateGzip(payload.bytes, cost.inflated_bytes, name));
+    ASSIGN_OR_RETURN(inflated, InflateGzip(payload.bytes, cost.inflated_bytes, name));
     std::string().swap(payload.bytes);
-    return ReadMsh(inflated, name);
   }
-  return ReadMsh(payload.bytes, name);
+  const std::string& content = inflated.empty() ? payload.bytes : inflated;
+  // A deck declared as MSH: say so rather than fail somewhere in the MSH parser.
+  int64_t line = 0;
+  if (const v1::FileFormat looks = SniffFormat(content, &line);
+      looks != v1::FILE_FORMAT_UNSPECIFIED && looks != v1::FILE_FORMAT_MSH) {
+    return absl::InvalidArgumentError(absl::StrCat(
+        std::string(name), ": declared FILE_FORMAT_MSH but the content is a ",
+        v1::FileFormat_Name(looks), " deck (line ", line, "); send it with its own format"));
+  }
+  return ReadMsh(content, name);
 }
 
 }  // namespace

@@ -226,6 +226,14 @@ TEST(ServiceDeck, IncludesOtherFormatsAndOtherResultFormatsAreInvalidArgument) {
   EXPECT_NE(mismatch.status.error_message().find("Nastran"), std::string::npos)
       << mismatch.status.error_message();
 
+  SmoothCall as_msh = CallSmooth(server.stub(), MakeParts(&spec, SampleGeometry(), deck.text,
+                                                          64 << 10, v1::FILE_FORMAT_MSH));
+  EXPECT_EQ(as_msh.status.error_code(), grpc::StatusCode::INVALID_ARGUMENT);
+  EXPECT_NE(as_msh.status.error_message().find(
+                "declared FILE_FORMAT_MSH but the content is a FILE_FORMAT_NASTRAN deck (line 2)"),
+            std::string::npos)
+      << as_msh.status.error_message();
+
   v1::UploadSpec abaqus = DeckSpec(v1::FILE_FORMAT_ABAQUS);
   SmoothCall other = CallSmooth(server.stub(), MakeParts(&abaqus, SampleGeometry(), deck.text,
                                                          64 << 10, v1::FILE_FORMAT_NASTRAN));
