@@ -162,6 +162,17 @@ int RunSmoothRemote(const SmoothCommandOptions& o, const SmoothOptions& options,
     }
   }
   if (absl::Status s = WriteHtmlReport(o, outcome->report); !s.ok()) return ReportError(s);
+  if (!o.quiet && outcome->report.has_fixed_nodes()) {
+    // As in-process: "35 fixed node(s): CONM2 1, RBE2 12, SPC1 16".
+    const v1::FixedNodes& f = outcome->report.fixed_nodes();
+    std::string line = absl::StrCat(f.total(), " fixed node(s)");
+    const char* sep = ": ";
+    for (const v1::FixedNodeReason& r : f.by_reason()) {
+      absl::StrAppend(&line, sep, r.reason(), " ", r.count());
+      sep = ", ";
+    }
+    std::cerr << "\n" << line << "\n";
+  }
   if (!o.quiet) {
     const v1::Timings& t = outcome->report.timings();
     std::cerr << absl::StrFormat("\nwrote %s (job %s on %s) — %s; t_init %.3f s, t_total %.3f s\n",
