@@ -139,7 +139,20 @@ int RunSmoothRemote(const SmoothCommandOptions& o, const SmoothOptions& options,
   if (!format.ok()) return ReportError(format.status());
   auto outcome = remote::SmoothRemote(remote_options, o.geometry, o.mesh, wire_options, *format,
                                       [&printer](const v1::Progress& p) { printer.Print(p); });
-  if (!outcome.ok()) return ReportError(outcome.status());
+  if (!outcome.ok()) {
+    // The server names the uploads "mesh upload" / "geometry upload" (it never sees paths):
+    // name the local files, as the in-process readers do ("deck.bdf:5: INCLUDE ...").
+    const std::string message(outcome.status().message());
+    for (const auto& [label, path] : {std::pair<std::string, std::string>{"mesh upload", o.mesh},
+                                      {"geometry upload", o.geometry}}) {
+      if (message.rfind(label, 0) == 0) {
+        return ReportError(absl::Status(
+            outcome.status().code(),
+            absl::StrCat(path, message.substr(label.size()), " (server ", o.server, ")")));
+      }
+    }
+    return ReportError(outcome.status());
+  }
   if (absl::Status s = WriteFileAtomically(
           o.output,
           [&](std::ostream& out) {

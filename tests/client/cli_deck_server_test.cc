@@ -13,6 +13,7 @@
 #include <map>
 #include <string>
 
+#include "absl/strings/str_cat.h"
 #include "core/deck/connection_nodes.h"
 #include "core/deck/deck_reader.h"
 #include "proto/convert/json.h"
@@ -31,7 +32,7 @@ using testing::RunCli;
 constexpr char kCase[] = "plate_hole_annuli";
 constexpr int kExitBadInput = 3;
 
-std::string Q(const std::filesystem::path& p) { return "'" + p.string() + "'"; }
+std::string Q(const std::filesystem::path& p) { return absl::StrCat("'", p.string(), "'"); }
 
 v1::SmoothingReport ReadReport(const std::filesystem::path& path) {
   v1::SmoothingReport report;
@@ -111,7 +112,9 @@ class CliDeckServer : public ::testing::Test {
     const v1::SmoothingReport rb = ReadReport(scratch_ / "remote.json");
     EXPECT_EQ(ra.fixed_nodes().total(), rb.fixed_nodes().total());
     EXPECT_EQ(Reasons(ra), Reasons(rb));
-    if (!moves) EXPECT_GT(rb.fixed_nodes().total(), 0);
+    if (!moves) {
+      EXPECT_GT(rb.fixed_nodes().total(), 0);
+    }
     EXPECT_TRUE(google::protobuf::util::MessageDifferencer::Equals(ra.before(), rb.before()));
     EXPECT_TRUE(google::protobuf::util::MessageDifferencer::Equals(ra.after(), rb.after()));
     std::printf("%s %s%s: %d nodes moved, %lld fixed (%zu reasons), %zu bytes, identical: %s\n",
@@ -191,7 +194,8 @@ TEST_F(CliDeckServer, AnIncludeIsBadInputNamingIt) {
       Smooth(input, out, scratch_ / "r.json", "--server " + server_.address());
   EXPECT_EQ(r.exit_code, kExitBadInput) << r.err;
   EXPECT_NE(r.err.find("INCLUDE 'case.inc'"), std::string::npos) << r.err;
-  EXPECT_NE(r.err.find("mesh upload:"), std::string::npos) << "names the line: " << r.err;
+  EXPECT_NE(r.err.find(input.string() + ":"), std::string::npos)
+      << "names the local file and line: " << r.err;
   EXPECT_NE(r.err.find("inline"), std::string::npos) << r.err;
   EXPECT_FALSE(std::filesystem::exists(out));
 }
