@@ -205,6 +205,10 @@ absl::StatusOr<v1::FileFormat> FileFormatFromPath(const std::filesystem::path& p
       return v1::FILE_FORMAT_NASTRAN;
     case MeshFileFormat::kVtu:
       return v1::FILE_FORMAT_VTU;
+    case MeshFileFormat::kLsDyna:
+      return v1::FILE_FORMAT_LSDYNA;
+    case MeshFileFormat::kAbaqus:
+      return v1::FILE_FORMAT_ABAQUS;
   }
   return absl::InternalError("unreachable format");
 }

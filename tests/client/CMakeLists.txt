@@ -31,6 +31,10 @@ if(TARGET shellsmooth-server)
   shellsmooth_add_test(cli_deck_server_test cli_deck_server_test.cc
     LIBS shellsmooth_deck shellsmooth_files shellsmooth_proto_convert)
   add_dependencies(cli_deck_server_test shellsmooth shellsmooth-server)
+  # --fix-set / --select set= on decks and .msh physical groups, in-process and with --server.
+  shellsmooth_add_test(cli_named_sets_test cli_named_sets_test.cc
+    LIBS shellsmooth_deck shellsmooth_files shellsmooth_proto_convert)
+  add_dependencies(cli_named_sets_test shellsmooth shellsmooth-server)
 endif()
 
 # The pages in headless Chromium (tests/client/browser/html_report_browser.mjs): laid out,
@@ -72,6 +76,12 @@ endif()
 shellsmooth_add_test(cli_smooth_deck_test cli_smooth_deck_test.cc
   LIBS shellsmooth_deck shellsmooth_files shellsmooth_proto_convert)
 add_dependencies(cli_smooth_deck_test shellsmooth)
+
+# convert between MSH, Nastran, LS-DYNA and Abaqus: decks built from a bundled case keep every
+# shell node and shell; what a mesh format cannot carry is named.
+shellsmooth_add_test(cli_convert_test cli_convert_test.cc
+  LIBS shellsmooth_deck shellsmooth_files)
+add_dependencies(cli_convert_test shellsmooth)
 
 # smooth --geometry STEP (core/cad, when OpenCASCADE is installed): a gmsh deck of linkrods.
 if(TARGET shellsmooth_cad)
