@@ -253,8 +253,8 @@ CaseSmoother RemoteSmoother(const remote::RemoteOptions& remote, const SmoothOpt
   const std::string metric(quality::MetricName(options.local.target.metric));
   return [remote, wire, metric](const BatchCase& c) -> absl::StatusOr<SmoothedCase> {
     if (deck::DeckFormatFromPath(c.mesh).has_value()) {
-      // The server reads a deck whole (connection nodes fixed), in-process batch as a plain
-      // mesh: rather than two different results, a deck case is refused here.
+      // The server reads a deck whole (connection nodes fixed), in-process batch its shells as
+      // a plain mesh: rather than two different results, a deck case is refused here.
       return absl::InvalidArgumentError(absl::StrCat(
           c.mesh.string(), ": an analysis deck; batch --server smooths mesh files (.msh) only — "
           "smooth the deck with `shellsmooth smooth --server` (the whole deck comes back)"));
