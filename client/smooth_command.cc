@@ -141,7 +141,20 @@ int RunSmoothRemote(const SmoothCommandOptions& o, const SmoothOptions& options,
   if (!format.ok()) return ReportError(format.status());
   auto outcome = remote::SmoothRemote(remote_options, o.geometry, o.mesh, wire_options, *format,
                                       [&printer](const v1::Progress& p) { printer.Print(p); });
-  if (!outcome.ok()) return ReportError(outcome.status());
+  if (!outcome.ok()) {
+    // The server names the uploads "mesh upload" / "geometry upload" (it never sees paths):
+    // name the local files, as the in-process readers do ("deck.bdf:5: INCLUDE ...").
+    const std::string message(outcome.status().message());
+    for (const auto& [label, path] : {std::pair<std::string, std::string>{"mesh upload", o.mesh},
+                                      {"geometry upload", o.geometry}}) {
+      if (message.rfind(label, 0) == 0) {
+        return ReportError(absl::Status(
+            outcome.status().code(),
+            absl::StrCat(path, message.substr(label.size()), " (server ", o.server, ")")));
+      }
+    }
+    return ReportError(outcome.status());
+  }
   if (absl::Status s = WriteFileAtomically(
           o.output,
           [&](std::ostream& out) {
@@ -164,6 +177,17 @@ int RunSmoothRemote(const SmoothCommandOptions& o, const SmoothOptions& options,
     }
   }
   if (absl::Status s = WriteHtmlReport(o, outcome->report); !s.ok()) return ReportError(s);
+  if (!o.quiet && outcome->report.has_fixed_nodes()) {
+    // As in-process: "35 fixed node(s): CONM2 1, RBE2 12, SPC1 16".
+    const v1::FixedNodes& f = outcome->report.fixed_nodes();
+    std::string line = absl::StrCat(f.total(), " fixed node(s)");
+    const char* sep = ": ";
+    for (const v1::FixedNodeReason& r : f.by_reason()) {
+      absl::StrAppend(&line, sep, r.reason(), " ", r.count());
+      sep = ", ";
+    }
+    std::cerr << "\n" << line << "\n";
+  }
   if (!o.quiet) {
     const v1::Timings& t = outcome->report.timings();
     std::cerr << absl::StrFormat("\nwrote %s (job %s on %s) — %s; t_init %.3f s, t_total %.3f s\n",
@@ -249,10 +273,12 @@ absl::StatusOr<std::vector<int64_t>> LocalHeldTags(const SmoothCommandOptions& o
   ShellMesh mesh;
   std::optional<deck::Deck> d;
   std::optional<InputSets> sets;
+  std::vector<int32_t> deck_nodes;  // mesh node -> deck node
   if (deck_input) {
     ASSIGN_OR_RETURN(deck::Deck read, deck::ReadDeckFile(o.mesh));
     ASSIGN_OR_RETURN(deck::DeckMesh deck_mesh, deck::BuildDeckMesh(read));
     mesh = std::move(deck_mesh.mesh);
+    deck_nodes = std::move(deck_mesh.deck_nodes);
     sets = DeckSets(read);
     d = std::move(read);
   } else {
@@ -269,7 +295,15 @@ absl::StatusOr<std::vector<int64_t>> LocalHeldTags(const SmoothCommandOptions& o
   }
   std::vector<int64_t> tags;
   tags.reserve(held.nodes.size());
-  for (int32_t v : held.nodes) tags.push_back(mesh.node_tags[v]);
+  for (int32_t v : held.nodes) {
+    // The server takes a deck's node ids outside any Abaqus *PART (its fixed_node_tags).
+    if (d && d->nodes[deck_nodes[v]].scope != 0) {
+      return absl::InvalidArgumentError(absl::StrCat(
+          "with --server: node ", d->NodeLabel(deck_nodes[v]),
+          " is inside an Abaqus *PART, which the server's node ids cannot name; run in-process"));
+    }
+    tags.push_back(mesh.node_tags[v]);
+  }
   return tags;
 }
 
@@ -321,13 +355,17 @@ int RunSmooth(const SmoothCommandOptions& o) {
     fix_sets = *std::move(names);
   }
   if (!o.server.empty()) {
-    if (o.move_connected_nodes || IsCadGeometryPath(o.geometry)) {
+    if (IsCadGeometryPath(o.geometry)) {
       ReportError(absl::InvalidArgumentError(
-          "--move-connected-nodes and CAD geometry run in-process only (not with --server)"));
+          "CAD geometry runs in-process only (not with --server); give --geometry a faceted "
+          ".msh B-rep"));
       return kExitUsage;
     }
     v1::SmoothOptions wire_options;
     ToProto(*options, &wire_options);
+    // A deck travels whole (its format from the extension); the server fixes its connection
+    // nodes unless told otherwise, and writes the whole deck back.
+    wire_options.set_move_connected_nodes(o.move_connected_nodes);
     // The server maps the --fix-nodes ids to the uploaded mesh's nodes (an id not in the mesh
     // is bad input, as in-process).
     for (const ListedNodeId& n : listed) wire_options.add_fixed_node_tags(n.id);

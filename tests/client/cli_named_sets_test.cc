@@ -195,40 +195,6 @@ SetInput BuildInput(Format format, const ShellMesh& mesh, const fs::path& dir) {
   return in;
 }
 
-// `input`'s Nastran deck rewritten as plain bulk data (GRIDs of the shells, CQUAD4 / CTRIA3,
-// PSHELL, MAT1 and its SET1 cards): what the server reads as a mesh (every GRID must lie on the
-// geometry), next to `input` as plain.bdf.
-fs::path PlainNastran(const fs::path& input, const ShellMesh& mesh) {
-  std::ostringstream bdf;
-  bdf.precision(17);
-  bdf << "BEGIN BULK\n";
-  for (int32_t v = 0; v < mesh.NumNodes(); ++v) {
-    bdf << "GRID," << mesh.node_tags[v] << ",," << mesh.xyz[v].x() << "," << mesh.xyz[v].y() << ","
-        << mesh.xyz[v].z() << "\n";
-  }
-  for (int32_t e = 0; e < mesh.NumElements(); ++e) {
-    bdf << (mesh.NumCorners(e) == 4 ? "CQUAD4," : "CTRIA3,") << mesh.element_tags[e] << ",1";
-    for (int k = 0; k < mesh.NumCorners(e); ++k) {
-      bdf << "," << mesh.node_tags[mesh.element_nodes[e][k]];
-    }
-    bdf << "\n";
-  }
-  bdf << "PSHELL,1,1,1.\nMAT1,1,2.1e5,,.3\n";
-  const std::string text = ReadFileContent(input);
-  for (size_t at = text.find("\nSET1,"); at != std::string::npos;
-       at = text.find("\nSET1,", at + 1)) {
-    size_t end = at + 1;
-    do {
-      end = text.find('\n', end) + 1;
-    } while (end < text.size() && text[end] == ',');
-    bdf << text.substr(at + 1, end - at - 1);
-  }
-  bdf << "ENDDATA\n";
-  const fs::path out = input.parent_path() / "plain.bdf";
-  std::ofstream(out) << bdf.str();
-  return out;
-}
-
 // Positions by node id of an output (a deck in its format, or a mesh file).
 std::map<int64_t, Vec3> Positions(const fs::path& path, bool deck) {
   std::map<int64_t, Vec3> out;
@@ -382,12 +348,8 @@ TEST_P(CliNamedSets, ServerGivesTheInProcessOutput) {
   EXPECT_EQ(bad.exit_code, kExitBadInput) << bad.err;
   EXPECT_NE(bad.err.find("NO_SUCH_SET"), std::string::npos) << bad.err;
   EXPECT_FALSE(fs::exists(scratch_ / "bad.msh"));
-  if (GetParam() == Format::kLsDyna || GetParam() == Format::kAbaqus) {
-    return;  // the server reads these decks once it reads decks whole (not yet)
-  }
-  // Both write the mesh alone (.msh): the server smooths the uploaded Nastran deck as a mesh,
-  // which has no connection nodes, so the in-process run lets them move too.
-  if (GetParam() == Format::kNastran) input_.mesh = PlainNastran(input_.mesh, mesh_);
+  // Both write the mesh alone (.msh); the server reads a deck whole as in-process, and both runs
+  // let its connection nodes move.
   const std::map<int64_t, Vec3> in = Positions(input_.mesh, input_.deck);
   for (bool fix : {true, false}) {
     const std::string flags =
@@ -397,7 +359,8 @@ TEST_P(CliNamedSets, ServerGivesTheInProcessOutput) {
     const fs::path local = scratch_ / "local.msh", remote = scratch_ / "remote.msh";
     const CliResult a = Smooth(local, flags + (input_.deck ? " --move-connected-nodes" : ""));
     ASSERT_EQ(a.exit_code, 0) << a.err;
-    const CliResult b = Smooth(remote, flags + " --server " + server.address());
+    const CliResult b = Smooth(remote, flags + (input_.deck ? " --move-connected-nodes" : "") +
+                                           " --server " + server.address());
     ASSERT_EQ(b.exit_code, 0) << b.err << server.stderr_text();
     const std::map<int64_t, Vec3> pa = Positions(local, false), pb = Positions(remote, false);
     ASSERT_EQ(pa.size(), pb.size());
