@@ -320,7 +320,9 @@ int64_t EstimateResultBytes(const ShellMesh& mesh, v1::FileFormat format) {
       // Coordinates; connectivity, offsets, types and the quality cell arrays.
       return kHeader + 96 * nodes + 640 * cells;
     default:
-      // Tag line and coordinate line per node (3 × 24 characters), an element line of tags.
+      // MSH: tag line and coordinate line per node (3 × 24 characters), an element line of
+      // tags. LS-DYNA (one 73- or 81-column line per node, 49 or 61 per shell) and Abaqus (one
+      // line of 4 comma-separated numbers per node, of 5 per shell) fit the same bound.
       return kHeader + 110 * (nodes + cells) + 256 * entities;
   }
 }

@@ -16,6 +16,8 @@ absl::StatusOr<std::string> EncodeResultMesh(const ShellMesh& mesh, v1::FileForm
     case v1::FILE_FORMAT_MSH: file_format = MeshFileFormat::kMsh; break;
     case v1::FILE_FORMAT_NASTRAN: file_format = MeshFileFormat::kNastran; break;
     case v1::FILE_FORMAT_VTU: file_format = MeshFileFormat::kVtu; break;
+    case v1::FILE_FORMAT_LSDYNA: file_format = MeshFileFormat::kLsDyna; break;
+    case v1::FILE_FORMAT_ABAQUS: file_format = MeshFileFormat::kAbaqus; break;
     default:
       return absl::InvalidArgumentError(
           absl::StrCat("unsupported result format ", static_cast<int>(format)));

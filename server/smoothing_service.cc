@@ -256,15 +256,15 @@ absl::StatusOr<JobInput> SmoothingServiceImpl::MakeJobInput(grpc::ServerContext*
   input.result_format = ResultFormat(upload.spec.result_format(), upload.mesh);
   const bool deck_upload = upload.mesh.kind == UploadPayload::Kind::kFileBytes &&
                            DeckFormatOf(upload.mesh.format).has_value();
-  if (DeckFormatOf(input.result_format).has_value() &&
-      (deck_upload ? input.result_format != upload.mesh.format
-                   : input.result_format != v1::FILE_FORMAT_NASTRAN)) {
+  // A deck comes back whole in its own format only (another solver's deck cannot carry its
+  // cards); an MSH upload may ask for its shell mesh in any format.
+  if (deck_upload && DeckFormatOf(input.result_format).has_value() &&
+      input.result_format != upload.mesh.format) {
     return absl::InvalidArgumentError(absl::StrCat(
-        "spec.result_format: ", v1::FileFormat_Name(input.result_format), " is the result of ",
-        deck_upload ? absl::StrCat("a ", v1::FileFormat_Name(input.result_format), " deck upload")
-                    : "a deck upload of that format",
-        "; a ", v1::FileFormat_Name(upload.mesh.format),
-        " mesh upload gives its own format, FILE_FORMAT_MSH or FILE_FORMAT_VTU"));
+        "spec.result_format: ", v1::FileFormat_Name(input.result_format), " is the result of a ",
+        v1::FileFormat_Name(input.result_format), " deck upload; a ",
+        v1::FileFormat_Name(upload.mesh.format),
+        " deck upload gives its own format, FILE_FORMAT_MSH or FILE_FORMAT_VTU"));
   }
   const bool move_connected = upload.spec.options().move_connected_nodes();
   const std::string& named = upload.spec.geometry_hash();

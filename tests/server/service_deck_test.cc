@@ -16,6 +16,8 @@
 #include <string>
 #include <vector>
 
+#include "core/deck/deck_mesh.h"
+#include "core/deck/deck_reader.h"
 #include "core/io/msh_reader.h"
 #include "core/mesh/mesh_builder.h"
 #include "server/deck_job.h"
@@ -240,6 +242,44 @@ TEST(ServiceDeck, IncludesOtherFormatsAndOtherResultFormatsAreInvalidArgument) {
   EXPECT_EQ(other.status.error_code(), grpc::StatusCode::INVALID_ARGUMENT);
   EXPECT_NE(other.status.error_message().find("spec.result_format"), std::string::npos)
       << other.status.error_message();
+}
+
+// An MSH upload may ask for its smoothed shell mesh as an LS-DYNA or Abaqus mesh (the CLI's
+// writers): the result reads back with the deck readers as the MSH result's nodes and shells.
+TEST(ServiceDeck, AnMshUploadGivesItsMeshInEveryDeckFormat) {
+  InProcessServer server(SmallOptions());
+  const std::string msh =
+      testing::ReadFileContent(testing::CaseMesh(::shellsmooth::testing::BundledSampleDir()));
+  v1::UploadSpec as_msh = DeckSpec(v1::FILE_FORMAT_MSH);
+  const SmoothCall reference = CallSmooth(server.stub(), MakeParts(&as_msh, SampleGeometry(), msh));
+  ASSERT_TRUE(reference.status.ok()) << reference.status.error_message();
+  auto doc = ReadMsh(reference.result, "result");
+  ASSERT_TRUE(doc.ok()) << doc.status();
+  auto expected = BuildShellMesh(*doc, "result");
+  ASSERT_TRUE(expected.ok()) << expected.status();
+  std::map<int64_t, Vec3> at;
+  for (int32_t v = 0; v < expected->NumNodes(); ++v) at[expected->node_tags[v]] = expected->xyz[v];
+  for (const auto& [format, deck_format] :
+       {std::pair{v1::FILE_FORMAT_LSDYNA, deck::DeckFormat::kLsDyna},
+        std::pair{v1::FILE_FORMAT_ABAQUS, deck::DeckFormat::kAbaqus}}) {
+    SCOPED_TRACE(v1::FileFormat_Name(format));
+    v1::UploadSpec spec = DeckSpec(format);
+    const SmoothCall call = CallSmooth(server.stub(), MakeParts(&spec, SampleGeometry(), msh));
+    ASSERT_TRUE(call.status.ok()) << call.status.error_message();
+    auto deck = deck::ReadDeck(call.result, "result", deck_format, nullptr);
+    ASSERT_TRUE(deck.ok()) << deck.status();
+    auto mesh = deck::BuildDeckMesh(*deck);
+    ASSERT_TRUE(mesh.ok()) << mesh.status();
+    EXPECT_EQ(mesh->mesh.NumElements(), expected->NumElements());
+    EXPECT_EQ(mesh->mesh.NumNodes(), static_cast<int32_t>(at.size()));
+    double worst = 0.0;
+    for (int32_t v = 0; v < mesh->mesh.NumNodes(); ++v) {
+      auto it = at.find(mesh->mesh.node_tags[v]);
+      ASSERT_NE(it, at.end()) << "node " << mesh->mesh.node_tags[v];
+      worst = std::max(worst, (it->second - mesh->mesh.xyz[v]).cwiseAbs().maxCoeff());
+    }
+    EXPECT_LE(worst, 1e-12);
+  }
 }
 
 TEST(ServiceDeck, SniffFormatTellsByTheFirstTellingLine) {
