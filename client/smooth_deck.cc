@@ -12,6 +12,7 @@
 #include "core/common/status_macros.h"
 #include "core/deck/deck_job.h"
 #include "core/deck/deck_reader.h"
+#include "proto/convert/smoothing_convert.h"
 
 namespace shellsmooth::cli {
 namespace {
@@ -154,14 +155,7 @@ absl::StatusOr<int64_t> ApplySmoothedMesh(DeckJob& job, const ShellMesh& mesh,
 }
 
 void AddFixedNodeReasons(const FixedNodeSet& fixed, v1::SmoothingReport* report) {
-  if (fixed.nodes.empty() && fixed.reasons.empty()) return;
-  v1::FixedNodes* out = report->mutable_fixed_nodes();
-  out->set_total(static_cast<int64_t>(fixed.nodes.size()));
-  for (const auto& [reason, count] : fixed.reasons) {
-    v1::FixedNodeReason* r = out->add_by_reason();
-    r->set_reason(reason);
-    r->set_count(count);
-  }
+  SetFixedNodes(static_cast<int64_t>(fixed.nodes.size()), fixed.reasons, report);
 }
 
 }  // namespace shellsmooth::cli

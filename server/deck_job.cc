@@ -12,6 +12,7 @@
 #include "core/deck/deck_reader.h"
 #include "core/deck/deck_source.h"
 #include "core/deck/deck_writer.h"
+#include "proto/convert/smoothing_convert.h"
 #include "server/job_manager.h"
 
 namespace shellsmooth::server {
@@ -199,15 +200,7 @@ absl::StatusOr<std::string> EncodeDeckResult(DeckJob& job, const ShellMesh& smoo
 }
 
 void SetDeckFixedNodes(const deck::DeckFixedNodes& fixed, v1::SmoothingReport* report) {
-  report->clear_fixed_nodes();
-  if (fixed.nodes.empty() && fixed.reasons.empty()) return;
-  v1::FixedNodes* out = report->mutable_fixed_nodes();
-  out->set_total(static_cast<int64_t>(fixed.nodes.size()));
-  for (const auto& [reason, count] : fixed.reasons) {
-    v1::FixedNodeReason* r = out->add_by_reason();
-    r->set_reason(reason);
-    r->set_count(count);
-  }
+  SetFixedNodes(static_cast<int64_t>(fixed.nodes.size()), fixed.reasons, report);
 }
 
 }  // namespace shellsmooth::server

@@ -397,4 +397,17 @@ v1::MeshDocument ToProto(const MshDocument& in) {
   return out;
 }
 
+void SetFixedNodes(int64_t total, const std::map<std::string, int64_t>& reasons,
+                   v1::SmoothingReport* report) {
+  report->clear_fixed_nodes();
+  if (total == 0 && reasons.empty()) return;
+  v1::FixedNodes* out = report->mutable_fixed_nodes();
+  out->set_total(total);
+  for (const auto& [reason, count] : reasons) {
+    v1::FixedNodeReason* r = out->add_by_reason();
+    r->set_reason(reason);
+    r->set_count(count);
+  }
+}
+
 }  // namespace shellsmooth

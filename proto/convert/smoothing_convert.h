@@ -3,6 +3,8 @@
 #pragma once
 
 #include <cstdint>
+#include <map>
+#include <string>
 
 #include "absl/status/statusor.h"
 #include "core/brep/msh_document.h"
@@ -29,6 +31,11 @@ absl::StatusOr<MetricBound> FromProto(const v1::MetricBound& in);
 void ToProto(const MetricBound& in, v1::MetricBound* out);
 
 void ToProto(const ProgressEvent& in, v1::Progress* out);
+
+// The report's fixed_nodes: `total` nodes held, counted by reason (a node held for two reasons
+// counts under both); cleared when there is nothing to report.
+void SetFixedNodes(int64_t total, const std::map<std::string, int64_t>& reasons,
+                   v1::SmoothingReport* report);
 void ToProto(const SmoothResult& result, const SmoothOptions& options,
              v1::SmoothingReport* out);
 
