@@ -125,6 +125,18 @@ int RequiredTargetExit(const SmoothCommandOptions& o, const SmoothOptions& optio
   return kExitGuarantee;
 }
 
+// The report's fixed nodes as one line, "12 fixed node(s): RBE2 8, SPC1 4" (the same for
+// in-process and --server runs).
+std::string FixedNodesLine(const v1::FixedNodes& fixed) {
+  std::string line = absl::StrCat(fixed.total(), " fixed node(s)");
+  const char* sep = ": ";
+  for (const v1::FixedNodeReason& r : fixed.by_reason()) {
+    absl::StrAppend(&line, sep, r.reason(), " ", r.count());
+    sep = ", ";
+  }
+  return line;
+}
+
 // --server: the same options over gRPC; the server returns the report and the result in the
 // format of the output's extension.
 int RunSmoothRemote(const SmoothCommandOptions& o, const SmoothOptions& options,
@@ -178,15 +190,7 @@ int RunSmoothRemote(const SmoothCommandOptions& o, const SmoothOptions& options,
   }
   if (absl::Status s = WriteHtmlReport(o, outcome->report); !s.ok()) return ReportError(s);
   if (!o.quiet && outcome->report.has_fixed_nodes()) {
-    // As in-process: "35 fixed node(s): CONM2 1, RBE2 12, SPC1 16".
-    const v1::FixedNodes& f = outcome->report.fixed_nodes();
-    std::string line = absl::StrCat(f.total(), " fixed node(s)");
-    const char* sep = ": ";
-    for (const v1::FixedNodeReason& r : f.by_reason()) {
-      absl::StrAppend(&line, sep, r.reason(), " ", r.count());
-      sep = ", ";
-    }
-    std::cerr << "\n" << line << "\n";
+    std::cerr << "\n" << FixedNodesLine(outcome->report.fixed_nodes()) << "\n";
   }
   if (!o.quiet) {
     const v1::Timings& t = outcome->report.timings();
@@ -305,17 +309,6 @@ absl::StatusOr<std::vector<int64_t>> LocalHeldTags(const SmoothCommandOptions& o
     tags.push_back(mesh.node_tags[v]);
   }
   return tags;
-}
-
-// "12 fixed node(s): RBE2 8, SPC1 4"
-std::string FixedNodesLine(const FixedNodeSet& fixed) {
-  std::string line = absl::StrCat(fixed.nodes.size(), " fixed node(s)");
-  const char* sep = ": ";
-  for (const auto& [reason, count] : fixed.reasons) {
-    absl::StrAppend(&line, sep, reason, " ", count);
-    sep = ", ";
-  }
-  return line;
 }
 
 }  // namespace
@@ -477,8 +470,8 @@ int RunSmooth(const SmoothCommandOptions& o) {
           "%d curve, %d face nodes; largest distance %.3g)\n",
           o.mesh, p.vertex_nodes, p.curve_nodes, p.face_nodes, p.max_distance);
     }
-    if (!fixed.nodes.empty() || !fixed.reasons.empty()) {
-      std::cerr << "\n" << FixedNodesLine(fixed) << "\n";
+    if (report.has_fixed_nodes()) {
+      std::cerr << "\n" << FixedNodesLine(report.fixed_nodes()) << "\n";
     }
     if (midside_moved > 0) {
       std::cerr << midside_moved << " midside node(s) placed on the geometry\n";
