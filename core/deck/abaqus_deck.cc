@@ -278,6 +278,9 @@ class AbaqusParser {
                                 : "");
       generate_ = Param("GENERATE") != nullptr;
       set_scope_ = ScopeParam();
+      // An assembly set of an instance's labels is named by its own name (SetKeys).
+      if (scope_ == 0 && set_scope_ != 0)
+        assembly_named_.insert({k == "*ELSET", set_scope_, set_name_});
       if (k == "*NSET" && Param("ELSET") != nullptr) {
         NodeSet(set_scope_, set_name_).elsets.push_back(UpperText(Param("ELSET")->value));
       }
@@ -300,7 +303,7 @@ class AbaqusParser {
       RefParam("ELSET", true);
     } else if (k == "*SHELL SECTION" || k == "*SHELL GENERAL SECTION") {
       if (const Parameter* e = Param("ELSET"); e != nullptr && !e->value.empty()) {
-        section_sets_.push_back(SetKey(scope_, UpperText(e->value)));
+        section_sets_.push_back(PartKey(scope_, UpperText(e->value)));
       }
     } else if (k == "*MPC") {
       block_ = Block::kMpc;
@@ -384,7 +387,16 @@ class AbaqusParser {
     AddSetReference(std::move(r));
   }
 
-  NamedSet& NodeSet(int32_t scope, const std::string& name) { return nsets_[{scope, name}]; }
+  // The set `name` of `scope`, created on first use; one created inside a part is that part's
+  // (SetKeys).
+  NamedSet& NodeSet(int32_t scope, const std::string& name) {
+    if (scope_ != 0) part_named_.insert({false, scope, name});
+    return nsets_[{scope, name}];
+  }
+  NamedSet& ElementSet(int32_t scope, const std::string& name) {
+    if (scope_ != 0) part_named_.insert({true, scope, name});
+    return elsets_[{scope, name}];
+  }
 
   // Keeps one of each distinct set reference (a set named by a million *BOUNDARY lines costs
   // one entry).
@@ -451,7 +463,7 @@ class AbaqusParser {
       case Block::kElset: {
         SplitCommas(line.text, tokens_);
         NamedSet& set = block_ == Block::kNset ? NodeSet(set_scope_, set_name_)
-                                               : elsets_[{set_scope_, set_name_}];
+                                               : ElementSet(set_scope_, set_name_);
         if (generate_) {
           std::optional<int64_t> a = ParseInteger(At(0)), b = ParseInteger(At(1));
           std::optional<int64_t> step = At(2).empty() ? 1 : ParseInteger(At(2));
@@ -619,7 +631,7 @@ class AbaqusParser {
     if (v.empty() || v[0] < 1) {
       return Error(element_line_, "element label is missing or not >= 1");
     }
-    if (!element_elset_.empty()) elsets_[{scope_, element_elset_}].Add(v[0]);
+    if (!element_elset_.empty()) ElementSet(scope_, element_elset_).Add(v[0]);
     if (!shell_type_.has_value()) {
       for (size_t i = 1; i < v.size(); ++i) {
         if (v[i] > 0) refs_.Add(v[i], scope_, element_reason_);
@@ -771,9 +783,25 @@ class AbaqusParser {
     (void)reason;
   }
 
-  // "NAME", or "PART.NAME" inside a part (upper case): the key of a set in Deck::node_sets /
-  // element_sets.
-  std::string SetKey(int32_t scope, const std::string& name) const {
+  // The keys of a set in Deck::node_sets / element_sets (upper case): "NAME" at the top level
+  // and for an assembly set (defined with INSTANCE=); "PART.NAME" and "INSTANCE.NAME" for every
+  // instance of the part, for a set defined inside a part (both when a name is used both ways:
+  // the two definitions are one set to the deck's own references).
+  std::vector<std::string> SetKeys(bool element, int32_t scope, const std::string& name) const {
+    if (scope == 0) return {name};
+    std::vector<std::string> keys;
+    if (assembly_named_.contains({element, scope, name})) keys.push_back(name);
+    if (part_named_.contains({element, scope, name})) {
+      keys.push_back(PartKey(scope, name));
+      for (const auto& [instance, instance_scope] : instance_scope_) {
+        if (instance_scope == scope) keys.push_back(Cat(instance, ".", name));
+      }
+    }
+    // instance_scope_ is a hash map: sorted so that what the caps keep is deterministic.
+    std::sort(keys.begin(), keys.end());
+    return keys;
+  }
+  std::string PartKey(int32_t scope, const std::string& name) const {
     return scope == 0 ? name : Cat(UpperText(deck_.scopes[scope]), ".", name);
   }
 
@@ -820,7 +848,9 @@ class AbaqusParser {
           ResolveLabels(labels, table->second, members);
         }
         named_work_ += static_cast<int64_t>(members.size());
-        store.Store(element, SetKey(scope, name), members);
+        for (const std::string& key : SetKeys(element, scope, name)) {
+          store.Store(element, key, members);
+        }
       }
     }
     named_mode_ = false;
@@ -959,6 +989,8 @@ class AbaqusParser {
   absl::flat_hash_set<std::string> instance_warned_;
 
   absl::flat_hash_map<std::string, int32_t> part_scope_, instance_scope_;
+  // (element set, scope, name) of the sets defined in the assembly with INSTANCE= / in a part.
+  absl::flat_hash_set<std::tuple<bool, int32_t, std::string>> assembly_named_, part_named_;
   absl::flat_hash_map<std::pair<int32_t, std::string>, NamedSet> nsets_, elsets_;
   absl::flat_hash_map<std::pair<int32_t, std::string>, Surface> surfaces_;
   absl::flat_hash_map<std::string, int32_t> elset_index_;
@@ -971,7 +1003,7 @@ class AbaqusParser {
   bool elements_out_ = false;  // ExpandElementSet: shell indices instead of their nodes
   int64_t named_work_ = 0;
   std::vector<std::tuple<int32_t, int64_t, int64_t>> named_ranges_;  // scope, lo, hi
-  std::vector<std::string> section_sets_;  // *SHELL SECTION ELSET= keys
+  std::vector<std::string> section_sets_;                            // *SHELL SECTION ELSET= keys
 
   std::vector<PendingShell> pending_;
   std::vector<int32_t> shell_scope_;

@@ -25,13 +25,25 @@ LabelTable ShellLabelTable(const Deck& deck) {
   return table;
 }
 
+LabelTable PartLabelTable(const Deck& deck) {
+  LabelTable table;
+  table.reserve(deck.shells.size());
+  for (size_t s = 0; s < deck.shells.size(); ++s) {
+    table.emplace_back(deck.shells[s].part, static_cast<int32_t>(s));
+  }
+  std::sort(table.begin(), table.end());
+  return table;
+}
+
 void ResolveLabels(const SetLabels& labels, const LabelTable& table, std::vector<int32_t>& out) {
   const auto by_label = [](const std::pair<int64_t, int32_t>& entry, int64_t label) {
     return entry.first < label;
   };
   for (int64_t id : labels.ids) {
-    auto it = std::lower_bound(table.begin(), table.end(), id, by_label);
-    if (it != table.end() && it->first == id) out.push_back(it->second);
+    for (auto it = std::lower_bound(table.begin(), table.end(), id, by_label);
+         it != table.end() && it->first == id; ++it) {
+      out.push_back(it->second);
+    }
   }
   for (const auto& [lo, hi] : labels.ranges) {
     for (auto it = std::lower_bound(table.begin(), table.end(), lo, by_label);

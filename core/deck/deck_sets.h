@@ -44,15 +44,19 @@ struct SetLabels {
   size_t compact_ids_at = size_t{1} << 16, compact_ranges_at = size_t{1} << 16;
 };
 
-// (label, index) of the nodes or shells of one scope, sorted by label.
+// (label, index) of the nodes or shells of one scope, sorted by label (a label may repeat: a
+// part's shells).
 using LabelTable = std::vector<std::pair<int64_t, int32_t>>;
 
 // The nodes of `scope` (Deck::node_index).
 LabelTable NodeLabelTable(const Deck& deck, int32_t scope);
 // Every shell of the deck by its id (formats with one scope).
 LabelTable ShellLabelTable(const Deck& deck);
+// Every shell of the deck by its property / part id (DeckShell::part).
+LabelTable PartLabelTable(const Deck& deck);
 
-// Appends to `out` the indices of the labels of `labels` found in `table` (unsorted, may repeat).
+// Appends to `out` the indices of every entry of `table` whose label `labels` holds (unsorted,
+// may repeat).
 void ResolveLabels(const SetLabels& labels, const LabelTable& table, std::vector<int32_t>& out);
 
 // Stores resolved sets into a deck within the memory cap (header).

@@ -4,6 +4,7 @@
 #include <array>
 #include <map>
 #include <optional>
+#include <set>
 #include <utility>
 #include <vector>
 
@@ -25,6 +26,11 @@ namespace {
 constexpr int kMaxIncludeDepth = 32;
 
 enum class Width : uint8_t { kStandard, kI10, kLong };
+
+// What a *SET_... card lists: node ids, shell ids, part ids, or (the _ADD forms) the SIDs of sets
+// of the same kind.
+enum class SetKind : uint8_t { kNode, kShell, kPart, kNodeAdd, kShellAdd, kPartAdd };
+constexpr int kSetKinds = 6;
 
 enum class Block : uint8_t {
   kNone,
@@ -164,7 +170,7 @@ class LsDynaParser {
     skip_first_ = 0;
     positions_.clear();
     title_ = false;
-    shell_set_ = false;
+    set_kind_ = SetKind::kNode;
     set_ = nullptr;
     name_index_ = -1;  // named on its first reference (Reason())
     if (name == "KEYWORD") {
@@ -216,6 +222,25 @@ class LsDynaParser {
       return absl::OkStatus();
     }
     title_ = has("TITLE");
+    if (name == "SET_NODE_ADD" || name == "SET_NODE_ADD_TITLE" || name == "SET_SHELL_ADD" ||
+        name == "SET_SHELL_ADD_TITLE" || name == "SET_PART_ADD" || name == "SET_PART_ADD_TITLE") {
+      // SIDs of sets of the same kind (the _ADVANCED form, with a type per SID, is not read).
+      block_ = Block::kSetList;
+      set_kind_ = StartsWith(name, "SET_NODE")    ? SetKind::kNodeAdd
+                  : StartsWith(name, "SET_SHELL") ? SetKind::kShellAdd
+                                                  : SetKind::kPartAdd;
+      skip_first_ = 1 + (title_ ? 1 : 0);
+      return absl::OkStatus();
+    }
+    if (name == "SET_PART" || name == "SET_PART_TITLE" || name == "SET_PART_LIST" ||
+        name == "SET_PART_LIST_TITLE" || name == "SET_PART_LIST_GENERATE" ||
+        name == "SET_PART_LIST_GENERATE_TITLE") {
+      // Part sets reference no node: read for their names only (Deck::element_sets).
+      block_ = Contains(name, "GENERATE") ? Block::kSetGenerate : Block::kSetList;
+      set_kind_ = SetKind::kPart;
+      skip_first_ = 1 + (title_ ? 1 : 0);
+      return absl::OkStatus();
+    }
     if (StartsWith(name, "SET_NODE")) {
       if (name == "SET_NODE" || name == "SET_NODE_TITLE" || name == "SET_NODE_LIST" ||
           name == "SET_NODE_LIST_TITLE") {
@@ -233,7 +258,7 @@ class LsDynaParser {
         name == "SET_SHELL_LIST_GENERATE_TITLE") {
       // Shell sets reference no node: read for their names only (Deck::element_sets).
       block_ = Contains(name, "GENERATE") ? Block::kSetGenerate : Block::kSetList;
-      shell_set_ = true;
+      set_kind_ = SetKind::kShell;
       skip_first_ = 1 + (title_ ? 1 : 0);
       return absl::OkStatus();
     }
@@ -383,7 +408,7 @@ class LsDynaParser {
         SplitFields(line, {w});
         if (index == skip_first_ - 1) return SetHeader();
         for (size_t i = 0; i < fields_.size(); ++i) {
-          if (!shell_set_) RefAt(i);
+          if (set_kind_ == SetKind::kNode) RefAt(i);
           std::optional<int64_t> id = ParseInteger(FieldText(i));
           if (set_ != nullptr && id.has_value() && *id > 0) set_->Add(*id);
         }
@@ -397,7 +422,7 @@ class LsDynaParser {
         for (size_t i = 0; i + 1 < fields_.size(); i += 2) {
           std::optional<int64_t> lo = ParseInteger(fields_[i]), hi = ParseInteger(fields_[i + 1]);
           if (lo.has_value() && hi.has_value() && *lo > 0) {
-            if (!shell_set_) refs_.AddRange(*lo, *hi, 0, Reason());
+            if (set_kind_ == SetKind::kNode) refs_.AddRange(*lo, *hi, 0, Reason());
             if (set_ != nullptr) set_->AddRange(*lo, *hi);
           }
         }
@@ -464,7 +489,7 @@ class LsDynaParser {
   // non-positive SID names no set (the lines are still read for connection nodes).
   absl::Status SetHeader() {
     std::optional<int64_t> sid = ParseInteger(FieldText(0));
-    set_ = sid.has_value() && *sid > 0 ? &(shell_set_ ? shell_sets_ : node_sets_)[*sid] : nullptr;
+    set_ = sid.has_value() && *sid > 0 ? &sets_[static_cast<int>(set_kind_)][*sid] : nullptr;
     return absl::OkStatus();
   }
 
@@ -608,26 +633,68 @@ class LsDynaParser {
     }
     pending_.clear();
     refs_.Resolve(deck_);
-    SetStore store(deck_);
-    std::vector<int32_t> members;
-    if (!node_sets_.empty()) {
-      const LabelTable nodes = NodeLabelTable(deck_, 0);
-      for (const auto& [sid, labels] : node_sets_) {
-        members.clear();
-        ResolveLabels(labels, nodes, members);
-        store.Store(/*element_set=*/false, Cat(sid), members);
-      }
-    }
-    if (!shell_sets_.empty()) {
-      const LabelTable shells = ShellLabelTable(deck_);
-      for (const auto& [sid, labels] : shell_sets_) {
-        members.clear();
-        ResolveLabels(labels, shells, members);
-        store.Store(/*element_set=*/true, Cat(sid), members);
-      }
-    }
+    StoreSets();
     return std::move(deck_);
   }
+
+  // The sets read, resolved into Deck::node_sets (node sets) and element_sets (shell and part
+  // sets: a part set holds the shells of its parts), each named by its SID. An _ADD set holds
+  // the members of the sets of its kind it lists (_ADD sets included, to any depth; a cycle or
+  // an unknown SID adds nothing). A part set whose SID a shell set also has is not kept (warned).
+  void StoreSets() {
+    SetStore store(deck_);
+    std::array<std::map<int64_t, std::vector<int32_t>>, 3> resolved;  // node, shell, part
+    const auto base = [&](SetKind kind, const LabelTable& table) {
+      for (const auto& [sid, labels] : Sets(kind)) {
+        std::vector<int32_t>& members = resolved[static_cast<int>(kind)][sid];
+        ResolveLabels(labels, table, members);
+      }
+    };
+    if (!Sets(SetKind::kNode).empty()) base(SetKind::kNode, NodeLabelTable(deck_, 0));
+    if (!Sets(SetKind::kShell).empty()) base(SetKind::kShell, ShellLabelTable(deck_));
+    if (!Sets(SetKind::kPart).empty()) base(SetKind::kPart, PartLabelTable(deck_));
+    for (int k = 0; k < 3; ++k) {
+      const SetKind add = static_cast<SetKind>(k + 3);
+      for (const auto& [sid, labels] : Sets(add)) {
+        std::vector<int32_t>& members = resolved[k][sid];
+        std::set<int64_t> visiting{sid};
+        AddListedSets(add, labels, resolved[k], visiting, members);
+      }
+    }
+    for (auto& [sid, members] : resolved[0]) store.Store(false, Cat(sid), std::move(members));
+    for (auto& [sid, members] : resolved[1]) store.Store(true, Cat(sid), std::move(members));
+    for (auto& [sid, members] : resolved[2]) {
+      if (resolved[1].count(sid) != 0) {
+        deck_.Warn(Cat(deck_.files[0].name, ": *SET_PART ", sid,
+                       " has the SID of a *SET_SHELL; set ", sid, " is the shell set"));
+        continue;
+      }
+      store.Store(true, Cat(sid), std::move(members));
+    }
+  }
+
+  // Appends to `members` the members of the sets `labels` lists (SIDs of sets of kind `add`'s
+  // base kind, or of `add` sets themselves, expanded through `visiting`).
+  void AddListedSets(SetKind add, const SetLabels& labels,
+                     const std::map<int64_t, std::vector<int32_t>>& base_sets,
+                     std::set<int64_t>& visiting, std::vector<int32_t>& members) {
+    std::vector<int64_t> sids = labels.ids;
+    for (const auto& [lo, hi] : labels.ranges) {
+      for (auto it = base_sets.lower_bound(lo); it != base_sets.end() && it->first <= hi; ++it) {
+        sids.push_back(it->first);
+      }
+    }
+    for (int64_t sid : sids) {
+      if (auto it = base_sets.find(sid); it != base_sets.end() && !Sets(add).count(sid)) {
+        members.insert(members.end(), it->second.begin(), it->second.end());
+      }
+      if (auto it = Sets(add).find(sid); it != Sets(add).end() && visiting.insert(sid).second) {
+        AddListedSets(add, it->second, base_sets, visiting, members);
+      }
+    }
+  }
+
+  std::map<int64_t, SetLabels>& Sets(SetKind kind) { return sets_[static_cast<int>(kind)]; }
 
   const FileResolver* resolver_;
   Deck deck_;
@@ -660,10 +727,11 @@ class LsDynaParser {
   std::vector<PendingShell> pending_;
   absl::flat_hash_map<int64_t, size_t> shell_index_;
 
-  // *SET_NODE* / *SET_SHELL* by SID (std::map: stored in SID order); set_ is the one being read.
-  bool shell_set_ = false;
+  // *SET_NODE* / *SET_SHELL* / *SET_PART* and their _ADD forms by kind and SID (std::map: stored
+  // in SID order); set_ is the one being read.
+  SetKind set_kind_ = SetKind::kNode;
   SetLabels* set_ = nullptr;
-  std::map<int64_t, SetLabels> node_sets_, shell_sets_;
+  std::array<std::map<int64_t, SetLabels>, kSetKinds> sets_;
 };
 
 }  // namespace

@@ -87,7 +87,8 @@ TEST(DeckSets, NastranLargeFieldSet1) {
   EXPECT_EQ(Ids(deck, "44"), (std::vector<int64_t>{4, 5, 6}));
 }
 
-std::string LsDynaStrip() {
+// Shells 101..104 (the bottom row) in part 1, 105..108 in part `top_part`.
+std::string LsDynaStrip(int top_part = 1) {
   std::string out = "*KEYWORD\n*NODE\n";
   for (int r = 0; r < 3; ++r) {
     for (int c = 0; c < 5; ++c) {
@@ -103,7 +104,8 @@ std::string LsDynaStrip() {
     for (int c = 0; c < 4; ++c) {
       const int a = 1 + 5 * r + c;
       char line[128];
-      std::snprintf(line, sizeof(line), "%8d%8d%8d%8d%8d%8d\n", eid++, 1, a, a + 1, a + 6, a + 5);
+      std::snprintf(line, sizeof(line), "%8d%8d%8d%8d%8d%8d\n", eid++, r == 0 ? 1 : top_part, a,
+                    a + 1, a + 6, a + 5);
       out += line;
     }
   }
@@ -134,6 +136,43 @@ TEST(DeckSets, LsDynaNodeAndShellSets) {
   // not connection nodes because of the shell set.
   for (const deck::NodeReference& r : deck.references) {
     EXPECT_NE(deck.names[r.name], "*SET_SHELL_LIST") << deck.nodes[r.node].id;
+  }
+}
+
+// *SET_PART (list, generate) holds the shells of its parts; the _ADD forms the union of the sets
+// they list, nested, with cycles and unknown SIDs adding nothing.
+TEST(DeckSets, LsDynaPartSetsAndAddSets) {
+  const std::string text = LsDynaStrip(/*top_part=*/7) +
+                           "*SET_PART_LIST\n        40\n         7\n"
+                           "*SET_PART_LIST_GENERATE_TITLE\nall parts\n        41\n"
+                           "         1         9\n"
+                           "*SET_PART\n42\n1\n"
+                           "*SET_NODE_LIST\n        21\n         1         2\n"
+                           "*SET_NODE_LIST\n        22\n        15\n"
+                           "*SET_NODE_ADD\n        50\n        21        22       999\n"
+                           "*SET_NODE_ADD_TITLE\nnested\n        51\n        50        52\n"
+                           "*SET_NODE_ADD\n        52\n        51         3\n"
+                           "*SET_SHELL_LIST\n        40\n       108\n"
+                           "*SET_SHELL_ADD\n        60\n        40\n"
+                           "*SET_PART_ADD\n        61\n        42        40\n"
+                           "*END\n";
+  const Deck deck = Read(text, DeckFormat::kLsDyna);
+  EXPECT_EQ(Ids(deck, "41", true), (std::vector<int64_t>{101, 102, 103, 104, 105, 106, 107, 108}));
+  EXPECT_EQ(Ids(deck, "42", true), (std::vector<int64_t>{101, 102, 103, 104}));
+  EXPECT_EQ(Ids(deck, "50"), (std::vector<int64_t>{1, 2, 15}));
+  EXPECT_EQ(Ids(deck, "51"), (std::vector<int64_t>{1, 2, 15}));  // 52 adds 51 back: a cycle
+  EXPECT_EQ(Ids(deck, "52"), (std::vector<int64_t>{1, 2, 15}));  // 3 is no node set
+  EXPECT_EQ(Ids(deck, "60", true), (std::vector<int64_t>{108}));
+  // Part set 40 shares its SID with shell set 40: the shell set is kept, with a warning, and
+  // part ADD set 61 adds part set 40's shells.
+  EXPECT_EQ(Ids(deck, "40", true), (std::vector<int64_t>{108}));
+  EXPECT_EQ(Ids(deck, "61", true), (std::vector<int64_t>{101, 102, 103, 104, 105, 106, 107, 108}));
+  bool warned = false;
+  for (const std::string& w : deck.warnings) warned |= w.find("*SET_PART 40") != std::string::npos;
+  EXPECT_TRUE(warned);
+  // Part and _ADD sets add no connection nodes.
+  for (const deck::NodeReference& r : deck.references) {
+    EXPECT_EQ(deck.names[r.name], "*SET_NODE_LIST") << deck.nodes[r.node].id;
   }
 }
 
@@ -183,7 +222,9 @@ TEST(DeckSets, AbaqusNsetElsetGenerateNestedAndCase) {
   EXPECT_TRUE(deck.references.empty());
 }
 
-TEST(DeckSets, AbaqusSetsInsidePartsAreKeyedByPart) {
+// A part's sets are PART.NAME and INSTANCE.NAME (as Abaqus/CAE names them in the assembly); an
+// assembly set of an instance's nodes is its own NAME.
+TEST(DeckSets, AbaqusSetsInsidePartsAreKeyedByPartAndInstance) {
   const std::string text = AbaqusStrip("Plate") +
                            "*Nset, nset=Fix\n4, 5\n"
                            "*Shell Section, elset=Strip, material=Steel\n1.0, 5\n*End Part\n"
@@ -192,7 +233,13 @@ TEST(DeckSets, AbaqusSetsInsidePartsAreKeyedByPart) {
                            "*End Assembly\n";
   const Deck deck = Read(text, DeckFormat::kAbaqus);
   EXPECT_EQ(Ids(deck, "PLATE.FIX"), (std::vector<int64_t>{4, 5}));
-  EXPECT_EQ(Ids(deck, "PLATE.TOP"), (std::vector<int64_t>{11, 12, 13, 14, 15}));
+  EXPECT_EQ(Ids(deck, "PLATE-1.FIX"), (std::vector<int64_t>{4, 5}));
+  EXPECT_EQ(Ids(deck, "TOP"), (std::vector<int64_t>{11, 12, 13, 14, 15}));
+  EXPECT_EQ(Ids(deck, "PLATE-1.STRIP", true).size(), 8u);
+  EXPECT_EQ(Ids(deck, "PLATE.STRIP", true).size(), 8u);
+  // Not a part's set, not the assembly's.
+  EXPECT_EQ(Ids(deck, "PLATE.TOP"), std::vector<int64_t>{-1});
+  EXPECT_EQ(Ids(deck, "PLATE-1.TOP"), std::vector<int64_t>{-1});
   EXPECT_EQ(Ids(deck, "FIX"), std::vector<int64_t>{-1});
   EXPECT_EQ(deck.section_sets, std::vector<std::string>{"PLATE.STRIP"});
 }
