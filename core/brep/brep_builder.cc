@@ -353,6 +353,18 @@ class BrepBuilder {
                                        s.tag, brep_.curves[curve].tag, count));
         }
         if (count == 2) seam_uses_[{curve, face_index}] = true;
+        if (count == 2) {
+          // A seam is crossed once each way. A closed curve listed twice with one sign (gmsh
+          // writes a torus face's two seams unsigned) is that seam: its second use is reversed.
+          const BrepCurve& c = brep_.curves[curve];
+          std::vector<CurveUse*> both;
+          for (CurveUse& use : curve_uses) {
+            if (use.curve == curve) both.push_back(&use);
+          }
+          if (both[0]->reversed == both[1]->reversed && c.start_vertex == c.end_vertex) {
+            both[1]->reversed = !both[1]->reversed;
+          }
+        }
       }
       ASSIGN_OR_RETURN(face.loops, BuildLoops(s.tag, curve_uses));
       RETURN_IF_ERROR(CheckFacets(face, face_facet_tags_[s.tag], uses));

@@ -8,3 +8,10 @@ shellsmooth_add_test(param_test parametrize_face_test.cc
 
 shellsmooth_add_test(param_real_data_test param_real_data_test.cc
   LIBS shellsmooth_param shellsmooth_build shellsmooth_msh)
+
+# Periodic faces of every topology (tori, seams split or touched by holes), built by gmsh's
+# OpenCASCADE kernel in the test (periodic_faces.py), initialised and smoothed.
+shellsmooth_add_test(param_periodic_faces_test periodic_faces_test.cc
+  LIBS shellsmooth_pipeline shellsmooth_files)
+target_compile_definitions(param_periodic_faces_test PRIVATE
+  SHELLSMOOTH_PARAM_TEST_DIR="${CMAKE_CURRENT_SOURCE_DIR}")

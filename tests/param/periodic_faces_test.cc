@@ -1,0 +1,91 @@
+// Periodic faces of every topology, built with gmsh's OpenCASCADE kernel (periodic_faces.py:
+// python3-gmsh, /usr/bin/python3): a whole torus (two seams crossing at one point, written by
+// gmsh without signs), half a torus, a torus drilled through its seams' crossing, a cylinder
+// whose seam a hole splits, a hole that also cuts the end circle, and a hole whose corner
+// touches the seam. Each initialises (every face parametrised), smooths in both stages with
+// nothing inverted, every node on its entity and vertex nodes unmoved, and the distortion
+// failures at least halved.
+#include <unistd.h>
+
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <string>
+
+#include "core/geometry/mesh_binding.h"
+#include "core/pipeline/smooth_mesh.h"
+#include "core/quality/metrics.h"
+#include "gtest/gtest.h"
+#include "tests/common/case_loading.h"
+
+namespace shellsmooth {
+namespace {
+
+namespace fs = std::filesystem;
+
+int Failing(const quality::QualityReport& report, quality::Metric metric) {
+  return report.metrics[static_cast<size_t>(metric)].failing;
+}
+
+class PeriodicFace : public ::testing::TestWithParam<std::string> {
+ protected:
+  void SetUp() override {
+    std::string pattern = (fs::temp_directory_path() / "shellsmooth-periodic.XXXXXX").string();
+    ASSERT_NE(mkdtemp(pattern.data()), nullptr);
+    dir_ = pattern;
+  }
+  void TearDown() override {
+    std::error_code ec;
+    fs::remove_all(dir_, ec);
+  }
+  fs::path dir_;
+};
+
+TEST_P(PeriodicFace, InitialisesAndSmooths) {
+  const std::string shape = GetParam();
+  const std::string command = "/usr/bin/python3 " SHELLSMOOTH_PARAM_TEST_DIR
+                              "/periodic_faces.py " +
+                              shape + " " + dir_.string();
+  ASSERT_EQ(std::system(command.c_str()), 0) << command;
+
+  auto loaded = testing::LoadCase(dir_);
+  ASSERT_TRUE(loaded.ok()) << loaded.status();
+  const ShellMesh& in = loaded->mesh;
+  SmoothOptions options;
+  options.stage = SmoothStage::kBoth;
+  auto result = SmoothMesh(in, loaded->geometry, options);
+  ASSERT_TRUE(result.ok()) << result.status();
+  const ShellMesh& out = result->mesh;
+
+  ASSERT_TRUE(result->after.inverted.has_value());
+  EXPECT_EQ(*result->after.inverted, 0);
+  const int before = Failing(result->before, quality::Metric::kDistortion);
+  const int after = Failing(result->after, quality::Metric::kDistortion);
+  std::printf("[ %s ] %d elements, %d faces; distortion failing %d -> %d\n", shape.c_str(),
+              in.NumElements(), static_cast<int>(loaded->geometry->brep.faces.size()), before,
+              after);
+  EXPECT_GT(before, 0) << "the mesh gives the smoother nothing to do";
+  EXPECT_LE(2 * after, before);
+
+  auto bind_out = MeshBinding::Bind(out, loaded->geometry);
+  ASSERT_TRUE(bind_out.ok()) << bind_out.status();
+  const double on = 1e-6 * loaded->geometry->diagonal;
+  const double on_curve = on + result->max_lift_deviation;
+  for (int32_t i = 0; i < out.NumNodes(); ++i) {
+    const NodeLocation& loc = bind_out->locations()[i];
+    if (loc.dim == EntityDim::kVertex) {
+      ASSERT_EQ(out.xyz[i], in.xyz[i]) << "vertex node " << out.node_tags[i] << " moved";
+    } else if (loc.dim == EntityDim::kFace) {
+      ASSERT_LE(loc.distance, on) << "face node " << out.node_tags[i];
+    } else if (loc.dim == EntityDim::kCurve) {
+      ASSERT_LE(loc.distance, on_curve) << "curve node " << out.node_tags[i];
+    }
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(Shapes, PeriodicFace,
+                         ::testing::Values("torus", "torus_half", "torus_hole", "cylinder_split",
+                                           "cylinder_end", "cylinder_touch"));
+
+}  // namespace
+}  // namespace shellsmooth
