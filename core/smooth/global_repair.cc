@@ -33,11 +33,17 @@ double Driver::PairDelta(const OrderPair& p) const {
   return d;
 }
 
+// Pass 0 checks every element and chain pair around the moved nodes; a later pass only those
+// around the nodes the previous pass restored — nothing else changed since it was accepted (an
+// element's rules and a pair's order read its own nodes only, and a node within its move limit
+// stays so), so the result is the same as re-checking all, in time proportional to what moves
+// back rather than to the moved nodes times the passes.
 int Driver::Repair(std::vector<int32_t> moved) {
   int restored = 0;
   std::vector<uint8_t> flag(static_cast<size_t>(mesh_.NumNodes()), 0);
   // Element de-duplication per pass: an element with several moved nodes is checked once.
   std::vector<int32_t> checked_in(static_cast<size_t>(mesh_.NumElements()), -1);
+  std::vector<int32_t> restored_last;  // the previous pass's restored nodes
   for (int pass = 0; pass < 1000 && !moved.empty(); ++pass) {
     std::vector<int32_t> bad;
     auto flag_moved = [&](int32_t v) {
@@ -47,14 +53,21 @@ int Driver::Repair(std::vector<int32_t> moved) {
       }
     };
     for (int32_t v : moved) flag[v] = 1;
-    for (int32_t v : moved) {
-      if (!WithinMoveLimit(v)) flag_moved(v);
+    const std::vector<int32_t>& around = pass == 0 ? moved : restored_last;
+    for (int32_t v : around) {
+      if (pass == 0 && !WithinMoveLimit(v)) flag_moved(v);
       for (int32_t k = topo_.ne_off[v]; k < topo_.ne_off[v + 1]; ++k) {
         const int32_t e = topo_.ne_idx[k];
         if (checked_in[e] == pass) continue;
         checked_in[e] = pass;
         std::array<Vec3, 4> p;
         const int nc = GatherCorners(mesh_, e, mesh_.xyz, -1, Vec3::Zero(), p);
+        if (pass > 0) {  // only an element with a corner still moved can be refused
+          bool any_moved = false;
+          for (int c = 0; c < nc; ++c)
+            any_moved = any_moved || flag[mesh_.element_nodes[e][c]] != 0;
+          if (!any_moved) continue;
+        }
         if (Accepts3d(e, p, nc) && (!protected_[e] || ValidUv(binding_, topo_, e))) continue;
         for (int c = 0; c < nc; ++c) flag_moved(mesh_.element_nodes[e][c]);
       }
@@ -85,10 +98,10 @@ int Driver::Repair(std::vector<int32_t> moved) {
       if (flag[v] != 3) still.push_back(v);
     }
     for (int32_t v : bad) flag[v] = 0;
-    // Restored nodes' elements contain other moved nodes that now need a re-check: they are
-    // in `still` already when moved; elements with only restored nodes are back to the
-    // snapshot state.
+    // Restored nodes' elements contain other moved nodes that now need a re-check (the next
+    // pass looks around `bad`); elements with only restored nodes are back to the snapshot.
     moved = std::move(still);
+    restored_last = std::move(bad);
   }
   return restored;
 }

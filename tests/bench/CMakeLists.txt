@@ -30,4 +30,4 @@ shellsmooth_add_test(bench_subdivision_test mesh_subdivision_test.cc
 add_test(NAME bench_subdivide_smoke
          COMMAND shellsmooth-bench --subdivide 1 ${PROJECT_SOURCE_DIR}/tests/data/smoke_bent_strip)
 set_tests_properties(bench_subdivide_smoke PROPERTIES TIMEOUT 60 LABELS "bench;smoke"
-                     PASS_REGULAR_EXPRESSION "x4 .* inverted 0 \\|")
+                     PASS_REGULAR_EXPRESSION "x4 .* inverted 0 -> 0 \\|")

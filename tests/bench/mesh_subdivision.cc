@@ -167,14 +167,22 @@ absl::StatusOr<ShellMesh> SubdivideMesh(const ShellMesh& mesh, const PreparedGeo
 
 absl::StatusOr<int64_t> DisplaceMesh(ShellMesh& mesh, const PreparedGeometry& geometry,
                                      double fraction, uint64_t seed) {
-  absl::StatusOr<std::vector<Vec3>> normals = quality::ComputeReferenceNormals(mesh, geometry.brep);
-  if (!normals.ok()) return normals.status();
+  // Inverted as the quality report counts it: reference normals of the mesh as it is (they
+  // depend on where the elements lie).
+  std::vector<Vec3> normals;
+  auto update_normals = [&]() -> absl::Status {
+    absl::StatusOr<std::vector<Vec3>> n = quality::ComputeReferenceNormals(mesh, geometry.brep);
+    if (!n.ok()) return n.status();
+    normals = *std::move(n);
+    return absl::OkStatus();
+  };
   auto inverted = [&](int32_t e) {
     std::array<Vec3, 4> c;
     const int nc = mesh.NumCorners(e);
     for (int k = 0; k < nc; ++k) c[k] = mesh.xyz[mesh.element_nodes[e][k]];
-    return quality::IsInverted(quality::Corners(c.data(), static_cast<size_t>(nc)), (*normals)[e]);
+    return quality::IsInverted(quality::Corners(c.data(), static_cast<size_t>(nc)), normals[e]);
   };
+  if (absl::Status s = update_normals(); !s.ok()) return s;
   std::vector<bool> was_inverted(mesh.element_nodes.size());
   for (int32_t e = 0; e < mesh.NumElements(); ++e) was_inverted[e] = inverted(e);
 
@@ -215,6 +223,7 @@ absl::StatusOr<int64_t> DisplaceMesh(ShellMesh& mesh, const PreparedGeometry& ge
   // Undo the moves around newly inverted elements until none is left.
   for (bool changed = true; changed;) {
     changed = false;
+    if (absl::Status s = update_normals(); !s.ok()) return s;
     for (int32_t e = 0; e < mesh.NumElements(); ++e) {
       if (was_inverted[e] || !inverted(e)) continue;
       for (int k = 0; k < mesh.NumCorners(e); ++k) {

@@ -4,12 +4,14 @@
 // seconds), distortion before / after (min, mean, count below the 0.3 threshold) and the
 // per-node rate against the paper's body panel 1 (22.65 s for 61,592 smoothed nodes).
 //
-// shellsmooth-bench --subdivide K [--stage global|both] CASE_DIR: the scale run. The case's mesh
-// subdivided K times (4^K × the elements, tests/bench/mesh_subdivision.h), its nodes displaced by
-// 0.3 of the way to a neighbour, then smoothed with the default options of the stage (default
-// both): one line with the elements, the times (subdivision, smoothing per stage), µs per
-// element, the failing counts of distortion and taper before / after, inverted after, and the
-// process's peak RSS and RSS per element. One level per process, so that the peak is the level's.
+// shellsmooth-bench --subdivide K [--stage global|both] [--write-input MESH.msh] CASE_DIR: the
+// scale run (--write-input: the subdivided, displaced mesh as it is smoothed, for the CLI). The
+// case's mesh subdivided K times (4^K × the elements, tests/bench/mesh_subdivision.h), its nodes
+// displaced by 0.3 of the way to a neighbour, then smoothed with the default options of the stage
+// (default both): one line with the elements, the times (subdivision, smoothing per stage), µs per
+// element, the failing counts of distortion and taper and the inverted count before / after, and
+// the process's peak RSS and RSS per element. One level per process, so that the peak is the
+// level's.
 #include <sys/resource.h>
 
 #include <algorithm>
@@ -52,7 +54,8 @@ double PeakRssMiB() {
   return static_cast<double>(usage.ru_maxrss) / 1024.0;  // ru_maxrss: KiB on Linux
 }
 
-int ScaleRun(int levels, shellsmooth::SmoothStage stage, const std::filesystem::path& dir) {
+int ScaleRun(int levels, shellsmooth::SmoothStage stage, const std::filesystem::path& dir,
+             const std::filesystem::path& write_input) {
   namespace testing = shellsmooth::testing;
   using shellsmooth::quality::Metric;
   const std::string name = dir.filename().string();
@@ -81,6 +84,9 @@ int ScaleRun(int levels, shellsmooth::SmoothStage stage, const std::filesystem::
     displaced = *moved;
   }
   const double t_subdivide = Since(t1);
+  if (!write_input.empty()) {
+    if (absl::Status s = shellsmooth::WriteMeshFile(*mesh, write_input); !s.ok()) return fail(s);
+  }
   shellsmooth::SmoothOptions options;
   options.stage = stage;
   const Clock::time_point t2 = Clock::now();
@@ -93,7 +99,8 @@ int ScaleRun(int levels, shellsmooth::SmoothStage stage, const std::filesystem::
   std::printf(
       "%-20s K=%d x%-3d %9d elements %9d nodes (%lld displaced) | t_init %.3f t_subdivide %.3f "
       "t_global %.3f (edge %.3f face %.3f proj %.3f, %zu it) t_local %.3f smooth %.3f s | %.3f "
-      "us/element | distortion %d -> %d, taper %d -> %d, inverted %d | peak RSS %.0f MiB, %.0f "
+      "us/element | distortion %d -> %d, taper %d -> %d, inverted %d -> %d | peak RSS %.0f MiB, "
+      "%.0f "
       "B/element\n",
       name.c_str(), levels, 1 << (2 * levels), elements, mesh->NumNodes(),
       static_cast<long long>(displaced), t_init, t_subdivide, t.t_edge + t.t_face + t.t_proj,
@@ -101,8 +108,8 @@ int ScaleRun(int levels, shellsmooth::SmoothStage stage, const std::filesystem::
       1e6 * t_smooth / std::max(1, elements), Summary(result->before, Metric::kDistortion).failing,
       Summary(result->after, Metric::kDistortion).failing,
       Summary(result->before, Metric::kTaper).failing,
-      Summary(result->after, Metric::kTaper).failing, result->after.inverted.value_or(-1), rss,
-      rss * 1048576.0 / std::max(1, elements));
+      Summary(result->after, Metric::kTaper).failing, result->before.inverted.value_or(-1),
+      result->after.inverted.value_or(-1), rss, rss * 1048576.0 / std::max(1, elements));
   return 0;
 }
 
@@ -114,11 +121,13 @@ int main(int argc, char** argv) {
   if (argc > 1 && std::string(argv[1]) == "--subdivide") {
     int levels = -1;
     shellsmooth::SmoothStage stage = shellsmooth::SmoothStage::kBoth;
-    fs::path dir;
+    fs::path dir, write_input;
     for (int i = 2; i < argc; ++i) {
       const std::string arg = argv[i];
       if (levels < 0 && i == 2) {
         levels = std::atoi(argv[i]);
+      } else if (arg == "--write-input" && i + 1 < argc) {
+        write_input = argv[++i];
       } else if (arg == "--stage" && i + 1 < argc) {
         const std::string value = argv[++i];
         stage =
@@ -130,10 +139,11 @@ int main(int argc, char** argv) {
     if (levels < 0 || levels > 4 || dir.empty() || !testing::IsCaseDir(dir)) {
       std::fprintf(stderr,
                    "usage: shellsmooth-bench --subdivide K [--stage global|both] "
-                   "CASE_DIR   (0 <= K <= 4; CASE_DIR holds geometry.msh and mesh.msh)\n");
+                   "[--write-input MESH.msh] CASE_DIR   (0 <= K <= 4; CASE_DIR holds "
+                   "geometry.msh and mesh.msh)\n");
       return 2;
     }
-    return ScaleRun(levels, stage, dir);
+    return ScaleRun(levels, stage, dir, write_input);
   }
   const fs::path data = argc > 1 ? fs::path(argv[1]) : testing::BundledDataDir();
   std::vector<fs::path> cases;
