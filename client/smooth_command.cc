@@ -207,34 +207,6 @@ int RunSmoothRemote(const SmoothCommandOptions& o, const SmoothOptions& options,
   return RequiredTargetExit(o, options, outcome->report);
 }
 
-// A deck job's inputs: the geometry read and prepared, the deck read whole, its shell mesh
-// classified by projection (so that each shell's face is known for its midside nodes) and the
-// fixed nodes into `options`.
-absl::StatusOr<SmoothingJobInput> ReadDeckInput(const SmoothCommandOptions& o,
-                                                const std::vector<ListedNodeId>& listed,
-                                                const std::vector<std::string>& fix_sets,
-                                                SmoothOptions& options,
-                                                std::optional<DeckJob>& deck_job,
-                                                ProjectionClassification& projection) {
-  const Stopwatch clock;
-  std::string summary;
-  ASSIGN_OR_RETURN(Brep brep,
-                   ReadJobGeometry(o.geometry, o.facet_deflection, &options.locate, &summary));
-  if (!o.quiet && !summary.empty()) std::cerr << summary << "\n";
-  ASSIGN_OR_RETURN(DeckJob job,
-                   ReadDeckJob(o.mesh, o.move_connected_nodes, listed, o.fix_nodes, fix_sets));
-  ASSIGN_OR_RETURN(std::shared_ptr<const PreparedGeometry> prepared,
-                   PrepareGeometry(std::move(brep)));
-  SmoothingJobInput input;
-  input.mesh = job.mesh.mesh;
-  ASSIGN_OR_RETURN(projection, ClassifyByProjection(input.mesh, *prepared, options.locate));
-  input.prepared = std::move(prepared);
-  options.fixed_nodes = job.fixed.nodes;
-  deck_job = std::move(job);
-  input.t_read = clock.Seconds();
-  return input;
-}
-
 // A mesh file's job inputs on a CAD geometry (ReadJobGeometry; the tolerances into `options`),
 // the geometry read first as ReadSmoothingJobFiles does.
 absl::StatusOr<SmoothingJobInput> ReadCadGeometryInput(const SmoothCommandOptions& o,
@@ -249,66 +221,6 @@ absl::StatusOr<SmoothingJobInput> ReadCadGeometryInput(const SmoothCommandOption
   input.brep = std::move(brep);
   input.t_read = clock.Seconds();
   return input;
-}
-
-// --select: the nodes touching unselected elements into `fixed`. A deck's shells give pid= its
-// property ids (Nastran PID, LS-DYNA PID; an Abaqus deck's *SHELL SECTION element sets by name);
-// a mesh file has none. `sets`: the input's named sets (set=), null when not read.
-absl::Status HoldUnselected(const std::string& select, const ShellMesh& mesh,
-                            const deck::Deck* deck, const InputSets* sets, FixedNodeSet& fixed) {
-  ASSIGN_OR_RETURN(ElementSelection selection, ParseElementSelection(select));
-  std::vector<int64_t> parts;
-  if (deck != nullptr && deck->format != deck::DeckFormat::kAbaqus) {
-    parts.reserve(deck->shells.size());
-    for (const deck::DeckShell& shell : deck->shells) parts.push_back(shell.part);
-  }
-  return AddUnselectedNodes(mesh, parts.empty() ? nullptr : &parts, sets, selection, fixed);
-}
-
-// Whether the input's named sets are needed: --fix-set or --select set=.
-bool NeedsSets(const SmoothCommandOptions& o) {
-  return !o.fix_set.empty() || o.select.rfind("set=", 0) == 0;
-}
-
-// --server: the nodes --fix-set and --select hold, found on the input read here (a deck read
-// whole, else the mesh file), as node tags for SmoothOptions.fixed_node_tags.
-absl::StatusOr<std::vector<int64_t>> LocalHeldTags(const SmoothCommandOptions& o, bool deck_input,
-                                                   const std::vector<std::string>& fix_sets) {
-  ShellMesh mesh;
-  std::optional<deck::Deck> d;
-  std::optional<InputSets> sets;
-  std::vector<int32_t> deck_nodes;  // mesh node -> deck node
-  if (deck_input) {
-    ASSIGN_OR_RETURN(deck::Deck read, deck::ReadDeckFile(o.mesh));
-    ASSIGN_OR_RETURN(deck::DeckMesh deck_mesh, deck::BuildDeckMesh(read));
-    mesh = std::move(deck_mesh.mesh);
-    deck_nodes = std::move(deck_mesh.deck_nodes);
-    sets = DeckSets(read);
-    d = std::move(read);
-  } else {
-    ASSIGN_OR_RETURN(mesh, ReadMeshFile(o.mesh));
-    if (NeedsSets(o)) {
-      ASSIGN_OR_RETURN(sets, ReadInputSets(o.mesh));
-    }
-  }
-  FixedNodeSet held;
-  if (!fix_sets.empty()) RETURN_IF_ERROR(AddSetNodes(mesh, *sets, fix_sets, "--fix-set", held));
-  if (!o.select.empty()) {
-    RETURN_IF_ERROR(HoldUnselected(o.select, mesh, d ? &*d : nullptr, sets ? &*sets : nullptr,
-                                   held));
-  }
-  std::vector<int64_t> tags;
-  tags.reserve(held.nodes.size());
-  for (int32_t v : held.nodes) {
-    // The server takes a deck's node ids outside any Abaqus *PART (its fixed_node_tags).
-    if (d && d->nodes[deck_nodes[v]].scope != 0) {
-      return absl::InvalidArgumentError(absl::StrCat(
-          "with --server: node ", d->NodeLabel(deck_nodes[v]),
-          " is inside an Abaqus *PART, which the server's node ids cannot name; run in-process"));
-    }
-    tags.push_back(mesh.node_tags[v]);
-  }
-  return tags;
 }
 
 }  // namespace
@@ -365,7 +277,7 @@ int RunSmooth(const SmoothCommandOptions& o) {
     if (!o.select.empty() || !fix_sets.empty()) {
       // The nodes the selection and the sets hold, found on the input read here, travel as node
       // tags too.
-      absl::StatusOr<std::vector<int64_t>> tags = LocalHeldTags(o, in_deck.has_value(), fix_sets);
+      absl::StatusOr<std::vector<int64_t>> tags = LocalHeldTags(o.mesh, fix_sets, o.select);
       if (!tags.ok()) return ReportError(tags.status());
       for (int64_t tag : *tags) wire_options.add_fixed_node_tags(tag);
     }
@@ -375,10 +287,14 @@ int RunSmooth(const SmoothCommandOptions& o) {
   std::optional<DeckJob> deck_job;
   ProjectionClassification projection;
   FixedNodeSet mesh_fixed;  // --fix-nodes on a mesh file
+  std::string geometry_summary;
   absl::StatusOr<SmoothingJobInput> input =
-      in_deck ? ReadDeckInput(o, listed, fix_sets, *options, deck_job, projection)
+      in_deck ? ReadDeckInput(o.geometry, o.facet_deflection, o.mesh, o.move_connected_nodes,
+                              listed, o.fix_nodes, fix_sets, *options, deck_job, projection,
+                              &geometry_summary)
       : IsCadGeometryPath(o.geometry) ? ReadCadGeometryInput(o, *options)
                                       : ReadSmoothingJobFiles(o.geometry, o.mesh);
+  if (!o.quiet && !geometry_summary.empty()) std::cerr << geometry_summary << "\n";
   if (!input.ok()) return ReportError(input.status());
   if (!in_deck && !listed.empty()) {
     if (absl::Status s = AddListedMeshNodes(input->mesh, listed, o.fix_nodes, mesh_fixed);
@@ -388,7 +304,7 @@ int RunSmooth(const SmoothCommandOptions& o) {
     options->fixed_nodes = mesh_fixed.nodes;
   }
   std::optional<InputSets> sets;  // --fix-set, --select set= (and an Abaqus deck's pid=NAME)
-  if (NeedsSets(o) || (deck_job && !o.select.empty())) {
+  if (NeedsSets(fix_sets, o.select) || (deck_job && !o.select.empty())) {
     absl::StatusOr<InputSets> read =
         deck_job ? absl::StatusOr<InputSets>(DeckSets(deck_job->deck)) : ReadInputSets(o.mesh);
     if (!read.ok()) return ReportError(read.status());

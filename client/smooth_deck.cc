@@ -7,11 +7,15 @@
 
 #include "absl/strings/numbers.h"
 #include "absl/strings/str_cat.h"
+#include "client/element_selection.h"
+#include "client/geometry_file.h"
 #include "client/named_sets.h"
 #include "core/common/input_file.h"
 #include "core/common/status_macros.h"
+#include "core/common/stopwatch.h"
 #include "core/deck/deck_job.h"
 #include "core/deck/deck_reader.h"
+#include "core/io/mesh_files.h"
 #include "proto/convert/smoothing_convert.h"
 
 namespace shellsmooth::cli {
@@ -92,7 +96,8 @@ absl::Status AddListedMeshNodes(const ShellMesh& mesh, const std::vector<ListedN
 absl::StatusOr<DeckJob> ReadDeckJob(const std::filesystem::path& path, bool move_connected,
                                     const std::vector<ListedNodeId>& listed,
                                     const std::filesystem::path& fix_file,
-                                    const std::vector<std::string>& fix_sets) {
+                                    const std::vector<std::string>& fix_sets,
+                                    std::string_view fix_set_flag) {
   DeckJob job;
   job.move_connected = move_connected;
   ASSIGN_OR_RETURN(job.deck, deck::ReadDeckFile(path));
@@ -120,7 +125,7 @@ absl::StatusOr<DeckJob> ReadDeckJob(const std::filesystem::path& path, bool move
   job.listed_deck_nodes = std::move(fixed.listed_deck_nodes);
   if (!fix_sets.empty()) {
     const InputSets sets = DeckSets(job.deck);
-    RETURN_IF_ERROR(AddSetNodes(job.mesh.mesh, sets, fix_sets, "--fix-set", job.fixed));
+    RETURN_IF_ERROR(AddSetNodes(job.mesh.mesh, sets, fix_sets, fix_set_flag, job.fixed));
     // Every deck node of the sets stays where it was read, midside nodes included.
     for (const std::string& name : fix_sets) {
       const std::string key = sets.Key(name);
@@ -138,6 +143,86 @@ absl::StatusOr<DeckJob> ReadDeckJob(const std::filesystem::path& path, bool move
     Normalise(job.listed_deck_nodes);
   }
   return job;
+}
+
+absl::StatusOr<SmoothingJobInput> ReadDeckInput(
+    const std::filesystem::path& geometry, double facet_deflection,
+    const std::filesystem::path& deck_path, bool move_connected,
+    const std::vector<ListedNodeId>& listed, const std::filesystem::path& fix_file,
+    const std::vector<std::string>& fix_sets, SmoothOptions& options,
+    std::optional<DeckJob>& deck_job, ProjectionClassification& projection, std::string* summary,
+    std::string_view fix_set_flag) {
+  const Stopwatch clock;
+  ASSIGN_OR_RETURN(Brep brep,
+                   ReadJobGeometry(geometry, facet_deflection, &options.locate, summary));
+  ASSIGN_OR_RETURN(DeckJob job, ReadDeckJob(deck_path, move_connected, listed, fix_file, fix_sets,
+                                            fix_set_flag));
+  ASSIGN_OR_RETURN(std::shared_ptr<const PreparedGeometry> prepared,
+                   PrepareGeometry(std::move(brep)));
+  SmoothingJobInput input;
+  input.mesh = job.mesh.mesh;
+  ASSIGN_OR_RETURN(projection, ClassifyByProjection(input.mesh, *prepared, options.locate));
+  input.prepared = std::move(prepared);
+  options.fixed_nodes = job.fixed.nodes;
+  deck_job = std::move(job);
+  input.t_read = clock.Seconds();
+  return input;
+}
+
+absl::Status HoldUnselected(const std::string& select, const ShellMesh& mesh,
+                            const deck::Deck* deck, const InputSets* sets, FixedNodeSet& fixed) {
+  ASSIGN_OR_RETURN(ElementSelection selection, ParseElementSelection(select));
+  std::vector<int64_t> parts;
+  if (deck != nullptr && deck->format != deck::DeckFormat::kAbaqus) {
+    parts.reserve(deck->shells.size());
+    for (const deck::DeckShell& shell : deck->shells) parts.push_back(shell.part);
+  }
+  return AddUnselectedNodes(mesh, parts.empty() ? nullptr : &parts, sets, selection, fixed);
+}
+
+bool NeedsSets(const std::vector<std::string>& fix_sets, const std::string& select) {
+  return !fix_sets.empty() || select.rfind("set=", 0) == 0;
+}
+
+absl::StatusOr<std::vector<int64_t>> LocalHeldTags(const std::filesystem::path& input,
+                                                   const std::vector<std::string>& fix_sets,
+                                                   const std::string& select,
+                                                   std::string_view fix_set_flag) {
+  ShellMesh mesh;
+  std::optional<deck::Deck> d;
+  std::optional<InputSets> sets;
+  std::vector<int32_t> deck_nodes;  // mesh node -> deck node
+  if (deck::DeckFormatFromPath(input).has_value()) {
+    ASSIGN_OR_RETURN(deck::Deck read, deck::ReadDeckFile(input));
+    ASSIGN_OR_RETURN(deck::DeckMesh deck_mesh, deck::BuildDeckMesh(read));
+    mesh = std::move(deck_mesh.mesh);
+    deck_nodes = std::move(deck_mesh.deck_nodes);
+    sets = DeckSets(read);
+    d = std::move(read);
+  } else {
+    ASSIGN_OR_RETURN(mesh, ReadMeshFile(input));
+    if (NeedsSets(fix_sets, select)) {
+      ASSIGN_OR_RETURN(sets, ReadInputSets(input));
+    }
+  }
+  FixedNodeSet held;
+  if (!fix_sets.empty()) RETURN_IF_ERROR(AddSetNodes(mesh, *sets, fix_sets, fix_set_flag, held));
+  if (!select.empty()) {
+    RETURN_IF_ERROR(
+        HoldUnselected(select, mesh, d ? &*d : nullptr, sets ? &*sets : nullptr, held));
+  }
+  std::vector<int64_t> tags;
+  tags.reserve(held.nodes.size());
+  for (int32_t v : held.nodes) {
+    // The server takes a deck's node ids outside any Abaqus *PART (its fixed_node_tags).
+    if (d && d->nodes[deck_nodes[v]].scope != 0) {
+      return absl::InvalidArgumentError(absl::StrCat(
+          "with --server: node ", d->NodeLabel(deck_nodes[v]),
+          " is inside an Abaqus *PART, which the server's node ids cannot name; run in-process"));
+    }
+    tags.push_back(mesh.node_tags[v]);
+  }
+  return tags;
 }
 
 absl::StatusOr<int64_t> ApplySmoothedMesh(DeckJob& job, const ShellMesh& mesh,

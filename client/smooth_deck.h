@@ -8,6 +8,7 @@
 #include <cstdint>
 #include <filesystem>
 #include <map>
+#include <optional>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -15,11 +16,16 @@
 #include "absl/status/statusor.h"
 #include "core/deck/deck.h"
 #include "core/deck/deck_mesh.h"
+#include "core/geometry/classify_by_projection.h"
 #include "core/geometry/prepared_geometry.h"
 #include "core/mesh/shell_mesh.h"
+#include "core/pipeline/smooth_options.h"
+#include "core/pipeline/smoothing_job.h"
 #include "shellsmooth/v1/smoothing.pb.h"
 
 namespace shellsmooth::cli {
+
+struct InputSets;  // client/named_sets.h
 
 // The reason counted for nodes of a --fix-nodes file.
 inline constexpr char kFixNodesReason[] = "fix-nodes";
@@ -63,11 +69,27 @@ struct DeckJob {
 // builds its shell mesh; fixes the connection nodes (unless `move_connected`; nodes in an
 // unresolved coordinate system stay fixed always), the nodes of `listed` (from `fix_file`) and
 // every node of the named sets `fix_sets` (--fix-set, client/named_sets.h; midside nodes too).
-// Errors name file, line and card (the deck reader's), the --fix-nodes file and line, or the set.
+// Errors name file, line and card (the deck reader's), the --fix-nodes file and line, or the set
+// (under `fix_set_flag`: "--fix-set", batch's "fix-set=").
 absl::StatusOr<DeckJob> ReadDeckJob(const std::filesystem::path& path, bool move_connected,
                                     const std::vector<ListedNodeId>& listed,
                                     const std::filesystem::path& fix_file,
-                                    const std::vector<std::string>& fix_sets = {});
+                                    const std::vector<std::string>& fix_sets = {},
+                                    std::string_view fix_set_flag = "--fix-set");
+
+// A deck job's inputs (`smooth` and `batch` in-process on a deck): the geometry read
+// (ReadJobGeometry with `facet_deflection`, its tolerances into `options.locate`; `summary`, if
+// given, gets its one-line description) and prepared, the deck read whole (ReadDeckJob), its
+// shell mesh classified by projection into `projection` (so that each shell's face is known for
+// its midside nodes) and the fixed nodes into `options.fixed_nodes`; the deck job into
+// `deck_job`.
+absl::StatusOr<SmoothingJobInput> ReadDeckInput(
+    const std::filesystem::path& geometry, double facet_deflection,
+    const std::filesystem::path& deck_path, bool move_connected,
+    const std::vector<ListedNodeId>& listed, const std::filesystem::path& fix_file,
+    const std::vector<std::string>& fix_sets, SmoothOptions& options,
+    std::optional<DeckJob>& deck_job, ProjectionClassification& projection,
+    std::string* summary = nullptr, std::string_view fix_set_flag = "--fix-set");
 
 // Moves the deck's nodes to the smoothed `mesh` (one position per mesh node, classified by
 // projection on `geometry`: element_face holds face tags) and places the midside nodes of
@@ -75,6 +97,26 @@ absl::StatusOr<DeckJob> ReadDeckJob(const std::filesystem::path& path, bool move
 // --fix-nodes list stay. Returns the number of midside nodes moved.
 absl::StatusOr<int64_t> ApplySmoothedMesh(DeckJob& job, const ShellMesh& mesh,
                                           const PreparedGeometry& geometry);
+
+// --select (client/element_selection.h): the nodes touching unselected elements into `fixed`. A
+// deck's shells give pid= its property ids (Nastran PID, LS-DYNA PID; an Abaqus deck's *SHELL
+// SECTION element sets by name); a mesh file has none (`deck` null). `sets`: the input's named
+// sets (set=), null when not read. Errors (InvalidArgument) name "--select SPEC".
+absl::Status HoldUnselected(const std::string& select, const ShellMesh& mesh,
+                            const deck::Deck* deck, const InputSets* sets, FixedNodeSet& fixed);
+
+// Whether the input's named sets are needed: sets to fix or a `set=` selection.
+bool NeedsSets(const std::vector<std::string>& fix_sets, const std::string& select);
+
+// --server: the nodes the sets `fix_sets` and the selection `select` (may be empty) hold, found
+// on the input `input` read here (a deck, by extension, read whole; else the mesh file), as node
+// tags for SmoothOptions.fixed_node_tags. InvalidArgument for a node inside an Abaqus *PART (the
+// server's node ids cannot name it) and the errors of AddSetNodes (under `fix_set_flag`) and
+// HoldUnselected.
+absl::StatusOr<std::vector<int64_t>> LocalHeldTags(const std::filesystem::path& input,
+                                                   const std::vector<std::string>& fix_sets,
+                                                   const std::string& select,
+                                                   std::string_view fix_set_flag = "--fix-set");
 
 // The report's fixed_nodes.by_reason from `fixed` (total comes from the options: ToProto).
 void AddFixedNodeReasons(const FixedNodeSet& fixed, v1::SmoothingReport* report);
