@@ -21,7 +21,9 @@
 #include "client/html_report.h"
 #include "client/named_sets.h"
 #include "client/smooth_deck.h"
+#include "client/element_selection.h"
 #include "core/deck/deck_reader.h"
+#include "core/deck/deck_writer.h"
 #include "core/common/atomic_file.h"
 #include "core/common/status_macros.h"
 #include "core/common/stopwatch.h"
@@ -37,6 +39,7 @@ namespace fs = std::filesystem;
 namespace {
 
 constexpr char kMeshName[] = "smoothed.msh";
+constexpr char kOutputStem[] = "smoothed";  // a deck case: smoothed.EXT
 constexpr char kReportName[] = "report.json";
 constexpr char kReportHtmlName[] = "report.html";
 constexpr char kErrorName[] = "error.txt";
@@ -101,12 +104,22 @@ absl::Status NameLocalFile(const absl::Status& status, const BatchCase& c,
   return status;
 }
 
+// The selection's messages name smooth's flag ("--select SPEC: ..."); a case names its field
+// ("select=SPEC: ..."). Other statuses are returned unchanged.
+absl::Status AsSelectField(const absl::Status& status) {
+  constexpr absl::string_view kFlag = "--select ";
+  if (status.ok() || !absl::StartsWith(status.message(), kFlag)) return status;
+  return absl::Status(status.code(),
+                      absl::StrCat("select=", status.message().substr(kFlag.size())));
+}
+
 // The case's report page (client/html_report.h), titled by the case name.
 std::string CaseReportHtml(const v1::SmoothingReport& report, const BatchCase& c,
                            const std::string& server) {
   HtmlReportContext context;
   context.title = c.name;
   context.inputs = {{"geometry", c.geometry.string()}, {"mesh", c.mesh.string()}};
+  if (!c.select.empty()) context.inputs.emplace_back("select", c.select);
   if (!server.empty()) context.inputs.emplace_back("server", server);
   return SmoothingReportHtml(report, context);
 }
@@ -154,9 +167,31 @@ absl::StatusOr<std::vector<BatchCase>> ReadCaseList(const fs::path& list_path) {
     BatchCase c;
     constexpr absl::string_view kFixNodes = "fix-nodes=";
     constexpr absl::string_view kFixSet = "fix-set=";
+    constexpr absl::string_view kSelect = "select=";
+    bool selected = false;
     // The optional trailing fields, in any order.
     while (!fields.empty() && (absl::StartsWith(fields.back(), kFixNodes) ||
-                               absl::StartsWith(fields.back(), kFixSet))) {
+                               absl::StartsWith(fields.back(), kFixSet) ||
+                               absl::StartsWith(fields.back(), kSelect))) {
+      if (absl::StartsWith(fields.back(), kSelect)) {
+        if (selected) {
+          return absl::InvalidArgumentError(absl::StrCat(where, ": select= given twice"));
+        }
+        selected = true;
+        std::string spec = fields.back().substr(kSelect.size());
+        absl::StatusOr<ElementSelection> selection = ParseElementSelection(spec);
+        if (!selection.ok()) {
+          return absl::InvalidArgumentError(
+              absl::StrCat(where, ": ", AsSelectField(selection.status()).message()));
+        }
+        if (selection->kind == ElementSelection::Kind::kElements &&
+            selection->elements_file.is_relative()) {
+          spec = absl::StrCat("elements=", (base / selection->elements_file).string());
+        }
+        c.select = std::move(spec);
+        fields.pop_back();
+        continue;
+      }
       if (absl::StartsWith(fields.back(), kFixSet)) {
         if (!c.fix_sets.empty()) {
           return absl::InvalidArgumentError(absl::StrCat(where, ": fix-set= given twice"));
@@ -181,7 +216,7 @@ absl::StatusOr<std::vector<BatchCase>> ReadCaseList(const fs::path& list_path) {
     if (fields.size() != 2 && fields.size() != 3) {
       return absl::InvalidArgumentError(absl::StrCat(
           where, ": expected 'NAME GEOMETRY MESH' or 'GEOMETRY MESH' (then optionally "
-                 "fix-nodes=FILE and fix-set=NAME[,NAME...]), got ", fields.size(), " fields"));
+                 "fix-nodes=FILE, fix-set=NAME[,NAME...] and select=SPEC), got ", fields.size(), " fields"));
     }
     c.line = line_no;
     c.geometry = fields[fields.size() - 2];
@@ -213,25 +248,46 @@ std::vector<BatchCase> SelectShard(const std::vector<BatchCase>& cases, int shar
   return out;
 }
 
-CaseSmoother InProcessSmoother(const SmoothOptions& options) {
-  return [options](const BatchCase& c) -> absl::StatusOr<SmoothedCase> {
-    absl::StatusOr<SmoothingJobInput> input = ReadSmoothingJobFiles(c.geometry, c.mesh);
-    if (!input.ok()) return input.status();
+bool IsDeckCase(const BatchCase& c) { return deck::DeckFormatFromPath(c.mesh).has_value(); }
+
+std::string BatchOutputName(const BatchCase& c) {
+  if (!IsDeckCase(c)) return kMeshName;
+  fs::path name = c.mesh.filename();
+  if (absl::EqualsIgnoreCase(name.extension().string(), ".gz")) name = name.stem();
+  return absl::StrCat(kOutputStem, name.extension().string());
+}
+
+CaseSmoother InProcessSmoother(const SmoothOptions& options, bool move_connected_nodes) {
+  return [options, move_connected_nodes](const BatchCase& c) -> absl::StatusOr<SmoothedCase> {
     SmoothOptions case_options = options;
-    FixedNodeSet fixed;
+    std::vector<ListedNodeId> listed;
     if (!c.fix_nodes.empty()) {
-      ASSIGN_OR_RETURN(std::vector<ListedNodeId> ids, ReadNodeIdFile(c.fix_nodes));
-      RETURN_IF_ERROR(AddListedMeshNodes(input->mesh, ids, c.fix_nodes, fixed));
-      case_options.fixed_nodes = fixed.nodes;
+      ASSIGN_OR_RETURN(listed, ReadNodeIdFile(c.fix_nodes));
     }
-    if (!c.fix_sets.empty()) {
-      ASSIGN_OR_RETURN(const InputSets sets, ReadInputSets(c.mesh));
-      RETURN_IF_ERROR(AddSetNodes(input->mesh, sets, c.fix_sets, "fix-set=", fixed));
-      case_options.fixed_nodes = fixed.nodes;
-    }
+    // As `smooth` reads its input: a deck whole (client/smooth_deck.h), else the mesh file.
+    std::optional<DeckJob> deck_job;
+    ProjectionClassification projection;
+    absl::StatusOr<SmoothingJobInput> input =
+        IsDeckCase(c) ? ReadDeckInput(c.geometry, /*facet_deflection=*/0.0, c.mesh,
+                                      move_connected_nodes, listed, c.fix_nodes, c.fix_sets,
+                                      case_options, deck_job, projection, nullptr, "fix-set=")
+                      : ReadSmoothingJobFiles(c.geometry, c.mesh);
+    if (!input.ok()) return input.status();
+    FixedNodeSet mesh_fixed;
+    absl::StatusOr<FixedNodeSet*> held =
+        HoldInputNodes(c.mesh, input->mesh, deck_job ? &*deck_job : nullptr, listed, c.fix_nodes,
+                       c.fix_sets, c.select, "fix-set=", mesh_fixed, case_options);
+    if (!held.ok()) return AsSelectField(held.status());
+    const FixedNodeSet& fixed = **held;
     absl::StatusOr<SmoothingJobOutput> job = RunSmoothingJob(std::move(*input), case_options);
     if (!job.ok()) return job.status();
     SmoothResult& result = job->result;
+    if (deck_job) {
+      result.projection = projection;
+      ASSIGN_OR_RETURN(const int64_t midside_moved,
+                       ApplySmoothedMesh(*deck_job, result.mesh, *job->geometry));
+      (void)midside_moved;
+    }
     v1::SmoothingReport report;
     ToProto(result, case_options, &report);
     AddFixedNodeReasons(fixed, &report);
@@ -240,43 +296,49 @@ CaseSmoother InProcessSmoother(const SmoothOptions& options) {
     SmoothedCase out;
     out.failing_before = FailingOf(result.before, options.local.target.metric);
     out.failing_after = FailingOf(result.after, options.local.target.metric);
-    out.mesh = std::move(result.mesh);
+    if (deck_job) {
+      out.deck = std::move(deck_job->deck);
+    } else {
+      out.mesh = std::move(result.mesh);
+    }
     out.report_json = std::move(*json);
     out.report_html = CaseReportHtml(report, c, "");
     return out;
   };
 }
 
-CaseSmoother RemoteSmoother(const remote::RemoteOptions& remote, const SmoothOptions& options) {
+CaseSmoother RemoteSmoother(const remote::RemoteOptions& remote, const SmoothOptions& options,
+                            bool move_connected_nodes) {
   v1::SmoothOptions wire;
   ToProto(options, &wire);
+  // A deck travels whole; the server fixes its connection nodes unless told otherwise.
+  wire.set_move_connected_nodes(move_connected_nodes);
   const std::string metric(quality::MetricName(options.local.target.metric));
   return [remote, wire, metric](const BatchCase& c) -> absl::StatusOr<SmoothedCase> {
-    if (deck::DeckFormatFromPath(c.mesh).has_value()) {
-      // The server reads a deck whole (connection nodes fixed), in-process batch its shells as
-      // a plain mesh: rather than two different results, a deck case is refused here.
-      return absl::InvalidArgumentError(absl::StrCat(
-          c.mesh.string(), ": an analysis deck; batch --server smooths mesh files (.msh) only — "
-          "smooth the deck with `shellsmooth smooth --server` (the whole deck comes back)"));
+    v1::FileFormat result_format = v1::FILE_FORMAT_MSH;
+    if (IsDeckCase(c)) {
+      // The deck comes back whole in its own format.
+      ASSIGN_OR_RETURN(result_format, remote::FileFormatFromPath(c.mesh));
     }
     v1::SmoothOptions case_wire = wire;
     if (!c.fix_nodes.empty()) {
+      // The server maps the ids to the uploaded input's nodes (an unknown id is bad input).
       ASSIGN_OR_RETURN(std::vector<ListedNodeId> ids, ReadNodeIdFile(c.fix_nodes));
       for (const ListedNodeId& n : ids) case_wire.add_fixed_node_tags(n.id);
     }
-    if (!c.fix_sets.empty()) {
-      // The sets' nodes, found on the mesh read here, travel as node tags.
-      ASSIGN_OR_RETURN(const ShellMesh mesh, ReadMeshFile(c.mesh));
-      ASSIGN_OR_RETURN(const InputSets sets, ReadInputSets(c.mesh));
-      FixedNodeSet held;
-      RETURN_IF_ERROR(AddSetNodes(mesh, sets, c.fix_sets, "fix-set=", held));
-      for (int32_t v : held.nodes) case_wire.add_fixed_node_tags(mesh.node_tags[v]);
+    if (!c.fix_sets.empty() || !c.select.empty()) {
+      // The nodes the sets and the selection hold, found on the input read here, travel as node
+      // tags.
+      absl::StatusOr<std::vector<int64_t>> tags =
+          LocalHeldTags(c.mesh, c.fix_sets, c.select, "fix-set=");
+      if (!tags.ok()) return AsSelectField(tags.status());
+      for (int64_t tag : *tags) case_wire.add_fixed_node_tags(tag);
     }
     auto outcome =
-        remote::SmoothRemote(remote, c.geometry, c.mesh, case_wire, v1::FILE_FORMAT_MSH, {});
+        remote::SmoothRemote(remote, c.geometry, c.mesh, case_wire, result_format, {});
     if (!outcome.ok()) return NameLocalFile(outcome.status(), c, remote.server);
     if (outcome->result.empty()) {
-      return absl::InternalError(absl::StrCat("server ", remote.server, " sent no result mesh"));
+      return absl::InternalError(absl::StrCat("server ", remote.server, " sent no result file"));
     }
     auto json = ToJson(outcome->report, /*pretty=*/true);
     if (!json.ok()) return json.status();
@@ -325,7 +387,7 @@ absl::StatusOr<std::vector<BatchCaseOutcome>> RunBatch(const std::vector<BatchCa
     BatchCaseOutcome outcome;
     outcome.name = c.name;
     const fs::path dir = options.output_dir / c.name;
-    const fs::path mesh_out = dir / kMeshName, report_out = dir / kReportName;
+    const fs::path mesh_out = dir / BatchOutputName(c), report_out = dir / kReportName;
     // Resume: a finished case counts as done only when its inputs and options are unchanged.
     outcome.input_hash = CaseInputHash(c, options.options_fingerprint);
     std::ifstream stored_hash(dir / kInputHashName);
@@ -365,9 +427,10 @@ absl::StatusOr<std::vector<BatchCaseOutcome>> RunBatch(const std::vector<BatchCa
         // The report is removed first: until the new one is written the case is not done.
         fs::remove(report_out, dir_ec);
         dir_ec.clear();
-        status = smoothed->mesh_bytes.empty()
-                     ? WriteMeshFile(smoothed->mesh, mesh_out)
-                     : WriteFileAtomically(mesh_out, smoothed->mesh_bytes);
+        status = !smoothed->mesh_bytes.empty()
+                     ? WriteFileAtomically(mesh_out, smoothed->mesh_bytes)
+                 : smoothed->deck ? deck::WriteDeck(*smoothed->deck, mesh_out)
+                                  : WriteMeshFile(smoothed->mesh, mesh_out);
         if (status.ok() && !smoothed->report_html.empty()) {
           status = WriteFileAtomically(dir / kReportHtmlName, smoothed->report_html);
         }
@@ -484,7 +547,9 @@ void AddBatchCommand(CLI::App& app, int* exit_code) {
       "Exit: 0 all ok, 2 usage, 3 bad list, 5 server unreachable, 10+F (F<=50) when F cases "
       "failed");
   cmd->add_option("--list", options->list_path,
-                  "Case list: lines 'NAME GEOMETRY MESH' or 'GEOMETRY MESH', # comments")
+                  "Case list: lines 'NAME GEOMETRY MESH' or 'GEOMETRY MESH' (MESH: .msh or an "
+                  "analysis deck), optionally fix-nodes=FILE, fix-set=NAME[,NAME...], "
+                  "select=pid=ID,...|set=NAME,...|elements=FILE; # comments")
       ->required();
   cmd->add_option("--output-dir", options->output_dir, "Output folder (OUT/NAME/...)")
       ->required();
@@ -513,6 +578,9 @@ void AddBatchCommand(CLI::App& app, int* exit_code) {
   cmd->add_option("--jobs", options->jobs, "Cases smoothed at once")
       ->check(CLI::Range(1, 256))
       ->capture_default_str();
+  cmd->add_flag("--move-connected-nodes", options->move_connected_nodes,
+                "Deck cases: let nodes that constraints, loads, rigid / spring / mass elements or "
+                "sets reference move (fixed by default)");
   AddSmoothFlags(cmd, &options->smoothing);
   cmd->callback([options, exit_code] { *exit_code = RunBatchCommand(*options); });
 }
@@ -540,8 +608,9 @@ int RunBatchCommand(const BatchCommandOptions& options) {
   run.target_metric = std::string(quality::MetricName(smooth_options.local.target.metric));
   v1::SmoothOptions wire_options;
   ToProto(smooth_options, &wire_options);
+  wire_options.set_move_connected_nodes(options.move_connected_nodes);
   run.options_fingerprint = absl::StrCat(wire_options.SerializeAsString(), "\nresult msh");
-  CaseSmoother smoother = InProcessSmoother(smooth_options);
+  CaseSmoother smoother = InProcessSmoother(smooth_options, options.move_connected_nodes);
   if (!options.server.empty()) {
     remote::RemoteOptions remote_options;
     remote_options.server = options.server;
@@ -559,7 +628,8 @@ int RunBatchCommand(const BatchCommandOptions& options) {
     if (absl::Status up = WaitForServer(remote_options, policy, &std::cerr); !up.ok()) {
       return ReportError(up);
     }
-    smoother = RetryingRemoteSmoother(remote_options, policy, smooth_options, &std::cerr);
+    smoother = RetryingRemoteSmoother(remote_options, policy, smooth_options, &std::cerr,
+                                      options.move_connected_nodes);
   }
   auto outcomes = RunBatch(mine, smoother, run, &std::cerr);
   if (!outcomes.ok()) return ReportError(outcomes.status());

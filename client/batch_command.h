@@ -1,20 +1,29 @@
 // `shellsmooth batch --list CASES.txt --output-dir OUT [--server HOST:PORT] [--shard I --shards N]
-// [--jobs J] [the smoothing flags of `smooth`]` — smooths many cases, one after another (or J at a
-// time), resumably (docs/cli.md).
+// [--jobs J] [--move-connected-nodes] [the smoothing flags of `smooth`]` — smooths many cases, one
+// after another (or J at a time), resumably (docs/cli.md).
 //
 // Case list: one case per line, `NAME GEOMETRY MESH` or `GEOMETRY MESH` (name = the mesh's folder
 // name), optionally followed by `fix-nodes=FILE` (node ids that stay where they are, the format
-// of smooth --fix-nodes) and / or `fix-set=NAME[,NAME...]` (named sets of the mesh whose nodes
-// stay, as smooth --fix-set); blank lines and `#` comments are ignored; relative paths are relative
-// to the list file's folder. Names must be unique (they name the output folders).
+// of smooth --fix-nodes), `fix-set=NAME[,NAME...]` (named sets of the mesh whose nodes stay, as
+// smooth --fix-set) and / or `select=SPEC` (only these elements are improved, as smooth --select:
+// pid=ID[,ID...] | set=NAME[,NAME...] | elements=FILE), in any order, each at most once; blank
+// lines and `#` comments are ignored; relative paths (elements= files too) are relative to the
+// list file's folder. Names must be unique (they name the output folders).
 //
-// Outputs, per case: OUT/NAME/smoothed.msh, OUT/NAME/report.html (the report as a page, see
-// client/html_report.h) and OUT/NAME/report.json (v1::SmoothingReport as JSON), each written
-// atomically and durably (temporary file, fsync, rename; the JSON report last, so a JSON report
-// implies the others), and OUT/NAME/inputs.sha256, the CaseInputHash (client/batch_remote.h) of
-// the inputs and options. A case whose mesh and JSON report exist and whose inputs.sha256 matches
-// is skipped ("done") — rerunning an interrupted batch resumes it; a changed input file or
-// option redoes the case. A failing case writes OUT/NAME/error.txt and does not stop the batch.
+// A MESH that is an analysis deck (Nastran .bdf/.nas/.dat/..., LS-DYNA .k/.key/.dyn, Abaqus .inp;
+// also .gz; deck::DeckFormatFromPath) is smoothed as `smooth` smooths it (client/smooth_deck.h):
+// read whole, its connection nodes fixed (unless --move-connected-nodes), written back whole with
+// only the moved nodes' lines changed, in-process and with --server alike.
+//
+// Outputs, per case: OUT/NAME/smoothed.msh — for a deck OUT/NAME/smoothed.EXT, the deck in its
+// own format, EXT the input's extension without .gz (BatchOutputName) —, OUT/NAME/report.html (the
+// report as a page, see client/html_report.h) and OUT/NAME/report.json (v1::SmoothingReport as
+// JSON; fixed_nodes by reason), each written atomically and durably (temporary file, fsync,
+// rename; the JSON report last, so a JSON report implies the others), and OUT/NAME/inputs.sha256,
+// the CaseInputHash (client/batch_remote.h) of the inputs and options. A case whose output and
+// JSON report exist and whose inputs.sha256 matches is skipped ("done") — rerunning an
+// interrupted batch resumes it; a changed input file or option redoes the case. A failing case
+// writes OUT/NAME/error.txt and does not stop the batch.
 // Summary: OUT/summary.csv (OUT/summary-shard-I-of-N.csv when sharded), the same as a page
 // OUT/summary.html (…-of-N.html; linking each case's report.html) and a readable table on
 // stdout: case, time, failures before/after (elements failing the local target metric, taper by
@@ -35,12 +44,14 @@
 #include <filesystem>
 #include <functional>
 #include <iosfwd>
+#include <optional>
 #include <string>
 #include <vector>
 
 #include "CLI/CLI.hpp"
 #include "absl/status/statusor.h"
 #include "client/remote/remote_client.h"
+#include "core/deck/deck.h"
 #include "core/mesh/shell_mesh.h"
 #include "client/smooth_flags.h"
 #include "core/pipeline/smooth_options.h"
@@ -52,24 +63,37 @@ struct BatchCase {
   std::filesystem::path geometry, mesh;  // absolute or relative to the working directory
   std::filesystem::path fix_nodes;       // `fix-nodes=FILE` (empty: none)
   std::vector<std::string> fix_sets;     // `fix-set=NAME[,NAME...]` (empty: none)
+  // `select=SPEC` as smooth --select takes it, an elements= file's path resolved (empty: none).
+  std::string select;
   int line = 0;                          // 1-based line of the list file
   int index = 0;                         // 0-based position among the list's cases
 };
 
 // Parses a case list (format above). Errors (InvalidArgument / NotFound) name file:line: wrong
-// field count, duplicate name, name with '/' or starting with '.'; NotFound when unreadable.
-// Files named in the list are not opened here (a missing one fails only its case).
+// field count, duplicate name, name with '/' or starting with '.', a trailing field given twice,
+// a malformed select= SPEC; NotFound when unreadable. Files named in the list are not opened here
+// (a missing one fails only its case), nor are sets or parts looked up (an unknown one fails only
+// its case).
 absl::StatusOr<std::vector<BatchCase>> ReadCaseList(const std::filesystem::path& list_path);
+
+// Whether the case's MESH is an analysis deck (by extension, deck::DeckFormatFromPath).
+bool IsDeckCase(const BatchCase& c);
+
+// The name of the case's smoothed output in OUT/NAME: "smoothed.msh", or for a deck
+// "smoothed" + the deck's extension as written, without a trailing .gz ("smoothed.bdf" for
+// deck.bdf.gz; the deck is written uncompressed).
+std::string BatchOutputName(const BatchCase& c);
 
 // The cases of shard `shard` of `shards` (index % shards == shard), in list order.
 // Requires 0 <= shard < shards.
 std::vector<BatchCase> SelectShard(const std::vector<BatchCase>& cases, int shard, int shards);
 
-// What smoothing one case produced: the smoothed mesh (in-process: `mesh`; remote: the MSH file
-// bytes the server sent, `mesh_bytes` non-empty), the report (JSON text) and the counts for the
-// summary.
+// What smoothing one case produced: the smoothed mesh (in-process: `mesh`, or for a deck case
+// `deck`, the whole deck with the moved nodes; remote: the result file bytes the server sent, MSH
+// or the deck, `mesh_bytes` non-empty), the report (JSON text) and the counts for the summary.
 struct SmoothedCase {
   ShellMesh mesh;
+  std::optional<deck::Deck> deck;
   std::string mesh_bytes;
   std::string report_json;
   std::string report_html;  // the report as an HTML page; empty = none written
@@ -79,15 +103,21 @@ struct SmoothedCase {
 // Smooths one case (reads its files itself). Must be callable from several threads at once.
 using CaseSmoother = std::function<absl::StatusOr<SmoothedCase>(const BatchCase&)>;
 
-// In-process smoother: ReadSmoothingJobFiles → RunSmoothingJob (core/pipeline/smoothing_job.h)
-// with `options`; failures counted on options.local.target.metric.
-CaseSmoother InProcessSmoother(const SmoothOptions& options);
+// In-process smoother: ReadSmoothingJobFiles (a deck: ReadDeckInput, client/smooth_deck.h, with
+// `move_connected_nodes`) → the held nodes (HoldInputNodes: fix-nodes=, fix-set=, select=) →
+// RunSmoothingJob (core/pipeline/smoothing_job.h) with `options` (a deck: ApplySmoothedMesh);
+// failures counted on options.local.target.metric. The same steps as `smooth`.
+CaseSmoother InProcessSmoother(const SmoothOptions& options, bool move_connected_nodes = false);
 
 // Remote smoother: remote::SmoothRemote (client/remote/remote_client.h) on `remote.server` with
-// `options`, result in MSH; failures counted on options.local.target.metric. A file the server
-// rejects ("mesh upload:5: ...") is named by the case's local path, like the in-process reader:
-// "/cases/a/mesh.msh:5: ... (server HOST:PORT)", same status code.
-CaseSmoother RemoteSmoother(const remote::RemoteOptions& remote, const SmoothOptions& options);
+// `options` (and `move_connected_nodes`), result in MSH, a deck case's in its own format (the
+// deck uploaded and returned whole); the nodes of fix-set= and select= resolved here into
+// fixed_node_tags (LocalHeldTags), fix-nodes= ids sent as they are; failures counted on
+// options.local.target.metric. A file the server rejects ("mesh upload:5: ...") is named by the
+// case's local path, like the in-process reader: "/cases/a/mesh.msh:5: ... (server HOST:PORT)",
+// same status code.
+CaseSmoother RemoteSmoother(const remote::RemoteOptions& remote, const SmoothOptions& options,
+                            bool move_connected_nodes = false);
 
 struct BatchCaseOutcome {
   std::string name;
@@ -132,6 +162,7 @@ struct BatchCommandOptions {
   int shard = 0, shards = 1;
   int jobs = 1;
   SmoothFlags smoothing;  // the same smoothing flags as `smooth` (client/smooth_flags.h)
+  bool move_connected_nodes = false;  // deck cases: connection nodes may move (as smooth's flag)
   // Remote: credentials as for `smooth`, the per-call deadline and the retry policy.
   std::string token_file, ca_cert, client_cert, client_key;
   double deadline_s = 1800;

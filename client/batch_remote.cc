@@ -11,6 +11,7 @@
 #include <ostream>
 #include <sstream>
 
+#include "absl/strings/match.h"
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_join.h"
 #include "absl/strings/str_format.h"
@@ -33,8 +34,8 @@ void LogRetry(std::ostream* log, const std::string& what, const absl::Status& st
 
 CaseSmoother RetryingRemoteSmoother(const remote::RemoteOptions& remote,
                                     const remote::RetryPolicy& policy, const SmoothOptions& options,
-                                    std::ostream* log) {
-  CaseSmoother once = RemoteSmoother(remote, options);
+                                    std::ostream* log, bool move_connected_nodes) {
+  CaseSmoother once = RemoteSmoother(remote, options, move_connected_nodes);
   return [once, policy, log](const BatchCase& c) -> absl::StatusOr<SmoothedCase> {
     remote::RetryStats stats;
     absl::StatusOr<SmoothedCase> out = remote::RetryValue<SmoothedCase>(
@@ -87,6 +88,13 @@ std::string CaseInputHash(const BatchCase& c, const std::string& options_fingerp
     add("fix-set");
     add(absl::StrJoin(c.fix_sets, ","));
   }
+  if (!c.select.empty()) {
+    add("select");
+    add(c.select);
+    constexpr absl::string_view kElements = "elements=";
+    if (absl::StartsWith(c.select, kElements)) files.push_back(c.select.substr(kElements.size()));
+  }
+  if (IsDeckCase(c)) add("result deck");
   for (const fs::path& path : files) {
     std::ifstream in(path, std::ios::binary);
     if (!in) return "";

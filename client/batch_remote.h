@@ -20,7 +20,7 @@ namespace shellsmooth::cli {
 // the case, the status and the pause.
 CaseSmoother RetryingRemoteSmoother(const remote::RemoteOptions& remote,
                                     const remote::RetryPolicy& policy, const SmoothOptions& options,
-                                    std::ostream* log);
+                                    std::ostream* log, bool move_connected_nodes = false);
 
 // Waits under `policy` until the server's health check answers SERVING (the probe itself has a
 // 5 s deadline). UNAVAILABLE naming the server when the tries or the time ran out.
@@ -28,8 +28,10 @@ absl::Status WaitForServer(const remote::RemoteOptions& remote, const remote::Re
                            std::ostream* log);
 
 // Hex SHA-256 of what decides a case's result: `options_fingerprint` (the serialized smoothing
-// options and result format), the geometry file's bytes, the mesh file's bytes and the
-// fix-nodes file's bytes when the case has one and its fix-set names, each length-prefixed. "" when a file cannot be read (the case then fails on its own).
+// options and result format), the geometry file's bytes, the mesh file's bytes, the fix-nodes
+// file's bytes when the case has one, its fix-set names, its select= SPEC (and an elements=
+// file's bytes) and, for a deck case, that the result is the deck; each length-prefixed. "" when
+// a file cannot be read (the case then fails on its own).
 std::string CaseInputHash(const BatchCase& c, const std::string& options_fingerprint);
 
 

@@ -286,7 +286,7 @@ int RunSmooth(const SmoothCommandOptions& o) {
 
   std::optional<DeckJob> deck_job;
   ProjectionClassification projection;
-  FixedNodeSet mesh_fixed;  // --fix-nodes on a mesh file
+  FixedNodeSet mesh_fixed;  // --fix-nodes, --fix-set, --select on a mesh file
   std::string geometry_summary;
   absl::StatusOr<SmoothingJobInput> input =
       in_deck ? ReadDeckInput(o.geometry, o.facet_deflection, o.mesh, o.move_connected_nodes,
@@ -296,37 +296,11 @@ int RunSmooth(const SmoothCommandOptions& o) {
                                       : ReadSmoothingJobFiles(o.geometry, o.mesh);
   if (!o.quiet && !geometry_summary.empty()) std::cerr << geometry_summary << "\n";
   if (!input.ok()) return ReportError(input.status());
-  if (!in_deck && !listed.empty()) {
-    if (absl::Status s = AddListedMeshNodes(input->mesh, listed, o.fix_nodes, mesh_fixed);
-        !s.ok()) {
-      return ReportError(s);
-    }
-    options->fixed_nodes = mesh_fixed.nodes;
-  }
-  std::optional<InputSets> sets;  // --fix-set, --select set= (and an Abaqus deck's pid=NAME)
-  if (NeedsSets(fix_sets, o.select) || (deck_job && !o.select.empty())) {
-    absl::StatusOr<InputSets> read =
-        deck_job ? absl::StatusOr<InputSets>(DeckSets(deck_job->deck)) : ReadInputSets(o.mesh);
-    if (!read.ok()) return ReportError(read.status());
-    sets = *std::move(read);
-  }
-  if (!in_deck && !fix_sets.empty()) {
-    if (absl::Status s = AddSetNodes(input->mesh, *sets, fix_sets, "--fix-set", mesh_fixed);
-        !s.ok()) {
-      return ReportError(s);
-    }
-    options->fixed_nodes = mesh_fixed.nodes;
-  }
-  FixedNodeSet& fixed = deck_job ? deck_job->fixed : mesh_fixed;
-  if (!o.select.empty()) {
-    if (absl::Status s = HoldUnselected(o.select, input->mesh,
-                                        deck_job ? &deck_job->deck : nullptr,
-                                        sets ? &*sets : nullptr, fixed);
-        !s.ok()) {
-      return ReportError(s);
-    }
-    options->fixed_nodes = fixed.nodes;
-  }
+  absl::StatusOr<FixedNodeSet*> held =
+      HoldInputNodes(o.mesh, input->mesh, deck_job ? &*deck_job : nullptr, listed, o.fix_nodes,
+                     fix_sets, o.select, "--fix-set", mesh_fixed, *options);
+  if (!held.ok()) return ReportError(held.status());
+  FixedNodeSet& fixed = **held;
   absl::StatusOr<SmoothingJobOutput> job =
       RunSmoothingJob(std::move(*input), *options, [&printer](const ProgressEvent& e) {
         v1::Progress p;

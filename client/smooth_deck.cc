@@ -184,6 +184,39 @@ bool NeedsSets(const std::vector<std::string>& fix_sets, const std::string& sele
   return !fix_sets.empty() || select.rfind("set=", 0) == 0;
 }
 
+absl::StatusOr<FixedNodeSet*> HoldInputNodes(const std::filesystem::path& mesh_path,
+                                             const ShellMesh& mesh, DeckJob* deck_job,
+                                             const std::vector<ListedNodeId>& listed,
+                                             const std::filesystem::path& fix_file,
+                                             const std::vector<std::string>& fix_sets,
+                                             const std::string& select,
+                                             std::string_view fix_set_flag,
+                                             FixedNodeSet& mesh_fixed, SmoothOptions& options) {
+  if (deck_job == nullptr && !listed.empty()) {
+    RETURN_IF_ERROR(AddListedMeshNodes(mesh, listed, fix_file, mesh_fixed));
+    options.fixed_nodes = mesh_fixed.nodes;
+  }
+  std::optional<InputSets> sets;  // fix sets, a set= selection (and an Abaqus deck's pid=NAME)
+  if (NeedsSets(fix_sets, select) || (deck_job != nullptr && !select.empty())) {
+    if (deck_job != nullptr) {
+      sets = DeckSets(deck_job->deck);
+    } else {
+      ASSIGN_OR_RETURN(sets, ReadInputSets(mesh_path));
+    }
+  }
+  if (deck_job == nullptr && !fix_sets.empty()) {
+    RETURN_IF_ERROR(AddSetNodes(mesh, *sets, fix_sets, fix_set_flag, mesh_fixed));
+    options.fixed_nodes = mesh_fixed.nodes;
+  }
+  FixedNodeSet& fixed = deck_job != nullptr ? deck_job->fixed : mesh_fixed;
+  if (!select.empty()) {
+    RETURN_IF_ERROR(HoldUnselected(select, mesh, deck_job != nullptr ? &deck_job->deck : nullptr,
+                                   sets ? &*sets : nullptr, fixed));
+    options.fixed_nodes = fixed.nodes;
+  }
+  return &fixed;
+}
+
 absl::StatusOr<std::vector<int64_t>> LocalHeldTags(const std::filesystem::path& input,
                                                    const std::vector<std::string>& fix_sets,
                                                    const std::string& select,

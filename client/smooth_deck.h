@@ -105,6 +105,20 @@ absl::StatusOr<int64_t> ApplySmoothedMesh(DeckJob& job, const ShellMesh& mesh,
 absl::Status HoldUnselected(const std::string& select, const ShellMesh& mesh,
                             const deck::Deck* deck, const InputSets* sets, FixedNodeSet& fixed);
 
+// The nodes a job's input holds besides a deck's own (ReadDeckJob fixed its connection nodes, its
+// --fix-nodes and --fix-set nodes already): on a mesh file (`deck_job` null) the ids of `listed`
+// (from `fix_file`) and the sets `fix_sets` (read from `mesh_path`, errors under
+// `fix_set_flag`) into `mesh_fixed`; on both the nodes the selection `select` (may be empty)
+// holds. `options.fixed_nodes` becomes the held set. Returns it: deck_job->fixed or mesh_fixed.
+absl::StatusOr<FixedNodeSet*> HoldInputNodes(const std::filesystem::path& mesh_path,
+                                             const ShellMesh& mesh, DeckJob* deck_job,
+                                             const std::vector<ListedNodeId>& listed,
+                                             const std::filesystem::path& fix_file,
+                                             const std::vector<std::string>& fix_sets,
+                                             const std::string& select,
+                                             std::string_view fix_set_flag,
+                                             FixedNodeSet& mesh_fixed, SmoothOptions& options);
+
 // Whether the input's named sets are needed: sets to fix or a `set=` selection.
 bool NeedsSets(const std::vector<std::string>& fix_sets, const std::string& select);
 

@@ -20,7 +20,10 @@ if(TARGET shellsmooth-server AND TARGET shellsmooth)
     LIBS ${batch_lib} shellsmooth_pipeline absl::strings)
   batch_add_test(batch_server_all_cases_test batch_server_all_cases_test.cc
     LIBS ${batch_lib} shellsmooth_pipeline absl::strings LABELS slow)
-  foreach(t batch_server_test batch_server_all_cases_test)
+  # Analysis decks and select= in-process and with --server: whole decks, byte-identical.
+  batch_add_test(batch_deck_test batch_deck_test.cc
+    LIBS shellsmooth_deck shellsmooth_files shellsmooth_proto_convert)
+  foreach(t batch_server_test batch_server_all_cases_test batch_deck_test)
     add_dependencies(${t} shellsmooth shellsmooth-server)
   endforeach()
 endif()

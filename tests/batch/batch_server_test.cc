@@ -253,12 +253,14 @@ TEST(BatchServerTest, FixNodesOverTheServerMatchInProcess) {
   if (!HasFailure()) fs::remove_all(dir);
 }
 
-// A deck case with --server fails alone, naming the deck (the server would read it whole, the
-// in-process batch as a plain mesh); the other case runs.
-TEST(BatchServerTest, DeckCasesAreRefusedNamingTheDeck) {
+// A deck case the server cannot take (an include: the upload is one file) fails alone, naming
+// the local deck and line and the server; the other case runs. (Deck cases that it can take:
+// batch_deck_test.cc.)
+TEST(BatchServerTest, DeckWithAnIncludeFailsAloneNamingTheDeck) {
   const fs::path dir = Scratch("deck");
   const fs::path sample = BundledSampleDir();
-  std::ofstream(dir / "model.k") << "*KEYWORD\n*NODE\n1,0.,0.,0.\n*END\n";
+  std::ofstream(dir / "model.k") << "*KEYWORD\n*INCLUDE\nmore.k\n*END\n";
+  std::ofstream(dir / "more.k") << "*NODE\n1,0.,0.,0.\n";
   std::ofstream(dir / "cases.txt") << "sample " << testing::CaseGeometry(sample).string() << " "
                                    << testing::CaseMesh(sample).string() << "\n"
                                    << "deck " << testing::CaseGeometry(sample).string()
@@ -270,8 +272,14 @@ TEST(BatchServerTest, DeckCasesAreRefusedNamingTheDeck) {
                          Quote(dir / "out") + " --server " + server.address(),
                      dir, "remote");
   EXPECT_EQ(remote.exit_code, 11) << remote.out << remote.err;
-  const std::string said = remote.out + remote.err;
-  EXPECT_NE(said.find("model.k: an analysis deck"), std::string::npos) << said;
+  const auto rows = ReadSummaryRows(dir / "out" / "summary.csv");
+  ASSERT_EQ(rows.size(), 2u);
+  EXPECT_EQ(rows[1][4], "failed");
+  EXPECT_NE(rows[1][5].find((dir / "model.k").string() + ":"), std::string::npos) << rows[1][5];
+  EXPECT_NE(rows[1][5].find("more.k"), std::string::npos) << rows[1][5];
+  EXPECT_NE(rows[1][5].find("(server " + server.address() + ")"), std::string::npos)
+      << rows[1][5];
+  EXPECT_FALSE(fs::exists(dir / "out" / "deck" / "smoothed.k"));
   EXPECT_TRUE(fs::exists(dir / "out" / "sample" / "smoothed.msh"));
   if (!HasFailure()) fs::remove_all(dir);
 }

@@ -1,6 +1,6 @@
 // `shellsmooth batch` machinery: case list parsing, shard split, a batch with a broken case,
-// resume after an interrupted run, fix-nodes= and fix-set=, exit codes. Smoothing runs in-process on the bundled sample
-// and two small bundled cases.
+// resume after an interrupted run, fix-nodes=, fix-set= and select=, output names of deck cases,
+// exit codes. Smoothing runs in-process on the bundled sample and two small bundled cases.
 #include <gtest/gtest.h>
 
 #include <fstream>
@@ -9,6 +9,7 @@
 #include <sstream>
 
 #include "client/batch_command.h"
+#include "client/batch_remote.h"
 #include "core/io/mesh_files.h"
 #include "core/io/msh_reader.h"
 #include "core/io/msh_writer.h"
@@ -256,6 +257,72 @@ TEST(RunBatchTest, FixSetHoldsTheCaseSet) {
   by = ByName(*second);
   EXPECT_EQ(by["held"].status, Status::kOk) << by["held"].message;
   EXPECT_EQ(by["free"].status, Status::kDone);
+}
+
+// `select=SPEC` after the paths: an elements= file relative to the list's folder; given twice
+// or a malformed SPEC is an error naming file and line and the field.
+TEST(ReadCaseListTest, SelectAfterThePaths) {
+  const fs::path dir = Scratch("list_select");
+  WriteText(dir / "cases.txt",
+            "a g.msh m.msh select=elements=sel/ids.txt fix-set=A\n"
+            "b g.msh m.bdf select=pid=1,5\n"
+            "c g.msh m.inp fix-nodes=n.txt select=set=A,B\n"
+            "d g.msh m.msh select=elements=/abs/ids.txt\n");
+  auto cases = ReadCaseList(dir / "cases.txt");
+  ASSERT_TRUE(cases.ok()) << cases.status();
+  ASSERT_EQ(cases->size(), 4u);
+  EXPECT_EQ((*cases)[0].select, "elements=" + (dir / "sel/ids.txt").string());
+  EXPECT_EQ((*cases)[0].fix_sets, std::vector<std::string>{"A"});
+  EXPECT_EQ((*cases)[1].select, "pid=1,5");
+  EXPECT_EQ((*cases)[2].select, "set=A,B");
+  EXPECT_EQ((*cases)[2].fix_nodes, dir / "n.txt");
+  EXPECT_EQ((*cases)[3].select, "elements=/abs/ids.txt");
+  for (const auto& [line, message] : std::vector<std::pair<std::string, std::string>>{
+           {"a g.msh m.msh select=pid=1 select=pid=2\n", "cases.txt:1: select= given twice"},
+           {"\na g.msh m.msh select=parts=1\n",
+            "cases.txt:2: select=parts=1: expected pid=ID[,ID...], elements=FILE"},
+           {"a g.msh m.msh select=pid=1,,2\n", "cases.txt:1: select=pid=1,,2: an empty"},
+           {"a g.msh m.msh select=set=\n", "cases.txt:1: select=set= '': expected NAME"},
+           {"a g.msh m.msh select=elements=\n", "cases.txt:1: select=elements=: expected"}}) {
+    WriteText(dir / "cases.txt", line);
+    auto bad = ReadCaseList(dir / "cases.txt");
+    ASSERT_FALSE(bad.ok()) << line;
+    EXPECT_EQ(bad.status().code(), absl::StatusCode::kInvalidArgument);
+    EXPECT_NE(bad.status().message().find(message), std::string::npos) << bad.status();
+  }
+}
+
+// A deck case's output is the deck in its own format; the selection and the deck result are
+// part of the input hash.
+TEST(BatchOutputNameTest, DeckCasesWriteTheirOwnFormat) {
+  BatchCase c;
+  for (const auto& [mesh, name] : std::vector<std::pair<std::string, std::string>>{
+           {"a/mesh.msh", "smoothed.msh"},   {"a/mesh.msh.gz", "smoothed.msh"},
+           {"a/deck.bdf", "smoothed.bdf"},   {"a/deck.nas.gz", "smoothed.nas"},
+           {"a/model.k", "smoothed.k"},      {"a/model.dyn", "smoothed.dyn"},
+           {"a/job.inp", "smoothed.inp"},    {"a/deck.dat", "smoothed.dat"}}) {
+    c.mesh = mesh;
+    EXPECT_EQ(BatchOutputName(c), name) << mesh;
+    EXPECT_EQ(IsDeckCase(c), name != "smoothed.msh") << mesh;
+  }
+  const fs::path dir = Scratch("select_hash");
+  WriteText(dir / "g.msh", "g");
+  WriteText(dir / "m.msh", "m");
+  WriteText(dir / "ids.txt", "1 2\n");
+  c = BatchCase{};
+  c.geometry = dir / "g.msh";
+  c.mesh = dir / "m.msh";
+  const std::string plain = CaseInputHash(c, "o");
+  c.select = "pid=1";
+  const std::string pid = CaseInputHash(c, "o");
+  c.select = "elements=" + (dir / "ids.txt").string();
+  const std::string elements = CaseInputHash(c, "o");
+  WriteText(dir / "ids.txt", "1 3\n");
+  const std::string changed = CaseInputHash(c, "o");
+  EXPECT_EQ(plain.size(), 64u);
+  EXPECT_EQ(std::set<std::string>({plain, pid, elements, changed}).size(), 4u);
+  c.select = "elements=" + (dir / "missing.txt").string();
+  EXPECT_EQ(CaseInputHash(c, "o"), "");
 }
 
 TEST(SelectShardTest, ShardsCoverEveryCaseExactlyOnce) {
