@@ -15,6 +15,7 @@
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_join.h"
 #include "absl/strings/str_format.h"
+#include "core/deck/deck_reader.h"
 
 namespace shellsmooth::cli {
 namespace {
@@ -102,6 +103,15 @@ std::string CaseInputHash(const BatchCase& c, const std::string& options_fingerp
     bytes << in.rdbuf();
     if (in.bad()) return "";
     add(bytes.str());
+  }
+  if (IsDeckCase(c)) {
+    // A deck's included files decide its result too (read as the smoother reads them).
+    absl::StatusOr<deck::Deck> d = deck::ReadDeckFile(c.mesh);
+    if (!d.ok()) return "";
+    for (size_t f = 1; f < d->files.size(); ++f) {
+      add(d->files[f].include_name);
+      add(d->files[f].content);
+    }
   }
   unsigned char digest[EVP_MAX_MD_SIZE];
   unsigned int size = 0;

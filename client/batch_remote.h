@@ -30,8 +30,9 @@ absl::Status WaitForServer(const remote::RemoteOptions& remote, const remote::Re
 // Hex SHA-256 of what decides a case's result: `options_fingerprint` (the serialized smoothing
 // options and result format), the geometry file's bytes, the mesh file's bytes, the fix-nodes
 // file's bytes when the case has one, its fix-set names, its select= SPEC (and an elements=
-// file's bytes) and, for a deck case, that the result is the deck; each length-prefixed. "" when
-// a file cannot be read (the case then fails on its own).
+// file's bytes) and, for a deck case, that the result is the deck and its included files (the
+// deck is read for them, deck::ReadDeckFile); each length-prefixed. "" when a file cannot be read
+// (the case then fails on its own).
 std::string CaseInputHash(const BatchCase& c, const std::string& options_fingerprint);
 
 

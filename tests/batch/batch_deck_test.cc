@@ -280,5 +280,43 @@ TEST_F(BatchDeckTest, DecksAndSelectionsInProcessAndOverTheServer) {
               connection_moved);
 }
 
+// In-process, a deck with includes comes back whole: the main file as smoothed.bdf, each
+// included file next to it at its include name; a changed included file redoes the case.
+TEST_F(BatchDeckTest, InProcessDeckWithIncludesComesBackWhole) {
+  SHELLSMOOTH_REQUIRE_CASE(dir, kCase);
+  const BuiltDeck built = BuildNastranDeck(LoadCaseMesh(kCase));  // includes, CORD2C, tabs
+  ASSERT_GT(built.files.size(), 1u);
+  const fs::path input = WriteBuiltDeck(built, scratch_ / "in");
+  const fs::path list = scratch_ / "cases.txt";
+  std::ofstream(list) << "inc " << CaseGeometry(dir).string() << " in/" << built.main_name << "\n";
+  const fs::path out = scratch_ / "out";
+  const CommandResult a = Batch(list, out, "", "first");
+  ASSERT_EQ(a.exit_code, 0) << a.out << a.err;
+  auto before = deck::ReadDeckFile(input);
+  auto after = deck::ReadDeckFile(out / "inc" / "smoothed.bdf");
+  ASSERT_TRUE(before.ok()) << before.status();
+  ASSERT_TRUE(after.ok()) << after.status();
+  ASSERT_EQ(after->files.size(), built.files.size());
+  for (const auto& [name, content] : built.files) {
+    if (name != built.main_name) EXPECT_TRUE(fs::exists(out / "inc" / name)) << name;
+  }
+  const DeckDiff diff = DiffDecks(*before, *after);
+  EXPECT_GT(diff.moved_nodes, 300);
+  EXPECT_EQ(Reasons(ReadReport(out / "inc" / "report.json")), ExpectedReasons(built));
+
+  const CommandResult again = Batch(list, out, "", "again");
+  EXPECT_NE(again.out.find("1 cases: 0 ok, 1 done before"), std::string::npos) << again.out;
+  // Change an included file that holds no node: the case runs again.
+  std::string included;
+  for (const auto& [name, content] : built.files) {
+    if (name != built.main_name && content.find("GRID") == std::string::npos) included = name;
+  }
+  ASSERT_FALSE(included.empty());
+  std::ofstream(scratch_ / "in" / included, std::ios::app) << "$ a changed comment\n";
+  const CommandResult redo = Batch(list, out, "", "redo");
+  EXPECT_EQ(redo.exit_code, 0) << redo.out << redo.err;
+  EXPECT_NE(redo.out.find("1 cases: 1 ok, 0 done before"), std::string::npos) << redo.out;
+}
+
 }  // namespace
 }  // namespace shellsmooth::testing
