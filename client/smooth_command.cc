@@ -18,7 +18,6 @@
 #include "client/html_report.h"
 #include "client/remote/remote_client.h"
 #include "client/report_table.h"
-#include "client/element_selection.h"
 #include "client/named_sets.h"
 #include "client/smooth_deck.h"
 #include "core/common/atomic_file.h"

@@ -1,8 +1,9 @@
-// `shellsmooth smooth` on an analysis deck (docs/cli.md "Analysis decks"): the deck read whole
-// (core/deck), its shells as the mesh to smooth, the nodes that stay fixed (connection nodes by
-// default, the --fix-nodes list) with their reasons, and the same deck written back with only the
-// moved nodes' coordinate fields rewritten and the midside nodes of second-order shells put on the
-// geometry.
+// `shellsmooth smooth` and `shellsmooth batch` on an analysis deck (docs/cli.md "Analysis decks"):
+// the deck read whole (core/deck), its shells as the mesh to smooth, the nodes that stay fixed
+// (connection nodes by default, the --fix-nodes list, named sets, a --select's outside) with their
+// reasons, and the same deck written back with only the moved nodes' coordinate fields rewritten
+// and the midside nodes of second-order shells put on the geometry. The steps both commands share
+// live here, once.
 #pragma once
 
 #include <cstdint>
