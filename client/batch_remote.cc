@@ -11,9 +11,11 @@
 #include <ostream>
 #include <sstream>
 
+#include "absl/strings/match.h"
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_join.h"
 #include "absl/strings/str_format.h"
+#include "core/deck/deck_reader.h"
 
 namespace shellsmooth::cli {
 namespace {
@@ -33,8 +35,8 @@ void LogRetry(std::ostream* log, const std::string& what, const absl::Status& st
 
 CaseSmoother RetryingRemoteSmoother(const remote::RemoteOptions& remote,
                                     const remote::RetryPolicy& policy, const SmoothOptions& options,
-                                    std::ostream* log) {
-  CaseSmoother once = RemoteSmoother(remote, options);
+                                    std::ostream* log, bool move_connected_nodes) {
+  CaseSmoother once = RemoteSmoother(remote, options, move_connected_nodes);
   return [once, policy, log](const BatchCase& c) -> absl::StatusOr<SmoothedCase> {
     remote::RetryStats stats;
     absl::StatusOr<SmoothedCase> out = remote::RetryValue<SmoothedCase>(
@@ -87,6 +89,13 @@ std::string CaseInputHash(const BatchCase& c, const std::string& options_fingerp
     add("fix-set");
     add(absl::StrJoin(c.fix_sets, ","));
   }
+  if (!c.select.empty()) {
+    add("select");
+    add(c.select);
+    constexpr absl::string_view kElements = "elements=";
+    if (absl::StartsWith(c.select, kElements)) files.push_back(c.select.substr(kElements.size()));
+  }
+  if (IsDeckCase(c)) add("result deck");
   for (const fs::path& path : files) {
     std::ifstream in(path, std::ios::binary);
     if (!in) return "";
@@ -94,6 +103,15 @@ std::string CaseInputHash(const BatchCase& c, const std::string& options_fingerp
     bytes << in.rdbuf();
     if (in.bad()) return "";
     add(bytes.str());
+  }
+  if (IsDeckCase(c)) {
+    // A deck's included files decide its result too (read as the smoother reads them).
+    absl::StatusOr<deck::Deck> d = deck::ReadDeckFile(c.mesh);
+    if (!d.ok()) return "";
+    for (size_t f = 1; f < d->files.size(); ++f) {
+      add(d->files[f].include_name);
+      add(d->files[f].content);
+    }
   }
   unsigned char digest[EVP_MAX_MD_SIZE];
   unsigned int size = 0;
