@@ -15,3 +15,11 @@ shellsmooth_add_test(pipeline_max_move_test max_move_test.cc
 shellsmooth_add_test(pipeline_max_move_slow_test max_move_test.cc
   LIBS shellsmooth_pipeline shellsmooth_files LABELS slow)
 target_compile_definitions(pipeline_max_move_slow_test PRIVATE SHELLSMOOTH_SLOW_CASES)
+# --fix-nodes, --fix-set, --select (elements=, pid= on a deck) on every bundled case and the stages
+# global and both: held nodes bit-identical, nothing inverted; the large case is labelled slow.
+shellsmooth_add_test(pipeline_anchors_test anchors_sweep_test.cc
+  LIBS shellsmooth_cli_smoothing shellsmooth_pipeline shellsmooth_files shellsmooth_proto_convert)
+shellsmooth_add_test(pipeline_anchors_slow_test anchors_sweep_test.cc
+  LIBS shellsmooth_cli_smoothing shellsmooth_pipeline shellsmooth_files shellsmooth_proto_convert
+  LABELS slow)
+target_compile_definitions(pipeline_anchors_slow_test PRIVATE SHELLSMOOTH_SLOW_CASES)
