@@ -1,14 +1,15 @@
 // Anchors and selections on every bundled case and the stages global and both, through the
 // functions `shellsmooth smooth` runs them with (client/smooth_deck.h, client/named_sets.h,
-// client/element_selection.h) and SmoothMesh:
+// client/element_selection.h) and SmoothMesh (each run also once without the anchors):
 //   --fix-nodes     every 7th node off the B-rep vertices and every 3rd curve node, listed in an
 //                   id file;
 //   --fix-set       an MSH physical group added to the case's mesh file (the face of most failing
 //                   elements among those holding at most half the mesh, "Flange", and the curve of
 //                   most nodes outside it, "Edge"), read back with ReadInputSets;
 //   --select        elements=FILE with every element of half the B-rep faces, elements=FILE with
-//                   the failing elements and the elements sharing a node with them, and pid= on the
-//                   case written as a Nastran deck (PID = face tag) with half its PIDs.
+//                   the failing elements and the elements sharing a node with them, set= with a
+//                   surface physical group on the other half, and pid= on the case written as a
+//                   Nastran deck (PID = face tag) with half its PIDs and SPC1 on nodes inside.
 // Each run: every held node bit-identical, and most of them move in the same run without the
 // anchors (so the check can fail); other nodes move; nothing inverted; the extremes no worse;
 // nodes on their entities, vertex nodes unmoved; the report's fixed_nodes (total and by_reason)
@@ -52,6 +53,7 @@
 #include "shellsmooth/v1/smoothing.pb.h"
 #include "tests/common/case_loading.h"
 #include "tests/common/test_data.h"
+#include "tests/common/test_files.h"
 
 namespace shellsmooth {
 namespace {
@@ -61,6 +63,7 @@ using cli::FixedNodeSet;
 constexpr const char* kLargeCase = "casting_ribs_large";
 constexpr int kFlangeTag = 9001;  // physical group tags added to the case's mesh file
 constexpr int kEdgeTag = 9002;
+constexpr int kHalfTag = 9003;
 
 using Param = std::tuple<std::string, SmoothStage>;
 
@@ -307,15 +310,20 @@ class AnchorsCase : public ::testing::TestWithParam<Param> {
   // --select: `selected` flags the elements; `fixed` is what AddUnselectedNodes held. Checks the
   // held nodes are exactly the nodes of unselected elements, runs, and checks the unselected
   // elements come back bit-identical and (stage both) the selection fails no more elements.
+  // `also_held` / `also_reasons`: what `fixed` held before the selection (a deck's connections).
   void RunSelection(const std::string& label, const ShellMesh& in,
-                    const std::vector<bool>& selected, const FixedNodeSet& fixed) {
+                    const std::vector<bool>& selected, const FixedNodeSet& fixed,
+                    const std::set<int32_t>& also_held = {},
+                    std::map<std::string, int64_t> also_reasons = {}) {
     SCOPED_TRACE(label);
     const std::set<int32_t> outside = NodesOutside(in, selected);
-    ASSERT_EQ(std::vector<int32_t>(outside.begin(), outside.end()), fixed.nodes)
+    ASSERT_FALSE(outside.empty()) << "the selection selects the whole mesh";
+    std::set<int32_t> expected = outside;
+    expected.insert(also_held.begin(), also_held.end());
+    ASSERT_EQ(std::vector<int32_t>(expected.begin(), expected.end()), fixed.nodes)
         << "AddUnselectedNodes held other nodes than those of the unselected elements";
-    ASSERT_FALSE(fixed.nodes.empty()) << "the selection selects the whole mesh";
-    const SmoothResult run = RunAnchored(
-        label, in, fixed, {{cli::kNotSelectedReason, static_cast<int64_t>(fixed.nodes.size())}});
+    also_reasons[cli::kNotSelectedReason] = static_cast<int64_t>(outside.size());
+    const SmoothResult run = RunAnchored(label, in, fixed, also_reasons);
     if (run.mesh.NumNodes() != in.NumNodes()) return;
     int changed = 0, sel_in = 0, sel_out = 0, n_selected = 0;
     for (int32_t e = 0; e < in.NumElements(); ++e) {
@@ -507,6 +515,45 @@ TEST_P(AnchorsCase, SelectHalfTheFacesLeavesTheRestBitIdentical) {
   RunSelection("select half the faces", in, selected, *fixed);
 }
 
+// --select set=Half: a surface physical group on the faces of odd rank (ascending tag: the other
+// half than elements= above) added to the case's mesh file and read back with ReadInputSets; the
+// group's elements are the selection. A case of one face: the group on it selects the whole mesh
+// and holds nothing.
+TEST_P(AnchorsCase, SelectSetLeavesTheRestBitIdentical) {
+  const std::vector<int> faces = ElementFaces(loaded_.mesh);
+  absl::StatusOr<MshDocument> doc = ReadMshFile(testing::CaseMesh(testing::CaseDir(name_)));
+  ASSERT_TRUE(doc.ok()) << doc.status();
+  std::set<int> chosen;
+  for (size_t i = faces.size() > 1 ? 1 : 0; i < faces.size(); i += 2) {
+    chosen.insert(faces[i]);
+    const int s = doc->entities.SurfaceIndex(faces[i]);
+    ASSERT_GE(s, 0);
+    doc->entities.surfaces[s].physical_tags.push_back(kHalfTag);
+  }
+  doc->physical_names.push_back({2, kHalfTag, "Half"});
+  const fs::path path = scratch_ / "mesh_half.msh";
+  ASSERT_TRUE(WriteMshFile(*doc, path).ok());
+  absl::StatusOr<ShellMesh> in = ReadMeshFile(path);
+  ASSERT_TRUE(in.ok()) << in.status();
+  ASSERT_EQ(in->xyz, loaded_.mesh.xyz);
+  auto sets = cli::ReadInputSets(path);
+  ASSERT_TRUE(sets.ok()) << sets.status();
+  auto selection = cli::ParseElementSelection("set=Half");
+  ASSERT_TRUE(selection.ok()) << selection.status();
+  FixedNodeSet fixed;
+  ASSERT_TRUE(cli::AddUnselectedNodes(*in, nullptr, &*sets, *selection, fixed).ok());
+  if (faces.size() == 1) {
+    EXPECT_TRUE(fixed.nodes.empty()) << "a group of the only face selects the whole mesh";
+    EXPECT_TRUE(fixed.reasons.empty());
+    return;
+  }
+  std::vector<bool> selected(static_cast<size_t>(in->NumElements()), false);
+  for (int32_t e = 0; e < in->NumElements(); ++e) {
+    selected[e] = chosen.count(in->element_face[e]) != 0;
+  }
+  RunSelection("select set (msh group)", *in, selected, fixed);
+}
+
 // --select elements=FILE: the elements failing the local target on input and the elements that
 // share a node with them.
 TEST_P(AnchorsCase, SelectFailingNeighbourhoodLeavesTheRestBitIdentical) {
@@ -531,7 +578,8 @@ TEST_P(AnchorsCase, SelectFailingNeighbourhoodLeavesTheRestBitIdentical) {
 
 // --select pid=: the case written as a Nastran deck (free field, so coordinates round-trip bit for
 // bit; PID = face tag, a one-face case split in two PIDs by element index), read as `smooth` reads
-// a deck (ReadDeckJob, classification by projection), with the PIDs of even rank selected.
+// a deck (ReadDeckJob, classification by projection), with the PIDs of even rank selected and an
+// SPC1 on every 5th node inside the selection (held under "SPC1" as well).
 TEST_P(AnchorsCase, SelectPidOnDeckLeavesTheRestBitIdentical) {
   ShellMesh written = loaded_.mesh;
   if (ElementFaces(written).size() == 1) {
@@ -541,17 +589,6 @@ TEST_P(AnchorsCase, SelectPidOnDeckLeavesTheRestBitIdentical) {
   }
   const std::vector<int> pids = ElementFaces(written);
   ASSERT_GT(pids.size(), 1u);
-  const fs::path path = scratch_ / "case.bdf";
-  ASSERT_TRUE(WriteNastranFile(written, path, NastranFormat::kFreeField).ok());
-  auto job = cli::ReadDeckJob(path, /*move_connected=*/false, {}, {});
-  ASSERT_TRUE(job.ok()) << job.status();
-  EXPECT_TRUE(job->fixed.nodes.empty()) << "a deck of GRID and shells only has no connections";
-  ShellMesh in = job->mesh.mesh;
-  ASSERT_EQ(in.NumElements(), written.NumElements());
-  ASSERT_EQ(static_cast<int32_t>(job->deck.shells.size()), in.NumElements());
-  auto projection = ClassifyByProjection(in, *loaded_.geometry, options_.locate);
-  ASSERT_TRUE(projection.ok()) << projection.status();
-
   std::string select = "pid=";
   std::set<int64_t> chosen;
   for (size_t i = 0; i < pids.size(); i += 2) {
@@ -559,6 +596,45 @@ TEST_P(AnchorsCase, SelectPidOnDeckLeavesTheRestBitIdentical) {
     select += std::to_string(pids[i]);
     chosen.insert(pids[i]);
   }
+  // Every 5th node of the selection's interior (touching no unselected element) constrained by
+  // an SPC1, so the deck's connection nodes are held inside the selection too.
+  std::vector<bool> selected_written(static_cast<size_t>(written.NumElements()), false);
+  for (int32_t e = 0; e < written.NumElements(); ++e) {
+    selected_written[e] = chosen.count(written.element_face[e]) != 0;
+  }
+  const std::set<int32_t> outside_written = NodesOutside(written, selected_written);
+  std::set<int64_t> spc_tags;
+  int interior = 0;
+  for (int32_t v = 0; v < written.NumNodes(); ++v) {
+    if (outside_written.count(v) == 0 && interior++ % 5 == 0) spc_tags.insert(written.node_tags[v]);
+  }
+  ASSERT_FALSE(spc_tags.empty());
+  const fs::path path = scratch_ / "case.bdf";
+  ASSERT_TRUE(WriteNastranFile(written, path, NastranFormat::kFreeField).ok());
+  {
+    std::string text = testing::ReadFileContent(path);
+    const size_t end = text.rfind("ENDDATA");
+    ASSERT_NE(end, std::string::npos);
+    std::string spc;
+    for (int64_t tag : spc_tags) spc += "SPC1,1,123456," + std::to_string(tag) + "\n";
+    text.insert(end, spc);
+    std::ofstream(path, std::ios::trunc) << text;
+  }
+
+  auto job = cli::ReadDeckJob(path, /*move_connected=*/false, {}, {});
+  ASSERT_TRUE(job.ok()) << job.status();
+  ShellMesh in = job->mesh.mesh;
+  ASSERT_EQ(in.NumElements(), written.NumElements());
+  ASSERT_EQ(static_cast<int32_t>(job->deck.shells.size()), in.NumElements());
+  std::set<int32_t> spc_nodes;
+  for (int32_t v = 0; v < in.NumNodes(); ++v) {
+    if (spc_tags.count(in.node_tags[v]) != 0) spc_nodes.insert(v);
+  }
+  ASSERT_EQ(spc_nodes.size(), spc_tags.size());
+  ASSERT_EQ(job->fixed.nodes, std::vector<int32_t>(spc_nodes.begin(), spc_nodes.end()));
+  auto projection = ClassifyByProjection(in, *loaded_.geometry, options_.locate);
+  ASSERT_TRUE(projection.ok()) << projection.status();
+
   std::vector<int64_t> parts;
   std::vector<bool> selected(static_cast<size_t>(in.NumElements()), false);
   for (int32_t e = 0; e < in.NumElements(); ++e) {
@@ -568,9 +644,11 @@ TEST_P(AnchorsCase, SelectPidOnDeckLeavesTheRestBitIdentical) {
   auto selection = cli::ParseElementSelection(select);
   ASSERT_TRUE(selection.ok()) << selection.status();
   const cli::InputSets sets = cli::DeckSets(job->deck);
-  FixedNodeSet fixed;
+  // As `smooth` does: the selection's held nodes join the deck's fixed nodes.
+  FixedNodeSet fixed = job->fixed;
   ASSERT_TRUE(cli::AddUnselectedNodes(in, &parts, &sets, *selection, fixed).ok());
-  RunSelection("select pid (deck)", in, selected, fixed);
+  RunSelection("select pid (deck)", in, selected, fixed, spc_nodes,
+               {{"SPC1", static_cast<int64_t>(spc_nodes.size())}});
 }
 
 std::vector<Param> Params() {
