@@ -1,6 +1,7 @@
 // Anchors and selections on every bundled case and the stages global and both, through the
 // functions `shellsmooth smooth` runs them with (client/smooth_deck.h, client/named_sets.h,
-// client/element_selection.h) and SmoothMesh (each run also once without the anchors):
+// client/element_selection.h) and RunSmoothingJob (each run also once without the anchors, by
+// SmoothMesh):
 //   --fix-nodes     every 7th node off the B-rep vertices and every 3rd curve node, listed in an
 //                   id file;
 //   --fix-set       an MSH physical group added to the case's mesh file (the face of most failing
@@ -44,6 +45,7 @@
 #include "core/io/nastran_writer.h"
 #include "core/optimise/local_smoother.h"
 #include "core/pipeline/smooth_mesh.h"
+#include "core/pipeline/smoothing_job.h"
 #include "core/quality/metrics.h"
 #include "core/quality/metrics.h"
 #include "core/quality/quality_floors.h"
@@ -189,9 +191,15 @@ class AnchorsCase : public ::testing::TestWithParam<Param> {
     options.fixed_nodes = fixed.nodes;
     auto free_run = SmoothMesh(in, loaded_.geometry, options_);
     EXPECT_TRUE(free_run.ok()) << free_run.status();
-    auto run = SmoothMesh(in, loaded_.geometry, options);
-    EXPECT_TRUE(run.ok()) << run.status();
-    if (!free_run.ok() || !run.ok()) return {};
+    // The anchored run as `smooth` runs a job (RunSmoothingJob on the prepared geometry).
+    SmoothingJobInput input;
+    input.mesh = in;
+    input.prepared = loaded_.geometry;
+    auto job = RunSmoothingJob(std::move(input), options);
+    EXPECT_TRUE(job.ok()) << job.status();
+    if (!free_run.ok() || !job.ok()) return {};
+    EXPECT_FALSE(job->prepared_here);
+    SmoothResult* run = &job->result;
     const ShellMesh& out = run->mesh;
     EXPECT_EQ(out.NumNodes(), in.NumNodes());
 
@@ -304,7 +312,7 @@ class AnchorsCase : public ::testing::TestWithParam<Param> {
     if (stage_ == SmoothStage::kBoth) {
       EXPECT_LE(t_out.failing, t_in.failing);
     }
-    return *std::move(run);
+    return std::move(*run);
   }
 
   // --select: `selected` flags the elements; `fixed` is what AddUnselectedNodes held. Checks the
