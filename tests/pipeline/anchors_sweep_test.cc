@@ -21,8 +21,8 @@
 
 #include <algorithm>
 #include <array>
-#include <array>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
@@ -46,7 +46,6 @@
 #include "core/optimise/local_smoother.h"
 #include "core/pipeline/smooth_mesh.h"
 #include "core/pipeline/smoothing_job.h"
-#include "core/quality/metrics.h"
 #include "core/quality/metrics.h"
 #include "core/quality/quality_floors.h"
 #include "core/quality/reference_normals.h"
@@ -90,8 +89,7 @@ const quality::MetricSummary& Summary(const quality::QualityReport& r, quality::
 }
 
 // Elements of `mesh` failing the local target, as flags.
-std::vector<bool> FailingFlags(const ShellMesh& mesh, const Brep& brep,
-                               const MetricBound& target) {
+std::vector<bool> FailingFlags(const ShellMesh& mesh, const Brep& brep, const MetricBound& target) {
   auto normals = quality::ComputeReferenceNormals(mesh, brep);
   EXPECT_TRUE(normals.ok()) << normals.status();
   std::vector<bool> flags(static_cast<size_t>(mesh.NumElements()), false);
@@ -298,13 +296,14 @@ class AnchorsCase : public ::testing::TestWithParam<Param> {
     const auto& t_in = Summary(run->before, options.local.target.metric);
     const auto& t_out = Summary(run->after, options.local.target.metric);
     const auto& t_free = Summary(free_run->after, options.local.target.metric);
-    std::printf("[ %s %s %s ] held %zu (%d move when free), other moved %d; mean distortion "
-                "%.4f -> %.4f (free run %.4f), of the %d elements touching no held node %.4f -> "
-                "%.4f, of the %d others %.4f -> %.4f; failing %d -> %d (free run %d)\n",
-                name_.c_str(), StageName(stage_).c_str(), label.c_str(), fixed.nodes.size(),
-                moved_when_free, moved_other, d_in.mean, d_out.mean, d_free.mean, n_free,
-                free_mean[0], free_mean[1], n_touching, held_mean[0], held_mean[1], t_in.failing,
-                t_out.failing, t_free.failing);
+    std::printf(
+        "[ %s %s %s ] held %zu (%d move when free), other moved %d; mean distortion "
+        "%.4f -> %.4f (free run %.4f), of the %d elements touching no held node %.4f -> "
+        "%.4f, of the %d others %.4f -> %.4f; failing %d -> %d (free run %d)\n",
+        name_.c_str(), StageName(stage_).c_str(), label.c_str(), fixed.nodes.size(),
+        moved_when_free, moved_other, d_in.mean, d_out.mean, d_free.mean, n_free, free_mean[0],
+        free_mean[1], n_touching, held_mean[0], held_mean[1], t_in.failing, t_out.failing,
+        t_free.failing);
     // The rest of the mesh: the extremes no worse and nothing inverted (above) in both stages;
     // stage both (whose local stage works on the failing elements) adds no failing element. The
     // global stage promises no more than the extremes: with the nodes around an element held its
@@ -352,9 +351,9 @@ class AnchorsCase : public ::testing::TestWithParam<Param> {
       sel_in += f_in[e];
       sel_out += f_out[e];
     }
-    std::printf("[ %s %s %s ] %d of %d elements selected; their failing %d -> %d\n",
-                name_.c_str(), StageName(stage_).c_str(), label.c_str(), n_selected,
-                in.NumElements(), sel_in, sel_out);
+    std::printf("[ %s %s %s ] %d of %d elements selected; their failing %d -> %d\n", name_.c_str(),
+                StageName(stage_).c_str(), label.c_str(), n_selected, in.NumElements(), sel_in,
+                sel_out);
     if (stage_ == SmoothStage::kBoth) {
       EXPECT_LE(sel_out, sel_in) << "the selection fails more elements after smoothing";
     }
@@ -515,8 +514,8 @@ TEST_P(AnchorsCase, SelectHalfTheFacesLeavesTheRestBitIdentical) {
   for (size_t i = 0; i < faces.size(); i += 2) chosen.insert(faces[i]);
   std::vector<bool> selected(static_cast<size_t>(in.NumElements()), false);
   for (int32_t e = 0; e < in.NumElements(); ++e) {
-    selected[e] = faces.size() > 1 ? chosen.count(in.element_face[e]) != 0
-                                   : e < in.NumElements() / 2;
+    selected[e] =
+        faces.size() > 1 ? chosen.count(in.element_face[e]) != 0 : e < in.NumElements() / 2;
   }
   auto fixed = SelectElementsFile(in, selected, "half_faces.txt");
   ASSERT_TRUE(fixed.ok()) << fixed.status();
@@ -577,7 +576,8 @@ TEST_P(AnchorsCase, SelectFailingNeighbourhoodLeavesTheRestBitIdentical) {
   ASSERT_GT(n_failing, 0) << "no element fails the local target on input";
   std::vector<bool> selected(static_cast<size_t>(in.NumElements()), false);
   for (int32_t e = 0; e < in.NumElements(); ++e) {
-    for (int k = 0; k < in.NumCorners(e); ++k) selected[e] = selected[e] || touched[in.element_nodes[e][k]];
+    for (int k = 0; k < in.NumCorners(e); ++k)
+      selected[e] = selected[e] || touched[in.element_nodes[e][k]];
   }
   auto fixed = SelectElementsFile(in, selected, "neighbourhood.txt");
   ASSERT_TRUE(fixed.ok()) << fixed.status();
