@@ -1,5 +1,6 @@
 #include "server/job_manager.h"
 
+#include <algorithm>
 #include <chrono>
 #include <exception>
 #include <future>
@@ -37,6 +38,16 @@ void CapReportElements(v1::SmoothingReport* report) {
       list->Truncate(kMaxReportElements);
       d->set_elements_truncated(true);
     }
+  }
+  // The causes' lists share one allowance (their counts stay whole).
+  int budget = kMaxReportElements;
+  for (v1::FailureCauseCount& cause : *d->mutable_causes()) {
+    const int keep = std::min(budget, cause.elements_size());
+    if (keep < cause.elements_size()) {
+      cause.mutable_elements()->Truncate(keep);
+      d->set_elements_truncated(true);
+    }
+    budget -= keep;
   }
 }
 

@@ -225,6 +225,14 @@ absl::StatusOr<LocalSmoothStats> RunLocalSmoothing(ShellMesh& mesh, MeshBinding&
   stats.repair_optimisations = smoother.repair_optimisations();
   stats.repair_moves = smoother.repair_moves();
   stats.t_repair = smoother.t_repair();
+  const Clock::time_point diagnose = Clock::now();
+  const size_t diagnosed = std::min(failing.size(), static_cast<size_t>(kMaxDiagnosedFailures));
+  for (size_t i = 0; i < diagnosed; ++i) {
+    if (IsCancelled(cancel)) return Cancelled();
+    stats.causes.emplace_back(failing[i], smoother.Diagnose(failing[i]));
+  }
+  stats.undiagnosed = static_cast<int>(failing.size() - diagnosed);
+  stats.t_diagnose = SecondsBetween(diagnose, Clock::now());
   stats.t_total = SecondsBetween(start, Clock::now());
   return stats;
 }

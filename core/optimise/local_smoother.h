@@ -99,6 +99,7 @@
 #pragma once
 
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "absl/status/statusor.h"
@@ -107,6 +108,7 @@
 #include "core/geometry/mesh_binding.h"
 #include "core/mesh/shell_mesh.h"
 #include "core/optimise/brent.h"
+#include "core/optimise/failure_causes.h"
 #include "core/optimise/local_options.h"
 #include "core/optimise/nlopt_minimiser.h"
 #include "core/optimise/powell.h"
@@ -128,7 +130,15 @@ struct LocalSmoothStats {
                                           // iteration with the failing count after it
   std::string stop_reason;  // "no_failures", "max_iterations", "no_progress"
   int failing_before = 0, failing_after = 0;  // elements failing the target
+  // Why each element still failing fails (failure_causes.h), element index and cause, for the
+  // first kMaxDiagnosedFailures of them in index order; `undiagnosed` counts the rest.
+  std::vector<std::pair<int32_t, FailureCause>> causes;
+  int undiagnosed = 0;
+  double t_diagnose = 0.0;  // s, included in t_total
 };
+
+// At most this many failing elements are diagnosed (each costs about one repair search).
+inline constexpr int kMaxDiagnosedFailures = 5000;
 
 // The optimiser used per node: Powell-Brent (the default, with exact bounded line searches,
 // docs/algorithms.md §4.1–4.3), or NLopt's BOBYQA / COBYLA / PRAXIS (§4.4), kept for comparison

@@ -7,6 +7,7 @@
 //   single_node_moves.cc     Algorithm 3: one face node, one curve node
 //   joint_moves.cc           several free nodes together, and the skip of unchanged regions
 //   repair_moves.cc          "clear the blocker" moves
+//   failure_causes.cc        why an element still fails
 //   local_smoother.cc        Algorithm 2: the schedule (RunLocalSmoothing)
 #pragma once
 
@@ -22,6 +23,7 @@
 #include "Eigen/Geometry"
 #include "core/geometry/mesh_binding.h"
 #include "core/mesh/shell_mesh.h"
+#include "core/optimise/failure_causes.h"
 #include "core/optimise/local_objective.h"
 #include "core/optimise/local_smoother.h"
 #include "core/optimise/search_polygon.h"
@@ -180,6 +182,14 @@ class Smoother {
   // ---- Repair moves (repair_moves.cc).
   int RepairAround(int32_t e, int& optimisations);
   bool RepairWith(int32_t e, const std::vector<int32_t>& s_nodes);
+  // Step (1) of a repair move: the spaces and union of S, then the positions of S where e
+  // passes alone (best first; empty when none). False when S has no search space or its
+  // neighbourhood is refused as it is (nothing to start from).
+  bool PassingStarts(int32_t e, const std::vector<int32_t>& s_nodes, RepairStarts& candidates);
+
+  // ---- Why e still fails (failure_causes.cc; core/optimise/failure_causes.h). Leaves the
+  // mesh as it is.
+  FailureCause Diagnose(int32_t e);
   void SampleRepairGrid(int32_t e, const std::vector<int32_t>& s_nodes, size_t own,
                         const std::vector<double>& slo, const std::vector<double>& shi,
                         std::vector<Placed>& placed, const std::vector<Vec3>& saved, double& f_best,

@@ -48,6 +48,16 @@ int Smoother::RepairAround(int32_t e, int& optimisations) {
 }
 
 bool Smoother::RepairWith(int32_t e, const std::vector<int32_t>& s_nodes) {
+  RepairStarts candidates;
+  if (!PassingStarts(e, s_nodes, candidates)) return false;
+  for (const auto& [f, x] : candidates) {
+    if (RepairFrom(e, s_nodes, x)) return true;
+  }
+  return false;
+}
+
+bool Smoother::PassingStarts(int32_t e, const std::vector<int32_t>& s_nodes,
+                             RepairStarts& candidates) {
   const int dims = BuildSpaces(s_nodes);
   if (dims < 0) return false;
   PrepareUnion(s_nodes);
@@ -77,15 +87,11 @@ bool Smoother::RepairWith(int32_t e, const std::vector<int32_t>& s_nodes) {
   if (own >= union_.size() || union_[own] != e) return false;
   if (EvaluateUnion() >= kBarrier) return false;
   double f_best = kBarrier;
-  RepairStarts candidates;
   SampleRepairGrid(e, s_nodes, own, slo, shi, placed, saved, f_best, candidates);
   if (f_best >= kBarrier && settings_.repair_own_evaluations > 0) {
     DescendOwnBadness(e, s_nodes, own, lo, hi, placed, saved, f_best, candidates);
   }
-  for (const auto& [f, x] : candidates) {
-    if (RepairFrom(e, s_nodes, x)) return true;
-  }
-  return false;
+  return true;
 }
 
 // Step (1) of a repair move: the grid over the sampled box [slo, shi] of S (spaces_ and union_

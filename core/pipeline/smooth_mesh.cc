@@ -42,7 +42,8 @@ absl::Status RunLocalStage(const ShellMesh& mesh, std::shared_ptr<const Prepared
                            std::shared_ptr<const MoveLimit> move_limit,
                            const ProgressSink& progress,
                            const CancellationToken* cancel, ShellMesh& work, MeshBinding& binding,
-                           GlobalSmoothStats& global, SmoothResult& result) {
+                           GlobalSmoothStats& global, SmoothResult& result,
+                           std::vector<std::pair<int32_t, FailureCause>>& local_causes) {
   if (options.stage == SmoothStage::kBoth) {
     // Locate the nodes afresh, as a separate local run on the global output does, so that
     // one run with both stages equals two runs (but for the shortest-edge floor below).
@@ -78,6 +79,7 @@ absl::Status RunLocalStage(const ShellMesh& mesh, std::shared_ptr<const Prepared
   result.timings.joint_optimisations = local->joint_optimisations;
   result.timings.t_joint_optimisation = local->t_joint_optimisation;
   global.events.insert(global.events.end(), local->iterations.begin(), local->iterations.end());
+  local_causes = std::move(local->causes);
   return absl::OkStatus();
 }
 
@@ -194,6 +196,7 @@ absl::StatusOr<SmoothResult> SmoothMesh(const ShellMesh& mesh,
   if (IsCancelled(cancel)) return absl::CancelledError("smoothing cancelled");
 
   GlobalSmoothStats global;
+  std::vector<std::pair<int32_t, FailureCause>> local_causes;  // by element index, ascending
   if (options.stage != SmoothStage::kLocal) {
     GlobalSmoothOptions global_options = GlobalStageOptions(options);
     global_options.move_limit = move_limit;
@@ -202,7 +205,7 @@ absl::StatusOr<SmoothResult> SmoothMesh(const ShellMesh& mesh,
   }
   if (options.stage != SmoothStage::kGlobal) {
     RETURN_IF_ERROR(RunLocalStage(mesh, geometry, options, floors, move_limit, progress, cancel,
-                                  work, binding, global, result));
+                                  work, binding, global, result, local_causes));
   }
   ASSIGN_OR_RETURN(
       const std::vector<Vec3> normals_now,
@@ -218,6 +221,16 @@ absl::StatusOr<SmoothResult> SmoothMesh(const ShellMesh& mesh,
     for (int32_t e : failing) result.local.failing_elements.push_back(work.element_tags[e]);
     for (int32_t e : LockedFailures(work, binding, options.local.target, normals_now, failing)) {
       result.local.locked_elements.push_back(work.element_tags[e]);
+    }
+    // The local stage's causes of the elements that still fail (both lists ascending).
+    auto cause = local_causes.begin();
+    for (int32_t e : failing) {
+      while (cause != local_causes.end() && cause->first < e) ++cause;
+      if (cause != local_causes.end() && cause->first == e) {
+        result.local.causes.emplace_back(work.element_tags[e], cause->second);
+      } else {
+        ++result.local.undiagnosed;
+      }
     }
   }
   if (result.projection) {

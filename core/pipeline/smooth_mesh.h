@@ -9,6 +9,7 @@
 #include <memory>
 #include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "absl/status/statusor.h"
@@ -18,6 +19,7 @@
 #include "core/geometry/move_limit.h"
 #include "core/geometry/prepared_geometry.h"
 #include "core/mesh/shell_mesh.h"
+#include "core/optimise/failure_causes.h"
 #include "core/pipeline/smooth_options.h"
 #include "core/quality/quality_report.h"
 
@@ -46,6 +48,12 @@ struct GlobalDiagnostics {
 struct LocalDiagnostics {
   std::vector<int64_t> failing_elements;  // failing the local target, ascending index order
   std::vector<int64_t> locked_elements;   // of those, no node move can fix (LockedFailures)
+  // Why each failing element fails (core/optimise/failure_causes.h): (element tag, cause), in
+  // failing_elements' order, for those the local stage diagnosed; `undiagnosed` counts the
+  // failing elements without a cause (beyond kMaxDiagnosedFailures, or failing only after the
+  // final validity pass).
+  std::vector<std::pair<int64_t, FailureCause>> causes;
+  int undiagnosed = 0;
 };
 
 struct SmoothResult {

@@ -235,6 +235,24 @@ void ToProto(const SmoothResult& result, const SmoothOptions& options,
                                     result.local.locked_elements.end());
   l->set_failing_count(static_cast<int32_t>(result.local.failing_elements.size()));
   l->set_locked_count(static_cast<int32_t>(result.local.locked_elements.size()));
+  for (int c = 0; c < kFailureCauses; ++c) {
+    const FailureCause cause = static_cast<FailureCause>(c);
+    v1::FailureCauseCount* entry = nullptr;
+    for (const auto& [tag, of] : result.local.causes) {
+      if (of != cause) continue;
+      if (entry == nullptr) {
+        entry = l->add_causes();
+        entry->set_cause(std::string(FailureCauseName(cause)));
+        entry->set_remedy(std::string(FailureCauseRemedy(cause)));
+      }
+      entry->add_elements(tag);
+    }
+    if (entry != nullptr) {
+      std::sort(entry->mutable_elements()->begin(), entry->mutable_elements()->end());
+      entry->set_count(entry->elements_size());
+    }
+  }
+  l->set_undiagnosed(result.local.undiagnosed);
 }
 
 int64_t DecodedBytes(const v1::MeshDocument& chunk) {
