@@ -23,3 +23,9 @@ shellsmooth_add_test(pipeline_anchors_slow_test anchors_sweep_test.cc
   LIBS shellsmooth_cli_smoothing shellsmooth_pipeline shellsmooth_files shellsmooth_proto_convert
   LABELS slow)
 target_compile_definitions(pipeline_anchors_slow_test PRIVATE SHELLSMOOTH_SLOW_CASES)
+# Why an element still fails (SmoothResult::local.causes); the large case is labelled slow.
+shellsmooth_add_test(pipeline_failure_causes_test failure_causes_test.cc
+  LIBS shellsmooth_pipeline shellsmooth_files)
+shellsmooth_add_test(pipeline_failure_causes_slow_test failure_causes_test.cc
+  LIBS shellsmooth_pipeline shellsmooth_files LABELS slow)
+target_compile_definitions(pipeline_failure_causes_slow_test PRIVATE SHELLSMOOTH_SLOW_CASES)
