@@ -19,7 +19,7 @@
 #include "client/batch_remote.h"
 #include "client/cli_common.h"
 #include "client/html_report.h"
-#include "client/named_sets.h"
+#include "core/selection/named_sets.h"
 #include "client/smooth_deck.h"
 #include "core/deck/deck_reader.h"
 #include "core/common/atomic_file.h"

@@ -11,15 +11,15 @@
 #include <utility>
 #include <vector>
 
+#include "absl/strings/numbers.h"
 #include "absl/strings/str_cat.h"
+#include "absl/strings/str_replace.h"
 #include "absl/strings/str_format.h"
 #include "client/cli_common.h"
 #include "client/geometry_file.h"
 #include "client/html_report.h"
 #include "client/remote/remote_client.h"
 #include "client/report_table.h"
-#include "client/element_selection.h"
-#include "client/named_sets.h"
 #include "client/smooth_deck.h"
 #include "core/common/atomic_file.h"
 #include "core/common/status_macros.h"
@@ -30,7 +30,10 @@
 #include "core/geometry/classify_by_projection.h"
 #include "core/io/mesh_files.h"
 #include "core/pipeline/smoothing_job.h"
+#include "core/selection/element_selection.h"
+#include "core/selection/named_sets.h"
 #include "proto/convert/json.h"
+#include "proto/convert/selection_convert.h"
 #include "proto/convert/smoothing_convert.h"
 
 namespace shellsmooth::cli {
@@ -137,10 +140,44 @@ std::string FixedNodesLine(const v1::FixedNodes& fixed) {
   return line;
 }
 
+// A server error about SmoothOptions.fix_sets / select in the words of the in-process run: the
+// wire field named by its flag ("spec.options.fix_sets" -> "--fix-set", "spec.options.select.sets"
+// -> "--select set=A"), an element id by its file and line ("spec.options.select.element_ids[3]"
+// -> "elements.txt:4") and the upload by its file. nullopt for other messages.
+std::optional<std::string> FlagMessage(const SmoothCommandOptions& o,
+                                       const std::optional<ElementSelection>& selection,
+                                       const std::string& message) {
+  constexpr std::string_view kFixSets = "spec.options.fix_sets";
+  constexpr std::string_view kElementIds = "spec.options.select.element_ids[";
+  constexpr std::string_view kSelect = "spec.options.select";
+  std::string out;
+  if (message.rfind(kFixSets, 0) == 0) {
+    out = absl::StrCat("--fix-set", message.substr(kFixSets.size()));
+  } else if (selection && message.rfind(kElementIds, 0) == 0) {
+    const size_t close = message.find(']', kElementIds.size());
+    size_t i = 0;
+    if (close == std::string::npos ||
+        !absl::SimpleAtoi(message.substr(kElementIds.size(), close - kElementIds.size()), &i) ||
+        i >= selection->elements.size()) {
+      return std::nullopt;
+    }
+    out = absl::StrCat(selection->elements_file.string(), ":", selection->elements[i].line,
+                       message.substr(close + 1));
+  } else if (selection && message.rfind(kSelect, 0) == 0) {
+    size_t end = kSelect.size();
+    while (end < message.size() && message[end] != ':' && message[end] != ' ') ++end;
+    out = absl::StrCat(selection->label, message.substr(end));
+  } else {
+    return std::nullopt;
+  }
+  return absl::StrReplaceAll(out, {{"mesh upload", o.mesh}});
+}
+
 // --server: the same options over gRPC; the server returns the report and the result in the
 // format of the output's extension.
 int RunSmoothRemote(const SmoothCommandOptions& o, const SmoothOptions& options,
-                    const v1::SmoothOptions& wire_options, ProgressPrinter& printer) {
+                    const v1::SmoothOptions& wire_options,
+                    const std::optional<ElementSelection>& selection, ProgressPrinter& printer) {
   remote::RemoteOptions remote_options;
   remote_options.server = o.server;
   remote_options.ca_cert = o.ca_cert;
@@ -164,6 +201,10 @@ int RunSmoothRemote(const SmoothCommandOptions& o, const SmoothOptions& options,
             outcome.status().code(),
             absl::StrCat(path, message.substr(label.size()), " (server ", o.server, ")")));
       }
+    }
+    if (std::optional<std::string> flagged = FlagMessage(o, selection, message)) {
+      return ReportError(absl::Status(outcome.status().code(),
+                                      absl::StrCat(*flagged, " (server ", o.server, ")")));
     }
     return ReportError(outcome.status());
   }
@@ -257,58 +298,13 @@ absl::StatusOr<SmoothingJobInput> ReadCadGeometryInput(const SmoothCommandOption
 absl::Status HoldUnselected(const std::string& select, const ShellMesh& mesh,
                             const deck::Deck* deck, const InputSets* sets, FixedNodeSet& fixed) {
   ASSIGN_OR_RETURN(ElementSelection selection, ParseElementSelection(select));
-  std::vector<int64_t> parts;
-  if (deck != nullptr && deck->format != deck::DeckFormat::kAbaqus) {
-    parts.reserve(deck->shells.size());
-    for (const deck::DeckShell& shell : deck->shells) parts.push_back(shell.part);
-  }
-  return AddUnselectedNodes(mesh, parts.empty() ? nullptr : &parts, sets, selection, fixed);
+  RETURN_IF_ERROR(ReadSelectedElements(selection));
+  return AddUnselectedNodes(mesh, deck, sets, selection, fixed);
 }
 
 // Whether the input's named sets are needed: --fix-set or --select set=.
 bool NeedsSets(const SmoothCommandOptions& o) {
   return !o.fix_set.empty() || o.select.rfind("set=", 0) == 0;
-}
-
-// --server: the nodes --fix-set and --select hold, found on the input read here (a deck read
-// whole, else the mesh file), as node tags for SmoothOptions.fixed_node_tags.
-absl::StatusOr<std::vector<int64_t>> LocalHeldTags(const SmoothCommandOptions& o, bool deck_input,
-                                                   const std::vector<std::string>& fix_sets) {
-  ShellMesh mesh;
-  std::optional<deck::Deck> d;
-  std::optional<InputSets> sets;
-  std::vector<int32_t> deck_nodes;  // mesh node -> deck node
-  if (deck_input) {
-    ASSIGN_OR_RETURN(deck::Deck read, deck::ReadDeckFile(o.mesh));
-    ASSIGN_OR_RETURN(deck::DeckMesh deck_mesh, deck::BuildDeckMesh(read));
-    mesh = std::move(deck_mesh.mesh);
-    deck_nodes = std::move(deck_mesh.deck_nodes);
-    sets = DeckSets(read);
-    d = std::move(read);
-  } else {
-    ASSIGN_OR_RETURN(mesh, ReadMeshFile(o.mesh));
-    if (NeedsSets(o)) {
-      ASSIGN_OR_RETURN(sets, ReadInputSets(o.mesh));
-    }
-  }
-  FixedNodeSet held;
-  if (!fix_sets.empty()) RETURN_IF_ERROR(AddSetNodes(mesh, *sets, fix_sets, "--fix-set", held));
-  if (!o.select.empty()) {
-    RETURN_IF_ERROR(HoldUnselected(o.select, mesh, d ? &*d : nullptr, sets ? &*sets : nullptr,
-                                   held));
-  }
-  std::vector<int64_t> tags;
-  tags.reserve(held.nodes.size());
-  for (int32_t v : held.nodes) {
-    // The server takes a deck's node ids outside any Abaqus *PART (its fixed_node_tags).
-    if (d && d->nodes[deck_nodes[v]].scope != 0) {
-      return absl::InvalidArgumentError(absl::StrCat(
-          "with --server: node ", d->NodeLabel(deck_nodes[v]),
-          " is inside an Abaqus *PART, which the server's node ids cannot name; run in-process"));
-    }
-    tags.push_back(mesh.node_tags[v]);
-  }
-  return tags;
 }
 
 }  // namespace
@@ -362,14 +358,22 @@ int RunSmooth(const SmoothCommandOptions& o) {
     // The server maps the --fix-nodes ids to the uploaded mesh's nodes (an id not in the mesh
     // is bad input, as in-process).
     for (const ListedNodeId& n : listed) wire_options.add_fixed_node_tags(n.id);
-    if (!o.select.empty() || !fix_sets.empty()) {
-      // The nodes the selection and the sets hold, found on the input read here, travel as node
-      // tags too.
-      absl::StatusOr<std::vector<int64_t>> tags = LocalHeldTags(o, in_deck.has_value(), fix_sets);
-      if (!tags.ok()) return ReportError(tags.status());
-      for (int64_t tag : *tags) wire_options.add_fixed_node_tags(tag);
+    // The server resolves the sets and the selection on the upload (as in-process on the file);
+    // an elements= file is read here and its ids sent.
+    for (const std::string& name : fix_sets) wire_options.add_fix_sets(name);
+    std::optional<ElementSelection> selection;
+    if (!o.select.empty()) {
+      absl::StatusOr<ElementSelection> parsed = ParseElementSelection(o.select);
+      if (!parsed.ok()) return ReportError(parsed.status());
+      if (absl::Status s = ReadSelectedElements(*parsed); !s.ok()) return ReportError(s);
+      if (parsed->kind == ElementSelection::Kind::kElements && parsed->elements.empty()) {
+        return ReportError(absl::InvalidArgumentError(
+            absl::StrCat(parsed->label, ": selects no element")));
+      }
+      ToProto(*parsed, wire_options.mutable_select());
+      selection = *std::move(parsed);
     }
-    return RunSmoothRemote(o, *options, wire_options, printer);
+    return RunSmoothRemote(o, *options, wire_options, selection, printer);
   }
 
   std::optional<DeckJob> deck_job;

@@ -1,17 +1,15 @@
 #include "client/smooth_deck.h"
 
 #include <algorithm>
-#include <cctype>
 #include <string_view>
 #include <utility>
 
-#include "absl/strings/numbers.h"
 #include "absl/strings/str_cat.h"
-#include "client/named_sets.h"
 #include "core/common/input_file.h"
 #include "core/common/status_macros.h"
 #include "core/deck/deck_job.h"
 #include "core/deck/deck_reader.h"
+#include "core/selection/named_sets.h"
 #include "proto/convert/smoothing_convert.h"
 
 namespace shellsmooth::cli {
@@ -26,43 +24,6 @@ void Normalise(std::vector<int32_t>& nodes) {
 
 absl::StatusOr<std::vector<ListedNodeId>> ReadNodeIdFile(const std::filesystem::path& path) {
   return ReadIdFile(path, "--fix-nodes file", "node");
-}
-
-absl::StatusOr<std::vector<ListedNodeId>> ReadIdFile(const std::filesystem::path& path,
-                                                     std::string_view what,
-                                                     std::string_view noun) {
-  ASSIGN_OR_RETURN(const std::string content, ReadInputFile(path, what));
-  std::vector<ListedNodeId> ids;
-  int64_t line = 1;
-  size_t i = 0;
-  while (i < content.size()) {
-    const char c = content[i];
-    if (c == '\n') {
-      ++line;
-      ++i;
-    } else if (c == '#' || c == '$') {
-      while (i < content.size() && content[i] != '\n') ++i;
-    } else if (std::isspace(static_cast<unsigned char>(c)) || c == ',') {
-      ++i;
-    } else {
-      size_t end = i;
-      while (end < content.size() && !std::isspace(static_cast<unsigned char>(content[end])) &&
-             content[end] != ',' && content[end] != '#' && content[end] != '$') {
-        ++end;
-      }
-      const std::string token(content.data() + i, end - i);
-      int64_t id = 0;
-      if (!absl::SimpleAtoi(token, &id) || id <= 0) {
-        return absl::InvalidArgumentError(
-            absl::StrCat(path.string(), ":", line, ": '", token.substr(0, 40),
-                         "' is not ", noun == "element" ? "an " : "a ", std::string(noun),
-                         " id (a positive integer)"));
-      }
-      ids.push_back({id, line});
-      i = end;
-    }
-  }
-  return ids;
 }
 
 absl::Status AddListedMeshNodes(const ShellMesh& mesh, const std::vector<ListedNodeId>& listed,
@@ -122,19 +83,8 @@ absl::StatusOr<DeckJob> ReadDeckJob(const std::filesystem::path& path, bool move
     const InputSets sets = DeckSets(job.deck);
     RETURN_IF_ERROR(AddSetNodes(job.mesh.mesh, sets, fix_sets, "--fix-set", job.fixed));
     // Every deck node of the sets stays where it was read, midside nodes included.
-    for (const std::string& name : fix_sets) {
-      const std::string key = sets.Key(name);
-      if (auto it = job.deck.node_sets.find(key); it != job.deck.node_sets.end()) {
-        job.listed_deck_nodes.insert(job.listed_deck_nodes.end(), it->second.begin(),
-                                     it->second.end());
-      } else if (auto el = job.deck.element_sets.find(key); el != job.deck.element_sets.end()) {
-        for (int32_t shell : el->second) {
-          for (int32_t d : job.deck.shells[shell].nodes) {
-            if (d >= 0) job.listed_deck_nodes.push_back(d);
-          }
-        }
-      }
-    }
+    const std::vector<int32_t> set_nodes = DeckSetNodes(job.deck, sets, fix_sets);
+    job.listed_deck_nodes.insert(job.listed_deck_nodes.end(), set_nodes.begin(), set_nodes.end());
     Normalise(job.listed_deck_nodes);
   }
   return job;

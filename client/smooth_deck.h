@@ -17,6 +17,8 @@
 #include "core/deck/deck_mesh.h"
 #include "core/geometry/prepared_geometry.h"
 #include "core/mesh/shell_mesh.h"
+#include "core/selection/fixed_node_set.h"
+#include "core/selection/id_file.h"
 #include "shellsmooth/v1/smoothing.pb.h"
 
 namespace shellsmooth::cli {
@@ -24,26 +26,10 @@ namespace shellsmooth::cli {
 // The reason counted for nodes of a --fix-nodes file.
 inline constexpr char kFixNodesReason[] = "fix-nodes";
 
-// One node id of a --fix-nodes file and the line it is on (1-based).
-struct ListedNodeId {
-  int64_t id = 0;
-  int64_t line = 0;
-};
-
-// Node ids of `path`: integers separated by blanks or newlines; `#` or `$` starts a comment to the
-// end of the line. InvalidArgumentError naming file and line for anything else; NotFoundError when
-// the file cannot be read.
+// The node ids of a --fix-nodes file (core/selection/id_file.h ReadIdFile: integers separated
+// by blanks or newlines, `#` or `$` comments). InvalidArgumentError naming file and line for
+// anything else; NotFoundError when the file cannot be read.
 absl::StatusOr<std::vector<ListedNodeId>> ReadNodeIdFile(const std::filesystem::path& path);
-// The same format for other ids: `what` names the file in read errors ("--select elements
-// file"), `noun` the id in parse errors ("element").
-absl::StatusOr<std::vector<ListedNodeId>> ReadIdFile(const std::filesystem::path& path,
-                                                     std::string_view what, std::string_view noun);
-
-// The mesh nodes a job keeps fixed and why (the report's fixed_nodes.by_reason).
-struct FixedNodeSet {
-  std::vector<int32_t> nodes;              // mesh node indices, ascending, distinct
-  std::map<std::string, int64_t> reasons;  // reason -> mesh nodes it holds
-};
 
 // The ids of `listed` (read from `file`) as mesh nodes of `mesh` (by node tag), added to `fixed`
 // under kFixNodesReason. InvalidArgumentError naming file, line and id for an id not in the mesh.
@@ -62,7 +48,7 @@ struct DeckJob {
 // Reads the deck at `path` (deck::ReadDeckFile: includes relative to the including file) and
 // builds its shell mesh; fixes the connection nodes (unless `move_connected`; nodes in an
 // unresolved coordinate system stay fixed always), the nodes of `listed` (from `fix_file`) and
-// every node of the named sets `fix_sets` (--fix-set, client/named_sets.h; midside nodes too).
+// every node of the named sets `fix_sets` (--fix-set, core/selection/named_sets.h; midside nodes too).
 // Errors name file, line and card (the deck reader's), the --fix-nodes file and line, or the set.
 absl::StatusOr<DeckJob> ReadDeckJob(const std::filesystem::path& path, bool move_connected,
                                     const std::vector<ListedNodeId>& listed,

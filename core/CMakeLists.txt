@@ -25,7 +25,7 @@ target_link_libraries(shellsmooth_common INTERFACE
   absl::flat_hash_map absl::span Threads::Threads)
 
 # Lowest first; tools/check_include_dag.py (ctest core_include_dag) fails on an include cycle.
-foreach(module common brep io quality spatial param geometry smooth optimise pipeline deck cad)
+foreach(module common brep io quality spatial param geometry smooth optimise pipeline deck selection cad)
   add_subdirectory(${module})
 endforeach()
 

@@ -13,7 +13,6 @@
 #include "core/deck/deck_source.h"
 #include "core/deck/deck_writer.h"
 #include "proto/convert/smoothing_convert.h"
-#include "server/job_manager.h"
 
 namespace shellsmooth::server {
 namespace {
@@ -149,8 +148,8 @@ absl::StatusOr<deck::Deck> ReadUploadedDeck(std::string content, std::string nam
 }
 
 absl::StatusOr<DeckJob> MakeDeckJob(deck::Deck deck, bool move_connected,
-                                    const google::protobuf::RepeatedField<int64_t>& tags,
-                                    ShellMesh* mesh) {
+                                    const HeldNodeOptions& held, ShellMesh* mesh) {
+  const std::vector<int64_t>& tags = held.tags;
   DeckJob job;
   job.move_connected = move_connected;
   job.deck = std::move(deck);
@@ -162,8 +161,8 @@ absl::StatusOr<DeckJob> MakeDeckJob(deck::Deck deck, bool move_connected,
   job.fixed = deck::ConnectionFixedNodes(job.deck, job.mesh, move_connected);
   if (!tags.empty()) {
     std::vector<int32_t> listed;
-    listed.reserve(static_cast<size_t>(tags.size()));
-    for (int i = 0; i < tags.size(); ++i) {
+    listed.reserve(tags.size());
+    for (size_t i = 0; i < tags.size(); ++i) {
       const int32_t d = job.deck.NodeIndex(tags[i]);
       if (d < 0) {
         return absl::InvalidArgumentError(
@@ -177,6 +176,7 @@ absl::StatusOr<DeckJob> MakeDeckJob(deck::Deck deck, bool move_connected,
     }
     deck::AddListedDeckNodes(job.mesh, std::move(listed), kFixedNodeTagsReason, job.fixed);
   }
+  RETURN_IF_ERROR(AddHeldDeckNodes(job.deck, job.mesh, held, job.fixed));
   *mesh = std::move(job.mesh.mesh);
   job.mesh.mesh = ShellMesh();
   return job;

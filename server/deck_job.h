@@ -1,7 +1,8 @@
 // Analysis decks over the wire (docs/api.md "Analysis decks"): a mesh upload in a deck format
 // (FILE_FORMAT_NASTRAN, _LSDYNA, _ABAQUS) is read whole with core/deck, from memory, as the CLI
 // reads a deck file in-process; its shells are the job's mesh, its connection nodes stay fixed
-// (unless SmoothOptions.move_connected_nodes) beside the fixed_node_tags, and a result in the
+// (unless SmoothOptions.move_connected_nodes) beside the fixed_node_tags, fix_sets (the deck's
+// sets) and select (its shells' property ids, its sets), and a result in the
 // deck's format is the same deck written back with only the moved nodes' coordinate fields
 // changed.
 //
@@ -21,7 +22,7 @@
 #include "core/deck/deck_mesh.h"
 #include "core/geometry/prepared_geometry.h"
 #include "core/mesh/shell_mesh.h"
-#include "google/protobuf/repeated_field.h"
+#include "server/held_nodes.h"
 #include "shellsmooth/v1/mesh.pb.h"
 #include "shellsmooth/v1/smoothing.pb.h"
 
@@ -53,13 +54,13 @@ struct DeckJob {
 };
 
 // Builds the shell mesh of `deck` into `*mesh` and the job: connection nodes fixed unless
-// `move_connected`, the deck nodes of `tags` (node ids; Abaqus: of nodes outside any part) under
-// "fixed_node_tags". INVALID_ARGUMENT for a deck without shells, BuildDeckMesh's errors, and a
+// `move_connected`, the deck nodes of held.tags (node ids; Abaqus: of nodes outside any part)
+// under "fixed_node_tags", the nodes of held.fix_sets and of unselected shells (AddHeldDeckNodes,
+// server/held_nodes.h). INVALID_ARGUMENT for a deck without shells, BuildDeckMesh's errors, a
 // tag that is no node of the deck ("spec.options.fixed_node_tags[3]: node 42 is not a node of
-// the deck").
+// the deck") and AddHeldDeckNodes' errors.
 absl::StatusOr<DeckJob> MakeDeckJob(deck::Deck deck, bool move_connected,
-                                    const google::protobuf::RepeatedField<int64_t>& tags,
-                                    ShellMesh* mesh);
+                                    const HeldNodeOptions& held, ShellMesh* mesh);
 
 // The deck written back after smoothing: the nodes moved to `smoothed` (the job's result mesh,
 // its elements classified on `geometry`'s faces), midside nodes placed on their shell's face,

@@ -433,10 +433,8 @@ void JobManager::Run(Job& job, JobInput& input, GeometryCache& cache) {
   ToProto(*result, input.options, &report);
   if (input.deck != nullptr) {
     SetDeckFixedNodes(input.deck->fixed, &report);  // by reason, as in-process
-  } else if (report.has_fixed_nodes()) {  // the upload's anchors are the only fixed nodes
-    v1::FixedNodeReason* reason = report.mutable_fixed_nodes()->add_by_reason();
-    reason->set_reason(kFixedNodeTagsReason);
-    reason->set_count(report.fixed_nodes().total());
+  } else if (report.has_fixed_nodes()) {  // tags, sets and selection, by reason
+    SetFixedNodes(report.fixed_nodes().total(), input.fixed_reasons, &report);
   }
   CapReportElements(&report);
   job.Succeed(std::move(report), std::move(*bytes));

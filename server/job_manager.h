@@ -38,8 +38,6 @@ namespace shellsmooth::server {
 // At most this many element tags per list of a report the server sends (LocalDiagnostics):
 // with the rest of the report it stays far below gRPC's default 4 MiB message limit.
 inline constexpr int kMaxReportElements = 100000;
-// The report's fixed_nodes reason for SmoothOptions.fixed_node_tags.
-inline constexpr char kFixedNodeTagsReason[] = "fixed_node_tags";
 // Cuts the element lists of `report` to kMaxReportElements (the counts stay, the cut is flagged).
 void CapReportElements(v1::SmoothingReport* report);
 
@@ -57,6 +55,9 @@ struct JobInput {
   // is its format; null for MSH uploads. `mesh` is its shell mesh, options.fixed_nodes its fixed
   // nodes.
   std::shared_ptr<DeckJob> deck;
+  // An MSH upload: its fixed nodes by reason (server/held_nodes.h), the report's
+  // fixed_nodes.by_reason; options.fixed_nodes holds the nodes.
+  std::map<std::string, int64_t> fixed_reasons;
   // The decoded model's memory (MemoryUse::kJob): Start grows it by the job's working estimate.
   MemoryBudget::Reservation memory;
   // State directory: the upload as received (EncodeUpload), stored at acceptance of a listed

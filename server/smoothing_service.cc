@@ -18,6 +18,7 @@
 #include "proto/convert/smoothing_convert.h"
 #include "server/byte_size.h"
 #include "server/deck_job.h"
+#include "server/held_nodes.h"
 #include "server/job_name.h"
 #include "server/memory_estimate.h"
 #include "server/status_mapping.h"
@@ -25,28 +26,6 @@
 
 namespace shellsmooth::server {
 namespace {
-
-// The mesh nodes of SmoothOptions.fixed_node_tags (ascending, distinct); INVALID_ARGUMENT naming
-// the first tag that is not a node of the mesh.
-absl::StatusOr<std::vector<int32_t>> NodesOfTags(
-    ShellMesh& mesh, const google::protobuf::RepeatedField<int64_t>& tags) {
-  std::vector<int32_t> nodes;
-  if (tags.empty()) return nodes;
-  if (mesh.node_index.size() != mesh.node_tags.size()) mesh.BuildNodeIndex();
-  nodes.reserve(static_cast<size_t>(tags.size()));
-  for (int i = 0; i < tags.size(); ++i) {
-    const int32_t node = mesh.NodeIndex(tags[i]);
-    if (node < 0) {
-      return absl::InvalidArgumentError(
-          absl::StrCat("spec.options.fixed_node_tags[", i, "]: node tag ", tags[i],
-                       " is not a node of the mesh"));
-    }
-    nodes.push_back(node);
-  }
-  std::sort(nodes.begin(), nodes.end());
-  nodes.erase(std::unique(nodes.begin(), nodes.end()), nodes.end());
-  return nodes;
-}
 
 constexpr absl::Duration kPollInterval = absl::Milliseconds(50);
 
@@ -247,8 +226,8 @@ absl::StatusOr<JobInput> SmoothingServiceImpl::MakeJobInput(grpc::ServerContext*
   JobInput input;
   input.label = upload.spec.label();
   ASSIGN_OR_RETURN(input.options, FromProto(upload.spec.options()));
-  const google::protobuf::RepeatedField<int64_t> fixed_tags =
-      upload.spec.options().fixed_node_tags();
+  // Tags, sets and selection, resolved on the decoded upload (server/held_nodes.h).
+  ASSIGN_OR_RETURN(HeldNodeOptions held, ReadHeldNodeOptions(upload.spec.options()));
   if (!v1::FileFormat_IsValid(upload.spec.result_format())) {
     return absl::InvalidArgumentError(
         absl::StrCat("spec.result_format: unknown format ", upload.spec.result_format()));
@@ -293,9 +272,11 @@ absl::StatusOr<JobInput> SmoothingServiceImpl::MakeJobInput(grpc::ServerContext*
   struct Decoded {
     ShellMesh mesh;
     std::shared_ptr<DeckJob> deck;
+    FixedNodeSet fixed;  // an MSH upload's held nodes
     std::optional<Brep> brep;
     MemoryBudget::Reservation memory;
   };
+  auto shared_held = std::make_shared<const HeldNodeOptions>(std::move(held));
   auto shared_upload = std::make_shared<Upload>(std::move(upload));
   auto shared_memory = std::make_shared<MemoryBudget::Reservation>(std::move(upload_memory));
   std::shared_ptr<const PreparedGeometry> prepared = input.prepared;
@@ -303,7 +284,7 @@ absl::StatusOr<JobInput> SmoothingServiceImpl::MakeJobInput(grpc::ServerContext*
   ASSIGN_OR_RETURN(Decoded decoded,
                    OnDecoder<Decoded>(context, [shared_upload, shared_memory, prepared, budget,
                                                 tenant, deck_upload, move_connected,
-                                                fixed_tags]() -> absl::StatusOr<Decoded> {
+                                                shared_held]() -> absl::StatusOr<Decoded> {
                      Decoded out;
                      out.memory = budget->Empty(MemoryUse::kDecode, tenant);
                      if (deck_upload) {
@@ -311,10 +292,16 @@ absl::StatusOr<JobInput> SmoothingServiceImpl::MakeJobInput(grpc::ServerContext*
                        ASSIGN_OR_RETURN(deck::Deck deck,
                                         DecodeDeck(shared_upload->mesh, &out.memory));
                        ASSIGN_OR_RETURN(DeckJob job, MakeDeckJob(std::move(deck), move_connected,
-                                                                 fixed_tags, &out.mesh));
+                                                                 *shared_held, &out.mesh));
                        out.deck = std::make_shared<DeckJob>(std::move(job));
                      } else {
-                       ASSIGN_OR_RETURN(out.mesh, DecodeMesh(shared_upload->mesh, &out.memory));
+                       // The physical groups only when a set is named (freed once resolved).
+                       std::optional<InputSets> sets;
+                       if (shared_held->NeedsSets()) sets.emplace();
+                       ASSIGN_OR_RETURN(out.mesh, DecodeMesh(shared_upload->mesh, &out.memory,
+                                                             sets ? &*sets : nullptr));
+                       RETURN_IF_ERROR(AddHeldMeshNodes(out.mesh, sets ? &*sets : nullptr,
+                                                        *shared_held, out.fixed));
                      }
                      if (prepared == nullptr) {
                        ASSIGN_OR_RETURN(Brep brep,
@@ -347,7 +334,8 @@ absl::StatusOr<JobInput> SmoothingServiceImpl::MakeJobInput(grpc::ServerContext*
     input.options.fixed_nodes = decoded.deck->fixed.nodes;  // connection nodes and the tags
     input.deck = std::move(decoded.deck);
   } else {
-    ASSIGN_OR_RETURN(input.options.fixed_nodes, NodesOfTags(input.mesh, fixed_tags));
+    input.options.fixed_nodes = std::move(decoded.fixed.nodes);
+    input.fixed_reasons = std::move(decoded.fixed.reasons);
   }
   return input;
 }

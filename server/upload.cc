@@ -10,6 +10,7 @@
 #include "proto/convert/smoothing_convert.h"
 #include "server/byte_size.h"
 #include "server/deck_job.h"
+#include "server/held_nodes.h"
 #include "server/memory_estimate.h"
 #include "server/status_mapping.h"
 
@@ -248,27 +249,28 @@ absl::StatusOr<MshDocument> DecodeMshDocument(UploadPayload& payload, std::strin
 
 }  // namespace
 
-absl::StatusOr<ShellMesh> DecodeMesh(UploadPayload& payload, MemoryBudget::Reservation* decode) {
+absl::StatusOr<ShellMesh> DecodeMesh(UploadPayload& payload, MemoryBudget::Reservation* decode,
+                                     InputSets* sets) {
   constexpr std::string_view kName = "mesh upload";
-  switch (payload.kind) {
-    case UploadPayload::Kind::kNone:
-      return absl::InvalidArgumentError("the upload has no mesh (send mesh chunks)");
-    case UploadPayload::Kind::kDocument: {
-      ASSIGN_OR_RETURN(MshDocument doc, DecodeMshDocument(payload, kName, false, decode));
-      return BuildShellMesh(doc, kName);
-    }
-    case UploadPayload::Kind::kFileBytes: {
-      if (DeckFormatOf(payload.format).has_value()) {
-        // A deck's shell mesh (EvaluateQuality); smoothing jobs keep the whole deck (DecodeDeck).
-        ASSIGN_OR_RETURN(deck::Deck deck, DecodeDeck(payload, decode));
-        ASSIGN_OR_RETURN(deck::DeckMesh mesh, deck::BuildDeckMesh(deck));
-        return std::move(mesh.mesh);
-      }
-      ASSIGN_OR_RETURN(MshDocument doc, DecodeMshDocument(payload, kName, false, decode));
-      return BuildShellMesh(doc, kName);
-    }
+  // The named sets into `sets`, their bytes reserved.
+  auto keep_sets = [&](InputSets read) -> absl::Status {
+    RETURN_IF_ERROR(decode->Grow(InputSetsBytes(read), "the named sets of the mesh upload"));
+    *sets = std::move(read);
+    return absl::OkStatus();
+  };
+  if (payload.kind == UploadPayload::Kind::kNone) {
+    return absl::InvalidArgumentError("the upload has no mesh (send mesh chunks)");
   }
-  return absl::InternalError("unreachable payload kind");
+  if (payload.kind == UploadPayload::Kind::kFileBytes && DeckFormatOf(payload.format).has_value()) {
+    // A deck's shell mesh (EvaluateQuality); smoothing jobs keep the whole deck (DecodeDeck).
+    ASSIGN_OR_RETURN(deck::Deck deck, DecodeDeck(payload, decode));
+    ASSIGN_OR_RETURN(deck::DeckMesh mesh, deck::BuildDeckMesh(deck));
+    if (sets != nullptr) RETURN_IF_ERROR(keep_sets(DeckSets(deck)));
+    return std::move(mesh.mesh);
+  }
+  ASSIGN_OR_RETURN(MshDocument doc, DecodeMshDocument(payload, kName, false, decode));
+  if (sets != nullptr) RETURN_IF_ERROR(keep_sets(MshSets(doc, std::string(kName))));
+  return BuildShellMesh(doc, kName);
 }
 
 absl::StatusOr<deck::Deck> DecodeDeck(UploadPayload& payload, MemoryBudget::Reservation* decode) {

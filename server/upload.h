@@ -17,6 +17,7 @@
 #include "core/brep/brep.h"
 #include "core/deck/deck.h"
 #include "core/mesh/shell_mesh.h"
+#include "core/selection/named_sets.h"
 #include "server/content_hash.h"
 #include "server/memory_budget.h"
 #include "shellsmooth/v1/service.pb.h"
@@ -88,7 +89,10 @@ class UploadAssembler {
 // budget's), then decodes; the payload's bytes and chunks are released as they are consumed.
 // Errors name the node / element / entity (the core's messages, source name "mesh upload");
 // gzip inflating beyond payload.inflate_limit is a TooLargeError.
-absl::StatusOr<ShellMesh> DecodeMesh(UploadPayload& payload, MemoryBudget::Reservation* decode);
+// `sets` (may be null): the payload's named sets (core/selection/named_sets.h, source "mesh
+// upload": MSH physical groups, a deck's sets), their bytes grown into `decode` too.
+absl::StatusOr<ShellMesh> DecodeMesh(UploadPayload& payload, MemoryBudget::Reservation* decode,
+                                     InputSets* sets = nullptr);
 
 // The whole deck of a payload in a deck format (FILE_FORMAT_NASTRAN, _LSDYNA, _ABAQUS; possibly
 // gzip), read from memory (server/deck_job.h ReadUploadedDeck: includes refused, a content of

@@ -21,8 +21,9 @@ namespace shellsmooth {
 // smooth_options.h). The result is checked by ValidateSmoothOptions, the rule the CLI applies
 // too. Errors (InvalidArgument) name the field: unknown enum values or metric names, a bound
 // without comparison or with a non-finite value, and every range ValidateSmoothOptions checks.
-// fixed_node_tags are not converted here (node tags become mesh node indices only once the mesh
-// is decoded: the server maps them into SmoothOptions::fixed_nodes).
+// fixed_node_tags, fix_sets and select are not converted here (node tags, sets and selections
+// become mesh node indices only once the mesh is decoded: the server resolves them into
+// SmoothOptions::fixed_nodes; select: proto/convert/selection_convert.h).
 absl::StatusOr<SmoothOptions> FromProto(const v1::SmoothOptions& in);
 // The options in force, every field filled (for the report).
 void ToProto(const SmoothOptions& in, v1::SmoothOptions* out);

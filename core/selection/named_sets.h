@@ -1,7 +1,9 @@
 // Named node and element sets of a job's input (docs/cli.md "Named sets"), for `smooth
-// --fix-set`, `smooth --select set=` and the batch case field `fix-set=`: a deck's sets (core/deck:
-// Nastran SET1, LS-DYNA *SET_NODE / *SET_SHELL, Abaqus *NSET / *ELSET) or an MSH file's physical
-// groups, as node and element ids, looked up on the ShellMesh being smoothed by tag.
+// --fix-set`, `smooth --select set=`, the batch case field `fix-set=` and their wire forms
+// (SmoothOptions.fix_sets, select.sets, resolved by the server on the upload): a deck's sets
+// (core/deck: Nastran SET1, LS-DYNA *SET_NODE / *SET_SHELL, Abaqus *NSET / *ELSET) or an MSH
+// file's physical groups, as node and element ids, looked up on the ShellMesh being smoothed by
+// tag. `flag` arguments name the option in messages ("--fix-set", "spec.options.fix_sets").
 #pragma once
 
 #include <cstdint>
@@ -13,12 +15,12 @@
 
 #include "absl/status/status.h"
 #include "absl/status/statusor.h"
-#include "client/smooth_deck.h"
 #include "core/brep/msh_document.h"
 #include "core/deck/deck.h"
 #include "core/mesh/shell_mesh.h"
+#include "core/selection/fixed_node_set.h"
 
-namespace shellsmooth::cli {
+namespace shellsmooth {
 
 // The report counts the nodes of --fix-set NAME under "fix-set NAME".
 inline constexpr char kFixSetReason[] = "fix-set";
@@ -61,6 +63,12 @@ absl::Status AddSetNodes(const ShellMesh& mesh, const InputSets& sets,
                          const std::vector<std::string>& names, std::string_view flag,
                          FixedNodeSet& fixed);
 
+// The deck nodes (indices into deck.nodes) of the sets `names` of `deck` (`sets` =
+// DeckSets(deck)): a node set's nodes, an element set's shells' nodes, midside nodes included;
+// ascending, distinct. A name no set has adds nothing (AddSetNodes reports it).
+std::vector<int32_t> DeckSetNodes(const deck::Deck& deck, const InputSets& sets,
+                                  const std::vector<std::string>& names);
+
 // --select set=: marks in `selected` (one flag per mesh element) the elements of each named set:
 // an element set's elements, or for a node set the elements whose corners all lie in it.
 // InvalidArgumentError naming `flag` for a name no set has (listing some that exist).
@@ -68,4 +76,4 @@ absl::Status MarkSetElements(const ShellMesh& mesh, const InputSets& sets,
                              const std::vector<std::string>& names, std::string_view flag,
                              std::vector<bool>& selected);
 
-}  // namespace shellsmooth::cli
+}  // namespace shellsmooth

@@ -1,4 +1,4 @@
-#include "client/named_sets.h"
+#include "core/selection/named_sets.h"
 
 #include <algorithm>
 #include <set>
@@ -15,7 +15,7 @@
 #include "core/deck/deck_reader.h"
 #include "core/io/msh_reader.h"
 
-namespace shellsmooth::cli {
+namespace shellsmooth {
 namespace {
 
 constexpr size_t kNamesListed = 8;
@@ -231,6 +231,26 @@ absl::Status AddSetNodes(const ShellMesh& mesh, const InputSets& sets,
   return absl::OkStatus();
 }
 
+std::vector<int32_t> DeckSetNodes(const deck::Deck& deck, const InputSets& sets,
+                                  const std::vector<std::string>& names) {
+  std::vector<int32_t> out;
+  for (const std::string& name : names) {
+    const std::string key = sets.Key(name);
+    if (auto it = deck.node_sets.find(key); it != deck.node_sets.end()) {
+      out.insert(out.end(), it->second.begin(), it->second.end());
+    } else if (auto el = deck.element_sets.find(key); el != deck.element_sets.end()) {
+      for (int32_t shell : el->second) {
+        for (int32_t d : deck.shells[shell].nodes) {
+          if (d >= 0) out.push_back(d);
+        }
+      }
+    }
+  }
+  std::sort(out.begin(), out.end());
+  out.erase(std::unique(out.begin(), out.end()), out.end());
+  return out;
+}
+
 absl::Status MarkSetElements(const ShellMesh& mesh, const InputSets& sets,
                              const std::vector<std::string>& names, std::string_view flag,
                              std::vector<bool>& selected) {
@@ -267,4 +287,4 @@ absl::Status MarkSetElements(const ShellMesh& mesh, const InputSets& sets,
   return absl::OkStatus();
 }
 
-}  // namespace shellsmooth::cli
+}  // namespace shellsmooth

@@ -1,6 +1,7 @@
-#include "client/element_selection.h"
+#include "core/selection/element_selection.h"
 
 #include <algorithm>
+#include <utility>
 
 #include "absl/container/flat_hash_map.h"
 #include "absl/container/flat_hash_set.h"
@@ -11,32 +12,42 @@
 #include "absl/strings/str_split.h"
 #include "core/common/status_macros.h"
 
-namespace shellsmooth::cli {
+namespace shellsmooth {
+
+ElementSelection PartSelection(std::vector<std::string> items, std::string label) {
+  ElementSelection out;
+  out.kind = ElementSelection::Kind::kParts;
+  out.label = std::move(label);
+  for (const std::string& item : items) {
+    int64_t id = 0;
+    if (!absl::SimpleAtoi(item, &id) || id <= 0) {
+      if (out.bad_part.empty()) out.bad_part = item;
+      continue;
+    }
+    out.parts.push_back(id);
+  }
+  out.part_names = std::move(items);
+  return out;
+}
 
 absl::StatusOr<ElementSelection> ParseElementSelection(std::string_view text) {
-  ElementSelection out;
-  out.text = std::string(text);
+  const std::string label = absl::StrCat("--select ", absl::string_view(text.data(), text.size()));
   const absl::string_view value(text.data(), text.size());
   if (absl::StartsWith(value, "pid=")) {
-    out.kind = ElementSelection::Kind::kParts;
+    std::vector<std::string> items;
     for (absl::string_view item : absl::StrSplit(value.substr(4), ',')) {
       if (item.empty()) {
-        return absl::InvalidArgumentError(
-            absl::StrCat("--select ", out.text, ": an empty property id"));
+        return absl::InvalidArgumentError(absl::StrCat(label, ": an empty property id"));
       }
-      out.part_names.emplace_back(item);
-      int64_t id = 0;
-      if (!absl::SimpleAtoi(item, &id) || id <= 0) {
-        if (out.bad_part.empty()) out.bad_part = std::string(item);
-        continue;
-      }
-      out.parts.push_back(id);
+      items.emplace_back(item);
     }
-    return out;
+    return PartSelection(std::move(items), label);
   }
+  ElementSelection out;
+  out.label = label;
   if (absl::StartsWith(value, "set=")) {
     out.kind = ElementSelection::Kind::kSets;
-    ASSIGN_OR_RETURN(out.sets, ParseSetNames(text.substr(4), absl::StrCat("--select ", out.text)));
+    ASSIGN_OR_RETURN(out.sets, ParseSetNames(text.substr(4), label));
     return out;
   }
   if (absl::StartsWith(value, "elements=") && value.size() > 9) {
@@ -45,16 +56,32 @@ absl::StatusOr<ElementSelection> ParseElementSelection(std::string_view text) {
     return out;
   }
   return absl::InvalidArgumentError(absl::StrCat(
-      "--select ", out.text,
-      ": expected pid=ID[,ID...], elements=FILE (element ids) or set=NAME[,NAME...]"));
+      label, ": expected pid=ID[,ID...], elements=FILE (element ids) or set=NAME[,NAME...]"));
 }
 
-absl::Status AddUnselectedNodes(const ShellMesh& mesh, const std::vector<int64_t>* element_parts,
+absl::Status ReadSelectedElements(ElementSelection& selection) {
+  if (selection.kind != ElementSelection::Kind::kElements || selection.elements_file.empty()) {
+    return absl::OkStatus();
+  }
+  ASSIGN_OR_RETURN(selection.elements,
+                   ReadIdFile(selection.elements_file, "--select elements file", "element"));
+  return absl::OkStatus();
+}
+
+absl::Status AddUnselectedNodes(const ShellMesh& mesh, const deck::Deck* input_deck,
                                 const InputSets* sets, const ElementSelection& selection,
                                 FixedNodeSet& fixed) {
   const int32_t n = mesh.NumElements();
   std::vector<bool> selected(static_cast<size_t>(n), false);
-  const std::string flag = absl::StrCat("--select ", selection.text);
+  const std::string& flag = selection.label;
+  // A Nastran / LS-DYNA deck's shells give pid= their property ids (element e is shell e).
+  std::vector<int64_t> parts;
+  if (input_deck != nullptr && input_deck->format != deck::DeckFormat::kAbaqus) {
+    parts.reserve(input_deck->shells.size());
+    for (const deck::DeckShell& shell : input_deck->shells) parts.push_back(shell.part);
+  }
+  const std::vector<int64_t>* element_parts =
+      parts.size() == static_cast<size_t>(n) && n > 0 ? &parts : nullptr;
   const bool section_names = sets != nullptr && !sets->section_sets.empty();
   if (selection.kind == ElementSelection::Kind::kSets) {
     if (sets == nullptr) {
@@ -100,28 +127,28 @@ absl::Status AddUnselectedNodes(const ShellMesh& mesh, const std::vector<int64_t
     for (int64_t part : selection.parts) {
       if (!seen.contains(part)) {
         return absl::InvalidArgumentError(
-            absl::StrCat("--select ", selection.text, ": no shell element has property ", part));
+            absl::StrCat(flag, ": no shell element has property ", part));
       }
     }
   } else {
-    ASSIGN_OR_RETURN(std::vector<ListedNodeId> ids,
-                     ReadIdFile(selection.elements_file, "--select elements file", "element"));
     absl::flat_hash_map<int64_t, int32_t> index;
     index.reserve(static_cast<size_t>(n));
     for (int32_t e = 0; e < n; ++e) index.emplace(mesh.element_tags[e], e);
-    for (const ListedNodeId& id : ids) {
+    for (size_t i = 0; i < selection.elements.size(); ++i) {
+      const ListedNodeId& id = selection.elements[i];
       auto it = index.find(id.id);
       if (it == index.end()) {
-        return absl::InvalidArgumentError(absl::StrCat(selection.elements_file.string(), ":",
-                                                       id.line, ": element ", id.id,
-                                                       " is not an element of the mesh"));
+        const std::string where = selection.elements_file.empty()
+                                      ? absl::StrCat(flag, "[", i, "]")
+                                      : absl::StrCat(selection.elements_file.string(), ":", id.line);
+        return absl::InvalidArgumentError(
+            absl::StrCat(where, ": element ", id.id, " is not an element of the mesh"));
       }
       selected[it->second] = true;
     }
   }
   if (std::find(selected.begin(), selected.end(), true) == selected.end()) {
-    return absl::InvalidArgumentError(
-        absl::StrCat("--select ", selection.text, ": selects no element"));
+    return absl::InvalidArgumentError(absl::StrCat(flag, ": selects no element"));
   }
   std::vector<bool> held(static_cast<size_t>(mesh.NumNodes()), false);
   for (int32_t e = 0; e < n; ++e) {
@@ -140,4 +167,4 @@ absl::Status AddUnselectedNodes(const ShellMesh& mesh, const std::vector<int64_t
   return absl::OkStatus();
 }
 
-}  // namespace shellsmooth::cli
+}  // namespace shellsmooth
