@@ -2,10 +2,9 @@
 // set bit-identical while other nodes move, `--select set=` keeps the unselected elements
 // bit-identical, an unknown set is bad input (exit 3) naming it and writing nothing — for decks
 // built from a bundled case (Nastran SET1, LS-DYNA *SET_NODE_LIST / *SET_SHELL_LIST, Abaqus *NSET
-// / *ELSET) and an MSH file with physical groups; --server gives the in-process output (MSH and
-// a plain Nastran deck; for LS-DYNA / Abaqus decks, which the server does not read yet, only the
-// client-side resolution is checked), and a
-// batch case's fix-set= holds its set and is part of the case's input hash.
+// / *ELSET) and an MSH file with physical groups; --server (the server resolving
+// SmoothOptions.fix_sets / select on the upload) gives the in-process output and the same
+// fixed_nodes by reason, and an unknown set is bad input naming it there too.
 #include <gtest/gtest.h>
 #include <unistd.h>
 
@@ -341,13 +340,20 @@ TEST_P(CliNamedSets, EmptySetIsBadInput) {
 TEST_P(CliNamedSets, ServerGivesTheInProcessOutput) {
   ServerProcess server;
   ASSERT_EQ(server.Start(scratch_), "");
-  // The sets are resolved on the input read here: an unknown one is bad input before anything
-  // is sent, whatever the format.
-  const CliResult bad =
-      Smooth(scratch_ / "bad.msh", "--fix-set NO_SUCH_SET --server " + server.address());
-  EXPECT_EQ(bad.exit_code, kExitBadInput) << bad.err;
-  EXPECT_NE(bad.err.find("NO_SUCH_SET"), std::string::npos) << bad.err;
-  EXPECT_FALSE(fs::exists(scratch_ / "bad.msh"));
+  // The server resolves the sets on the upload: an unknown one is bad input in the in-process
+  // words (the flag, the file, the sets that exist), whatever the format.
+  for (const std::string& flags :
+       {std::string("--fix-set NO_SUCH_SET"), std::string("--select set=NO_SUCH_SET")}) {
+    SCOPED_TRACE(flags);
+    const CliResult local_bad = Smooth(scratch_ / "bad.msh", flags);
+    const CliResult bad = Smooth(scratch_ / "bad.msh", flags + " --server " + server.address());
+    EXPECT_EQ(bad.exit_code, kExitBadInput) << bad.err;
+    const std::string expected =
+        local_bad.err.substr(0, local_bad.err.find_last_not_of('\n') + 1);
+    EXPECT_NE(bad.err.find(expected), std::string::npos)
+        << "in-process: " << local_bad.err << "--server: " << bad.err;
+    EXPECT_FALSE(fs::exists(scratch_ / "bad.msh"));
+  }
   // Both write the mesh alone (.msh); the server reads a deck whole as in-process, and both runs
   // let its connection nodes move.
   const std::map<int64_t, Vec3> in = Positions(input_.mesh, input_.deck);
@@ -357,11 +363,26 @@ TEST_P(CliNamedSets, ServerGivesTheInProcessOutput) {
     SCOPED_TRACE(flags);
     const std::set<int64_t>& held = fix ? input_.set_nodes : input_.outside_nodes;
     const fs::path local = scratch_ / "local.msh", remote = scratch_ / "remote.msh";
-    const CliResult a = Smooth(local, flags + (input_.deck ? " --move-connected-nodes" : ""));
+    const fs::path local_report = scratch_ / "local.json", remote_report = scratch_ / "remote.json";
+    const CliResult a = Smooth(local, flags + (input_.deck ? " --move-connected-nodes" : "") +
+                                          " --report " + Q(local_report));
     ASSERT_EQ(a.exit_code, 0) << a.err;
     const CliResult b = Smooth(remote, flags + (input_.deck ? " --move-connected-nodes" : "") +
-                                           " --server " + server.address());
+                                           " --report " + Q(remote_report) + " --server " +
+                                           server.address());
     ASSERT_EQ(b.exit_code, 0) << b.err << server.stderr_text();
+    // The same nodes held for the same reasons ("fix-set NAME" / "not selected").
+    const v1::FixedNodes fa = ReadReport(local_report).fixed_nodes();
+    const v1::FixedNodes fb = ReadReport(remote_report).fixed_nodes();
+    EXPECT_EQ(fa.total(), fb.total());
+    ASSERT_EQ(fa.by_reason_size(), fb.by_reason_size()) << fa.DebugString() << fb.DebugString();
+    bool named = false;
+    for (int i = 0; i < fa.by_reason_size(); ++i) {
+      EXPECT_EQ(fa.by_reason(i).reason(), fb.by_reason(i).reason());
+      EXPECT_EQ(fa.by_reason(i).count(), fb.by_reason(i).count()) << fa.by_reason(i).reason();
+      named = named || fb.by_reason(i).reason().rfind(fix ? "fix-set " : "not selected", 0) == 0;
+    }
+    EXPECT_TRUE(named) << fb.DebugString();
     const std::map<int64_t, Vec3> pa = Positions(local, false), pb = Positions(remote, false);
     ASSERT_EQ(pa.size(), pb.size());
     int moved = 0;

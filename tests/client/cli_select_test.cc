@@ -67,7 +67,9 @@ TEST_F(CliSelect, UnselectedElementsComeBackUnchangedInBothModes) {
   const CliResult local =
       Smooth(select, local_out, "--report '" + (scratch_ / "r.json").string() + "'");
   ASSERT_EQ(local.exit_code, 0) << local.err;
-  const CliResult remote = Smooth(select, remote_out, "--server " + server.address());
+  const CliResult remote = Smooth(select, remote_out,
+                                 "--report '" + (scratch_ / "remote.json").string() +
+                                     "' --server " + server.address());
   ASSERT_EQ(remote.exit_code, 0) << remote.err << server.stderr_text();
   auto a = ReadMeshFile(local_out);
   auto b = ReadMeshFile(remote_out);
@@ -93,10 +95,17 @@ TEST_F(CliSelect, UnselectedElementsComeBackUnchangedInBothModes) {
     }
   }
   EXPECT_TRUE(counted);
+  // The server resolves the selection (SmoothOptions.select.element_ids) and counts the same.
+  v1::SmoothingReport remote_report;
+  ASSERT_TRUE(FromJson(ReadFileContent(scratch_ / "remote.json"), &remote_report).ok());
+  EXPECT_EQ(remote_report.fixed_nodes().DebugString(), report.fixed_nodes().DebugString());
 }
 
 TEST_F(CliSelect, BadSelectionsAreBadInputNamingWhatIsWrong) {
   std::ofstream(scratch_ / "bad.txt") << std::to_string(input_.element_tags[0]) << "\n987654\n";
+  // The same messages in-process and from the server (which resolves the selection).
+  ServerProcess server;
+  ASSERT_EQ(server.Start(scratch_), "");
   struct Case {
     std::string select, message;
   };
@@ -109,10 +118,13 @@ TEST_F(CliSelect, BadSelectionsAreBadInputNamingWhatIsWrong) {
        }) {
     SCOPED_TRACE(c.select);
     const fs::path out = scratch_ / "out.msh";
-    const CliResult r = Smooth(c.select, out, "");
-    EXPECT_EQ(r.exit_code, kExitBadInput) << r.err;
-    EXPECT_NE(r.err.find(c.message), std::string::npos) << r.err;
-    EXPECT_FALSE(fs::exists(out));
+    for (const std::string& extra : {std::string(), "--server " + server.address()}) {
+      SCOPED_TRACE(extra);
+      const CliResult r = Smooth(c.select, out, extra);
+      EXPECT_EQ(r.exit_code, kExitBadInput) << r.err;
+      EXPECT_NE(r.err.find(c.message), std::string::npos) << r.err;
+      EXPECT_FALSE(fs::exists(out));
+    }
   }
 }
 
