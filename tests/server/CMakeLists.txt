@@ -6,6 +6,9 @@ if(TARGET shellsmooth_service AND TARGET shellsmooth_remote)
   # Analysis decks over the service: whole in, whole out, includes refused, state-dir replay.
   shellsmooth_add_test(server_service_deck_test service_deck_test.cc
     LIBS shellsmooth_service shellsmooth_remote)
+  # SmoothOptions.fix_sets / select resolved on MSH and deck uploads, state-dir replay.
+  shellsmooth_add_test(server_service_sets_test service_sets_test.cc
+    LIBS shellsmooth_service shellsmooth_remote)
   shellsmooth_add_test(server_json_log_test json_log_test.cc LIBS shellsmooth_service)
   shellsmooth_add_test(server_limits_test service_limits_test.cc
     LIBS shellsmooth_service shellsmooth_remote)
