@@ -50,20 +50,39 @@ def file_format(path):
     return _FORMATS[ext]
 
 
-def _options(**options):
-    """SmoothOptions from keyword arguments named as its fields (e.g. iterations=5,
-    stage="STAGE_BOTH", layers=2, no_lift=True, fixed_node_tags=[12, 40])."""
-    message = smoothing_pb2.SmoothOptions()
-    for key, value in options.items():
+def _fill(message, values, where):
+    """Sets the fields of `message` from the dict `values` by field name: lists for repeated
+    fields, enum values by name or number, dicts for message fields (lists of dicts for repeated
+    ones). ValueError naming `where` + the key for a name the message has not."""
+    for key, value in values.items():
         field = message.DESCRIPTOR.fields_by_name.get(key)
         if field is None:
-            raise ValueError(f"unknown smoothing option '{key}'")
+            raise ValueError(f"unknown smoothing option '{where}{key}'")
+        is_message = field.message_type is not None
         if field.label == field.LABEL_REPEATED:
-            getattr(message, key).extend(value)
+            target = getattr(message, key)
+            for item in value:
+                if is_message:
+                    _fill(target.add(), item, f"{where}{key}.")
+                else:
+                    target.append(item)
+            continue
+        if is_message:
+            sub = getattr(message, key)
+            sub.SetInParent()  # present even when the dict is empty
+            _fill(sub, value, f"{where}{key}.")
             continue
         if field.enum_type is not None and isinstance(value, str):
             value = field.enum_type.values_by_name[value].number
         setattr(message, key, value)
+
+
+def _options(**options):
+    """SmoothOptions from keyword arguments named as its fields (e.g. iterations=5,
+    stage="STAGE_BOTH", layers=2, no_lift=True, fixed_node_tags=[12, 40], fix_sets=["Flange"],
+    select=dict(part_ids=[1, 5]) or select=dict(sets=["A"]); message fields as dicts)."""
+    message = smoothing_pb2.SmoothOptions()
+    _fill(message, options, "")
     return message
 
 

@@ -104,4 +104,9 @@ if(TARGET shellsmooth-server)
            COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/python_options_test.py
                    ${CMAKE_BINARY_DIR} ${PROJECT_SOURCE_DIR})
   set_tests_properties(cli_python_options PROPERTIES TIMEOUT 60 LABELS unit)
+  # fix_sets and select (a dict) on the real server: the report's by_reason, held nodes unmoved.
+  add_test(NAME cli_python_sets
+           COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/python_sets_test.py
+                   ${CMAKE_BINARY_DIR} ${PROJECT_SOURCE_DIR})
+  set_tests_properties(cli_python_sets PROPERTIES TIMEOUT 120 LABELS unit)
 endif()
