@@ -1,4 +1,4 @@
-// Named sets on the real CLI (client/named_sets.h): `smooth --fix-set` holds every node of the
+// Named sets on the real CLI (core/selection/named_sets.h): `smooth --fix-set` holds every node of the
 // set bit-identical while other nodes move, `--select set=` keeps the unselected elements
 // bit-identical, an unknown set is bad input (exit 3) naming it and writing nothing — for decks
 // built from a bundled case (Nastran SET1, LS-DYNA *SET_NODE_LIST / *SET_SHELL_LIST, Abaqus *NSET
