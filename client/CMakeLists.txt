@@ -26,8 +26,8 @@ add_library(shellsmooth_cli_smoothing STATIC smooth_flags.cc smooth_command.cc s
             geometry_file.cc batch_command.cc batch_remote.cc)
 target_include_directories(shellsmooth_cli_smoothing PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(shellsmooth_cli_smoothing
-  PUBLIC shellsmooth_cli shellsmooth_remote shellsmooth_pipeline shellsmooth_deck shellsmooth_selection
-         shellsmooth_proto_convert
+  PUBLIC shellsmooth_cli shellsmooth_remote shellsmooth_pipeline shellsmooth_deck
+         shellsmooth_selection shellsmooth_proto_convert
   PRIVATE shellsmooth_html_report OpenSSL::Crypto shellsmooth_warnings)
 # STEP / IGES / BREP geometry for `smooth` when OpenCASCADE is installed (core/cad).
 if(TARGET shellsmooth_cad)

@@ -399,7 +399,8 @@ TEST_P(CliNamedSets, ServerGivesTheInProcessOutput) {
 }
 
 // Abaqus: --select pid=NAME selects the element set a *SHELL SECTION assigns (case-insensitive);
-// other sections' elements keep every node; a name no section has is bad input listing them.
+// other sections' elements keep every node; a name no section has is bad input listing them;
+// the same with --server.
 TEST(CliNamedSetsAbaqus, SelectPidNamesAShellSectionElset) {
   const fs::path scratch =
       fs::temp_directory_path() / ("shellsmooth_cli_sets_pid_" + std::to_string(::getpid()));
@@ -442,6 +443,22 @@ TEST(CliNamedSetsAbaqus, SelectPidNamesAShellSectionElset) {
             std::string::npos)
       << bad.err;
   EXPECT_NE(bad.err.find("FACE" + std::to_string(face)), std::string::npos) << bad.err;
+  EXPECT_FALSE(fs::exists(scratch / "bad.inp"));
+  // With --server the items travel as select.part_names and the server resolves them on the
+  // deck: the same deck back, the same message for a name no section has.
+  ServerProcess server;
+  ASSERT_EQ(server.Start(scratch), "");
+  const fs::path remote = scratch / "remote.inp";
+  const CliResult rr =
+      run("pid=face" + std::to_string(face) + " --server " + server.address(), remote);
+  ASSERT_EQ(rr.exit_code, 0) << rr.err << server.stderr_text();
+  EXPECT_TRUE(ReadFileContent(remote) == ReadFileContent(out)) << "--server gives another deck";
+  const CliResult remote_bad = run("pid=NOPE --server " + server.address(), scratch / "bad.inp");
+  EXPECT_EQ(remote_bad.exit_code, kExitBadInput) << remote_bad.err;
+  EXPECT_NE(remote_bad.err.find("--select pid=NOPE: no *SHELL SECTION assigns an element set "
+                                "named 'NOPE'"),
+            std::string::npos)
+      << remote_bad.err;
   EXPECT_FALSE(fs::exists(scratch / "bad.inp"));
   fs::remove_all(scratch);
 }
