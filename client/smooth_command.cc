@@ -11,14 +11,15 @@
 #include <utility>
 #include <vector>
 
+#include "absl/strings/numbers.h"
 #include "absl/strings/str_cat.h"
+#include "absl/strings/str_replace.h"
 #include "absl/strings/str_format.h"
 #include "client/cli_common.h"
 #include "client/geometry_file.h"
 #include "client/html_report.h"
 #include "client/remote/remote_client.h"
 #include "client/report_table.h"
-#include "client/named_sets.h"
 #include "client/smooth_deck.h"
 #include "core/common/atomic_file.h"
 #include "core/common/status_macros.h"
@@ -29,7 +30,10 @@
 #include "core/geometry/classify_by_projection.h"
 #include "core/io/mesh_files.h"
 #include "core/pipeline/smoothing_job.h"
+#include "core/selection/element_selection.h"
+#include "core/selection/named_sets.h"
 #include "proto/convert/json.h"
+#include "proto/convert/selection_convert.h"
 #include "proto/convert/smoothing_convert.h"
 
 namespace shellsmooth::cli {
@@ -136,10 +140,44 @@ std::string FixedNodesLine(const v1::FixedNodes& fixed) {
   return line;
 }
 
+// A server error about SmoothOptions.fix_sets / select in the words of the in-process run: the
+// wire field named by its flag ("spec.options.fix_sets" -> "--fix-set", "spec.options.select.sets"
+// -> "--select set=A"), an element id by its file and line ("spec.options.select.element_ids[3]"
+// -> "elements.txt:4") and the upload by its file. nullopt for other messages.
+std::optional<std::string> FlagMessage(const SmoothCommandOptions& o,
+                                       const std::optional<ElementSelection>& selection,
+                                       const std::string& message) {
+  constexpr std::string_view kFixSets = "spec.options.fix_sets";
+  constexpr std::string_view kElementIds = "spec.options.select.element_ids[";
+  constexpr std::string_view kSelect = "spec.options.select";
+  std::string out;
+  if (message.rfind(kFixSets, 0) == 0) {
+    out = absl::StrCat("--fix-set", message.substr(kFixSets.size()));
+  } else if (selection && message.rfind(kElementIds, 0) == 0) {
+    const size_t close = message.find(']', kElementIds.size());
+    size_t i = 0;
+    if (close == std::string::npos ||
+        !absl::SimpleAtoi(message.substr(kElementIds.size(), close - kElementIds.size()), &i) ||
+        i >= selection->elements.size()) {
+      return std::nullopt;
+    }
+    out = absl::StrCat(selection->elements_file.string(), ":", selection->elements[i].line,
+                       message.substr(close + 1));
+  } else if (selection && message.rfind(kSelect, 0) == 0) {
+    size_t end = kSelect.size();
+    while (end < message.size() && message[end] != ':' && message[end] != ' ') ++end;
+    out = absl::StrCat(selection->label, message.substr(end));
+  } else {
+    return std::nullopt;
+  }
+  return absl::StrReplaceAll(out, {{"mesh upload", o.mesh}});
+}
+
 // --server: the same options over gRPC; the server returns the report and the result in the
 // format of the output's extension.
 int RunSmoothRemote(const SmoothCommandOptions& o, const SmoothOptions& options,
-                    const v1::SmoothOptions& wire_options, ProgressPrinter& printer) {
+                    const v1::SmoothOptions& wire_options,
+                    const std::optional<ElementSelection>& selection, ProgressPrinter& printer) {
   remote::RemoteOptions remote_options;
   remote_options.server = o.server;
   remote_options.ca_cert = o.ca_cert;
@@ -163,6 +201,10 @@ int RunSmoothRemote(const SmoothCommandOptions& o, const SmoothOptions& options,
             outcome.status().code(),
             absl::StrCat(path, message.substr(label.size()), " (server ", o.server, ")")));
       }
+    }
+    if (std::optional<std::string> flagged = FlagMessage(o, selection, message)) {
+      return ReportError(absl::Status(outcome.status().code(),
+                                      absl::StrCat(*flagged, " (server ", o.server, ")")));
     }
     return ReportError(outcome.status());
   }
@@ -273,14 +315,22 @@ int RunSmooth(const SmoothCommandOptions& o) {
     // The server maps the --fix-nodes ids to the uploaded mesh's nodes (an id not in the mesh
     // is bad input, as in-process).
     for (const ListedNodeId& n : listed) wire_options.add_fixed_node_tags(n.id);
-    if (!o.select.empty() || !fix_sets.empty()) {
-      // The nodes the selection and the sets hold, found on the input read here, travel as node
-      // tags too.
-      absl::StatusOr<std::vector<int64_t>> tags = LocalHeldTags(o.mesh, fix_sets, o.select);
-      if (!tags.ok()) return ReportError(tags.status());
-      for (int64_t tag : *tags) wire_options.add_fixed_node_tags(tag);
+    // The server resolves the sets and the selection on the upload (as in-process on the file);
+    // an elements= file is read here and its ids sent.
+    for (const std::string& name : fix_sets) wire_options.add_fix_sets(name);
+    std::optional<ElementSelection> selection;
+    if (!o.select.empty()) {
+      absl::StatusOr<ElementSelection> parsed = ParseElementSelection(o.select);
+      if (!parsed.ok()) return ReportError(parsed.status());
+      if (absl::Status s = ReadSelectedElements(*parsed); !s.ok()) return ReportError(s);
+      if (parsed->kind == ElementSelection::Kind::kElements && parsed->elements.empty()) {
+        return ReportError(absl::InvalidArgumentError(
+            absl::StrCat(parsed->label, ": selects no element")));
+      }
+      ToProto(*parsed, wire_options.mutable_select());
+      selection = *std::move(parsed);
     }
-    return RunSmoothRemote(o, *options, wire_options, printer);
+    return RunSmoothRemote(o, *options, wire_options, selection, printer);
   }
 
   std::optional<DeckJob> deck_job;

@@ -1,6 +1,6 @@
 // Anchors and selections on every bundled case and the stages global and both, through the
-// functions `shellsmooth smooth` runs them with (client/smooth_deck.h, client/named_sets.h,
-// client/element_selection.h) and RunSmoothingJob (each run also once without the anchors, by
+// functions `shellsmooth smooth` runs them with (client/smooth_deck.h, core/selection/named_sets.h,
+// core/selection/element_selection.h) and RunSmoothingJob (each run also once without the anchors, by
 // SmoothMesh):
 //   --fix-nodes     every 7th node off the B-rep vertices and every 3rd curve node, listed in an
 //                   id file;
@@ -34,8 +34,8 @@
 #include <utility>
 #include <vector>
 
-#include "client/element_selection.h"
-#include "client/named_sets.h"
+#include "core/selection/element_selection.h"
+#include "core/selection/named_sets.h"
 #include "client/smooth_deck.h"
 #include "core/geometry/classify_by_projection.h"
 #include "core/geometry/mesh_binding.h"
@@ -59,7 +59,6 @@
 namespace shellsmooth {
 namespace {
 namespace fs = std::filesystem;
-using cli::FixedNodeSet;
 
 constexpr const char* kLargeCase = "casting_ribs_large";
 constexpr int kFlangeTag = 9001;  // physical group tags added to the case's mesh file
@@ -329,7 +328,7 @@ class AnchorsCase : public ::testing::TestWithParam<Param> {
     expected.insert(also_held.begin(), also_held.end());
     ASSERT_EQ(std::vector<int32_t>(expected.begin(), expected.end()), fixed.nodes)
         << "AddUnselectedNodes held other nodes than those of the unselected elements";
-    also_reasons[cli::kNotSelectedReason] = static_cast<int64_t>(outside.size());
+    also_reasons[kNotSelectedReason] = static_cast<int64_t>(outside.size());
     const SmoothResult run = RunAnchored(label, in, fixed, also_reasons);
     if (run.mesh.NumNodes() != in.NumNodes()) return;
     int changed = 0, sel_in = 0, sel_out = 0, n_selected = 0;
@@ -360,7 +359,7 @@ class AnchorsCase : public ::testing::TestWithParam<Param> {
   }
 
   // Writes the element tags of the flagged elements as an id file and selects them with
-  // `--select elements=FILE` (cli::AddUnselectedNodes).
+  // `--select elements=FILE` (AddUnselectedNodes).
   absl::StatusOr<FixedNodeSet> SelectElementsFile(const ShellMesh& mesh,
                                                   const std::vector<bool>& selected,
                                                   const std::string& file) {
@@ -372,10 +371,11 @@ class AnchorsCase : public ::testing::TestWithParam<Param> {
         if (selected[e]) ids << mesh.element_tags[e] << "\n";
       }
     }
-    auto selection = cli::ParseElementSelection("elements=" + path.string());
+    auto selection = ParseElementSelection("elements=" + path.string());
     if (!selection.ok()) return selection.status();
+    if (absl::Status s = ReadSelectedElements(*selection); !s.ok()) return s;
     FixedNodeSet fixed;
-    if (absl::Status s = cli::AddUnselectedNodes(mesh, nullptr, nullptr, *selection, fixed);
+    if (absl::Status s = AddUnselectedNodes(mesh, nullptr, nullptr, *selection, fixed);
         !s.ok()) {
       return s;
     }
@@ -482,22 +482,22 @@ TEST_P(AnchorsCase, FixSetStaysBitIdentical) {
   ASSERT_TRUE(in.ok()) << in.status();
   ASSERT_EQ(in->node_tags, loaded.node_tags);
   ASSERT_EQ(in->xyz, loaded.xyz);
-  auto sets = cli::ReadInputSets(path);
+  auto sets = ReadInputSets(path);
   ASSERT_TRUE(sets.ok()) << sets.status();
   FixedNodeSet fixed;
-  ASSERT_TRUE(cli::AddSetNodes(*in, *sets, names, "--fix-set", fixed).ok());
+  ASSERT_TRUE(AddSetNodes(*in, *sets, names, "--fix-set", fixed).ok());
 
   // The sets hold what MshSets promises.
   std::map<std::string, int64_t> reasons;
   std::set<int32_t> expected;
   if (flange != 0) {
     expected.insert(flange_nodes.begin(), flange_nodes.end());
-    reasons[std::string(cli::kFixSetReason) + " Flange"] =
+    reasons[std::string(kFixSetReason) + " Flange"] =
         static_cast<int64_t>(flange_nodes.size());
   }
   const std::set<int32_t> edge_nodes = GroupNodes(*in, EntityDim::kCurve, edge);
   expected.insert(edge_nodes.begin(), edge_nodes.end());
-  reasons[std::string(cli::kFixSetReason) + " Edge"] = static_cast<int64_t>(edge_nodes.size());
+  reasons[std::string(kFixSetReason) + " Edge"] = static_cast<int64_t>(edge_nodes.size());
   ASSERT_EQ(fixed.nodes, std::vector<int32_t>(expected.begin(), expected.end()));
   std::printf("[ %s %s fix-set ] Flange = face %d (%zu nodes), Edge = curve %d (%zu nodes)\n",
               name_.c_str(), StageName(stage_).c_str(), flange, flange_nodes.size(), edge,
@@ -543,12 +543,12 @@ TEST_P(AnchorsCase, SelectSetLeavesTheRestBitIdentical) {
   absl::StatusOr<ShellMesh> in = ReadMeshFile(path);
   ASSERT_TRUE(in.ok()) << in.status();
   ASSERT_EQ(in->xyz, loaded_.mesh.xyz);
-  auto sets = cli::ReadInputSets(path);
+  auto sets = ReadInputSets(path);
   ASSERT_TRUE(sets.ok()) << sets.status();
-  auto selection = cli::ParseElementSelection("set=Half");
+  auto selection = ParseElementSelection("set=Half");
   ASSERT_TRUE(selection.ok()) << selection.status();
   FixedNodeSet fixed;
-  ASSERT_TRUE(cli::AddUnselectedNodes(*in, nullptr, &*sets, *selection, fixed).ok());
+  ASSERT_TRUE(AddUnselectedNodes(*in, nullptr, &*sets, *selection, fixed).ok());
   if (faces.size() == 1) {
     EXPECT_TRUE(fixed.nodes.empty()) << "a group of the only face selects the whole mesh";
     EXPECT_TRUE(fixed.reasons.empty());
@@ -649,12 +649,12 @@ TEST_P(AnchorsCase, SelectPidOnDeckLeavesTheRestBitIdentical) {
     parts.push_back(job->deck.shells[e].part);
     selected[e] = chosen.count(parts.back()) != 0;
   }
-  auto selection = cli::ParseElementSelection(select);
+  auto selection = ParseElementSelection(select);
   ASSERT_TRUE(selection.ok()) << selection.status();
-  const cli::InputSets sets = cli::DeckSets(job->deck);
+  const InputSets sets = DeckSets(job->deck);
   // As `smooth` does: the selection's held nodes join the deck's fixed nodes.
   FixedNodeSet fixed = job->fixed;
-  ASSERT_TRUE(cli::AddUnselectedNodes(in, &parts, &sets, *selection, fixed).ok());
+  ASSERT_TRUE(AddUnselectedNodes(in, &job->deck, &sets, *selection, fixed).ok());
   RunSelection("select pid (deck)", in, selected, fixed, spc_nodes,
                {{"SPC1", static_cast<int64_t>(spc_nodes.size())}});
 }
