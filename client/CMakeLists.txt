@@ -23,17 +23,12 @@ target_link_libraries(shellsmooth_html_report
 
 # Commands that run locally or remotely: smooth and batch, and the smoothing flags they share.
 add_library(shellsmooth_cli_smoothing STATIC smooth_flags.cc smooth_command.cc smooth_deck.cc
-            element_selection.cc named_sets.cc geometry_file.cc batch_command.cc batch_remote.cc)
+            element_selection.cc named_sets.cc batch_command.cc batch_remote.cc)
 target_include_directories(shellsmooth_cli_smoothing PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(shellsmooth_cli_smoothing
   PUBLIC shellsmooth_cli shellsmooth_remote shellsmooth_pipeline shellsmooth_deck
          shellsmooth_proto_convert
-  PRIVATE shellsmooth_html_report OpenSSL::Crypto shellsmooth_warnings)
-# STEP / IGES / BREP geometry for `smooth` when OpenCASCADE is installed (core/cad).
-if(TARGET shellsmooth_cad)
-  target_link_libraries(shellsmooth_cli_smoothing PRIVATE shellsmooth_cad)
-  target_compile_definitions(shellsmooth_cli_smoothing PRIVATE SHELLSMOOTH_HAVE_CAD=1)
-endif()
+  PRIVATE shellsmooth_html_report shellsmooth_cad_geometry OpenSSL::Crypto shellsmooth_warnings)
 
 add_executable(shellsmooth main.cc)
 target_link_libraries(shellsmooth PRIVATE shellsmooth_cli_smoothing shellsmooth_warnings)

@@ -14,13 +14,13 @@
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
 #include "client/cli_common.h"
-#include "client/geometry_file.h"
 #include "client/html_report.h"
 #include "client/remote/remote_client.h"
 #include "client/report_table.h"
 #include "client/element_selection.h"
 #include "client/named_sets.h"
 #include "client/smooth_deck.h"
+#include "core/cad/cad_geometry.h"
 #include "core/common/atomic_file.h"
 #include "core/common/status_macros.h"
 #include "core/common/stopwatch.h"
@@ -219,7 +219,7 @@ absl::StatusOr<SmoothingJobInput> ReadDeckInput(const SmoothCommandOptions& o,
   const Stopwatch clock;
   std::string summary;
   ASSIGN_OR_RETURN(Brep brep,
-                   ReadJobGeometry(o.geometry, o.facet_deflection, &options.locate, &summary));
+                   cad::ReadJobGeometry(o.geometry, o.facet_deflection, &options.locate, &summary));
   if (!o.quiet && !summary.empty()) std::cerr << summary << "\n";
   ASSIGN_OR_RETURN(DeckJob job,
                    ReadDeckJob(o.mesh, o.move_connected_nodes, listed, o.fix_nodes, fix_sets));
@@ -242,7 +242,7 @@ absl::StatusOr<SmoothingJobInput> ReadCadGeometryInput(const SmoothCommandOption
   const Stopwatch clock;
   std::string summary;
   ASSIGN_OR_RETURN(Brep brep,
-                   ReadJobGeometry(o.geometry, o.facet_deflection, &options.locate, &summary));
+                   cad::ReadJobGeometry(o.geometry, o.facet_deflection, &options.locate, &summary));
   if (!o.quiet && !summary.empty()) std::cerr << summary << "\n";
   SmoothingJobInput input;
   ASSIGN_OR_RETURN(input.mesh, ReadMeshFile(o.mesh));
@@ -348,14 +348,11 @@ int RunSmooth(const SmoothCommandOptions& o) {
     fix_sets = *std::move(names);
   }
   if (!o.server.empty()) {
-    if (IsCadGeometryPath(o.geometry)) {
-      ReportError(absl::InvalidArgumentError(
-          "CAD geometry runs in-process only (not with --server); give --geometry a faceted "
-          ".msh B-rep"));
-      return kExitUsage;
-    }
     v1::SmoothOptions wire_options;
     ToProto(*options, &wire_options);
+    // A CAD geometry travels as its file (format from the extension); the server tessellates it
+    // with the same deflection and widens its point location as ReadJobGeometry does here.
+    if (cad::IsCadGeometryPath(o.geometry)) wire_options.set_facet_deflection(o.facet_deflection);
     // A deck travels whole (its format from the extension); the server fixes its connection
     // nodes unless told otherwise, and writes the whole deck back.
     wire_options.set_move_connected_nodes(o.move_connected_nodes);
@@ -377,7 +374,7 @@ int RunSmooth(const SmoothCommandOptions& o) {
   FixedNodeSet mesh_fixed;  // --fix-nodes on a mesh file
   absl::StatusOr<SmoothingJobInput> input =
       in_deck ? ReadDeckInput(o, listed, fix_sets, *options, deck_job, projection)
-      : IsCadGeometryPath(o.geometry) ? ReadCadGeometryInput(o, *options)
+      : cad::IsCadGeometryPath(o.geometry) ? ReadCadGeometryInput(o, *options)
                                       : ReadSmoothingJobFiles(o.geometry, o.mesh);
   if (!input.ok()) return ReportError(input.status());
   if (!in_deck && !listed.empty()) {

@@ -13,7 +13,8 @@ target_include_directories(shellsmooth_service PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(shellsmooth_service
   PUBLIC shellsmooth_proto shellsmooth_proto_convert shellsmooth_build shellsmooth_msh
          shellsmooth_formats shellsmooth_files shellsmooth_quality shellsmooth_geometry
-         shellsmooth_pipeline shellsmooth_deck gRPC::grpc++ gRPC::grpc++_reflection absl::time
+         shellsmooth_pipeline shellsmooth_deck shellsmooth_cad_geometry gRPC::grpc++
+         gRPC::grpc++_reflection absl::time
          absl::synchronization absl::cleanup OpenSSL::Crypto ZLIB::ZLIB
   PRIVATE shellsmooth_warnings)
 

@@ -35,6 +35,17 @@ constexpr int64_t kDeckRepeatedReferencesPerByte = 16;
 constexpr int64_t kDeckRepeatedReferencesCap = int64_t{32} << 20;
 constexpr int64_t kDeckPerLine = 480;
 constexpr int64_t kDocumentPerDecodedByte = 4;
+// A CAD model (FILE_FORMAT_STEP / IGES / BREP) read through OpenCASCADE and tessellated
+// (core/cad): the file's entity graph, the transferred shape, the triangulation, the document
+// and the Brep built from it. The tessellation's size depends on the facet deflection and the
+// model's curvature, which are unknown before the model is read; the bound is per input byte
+// plus a fixed allowance, measured on the bundled linkrods STEP model
+// (tests/server/memory_estimate_test.cc) at the default deflection and at 0.0015 mm, with the
+// margin written there. A deflection far below the default can exceed it while the model is
+// read; the B-rep is then booked at its real size (ModelBytes) before it is kept, and refused
+// when the budget cannot hold it.
+constexpr int64_t kCadPerByte = 48;
+constexpr int64_t kCadFixedBytes = int64_t{64} << 20;
 constexpr int64_t kFixedDecodeBytes = int64_t{1} << 20;
 
 // Counts, over the bytes fed piece by piece, what the estimate needs.
@@ -43,6 +54,7 @@ class Scanner {
   explicit Scanner(v1::FileFormat format) : format_(format) {}
 
   void Feed(std::string_view piece) {
+    if (IsCad()) return;  // costed by bytes
     if (format_ == v1::FILE_FORMAT_NASTRAN || format_ == v1::FILE_FORMAT_LSDYNA ||
         format_ == v1::FILE_FORMAT_ABAQUS) {
       // The lines that can hold a node or a shell: Nastran, a line that starts a card (field 1
@@ -76,6 +88,7 @@ class Scanner {
   }
 
   int64_t PeakBytes(int64_t bytes) const {
+    if (IsCad()) return kCadFixedBytes + kCadPerByte * bytes;
     if (format_ == v1::FILE_FORMAT_NASTRAN || format_ == v1::FILE_FORMAT_LSDYNA ||
         format_ == v1::FILE_FORMAT_ABAQUS) {
       return kFixedDecodeBytes + kDeckPerByte * bytes +
@@ -107,6 +120,11 @@ class Scanner {
       return i < text.size() && text[i] == '1';
     }
   };
+
+  bool IsCad() const {
+    return format_ == v1::FILE_FORMAT_STEP || format_ == v1::FILE_FORMAT_IGES ||
+           format_ == v1::FILE_FORMAT_BREP;
+  }
 
   const v1::FileFormat format_;
   int64_t units_ = 0;

@@ -27,7 +27,8 @@ struct DecodeCost {
 
 // Scans file bytes (inflating gzip piece by piece, keeping nothing): their inflated size and
 // the decoders' peak, from counts a pass over the bytes gives (ASCII MSH: whitespace-separated
-// numbers; binary MSH: bytes; decks: bytes and lines that are not blank). Gzip beyond `inflate_limit`
+// numbers; binary MSH: bytes; decks: bytes and lines that are not blank; CAD models: bytes, with
+// a fixed allowance for the tessellation, see memory_estimate.cc). Gzip beyond `inflate_limit`
 // bytes (or the ratio bound of core/common/gzip.h) is a TooLargeError naming
 // --max-upload-bytes; corrupt gzip INVALID_ARGUMENT naming `source`.
 absl::StatusOr<DecodeCost> EstimateFileDecode(std::string_view bytes, v1::FileFormat format,

@@ -10,6 +10,7 @@
 
 #include "absl/cleanup/cleanup.h"
 #include "absl/strings/str_cat.h"
+#include "core/cad/cad_geometry.h"
 #include "core/common/status_macros.h"
 #include "core/geometry/classify_by_projection.h"
 #include "core/mesh/mesh_builder.h"
@@ -196,6 +197,7 @@ absl::StatusOr<Upload> SmoothingServiceImpl::ReadUpload(grpc::ServerContext* con
     if (!checked_spec && assembler.has_spec()) {
       checked_spec = true;
       RETURN_IF_ERROR(FromProto(assembler.spec().options()).status());
+      RETURN_IF_ERROR(CheckGeometryOptions(assembler.spec().options()));
     }
   }
   if (context->IsCancelled()) {
@@ -280,15 +282,15 @@ absl::StatusOr<JobInput> SmoothingServiceImpl::MakeJobInput(grpc::ServerContext*
     }
     input.geometry_hash = named;
   } else {
-    input.geometry_hash = upload.geometry.content_hash;
-    if (upload.geometry.kind != UploadPayload::Kind::kNone) {
-      input.prepared = cache_.Find(tenant, input.geometry_hash);
-    }
     if (upload.geometry.kind == UploadPayload::Kind::kNone) {
       return absl::InvalidArgumentError(
           "the upload has no geometry (send geometry chunks or name a geometry_hash)");
     }
+    // A CAD geometry is keyed by its bytes and its facet deflection.
+    ASSIGN_OR_RETURN(input.geometry_hash, GeometryKey(upload.geometry, upload.spec.options()));
+    input.prepared = cache_.Find(tenant, input.geometry_hash);
   }
+  const double facet_deflection = upload.spec.options().facet_deflection();
   // Decoding and the mesh / geometry check run on the decode pool, with their peak reserved.
   struct Decoded {
     ShellMesh mesh;
@@ -302,8 +304,8 @@ absl::StatusOr<JobInput> SmoothingServiceImpl::MakeJobInput(grpc::ServerContext*
   MemoryBudget* budget = &budget_;
   ASSIGN_OR_RETURN(Decoded decoded,
                    OnDecoder<Decoded>(context, [shared_upload, shared_memory, prepared, budget,
-                                                tenant, deck_upload, move_connected,
-                                                fixed_tags]() -> absl::StatusOr<Decoded> {
+                                                tenant, deck_upload, move_connected, fixed_tags,
+                                                facet_deflection]() -> absl::StatusOr<Decoded> {
                      Decoded out;
                      out.memory = budget->Empty(MemoryUse::kDecode, tenant);
                      if (deck_upload) {
@@ -317,8 +319,8 @@ absl::StatusOr<JobInput> SmoothingServiceImpl::MakeJobInput(grpc::ServerContext*
                        ASSIGN_OR_RETURN(out.mesh, DecodeMesh(shared_upload->mesh, &out.memory));
                      }
                      if (prepared == nullptr) {
-                       ASSIGN_OR_RETURN(Brep brep,
-                                        DecodeGeometry(shared_upload->geometry, &out.memory));
+                       ASSIGN_OR_RETURN(Brep brep, DecodeGeometry(shared_upload->geometry,
+                                                                  &out.memory, facet_deflection));
                        out.brep = std::move(brep);
                      }
                      const Brep& brep = prepared != nullptr ? prepared->brep : *out.brep;
@@ -342,6 +344,9 @@ absl::StatusOr<JobInput> SmoothingServiceImpl::MakeJobInput(grpc::ServerContext*
                    }));
   input.mesh = std::move(decoded.mesh);
   input.brep = std::move(decoded.brep);
+  // A tessellated CAD model locates with its chordal tolerance, as the CLI's in-process run.
+  cad::WidenLocateForTessellation(input.prepared != nullptr ? input.prepared->brep : *input.brep,
+                                  &input.options.locate);
   input.memory = std::move(decoded.memory);
   if (decoded.deck != nullptr) {
     input.options.fixed_nodes = decoded.deck->fixed.nodes;  // connection nodes and the tags
@@ -568,7 +573,10 @@ grpc::Status SmoothingServiceImpl::UploadGeometry(
   if (upload->geometry.kind == UploadPayload::Kind::kNone) {
     return ToGrpcStatus(absl::InvalidArgumentError("the upload has no geometry chunks"));
   }
-  const std::string hash = upload->geometry.content_hash;
+  absl::StatusOr<std::string> key = GeometryKey(upload->geometry, upload->spec.options());
+  if (!key.ok()) return ToGrpcStatus(key.status());
+  const std::string hash = *key;
+  const double facet_deflection = upload->spec.options().facet_deflection();
   response->set_geometry_hash(hash);
   if (cache_.Find(*tenant, hash) != nullptr) {
     response->set_cached(true);
@@ -583,10 +591,12 @@ grpc::Status SmoothingServiceImpl::UploadGeometry(
   MemoryBudget* budget = &budget_;
   const std::string who = *tenant;
   absl::StatusOr<Decoded> decoded = OnDecoder<Decoded>(
-      context, [shared_upload, shared_memory, budget, who]() -> absl::StatusOr<Decoded> {
+      context, [shared_upload, shared_memory, budget, who,
+                facet_deflection]() -> absl::StatusOr<Decoded> {
         Decoded out;
         out.memory = budget->Empty(MemoryUse::kDecode, who);
-        ASSIGN_OR_RETURN(out.brep, DecodeGeometry(shared_upload->geometry, &out.memory));
+        ASSIGN_OR_RETURN(out.brep,
+                         DecodeGeometry(shared_upload->geometry, &out.memory, facet_deflection));
         *shared_upload = Upload();
         shared_memory->Release();
         RETURN_IF_ERROR(out.memory.Resize(ModelBytes(out.brep), "the geometry"));
@@ -649,7 +659,8 @@ grpc::Status SmoothingServiceImpl::EvaluateQuality(
         ASSIGN_OR_RETURN(work->mesh, DecodeMesh(shared_upload->mesh, &memory));
         if (work->prepared == nullptr &&
             shared_upload->geometry.kind != UploadPayload::Kind::kNone) {
-          ASSIGN_OR_RETURN(Brep brep, DecodeGeometry(shared_upload->geometry, &memory));
+          ASSIGN_OR_RETURN(Brep brep, DecodeGeometry(shared_upload->geometry, &memory,
+                                                     shared_upload->spec.options().facet_deflection()));
           work->brep = std::move(brep);
         }
         *shared_upload = Upload();

@@ -1,7 +1,10 @@
 #include "server/upload.h"
 
+#include <cmath>
+
 #include "absl/strings/str_cat.h"
 #include "core/brep/brep_builder.h"
+#include "core/cad/cad_geometry.h"
 #include "core/common/gzip.h"
 #include "core/common/status_macros.h"
 #include "core/io/msh_reader.h"
@@ -125,9 +128,25 @@ absl::Status UploadAssembler::AddChunk(v1::DataChunk* chunk, const char* what,
           return absl::InvalidArgumentError(
               absl::StrCat(where, ": VTU is an output format only; send MSH or a deck (Nastran, LS-DYNA, Abaqus)"));
         }
-        if (std::string_view(what) == "geometry" && chunk->format() != v1::FILE_FORMAT_MSH) {
-          return absl::InvalidArgumentError(
-              absl::StrCat(where, ": the geometry must be a Gmsh MSH faceted B-rep"));
+        const bool cad = CadFormatOf(chunk->format()).has_value();
+        if (std::string_view(what) == "geometry") {
+          if (chunk->format() != v1::FILE_FORMAT_MSH && !cad) {
+            return absl::InvalidArgumentError(absl::StrCat(
+                where, ": the geometry must be a Gmsh MSH faceted B-rep or a CAD model "
+                       "(FILE_FORMAT_STEP, FILE_FORMAT_IGES, FILE_FORMAT_BREP), not ",
+                v1::FileFormat_Name(chunk->format())));
+          }
+          if (cad && !cad::CadReaderAvailable()) {
+            return absl::FailedPreconditionError(absl::StrCat(
+                where, ": ", v1::FileFormat_Name(chunk->format()),
+                ": this server is built without OpenCASCADE and reads no CAD geometry (send a "
+                "faceted MSH geometry)"));
+          }
+        } else if (cad) {
+          return absl::InvalidArgumentError(absl::StrCat(
+              where, ": ", v1::FileFormat_Name(chunk->format()),
+              " is a CAD geometry format; a mesh upload is MSH or a deck (Nastran, LS-DYNA, "
+              "Abaqus)"));
         }
       } else if (chunk->format() != v1::FILE_FORMAT_UNSPECIFIED &&
                  chunk->format() != payload->format) {
@@ -291,12 +310,80 @@ absl::StatusOr<deck::Deck> DecodeDeck(UploadPayload& payload, MemoryBudget::Rese
   return ReadUploadedDeck(std::move(content), std::string(kName), payload.format);
 }
 
-absl::StatusOr<Brep> DecodeGeometry(UploadPayload& payload, MemoryBudget::Reservation* decode) {
+std::optional<cad::CadFormat> CadFormatOf(v1::FileFormat format) {
+  switch (format) {
+    case v1::FILE_FORMAT_STEP: return cad::CadFormat::kStep;
+    case v1::FILE_FORMAT_IGES: return cad::CadFormat::kIges;
+    case v1::FILE_FORMAT_BREP: return cad::CadFormat::kBrep;
+    default: return std::nullopt;
+  }
+}
+
+absl::Status CheckGeometryOptions(const v1::SmoothOptions& options) {
+  const double d = options.facet_deflection();
+  if (!std::isfinite(d) || d < 0.0) {
+    return absl::InvalidArgumentError(absl::StrCat(
+        "spec.options.facet_deflection: must be a finite length >= 0 (model units; 0: the "
+        "default), got ",
+        d));
+  }
+  return absl::OkStatus();
+}
+
+namespace {
+
+bool IsCadPayload(const UploadPayload& payload) {
+  return payload.kind == UploadPayload::Kind::kFileBytes && CadFormatOf(payload.format).has_value();
+}
+
+absl::Status CheckFacetedDeflection(double facet_deflection) {
+  if (facet_deflection == 0.0) return absl::OkStatus();
+  return absl::InvalidArgumentError(absl::StrCat(
+      "spec.options.facet_deflection (", facet_deflection,
+      ") applies to a CAD geometry upload (FILE_FORMAT_STEP, IGES, BREP); this geometry upload "
+      "is a faceted MSH B-rep"));
+}
+
+}  // namespace
+
+absl::StatusOr<std::string> GeometryKey(const UploadPayload& geometry,
+                                        const v1::SmoothOptions& options) {
+  const double deflection = options.facet_deflection();
+  if (!IsCadPayload(geometry)) {
+    RETURN_IF_ERROR(CheckFacetedDeflection(deflection));
+    return geometry.content_hash;
+  }
+  Sha256 key;
+  key.Update("shellsmooth CAD geometry\n");
+  key.Update(geometry.content_hash);
+  key.Update("\nfacet_deflection\n");
+  key.Update(std::string_view(reinterpret_cast<const char*>(&deflection), sizeof(deflection)));
+  return key.HexDigest();
+}
+
+absl::StatusOr<Brep> DecodeGeometry(UploadPayload& payload, MemoryBudget::Reservation* decode,
+                                    double facet_deflection) {
   constexpr std::string_view kName = "geometry upload";
   if (payload.kind == UploadPayload::Kind::kNone) {
     return absl::InvalidArgumentError(
         "the upload has no geometry (send geometry chunks or name a geometry_hash)");
   }
+  if (IsCadPayload(payload)) {
+    ASSIGN_OR_RETURN(DecodeCost cost, EstimateFileDecode(payload.bytes, payload.format, true,
+                                                         payload.inflate_limit, AV(kName)));
+    RETURN_IF_ERROR(decode->Grow(cost.peak_bytes, absl::StrCat("reading the CAD geometry upload (",
+                                                               FormatBytes(payload.size), ")")));
+    std::string content;
+    if (IsGzip(payload.bytes)) {
+      ASSIGN_OR_RETURN(content, InflateGzip(payload.bytes, cost.inflated_bytes, kName));
+    } else {
+      content = std::move(payload.bytes);
+    }
+    payload.bytes = std::string();
+    return cad::ReadCadGeometry(content, std::string(kName), *CadFormatOf(payload.format),
+                                facet_deflection);
+  }
+  RETURN_IF_ERROR(CheckFacetedDeflection(facet_deflection));
   ASSIGN_OR_RETURN(MshDocument doc, DecodeMshDocument(payload, kName, true, decode));
   return BuildBrep(doc, kName);
 }

@@ -9,12 +9,14 @@
 #pragma once
 
 #include <cstdint>
+#include <optional>
 #include <string>
 #include <vector>
 
 #include "absl/status/status.h"
 #include "absl/status/statusor.h"
 #include "core/brep/brep.h"
+#include "core/cad/cad_format.h"
 #include "core/deck/deck.h"
 #include "core/mesh/shell_mesh.h"
 #include "server/content_hash.h"
@@ -47,10 +49,12 @@ struct Upload {
 
 // Accepts the parts of one upload in order. Errors: INVALID_ARGUMENT (a part with nothing set,
 // the spec not first or repeated, a payload mixing bytes and documents, raw bytes without a
-// format in the first chunk, a format changing mid-stream, VTU or Nastran as geometry, entities
+// format in the first chunk, a format changing mid-stream, VTU or a deck as geometry, a CAD
+// format (STEP, IGES, BREP) as mesh, entities
 // after the first document chunk), TooLargeError when the total exceeds `max_bytes` (the
 // server's --max-upload-bytes), and the memory budget's errors when a chunk cannot be reserved
-// in `reservation` (a kUpload reservation the caller owns; it grows with every chunk kept).
+// in `reservation` (a kUpload reservation the caller owns; it grows with every chunk kept);
+// FAILED_PRECONDITION for a CAD geometry when the server is built without OpenCASCADE.
 //
 // Content hash: raw file bytes hash as themselves (the SHA-256 of the file); documents hash
 // their arrays block by block (dimension, tag, lengths and the packed values), so the same
@@ -96,8 +100,29 @@ absl::StatusOr<ShellMesh> DecodeMesh(UploadPayload& payload, MemoryBudget::Reser
 // become the deck's text (moved).
 absl::StatusOr<deck::Deck> DecodeDeck(UploadPayload& payload, MemoryBudget::Reservation* decode);
 
-// The faceted B-rep of a payload (MSH bytes, possibly gzip-compressed, or documents), as above.
-absl::StatusOr<Brep> DecodeGeometry(UploadPayload& payload, MemoryBudget::Reservation* decode);
+// The CAD format of a file format (FILE_FORMAT_STEP / IGES / BREP); nullopt for the others.
+std::optional<cad::CadFormat> CadFormatOf(v1::FileFormat format);
+
+// The spec's geometry options (SmoothOptions.facet_deflection: finite and >= 0), checked before
+// any payload byte is read; INVALID_ARGUMENT naming the field.
+absl::Status CheckGeometryOptions(const v1::SmoothOptions& options);
+
+// The key of a geometry payload in the geometry cache, which is also its geometry_hash: the
+// content hash for a faceted geometry; for a CAD model the hex SHA-256 of its content hash and
+// `options`' facet_deflection (the same bytes with another deflection are another geometry;
+// unset and 0 are the same, the default). INVALID_ARGUMENT when facet_deflection is set (not 0)
+// for a faceted geometry.
+absl::StatusOr<std::string> GeometryKey(const UploadPayload& geometry,
+                                        const v1::SmoothOptions& options);
+
+// The B-rep of a geometry payload, as above: MSH bytes (possibly gzip-compressed) or documents
+// as the faceted B-rep they hold; a CAD model (FILE_FORMAT_STEP / IGES / BREP, possibly gzip)
+// tessellated with chordal deflection `facet_deflection` (core/cad/cad_geometry.h
+// ReadCadGeometry: the Brep's chordal_deflection and cad_diagonal set). Errors name the
+// "geometry upload"; a CAD model on a server built without OpenCASCADE is FAILED_PRECONDITION;
+// facet_deflection not 0 for a faceted geometry is INVALID_ARGUMENT.
+absl::StatusOr<Brep> DecodeGeometry(UploadPayload& payload, MemoryBudget::Reservation* decode,
+                                    double facet_deflection = 0.0);
 
 // The format a result should have: `requested`, else the mesh's input format (documents: MSH).
 v1::FileFormat ResultFormat(v1::FileFormat requested, const UploadPayload& mesh);

@@ -7,6 +7,7 @@
 
 #include "absl/strings/match.h"
 #include "absl/strings/str_cat.h"
+#include "core/cad/cad_format.h"
 #include "core/deck/deck_reader.h"
 #include "core/io/mesh_files.h"
 #include "grpc/health/v1/health.grpc.pb.h"
@@ -185,6 +186,17 @@ absl::StatusOr<std::shared_ptr<grpc::Channel>> MakeChannel(const RemoteOptions& 
 }
 
 absl::StatusOr<v1::FileFormat> FileFormatFromPath(const std::filesystem::path& path) {
+  // A CAD extension (core/cad/cad_format.h; .gz allowed): a geometry upload of that format.
+  if (const std::optional<cad::CadFormat> cad = cad::CadFormatFromPath(path)) {
+    switch (*cad) {
+      case cad::CadFormat::kStep:
+        return v1::FILE_FORMAT_STEP;
+      case cad::CadFormat::kIges:
+        return v1::FILE_FORMAT_IGES;
+      case cad::CadFormat::kBrep:
+        return v1::FILE_FORMAT_BREP;
+    }
+  }
   // A deck extension (core/deck/deck_reader.h; .gz allowed) names the deck format.
   if (const std::optional<deck::DeckFormat> deck = deck::DeckFormatFromPath(path)) {
     switch (*deck) {

@@ -47,7 +47,8 @@ absl::Status FromGrpc(const grpc::Status& status);
 absl::StatusOr<std::shared_ptr<grpc::Channel>> MakeChannel(const RemoteOptions& options);
 
 // The file format of a mesh / geometry path by extension: .msh, .vtu, an analysis deck
-// (Nastran .bdf/.nas/.dat/.fem/.blk/.bulk, LS-DYNA .k/.key/.dyn, Abaqus .inp; each also .gz).
+// (Nastran .bdf/.nas/.dat/.fem/.blk/.bulk, LS-DYNA .k/.key/.dyn, Abaqus .inp) or a CAD model
+// (.step/.stp, .iges/.igs, .brep/.brp: geometry uploads only); each also .gz.
 absl::StatusOr<v1::FileFormat> FileFormatFromPath(const std::filesystem::path& path);
 
 // One call does it all (Smooth): streams the spec, the geometry and mesh files, calls

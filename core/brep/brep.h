@@ -81,6 +81,12 @@ struct Brep {
   // Diagonal of the bounding box of all points (model units); the model's length scale.
   double Diagonal() const;
 
+  // A B-rep tessellated from a CAD model (core/cad): its facets lie within chordal_deflection of
+  // the exact surfaces, and cad_diagonal is the exact model's bounding-box diagonal (model
+  // units). Both 0 for a faceted geometry read as such (a Gmsh file).
+  double chordal_deflection = 0.0;
+  double cad_diagonal = 0.0;
+
   absl::flat_hash_map<int, int> vertex_index, curve_index, face_index;
 
  private:

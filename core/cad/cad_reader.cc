@@ -33,7 +33,7 @@
 #include <cctype>
 #include <cmath>
 #include <cstdio>
-#include <fstream>
+#include <filesystem>
 #include <mutex>
 #include <sstream>
 #include <utility>
@@ -358,21 +358,35 @@ class Tessellation {
   std::vector<std::vector<std::array<int32_t, 3>>> face_triangles_;
 };
 
-// A temporary file holding `content` (IGES is read from files only); removed on destruction.
+// A private temporary file holding `content` (IGES is read from files only): created by mkstemps
+// (mode 0600) in the temporary directory ($TMPDIR, else /tmp), removed on destruction; path()
+// is empty when it could not be created or written.
 class TempFile {
  public:
-  explicit TempFile(const std::string& content, const char* suffix) {
-    char name[] = "/tmp/shellsmooth_cad_XXXXXX";
-    const int fd = mkstemp(name);
+  explicit TempFile(const std::string& content, const std::string& suffix) {
+    std::error_code ec;
+    std::filesystem::path dir = std::filesystem::temp_directory_path(ec);
+    if (ec) dir = "/tmp";
+    std::string name = (dir / "shellsmooth_cad_XXXXXX").string() + suffix;
+    const int fd = mkstemps(name.data(), static_cast<int>(suffix.size()));
     if (fd < 0) return;
-    close(fd);
-    path_ = std::string(name) + suffix;
-    std::rename(name, path_.c_str());
-    std::ofstream(path_, std::ios::binary) << content;
+    path_ = name;
+    size_t written = 0;
+    while (written < content.size()) {
+      const ssize_t n = write(fd, content.data() + written, content.size() - written);
+      if (n <= 0) break;
+      written += static_cast<size_t>(n);
+    }
+    if (close(fd) != 0 || written != content.size()) {
+      std::remove(path_.c_str());
+      path_.clear();
+    }
   }
   ~TempFile() {
     if (!path_.empty()) std::remove(path_.c_str());
   }
+  TempFile(const TempFile&) = delete;
+  TempFile& operator=(const TempFile&) = delete;
   const std::string& path() const { return path_; }
 
  private:
@@ -415,7 +429,10 @@ absl::StatusOr<TopoDS_Shape> ReadShape(const std::string& content, const std::st
     }
     case CadFormat::kIges: {
       TempFile file(content, ".igs");
-      if (file.path().empty()) return absl::InternalError("cannot create a temporary file");
+      if (file.path().empty()) {
+        return absl::InternalError(
+            absl::StrCat(name, ": cannot write the IGES data to a temporary file"));
+      }
       IGESControl_Reader reader;
       if (reader.ReadFile(file.path().c_str()) != IFSelect_RetDone) {
         return Error(name, "not a readable IGES file");
@@ -436,16 +453,6 @@ absl::StatusOr<TopoDS_Shape> ReadShape(const std::string& content, const std::st
 }
 
 }  // namespace
-
-std::optional<CadFormat> CadFormatFromPath(const std::filesystem::path& path) {
-  std::string ext = WithoutGzipSuffix(path).extension().string();
-  std::transform(ext.begin(), ext.end(), ext.begin(),
-                 [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
-  if (ext == ".step" || ext == ".stp") return CadFormat::kStep;
-  if (ext == ".iges" || ext == ".igs") return CadFormat::kIges;
-  if (ext == ".brep" || ext == ".brp") return CadFormat::kBrep;
-  return std::nullopt;
-}
 
 absl::StatusOr<Brep> ReadCad(const std::string& content, const std::string& name, CadFormat format,
                              const CadOptions& options, CadInfo* info) {
@@ -471,7 +478,10 @@ absl::StatusOr<Brep> ReadCad(const std::string& content, const std::string& name
     Tessellation tessellation(shape, name);
     tessellation.diagonal_ = out.diagonal;
     ASSIGN_OR_RETURN(MshDocument doc, tessellation.Build(out));
-    return BuildBrep(doc, name);
+    ASSIGN_OR_RETURN(Brep brep, BuildBrep(doc, name));
+    brep.chordal_deflection = out.deflection;
+    brep.cad_diagonal = out.diagonal;
+    return brep;
   } catch (const Standard_Failure& failure) {
     return Error(name, absl::StrCat("OpenCASCADE failed: ", failure.GetMessageString()));
   }

@@ -20,19 +20,13 @@
 #pragma once
 
 #include <filesystem>
-#include <optional>
 #include <string>
 
 #include "absl/status/statusor.h"
 #include "core/brep/brep.h"
+#include "core/cad/cad_format.h"
 
 namespace shellsmooth::cad {
-
-enum class CadFormat { kStep, kIges, kBrep };
-
-// .step .stp (STEP), .iges .igs (IGES), .brep .brp (OpenCASCADE BREP), case-insensitive, a final
-// `.gz` skipped; nullopt otherwise.
-std::optional<CadFormat> CadFormatFromPath(const std::filesystem::path& path);
 
 // The default chordal deflection as a fraction of the model's bounding-box diagonal.
 inline constexpr double kDefaultRelativeDeflection = 2e-4;
@@ -55,7 +49,8 @@ struct CadInfo {
   int faces = 0, edges = 0, vertices = 0;
 };
 
-// Reads `content` (the file's bytes, gzip inflated) named `name`. Errors (InvalidArgumentError
+// Reads `content` (the file's bytes, gzip inflated) named `name`. The Brep's chordal_deflection
+// and cad_diagonal are set (CadInfo's deflection and diagonal). Errors (InvalidArgumentError
 // naming `name`): the file does not parse, holds no face, a face cannot be triangulated, the
 // tessellation does not conform (an edge discretised differently on its two faces), or
 // BuildBrep's checks fail; InvalidArgumentError for an unknown unit.
