@@ -89,6 +89,12 @@ if(TARGET shellsmooth_cad)
     LIBS shellsmooth_cad shellsmooth_geometry shellsmooth_deck shellsmooth_proto_convert)
   add_dependencies(cli_smooth_cad_test shellsmooth)
 endif()
+# smooth --server --geometry STEP: byte-identical to in-process with the same --facet-deflection.
+if(TARGET shellsmooth_cad AND TARGET shellsmooth-server)
+  shellsmooth_add_test(cli_cad_server_test cli_cad_server_test.cc
+    LIBS shellsmooth_deck shellsmooth_files shellsmooth_proto_convert)
+  add_dependencies(cli_cad_server_test shellsmooth shellsmooth-server)
+endif()
 
 # smooth --max-move: the limit reaches both stages and the report; bad values exit 2.
 shellsmooth_add_test(cli_max_move_test cli_max_move_test.cc)
