@@ -9,6 +9,11 @@ if(TARGET shellsmooth_service AND TARGET shellsmooth_remote)
   shellsmooth_add_test(server_json_log_test json_log_test.cc LIBS shellsmooth_service)
   shellsmooth_add_test(server_limits_test service_limits_test.cc
     LIBS shellsmooth_service shellsmooth_remote)
+  # CAD geometry uploads (STEP, facet_deflection), when the server reads CAD (OpenCASCADE).
+  if(TARGET shellsmooth_cad)
+    shellsmooth_add_test(server_service_cad_test service_cad_test.cc
+      LIBS shellsmooth_service shellsmooth_remote)
+  endif()
   # With the counting allocator of tests/io_memory: the estimates bound the measured peaks.
   shellsmooth_add_test(server_memory_estimate_test memory_estimate_test.cc
     ${PROJECT_SOURCE_DIR}/tests/io_memory/counting_allocator.cc
