@@ -37,15 +37,17 @@ constexpr int64_t kDeckPerLine = 480;
 constexpr int64_t kDocumentPerDecodedByte = 4;
 // A CAD model (FILE_FORMAT_STEP / IGES / BREP) read through OpenCASCADE and tessellated
 // (core/cad): the file's entity graph, the transferred shape, the triangulation, the document
-// and the Brep built from it. The tessellation's size depends on the facet deflection and the
-// model's curvature, which are unknown before the model is read; the bound is per input byte
-// plus a fixed allowance, measured on the bundled linkrods STEP model
-// (tests/server/memory_estimate_test.cc) at the default deflection and at 0.0015 mm, with the
-// margin written there. A deflection far below the default can exceed it while the model is
-// read; the B-rep is then booked at its real size (ModelBytes) before it is kept, and refused
-// when the budget cannot hold it.
-constexpr int64_t kCadPerByte = 48;
-constexpr int64_t kCadFixedBytes = int64_t{64} << 20;
+// and the Brep built from it. The parse costs per input byte; the tessellation's size depends on
+// the facet deflection and the model's curvature, unknown before the model is read, and gets a
+// fixed allowance. Measured on the bundled linkrods STEP model (1.8 MB, resident-set growth,
+// tests/server/memory_estimate_test.cc; docs/benchmarks.md): a peak of at most 27 MB at
+// deflections from the default down to 0.0005 mm (19k facet points), so the bound below (89 MB
+// for it) holds with a margin of 3x. The allowance covers a tessellation some 25 times the
+// default's; a deflection far below the default can exceed the bound while the model is read
+// (the B-rep is then booked at its real size, ModelBytes, before it is kept, and refused when
+// the budget cannot hold it).
+constexpr int64_t kCadPerByte = 32;
+constexpr int64_t kCadFixedBytes = int64_t{32} << 20;
 constexpr int64_t kFixedDecodeBytes = int64_t{1} << 20;
 
 // Counts, over the bytes fed piece by piece, what the estimate needs.

@@ -17,7 +17,7 @@ if(TARGET shellsmooth_service AND TARGET shellsmooth_remote)
   # With the counting allocator of tests/io_memory: the estimates bound the measured peaks.
   shellsmooth_add_test(server_memory_estimate_test memory_estimate_test.cc
     ${PROJECT_SOURCE_DIR}/tests/io_memory/counting_allocator.cc
-    LIBS shellsmooth_service)
+    LIBS shellsmooth_service shellsmooth_cad_geometry)
 endif()
 # libFuzzer target (clang, -DSHELLSMOOTH_FUZZ=ON): the upload assembler and decoders on
 # arbitrary upload streams, seeded with real uploads of the smoke case (written by

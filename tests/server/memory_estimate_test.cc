@@ -4,6 +4,8 @@
 // result size per format.
 #include "server/memory_estimate.h"
 
+#include <malloc.h>
+
 #include <fstream>
 #include <iterator>
 #include <sstream>
@@ -11,6 +13,8 @@
 
 #include "absl/strings/str_cat.h"
 #include "core/brep/brep_builder.h"
+#include "core/cad/cad_geometry.h"
+#include "core/common/input_file.h"
 #include "core/common/gzip.h"
 #include "core/io/mesh_files.h"
 #include "core/io/msh_reader.h"
@@ -203,6 +207,52 @@ TEST(MemoryEstimate, JobsStayWithinTheEstimate) {
     std::cout << name << ": job estimate " << estimate << ", peak " << peak.PeakGrowth() << " ("
               << static_cast<double>(estimate) / std::max<int64_t>(1, peak.PeakGrowth()) << "x)\n";
     EXPECT_LE(peak.PeakGrowth(), estimate) << name;
+  }
+}
+
+// Resident set size and its peak (/proc/self/status VmRSS, VmHWM), bytes; -1 when unreadable.
+int64_t StatusBytes(const std::string& field) {
+  std::ifstream in("/proc/self/status");
+  std::string line;
+  while (std::getline(in, line)) {
+    if (line.rfind(field + ":", 0) == 0) return std::stoll(line.substr(field.size() + 1)) * 1024;
+  }
+  return -1;
+}
+
+// A CAD model (linkrods STEP, tests/data/sources) read and tessellated as the server does: the
+// peak stays within the estimate. OpenCASCADE allocates with malloc, which the counting
+// allocator does not see, so the peak is the growth of the resident set (its high-water mark
+// reset through /proc/self/clear_refs, free memory trimmed first).
+TEST(MemoryEstimate, ReadingACadModelStaysWithinTheEstimate) {
+  if (!cad::CadReaderAvailable()) GTEST_SKIP() << "built without OpenCASCADE";
+  const std::string gz = ::shellsmooth::testing::ReadFileBytes(
+      std::filesystem::path(SHELLSMOOTH_SOURCE_DIR) / "tests/data/sources/linkrods.step.gz");
+  absl::StatusOr<std::string> step = InflateGzip(gz, -1, "linkrods.step.gz");
+  ASSERT_TRUE(step.ok()) << step.status();
+  // 0: the default deflection (2e-4 x the diagonal, 0.0011 mm); 0.0005 mm: a finer one.
+  for (const double deflection : {0.0, 0.0015, 0.0005}) {
+    for (const bool gzip : {false, true}) {
+      MemoryBudget budget(MemoryLimits{int64_t{1} << 40, int64_t{1} << 40, int64_t{1} << 40, 1.0});
+      MemoryBudget::Reservation decode = budget.Empty(MemoryUse::kDecode, "");
+      UploadPayload payload = FilePayload(gzip ? gz : *step, v1::FILE_FORMAT_STEP);
+      malloc_trim(0);
+      {
+        std::ofstream clear("/proc/self/clear_refs");
+        clear << "5";
+      }
+      const int64_t base = StatusBytes("VmRSS");
+      absl::StatusOr<Brep> brep = DecodeGeometry(payload, &decode, deflection);
+      const int64_t peak = StatusBytes("VmHWM") - base;
+      ASSERT_TRUE(brep.ok()) << brep.status();
+      ASSERT_GE(base, 0);
+      std::cout << "linkrods STEP" << (gzip ? ".gz" : "") << " deflection " << deflection
+                << ": " << brep->faces.size() << " faces, " << brep->points.size()
+                << " facet points; estimate " << decode.bytes() << ", resident peak growth "
+                << peak << " (" << static_cast<double>(decode.bytes()) / std::max<int64_t>(1, peak)
+                << "x), B-rep " << ModelBytes(*brep) << "\n";
+      EXPECT_LE(peak, decode.bytes()) << deflection;
+    }
   }
 }
 
