@@ -33,6 +33,17 @@ _FORMATS = {
     ".vtu": mesh_pb2.FILE_FORMAT_VTU,
 }
 
+# CAD models, geometry uploads only (docs/api.md "CAD geometry"): the server tessellates them
+# with the facet_deflection option (model units; unset: 2e-4 x the model's diagonal).
+_GEOMETRY_FORMATS = {
+    ".step": mesh_pb2.FILE_FORMAT_STEP,
+    ".stp": mesh_pb2.FILE_FORMAT_STEP,
+    ".iges": mesh_pb2.FILE_FORMAT_IGES,
+    ".igs": mesh_pb2.FILE_FORMAT_IGES,
+    ".brep": mesh_pb2.FILE_FORMAT_BREP,
+    ".brp": mesh_pb2.FILE_FORMAT_BREP,
+}
+
 
 class SmoothError(RuntimeError):
     """A failed call: `code` is the grpc.StatusCode, the message names what is wrong."""
@@ -42,11 +53,17 @@ class SmoothError(RuntimeError):
         self.code = code
 
 
-def file_format(path):
+def file_format(path, role="mesh"):
+    """The FileFormat of `path` by its extension (a final .gz skipped) for an upload of `role`
+    ("mesh" or "geometry"; CAD models are geometry only)."""
     base = path[:-3] if path.lower().endswith(".gz") else path  # gzip bytes: the server inflates
     ext = os.path.splitext(base)[1].lower()
+    if role == "geometry" and ext in _GEOMETRY_FORMATS:
+        return _GEOMETRY_FORMATS[ext]
+    if ext in _GEOMETRY_FORMATS:
+        raise ValueError(f"{path}: a CAD model ('{ext}') is a geometry, not a mesh")
     if ext not in _FORMATS:
-        raise ValueError(f"{path}: unknown mesh format '{ext}'")
+        raise ValueError(f"{path}: unknown {role} format '{ext}'")
     return _FORMATS[ext]
 
 
@@ -68,7 +85,7 @@ def _options(**options):
 
 
 def _file_chunks(path, role):
-    fmt = file_format(path)
+    fmt = file_format(path, role)
     with open(path, "rb") as f:
         first = True
         while True:

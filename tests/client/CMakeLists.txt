@@ -110,4 +110,9 @@ if(TARGET shellsmooth-server)
            COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/python_options_test.py
                    ${CMAKE_BINARY_DIR} ${PROJECT_SOURCE_DIR})
   set_tests_properties(cli_python_options PROPERTIES TIMEOUT 60 LABELS unit)
+  # CAD models are geometry uploads of their format (FILE_FORMAT_STEP / IGES / BREP).
+  add_test(NAME cli_python_formats
+           COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/python_formats_test.py
+                   ${CMAKE_BINARY_DIR} ${PROJECT_SOURCE_DIR})
+  set_tests_properties(cli_python_formats PROPERTIES TIMEOUT 60 LABELS unit)
 endif()
