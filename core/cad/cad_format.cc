@@ -15,7 +15,7 @@ std::optional<CadFormat> CadFormatFromPath(const std::filesystem::path& path) {
   return std::nullopt;
 }
 
-std::string_view CadFormatName(CadFormat format) {
+const char* CadFormatName(CadFormat format) {
   switch (format) {
     case CadFormat::kStep: return "STEP";
     case CadFormat::kIges: return "IGES";

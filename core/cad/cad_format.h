@@ -5,7 +5,6 @@
 
 #include <filesystem>
 #include <optional>
-#include <string_view>
 
 namespace shellsmooth::cad {
 
@@ -16,6 +15,6 @@ enum class CadFormat { kStep, kIges, kBrep };
 std::optional<CadFormat> CadFormatFromPath(const std::filesystem::path& path);
 
 // "STEP", "IGES", "BREP".
-std::string_view CadFormatName(CadFormat format);
+const char* CadFormatName(CadFormat format);
 
 }  // namespace shellsmooth::cad
