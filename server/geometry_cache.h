@@ -1,5 +1,7 @@
 // LRU cache of initialised geometries (PreparedGeometry: indexes + parametrisations) keyed by
-// tenant and the hex SHA-256 of the geometry content: a tenant finds only the geometries it
+// tenant and the geometry's key (server/upload.h GeometryKey: the hex SHA-256 of a faceted
+// geometry's content; of a CAD model's content hash and facet deflection, so the same bytes
+// tessellated with another deflection are another entry): a tenant finds only the geometries it
 // uploaded. Every entry is reserved in the server's memory budget (MemoryUse::kCache, capped by
 // --geometry-cache-bytes); a reservation lives as long as anyone holds the entry, so a job that
 // keeps an evicted geometry keeps it counted. Eviction is fair between tenants: an insertion
