@@ -659,8 +659,9 @@ grpc::Status SmoothingServiceImpl::EvaluateQuality(
         ASSIGN_OR_RETURN(work->mesh, DecodeMesh(shared_upload->mesh, &memory));
         if (work->prepared == nullptr &&
             shared_upload->geometry.kind != UploadPayload::Kind::kNone) {
-          ASSIGN_OR_RETURN(Brep brep, DecodeGeometry(shared_upload->geometry, &memory,
-                                                     shared_upload->spec.options().facet_deflection()));
+          const double facet_deflection = shared_upload->spec.options().facet_deflection();
+          ASSIGN_OR_RETURN(Brep brep,
+                           DecodeGeometry(shared_upload->geometry, &memory, facet_deflection));
           work->brep = std::move(brep);
         }
         *shared_upload = Upload();

@@ -58,9 +58,8 @@ absl::StatusOr<Brep> ReadCadGeometry(const std::string& content, const std::stri
 
 void WidenLocateForTessellation(const Brep& brep, LocateOptions* locate) {
   if (locate == nullptr || !(brep.cad_diagonal > 0.0)) return;
-  locate->diagonal_floor =
-      std::max(locate->diagonal_floor,
-               std::min(0.5, kCadDeflectionsTolerance * brep.chordal_deflection / brep.cad_diagonal));
+  const double wanted = kCadDeflectionsTolerance * brep.chordal_deflection / brep.cad_diagonal;
+  locate->diagonal_floor = std::max(locate->diagonal_floor, std::min(0.5, wanted));
 }
 
 absl::StatusOr<Brep> ReadJobGeometry(const std::filesystem::path& path, double deflection,
@@ -72,7 +71,8 @@ absl::StatusOr<Brep> ReadJobGeometry(const std::filesystem::path& path, double d
     return ReadCadGeometry(std::string(), path.string(), *format, deflection, summary);
   }
   ASSIGN_OR_RETURN(std::string content, ReadInputFile(path, "CAD file"));
-  ASSIGN_OR_RETURN(Brep brep, ReadCadGeometry(content, path.string(), *format, deflection, summary));
+  ASSIGN_OR_RETURN(Brep brep,
+                   ReadCadGeometry(content, path.string(), *format, deflection, summary));
   WidenLocateForTessellation(brep, locate);
   return brep;
 }

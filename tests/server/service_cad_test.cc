@@ -44,7 +44,9 @@ const CadCase& LinkrodsCase() {
     std::string out;
     char buffer[4096];
     size_t n;
-    while (pipe != nullptr && (n = fread(buffer, 1, sizeof(buffer), pipe)) > 0) out.append(buffer, n);
+    while (pipe != nullptr && (n = fread(buffer, 1, sizeof(buffer), pipe)) > 0) {
+      out.append(buffer, n);
+    }
     const int rc = pipe != nullptr ? pclose(pipe) : -1;
     EXPECT_EQ(rc, 0) << out;
     if (rc == 0 && out.rfind("SKIP", 0) != 0) c->deck = ReadFileContent(dir / "linkrods.bdf");
