@@ -5,7 +5,7 @@
 #include <utility>
 
 #include "absl/strings/str_cat.h"
-#include "client/geometry_file.h"
+#include "core/cad/cad_geometry.h"
 #include "core/common/input_file.h"
 #include "core/common/status_macros.h"
 #include "core/common/stopwatch.h"
@@ -104,7 +104,7 @@ absl::StatusOr<SmoothingJobInput> ReadDeckInput(
     std::string_view fix_set_flag) {
   const Stopwatch clock;
   ASSIGN_OR_RETURN(Brep brep,
-                   ReadJobGeometry(geometry, facet_deflection, &options.locate, summary));
+                   cad::ReadJobGeometry(geometry, facet_deflection, &options.locate, summary));
   ASSIGN_OR_RETURN(DeckJob job, ReadDeckJob(deck_path, move_connected, listed, fix_file, fix_sets,
                                             fix_set_flag));
   ASSIGN_OR_RETURN(std::shared_ptr<const PreparedGeometry> prepared,

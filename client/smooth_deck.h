@@ -67,7 +67,7 @@ absl::StatusOr<DeckJob> ReadDeckJob(const std::filesystem::path& path, bool move
                                     std::string_view fix_set_flag = "--fix-set");
 
 // A deck job's inputs (`smooth` and `batch` in-process on a deck): the geometry read
-// (ReadJobGeometry with `facet_deflection`, its tolerances into `options.locate`; `summary`, if
+// (cad::ReadJobGeometry, core/cad/cad_geometry.h, with `facet_deflection`, its tolerances into `options.locate`; `summary`, if
 // given, gets its one-line description) and prepared, the deck read whole (ReadDeckJob), its
 // shell mesh classified by projection into `projection` (so that each shell's face is known for
 // its midside nodes) and the fixed nodes into `options.fixed_nodes`; the deck job into

@@ -89,6 +89,12 @@ if(TARGET shellsmooth_cad)
     LIBS shellsmooth_cad shellsmooth_geometry shellsmooth_deck shellsmooth_proto_convert)
   add_dependencies(cli_smooth_cad_test shellsmooth)
 endif()
+# smooth --server --geometry STEP: byte-identical to in-process with the same --facet-deflection.
+if(TARGET shellsmooth_cad AND TARGET shellsmooth-server)
+  shellsmooth_add_test(cli_cad_server_test cli_cad_server_test.cc
+    LIBS shellsmooth_deck shellsmooth_files shellsmooth_proto_convert)
+  add_dependencies(cli_cad_server_test shellsmooth shellsmooth-server)
+endif()
 
 # smooth --max-move: the limit reaches both stages and the report; bad values exit 2.
 shellsmooth_add_test(cli_max_move_test cli_max_move_test.cc)
@@ -109,4 +115,9 @@ if(TARGET shellsmooth-server)
            COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/python_sets_test.py
                    ${CMAKE_BINARY_DIR} ${PROJECT_SOURCE_DIR})
   set_tests_properties(cli_python_sets PROPERTIES TIMEOUT 120 LABELS unit)
+  # CAD models are geometry uploads of their format (FILE_FORMAT_STEP / IGES / BREP).
+  add_test(NAME cli_python_formats
+           COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/python_formats_test.py
+                   ${CMAKE_BINARY_DIR} ${PROJECT_SOURCE_DIR})
+  set_tests_properties(cli_python_formats PROPERTIES TIMEOUT 60 LABELS unit)
 endif()
