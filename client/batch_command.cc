@@ -19,16 +19,17 @@
 #include "client/batch_remote.h"
 #include "client/cli_common.h"
 #include "client/html_report.h"
-#include "core/selection/named_sets.h"
 #include "client/smooth_deck.h"
-#include "core/selection/element_selection.h"
-#include "core/deck/deck_reader.h"
-#include "core/deck/deck_writer.h"
+#include "core/cad/cad_geometry.h"
 #include "core/common/atomic_file.h"
 #include "core/common/status_macros.h"
 #include "core/common/stopwatch.h"
+#include "core/deck/deck_reader.h"
+#include "core/deck/deck_writer.h"
 #include "core/io/mesh_files.h"
 #include "core/pipeline/smoothing_job.h"
+#include "core/selection/element_selection.h"
+#include "core/selection/named_sets.h"
 #include "proto/convert/json.h"
 #include "proto/convert/smoothing_convert.h"
 #include "shellsmooth/v1/smoothing.pb.h"
@@ -96,9 +97,8 @@ absl::Status NameLocalFile(const absl::Status& status, const BatchCase& c,
                                                                   {"geometry upload", &c.geometry}};
   for (const auto& [label, path] : uploads) {
     if (absl::StartsWith(message, std::string(label))) {
-      return absl::Status(status.code(),
-                          absl::StrCat(path->string(), message.substr(label.size()), " (server ",
-                                       server, ")"));
+      return absl::Status(status.code(), absl::StrCat(path->string(), message.substr(label.size()),
+                                                      " (server ", server, ")"));
     }
   }
   return status;
@@ -162,7 +162,8 @@ absl::StatusOr<std::vector<BatchCase>> ReadCaseList(const fs::path& list_path) {
     if (const auto hash = line.find('#'); hash != std::string::npos) line.resize(hash);
     line = Trim(line);
     if (line.empty()) continue;
-    std::vector<std::string> fields = absl::StrSplit(line, absl::ByAnyChar(" \t"), absl::SkipEmpty());
+    std::vector<std::string> fields =
+        absl::StrSplit(line, absl::ByAnyChar(" \t"), absl::SkipEmpty());
     const std::string where = absl::StrCat(list_path.string(), ":", line_no);
     BatchCase c;
     constexpr absl::string_view kFixNodes = "fix-nodes=";
@@ -170,9 +171,9 @@ absl::StatusOr<std::vector<BatchCase>> ReadCaseList(const fs::path& list_path) {
     constexpr absl::string_view kSelect = "select=";
     bool selected = false;
     // The optional trailing fields, in any order.
-    while (!fields.empty() && (absl::StartsWith(fields.back(), kFixNodes) ||
-                               absl::StartsWith(fields.back(), kFixSet) ||
-                               absl::StartsWith(fields.back(), kSelect))) {
+    while (!fields.empty() &&
+           (absl::StartsWith(fields.back(), kFixNodes) ||
+            absl::StartsWith(fields.back(), kFixSet) || absl::StartsWith(fields.back(), kSelect))) {
       if (absl::StartsWith(fields.back(), kSelect)) {
         if (selected) {
           return absl::InvalidArgumentError(absl::StrCat(where, ": select= given twice"));
@@ -196,8 +197,8 @@ absl::StatusOr<std::vector<BatchCase>> ReadCaseList(const fs::path& list_path) {
         if (!c.fix_sets.empty()) {
           return absl::InvalidArgumentError(absl::StrCat(where, ": fix-set= given twice"));
         }
-        absl::StatusOr<std::vector<std::string>> sets = ParseSetNames(
-            fields.back().substr(kFixSet.size()), absl::StrCat(where, ": fix-set="));
+        absl::StatusOr<std::vector<std::string>> sets =
+            ParseSetNames(fields.back().substr(kFixSet.size()), absl::StrCat(where, ": fix-set="));
         if (!sets.ok()) return sets.status();
         c.fix_sets = *std::move(sets);
         fields.pop_back();
@@ -214,9 +215,11 @@ absl::StatusOr<std::vector<BatchCase>> ReadCaseList(const fs::path& list_path) {
       fields.pop_back();
     }
     if (fields.size() != 2 && fields.size() != 3) {
-      return absl::InvalidArgumentError(absl::StrCat(
-          where, ": expected 'NAME GEOMETRY MESH' or 'GEOMETRY MESH' (then optionally "
-                 "fix-nodes=FILE, fix-set=NAME[,NAME...] and select=SPEC), got ", fields.size(), " fields"));
+      return absl::InvalidArgumentError(
+          absl::StrCat(where,
+                       ": expected 'NAME GEOMETRY MESH' or 'GEOMETRY MESH' (then optionally "
+                       "fix-nodes=FILE, fix-set=NAME[,NAME...] and select=SPEC), got ",
+                       fields.size(), " fields"));
     }
     c.line = line_no;
     c.geometry = fields[fields.size() - 2];
@@ -271,7 +274,9 @@ CaseSmoother InProcessSmoother(const SmoothOptions& options, bool move_connected
         IsDeckCase(c) ? ReadDeckInput(c.geometry, /*facet_deflection=*/0.0, c.mesh,
                                       move_connected_nodes, listed, c.fix_nodes, c.fix_sets,
                                       case_options, deck_job, projection, nullptr, "fix-set=")
-                      : ReadSmoothingJobFiles(c.geometry, c.mesh);
+        : cad::IsCadGeometryPath(c.geometry)
+            ? ReadCadMeshInput(c.geometry, /*facet_deflection=*/0.0, c.mesh, case_options, nullptr)
+            : ReadSmoothingJobFiles(c.geometry, c.mesh);
     if (!input.ok()) return input.status();
     FixedNodeSet mesh_fixed;
     absl::StatusOr<FixedNodeSet*> held =
@@ -326,17 +331,20 @@ CaseSmoother RemoteSmoother(const remote::RemoteOptions& remote, const SmoothOpt
       ASSIGN_OR_RETURN(std::vector<ListedNodeId> ids, ReadNodeIdFile(c.fix_nodes));
       for (const ListedNodeId& n : ids) case_wire.add_fixed_node_tags(n.id);
     }
-    if (!c.fix_sets.empty() || !c.select.empty()) {
-      // The nodes the sets and the selection hold, found on the input read here, travel as node
-      // tags.
-      absl::StatusOr<std::vector<int64_t>> tags =
-          LocalHeldTags(c.mesh, c.fix_sets, c.select, "fix-set=");
-      if (!tags.ok()) return AsSelectField(tags.status());
-      for (int64_t tag : *tags) case_wire.add_fixed_node_tags(tag);
+    // The server resolves the sets and the selection on the upload, as `smooth --server` does.
+    absl::StatusOr<std::optional<ElementSelection>> selection =
+        HeldNodesToWire(c.fix_sets, c.select, &case_wire);
+    if (!selection.ok()) return AsSelectField(selection.status());
+    auto outcome = remote::SmoothRemote(remote, c.geometry, c.mesh, case_wire, result_format, {});
+    if (!outcome.ok()) {
+      // A set or selection the server refuses, in the words of the in-process run.
+      if (std::optional<std::string> flagged = HeldNodesMessage(
+              *selection, std::string(outcome.status().message()), "fix-set=", c.mesh)) {
+        return AsSelectField(absl::Status(outcome.status().code(),
+                                          absl::StrCat(*flagged, " (server ", remote.server, ")")));
+      }
+      return NameLocalFile(outcome.status(), c, remote.server);
     }
-    auto outcome =
-        remote::SmoothRemote(remote, c.geometry, c.mesh, case_wire, result_format, {});
-    if (!outcome.ok()) return NameLocalFile(outcome.status(), c, remote.server);
     if (outcome->result.empty()) {
       return absl::InternalError(absl::StrCat("server ", remote.server, " sent no result file"));
     }
@@ -345,7 +353,8 @@ CaseSmoother RemoteSmoother(const remote::RemoteOptions& remote, const SmoothOpt
     SmoothedCase out;
     const auto& before = outcome->report.before().metrics();
     const auto& after = outcome->report.after().metrics();
-    if (auto it = before.find(metric); it != before.end()) out.failing_before = it->second.failing();
+    if (auto it = before.find(metric); it != before.end())
+      out.failing_before = it->second.failing();
     if (auto it = after.find(metric); it != after.end()) out.failing_after = it->second.failing();
     out.mesh_bytes = std::move(outcome->result);
     out.report_json = std::move(*json);
@@ -373,9 +382,8 @@ absl::StatusOr<std::vector<BatchCaseOutcome>> RunBatch(const std::vector<BatchCa
   std::error_code ec;
   fs::create_directories(options.output_dir, ec);
   if (ec) {
-    return absl::InvalidArgumentError(
-        absl::StrCat("cannot create output folder ", options.output_dir.string(), ": ",
-                     ec.message()));
+    return absl::InvalidArgumentError(absl::StrCat(
+        "cannot create output folder ", options.output_dir.string(), ": ", ec.message()));
   }
   std::vector<BatchCaseOutcome> outcomes(cases.size());
   std::atomic<size_t> next{0};
@@ -427,10 +435,9 @@ absl::StatusOr<std::vector<BatchCaseOutcome>> RunBatch(const std::vector<BatchCa
         // The report is removed first: until the new one is written the case is not done.
         fs::remove(report_out, dir_ec);
         dir_ec.clear();
-        status = !smoothed->mesh_bytes.empty()
-                     ? WriteFileAtomically(mesh_out, smoothed->mesh_bytes)
-                 : smoothed->deck ? deck::WriteDeck(*smoothed->deck, mesh_out)
-                                  : WriteMeshFile(smoothed->mesh, mesh_out);
+        status = !smoothed->mesh_bytes.empty() ? WriteFileAtomically(mesh_out, smoothed->mesh_bytes)
+                 : smoothed->deck              ? deck::WriteDeck(*smoothed->deck, mesh_out)
+                                               : WriteMeshFile(smoothed->mesh, mesh_out);
         if (status.ok() && !smoothed->report_html.empty()) {
           status = WriteFileAtomically(dir / kReportHtmlName, smoothed->report_html);
         }
@@ -465,10 +472,10 @@ absl::StatusOr<std::vector<BatchCaseOutcome>> RunBatch(const std::vector<BatchCa
       ++finished;
       if (progress != nullptr) {
         const double elapsed = batch_clock.Seconds();
-        const double eta = elapsed / static_cast<double>(finished) *
-                           static_cast<double>(cases.size() - finished);
-        *progress << absl::StrFormat("[%d/%d] %s %s %.2f s  (elapsed %.1f s, eta %.1f s)",
-                                     finished, cases.size(), outcomes[i].name,
+        const double eta =
+            elapsed / static_cast<double>(finished) * static_cast<double>(cases.size() - finished);
+        *progress << absl::StrFormat("[%d/%d] %s %s %.2f s  (elapsed %.1f s, eta %.1f s)", finished,
+                                     cases.size(), outcomes[i].name,
                                      std::string(BatchStatusName(outcomes[i].status)),
                                      outcomes[i].seconds, elapsed, eta);
         if (!outcomes[i].message.empty()) *progress << ": " << outcomes[i].message;
@@ -476,7 +483,8 @@ absl::StatusOr<std::vector<BatchCaseOutcome>> RunBatch(const std::vector<BatchCa
       }
     }
   };
-  const int jobs = std::clamp<int>(options.jobs, 1, std::max<int>(1, static_cast<int>(cases.size())));
+  const int jobs =
+      std::clamp<int>(options.jobs, 1, std::max<int>(1, static_cast<int>(cases.size())));
   std::vector<std::thread> threads;
   for (int j = 1; j < jobs; ++j) threads.emplace_back(worker);
   worker();
@@ -495,8 +503,8 @@ absl::StatusOr<std::vector<BatchCaseOutcome>> RunBatch(const std::vector<BatchCa
   }
   fs::path html_name = options.summary_name;
   html_name.replace_extension(".html");
-  if (absl::Status s = WriteFileAtomically(options.output_dir / html_name,
-                                           BatchSummaryPage(outcomes, options));
+  if (absl::Status s =
+          WriteFileAtomically(options.output_dir / html_name, BatchSummaryPage(outcomes, options));
       !s.ok()) {
     return s;
   }
@@ -521,9 +529,15 @@ void PrintBatchTable(const std::vector<BatchCaseOutcome>& outcomes, std::ostream
     out << "\n";
     total += o.seconds;
     switch (o.status) {
-      case BatchCaseOutcome::Status::kOk: ++ok; break;
-      case BatchCaseOutcome::Status::kDone: ++done; break;
-      case BatchCaseOutcome::Status::kFailed: ++failed; break;
+      case BatchCaseOutcome::Status::kOk:
+        ++ok;
+        break;
+      case BatchCaseOutcome::Status::kDone:
+        ++done;
+        break;
+      case BatchCaseOutcome::Status::kFailed:
+        ++failed;
+        break;
     }
   }
   out << absl::StrFormat("%d cases: %d ok, %d done before, %d failed; %.2f s smoothing\n",
@@ -551,8 +565,7 @@ void AddBatchCommand(CLI::App& app, int* exit_code) {
                   "analysis deck), optionally fix-nodes=FILE, fix-set=NAME[,NAME...], "
                   "select=pid=ID,...|set=NAME,...|elements=FILE; # comments")
       ->required();
-  cmd->add_option("--output-dir", options->output_dir, "Output folder (OUT/NAME/...)")
-      ->required();
+  cmd->add_option("--output-dir", options->output_dir, "Output folder (OUT/NAME/...)")->required();
   cmd->add_option("--server", options->server, "HOST:PORT of a shellsmooth-server");
   cmd->add_option("--token-file", options->token_file, "Remote: file holding the bearer token");
   cmd->add_option("--ca-cert", options->ca_cert, "Remote: TLS root certificate (PEM)");
@@ -602,7 +615,8 @@ int RunBatchCommand(const BatchCommandOptions& options) {
   run.output_dir = options.output_dir;
   run.jobs = options.jobs;
   if (options.shards > 1) {
-    run.summary_name = absl::StrCat("summary-shard-", options.shard, "-of-", options.shards, ".csv");
+    run.summary_name =
+        absl::StrCat("summary-shard-", options.shard, "-of-", options.shards, ".csv");
   }
   const SmoothOptions& smooth_options = *parsed;
   run.target_metric = std::string(quality::MetricName(smooth_options.local.target.metric));

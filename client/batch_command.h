@@ -104,15 +104,15 @@ struct SmoothedCase {
 using CaseSmoother = std::function<absl::StatusOr<SmoothedCase>(const BatchCase&)>;
 
 // In-process smoother: ReadSmoothingJobFiles (a deck: ReadDeckInput, client/smooth_deck.h, with
-// `move_connected_nodes`) → the held nodes (HoldInputNodes: fix-nodes=, fix-set=, select=) →
+// `move_connected_nodes`; a CAD geometry: ReadCadMeshInput, default deflection) → the held nodes (HoldInputNodes: fix-nodes=, fix-set=, select=) →
 // RunSmoothingJob (core/pipeline/smoothing_job.h) with `options` (a deck: ApplySmoothedMesh);
 // failures counted on options.local.target.metric. The same steps as `smooth`.
 CaseSmoother InProcessSmoother(const SmoothOptions& options, bool move_connected_nodes = false);
 
 // Remote smoother: remote::SmoothRemote (client/remote/remote_client.h) on `remote.server` with
 // `options` (and `move_connected_nodes`), result in MSH, a deck case's in its own format (the
-// deck uploaded and returned whole); the nodes of fix-set= and select= resolved here into
-// fixed_node_tags (LocalHeldTags), fix-nodes= ids sent as they are; failures counted on
+// deck uploaded and returned whole); fix-set= and select= sent for the server to resolve
+// (HeldNodesToWire, client/smooth_deck.h), fix-nodes= ids sent as they are; failures counted on
 // options.local.target.metric. A file the server rejects ("mesh upload:5: ...") is named by the
 // case's local path, like the in-process reader: "/cases/a/mesh.msh:5: ... (server HOST:PORT)",
 // same status code.

@@ -13,8 +13,8 @@
 
 #include "absl/strings/numbers.h"
 #include "absl/strings/str_cat.h"
-#include "absl/strings/str_replace.h"
 #include "absl/strings/str_format.h"
+#include "absl/strings/str_replace.h"
 #include "client/cli_common.h"
 #include "client/html_report.h"
 #include "client/remote/remote_client.h"
@@ -85,7 +85,8 @@ void PrintGlobalDiagnostics(const v1::GlobalDiagnostics& d, bool quiet) {
 }
 
 // What the local stage left, on stderr unless quiet: how many elements still fail the target,
-// and the tags of the first of those no node move can fix (they need remeshing).
+// the tags of the first of those no node move can fix (they need remeshing), and the count of
+// each cause with its remedy and a few tags.
 void PrintLocalDiagnostics(const v1::LocalDiagnostics& d, bool quiet) {
   if (quiet || d.failing_elements_size() == 0) return;
   std::cerr << d.failing_elements_size() << " element(s) still fail the local target";
@@ -99,6 +100,13 @@ void PrintLocalDiagnostics(const v1::LocalDiagnostics& d, bool quiet) {
     if (d.locked_elements_size() > 10) std::cerr << " …";
   }
   std::cerr << " (all listed in the report's local_diagnostics)\n";
+  // Why, by cause (docs/algorithms.md §7.10).
+  for (const v1::FailureCauseCount& c : d.causes()) {
+    std::cerr << "  " << c.count() << " " << c.cause() << ": " << c.remedy() << ", e.g. element(s)";
+    for (int i = 0; i < std::min(c.elements_size(), 5); ++i) std::cerr << " " << c.elements(i);
+    std::cerr << (c.elements_size() > 5 ? " …\n" : "\n");
+  }
+  if (d.undiagnosed() > 0) std::cerr << "  " << d.undiagnosed() << " not diagnosed\n";
 }
 
 // --report-html: the report as one HTML page (client/html_report.h), written atomically.
@@ -140,39 +148,6 @@ std::string FixedNodesLine(const v1::FixedNodes& fixed) {
   return line;
 }
 
-// A server error about SmoothOptions.fix_sets / select in the words of the in-process run: the
-// wire field named by its flag ("spec.options.fix_sets" -> "--fix-set", "spec.options.select.sets"
-// -> "--select set=A"), an element id by its file and line ("spec.options.select.element_ids[3]"
-// -> "elements.txt:4") and the upload by its file. nullopt for other messages.
-std::optional<std::string> FlagMessage(const SmoothCommandOptions& o,
-                                       const std::optional<ElementSelection>& selection,
-                                       const std::string& message) {
-  constexpr std::string_view kFixSets = "spec.options.fix_sets";
-  constexpr std::string_view kElementIds = "spec.options.select.element_ids[";
-  constexpr std::string_view kSelect = "spec.options.select";
-  std::string out;
-  if (message.rfind(kFixSets, 0) == 0) {
-    out = absl::StrCat("--fix-set", message.substr(kFixSets.size()));
-  } else if (selection && message.rfind(kElementIds, 0) == 0) {
-    const size_t close = message.find(']', kElementIds.size());
-    size_t i = 0;
-    if (close == std::string::npos ||
-        !absl::SimpleAtoi(message.substr(kElementIds.size(), close - kElementIds.size()), &i) ||
-        i >= selection->elements.size()) {
-      return std::nullopt;
-    }
-    out = absl::StrCat(selection->elements_file.string(), ":", selection->elements[i].line,
-                       message.substr(close + 1));
-  } else if (selection && message.rfind(kSelect, 0) == 0) {
-    size_t end = kSelect.size();
-    while (end < message.size() && message[end] != ':' && message[end] != ' ') ++end;
-    out = absl::StrCat(selection->label, message.substr(end));
-  } else {
-    return std::nullopt;
-  }
-  return absl::StrReplaceAll(out, {{"mesh upload", o.mesh}});
-}
-
 // --server: the same options over gRPC; the server returns the report and the result in the
 // format of the output's extension.
 int RunSmoothRemote(const SmoothCommandOptions& o, const SmoothOptions& options,
@@ -202,7 +177,8 @@ int RunSmoothRemote(const SmoothCommandOptions& o, const SmoothOptions& options,
             absl::StrCat(path, message.substr(label.size()), " (server ", o.server, ")")));
       }
     }
-    if (std::optional<std::string> flagged = FlagMessage(o, selection, message)) {
+    if (std::optional<std::string> flagged =
+            HeldNodesMessage(selection, message, "--fix-set", o.mesh)) {
       return ReportError(absl::Status(outcome.status().code(),
                                       absl::StrCat(*flagged, " (server ", o.server, ")")));
     }
@@ -246,22 +222,6 @@ int RunSmoothRemote(const SmoothCommandOptions& o, const SmoothOptions& options,
                                                         " elements are inverted after smoothing")));
   }
   return RequiredTargetExit(o, options, outcome->report);
-}
-
-// A mesh file's job inputs on a CAD geometry (ReadJobGeometry; the tolerances into `options`),
-// the geometry read first as ReadSmoothingJobFiles does.
-absl::StatusOr<SmoothingJobInput> ReadCadGeometryInput(const SmoothCommandOptions& o,
-                                                       SmoothOptions& options) {
-  const Stopwatch clock;
-  std::string summary;
-  ASSIGN_OR_RETURN(Brep brep,
-                   cad::ReadJobGeometry(o.geometry, o.facet_deflection, &options.locate, &summary));
-  if (!o.quiet && !summary.empty()) std::cerr << summary << "\n";
-  SmoothingJobInput input;
-  ASSIGN_OR_RETURN(input.mesh, ReadMeshFile(o.mesh));
-  input.brep = std::move(brep);
-  input.t_read = clock.Seconds();
-  return input;
 }
 
 }  // namespace
@@ -314,20 +274,10 @@ int RunSmooth(const SmoothCommandOptions& o) {
     for (const ListedNodeId& n : listed) wire_options.add_fixed_node_tags(n.id);
     // The server resolves the sets and the selection on the upload (as in-process on the file);
     // an elements= file is read here and its ids sent.
-    for (const std::string& name : fix_sets) wire_options.add_fix_sets(name);
-    std::optional<ElementSelection> selection;
-    if (!o.select.empty()) {
-      absl::StatusOr<ElementSelection> parsed = ParseElementSelection(o.select);
-      if (!parsed.ok()) return ReportError(parsed.status());
-      if (absl::Status s = ReadSelectedElements(*parsed); !s.ok()) return ReportError(s);
-      if (parsed->kind == ElementSelection::Kind::kElements && parsed->elements.empty()) {
-        return ReportError(absl::InvalidArgumentError(
-            absl::StrCat(parsed->label, ": selects no element")));
-      }
-      ToProto(*parsed, wire_options.mutable_select());
-      selection = *std::move(parsed);
-    }
-    return RunSmoothRemote(o, *options, wire_options, selection, printer);
+    absl::StatusOr<std::optional<ElementSelection>> selection =
+        HeldNodesToWire(fix_sets, o.select, &wire_options);
+    if (!selection.ok()) return ReportError(selection.status());
+    return RunSmoothRemote(o, *options, wire_options, *selection, printer);
   }
 
   std::optional<DeckJob> deck_job;
@@ -335,11 +285,12 @@ int RunSmooth(const SmoothCommandOptions& o) {
   FixedNodeSet mesh_fixed;  // --fix-nodes, --fix-set, --select on a mesh file
   std::string geometry_summary;
   absl::StatusOr<SmoothingJobInput> input =
-      in_deck ? ReadDeckInput(o.geometry, o.facet_deflection, o.mesh, o.move_connected_nodes,
-                              listed, o.fix_nodes, fix_sets, *options, deck_job, projection,
-                              &geometry_summary)
-      : cad::IsCadGeometryPath(o.geometry) ? ReadCadGeometryInput(o, *options)
-                                      : ReadSmoothingJobFiles(o.geometry, o.mesh);
+      in_deck
+          ? ReadDeckInput(o.geometry, o.facet_deflection, o.mesh, o.move_connected_nodes, listed,
+                          o.fix_nodes, fix_sets, *options, deck_job, projection, &geometry_summary)
+      : cad::IsCadGeometryPath(o.geometry)
+          ? ReadCadMeshInput(o.geometry, o.facet_deflection, o.mesh, *options, &geometry_summary)
+          : ReadSmoothingJobFiles(o.geometry, o.mesh);
   if (!o.quiet && !geometry_summary.empty()) std::cerr << geometry_summary << "\n";
   if (!input.ok()) return ReportError(input.status());
   absl::StatusOr<FixedNodeSet*> held =

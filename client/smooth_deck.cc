@@ -4,7 +4,9 @@
 #include <string_view>
 #include <utility>
 
+#include "absl/strings/numbers.h"
 #include "absl/strings/str_cat.h"
+#include "absl/strings/str_replace.h"
 #include "core/cad/cad_geometry.h"
 #include "core/common/input_file.h"
 #include "core/common/status_macros.h"
@@ -14,6 +16,7 @@
 #include "core/io/mesh_files.h"
 #include "core/selection/element_selection.h"
 #include "core/selection/named_sets.h"
+#include "proto/convert/selection_convert.h"
 #include "proto/convert/smoothing_convert.h"
 
 namespace shellsmooth::cli {
@@ -42,8 +45,8 @@ absl::Status AddListedMeshNodes(const ShellMesh& mesh, const std::vector<ListedN
   for (const ListedNodeId& n : listed) {
     auto it = index->find(n.id);
     if (it == index->end()) {
-      return absl::InvalidArgumentError(absl::StrCat(file.string(), ":", n.line, ": node ", n.id,
-                                                     " is not a node of the mesh"));
+      return absl::InvalidArgumentError(
+          absl::StrCat(file.string(), ":", n.line, ": node ", n.id, " is not a node of the mesh"));
     }
     added.push_back(it->second);
   }
@@ -130,14 +133,11 @@ bool NeedsSets(const std::vector<std::string>& fix_sets, const std::string& sele
   return !fix_sets.empty() || select.rfind("set=", 0) == 0;
 }
 
-absl::StatusOr<FixedNodeSet*> HoldInputNodes(const std::filesystem::path& mesh_path,
-                                             const ShellMesh& mesh, DeckJob* deck_job,
-                                             const std::vector<ListedNodeId>& listed,
-                                             const std::filesystem::path& fix_file,
-                                             const std::vector<std::string>& fix_sets,
-                                             const std::string& select,
-                                             std::string_view fix_set_flag,
-                                             FixedNodeSet& mesh_fixed, SmoothOptions& options) {
+absl::StatusOr<FixedNodeSet*> HoldInputNodes(
+    const std::filesystem::path& mesh_path, const ShellMesh& mesh, DeckJob* deck_job,
+    const std::vector<ListedNodeId>& listed, const std::filesystem::path& fix_file,
+    const std::vector<std::string>& fix_sets, const std::string& select,
+    std::string_view fix_set_flag, FixedNodeSet& mesh_fixed, SmoothOptions& options) {
   if (deck_job == nullptr && !listed.empty()) {
     RETURN_IF_ERROR(AddListedMeshNodes(mesh, listed, fix_file, mesh_fixed));
     options.fixed_nodes = mesh_fixed.nodes;
@@ -163,45 +163,61 @@ absl::StatusOr<FixedNodeSet*> HoldInputNodes(const std::filesystem::path& mesh_p
   return &fixed;
 }
 
-absl::StatusOr<std::vector<int64_t>> LocalHeldTags(const std::filesystem::path& input,
-                                                   const std::vector<std::string>& fix_sets,
-                                                   const std::string& select,
-                                                   std::string_view fix_set_flag) {
-  ShellMesh mesh;
-  std::optional<deck::Deck> d;
-  std::optional<InputSets> sets;
-  std::vector<int32_t> deck_nodes;  // mesh node -> deck node
-  if (deck::DeckFormatFromPath(input).has_value()) {
-    ASSIGN_OR_RETURN(deck::Deck read, deck::ReadDeckFile(input));
-    ASSIGN_OR_RETURN(deck::DeckMesh deck_mesh, deck::BuildDeckMesh(read));
-    mesh = std::move(deck_mesh.mesh);
-    deck_nodes = std::move(deck_mesh.deck_nodes);
-    sets = DeckSets(read);
-    d = std::move(read);
+absl::StatusOr<std::optional<ElementSelection>> HeldNodesToWire(
+    const std::vector<std::string>& fix_sets, const std::string& select, v1::SmoothOptions* wire) {
+  for (const std::string& name : fix_sets) wire->add_fix_sets(name);
+  if (select.empty()) return std::optional<ElementSelection>();
+  ASSIGN_OR_RETURN(ElementSelection parsed, ParseElementSelection(select));
+  RETURN_IF_ERROR(ReadSelectedElements(parsed));
+  if (parsed.kind == ElementSelection::Kind::kElements && parsed.elements.empty()) {
+    return absl::InvalidArgumentError(absl::StrCat(parsed.label, ": selects no element"));
+  }
+  ToProto(parsed, wire->mutable_select());
+  return std::optional<ElementSelection>(std::move(parsed));
+}
+
+std::optional<std::string> HeldNodesMessage(const std::optional<ElementSelection>& selection,
+                                            const std::string& message,
+                                            std::string_view fix_set_flag,
+                                            const std::filesystem::path& mesh) {
+  constexpr std::string_view kFixSets = "spec.options.fix_sets";
+  constexpr std::string_view kElementIds = "spec.options.select.element_ids[";
+  constexpr std::string_view kSelect = "spec.options.select";
+  std::string out;
+  if (message.rfind(kFixSets, 0) == 0) {
+    out = absl::StrCat(std::string(fix_set_flag), message.substr(kFixSets.size()));
+  } else if (selection && message.rfind(kElementIds, 0) == 0) {
+    const size_t close = message.find(']', kElementIds.size());
+    size_t i = 0;
+    if (close == std::string::npos ||
+        !absl::SimpleAtoi(message.substr(kElementIds.size(), close - kElementIds.size()), &i) ||
+        i >= selection->elements.size()) {
+      return std::nullopt;
+    }
+    out = absl::StrCat(selection->elements_file.string(), ":", selection->elements[i].line,
+                       message.substr(close + 1));
+  } else if (selection && message.rfind(kSelect, 0) == 0) {
+    size_t end = kSelect.size();
+    while (end < message.size() && message[end] != ':' && message[end] != ' ') ++end;
+    out = absl::StrCat(selection->label, message.substr(end));
   } else {
-    ASSIGN_OR_RETURN(mesh, ReadMeshFile(input));
-    if (NeedsSets(fix_sets, select)) {
-      ASSIGN_OR_RETURN(sets, ReadInputSets(input));
-    }
+    return std::nullopt;
   }
-  FixedNodeSet held;
-  if (!fix_sets.empty()) RETURN_IF_ERROR(AddSetNodes(mesh, *sets, fix_sets, fix_set_flag, held));
-  if (!select.empty()) {
-    RETURN_IF_ERROR(
-        HoldUnselected(select, mesh, d ? &*d : nullptr, sets ? &*sets : nullptr, held));
-  }
-  std::vector<int64_t> tags;
-  tags.reserve(held.nodes.size());
-  for (int32_t v : held.nodes) {
-    // The server takes a deck's node ids outside any Abaqus *PART (its fixed_node_tags).
-    if (d && d->nodes[deck_nodes[v]].scope != 0) {
-      return absl::InvalidArgumentError(absl::StrCat(
-          "with --server: node ", d->NodeLabel(deck_nodes[v]),
-          " is inside an Abaqus *PART, which the server's node ids cannot name; run in-process"));
-    }
-    tags.push_back(mesh.node_tags[v]);
-  }
-  return tags;
+  return absl::StrReplaceAll(out, {{"mesh upload", mesh.string()}});
+}
+
+absl::StatusOr<SmoothingJobInput> ReadCadMeshInput(const std::filesystem::path& geometry,
+                                                   double facet_deflection,
+                                                   const std::filesystem::path& mesh,
+                                                   SmoothOptions& options, std::string* summary) {
+  const Stopwatch clock;
+  ASSIGN_OR_RETURN(Brep brep,
+                   cad::ReadJobGeometry(geometry, facet_deflection, &options.locate, summary));
+  SmoothingJobInput input;
+  ASSIGN_OR_RETURN(input.mesh, ReadMeshFile(mesh));
+  input.brep = std::move(brep);
+  input.t_read = clock.Seconds();
+  return input;
 }
 
 absl::StatusOr<int64_t> ApplySmoothedMesh(DeckJob& job, const ShellMesh& mesh,

@@ -22,6 +22,7 @@
 #include "core/mesh/shell_mesh.h"
 #include "core/pipeline/smooth_options.h"
 #include "core/pipeline/smoothing_job.h"
+#include "core/selection/element_selection.h"
 #include "core/selection/fixed_node_set.h"
 #include "core/selection/id_file.h"
 #include "shellsmooth/v1/smoothing.pb.h"
@@ -57,9 +58,9 @@ struct DeckJob {
 // Reads the deck at `path` (deck::ReadDeckFile: includes relative to the including file) and
 // builds its shell mesh; fixes the connection nodes (unless `move_connected`; nodes in an
 // unresolved coordinate system stay fixed always), the nodes of `listed` (from `fix_file`) and
-// every node of the named sets `fix_sets` (--fix-set, core/selection/named_sets.h; midside nodes too).
-// Errors name file, line and card (the deck reader's), the --fix-nodes file and line, or the set
-// (under `fix_set_flag`: "--fix-set", batch's "fix-set=").
+// every node of the named sets `fix_sets` (--fix-set, core/selection/named_sets.h; midside nodes
+// too). Errors name file, line and card (the deck reader's), the --fix-nodes file and line, or the
+// set (under `fix_set_flag`: "--fix-set", batch's "fix-set=").
 absl::StatusOr<DeckJob> ReadDeckJob(const std::filesystem::path& path, bool move_connected,
                                     const std::vector<ListedNodeId>& listed,
                                     const std::filesystem::path& fix_file,
@@ -67,11 +68,11 @@ absl::StatusOr<DeckJob> ReadDeckJob(const std::filesystem::path& path, bool move
                                     std::string_view fix_set_flag = "--fix-set");
 
 // A deck job's inputs (`smooth` and `batch` in-process on a deck): the geometry read
-// (cad::ReadJobGeometry, core/cad/cad_geometry.h, with `facet_deflection`, its tolerances into `options.locate`; `summary`, if
-// given, gets its one-line description) and prepared, the deck read whole (ReadDeckJob), its
-// shell mesh classified by projection into `projection` (so that each shell's face is known for
-// its midside nodes) and the fixed nodes into `options.fixed_nodes`; the deck job into
-// `deck_job`.
+// (cad::ReadJobGeometry, core/cad/cad_geometry.h, with `facet_deflection`, its tolerances into
+// `options.locate`; `summary`, if given, gets its one-line description) and prepared, the deck read
+// whole (ReadDeckJob), its shell mesh classified by projection into `projection` (so that each
+// shell's face is known for its midside nodes) and the fixed nodes into `options.fixed_nodes`; the
+// deck job into `deck_job`.
 absl::StatusOr<SmoothingJobInput> ReadDeckInput(
     const std::filesystem::path& geometry, double facet_deflection,
     const std::filesystem::path& deck_path, bool move_connected,
@@ -99,27 +100,39 @@ absl::Status HoldUnselected(const std::string& select, const ShellMesh& mesh,
 // (from `fix_file`) and the sets `fix_sets` (read from `mesh_path`, errors under
 // `fix_set_flag`) into `mesh_fixed`; on both the nodes the selection `select` (may be empty)
 // holds. `options.fixed_nodes` becomes the held set. Returns it: deck_job->fixed or mesh_fixed.
-absl::StatusOr<FixedNodeSet*> HoldInputNodes(const std::filesystem::path& mesh_path,
-                                             const ShellMesh& mesh, DeckJob* deck_job,
-                                             const std::vector<ListedNodeId>& listed,
-                                             const std::filesystem::path& fix_file,
-                                             const std::vector<std::string>& fix_sets,
-                                             const std::string& select,
-                                             std::string_view fix_set_flag,
-                                             FixedNodeSet& mesh_fixed, SmoothOptions& options);
+absl::StatusOr<FixedNodeSet*> HoldInputNodes(
+    const std::filesystem::path& mesh_path, const ShellMesh& mesh, DeckJob* deck_job,
+    const std::vector<ListedNodeId>& listed, const std::filesystem::path& fix_file,
+    const std::vector<std::string>& fix_sets, const std::string& select,
+    std::string_view fix_set_flag, FixedNodeSet& mesh_fixed, SmoothOptions& options);
 
 // Whether the input's named sets are needed: sets to fix or a `set=` selection.
 bool NeedsSets(const std::vector<std::string>& fix_sets, const std::string& select);
 
-// --server: the nodes the sets `fix_sets` and the selection `select` (may be empty) hold, found
-// on the input `input` read here (a deck, by extension, read whole; else the mesh file), as node
-// tags for SmoothOptions.fixed_node_tags. InvalidArgument for a node inside an Abaqus *PART (the
-// server's node ids cannot name it) and the errors of AddSetNodes (under `fix_set_flag`) and
-// HoldUnselected.
-absl::StatusOr<std::vector<int64_t>> LocalHeldTags(const std::filesystem::path& input,
-                                                   const std::vector<std::string>& fix_sets,
-                                                   const std::string& select,
-                                                   std::string_view fix_set_flag = "--fix-set");
+// --server: the sets `fix_sets` and the selection `select` (may be empty) into `wire`
+// (SmoothOptions.fix_sets / select) for the server to resolve on the upload; an `elements=`
+// file is read here and its ids sent. Returns the parsed selection (nullopt without one).
+// InvalidArgument for a bad selection, an unreadable or empty elements file.
+absl::StatusOr<std::optional<ElementSelection>> HeldNodesToWire(
+    const std::vector<std::string>& fix_sets, const std::string& select, v1::SmoothOptions* wire);
+
+// A server error about SmoothOptions.fix_sets / select in the words of the in-process run: the
+// wire field named by its flag ("spec.options.fix_sets" -> `fix_set_flag`,
+// "spec.options.select.sets" -> the selection's label, "--select set=A"), an element id by its
+// file and line ("spec.options.select.element_ids[3]" -> "elements.txt:4") and the upload by
+// `mesh`. nullopt for other messages.
+std::optional<std::string> HeldNodesMessage(const std::optional<ElementSelection>& selection,
+                                            const std::string& message,
+                                            std::string_view fix_set_flag,
+                                            const std::filesystem::path& mesh);
+
+// A mesh file's job inputs on a CAD geometry (cad::ReadJobGeometry with `facet_deflection`, its
+// tolerances into `options.locate`; `summary`, if not null, receives the tessellation summary),
+// the geometry read first as ReadSmoothingJobFiles does.
+absl::StatusOr<SmoothingJobInput> ReadCadMeshInput(const std::filesystem::path& geometry,
+                                                   double facet_deflection,
+                                                   const std::filesystem::path& mesh,
+                                                   SmoothOptions& options, std::string* summary);
 
 // The report's fixed_nodes.by_reason from `fixed` (total comes from the options: ToProto).
 void AddFixedNodeReasons(const FixedNodeSet& fixed, v1::SmoothingReport* report);

@@ -12,11 +12,11 @@
 #include <filesystem>
 #include <string>
 
-#include "core/geometry/mesh_binding.h"
 #include "core/pipeline/smooth_mesh.h"
 #include "core/quality/metrics.h"
 #include "gtest/gtest.h"
 #include "tests/common/case_loading.h"
+#include "tests/common/pipeline_checks.h"
 
 namespace shellsmooth {
 namespace {
@@ -43,8 +43,7 @@ class PeriodicFace : public ::testing::TestWithParam<std::string> {
 
 TEST_P(PeriodicFace, InitialisesAndSmooths) {
   const std::string shape = GetParam();
-  const std::string command = "/usr/bin/python3 " SHELLSMOOTH_PARAM_TEST_DIR
-                              "/periodic_faces.py " +
+  const std::string command = "/usr/bin/python3 " SHELLSMOOTH_PARAM_TEST_DIR "/periodic_faces.py " +
                               shape + " " + dir_.string();
   ASSERT_EQ(std::system(command.c_str()), 0) << command;
 
@@ -67,20 +66,7 @@ TEST_P(PeriodicFace, InitialisesAndSmooths) {
   EXPECT_GT(before, 0) << "the mesh gives the smoother nothing to do";
   EXPECT_LE(2 * after, before);
 
-  auto bind_out = MeshBinding::Bind(out, loaded->geometry);
-  ASSERT_TRUE(bind_out.ok()) << bind_out.status();
-  const double on = 1e-6 * loaded->geometry->diagonal;
-  const double on_curve = on + result->max_lift_deviation;
-  for (int32_t i = 0; i < out.NumNodes(); ++i) {
-    const NodeLocation& loc = bind_out->locations()[i];
-    if (loc.dim == EntityDim::kVertex) {
-      ASSERT_EQ(out.xyz[i], in.xyz[i]) << "vertex node " << out.node_tags[i] << " moved";
-    } else if (loc.dim == EntityDim::kFace) {
-      ASSERT_LE(loc.distance, on) << "face node " << out.node_tags[i];
-    } else if (loc.dim == EntityDim::kCurve) {
-      ASSERT_LE(loc.distance, on_curve) << "curve node " << out.node_tags[i];
-    }
-  }
+  EXPECT_TRUE(testing::NodesOnTheirEntities(in, out, loaded->geometry, result->max_lift_deviation));
 }
 
 INSTANTIATE_TEST_SUITE_P(Shapes, PeriodicFace,

@@ -1,7 +1,7 @@
 // Anchors and selections on every bundled case and the stages global and both, through the
 // functions `shellsmooth smooth` runs them with (client/smooth_deck.h, core/selection/named_sets.h,
-// core/selection/element_selection.h) and RunSmoothingJob (each run also once without the anchors, by
-// SmoothMesh):
+// core/selection/element_selection.h) and RunSmoothingJob (each run also once without the anchors,
+// by SmoothMesh):
 //   --fix-nodes     every 7th node off the B-rep vertices and every 3rd curve node, listed in an
 //                   id file;
 //   --fix-set       an MSH physical group added to the case's mesh file (the face of most failing
@@ -34,8 +34,6 @@
 #include <utility>
 #include <vector>
 
-#include "core/selection/element_selection.h"
-#include "core/selection/named_sets.h"
 #include "client/smooth_deck.h"
 #include "core/geometry/classify_by_projection.h"
 #include "core/geometry/mesh_binding.h"
@@ -49,10 +47,13 @@
 #include "core/quality/metrics.h"
 #include "core/quality/quality_floors.h"
 #include "core/quality/reference_normals.h"
+#include "core/selection/element_selection.h"
+#include "core/selection/named_sets.h"
 #include "gtest/gtest.h"
 #include "proto/convert/smoothing_convert.h"
 #include "shellsmooth/v1/smoothing.pb.h"
 #include "tests/common/case_loading.h"
+#include "tests/common/pipeline_checks.h"
 #include "tests/common/test_data.h"
 #include "tests/common/test_files.h"
 
@@ -67,17 +68,7 @@ constexpr int kHalfTag = 9003;
 
 using Param = std::tuple<std::string, SmoothStage>;
 
-std::string StageName(SmoothStage s) {
-  switch (s) {
-    case SmoothStage::kGlobal:
-      return "global";
-    case SmoothStage::kLocal:
-      return "local";
-    case SmoothStage::kBoth:
-      return "both";
-  }
-  return "unknown";
-}
+using testing::StageName;
 
 bool SameBits(const Vec3& a, const Vec3& b) {
   return std::memcmp(a.data(), b.data(), 3 * sizeof(double)) == 0;
@@ -258,25 +249,7 @@ class AnchorsCase : public ::testing::TestWithParam<Param> {
 
     // Nodes on their entities (a fresh binding; curve nodes off their polylines by at most the
     // Hermite lift), vertex nodes unmoved.
-    auto bind_out = MeshBinding::Bind(out, loaded_.geometry);
-    EXPECT_TRUE(bind_out.ok()) << bind_out.status();
-    if (bind_out.ok()) {
-      const double on = 1e-6 * loaded_.geometry->diagonal;
-      const double on_curve = on + run->max_lift_deviation;
-      int off = 0;
-      for (int32_t i = 0; i < out.NumNodes() && off < 10; ++i) {
-        const NodeLocation& loc = bind_out->locations()[i];
-        if (loc.dim == EntityDim::kVertex && !SameBits(out.xyz[i], in.xyz[i])) {
-          ADD_FAILURE() << "vertex node " << out.node_tags[i] << " moved";
-          ++off;
-        } else if ((loc.dim == EntityDim::kFace && loc.distance > on) ||
-                   (loc.dim == EntityDim::kCurve && loc.distance > on_curve)) {
-          ADD_FAILURE() << "node " << out.node_tags[i] << " is " << loc.distance
-                        << " off its entity";
-          ++off;
-        }
-      }
-    }
+    EXPECT_TRUE(testing::NodesOnTheirEntities(in, out, loaded_.geometry, run->max_lift_deviation));
 
     // The report counts the held nodes, by reason.
     v1::SmoothingReport report;
@@ -375,8 +348,7 @@ class AnchorsCase : public ::testing::TestWithParam<Param> {
     if (!selection.ok()) return selection.status();
     if (absl::Status s = ReadSelectedElements(*selection); !s.ok()) return s;
     FixedNodeSet fixed;
-    if (absl::Status s = AddUnselectedNodes(mesh, nullptr, nullptr, *selection, fixed);
-        !s.ok()) {
+    if (absl::Status s = AddUnselectedNodes(mesh, nullptr, nullptr, *selection, fixed); !s.ok()) {
       return s;
     }
     return fixed;
@@ -492,8 +464,7 @@ TEST_P(AnchorsCase, FixSetStaysBitIdentical) {
   std::set<int32_t> expected;
   if (flange != 0) {
     expected.insert(flange_nodes.begin(), flange_nodes.end());
-    reasons[std::string(kFixSetReason) + " Flange"] =
-        static_cast<int64_t>(flange_nodes.size());
+    reasons[std::string(kFixSetReason) + " Flange"] = static_cast<int64_t>(flange_nodes.size());
   }
   const std::set<int32_t> edge_nodes = GroupNodes(*in, EntityDim::kCurve, edge);
   expected.insert(edge_nodes.begin(), edge_nodes.end());

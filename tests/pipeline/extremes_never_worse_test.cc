@@ -16,6 +16,7 @@
 #include "core/quality/reference_normals.h"
 #include "gtest/gtest.h"
 #include "tests/common/case_loading.h"
+#include "tests/common/pipeline_checks.h"
 #include "tests/common/test_data.h"
 
 namespace shellsmooth {
@@ -25,17 +26,7 @@ constexpr const char* kLargeCase = "casting_ribs_large";
 
 using Param = std::tuple<std::string, SmoothStage>;
 
-std::string StageName(SmoothStage s) {
-  switch (s) {
-    case SmoothStage::kGlobal:
-      return "global";
-    case SmoothStage::kLocal:
-      return "local";
-    case SmoothStage::kBoth:
-      return "both";
-  }
-  return "unknown";
-}
+using testing::StageName;
 
 double ScaledJacobianOf(const ShellMesh& m, int32_t e) {
   std::array<Vec3, 4> c;
@@ -63,12 +54,12 @@ TEST_P(ExtremesCase, NeverWorse) {
   ASSERT_TRUE(normals_in.ok() && normals_out.ok());
   const quality::QualityFloors before = quality::ComputeQualityFloors(in, *normals_in);
   const quality::QualityFloors after = quality::ComputeQualityFloors(out, *normals_out);
-  std::printf("[ %s %s ] min SJ %.6g -> %.6g, min distortion %.6g -> %.6g, min angle %.6f -> "
-              "%.6f, max angle %.6f -> %.6f, max aspect ratio %.6g -> %.6g\n",
-              name.c_str(), StageName(stage).c_str(), before.scaled_jacobian,
-              after.scaled_jacobian, before.distortion, after.distortion, before.min_angle,
-              after.min_angle, before.max_angle, after.max_angle, before.aspect_ratio,
-              after.aspect_ratio);
+  std::printf(
+      "[ %s %s ] min SJ %.6g -> %.6g, min distortion %.6g -> %.6g, min angle %.6f -> "
+      "%.6f, max angle %.6f -> %.6f, max aspect ratio %.6g -> %.6g\n",
+      name.c_str(), StageName(stage).c_str(), before.scaled_jacobian, after.scaled_jacobian,
+      before.distortion, after.distortion, before.min_angle, after.min_angle, before.max_angle,
+      after.max_angle, before.aspect_ratio, after.aspect_ratio);
   const double tol = quality::kFloorTolerance;
   EXPECT_GE(after.scaled_jacobian, before.scaled_jacobian - tol);
   EXPECT_GE(after.distortion, before.distortion - tol);
@@ -102,20 +93,7 @@ TEST_P(ExtremesCase, NeverWorse) {
 
   // Nodes on their entities (a fresh binding; curve nodes off their polylines by at most the
   // Hermite lift), vertex nodes unmoved.
-  auto bind_out = MeshBinding::Bind(out, loaded->geometry);
-  ASSERT_TRUE(bind_out.ok()) << bind_out.status();
-  const double on = 1e-6 * loaded->geometry->diagonal;
-  const double on_curve = on + result->max_lift_deviation;
-  for (int32_t i = 0; i < out.NumNodes(); ++i) {
-    const NodeLocation& loc = bind_out->locations()[i];
-    if (loc.dim == EntityDim::kVertex) {
-      ASSERT_EQ(out.xyz[i], in.xyz[i]) << "vertex node " << out.node_tags[i] << " moved";
-    } else if (loc.dim == EntityDim::kFace) {
-      ASSERT_LE(loc.distance, on) << "face node " << out.node_tags[i];
-    } else if (loc.dim == EntityDim::kCurve) {
-      ASSERT_LE(loc.distance, on_curve) << "curve node " << out.node_tags[i];
-    }
-  }
+  EXPECT_TRUE(testing::NodesOnTheirEntities(in, out, loaded->geometry, result->max_lift_deviation));
 }
 
 std::vector<Param> Params() {

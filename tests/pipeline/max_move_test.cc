@@ -18,6 +18,7 @@
 #include "core/pipeline/smooth_mesh.h"
 #include "gtest/gtest.h"
 #include "tests/common/case_loading.h"
+#include "tests/common/pipeline_checks.h"
 #include "tests/common/test_data.h"
 
 namespace shellsmooth {
@@ -29,17 +30,7 @@ constexpr double kTolerance = 1e-7;
 
 using Param = std::tuple<std::string, SmoothStage, double>;
 
-std::string StageName(SmoothStage s) {
-  switch (s) {
-    case SmoothStage::kGlobal:
-      return "global";
-    case SmoothStage::kLocal:
-      return "local";
-    case SmoothStage::kBoth:
-      return "both";
-  }
-  return "unknown";
-}
+using testing::StageName;
 
 // Mean length of the distinct element edges at each node of `mesh` (0 for a node in none).
 std::vector<double> MeanEdgeLengths(const ShellMesh& mesh) {
@@ -130,18 +121,7 @@ TEST_P(MaxMoveCase, EveryNodeWithinItsLimit) {
 
   // Nodes on their entities (curve nodes off their polylines by at most the Hermite lift),
   // vertex nodes unmoved.
-  const double on = 1e-6 * loaded->geometry->diagonal;
-  const double on_curve = on + result->max_lift_deviation;
-  for (int32_t i = 0; i < out.NumNodes(); ++i) {
-    const NodeLocation& loc = bind_out->locations()[i];
-    if (loc.dim == EntityDim::kVertex) {
-      ASSERT_EQ(out.xyz[i], in.xyz[i]) << "vertex node " << out.node_tags[i] << " moved";
-    } else if (loc.dim == EntityDim::kFace) {
-      ASSERT_LE(loc.distance, on) << "face node " << out.node_tags[i];
-    } else if (loc.dim == EntityDim::kCurve) {
-      ASSERT_LE(loc.distance, on_curve) << "curve node " << out.node_tags[i];
-    }
-  }
+  EXPECT_TRUE(testing::NodesOnTheirEntities(in, out, loaded->geometry, result->max_lift_deviation));
 
   // The quality still improves: the global stage raises the mean distortion, the local stage
   // lowers the count failing its target (taper).
