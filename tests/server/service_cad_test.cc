@@ -56,8 +56,8 @@ const CadCase& LinkrodsCase() {
   return *cached;
 }
 
-#define REQUIRE_CAD_CASE(c)                                         \
-  const CadCase& c = LinkrodsCase();                                \
+#define REQUIRE_CAD_CASE(c)          \
+  const CadCase& c = LinkrodsCase(); \
   if (c.deck.empty()) GTEST_SKIP() << "python3-gmsh not installed"
 
 ServiceOptions Options() {
@@ -106,8 +106,7 @@ TEST(ServiceCad, AStepGeometryUploadSmooths) {
   EXPECT_FALSE(call.result.empty());
   EXPECT_NE(call.result, c.deck) << "nodes move";
   std::printf("linkrods STEP upload: t_init %.2f s, t_total %.2f s, %zu result bytes\n",
-              call.report.timings().t_init(), call.report.timings().t_total(),
-              call.result.size());
+              call.report.timings().t_init(), call.report.timings().t_total(), call.result.size());
 }
 
 TEST(ServiceCad, TheCacheKeysAStepModelByItsBytesAndItsDeflection) {
@@ -116,9 +115,9 @@ TEST(ServiceCad, TheCacheKeysAStepModelByItsBytesAndItsDeflection) {
   auto upload = [&](double deflection) {
     const v1::UploadSpec spec = CadSpec(deflection);
     v1::UploadGeometryResponse response;
-    const grpc::Status status = Upload(
-        server.stub(), Parts(&spec, c.step, v1::FILE_FORMAT_STEP, "", v1::FILE_FORMAT_MSH),
-        &response);
+    const grpc::Status status =
+        Upload(server.stub(), Parts(&spec, c.step, v1::FILE_FORMAT_STEP, "", v1::FILE_FORMAT_MSH),
+               &response);
     EXPECT_TRUE(status.ok()) << status.error_message();
     return response;
   };
@@ -204,41 +203,6 @@ TEST(ServiceCad, TheBudgetRefusesACadModelItCannotRead) {
       << call.status.error_message();
 }
 
-// Waits for `name` and returns its result bytes ("" when it failed: `error` says why).
-std::string ResultOf(v1::SmoothingService::Stub& stub, const std::string& name,
-                     std::string* error) {
-  for (int i = 0; i < 2400; ++i) {
-    grpc::ClientContext context;
-    v1::GetJobRequest request;
-    request.set_name(name);
-    v1::GetJobResponse response;
-    const grpc::Status status = stub.GetJob(&context, request, &response);
-    if (!status.ok()) {
-      *error = status.error_message();
-      return "";
-    }
-    const v1::JobState state = response.job().state();
-    if (state == v1::JOB_STATE_SUCCEEDED) break;
-    if (state == v1::JOB_STATE_FAILED || state == v1::JOB_STATE_CANCELLED) {
-      *error = response.job().DebugString();
-      return "";
-    }
-    std::this_thread::sleep_for(std::chrono::milliseconds(50));
-  }
-  grpc::ClientContext context;
-  v1::GetResultRequest request;
-  request.set_name(name);
-  auto reader = stub.GetResult(&context, request);
-  std::string bytes;
-  v1::GetResultResponse response;
-  while (reader->Read(&response)) {
-    if (response.event().has_result()) bytes += response.event().result().file_bytes();
-  }
-  const grpc::Status status = reader->Finish();
-  if (!status.ok()) *error = status.error_message();
-  return bytes;
-}
-
 // A CAD job whose outcome is lost runs again from its stored input (the STEP bytes, their
 // format and the deflection) after a restart and gives the same result.
 TEST(ServiceCad, ACadJobRunsAgainFromTheStateDirectory) {
@@ -255,13 +219,13 @@ TEST(ServiceCad, ACadJobRunsAgainFromTheStateDirectory) {
     options.state_store = store->get();
     InProcessServer server(options);
     v1::Job job;
-    const grpc::Status status = Submit(
-        server.stub(), Parts(&spec, c.step, v1::FILE_FORMAT_STEP, c.deck, v1::FILE_FORMAT_NASTRAN),
-        &job);
+    const grpc::Status status =
+        Submit(server.stub(),
+               Parts(&spec, c.step, v1::FILE_FORMAT_STEP, c.deck, v1::FILE_FORMAT_NASTRAN), &job);
     ASSERT_TRUE(status.ok()) << status.error_message();
     name = job.name();
     std::string error;
-    first = ResultOf(server.stub(), name, &error);
+    first = AwaitResult(server.stub(), name, &error);
     ASSERT_FALSE(first.empty()) << error;
   }
   int removed = 0;
@@ -278,7 +242,7 @@ TEST(ServiceCad, ACadJobRunsAgainFromTheStateDirectory) {
     const std::vector<std::string> problems = server.service().RestoreState();
     EXPECT_TRUE(problems.empty()) << problems.front();
     std::string error;
-    const std::string again = ResultOf(server.stub(), name, &error);
+    const std::string again = AwaitResult(server.stub(), name, &error);
     ASSERT_FALSE(again.empty()) << error;
     EXPECT_TRUE(again == first) << "the replayed CAD job gives another result";
   }

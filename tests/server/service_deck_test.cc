@@ -8,12 +8,12 @@
 
 #include <algorithm>
 #include <chrono>
-#include <map>
-#include <thread>
 #include <filesystem>
+#include <map>
 #include <set>
 #include <sstream>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include "core/deck/deck_mesh.h"
@@ -27,13 +27,15 @@
 namespace shellsmooth::server {
 namespace {
 
+using testing::AwaitResult;
 using testing::CallSmooth;
 using testing::InProcessServer;
 using testing::MakeParts;
 using testing::SmoothCall;
 
 std::string SampleGeometry() {
-  return testing::ReadFileContent(testing::CaseGeometry(::shellsmooth::testing::BundledSampleDir()));
+  return testing::ReadFileContent(
+      testing::CaseGeometry(::shellsmooth::testing::BundledSampleDir()));
 }
 
 ShellMesh SampleMesh() {
@@ -80,15 +82,15 @@ SampleDeck BuildDeck(const ShellMesh& mesh, const std::string& extra_line = "") 
                    "MAT1    1       210000.         0.3     7.85-9",
                    "SPC1    1       123456  " + std::to_string(d.spc),
                    "CONM2,7," + std::to_string(d.mass) + ",,0.25",
-                   "RBE2,8," + std::to_string(d.rbe_master) + ",123456," +
-                       std::to_string(d.rbe_a) + "," + std::to_string(d.rbe_b),
+                   "RBE2,8," + std::to_string(d.rbe_master) + ",123456," + std::to_string(d.rbe_a) +
+                       "," + std::to_string(d.rbe_b),
                    "ZZUNKNWN  1  2  3   odd spacing kept",
                    "$ end"};
   for (size_t i = 0; i < 4; ++i) out << d.other_lines[i] << "\n";
   if (!extra_line.empty()) out << extra_line << "\n";
   for (int32_t v = 0; v < mesh.NumNodes(); ++v) {
-    out << "GRID," << mesh.node_tags[v] << ",," << mesh.xyz[v].x() << "," << mesh.xyz[v].y()
-        << "," << mesh.xyz[v].z() << "\n";
+    out << "GRID," << mesh.node_tags[v] << ",," << mesh.xyz[v].x() << "," << mesh.xyz[v].y() << ","
+        << mesh.xyz[v].z() << "\n";
   }
   out << "GRID," << d.rbe_master << ",,0.,0.,100.\n";
   for (int32_t e = 0; e < mesh.NumElements(); ++e) {
@@ -124,8 +126,8 @@ TEST(ServiceDeck, TheDeckComesBackWholeWithOnlyMovedGrids) {
   const ShellMesh mesh = SampleMesh();
   const SampleDeck deck = BuildDeck(mesh);
   v1::UploadSpec spec = DeckSpec();
-  SmoothCall call = CallSmooth(server.stub(), MakeParts(&spec, SampleGeometry(), deck.text,
-                                                        4 << 10, v1::FILE_FORMAT_NASTRAN));
+  SmoothCall call = CallSmooth(server.stub(), MakeParts(&spec, SampleGeometry(), deck.text, 4 << 10,
+                                                        v1::FILE_FORMAT_NASTRAN));
   ASSERT_TRUE(call.status.ok()) << call.status.error_message();
   const std::vector<std::string> sent = Lines(deck.text), got = Lines(call.result);
   ASSERT_EQ(sent.size(), got.size());
@@ -194,8 +196,8 @@ TEST(ServiceDeck, FixedNodeTagsAndMoveConnectedNodes) {
   }
 
   spec.mutable_options()->add_fixed_node_tags(987654321);
-  SmoothCall bad = CallSmooth(server.stub(), MakeParts(&spec, SampleGeometry(), deck.text,
-                                                       64 << 10, v1::FILE_FORMAT_NASTRAN));
+  SmoothCall bad = CallSmooth(server.stub(), MakeParts(&spec, SampleGeometry(), deck.text, 64 << 10,
+                                                       v1::FILE_FORMAT_NASTRAN));
   EXPECT_EQ(bad.status.error_code(), grpc::StatusCode::INVALID_ARGUMENT);
   EXPECT_NE(bad.status.error_message().find("fixed_node_tags[2]: node tag 987654321"),
             std::string::npos)
@@ -208,9 +210,9 @@ TEST(ServiceDeck, IncludesOtherFormatsAndOtherResultFormatsAreInvalidArgument) {
   v1::UploadSpec spec = DeckSpec();
   // Line 5: after the four head lines.
   const SampleDeck with_include = BuildDeck(mesh, "INCLUDE 'parts/more.bdf'");
-  SmoothCall include = CallSmooth(server.stub(), MakeParts(&spec, SampleGeometry(),
-                                                           with_include.text, 64 << 10,
-                                                           v1::FILE_FORMAT_NASTRAN));
+  SmoothCall include = CallSmooth(
+      server.stub(),
+      MakeParts(&spec, SampleGeometry(), with_include.text, 64 << 10, v1::FILE_FORMAT_NASTRAN));
   EXPECT_EQ(include.status.error_code(), grpc::StatusCode::INVALID_ARGUMENT);
   EXPECT_NE(include.status.error_message().find("mesh upload:5: INCLUDE 'parts/more.bdf'"),
             std::string::npos)
@@ -218,18 +220,16 @@ TEST(ServiceDeck, IncludesOtherFormatsAndOtherResultFormatsAreInvalidArgument) {
   EXPECT_NE(include.status.error_message().find("inline"), std::string::npos);
 
   const SampleDeck deck = BuildDeck(mesh);
-  SmoothCall mismatch = CallSmooth(
-      server.stub(), MakeParts(&spec, SampleGeometry(), deck.text, 64 << 10,
-                               v1::FILE_FORMAT_LSDYNA));
+  SmoothCall mismatch = CallSmooth(server.stub(), MakeParts(&spec, SampleGeometry(), deck.text,
+                                                            64 << 10, v1::FILE_FORMAT_LSDYNA));
   EXPECT_EQ(mismatch.status.error_code(), grpc::StatusCode::INVALID_ARGUMENT);
-  EXPECT_NE(mismatch.status.error_message().find("declared FILE_FORMAT_LSDYNA"),
-            std::string::npos)
+  EXPECT_NE(mismatch.status.error_message().find("declared FILE_FORMAT_LSDYNA"), std::string::npos)
       << mismatch.status.error_message();
   EXPECT_NE(mismatch.status.error_message().find("Nastran"), std::string::npos)
       << mismatch.status.error_message();
 
-  SmoothCall as_msh = CallSmooth(server.stub(), MakeParts(&spec, SampleGeometry(), deck.text,
-                                                          64 << 10, v1::FILE_FORMAT_MSH));
+  SmoothCall as_msh = CallSmooth(
+      server.stub(), MakeParts(&spec, SampleGeometry(), deck.text, 64 << 10, v1::FILE_FORMAT_MSH));
   EXPECT_EQ(as_msh.status.error_code(), grpc::StatusCode::INVALID_ARGUMENT);
   EXPECT_NE(as_msh.status.error_message().find(
                 "declared FILE_FORMAT_MSH but the content is a FILE_FORMAT_NASTRAN deck (line 2)"),
@@ -302,46 +302,11 @@ TEST(ServiceDeck, SniffFormatTellsByTheFirstTellingLine) {
   EXPECT_EQ(SniffFormat("", nullptr), v1::FILE_FORMAT_UNSPECIFIED);
 }
 
-// Waits for `name` to finish and returns its result bytes ("" when it failed: `error` says why).
-std::string ResultOf(v1::SmoothingService::Stub& stub, const std::string& name,
-                     std::string* error) {
-  for (int i = 0; i < 1200; ++i) {
-    grpc::ClientContext context;
-    v1::GetJobRequest request;
-    request.set_name(name);
-    v1::GetJobResponse response;
-    const grpc::Status status = stub.GetJob(&context, request, &response);
-    if (!status.ok()) {
-      *error = status.error_message();
-      return "";
-    }
-    const v1::JobState state = response.job().state();
-    if (state == v1::JOB_STATE_SUCCEEDED) break;
-    if (state == v1::JOB_STATE_FAILED || state == v1::JOB_STATE_CANCELLED) {
-      *error = response.job().DebugString();
-      return "";
-    }
-    std::this_thread::sleep_for(std::chrono::milliseconds(50));
-  }
-  grpc::ClientContext context;
-  v1::GetResultRequest request;
-  request.set_name(name);
-  auto reader = stub.GetResult(&context, request);
-  std::string bytes;
-  v1::GetResultResponse response;
-  while (reader->Read(&response)) {
-    if (response.event().has_result()) bytes += response.event().result().file_bytes();
-  }
-  const grpc::Status status = reader->Finish();
-  if (!status.ok()) *error = status.error_message();
-  return bytes;
-}
-
 // A deck job whose outcome is lost runs again from its stored input after a restart (the deck
 // and its spec replayed) and gives the same deck back.
 TEST(ServiceDeck, ADeckJobRunsAgainFromTheStateDirectory) {
-  const std::filesystem::path dir =
-      std::filesystem::temp_directory_path() / ("shellsmooth_deck_state_" + std::to_string(::getpid()));
+  const std::filesystem::path dir = std::filesystem::temp_directory_path() /
+                                    ("shellsmooth_deck_state_" + std::to_string(::getpid()));
   std::filesystem::remove_all(dir);
   const ShellMesh mesh = SampleMesh();
   const SampleDeck deck = BuildDeck(mesh);
@@ -355,13 +320,12 @@ TEST(ServiceDeck, ADeckJobRunsAgainFromTheStateDirectory) {
     InProcessServer server(options);
     v1::Job job;
     const grpc::Status status = testing::Submit(
-        server.stub(), MakeParts(&spec, SampleGeometry(), deck.text, 64 << 10,
-                                 v1::FILE_FORMAT_NASTRAN),
-        &job);
+        server.stub(),
+        MakeParts(&spec, SampleGeometry(), deck.text, 64 << 10, v1::FILE_FORMAT_NASTRAN), &job);
     ASSERT_TRUE(status.ok()) << status.error_message();
     name = job.name();
     std::string error;
-    first = ResultOf(server.stub(), name, &error);
+    first = AwaitResult(server.stub(), name, &error);
     ASSERT_FALSE(first.empty()) << error;
   }
   // As if the server had stopped while the job ran: only its spec and input stay.
@@ -379,7 +343,7 @@ TEST(ServiceDeck, ADeckJobRunsAgainFromTheStateDirectory) {
     const std::vector<std::string> problems = server.service().RestoreState();
     EXPECT_TRUE(problems.empty()) << problems.front();
     std::string error;
-    const std::string again = ResultOf(server.stub(), name, &error);
+    const std::string again = AwaitResult(server.stub(), name, &error);
     ASSERT_FALSE(again.empty()) << error;
     EXPECT_TRUE(again == first) << "the replayed deck job gives another deck";
     EXPECT_NE(again, deck.text);

@@ -31,6 +31,7 @@
 namespace shellsmooth::server {
 namespace {
 
+using testing::AwaitResult;
 using testing::CallSmooth;
 using testing::InProcessServer;
 using testing::MakeParts;
@@ -58,9 +59,9 @@ struct GroupedMesh {
 
 GroupedMesh Grouped() {
   GroupedMesh g;
-  auto doc = ReadMsh(testing::ReadFileContent(
-                         testing::CaseMesh(::shellsmooth::testing::BundledSampleDir())),
-                     "sample");
+  auto doc = ReadMsh(
+      testing::ReadFileContent(testing::CaseMesh(::shellsmooth::testing::BundledSampleDir())),
+      "sample");
   EXPECT_TRUE(doc.ok()) << doc.status();
   g.doc = *std::move(doc);
   g.doc.entities.surfaces.at(0).physical_tags = {5};
@@ -148,8 +149,9 @@ TEST(ServiceSets, MshFixSetsAndSelectAreResolvedOnTheUpload) {
   }
   SmoothCall ids = CallSmooth(server.stub(), MakeParts(&by_id, SampleGeometry(), g.bytes));
   ASSERT_TRUE(ids.status.ok()) << ids.status.error_message();
-  EXPECT_EQ(Reasons(ids.report),
-            (std::map<std::string, int64_t>{{"not selected", expected.reasons.at("not selected")}}));
+  EXPECT_EQ(
+      Reasons(ids.report),
+      (std::map<std::string, int64_t>{{"not selected", expected.reasons.at("not selected")}}));
 }
 
 TEST(ServiceSets, BadNamesAndSelectionsAreInvalidArgumentNamingThem) {
@@ -213,8 +215,8 @@ SetDeck BuildDeck(const ShellMesh& mesh) {
   out.precision(17);
   out << "BEGIN BULK\nPSHELL,1,1,1.5\nMAT1,1,210000.,,0.3\n";
   for (int32_t v = 0; v < mesh.NumNodes(); ++v) {
-    out << "GRID," << mesh.node_tags[v] << ",," << mesh.xyz[v].x() << "," << mesh.xyz[v].y()
-        << "," << mesh.xyz[v].z() << "\n";
+    out << "GRID," << mesh.node_tags[v] << ",," << mesh.xyz[v].x() << "," << mesh.xyz[v].y() << ","
+        << mesh.xyz[v].z() << "\n";
     if (v % 3 == 1) d.set_nodes.push_back(mesh.node_tags[v]);
   }
   for (int32_t e = 0; e < mesh.NumElements(); ++e) {
@@ -303,42 +305,6 @@ TEST(ServiceSets, DeckFixSetsAndPartSelection) {
       << refused.status.error_message();
 }
 
-// Waits for `name` to finish; its report and result bytes ("" when it failed: `error` says why).
-std::string ResultOf(v1::SmoothingService::Stub& stub, const std::string& name,
-                     v1::SmoothingReport* report, std::string* error) {
-  for (int i = 0; i < 1200; ++i) {
-    grpc::ClientContext context;
-    v1::GetJobRequest request;
-    request.set_name(name);
-    v1::GetJobResponse response;
-    const grpc::Status status = stub.GetJob(&context, request, &response);
-    if (!status.ok()) {
-      *error = status.error_message();
-      return "";
-    }
-    const v1::JobState state = response.job().state();
-    if (state == v1::JOB_STATE_SUCCEEDED) break;
-    if (state == v1::JOB_STATE_FAILED || state == v1::JOB_STATE_CANCELLED) {
-      *error = response.job().DebugString();
-      return "";
-    }
-    std::this_thread::sleep_for(std::chrono::milliseconds(50));
-  }
-  grpc::ClientContext context;
-  v1::GetResultRequest request;
-  request.set_name(name);
-  auto reader = stub.GetResult(&context, request);
-  std::string bytes;
-  v1::GetResultResponse response;
-  while (reader->Read(&response)) {
-    if (response.event().has_report()) *report = response.event().report();
-    if (response.event().has_result()) bytes += response.event().result().file_bytes();
-  }
-  const grpc::Status status = reader->Finish();
-  if (!status.ok()) *error = status.error_message();
-  return bytes;
-}
-
 // The sets and the selection are stored with the job (its spec): replayed after a restart, the
 // job holds the same nodes and gives the same result.
 TEST(ServiceSets, AJobWithSetsRunsAgainFromTheStateDirectory) {
@@ -363,7 +329,7 @@ TEST(ServiceSets, AJobWithSetsRunsAgainFromTheStateDirectory) {
     ASSERT_TRUE(status.ok()) << status.error_message();
     name = job.name();
     std::string error;
-    first = ResultOf(server.stub(), name, &first_report, &error);
+    first = AwaitResult(server.stub(), name, &error, &first_report);
     ASSERT_FALSE(first.empty()) << error;
   }
   // As if the server had stopped while the job ran: only its spec and input stay.
@@ -382,7 +348,7 @@ TEST(ServiceSets, AJobWithSetsRunsAgainFromTheStateDirectory) {
     EXPECT_TRUE(problems.empty()) << problems.front();
     std::string error;
     v1::SmoothingReport again_report;
-    const std::string again = ResultOf(server.stub(), name, &again_report, &error);
+    const std::string again = AwaitResult(server.stub(), name, &error, &again_report);
     ASSERT_FALSE(again.empty()) << error;
     EXPECT_TRUE(again == first) << "the replayed job gives another mesh";
     EXPECT_EQ(again_report.fixed_nodes().DebugString(), first_report.fixed_nodes().DebugString());

@@ -6,10 +6,11 @@
 #include <memory>
 #include <sstream>
 #include <string>
+#include <thread>
 #include <vector>
 
-#include "gtest/gtest.h"
 #include "grpcpp/grpcpp.h"
+#include "gtest/gtest.h"
 #include "server/server_setup.h"
 #include "server/smoothing_service.h"
 #include "shellsmooth/v1/service.grpc.pb.h"
@@ -39,8 +40,8 @@ class InProcessServer {
     server_ = std::move(*server);
     if (listen) {
       address_ = "127.0.0.1:" + std::to_string(port);
-      channel_ = grpc::CreateCustomChannel(address_, grpc::InsecureChannelCredentials(),
-                                           client_args);
+      channel_ =
+          grpc::CreateCustomChannel(address_, grpc::InsecureChannelCredentials(), client_args);
     } else {
       channel_ = server_->InProcessChannel(client_args);
     }
@@ -63,8 +64,8 @@ class InProcessServer {
 
 // Upload parts: the spec (when given), then geometry and mesh file bytes in `chunk` sized parts.
 inline std::vector<v1::UploadPart> MakeParts(const v1::UploadSpec* spec,
-                                             const std::string& geometry,
-                                             const std::string& mesh, size_t chunk = 64 << 10,
+                                             const std::string& geometry, const std::string& mesh,
+                                             size_t chunk = 64 << 10,
                                              v1::FileFormat mesh_format = v1::FILE_FORMAT_MSH) {
   std::vector<v1::UploadPart> parts;
   if (spec != nullptr) *parts.emplace_back().mutable_spec() = *spec;
@@ -111,8 +112,7 @@ inline grpc::Status Submit(v1::SmoothingService::Stub& stub,
 
 inline grpc::Status Evaluate(v1::SmoothingService::Stub& stub,
                              const std::vector<v1::UploadPart>& parts,
-                             v1::EvaluateQualityResponse* response,
-                             const std::string& token = "") {
+                             v1::EvaluateQualityResponse* response, const std::string& token = "") {
   return ClientStream<v1::EvaluateQualityRequest>(
       parts, response,
       [&](grpc::ClientContext* c, v1::EvaluateQualityResponse* r) {
@@ -162,6 +162,45 @@ inline SmoothCall CallSmooth(v1::SmoothingService::Stub& stub,
   }
   call.status = stream->Finish();
   return call;
+}
+
+// Waits (polling GetJob every 50 ms, up to `max_polls` times) for job `name` to finish, then
+// streams its result: the result bytes, and the report into `report` when not null. "" when the
+// job failed or was cancelled, or a call failed: `error` says why.
+inline std::string AwaitResult(v1::SmoothingService::Stub& stub, const std::string& name,
+                               std::string* error, v1::SmoothingReport* report = nullptr,
+                               int max_polls = 2400) {
+  for (int i = 0; i < max_polls; ++i) {
+    grpc::ClientContext context;
+    v1::GetJobRequest request;
+    request.set_name(name);
+    v1::GetJobResponse response;
+    const grpc::Status status = stub.GetJob(&context, request, &response);
+    if (!status.ok()) {
+      *error = status.error_message();
+      return "";
+    }
+    const v1::JobState state = response.job().state();
+    if (state == v1::JOB_STATE_SUCCEEDED) break;
+    if (state == v1::JOB_STATE_FAILED || state == v1::JOB_STATE_CANCELLED) {
+      *error = response.job().DebugString();
+      return "";
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  }
+  grpc::ClientContext context;
+  v1::GetResultRequest request;
+  request.set_name(name);
+  auto reader = stub.GetResult(&context, request);
+  std::string bytes;
+  v1::GetResultResponse response;
+  while (reader->Read(&response)) {
+    if (report != nullptr && response.event().has_report()) *report = response.event().report();
+    if (response.event().has_result()) bytes += response.event().result().file_bytes();
+  }
+  const grpc::Status status = reader->Finish();
+  if (!status.ok()) *error = status.error_message();
+  return bytes;
 }
 
 }  // namespace shellsmooth::server::testing
