@@ -672,6 +672,33 @@ std::string TagList(const google::protobuf::RepeatedField<int64_t>& tags, absl::
   return s;
 }
 
+// Why the failing elements fail: one row per cause (its remedy, count and element tags), and
+// the failing elements without a diagnosis.
+std::string CausesTable(const v1::LocalDiagnostics& d, const std::vector<int64_t>& locked_sorted,
+                        int max_listed) {
+  std::string s =
+      "<h3>Why they still fail</h3>\n<table id=\"failure-causes\">\n<thead><tr><th>cause</th>"
+      "<th>what would fix it</th><th>elements</th><th>element tags</th></tr></thead>\n<tbody>\n";
+  for (int i = 0; i < d.causes_size(); ++i) {
+    const v1::FailureCauseCount& c = d.causes(i);
+    const std::string key = absl::StrCat("local_diagnostics.causes.", i);
+    absl::StrAppend(&s, "<tr><td data-key=\"", key, ".cause\">", Escape(c.cause()),
+                    "</td><td data-key=\"", key, ".remedy\">", Escape(c.remedy()),
+                    "</td><td>", NumInt(absl::StrCat(key, ".count"), c.count()), "</td><td>",
+                    TagList(c.elements(), absl::StrCat(key, ".elements"), locked_sorted,
+                            max_listed),
+                    "</td></tr>\n");
+  }
+  absl::StrAppend(&s, "</tbody>\n</table>\n");
+  if (d.undiagnosed() > 0) {
+    absl::StrAppend(&s, "<p class=\"muted\">",
+                    NumInt("local_diagnostics.undiagnosed", d.undiagnosed()),
+                    " failing element(s) have no cause: beyond the diagnosed ones, or failing "
+                    "only after the final validity pass.</p>\n");
+  }
+  return s;
+}
+
 std::string DiagnosticsSection(const v1::SmoothingReport& report, int max_listed) {
   std::string s = "<section id=\"diagnostics\">\n<h2>Diagnostics</h2>\n<h3>Global stage</h3>\n";
   absl::StrAppend(
@@ -699,6 +726,9 @@ std::string DiagnosticsSection(const v1::SmoothingReport& report, int max_listed
       absl::StrAppend(
           &s, "<h3>Need remeshing (element tags)</h3>\n",
           TagList(d.locked_elements(), "local_diagnostics.locked_elements", locked, max_listed));
+    }
+    if (d.causes_size() > 0 || d.undiagnosed() > 0) {
+      absl::StrAppend(&s, CausesTable(d, locked, max_listed));
     }
     absl::StrAppend(
         &s, "<h3>Still failing (element tags)</h3>\n",

@@ -266,6 +266,46 @@ TEST(HtmlReportTest, LongElementListsAreCappedAndSaySo) {
   EXPECT_NE(all.find("… and 1500 more"), std::string::npos);
 }
 
+TEST(HtmlReportTest, FailureCausesAreTabledWithRemediesAndTags) {
+  v1::SmoothingReport r = SampleReport();
+  v1::LocalDiagnostics* d = r.mutable_local_diagnostics();
+  d->Clear();
+  for (int i = 0; i < 12; ++i) d->add_failing_elements(500 + i);
+  d->add_locked_elements(500);
+  v1::FailureCauseCount* vertices = d->add_causes();
+  vertices->set_cause("corners on vertices");
+  vertices->set_remedy("remesh, or move the vertex <feature angle>");
+  vertices->set_count(1);
+  vertices->add_elements(500);
+  v1::FailureCauseCount* neighbour = d->add_causes();
+  neighbour->set_cause("neighbour inverts");
+  neighbour->set_remedy("move the neighbours together");
+  neighbour->set_count(8);
+  for (int i = 1; i < 9; ++i) neighbour->add_elements(500 + i);
+  d->set_undiagnosed(3);
+  HtmlReportContext context;
+  context.max_listed_elements = 5;
+  const std::string html = SmoothingReportHtml(r, context);
+  EXPECT_EQ(CheckMarkup(html), "");
+  int checked = 0;
+  EXPECT_EQ(CheckAgainstJson(html, JsonOf(r), &checked), "");
+  const std::string table = Section(html, "failure-causes", "</table>");
+  ASSERT_FALSE(table.empty());
+  EXPECT_TRUE(HasKey(table, "local_diagnostics.causes.0.cause"));
+  EXPECT_TRUE(HasKey(table, "local_diagnostics.causes.1.count"));
+  EXPECT_NE(table.find("&lt;feature angle&gt;"), std::string::npos);
+  // Each cause's list is capped like the others: 5 of the 8 shown, the rest said.
+  EXPECT_EQ(Count(table, "data-key=\"local_diagnostics.causes.1.elements."), 5u);
+  EXPECT_NE(table.find("… and 3 more not listed here"), std::string::npos);
+  // The locked element is marked in its cause's list too.
+  EXPECT_EQ(Count(table, "class=\"locked\""), 1u);
+  EXPECT_TRUE(HasKey(html, "local_diagnostics.undiagnosed"));
+  // No causes, no table.
+  d->clear_causes();
+  d->set_undiagnosed(0);
+  EXPECT_EQ(SmoothingReportHtml(r).find("failure-causes"), std::string::npos);
+}
+
 TEST(HtmlReportTest, OddReportsStillRender) {
   // Nothing at all.
   const std::string empty = SmoothingReportHtml(v1::SmoothingReport());
