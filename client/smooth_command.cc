@@ -84,6 +84,26 @@ void PrintGlobalDiagnostics(const v1::GlobalDiagnostics& d, bool quiet) {
   }
 }
 
+// A global-only run that left more elements failing the local target than its input had
+// (held nodes inside faces can do that: the face principle pulls free nodes away from pinned
+// ones), on stderr even when quiet: the local stage, which never makes a passing element fail,
+// is the remedy.
+void PrintTargetRegression(const v1::SmoothingReport& r) {
+  if (r.options().stage() != v1::STAGE_GLOBAL) return;
+  const std::string& metric = r.options().target().metric();
+  const auto before = r.before().metrics().find(metric);
+  const auto after = r.after().metrics().find(metric);
+  if (before == r.before().metrics().end() || after == r.after().metrics().end()) return;
+  if (after->second.failing() <= before->second.failing()) return;
+  std::cerr << "shellsmooth: warning: the global stage left more elements failing " << metric
+            << " than the input had (" << before->second.failing() << " -> "
+            << after->second.failing() << ")";
+  if (r.has_fixed_nodes()) {
+    std::cerr << "; " << r.fixed_nodes().total() << " node(s) were held fixed";
+  }
+  std::cerr << "; run with --stage both to repair them\n";
+}
+
 // What the local stage left, on stderr unless quiet: how many elements still fail the target,
 // the tags of the first of those no node move can fix (they need remeshing), and the count of
 // each cause with its remedy and a few tags.
@@ -216,6 +236,7 @@ int RunSmoothRemote(const SmoothCommandOptions& o, const SmoothOptions& options,
                                  outcome->report.stop_reason(), t.t_init(), t.t_total());
   }
   PrintGlobalDiagnostics(outcome->report.global_diagnostics(), o.quiet);
+  PrintTargetRegression(outcome->report);
   PrintLocalDiagnostics(outcome->report.local_diagnostics(), o.quiet);
   if (outcome->report.after().has_inverted() && outcome->report.after().inverted() > 0) {
     return ReportError(absl::InternalError(absl::StrCat(outcome->report.after().inverted(),
@@ -375,6 +396,7 @@ int RunSmooth(const SmoothCommandOptions& o) {
         result->timings.t_proj, result->timings.t_local, result->timings.t_total);
   }
   PrintGlobalDiagnostics(report.global_diagnostics(), o.quiet);
+  PrintTargetRegression(report);
   PrintLocalDiagnostics(report.local_diagnostics(), o.quiet);
   if (result->after.inverted.value_or(0) > 0) {
     return ReportError(absl::InternalError(

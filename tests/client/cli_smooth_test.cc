@@ -140,6 +140,35 @@ TEST_F(CliSmooth, ElementsStillFailingAreCountedAndListed) {
   EXPECT_EQ(quiet.err.find("still fail"), std::string::npos) << quiet.err;
 }
 
+TEST_F(CliSmooth, GlobalStageThatLeavesMoreTargetFailuresWarnsAndNamesTheRemedy) {
+  // sweep_channel with every 7th node (tags 1, 8, …, 1072 of its 1072) held: the global stage's
+  // face principle pulls the free nodes away from the pinned ones and more elements fail taper
+  // than in the input; stage both repairs them and does not warn, nor does an unheld run.
+  const auto dir = CaseDir("sweep_channel");
+  {
+    std::ofstream fix(scratch_ / "every7.txt");
+    for (int tag = 1; tag <= 1072; tag += 7) fix << tag << "\n";
+  }
+  const std::string inputs = "smooth -q --geometry '" + CaseGeometry(dir).string() +
+                             "' --mesh '" + CaseMesh(dir).string() + "' -o '" + Path("w.msh") +
+                             "' ";
+  const std::string fix = " --fix-nodes '" + Path("every7.txt") + "'";
+  const CliResult global = RunCli(inputs + "--stage global" + fix, scratch_);
+  ASSERT_EQ(global.exit_code, 0) << global.err;
+  EXPECT_NE(global.err.find("warning: the global stage left more elements failing taper than the "
+                            "input had (26 -> "),
+            std::string::npos)
+      << global.err;
+  EXPECT_NE(global.err.find("154 node(s) were held fixed; run with --stage both"),
+            std::string::npos)
+      << global.err;
+  for (const std::string& extra : {std::string("--stage both") + fix, std::string("--stage global")}) {
+    const CliResult r = RunCli(inputs + extra, scratch_);
+    ASSERT_EQ(r.exit_code, 0) << extra << ": " << r.err;
+    EXPECT_EQ(r.err.find("warning"), std::string::npos) << extra << ": " << r.err;
+  }
+}
+
 TEST_F(CliSmooth, OutOfRangeGlobalTuningIsAUsageError) {
   for (const auto& [flags, message] :
        {std::pair{"--convergence 0", "--convergence: convergence must be in (0, 1)"},
