@@ -39,6 +39,33 @@ struct LoopPath {
   double length = 0.0;      // closed length
 };
 
+// Around point p, from the loop edge a → p, walks the facets of the wedge on the face's side
+// (sign +1: the facets hold a → p, the face is on the loop's left; −1: on its right) until an
+// edge p → z with z in `targets`, and returns z; -1 when the walk leaves the facets first.
+// `fan`: the face's facets that have p as a corner.
+int32_t WedgeExit(const std::vector<std::array<int32_t, 3>>& fan, int32_t p, int32_t a, int sign,
+                  const absl::flat_hash_set<int32_t>& targets) {
+  auto corner = [p](const std::array<int32_t, 3>& f) {
+    return f[0] == p ? 0 : (f[1] == p ? 1 : 2);
+  };
+  auto after = [&](const std::array<int32_t, 3>& f) { return f[static_cast<size_t>((corner(f) + 1) % 3)]; };
+  auto before = [&](const std::array<int32_t, 3>& f) { return f[static_cast<size_t>((corner(f) + 2) % 3)]; };
+  int32_t from = a;
+  for (size_t step = 0; step <= fan.size(); ++step) {
+    const std::array<int32_t, 3>* next = nullptr;
+    for (const auto& f : fan) {
+      if ((sign > 0 ? before(f) : after(f)) == from) {
+        next = &f;
+        break;
+      }
+    }
+    if (next == nullptr) return -1;
+    from = sign > 0 ? after(*next) : before(*next);
+    if (targets.contains(from)) return from;
+  }
+  return -1;
+}
+
 // `orientation(a, b)` for Brep points a, b: +1 when a facet holds the directed edge a → b and none
 // b → a, -1 for the converse, 0 otherwise (seam edges, no edge).
 //
@@ -102,20 +129,83 @@ absl::StatusOr<std::vector<LoopPath>> ChainLoops(
             ++b;
             continue;
           }
-          size_t e = b;
-          int sign = 0;
-          while (e < uses.size() && !is_seam(uses[e])) sign += use_sign(uses[e++]);
-          sign = sign > 0 ? 1 : (sign < 0 ? -1 : 0);
-          if (reference == 0) {
-            reference = sign;
-          } else if (sign == -reference && first_point(uses[b]) == last_point(uses[e - 1])) {
-            std::reverse(uses.begin() + static_cast<std::ptrdiff_t>(b),
-                         uses.begin() + static_cast<std::ptrdiff_t>(e));
-            for (size_t i = b; i < e; ++i) uses[i].reversed = !uses[i].reversed;
+          size_t run_end = b;
+          while (run_end < uses.size() && !is_seam(uses[run_end])) ++run_end;
+          // The run splits into closed pieces, each back at its first point (two holes that
+          // touch the seam at one point follow each other in one run), and an open rest; each
+          // piece is oriented on its own.
+          while (b < run_end) {
+            size_t e = b;
+            while (e < run_end && last_point(uses[e]) != first_point(uses[b])) ++e;
+            e = e < run_end ? e + 1 : run_end;
+            int sign = 0;
+            for (size_t i = b; i < e; ++i) sign += use_sign(uses[i]);
+            sign = sign > 0 ? 1 : (sign < 0 ? -1 : 0);
+            if (reference == 0) {
+              reference = sign;
+            } else if (sign == -reference && first_point(uses[b]) == last_point(uses[e - 1])) {
+              std::reverse(uses.begin() + static_cast<std::ptrdiff_t>(b),
+                           uses.begin() + static_cast<std::ptrdiff_t>(e));
+              for (size_t i = b; i < e; ++i) uses[i].reversed = !uses[i].reversed;
+            }
+            b = e;
           }
-          b = e;
         }
         std::rotate(uses.begin(), uses.end() - shift, uses.end());  // back to the loop's order
+        // Where several uses start at one point (holes touching the seam there), the file's
+        // order may put a closed piece at the wrong visit of the point: re-chain so that each
+        // use is followed by the one that leaves the point through the same wedge of facets.
+        absl::flat_hash_map<int32_t, int> starts_at;
+        for (const CurveUse& use : uses) ++starts_at[first_point(use)];
+        absl::erase_if(starts_at, [](const auto& kv) { return kv.second < 2; });
+        if (reference != 0 && !starts_at.empty()) {
+          absl::flat_hash_map<int32_t, std::vector<std::array<int32_t, 3>>> fans;
+          for (const auto& f : face.facets) {
+            for (int32_t v : f) {
+              if (starts_at.contains(v)) fans[v].push_back(f);
+            }
+          }
+          auto second_point = [&](const CurveUse& use) {
+            const auto& pl = brep.curves[static_cast<size_t>(use.curve)].polyline;
+            return use.reversed ? pl[pl.size() - 2] : pl[1];
+          };
+          auto second_last_point = [&](const CurveUse& use) {
+            const auto& pl = brep.curves[static_cast<size_t>(use.curve)].polyline;
+            return use.reversed ? pl[1] : pl[pl.size() - 2];
+          };
+          std::vector<bool> taken(uses.size(), false);
+          std::vector<CurveUse> chained = {uses[0]};
+          taken[0] = true;
+          bool ok = true;
+          while (ok && chained.size() < uses.size()) {
+            const int32_t at = last_point(chained.back());
+            std::vector<size_t> leaving;
+            for (size_t i = 0; i < uses.size(); ++i) {
+              if (!taken[i] && first_point(uses[i]) == at) leaving.push_back(i);
+            }
+            size_t pick = uses.size();
+            if (leaving.size() == 1) {
+              pick = leaving[0];
+            } else if (leaving.size() > 1) {
+              absl::flat_hash_set<int32_t> targets;
+              for (size_t i : leaving) targets.insert(second_point(uses[i]));
+              const int32_t z =
+                  WedgeExit(fans[at], at, second_last_point(chained.back()), reference, targets);
+              for (size_t i : leaving) {
+                if (second_point(uses[i]) == z) {
+                  pick = i;
+                  break;
+                }
+              }
+            }
+            ok = pick < uses.size();
+            if (ok) {
+              taken[pick] = true;
+              chained.push_back(uses[pick]);
+            }
+          }
+          if (ok) uses = std::move(chained);
+        }
       }
     }
     for (const CurveUse& use : uses) {

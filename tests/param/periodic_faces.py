@@ -9,6 +9,8 @@ OUT_DIR/mesh.msh (a coarser quad-dominant mesh of the same model), MSH 4.1 ASCII
   cylinder_split  a cylinder wall whose seam a hole cuts into two curves
   cylinder_end    a hole across the seam that also cuts into the end circle
   cylinder_touch  a diamond hole whose corner touches the seam (one vertex shared)
+  cylinder_touch2 two diamond holes, one each side of the seam, touching it and each other at
+                  one point (the boundary passes that point four times)
 """
 import os
 import sys
@@ -34,13 +36,16 @@ def build(shape):
         z = 10 if shape == "cylinder_split" else 0.5
         drill = occ.addCylinder(-8, 0, z, 16, 0, 0, 2)
         occ.cut([(3, wall)], [(3, drill)])
-    elif shape == "cylinder_touch":
+    elif shape in ("cylinder_touch", "cylinder_touch2"):
         wall = occ.addCylinder(0, 0, 0, 0, 0, 20, 5)
         a = 1.5
-        corners = [occ.addPoint(0, y, z) for y, z in ((0, 10), (a, 10 - a), (2 * a, 10), (a, 10 + a))]
-        lines = [occ.addLine(corners[i], corners[(i + 1) % 4]) for i in range(4)]
-        diamond = occ.addPlaneSurface([occ.addCurveLoop(lines)])
-        prism = [t for d, t in occ.extrude([(2, diamond)], 8, 0, 0) if d == 3]
+        prism = []
+        for side in ((1,) if shape == "cylinder_touch" else (1, -1)):
+            corners = [occ.addPoint(0, side * y, z)
+                       for y, z in ((0, 10), (a, 10 - a), (2 * a, 10), (a, 10 + a))]
+            lines = [occ.addLine(corners[i], corners[(i + 1) % 4]) for i in range(4)]
+            diamond = occ.addPlaneSurface([occ.addCurveLoop(lines)])
+            prism += [t for d, t in occ.extrude([(2, diamond)], 8, 0, 0) if d == 3]
         occ.cut([(3, wall)], [(3, t) for t in prism])
     else:
         sys.exit(f"unknown shape '{shape}'")

@@ -1,8 +1,8 @@
 // Periodic faces of every topology, built with gmsh's OpenCASCADE kernel (periodic_faces.py:
 // python3-gmsh, /usr/bin/python3): a whole torus (two seams crossing at one point, written by
 // gmsh without signs), half a torus, a torus drilled through its seams' crossing, a cylinder
-// whose seam a hole splits, a hole that also cuts the end circle, and a hole whose corner
-// touches the seam. Each initialises (every face parametrised), smooths in both stages with
+// whose seam a hole splits, a hole that also cuts the end circle, a hole whose corner touches
+// the seam, and two holes touching the seam and each other at one point. Each initialises (every face parametrised), smooths in both stages with
 // nothing inverted, every node on its entity and vertex nodes unmoved, and the distortion
 // failures at least halved.
 #include <unistd.h>
@@ -71,7 +71,8 @@ TEST_P(PeriodicFace, InitialisesAndSmooths) {
 
 INSTANTIATE_TEST_SUITE_P(Shapes, PeriodicFace,
                          ::testing::Values("torus", "torus_half", "torus_hole", "cylinder_split",
-                                           "cylinder_end", "cylinder_touch"));
+                                           "cylinder_end", "cylinder_touch",
+                                           "cylinder_touch2"));
 
 }  // namespace
 }  // namespace shellsmooth
