@@ -7,6 +7,7 @@
 
 #include "absl/strings/str_format.h"
 #include "client/cli_common.h"
+#include "core/brep/feature_curves.h"
 #include "core/common/stopwatch.h"
 #include "core/geometry/classify_by_projection.h"
 #include "core/geometry/mesh_binding.h"
@@ -21,6 +22,7 @@ namespace {
 struct InspectOptions {
   std::string geometry, mesh;
   bool json = false;
+  double feature_angle_deg = 30.0;
 };
 
 
@@ -44,6 +46,15 @@ int RunInspect(const InspectOptions& options) {
       case CurveKind::kUnused: break;
     }
   }
+
+  if (!(options.feature_angle_deg > 0.0 && options.feature_angle_deg < 180.0)) {
+    return ReportError(absl::InvalidArgumentError(absl::StrFormat(
+        "--feature-angle %g: must be in (0, 180) degrees", options.feature_angle_deg)));
+  }
+  const FeatureClassification features = ClassifyFeatureCurves(*brep, options.feature_angle_deg);
+  r.set_feature_angle_deg(options.feature_angle_deg);
+  r.set_non_feature_curves(features.non_feature_curves);
+  r.set_non_feature_vertices(features.non_feature_vertices);
 
   const Stopwatch start;
   auto prepared = PrepareGeometry(std::move(*brep));
@@ -76,6 +87,14 @@ int RunInspect(const InspectOptions& options) {
     area += param->quality.xyz_area;
   }
   r.set_mean_param_distortion(area > 0 ? distortion_area / area : 0.0);
+  for (const NodeLocation& at : binding->locations()) {
+    const auto e = static_cast<size_t>(at.entity);
+    if (at.dim == EntityDim::kCurve && !features.curves[e].feature) {
+      r.set_nodes_on_non_feature_curves(r.nodes_on_non_feature_curves() + 1);
+    } else if (at.dim == EntityDim::kVertex && !features.vertex_feature[e]) {
+      r.set_nodes_on_non_feature_vertices(r.nodes_on_non_feature_vertices() + 1);
+    }
+  }
   const NodeDistanceSummary d = binding->distance_summary();
   r.set_max_node_distance_rel(d.max_distance_rel);
   r.set_worst_node(d.worst_node_tag);
@@ -94,12 +113,16 @@ int RunInspect(const InspectOptions& options) {
       "non-manifold %d, degenerate %d), vertices %d, seams cut %d\n"
       "parametrisation distortion: max %.4g (face %d), area-weighted mean %.4g\n"
       "node distance to entity: max %.3g of the model diagonal (node %d)\n"
+      "feature angle %g deg: %d non-feature curves (%d mesh nodes), %d non-feature vertices "
+      "(%d mesh nodes)\n"
       "init: %.3f s (indexes %.3f s, parametrisation %.3f s, node location %.3f s)\n",
       options.geometry, options.mesh, r.mesh_nodes(), r.mesh_elements(), r.faces(),
       r.faces_bijective(), r.faces_with_holes(), r.curves(), r.free_curves(),
       r.manifold_curves(), r.seam_curves(), r.non_manifold_curves(), r.degenerate_curves(),
       r.vertices(), r.seams_cut(), r.max_param_distortion(), r.worst_distortion_face(),
-      r.mean_param_distortion(), r.max_node_distance_rel(), r.worst_node(), r.t_init_s(),
+      r.mean_param_distortion(), r.max_node_distance_rel(), r.worst_node(),
+      r.feature_angle_deg(), r.non_feature_curves(), r.nodes_on_non_feature_curves(),
+      r.non_feature_vertices(), r.nodes_on_non_feature_vertices(), r.t_init_s(),
       r.t_index_s(), r.t_param_s(), r.t_locate_s());
   if (projection) {
     std::cout << absl::StrFormat(
@@ -120,6 +143,9 @@ void AddInspectCommand(CLI::App& app, int* exit_code) {
   cmd->add_option("--geometry", options->geometry, "Faceted B-rep (.msh)")->required();
   cmd->add_option("--mesh", options->mesh, "Shell mesh (.msh or Nastran)")->required();
   cmd->add_flag("--json", options->json, "Print one JSON object (schema: docs/report.md)");
+  cmd->add_option("--feature-angle", options->feature_angle_deg,
+                  "Count the curves whose two faces meet below this angle (degrees, default 30) "
+                  "as non-features");
   cmd->callback([options, exit_code] { *exit_code = RunInspect(*options); });
 }
 

@@ -55,6 +55,43 @@ TEST(CliInspect, EveryCase) {
     EXPECT_GE(report.max_param_distortion(), 1.0);
     EXPECT_LE(report.max_node_distance_rel(), 1e-7);  // data README guarantee
     EXPECT_GT(report.t_init_s(), 0.0);
+    // Feature curves at the default angle: only two-face curves can be non-features, and only
+    // curve / vertex nodes can lie on them.
+    EXPECT_EQ(report.feature_angle_deg(), 30.0);
+    EXPECT_LE(report.non_feature_curves(), report.manifold_curves());
+    EXPECT_LE(report.non_feature_vertices(), report.vertices());
+    EXPECT_LE(report.nodes_on_non_feature_curves() + report.nodes_on_non_feature_vertices(),
+              report.mesh_nodes());
+    EXPECT_EQ(report.nodes_on_non_feature_curves() == 0, report.non_feature_curves() == 0);
+  }
+  std::filesystem::remove_all(scratch);
+}
+
+TEST(CliInspect, FeatureAngleCountsGrowWithTheAngleAndAreValidated) {
+  const auto dir = testing::CaseDir("linkrods_fillets");
+  const auto scratch = std::filesystem::temp_directory_path() /
+                       ("shellsmooth_cli_inspect_fa_" + std::to_string(::getpid()));
+  std::filesystem::create_directories(scratch);
+  const std::string inputs = "inspect --geometry '" + testing::CaseGeometry(dir).string() +
+                             "' --mesh '" + testing::CaseMesh(dir).string() + "'";
+  int previous = -1;
+  for (const char* angle : {"1", "30", "90"}) {
+    const CliResult r = RunCli(inputs + " --json --feature-angle " + angle, scratch);
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    v1::InspectReport report;
+    ASSERT_TRUE(FromJson(r.out, &report).ok()) << r.out;
+    EXPECT_EQ(report.feature_angle_deg(), std::stod(angle));
+    EXPECT_GE(report.non_feature_curves(), previous) << angle;
+    previous = report.non_feature_curves();
+  }
+  EXPECT_GT(previous, 0);  // the fillets' tangent edges
+  const CliResult text = RunCli(inputs + " --feature-angle 30", scratch);
+  ASSERT_EQ(text.exit_code, 0) << text.err;
+  EXPECT_NE(text.out.find("feature angle 30 deg: "), std::string::npos) << text.out;
+  for (const char* bad : {"0", "180", "-5", "nan"}) {
+    const CliResult r = RunCli(inputs + " --feature-angle " + bad, scratch);
+    EXPECT_EQ(r.exit_code, 3) << bad << ": " << r.err;
+    EXPECT_NE(r.err.find("--feature-angle"), std::string::npos) << bad << ": " << r.err;
   }
   std::filesystem::remove_all(scratch);
 }
