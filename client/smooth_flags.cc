@@ -9,6 +9,7 @@
 #include "absl/strings/str_split.h"
 #include "absl/strings/strip.h"
 #include "client/cli_common.h"
+#include "proto/convert/criteria_convert.h"
 #include "proto/convert/smoothing_convert.h"
 
 namespace shellsmooth::cli {
@@ -92,6 +93,15 @@ absl::StatusOr<v1::SmoothOptions> WireOptionsFromFlags(const SmoothFlags& o) {
     auto t = ParseMetricBound(o.target, "--target");
     if (!t.ok()) return t.status();
     *out.mutable_target() = *t;
+  }
+  if (!o.criteria.empty()) {
+    if (!o.target.empty()) {
+      return absl::InvalidArgumentError(
+          "--criteria and --target exclude each other (a criteria set replaces the target)");
+    }
+    auto set = ResolveCriteriaArgument(o.criteria);
+    if (!set.ok()) return set.status();
+    ToProto(*set, out.mutable_criteria());
   }
   for (const std::string& c : o.constraints) {
     auto b = ParseMetricBound(c, "--constraint");
@@ -216,6 +226,9 @@ void AddSmoothFlags(CLI::App* cmd, SmoothFlags* o) {
                                "stay put (default ",
                                defaults.global.max_face_node_valence, ", 0 = no limit)"));
   cmd->add_option("--target", o->target, "Local stage target, e.g. \"taper<0.5\"");
+  cmd->add_option("--criteria", o->criteria,
+                  "Local stage quality criteria set in place of --target: a preset (nx-nastran, "
+                  "abaqus, lsdyna-crash) or a criteria file (JSON; docs/cli.md)");
   cmd->add_flag("--constraints-never-worse", o->constraints_never_worse,
                 "Local: no move may make an element worse in a constraint it already fails "
                 "(default: only the constraints that held are protected)");

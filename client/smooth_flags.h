@@ -27,6 +27,9 @@ struct SmoothFlags {
   std::optional<double> convergence, theta_max, min_edge_ratio, max_move;
   std::optional<int> max_face_valence;
   std::string target;
+  // --criteria: a preset name or a criteria file (proto/convert/criteria_convert.h); excludes
+  // --target.
+  std::string criteria;
   std::vector<std::string> constraints, thresholds;
   bool constraints_never_worse = false;
 };

@@ -38,7 +38,7 @@ target_link_libraries(shellsmooth_proto PUBLIC protobuf::libprotobuf gRPC::grpc+
 # Core <-> proto conversion and JSON printing (docs/report.md, "Printing conventions").
 add_library(shellsmooth_proto_convert STATIC
   convert/quality_convert.cc convert/json.cc convert/smoothing_convert.cc
-  convert/selection_convert.cc)
+  convert/selection_convert.cc convert/criteria_convert.cc)
 target_include_directories(shellsmooth_proto_convert PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}>)
 target_link_libraries(shellsmooth_proto_convert
   PUBLIC shellsmooth_proto shellsmooth_common shellsmooth_quality shellsmooth_msh

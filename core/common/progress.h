@@ -5,6 +5,7 @@
 
 #include <functional>
 #include <string>
+#include <vector>
 
 namespace shellsmooth {
 
@@ -18,6 +19,11 @@ struct ProgressEvent {
   double min_distortion = 0.0;
   double mean_distortion = 0.0;
   double elapsed_s = 0.0;        // seconds since the call started
+  // local with a criteria set (LocalSmoothOptions::criteria): elements failing each criterion,
+  // in the set's order (`failing` then counts those failing any), and the mean quality index
+  // (core/quality/criteria.h). Empty / 0 otherwise.
+  std::vector<int> criteria_failing;
+  double quality_index = 0.0;
 };
 
 // Called from the calling thread of the core function, between units of work. May be empty.

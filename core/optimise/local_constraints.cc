@@ -38,9 +38,30 @@ std::vector<int32_t> Smoother::FailingElements() const {
   return out;
 }
 
-// Appends the constraint bounds in force on element e (corners p) for a move from here: each
-// constraint that holds now, and (LocalSmoothOptions::constraints_never_worse) each that fails
-// now as "no worse than now" (up to a relative 1e-9).
+void Smoother::CountCriteria(std::vector<int>& failing, double& quality_index) const {
+  failing.assign(options_.criteria ? options_.criteria->criteria.size() : 0, 0);
+  quality_index = 0.0;
+  if (!options_.criteria) return;
+  double sum = 0.0;
+  for (int32_t e = 0; e < mesh_.NumElements(); ++e) {
+    const std::array<Vec3, 4> c = CornersOf(e);
+    const int nc = Corners(mesh_.element_nodes[e]);
+    const quality::Corners p(c.data(), nc);
+    for (size_t i = 0; i < options_.criteria->criteria.size(); ++i) {
+      const quality::Criterion& cr = options_.criteria->criteria[i];
+      if (!cr.Applies(nc)) continue;
+      const double v = MetricValue(cr.metric, p, normals_[e]);
+      failing[i] += !cr.Holds(v);
+      sum += cr.weight * cr.Penalty(v, nc);
+    }
+  }
+  if (mesh_.NumElements() > 0) quality_index = sum / mesh_.NumElements();
+}
+
+// Appends the bounds in force on element e (corners p) for a move from here: each constraint
+// that holds now, (LocalSmoothOptions::constraints_never_worse) each that fails now as "no worse
+// than now" (up to a relative 1e-9), and each criterion of LocalSmoothOptions::criteria that the
+// element meets now.
 void Smoother::AppendBoundsInForce(int32_t e, const quality::Corners& p,
                                    std::vector<MetricBound>& out) {
   const int nc = static_cast<int>(p.size());
@@ -54,6 +75,13 @@ void Smoother::AppendBoundsInForce(int32_t e, const quality::Corners& p,
       b.value = b.comparison == MetricBound::Comparison::kLess ? v + tol : v - tol;
     }
     out.push_back(b);
+  }
+  if (!options_.criteria) return;
+  // Every criterion the element meets now (LocalSmoothOptions::criteria).
+  for (const quality::Criterion& c : options_.criteria->criteria) {
+    if (!c.Applies(nc)) continue;
+    const MetricBound b = c.Bound();
+    if (b.Holds(MetricValue(b.metric, p, normals_[e]))) out.push_back(b);
   }
 }
 
@@ -84,8 +112,7 @@ void Smoother::PrepareRing(int32_t node) {
     AppendBoundsInForce(e, p, ring_bounds_);
     r.bounds_end = static_cast<int>(ring_bounds_.size());
     r.floors = FloorsNow(e, p);
-    r.target_passed = !Applies(options_.target.metric, r.nc) ||
-                      options_.target.Holds(MetricValue(options_.target.metric, p, normals_[e]));
+    r.target_passed = TargetOf(p, normals_[e], r.nc).holds;
     ring_failing_ += !r.target_passed;
     ring_state_.push_back(r);
   }

@@ -109,18 +109,18 @@ double Smoother::Evaluate(const Vec3& x) {
     bool refused = !ValidWithin(r.floors, p, n) || !KeepsEdges(r.e, p) ||
                    !MeetsBounds(ring_bounds_.data() + r.bounds_begin,
                                 ring_bounds_.data() + r.bounds_end, p, n);
-    if (!refused && Applies(options_.target.metric, r.nc)) {
-      const double v = MetricValue(options_.target.metric, p, n);
-      const bool holds = options_.target.Holds(v);
-      if (objective_ != Objective::kCount && settings_.keep_passing && r.target_passed && !holds) {
+    const TargetState t = refused ? TargetState{} : TargetOf(p, n, r.nc);
+    if (t.applies) {
+      if (objective_ != Objective::kCount && settings_.keep_passing && r.target_passed &&
+          !t.holds) {
         refused = true;
       }
-      const double b = Badness(options_.target, v, r.nc);
+      const double b = t.badness;
       sum += b * b;
       worst = std::max(worst, b);
-      if (!holds) {
+      if (!t.holds) {
         ++failing;
-        excess += std::max(0.0, b - Badness(options_.target, options_.target.value, r.nc));
+        excess += t.excess;
       }
     }
     r.c[r.corner] = saved;
@@ -151,13 +151,13 @@ double Smoother::EvaluateUnion() {
     const quality::Corners p(c.data(), nc);
     const Vec3& n = normals_[e];
     if (!KeepsHeld(i, p, n)) return kBarrier;
-    if (!Applies(options_.target.metric, nc)) continue;
-    const double v = MetricValue(options_.target.metric, p, n);
-    const double b = Badness(options_.target, v, nc);
+    const TargetState t = TargetOf(p, n, nc);
+    if (!t.applies) continue;
+    const double b = t.badness;
     sum += b * b;
-    if (!options_.target.Holds(v)) {
+    if (!t.holds) {
       ++failing;
-      excess += std::max(0.0, b - Badness(options_.target, options_.target.value, nc));
+      excess += t.excess;
     }
   }
   if (failing > union_failing_) return kBarrier;
@@ -182,18 +182,15 @@ SoftTerms Smoother::SoftTermsOf(size_t i, int32_t must_pass) const {
       t.violation += std::abs(v - b.value) / std::max(std::abs(b.value), 1e-12);
     }
   }
-  if (Applies(options_.target.metric, nc)) {
-    const double v = MetricValue(options_.target.metric, p, n);
-    const double b = Badness(options_.target, v, nc);
-    t.sum = b * b;
-    if (!options_.target.Holds(v)) {
+  const TargetState target = TargetOf(p, n, nc);
+  if (target.applies) {
+    t.sum = target.badness * target.badness;
+    if (!target.holds) {
       t.failing = 1;
-      const double b_thr = Badness(options_.target, options_.target.value, nc);
-      t.excess = std::max(0.0, b - b_thr);
+      t.excess = target.excess;
       if (e == must_pass) {
         t.refused += kMustPassWeight;
-        t.violation +=
-            kMustPassWeight * (std::max(0.0, b - b_thr) / std::max(std::abs(b_thr), 1e-12) + 1e-3);
+        t.violation += kMustPassWeight * (target.relative_excess + 1e-3);
       }
     }
   }

@@ -70,6 +70,16 @@ inline double Badness(const MetricBound& target, double v, int corners) {
   return lower_better ? v - ideal : ideal - v;
 }
 
+// One element against the stage's target (Smoother::TargetOf): whether the target applies and
+// holds, its badness b (a single target: Badness; a criteria set: the element's quality index
+// QI_e, core/quality/criteria.h), and when failing its excess over the threshold (a single
+// target: b − b_threshold; a set: Σ over the failing criteria of weight × (penalty − 1)) and that
+// excess relative to the threshold's badness (a set: the excess itself).
+struct TargetState {
+  bool applies = false, holds = true;
+  double badness = 0.0, excess = 0.0, relative_excess = 0.0;
+};
+
 // Whether a move from objective value f_old to f_new is accepted: f_new not refused and lower
 // by more than a relative 1e-9.
 inline bool Accept(double f_new, double f_old) {

@@ -26,6 +26,10 @@ absl::Status ValidateLocalSmoothOptions(const LocalSmoothOptions& options) {
                                                      "' has a non-finite value"));
     }
   }
+  if (options.criteria) {
+    absl::Status s = quality::ValidateCriteria(*options.criteria);
+    if (!s.ok()) return s;
+  }
   if (options.iterations < 1 || options.iterations > kMaxLocalIterations) {
     return absl::InvalidArgumentError(absl::StrCat("local_iterations must be in [1, ",
                                                    kMaxLocalIterations, "], got ",

@@ -10,6 +10,7 @@
 
 #include "absl/status/status.h"
 #include "core/geometry/move_limit.h"
+#include "core/quality/criteria.h"
 #include "core/quality/edge_floor.h"
 #include "core/quality/metric_bound.h"
 #include "core/quality/quality_floors.h"
@@ -24,6 +25,11 @@ inline constexpr int kMaxLocalConstraints = 32;
 struct LocalSmoothOptions {
   // The metric bound failing elements are optimised towards (finite value).
   MetricBound target{quality::Metric::kTaper, MetricBound::Comparison::kLess, 0.5};
+  // A quality criteria set (core/quality/criteria.h; docs/algorithms.md §7.12) in place of
+  // `target`: set, an element fails when it fails any criterion, the objectives are those of
+  // the set's quality index, and every criterion an element meets is a bound no move may break
+  // (as `constraints`, which stay in force too). Unset: the single `target`.
+  std::optional<quality::CriteriaSet> criteria;
   // Bounds no move may break where they held (at most kMaxLocalConstraints, finite values).
   // Default: min and max angle of the paper's Table 3 (its min edge length has no scale-free
   // default; see min_edge_ratio).

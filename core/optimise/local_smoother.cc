@@ -190,6 +190,7 @@ absl::StatusOr<LocalSmoothStats> RunLocalSmoothing(ShellMesh& mesh, MeshBinding&
     ev.stage = "local";
     ev.iteration = iteration;
     ev.failing = failing;
+    smoother.CountCriteria(ev.criteria_failing, ev.quality_index);
     ev.elapsed_s = SecondsBetween(start, Clock::now());
     stats.iterations.push_back(ev);
     if (progress) progress(ev);

@@ -86,6 +86,9 @@ class Smoother {
   bool KeepsEdges(int32_t e, const quality::Corners& p) const;
   // Element e with corners c fails the target (false when the target does not apply to it).
   bool Fails(int32_t e, const std::array<Vec3, 4>& c) const;
+  // State of an element of nc corners p (reference normal n) against the target, or against
+  // every criterion of LocalSmoothOptions::criteria when set (TargetState).
+  TargetState TargetOf(const quality::Corners& p, const Vec3& n, int nc) const;
   // Corners of element e at mesh_.xyz (the 4th unset for a triangle).
   std::array<Vec3, 4> CornersOf(int32_t e) const;
   // Extreme floors of element e with corners p (its state before a move): FloorsOf the mesh-wide
@@ -103,6 +106,9 @@ class Smoother {
                           const Vec3& x) const;
   // Elements failing the target, ascending.
   std::vector<int32_t> FailingElements() const;
+  // With LocalSmoothOptions::criteria: elements failing each criterion (set order) and the mean
+  // quality index over all elements, at mesh_.xyz.
+  void CountCriteria(std::vector<int>& failing, double& quality_index) const;
   // Appends the constraint bounds in force on element e (corners p) for a move from here.
   void AppendBoundsInForce(int32_t e, const quality::Corners& p, std::vector<MetricBound>& out);
   // Whether corners p (reference normal n) meet every bound of [first, last).
@@ -276,8 +282,39 @@ inline bool Smoother::MeetsBounds(const MetricBound* first, const MetricBound* l
   return true;
 }
 
+inline TargetState Smoother::TargetOf(const quality::Corners& p, const Vec3& n, int nc) const {
+  TargetState t;
+  if (options_.criteria) {
+    for (const quality::Criterion& c : options_.criteria->criteria) {
+      if (!c.Applies(nc)) continue;
+      t.applies = true;
+      const double v = MetricValue(c.metric, p, n);
+      const double penalty = c.weight * c.Penalty(v, nc);
+      t.badness += penalty;
+      if (!c.Holds(v)) {
+        t.holds = false;
+        t.excess += std::max(0.0, penalty - c.weight);
+      }
+    }
+    t.relative_excess = t.excess;
+    return t;
+  }
+  if (!Applies(options_.target.metric, nc)) return t;
+  t.applies = true;
+  const double v = MetricValue(options_.target.metric, p, n);
+  t.holds = options_.target.Holds(v);
+  t.badness = Badness(options_.target, v, nc);
+  if (!t.holds) {
+    const double b_thr = Badness(options_.target, options_.target.value, nc);
+    t.excess = std::max(0.0, t.badness - b_thr);
+    t.relative_excess = t.excess / std::max(std::abs(b_thr), 1e-12);
+  }
+  return t;
+}
+
 inline bool Smoother::Fails(int32_t e, const std::array<Vec3, 4>& c) const {
   const int nc = Corners(mesh_.element_nodes[e]);
+  if (options_.criteria) return !TargetOf(quality::Corners(c.data(), nc), normals_[e], nc).holds;
   if (!Applies(options_.target.metric, nc)) return false;
   return !options_.target.Holds(
       MetricValue(options_.target.metric, quality::Corners(c.data(), nc), normals_[e]));

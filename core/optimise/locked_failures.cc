@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <functional>
 
 #include "core/optimise/local_smoother.h"
 #include "core/quality/metrics.h"
@@ -22,14 +23,17 @@ struct CurveCorner {
 
 // True when some sampled position of the curve corners makes element e pass, not inverted.
 // Each corner carries per_axis samples.
-bool CanPass(const ShellMesh& mesh, const MetricBound& target, const Vec3& normal, int32_t e,
+// `holds(p, n)`: corners p (reference normal n) meet the target.
+using TargetHolds = std::function<bool(const quality::Corners&, const Vec3&)>;
+
+bool CanPass(const ShellMesh& mesh, const TargetHolds& holds, const Vec3& normal, int32_t e,
              const std::vector<CurveCorner>& corners, int per_axis) {
   const int nc = mesh.NumCorners(e);
   std::array<Vec3, 4> c;
   for (int k = 0; k < nc; ++k) c[k] = mesh.xyz[mesh.element_nodes[e][k]];
   auto passes = [&] {
     const quality::Corners p(c.data(), nc);
-    return !quality::IsInverted(p, normal) && target.Holds(MetricValue(target.metric, p, normal));
+    return !quality::IsInverted(p, normal) && holds(p, normal);
   };
   if (corners.empty()) return passes();
   std::vector<size_t> at(corners.size(), 0);
@@ -52,12 +56,10 @@ bool CanPass(const ShellMesh& mesh, const MetricBound& target, const Vec3& norma
   }
 }
 
-}  // namespace
-
-std::vector<int32_t> LockedFailures(const ShellMesh& mesh, const MeshBinding& binding,
-                                    const MetricBound& target,
-                                    const std::vector<Vec3>& reference_normals,
-                                    const std::vector<int32_t>& failing, int max_samples) {
+std::vector<int32_t> LockedFailuresWith(const ShellMesh& mesh, const MeshBinding& binding,
+                                        const TargetHolds& target,
+                                        const std::vector<Vec3>& reference_normals,
+                                        const std::vector<int32_t>& failing, int max_samples) {
   std::vector<int32_t> locked;
   const GeometryIndex& index = binding.geometry().index;
   for (int32_t e : failing) {
@@ -97,6 +99,36 @@ std::vector<int32_t> LockedFailures(const ShellMesh& mesh, const MeshBinding& bi
     if (!CanPass(mesh, target, reference_normals[e], e, corners, per_axis)) locked.push_back(e);
   }
   return locked;
+}
+
+}  // namespace
+
+std::vector<int32_t> LockedFailures(const ShellMesh& mesh, const MeshBinding& binding,
+                                    const MetricBound& target,
+                                    const std::vector<Vec3>& reference_normals,
+                                    const std::vector<int32_t>& failing, int max_samples) {
+  return LockedFailuresWith(
+      mesh, binding,
+      [&](const quality::Corners& p, const Vec3& n) {
+        return target.Holds(MetricValue(target.metric, p, n));
+      },
+      reference_normals, failing, max_samples);
+}
+
+std::vector<int32_t> LockedFailures(const ShellMesh& mesh, const MeshBinding& binding,
+                                    const quality::CriteriaSet& criteria,
+                                    const std::vector<Vec3>& reference_normals,
+                                    const std::vector<int32_t>& failing, int max_samples) {
+  return LockedFailuresWith(
+      mesh, binding,
+      [&](const quality::Corners& p, const Vec3& n) {
+        const int nc = static_cast<int>(p.size());
+        for (const quality::Criterion& c : criteria.criteria) {
+          if (c.Applies(nc) && !c.Holds(MetricValue(c.metric, p, n))) return false;
+        }
+        return true;
+      },
+      reference_normals, failing, max_samples);
 }
 
 }  // namespace shellsmooth

@@ -20,6 +20,7 @@
 #include "core/common/types.h"
 #include "core/geometry/mesh_binding.h"
 #include "core/mesh/shell_mesh.h"
+#include "core/quality/criteria.h"
 #include "core/quality/metric_bound.h"
 
 namespace shellsmooth {
@@ -28,6 +29,12 @@ namespace shellsmooth {
 // `reference_normals`: one per element (ComputeReferenceNormals), for the inversion test.
 std::vector<int32_t> LockedFailures(const ShellMesh& mesh, const MeshBinding& binding,
                                     const MetricBound& target,
+                                    const std::vector<Vec3>& reference_normals,
+                                    const std::vector<int32_t>& failing, int max_samples = 10000);
+// The same for elements failing a criteria set: locked when no sampled position makes them meet
+// every criterion that applies.
+std::vector<int32_t> LockedFailures(const ShellMesh& mesh, const MeshBinding& binding,
+                                    const quality::CriteriaSet& criteria,
                                     const std::vector<Vec3>& reference_normals,
                                     const std::vector<int32_t>& failing, int max_samples = 10000);
 

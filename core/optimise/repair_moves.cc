@@ -162,9 +162,7 @@ void Smoother::DescendOwnBadness(int32_t e, const std::vector<int32_t>& s_nodes,
     if (SetJoint(s_nodes, x.data(), placed) && OwnValid(own)) {
       const int nc = Corners(mesh_.element_nodes[e]);
       const std::array<Vec3, 4> c = CornersOf(e);
-      f = Badness(options_.target,
-                  MetricValue(options_.target.metric, quality::Corners(c.data(), nc), normals_[e]),
-                  nc);
+      f = TargetOf(quality::Corners(c.data(), nc), normals_[e], nc).badness;
     }
     Restore(s_nodes, saved);
     return f;

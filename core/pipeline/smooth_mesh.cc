@@ -148,6 +148,8 @@ ProgressEvent DoneEvent(const SmoothResult& result, int iterations, double elaps
     ev.min_distortion = last.min_distortion;
     ev.mean_distortion = last.mean_distortion;
     ev.failing = last.failing;
+    ev.criteria_failing = last.criteria_failing;
+    ev.quality_index = last.quality_index;
   }
   ev.elapsed_s = elapsed_s;
   return ev;
@@ -176,6 +178,10 @@ absl::StatusOr<SmoothResult> SmoothMesh(const ShellMesh& mesh,
   ASSIGN_OR_RETURN(auto before,
                    quality::EvaluateMeshWithNormals(work, normals, options.thresholds));
   result.before = std::move(before.report);
+  if (options.local.criteria) {
+    result.criteria.emplace();
+    result.criteria->before = quality::SummariseCriteria(work, normals, *options.local.criteria);
+  }
   const std::vector<int32_t> invalid_before = InvalidElements(work, binding, normals);
   // The input's extremes, which neither stage makes worse (core/quality/quality_floors.h).
   const quality::QualityFloors floors = quality::ComputeQualityFloors(work, normals);
@@ -215,13 +221,23 @@ absl::StatusOr<SmoothResult> SmoothMesh(const ShellMesh& mesh,
   ASSIGN_OR_RETURN(auto after,
                    quality::EvaluateMeshWithNormals(work, normals_now, options.thresholds));
   result.after = std::move(after.report);
+  if (options.local.criteria) {
+    result.criteria->after =
+        quality::SummariseCriteria(work, normals_now, *options.local.criteria);
+  }
   if (options.stage != SmoothStage::kGlobal) {
-    // What still fails the local target on the output, and which of it needs remeshing.
-    const std::vector<int32_t> failing = FailingElements(work, options.local.target, normals_now);
+    // What still fails the local target (or criteria set) on the output, and which of it needs
+    // remeshing.
+    const std::vector<int32_t> failing =
+        options.local.criteria
+            ? quality::FailingAnyCriterion(work, normals_now, *options.local.criteria)
+            : FailingElements(work, options.local.target, normals_now);
     for (int32_t e : failing) result.local.failing_elements.push_back(work.element_tags[e]);
-    for (int32_t e : LockedFailures(work, binding, options.local.target, normals_now, failing)) {
-      result.local.locked_elements.push_back(work.element_tags[e]);
-    }
+    const std::vector<int32_t> locked =
+        options.local.criteria
+            ? LockedFailures(work, binding, *options.local.criteria, normals_now, failing)
+            : LockedFailures(work, binding, options.local.target, normals_now, failing);
+    for (int32_t e : locked) result.local.locked_elements.push_back(work.element_tags[e]);
     // The local stage's causes of the elements that still fail (both lists ascending).
     auto cause = local_causes.begin();
     for (int32_t e : failing) {

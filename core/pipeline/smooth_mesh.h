@@ -21,6 +21,7 @@
 #include "core/mesh/shell_mesh.h"
 #include "core/optimise/failure_causes.h"
 #include "core/pipeline/smooth_options.h"
+#include "core/quality/criteria.h"
 #include "core/quality/quality_report.h"
 
 namespace shellsmooth {
@@ -56,6 +57,11 @@ struct LocalDiagnostics {
   int undiagnosed = 0;
 };
 
+// The mesh against LocalSmoothOptions::criteria (core/quality/criteria.h) on input and output.
+struct CriteriaResult {
+  quality::CriteriaSummary before, after;
+};
+
 struct SmoothResult {
   ShellMesh mesh;  // smoothed; same tags, classification and connectivity as the input
   quality::QualityReport before, after;
@@ -66,6 +72,8 @@ struct SmoothResult {
   double max_lift_deviation = 0.0;  // largest distance of a lifted edge node from its polyline
   GlobalDiagnostics global;         // global stage (zero when it did not run)
   LocalDiagnostics local;           // local stage
+  // Set when SmoothOptions::local.criteria is (whatever the stage).
+  std::optional<CriteriaResult> criteria;
   // Set when the input carried no classification (Nastran) and was classified by projection
   // on the geometry (ClassifyByProjection); the output mesh still has none.
   std::optional<ProjectionClassification> projection;

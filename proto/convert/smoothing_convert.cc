@@ -10,6 +10,7 @@
 #include "absl/strings/strip.h"
 #include "core/common/status_macros.h"
 #include "core/io/msh_reader.h"
+#include "proto/convert/criteria_convert.h"
 #include "proto/convert/quality_convert.h"
 
 namespace shellsmooth {
@@ -109,6 +110,13 @@ absl::StatusOr<SmoothOptions> FromProto(const v1::SmoothOptions& in) {
       }
     }
   }
+  if (in.has_criteria()) {
+    auto criteria = FromProto(in.criteria());
+    if (!criteria.ok()) return criteria.status();
+    out.local.criteria = std::move(*criteria);
+    // A criteria set brings its own bounds: the default constraints apply only when given.
+    if (in.constraints_size() == 0) out.local.constraints.clear();
+  }
   for (const v1::MetricBound& t : in.thresholds()) {
     auto bound = FromProto(t);
     if (!bound.ok()) return bound.status();
@@ -152,6 +160,7 @@ void ToProto(const SmoothOptions& in, v1::SmoothOptions* out) {
   out->set_max_face_node_valence(in.global.max_face_node_valence);
   ToProto(in.local.target, out->mutable_target());
   for (const MetricBound& c : in.local.constraints) ToProto(c, out->add_constraints());
+  if (in.local.criteria) ToProto(*in.local.criteria, out->mutable_criteria());
   out->set_local_iterations(in.local.iterations);
   out->set_constraints_never_worse(in.local.constraints_never_worse);
   if (in.max_move > 0.0) out->set_max_move(in.max_move);
@@ -177,6 +186,8 @@ void ToProto(const ProgressEvent& in, v1::Progress* out) {
   out->set_min_distortion(in.min_distortion);
   out->set_mean_distortion(in.mean_distortion);
   out->set_elapsed_s(in.elapsed_s);
+  out->mutable_criteria_failing()->Add(in.criteria_failing.begin(), in.criteria_failing.end());
+  out->set_quality_index(in.quality_index);
 }
 
 void ToProto(const SmoothResult& result, const SmoothOptions& options,
@@ -253,6 +264,9 @@ void ToProto(const SmoothResult& result, const SmoothOptions& options,
     }
   }
   l->set_undiagnosed(result.local.undiagnosed);
+  if (result.criteria && options.local.criteria) {
+    ToProto(*options.local.criteria, *result.criteria, out->mutable_criteria());
+  }
 }
 
 int64_t DecodedBytes(const v1::MeshDocument& chunk) {
