@@ -29,3 +29,10 @@ shellsmooth_add_test(pipeline_failure_causes_test failure_causes_test.cc
 shellsmooth_add_test(pipeline_failure_causes_slow_test failure_causes_test.cc
   LIBS shellsmooth_pipeline shellsmooth_files LABELS slow)
 target_compile_definitions(pipeline_failure_causes_slow_test PRIVATE SHELLSMOOTH_SLOW_CASES)
+# Quality criteria sets (LocalSmoothOptions::criteria) with the NX Nastran preset on every bundled
+# case; the large case is labelled slow.
+shellsmooth_add_test(pipeline_criteria_test criteria_sets_test.cc
+  LIBS shellsmooth_pipeline shellsmooth_files)
+shellsmooth_add_test(pipeline_criteria_slow_test criteria_sets_test.cc
+  LIBS shellsmooth_pipeline shellsmooth_files LABELS slow)
+target_compile_definitions(pipeline_criteria_slow_test PRIVATE SHELLSMOOTH_SLOW_CASES)

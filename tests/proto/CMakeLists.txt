@@ -11,6 +11,10 @@ shellsmooth_add_test(proto_convert_bounds_test convert_bounds_test.cc
 shellsmooth_add_test(proto_convert_options_test convert_options_test.cc
   LIBS shellsmooth_proto_convert)
 
+# Criteria files and QualityCriteria (criteria_convert.h): parsing, errors, presets, both ways.
+shellsmooth_add_test(proto_convert_criteria_test convert_criteria_test.cc
+  LIBS shellsmooth_proto_convert)
+
 # libFuzzer target (clang, -DSHELLSMOOTH_FUZZ=ON): FromProto on arbitrary mesh documents and
 # options, seeded with the smoke case as uploads carry it; ctest label "fuzz" runs it 60 s.
 if(SHELLSMOOTH_FUZZ)

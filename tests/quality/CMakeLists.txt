@@ -16,3 +16,5 @@ target_link_libraries(quality_bench PRIVATE shellsmooth_msh shellsmooth_build
                       shellsmooth_test_support)
 # Extreme floors (quality_floors.h).
 shellsmooth_add_test(quality_floors_test quality_floors_test.cc LIBS shellsmooth_quality)
+# Quality criteria sets (criteria.h): penalties, quality index, validation, presets.
+shellsmooth_add_test(quality_criteria_test criteria_test.cc LIBS shellsmooth_quality)
