@@ -70,6 +70,10 @@ std::optional<std::pair<int, int>> ReadFinishedCounts(const fs::path& report_pat
   ss << in.rdbuf();
   v1::SmoothingReport report;
   if (!FromJson(ss.str(), &report).ok()) return std::nullopt;
+  if (report.has_criteria()) {
+    return std::make_pair(report.criteria().failing_any_before(),
+                          report.criteria().failing_any_after());
+  }
   const auto& before = report.before().metrics();
   const auto& after = report.after().metrics();
   const auto b = before.find(metric), a = after.find(metric);
@@ -299,8 +303,13 @@ CaseSmoother InProcessSmoother(const SmoothOptions& options, bool move_connected
     auto json = ToJson(report, /*pretty=*/true);
     if (!json.ok()) return json.status();
     SmoothedCase out;
-    out.failing_before = FailingOf(result.before, options.local.target.metric);
-    out.failing_after = FailingOf(result.after, options.local.target.metric);
+    if (result.criteria) {
+      out.failing_before = result.criteria->before.failing_any;
+      out.failing_after = result.criteria->after.failing_any;
+    } else {
+      out.failing_before = FailingOf(result.before, options.local.target.metric);
+      out.failing_after = FailingOf(result.after, options.local.target.metric);
+    }
     if (deck_job) {
       out.deck = std::move(deck_job->deck);
     } else {
@@ -353,9 +362,14 @@ CaseSmoother RemoteSmoother(const remote::RemoteOptions& remote, const SmoothOpt
     SmoothedCase out;
     const auto& before = outcome->report.before().metrics();
     const auto& after = outcome->report.after().metrics();
-    if (auto it = before.find(metric); it != before.end())
-      out.failing_before = it->second.failing();
-    if (auto it = after.find(metric); it != after.end()) out.failing_after = it->second.failing();
+    if (outcome->report.has_criteria()) {
+      out.failing_before = outcome->report.criteria().failing_any_before();
+      out.failing_after = outcome->report.criteria().failing_any_after();
+    } else {
+      if (auto it = before.find(metric); it != before.end())
+        out.failing_before = it->second.failing();
+      if (auto it = after.find(metric); it != after.end()) out.failing_after = it->second.failing();
+    }
     out.mesh_bytes = std::move(outcome->result);
     out.report_json = std::move(*json);
     out.report_html = CaseReportHtml(outcome->report, c, remote.server);
@@ -619,7 +633,12 @@ int RunBatchCommand(const BatchCommandOptions& options) {
         absl::StrCat("summary-shard-", options.shard, "-of-", options.shards, ".csv");
   }
   const SmoothOptions& smooth_options = *parsed;
-  run.target_metric = std::string(quality::MetricName(smooth_options.local.target.metric));
+  run.target_metric =
+      smooth_options.local.criteria
+          ? absl::StrCat("any criterion of ", smooth_options.local.criteria->name.empty()
+                                                  ? std::string("the criteria set")
+                                                  : smooth_options.local.criteria->name)
+          : std::string(quality::MetricName(smooth_options.local.target.metric));
   v1::SmoothOptions wire_options;
   ToProto(smooth_options, &wire_options);
   wire_options.set_move_connected_nodes(options.move_connected_nodes);

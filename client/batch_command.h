@@ -134,7 +134,9 @@ struct BatchRunOptions {
   std::filesystem::path output_dir;
   int jobs = 1;  // cases smoothed at once (>= 1)
   std::string summary_name = "summary.csv";
-  std::string target_metric = "taper";  // metric whose failing counts a "done" report is read for
+  // Label of the failing counts (the target metric; with a criteria set: "any criterion of NAME",
+  // and a "done" report's counts are then read from its criteria section).
+  std::string target_metric = "taper";
   // What besides the input files decides the outputs (the serialized options): part of the
   // resume check's CaseInputHash.
   std::string options_fingerprint;

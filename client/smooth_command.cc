@@ -30,6 +30,7 @@
 #include "core/geometry/classify_by_projection.h"
 #include "core/io/mesh_files.h"
 #include "core/pipeline/smoothing_job.h"
+#include "core/quality/metrics.h"
 #include "core/selection/element_selection.h"
 #include "core/selection/named_sets.h"
 #include "proto/convert/json.h"
@@ -87,9 +88,11 @@ void PrintGlobalDiagnostics(const v1::GlobalDiagnostics& d, bool quiet) {
 // What the local stage left, on stderr unless quiet: how many elements still fail the target,
 // the tags of the first of those no node move can fix (they need remeshing), and the count of
 // each cause with its remedy and a few tags.
-void PrintLocalDiagnostics(const v1::LocalDiagnostics& d, bool quiet) {
+void PrintLocalDiagnostics(const v1::LocalDiagnostics& d, bool criteria, bool quiet) {
   if (quiet || d.failing_elements_size() == 0) return;
-  std::cerr << d.failing_elements_size() << " element(s) still fail the local target";
+  std::cerr << d.failing_elements_size()
+            << (criteria ? " element(s) still fail a criterion"
+                         : " element(s) still fail the local target");
   if (d.locked_elements_size() > 0) {
     std::cerr << "; " << d.locked_elements_size()
               << " of them pass at no position of their nodes (the other corners on B-rep "
@@ -107,6 +110,29 @@ void PrintLocalDiagnostics(const v1::LocalDiagnostics& d, bool quiet) {
     std::cerr << (c.elements_size() > 5 ? " …\n" : "\n");
   }
   if (d.undiagnosed() > 0) std::cerr << "  " << d.undiagnosed() << " not diagnosed\n";
+}
+
+// With a criteria set, on stderr unless quiet: the elements failing any criterion and the quality
+// index before → after, then each criterion's failing counts.
+void PrintCriteria(const v1::SmoothingReport& report, bool quiet) {
+  if (quiet || !report.has_criteria()) return;
+  const v1::CriteriaReport& c = report.criteria();
+  std::cerr << "criteria " << (c.name().empty() ? std::string("(file)") : c.name())
+            << ": failing any " << c.failing_any_before() << " -> " << c.failing_any_after()
+            << ", quality index " << absl::StrFormat("%.4g", c.quality_index_before()) << " -> "
+            << absl::StrFormat("%.4g", c.quality_index_after()) << "\n";
+  for (const v1::CriterionCount& n : c.criteria()) {
+    const v1::Criterion& k = n.criterion();
+    const auto metric = quality::MetricFromName(k.metric());
+    const bool lower =
+        metric && quality::MetricDirection(*metric) == quality::Direction::kLowerIsBetter;
+    std::string text = absl::StrCat(k.metric(), lower ? "<" : ">", k.fail());
+    if (k.elements() != "all" && !k.elements().empty()) {
+      absl::StrAppend(&text, " (", k.elements(), ")");
+    }
+    std::cerr << absl::StrFormat("  %-28s %6d -> %d\n", text, n.failing_before(),
+                                 n.failing_after());
+  }
 }
 
 // --report-html: the report as one HTML page (client/html_report.h), written atomically.
@@ -216,7 +242,9 @@ int RunSmoothRemote(const SmoothCommandOptions& o, const SmoothOptions& options,
                                  outcome->report.stop_reason(), t.t_init(), t.t_total());
   }
   PrintGlobalDiagnostics(outcome->report.global_diagnostics(), o.quiet);
-  PrintLocalDiagnostics(outcome->report.local_diagnostics(), o.quiet);
+  PrintCriteria(outcome->report, o.quiet);
+  PrintLocalDiagnostics(outcome->report.local_diagnostics(), outcome->report.has_criteria(),
+                        o.quiet);
   if (outcome->report.after().has_inverted() && outcome->report.after().inverted() > 0) {
     return ReportError(absl::InternalError(absl::StrCat(outcome->report.after().inverted(),
                                                         " elements are inverted after smoothing")));
@@ -375,7 +403,8 @@ int RunSmooth(const SmoothCommandOptions& o) {
         result->timings.t_proj, result->timings.t_local, result->timings.t_total);
   }
   PrintGlobalDiagnostics(report.global_diagnostics(), o.quiet);
-  PrintLocalDiagnostics(report.local_diagnostics(), o.quiet);
+  PrintCriteria(report, o.quiet);
+  PrintLocalDiagnostics(report.local_diagnostics(), report.has_criteria(), o.quiet);
   if (result->after.inverted.value_or(0) > 0) {
     return ReportError(absl::InternalError(
         absl::StrCat(*result->after.inverted, " elements are inverted after smoothing")));

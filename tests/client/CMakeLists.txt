@@ -20,6 +20,9 @@ if(TARGET shellsmooth-server)
   # --require-target's exit code, in-process and with --server.
   shellsmooth_add_test(cli_require_target_test cli_require_target_test.cc)
   add_dependencies(cli_require_target_test shellsmooth shellsmooth-server)
+  # --criteria PRESET|FILE: the report's criteria, bad files refused, the same with --server.
+  shellsmooth_add_test(cli_criteria_test cli_criteria_test.cc LIBS shellsmooth_proto_convert)
+  add_dependencies(cli_criteria_test shellsmooth shellsmooth-server)
   # --fix-nodes on a mesh file, in-process and with --server (SmoothOptions.fixed_node_tags).
   shellsmooth_add_test(cli_fix_nodes_server_test cli_fix_nodes_server_test.cc LIBS shellsmooth_files)
   add_dependencies(cli_fix_nodes_server_test shellsmooth shellsmooth-server)
