@@ -12,6 +12,7 @@
 #include <sstream>
 #include <thread>
 
+#include "absl/strings/ascii.h"
 #include "absl/strings/match.h"
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
@@ -30,6 +31,7 @@
 #include "core/pipeline/smoothing_job.h"
 #include "core/selection/element_selection.h"
 #include "core/selection/named_sets.h"
+#include "proto/convert/criteria_convert.h"
 #include "proto/convert/json.h"
 #include "proto/convert/smoothing_convert.h"
 #include "shellsmooth/v1/smoothing.pb.h"
@@ -52,6 +54,41 @@ std::string Trim(const std::string& s) {
   if (b == std::string::npos) return "";
   const auto e = s.find_last_not_of(" \t\r");
   return s.substr(b, e - b + 1);
+}
+
+// The local constraints are the defaults (so a case's criteria= set drops them, as --criteria
+// does without --constraint).
+bool DefaultConstraints(const std::vector<MetricBound>& constraints) {
+  const std::vector<MetricBound> defaults = LocalSmoothOptions{}.constraints;
+  if (constraints.size() != defaults.size()) return false;
+  for (size_t i = 0; i < defaults.size(); ++i) {
+    if (constraints[i].metric != defaults[i].metric ||
+        constraints[i].comparison != defaults[i].comparison ||
+        constraints[i].value != defaults[i].value) {
+      return false;
+    }
+  }
+  return true;
+}
+
+bool IsCriteriaPreset(const std::string& name) {
+  for (const std::string& preset : quality::CriteriaPresetNames()) {
+    if (name == preset) return true;
+  }
+  return false;
+}
+
+// The case's criteria= set; errors prefixed "criteria=" (the field at fault).
+absl::StatusOr<quality::CriteriaSet> CaseCriteria(const BatchCase& c) {
+  absl::StatusOr<quality::CriteriaSet> set = ResolveCriteriaArgument(c.criteria);
+  if (!set.ok()) {
+    std::string message(set.status().message());
+    if (absl::StartsWith(message, "--criteria")) message = message.substr(10);
+    if (absl::StartsWith(message, ":")) message = message.substr(1);
+    return absl::InvalidArgumentError(
+        absl::StrCat("criteria=", absl::StripLeadingAsciiWhitespace(message)));
+  }
+  return set;
 }
 
 int FailingOf(const quality::QualityReport& report, quality::Metric metric) {
@@ -173,11 +210,28 @@ absl::StatusOr<std::vector<BatchCase>> ReadCaseList(const fs::path& list_path) {
     constexpr absl::string_view kFixNodes = "fix-nodes=";
     constexpr absl::string_view kFixSet = "fix-set=";
     constexpr absl::string_view kSelect = "select=";
+    constexpr absl::string_view kCriteria = "criteria=";
     bool selected = false;
     // The optional trailing fields, in any order.
     while (!fields.empty() &&
            (absl::StartsWith(fields.back(), kFixNodes) ||
-            absl::StartsWith(fields.back(), kFixSet) || absl::StartsWith(fields.back(), kSelect))) {
+            absl::StartsWith(fields.back(), kFixSet) || absl::StartsWith(fields.back(), kSelect) ||
+            absl::StartsWith(fields.back(), kCriteria))) {
+      if (absl::StartsWith(fields.back(), kCriteria)) {
+        if (!c.criteria.empty()) {
+          return absl::InvalidArgumentError(absl::StrCat(where, ": criteria= given twice"));
+        }
+        c.criteria = fields.back().substr(kCriteria.size());
+        if (c.criteria.empty()) {
+          return absl::InvalidArgumentError(
+              absl::StrCat(where, ": criteria= names no preset or file"));
+        }
+        if (!IsCriteriaPreset(c.criteria) && fs::path(c.criteria).is_relative()) {
+          c.criteria = (base / c.criteria).string();
+        }
+        fields.pop_back();
+        continue;
+      }
       if (absl::StartsWith(fields.back(), kSelect)) {
         if (selected) {
           return absl::InvalidArgumentError(absl::StrCat(where, ": select= given twice"));
@@ -222,7 +276,8 @@ absl::StatusOr<std::vector<BatchCase>> ReadCaseList(const fs::path& list_path) {
       return absl::InvalidArgumentError(
           absl::StrCat(where,
                        ": expected 'NAME GEOMETRY MESH' or 'GEOMETRY MESH' (then optionally "
-                       "fix-nodes=FILE, fix-set=NAME[,NAME...] and select=SPEC), got ",
+                       "fix-nodes=FILE, fix-set=NAME[,NAME...], select=SPEC and "
+                       "criteria=PRESET|FILE), got ",
                        fields.size(), " fields"));
     }
     c.line = line_no;
@@ -267,6 +322,13 @@ std::string BatchOutputName(const BatchCase& c) {
 CaseSmoother InProcessSmoother(const SmoothOptions& options, bool move_connected_nodes) {
   return [options, move_connected_nodes](const BatchCase& c) -> absl::StatusOr<SmoothedCase> {
     SmoothOptions case_options = options;
+    if (!c.criteria.empty()) {
+      ASSIGN_OR_RETURN(quality::CriteriaSet set, CaseCriteria(c));
+      case_options.local.criteria = std::move(set);
+      if (DefaultConstraints(case_options.local.constraints)) {
+        case_options.local.constraints.clear();
+      }
+    }
     std::vector<ListedNodeId> listed;
     if (!c.fix_nodes.empty()) {
       ASSIGN_OR_RETURN(listed, ReadNodeIdFile(c.fix_nodes));
@@ -328,13 +390,21 @@ CaseSmoother RemoteSmoother(const remote::RemoteOptions& remote, const SmoothOpt
   // A deck travels whole; the server fixes its connection nodes unless told otherwise.
   wire.set_move_connected_nodes(move_connected_nodes);
   const std::string metric(quality::MetricName(options.local.target.metric));
-  return [remote, wire, metric](const BatchCase& c) -> absl::StatusOr<SmoothedCase> {
+  const bool default_constraints = DefaultConstraints(options.local.constraints);
+  return [remote, wire, metric,
+          default_constraints](const BatchCase& c) -> absl::StatusOr<SmoothedCase> {
     v1::FileFormat result_format = v1::FILE_FORMAT_MSH;
     if (IsDeckCase(c)) {
       // The deck comes back whole in its own format.
       ASSIGN_OR_RETURN(result_format, remote::FileFormatFromPath(c.mesh));
     }
     v1::SmoothOptions case_wire = wire;
+    if (!c.criteria.empty()) {
+      // The client reads a criteria file; the server gets the set.
+      ASSIGN_OR_RETURN(const quality::CriteriaSet set, CaseCriteria(c));
+      ToProto(set, case_wire.mutable_criteria());
+      if (default_constraints) case_wire.clear_constraints();
+    }
     if (!c.fix_nodes.empty()) {
       // The server maps the ids to the uploaded input's nodes (an unknown id is bad input).
       ASSIGN_OR_RETURN(std::vector<ListedNodeId> ids, ReadNodeIdFile(c.fix_nodes));

@@ -5,8 +5,10 @@
 // Case list: one case per line, `NAME GEOMETRY MESH` or `GEOMETRY MESH` (name = the mesh's folder
 // name), optionally followed by `fix-nodes=FILE` (node ids that stay where they are, the format
 // of smooth --fix-nodes), `fix-set=NAME[,NAME...]` (named sets of the mesh whose nodes stay, as
-// smooth --fix-set) and / or `select=SPEC` (only these elements are improved, as smooth --select:
-// pid=ID[,ID...] | set=NAME[,NAME...] | elements=FILE), in any order, each at most once; blank
+// smooth --fix-set), `select=SPEC` (only these elements are improved, as smooth --select:
+// pid=ID[,ID...] | set=NAME[,NAME...] | elements=FILE) and / or `criteria=PRESET|FILE` (this
+// case's quality criteria set, as smooth --criteria, in place of the batch's target or
+// --criteria; the default constraints are then dropped), in any order, each at most once; blank
 // lines and `#` comments are ignored; relative paths (elements= files too) are relative to the
 // list file's folder. Names must be unique (they name the output folders).
 //
@@ -65,8 +67,10 @@ struct BatchCase {
   std::vector<std::string> fix_sets;     // `fix-set=NAME[,NAME...]` (empty: none)
   // `select=SPEC` as smooth --select takes it, an elements= file's path resolved (empty: none).
   std::string select;
-  int line = 0;                          // 1-based line of the list file
-  int index = 0;                         // 0-based position among the list's cases
+  // `criteria=PRESET|FILE`: a preset name, or a criteria file's path resolved (empty: none).
+  std::string criteria;
+  int line = 0;   // 1-based line of the list file
+  int index = 0;  // 0-based position among the list's cases
 };
 
 // Parses a case list (format above). Errors (InvalidArgument / NotFound) name file:line: wrong

@@ -16,6 +16,7 @@
 #include "absl/strings/str_join.h"
 #include "absl/strings/str_format.h"
 #include "core/deck/deck_reader.h"
+#include "core/quality/criteria.h"
 
 namespace shellsmooth::cli {
 namespace {
@@ -94,6 +95,15 @@ std::string CaseInputHash(const BatchCase& c, const std::string& options_fingerp
     add(c.select);
     constexpr absl::string_view kElements = "elements=";
     if (absl::StartsWith(c.select, kElements)) files.push_back(c.select.substr(kElements.size()));
+  }
+  if (!c.criteria.empty()) {
+    add("criteria");
+    add(c.criteria);
+    bool preset = false;
+    for (const std::string& name : quality::CriteriaPresetNames()) {
+      preset = preset || c.criteria == name;
+    }
+    if (!preset) files.push_back(c.criteria);
   }
   if (IsDeckCase(c)) add("result deck");
   for (const fs::path& path : files) {

@@ -39,8 +39,7 @@ CriteriaSet NxNastran() {
 }
 
 CriteriaSet Abaqus() {
-  constexpr ElementKind q = ElementKind::kQuads, t = ElementKind::kTriangles,
-                        a = ElementKind::kAll;
+  constexpr ElementKind q = ElementKind::kQuads, t = ElementKind::kTriangles, a = ElementKind::kAll;
   return {"abaqus",
           {Make(Metric::kMinAngle, 10.0, std::nullopt, q),
            Make(Metric::kMaxAngle, 160.0, std::nullopt, q),
@@ -50,8 +49,7 @@ CriteriaSet Abaqus() {
 }
 
 CriteriaSet LsDynaCrash() {
-  constexpr ElementKind q = ElementKind::kQuads, t = ElementKind::kTriangles,
-                        a = ElementKind::kAll;
+  constexpr ElementKind q = ElementKind::kQuads, t = ElementKind::kTriangles, a = ElementKind::kAll;
   return {"lsdyna-crash",
           {Make(Metric::kMinEdgeLength, 5.0, 8.0, a), Make(Metric::kAspectRatio, 5.0, 3.0, a),
            Make(Metric::kScaledJacobian, 0.6, 0.8, q), Make(Metric::kSkew, 30.0, 45.0, q),
@@ -95,9 +93,10 @@ bool Criterion::Applies(int corners) const {
 }
 
 MetricBound Criterion::Bound() const {
-  return {metric,
-          LowerIsBetter(metric) ? MetricBound::Comparison::kLess : MetricBound::Comparison::kGreater,
-          fail};
+  return {
+      metric,
+      LowerIsBetter(metric) ? MetricBound::Comparison::kLess : MetricBound::Comparison::kGreater,
+      fail};
 }
 
 double Criterion::Penalty(double v, int corners) const {
@@ -141,20 +140,20 @@ absl::Status ValidateCriteria(const CriteriaSet& set) {
   }
   for (size_t i = 0; i < set.criteria.size(); ++i) {
     const Criterion& c = set.criteria[i];
-    const std::string at = absl::StrCat("criteria[", i, "] (", std::string(MetricName(c.metric)), ")");
+    const std::string at =
+        absl::StrCat("criteria[", i, "] (", std::string(MetricName(c.metric)), ")");
     if (!std::isfinite(c.fail)) {
       return absl::InvalidArgumentError(absl::StrCat(at, ": fail must be finite, got ", c.fail));
     }
     if (c.good) {
       if (!std::isfinite(*c.good)) {
-        return absl::InvalidArgumentError(
-            absl::StrCat(at, ": good must be finite, got ", *c.good));
+        return absl::InvalidArgumentError(absl::StrCat(at, ": good must be finite, got ", *c.good));
       }
       if (Worse(c.metric, *c.good, c.fail) >= 0.0) {
-        return absl::InvalidArgumentError(absl::StrCat(
-            at, ": good ", Num(*c.good), " is not better than fail ", Num(c.fail), " (",
-            LowerIsBetter(c.metric) ? "lower" : "higher", " is better for ", std::string(MetricName(c.metric)),
-            ")"));
+        return absl::InvalidArgumentError(
+            absl::StrCat(at, ": good ", Num(*c.good), " is not better than fail ", Num(c.fail),
+                         " (", LowerIsBetter(c.metric) ? "lower" : "higher", " is better for ",
+                         std::string(MetricName(c.metric)), ")"));
       }
     }
     if (!std::isfinite(c.weight) || !(c.weight > 0.0)) {
@@ -162,8 +161,8 @@ absl::Status ValidateCriteria(const CriteriaSet& set) {
           absl::StrCat(at, ": weight must be finite and > 0, got ", c.weight));
     }
     if (c.elements == ElementKind::kTriangles && !AppliesToTriangles(c.metric)) {
-      return absl::InvalidArgumentError(
-          absl::StrCat(at, ": ", std::string(MetricName(c.metric)), " applies to quads only, not triangles"));
+      return absl::InvalidArgumentError(absl::StrCat(at, ": ", std::string(MetricName(c.metric)),
+                                                     " applies to quads only, not triangles"));
     }
   }
   return absl::OkStatus();
@@ -175,16 +174,18 @@ absl::StatusOr<CriteriaSet> CriteriaPreset(std::string_view name) {
   if (name == "nx-nastran") return NxNastran();
   if (name == "abaqus") return Abaqus();
   if (name == "lsdyna-crash") return LsDynaCrash();
-  return absl::NotFoundError(absl::StrCat("unknown criteria preset '", std::string(name), "' (known: ",
-                                          absl::StrJoin(CriteriaPresetNames(), ", "), ")"));
+  return absl::NotFoundError(absl::StrCat("unknown criteria preset '", std::string(name),
+                                          "' (known: ", absl::StrJoin(CriteriaPresetNames(), ", "),
+                                          ")"));
 }
 
 std::string CriterionText(const Criterion& c) {
-  std::string s = absl::StrCat(std::string(MetricName(c.metric)), LowerIsBetter(c.metric) ? "<" : ">",
-                               Num(c.fail));
+  std::string s = absl::StrCat(std::string(MetricName(c.metric)),
+                               LowerIsBetter(c.metric) ? "<" : ">", Num(c.fail));
   if (c.good) absl::StrAppend(&s, " good ", Num(*c.good));
   if (c.weight != 1.0) absl::StrAppend(&s, " weight ", Num(c.weight));
-  if (c.elements != ElementKind::kAll) absl::StrAppend(&s, " (", std::string(ElementKindName(c.elements)), ")");
+  if (c.elements != ElementKind::kAll)
+    absl::StrAppend(&s, " (", std::string(ElementKindName(c.elements)), ")");
   return s;
 }
 
@@ -211,8 +212,8 @@ void ForEachElement(const ShellMesh& mesh, std::span<const Vec3> normals, F f) {
     std::array<Vec3, 4> c;
     for (int k = 0; k < nc; ++k) c[k] = mesh.xyz[en[k]];
     const Corners p(c.data(), nc);
-    const Vec3 n = e < static_cast<int32_t>(normals.size()) ? normals[e]
-                                                            : DefaultReferenceNormal(p);
+    const Vec3 n =
+        e < static_cast<int32_t>(normals.size()) ? normals[e] : DefaultReferenceNormal(p);
     f(e, nc, EvaluateElement(p, n));
   }
 }

@@ -100,8 +100,8 @@ CriteriaOutcome EvaluateCriteria(const CriteriaSet& set, const ElementMetrics& m
 
 // A mesh against a set.
 struct CriteriaSummary {
-  std::vector<int> failing;   // per criterion of the set, elements failing it
-  int failing_any = 0;        // elements failing at least one criterion
+  std::vector<int> failing;    // per criterion of the set, elements failing it
+  int failing_any = 0;         // elements failing at least one criterion
   double quality_index = 0.0;  // mean QI_e over all elements
 };
 // `reference_normals`: one per element (ComputeReferenceNormals), or empty for the default

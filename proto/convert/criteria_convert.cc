@@ -11,8 +11,7 @@ namespace shellsmooth {
 
 absl::StatusOr<quality::CriteriaSet> FromProto(const v1::QualityCriteria& in) {
   if (!in.preset().empty() && in.criteria_size() > 0) {
-    return absl::InvalidArgumentError(
-        "criteria: give either preset or criteria, not both");
+    return absl::InvalidArgumentError("criteria: give either preset or criteria, not both");
   }
   if (!in.preset().empty()) {
     auto preset = quality::CriteriaPreset(in.preset());
@@ -30,10 +29,10 @@ absl::StatusOr<quality::CriteriaSet> FromProto(const v1::QualityCriteria& in) {
     }
     const auto metric = quality::MetricFromName(c.metric());
     if (!metric) {
-      return absl::InvalidArgumentError(absl::StrCat(
-          at, ": unknown metric '", c.metric(),
-          "' (distortion, taper, skew, warp, min_angle, max_angle, aspect_ratio, "
-          "scaled_jacobian, min_edge_length)"));
+      return absl::InvalidArgumentError(
+          absl::StrCat(at, ": unknown metric '", c.metric(),
+                       "' (distortion, taper, skew, warp, min_angle, max_angle, aspect_ratio, "
+                       "scaled_jacobian, min_edge_length)"));
     }
     out.metric = *metric;
     if (!c.has_fail()) {
@@ -46,8 +45,8 @@ absl::StatusOr<quality::CriteriaSet> FromProto(const v1::QualityCriteria& in) {
     if (!c.elements().empty()) {
       const auto kind = quality::ElementKindFromName(c.elements());
       if (!kind) {
-        return absl::InvalidArgumentError(absl::StrCat(at, " (", c.metric(), "): unknown elements '",
-                                                       c.elements(),
+        return absl::InvalidArgumentError(absl::StrCat(at, " (", c.metric(),
+                                                       "): unknown elements '", c.elements(),
                                                        "' (all, quads, triangles)"));
       }
       out.elements = *kind;

@@ -194,6 +194,74 @@ TEST(ReadCaseListTest, FixSetNamesAfterThePaths) {
 
 // fix-set=: the named set of the case's mesh (here a physical group of an MSH file) stays where
 // it is; the names are part of the input hash (another set redoes the case on resume).
+// criteria=PRESET|FILE per case: a preset or a file (relative to the list), each case's report
+// holds its set and the failing-any counts; a bad file fails only its case naming the criterion;
+// a changed criteria file redoes only its case.
+TEST(RunBatchTest, CriteriaPerCase) {
+  const fs::path dir = Scratch("criteria");
+  const fs::path sample = testing::BundledSampleDir();
+  const std::string paths =
+      testing::CaseGeometry(sample).string() + " " + testing::CaseMesh(sample).string();
+  WriteText(dir / "shop.json",
+            R"({"name": "shop", "criteria": [{"metric": "taper", "fail": 0.3}]})");
+  WriteText(dir / "bad.json", R"({"criteria": [{"metric": "taper", "good": 0.1}]})");
+  WriteText(dir / "cases.txt", "nx " + paths + " criteria=nx-nastran\nshop " + paths +
+                                   " criteria=shop.json\nbad " + paths +
+                                   " criteria=bad.json\nplain " + paths + "\n");
+  auto cases = ReadCaseList(dir / "cases.txt");
+  ASSERT_TRUE(cases.ok()) << cases.status();
+  EXPECT_EQ((*cases)[0].criteria, "nx-nastran");
+  EXPECT_EQ((*cases)[1].criteria, (dir / "shop.json").string());
+  EXPECT_TRUE((*cases)[3].criteria.empty());
+  for (const auto& [line, message] : std::vector<std::pair<std::string, std::string>>{
+           {"a g.msh m.msh criteria=\n", "criteria= names no preset or file"},
+           {"a g.msh m.msh criteria=abaqus criteria=x.json\n", "criteria= given twice"}}) {
+    WriteText(dir / "bad_list.txt", line);
+    auto bad = ReadCaseList(dir / "bad_list.txt");
+    ASSERT_FALSE(bad.ok()) << line;
+    EXPECT_NE(bad.status().message().find(message), std::string::npos) << bad.status();
+  }
+  BatchRunOptions run;
+  run.output_dir = dir / "out";
+  SmoothOptions options;
+  options.stage = SmoothStage::kBoth;
+  auto first = RunBatch(*cases, InProcessSmoother(options), run, nullptr);
+  ASSERT_TRUE(first.ok());
+  auto by = ByName(*first);
+  ASSERT_EQ(by["nx"].status, Status::kOk) << by["nx"].message;
+  ASSERT_EQ(by["shop"].status, Status::kOk) << by["shop"].message;
+  ASSERT_EQ(by["plain"].status, Status::kOk) << by["plain"].message;
+  EXPECT_EQ(by["bad"].status, Status::kFailed);
+  EXPECT_NE(by["bad"].message.find("criteria=" + (dir / "bad.json").string() +
+                                   ": criteria file: criteria[0] (taper): 'fail'"),
+            std::string::npos)
+      << by["bad"].message;
+  for (const std::string& name : {std::string("nx"), std::string("shop")}) {
+    v1::SmoothingReport report;
+    ASSERT_TRUE(
+        FromJson(testing::ReadFileContent(run.output_dir / name / "report.json"), &report).ok());
+    ASSERT_TRUE(report.has_criteria()) << name;
+    EXPECT_EQ(report.criteria().name(), name == "nx" ? "nx-nastran" : "shop");
+    EXPECT_EQ(by[name].failing_before, report.criteria().failing_any_before());
+    EXPECT_EQ(by[name].failing_after, report.criteria().failing_any_after());
+    EXPECT_EQ(report.options().constraints_size(), 0) << "the set replaces the default constraints";
+  }
+  v1::SmoothingReport plain;
+  ASSERT_TRUE(
+      FromJson(testing::ReadFileContent(run.output_dir / "plain" / "report.json"), &plain).ok());
+  EXPECT_FALSE(plain.has_criteria());
+  EXPECT_NE(by["nx"].input_hash, by["plain"].input_hash);
+  // Another criteria file content: only that case is redone (the bad one is retried).
+  WriteText(dir / "shop.json",
+            R"({"name": "shop", "criteria": [{"metric": "taper", "fail": 0.2}]})");
+  auto second = RunBatch(*cases, InProcessSmoother(options), run, nullptr);
+  ASSERT_TRUE(second.ok());
+  by = ByName(*second);
+  EXPECT_EQ(by["shop"].status, Status::kOk);
+  EXPECT_EQ(by["nx"].status, Status::kDone);
+  EXPECT_EQ(by["plain"].status, Status::kDone);
+}
+
 TEST(RunBatchTest, FixSetHoldsTheCaseSet) {
   const fs::path dir = Scratch("fix_set");
   const fs::path sample = testing::BundledSampleDir();

@@ -23,7 +23,8 @@ namespace fs = std::filesystem;
 class CliCriteria : public ::testing::Test {
  protected:
   void SetUp() override {
-    scratch_ = fs::temp_directory_path() / ("shellsmooth_cli_criteria_" + std::to_string(::getpid()));
+    scratch_ =
+        fs::temp_directory_path() / ("shellsmooth_cli_criteria_" + std::to_string(::getpid()));
     fs::remove_all(scratch_);
     fs::create_directories(scratch_);
   }
@@ -91,11 +92,10 @@ TEST_F(CliCriteria, BadFilesAreRefusedNamingTheCriterion) {
   EXPECT_NE(missing.err.find("criteria[0] (skew): 'fail' (the failure threshold) is missing"),
             std::string::npos)
       << missing.err;
-  const CliResult metric = Smooth(
-      Write("b.json", R"({"criteria": [{"metric": "taper", "fail": 0.5},
+  const CliResult metric = Smooth(Write("b.json", R"({"criteria": [{"metric": "taper", "fail": 0.5},
                                        {"metric": "jacobian", "fail": 0.2}]})")
-          .string(),
-      "b");
+                                      .string(),
+                                  "b");
   EXPECT_NE(metric.err.find("criteria[1]: unknown metric 'jacobian'"), std::string::npos)
       << metric.err;
   const CliResult empty = Smooth(Write("c.json", R"({"criteria": []})").string(), "c");

@@ -105,14 +105,13 @@ TEST_P(CriteriaCase, NxNastranPreset) {
   }
 
   // Acceptance: ≥ 85 % fewer failing any criterion, or every one left proven out of reach.
-  std::printf("[ %s nx-nastran ] failing any %d -> %d, QI %.4f -> %.4f, locked %zu\n",
-              name.c_str(), before.failing_any, after.failing_any, before.quality_index,
-              after.quality_index, result->local.locked_elements.size());
+  std::printf("[ %s nx-nastran ] failing any %d -> %d, QI %.4f -> %.4f, locked %zu\n", name.c_str(),
+              before.failing_any, after.failing_any, before.quality_index, after.quality_index,
+              result->local.locked_elements.size());
   if (after.failing_any * 100 > before.failing_any * 15) {
     const std::set<int64_t> locked(result->local.locked_elements.begin(),
                                    result->local.locked_elements.end());
-    std::map<int64_t, FailureCause> cause(result->local.causes.begin(),
-                                          result->local.causes.end());
+    std::map<int64_t, FailureCause> cause(result->local.causes.begin(), result->local.causes.end());
     for (int64_t tag : result->local.failing_elements) {
       const bool proven =
           locked.count(tag) > 0 ||
