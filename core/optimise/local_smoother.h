@@ -94,6 +94,12 @@
 // LocalOptimiserSettings::keep_passing, the default, and in the count phase by its refusal rule)
 // the number of failing elements never increases from one iteration to the next.
 //
+// Criteria sets (LocalSmoothOptions::criteria; docs/algorithms.md §7.12): "failing" is failing
+// any criterion that applies, b is the element's quality index (core/quality/criteria.h), the
+// excess of a failing element is Σ over its failing criteria of weight × (penalty − 1), and every
+// criterion an element meets before a move is a bound in force on it (as a held constraint, in
+// every phase). Without a set, everything is as written above.
+//
 // Consistency: every moved node gets its new NodeLocation (curve segment / τ, or facet /
 // barycentric λ, distance 0) and mesh.xyz = the located point.
 #pragma once
@@ -129,7 +135,7 @@ struct LocalSmoothStats {
   std::vector<ProgressEvent> iterations;  // stage "local": iteration 0 = before, then one per
                                           // iteration with the failing count after it
   std::string stop_reason;  // "no_failures", "max_iterations", "no_progress"
-  int failing_before = 0, failing_after = 0;  // elements failing the target
+  int failing_before = 0, failing_after = 0;  // elements failing the target (or any criterion)
   // Why each element still failing fails (failure_causes.h), element index and cause, for the
   // first kMaxDiagnosedFailures of them in index order; `undiagnosed` counts the rest.
   std::vector<std::pair<int32_t, FailureCause>> causes;
