@@ -14,6 +14,7 @@
 #include "absl/strings/numbers.h"
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
+#include "absl/strings/str_join.h"
 #include "absl/strings/str_replace.h"
 #include "client/cli_common.h"
 #include "client/html_report.h"
@@ -47,6 +48,14 @@ class ProgressPrinter {
 
   void Print(const v1::Progress& p) {
     if (quiet_) return;
+    // With a criteria set, local rows end with the per-criterion counts and the quality index.
+    std::string criteria;
+    if (p.criteria_failing_size() > 0) {
+      criteria = absl::StrCat(tty_ ? "  by criterion " : " criteria_failing=",
+                              absl::StrJoin(p.criteria_failing(), ","),
+                              tty_ ? " QI " : " quality_index=",
+                              absl::StrFormat("%.6g", p.quality_index()));
+    }
     if (tty_) {
       if (!header_) {
         std::cerr << absl::StrFormat("%-7s %5s %8s %8s %8s %10s %9s %9s %8s\n", "stage", "iter",
@@ -54,16 +63,16 @@ class ProgressPrinter {
                                      "mean dist", "time");
         header_ = true;
       }
-      std::cerr << absl::StrFormat("%-7s %5d %8d %8d %8d %9.2f%% %9.4f %9.4f %7.2fs\n", p.stage(),
-                                   p.iteration(), p.active_curves(), p.active_faces(), p.failing(),
-                                   100.0 * p.max_move_rel(), p.min_distortion(),
-                                   p.mean_distortion(), p.elapsed_s());
+      std::cerr << absl::StrFormat("%-7s %5d %8d %8d %8d %9.2f%% %9.4f %9.4f %7.2fs%s\n",
+                                   p.stage(), p.iteration(), p.active_curves(), p.active_faces(),
+                                   p.failing(), 100.0 * p.max_move_rel(), p.min_distortion(),
+                                   p.mean_distortion(), p.elapsed_s(), criteria);
     } else {
       std::cerr << absl::StrFormat(
           "progress stage=%s iteration=%d active_curves=%d active_faces=%d failing=%d "
-          "max_move_rel=%.6g min_distortion=%.6g mean_distortion=%.6g elapsed_s=%.3f\n",
+          "max_move_rel=%.6g min_distortion=%.6g mean_distortion=%.6g elapsed_s=%.3f%s\n",
           p.stage(), p.iteration(), p.active_curves(), p.active_faces(), p.failing(),
-          p.max_move_rel(), p.min_distortion(), p.mean_distortion(), p.elapsed_s());
+          p.max_move_rel(), p.min_distortion(), p.mean_distortion(), p.elapsed_s(), criteria);
     }
   }
 
