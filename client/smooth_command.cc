@@ -14,6 +14,7 @@
 #include "absl/strings/numbers.h"
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
+#include "absl/strings/str_join.h"
 #include "absl/strings/str_replace.h"
 #include "client/cli_common.h"
 #include "client/html_report.h"
@@ -30,6 +31,7 @@
 #include "core/geometry/classify_by_projection.h"
 #include "core/io/mesh_files.h"
 #include "core/pipeline/smoothing_job.h"
+#include "core/quality/metrics.h"
 #include "core/selection/element_selection.h"
 #include "core/selection/named_sets.h"
 #include "proto/convert/json.h"
@@ -46,6 +48,14 @@ class ProgressPrinter {
 
   void Print(const v1::Progress& p) {
     if (quiet_) return;
+    // With a criteria set, local rows end with the per-criterion counts and the quality index.
+    std::string criteria;
+    if (p.criteria_failing_size() > 0) {
+      criteria = absl::StrCat(tty_ ? "  by criterion " : " criteria_failing=",
+                              absl::StrJoin(p.criteria_failing(), ","),
+                              tty_ ? " QI " : " quality_index=",
+                              absl::StrFormat("%.6g", p.quality_index()));
+    }
     if (tty_) {
       if (!header_) {
         std::cerr << absl::StrFormat("%-7s %5s %8s %8s %8s %10s %9s %9s %8s\n", "stage", "iter",
@@ -53,16 +63,16 @@ class ProgressPrinter {
                                      "mean dist", "time");
         header_ = true;
       }
-      std::cerr << absl::StrFormat("%-7s %5d %8d %8d %8d %9.2f%% %9.4f %9.4f %7.2fs\n", p.stage(),
-                                   p.iteration(), p.active_curves(), p.active_faces(), p.failing(),
-                                   100.0 * p.max_move_rel(), p.min_distortion(),
-                                   p.mean_distortion(), p.elapsed_s());
+      std::cerr << absl::StrFormat("%-7s %5d %8d %8d %8d %9.2f%% %9.4f %9.4f %7.2fs%s\n",
+                                   p.stage(), p.iteration(), p.active_curves(), p.active_faces(),
+                                   p.failing(), 100.0 * p.max_move_rel(), p.min_distortion(),
+                                   p.mean_distortion(), p.elapsed_s(), criteria);
     } else {
       std::cerr << absl::StrFormat(
           "progress stage=%s iteration=%d active_curves=%d active_faces=%d failing=%d "
-          "max_move_rel=%.6g min_distortion=%.6g mean_distortion=%.6g elapsed_s=%.3f\n",
+          "max_move_rel=%.6g min_distortion=%.6g mean_distortion=%.6g elapsed_s=%.3f%s\n",
           p.stage(), p.iteration(), p.active_curves(), p.active_faces(), p.failing(),
-          p.max_move_rel(), p.min_distortion(), p.mean_distortion(), p.elapsed_s());
+          p.max_move_rel(), p.min_distortion(), p.mean_distortion(), p.elapsed_s(), criteria);
     }
   }
 
@@ -107,9 +117,11 @@ void PrintTargetRegression(const v1::SmoothingReport& r) {
 // What the local stage left, on stderr unless quiet: how many elements still fail the target,
 // the tags of the first of those no node move can fix (they need remeshing), and the count of
 // each cause with its remedy and a few tags.
-void PrintLocalDiagnostics(const v1::LocalDiagnostics& d, bool quiet) {
+void PrintLocalDiagnostics(const v1::LocalDiagnostics& d, bool criteria, bool quiet) {
   if (quiet || d.failing_elements_size() == 0) return;
-  std::cerr << d.failing_elements_size() << " element(s) still fail the local target";
+  std::cerr << d.failing_elements_size()
+            << (criteria ? " element(s) still fail a criterion"
+                         : " element(s) still fail the local target");
   if (d.locked_elements_size() > 0) {
     std::cerr << "; " << d.locked_elements_size()
               << " of them pass at no position of their nodes (the other corners on B-rep "
@@ -127,6 +139,29 @@ void PrintLocalDiagnostics(const v1::LocalDiagnostics& d, bool quiet) {
     std::cerr << (c.elements_size() > 5 ? " …\n" : "\n");
   }
   if (d.undiagnosed() > 0) std::cerr << "  " << d.undiagnosed() << " not diagnosed\n";
+}
+
+// With a criteria set, on stderr unless quiet: the elements failing any criterion and the quality
+// index before → after, then each criterion's failing counts.
+void PrintCriteria(const v1::SmoothingReport& report, bool quiet) {
+  if (quiet || !report.has_criteria()) return;
+  const v1::CriteriaReport& c = report.criteria();
+  std::cerr << "criteria " << (c.name().empty() ? std::string("(file)") : c.name())
+            << ": failing any " << c.failing_any_before() << " -> " << c.failing_any_after()
+            << ", quality index " << absl::StrFormat("%.4g", c.quality_index_before()) << " -> "
+            << absl::StrFormat("%.4g", c.quality_index_after()) << "\n";
+  for (const v1::CriterionCount& n : c.criteria()) {
+    const v1::Criterion& k = n.criterion();
+    const auto metric = quality::MetricFromName(k.metric());
+    const bool lower =
+        metric && quality::MetricDirection(*metric) == quality::Direction::kLowerIsBetter;
+    std::string text = absl::StrCat(k.metric(), lower ? "<" : ">", k.fail());
+    if (k.elements() != "all" && !k.elements().empty()) {
+      absl::StrAppend(&text, " (", k.elements(), ")");
+    }
+    std::cerr << absl::StrFormat("  %-28s %6d -> %d\n", text, n.failing_before(),
+                                 n.failing_after());
+  }
 }
 
 // --report-html: the report as one HTML page (client/html_report.h), written atomically.
@@ -237,7 +272,9 @@ int RunSmoothRemote(const SmoothCommandOptions& o, const SmoothOptions& options,
   }
   PrintGlobalDiagnostics(outcome->report.global_diagnostics(), o.quiet);
   PrintTargetRegression(outcome->report);
-  PrintLocalDiagnostics(outcome->report.local_diagnostics(), o.quiet);
+  PrintCriteria(outcome->report, o.quiet);
+  PrintLocalDiagnostics(outcome->report.local_diagnostics(), outcome->report.has_criteria(),
+                        o.quiet);
   if (outcome->report.after().has_inverted() && outcome->report.after().inverted() > 0) {
     return ReportError(absl::InternalError(absl::StrCat(outcome->report.after().inverted(),
                                                         " elements are inverted after smoothing")));
@@ -397,7 +434,8 @@ int RunSmooth(const SmoothCommandOptions& o) {
   }
   PrintGlobalDiagnostics(report.global_diagnostics(), o.quiet);
   PrintTargetRegression(report);
-  PrintLocalDiagnostics(report.local_diagnostics(), o.quiet);
+  PrintCriteria(report, o.quiet);
+  PrintLocalDiagnostics(report.local_diagnostics(), report.has_criteria(), o.quiet);
   if (result->after.inverted.value_or(0) > 0) {
     return ReportError(absl::InternalError(
         absl::StrCat(*result->after.inverted, " elements are inverted after smoothing")));
