@@ -7,11 +7,13 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <optional>
 #include <queue>
 #include <utility>
 
 #include "absl/status/status.h"
 #include "absl/strings/str_format.h"
+#include "core/smooth/aggregation_multigrid.h"
 #include "core/smooth/face_prepared.h"
 #include "core/smooth/knupp_principles.h"
 #include "core/smooth/knupp_stencil.h"
@@ -36,14 +38,14 @@ constexpr int64_t kMaxFallbackNonzeros = 4'000'000;
 
 enum class IterativeOutcome : uint8_t { kConverged, kNotConverged, kFailed };
 
-// Solves A X = B column by column with Jacobi-preconditioned BiCGSTAB started from `guess`
-// (the current positions, so the Picard correction is all that must be resolved). On
-// kNotConverged `sol` holds the last iterate.
-IterativeOutcome SolveIterative(const Eigen::SparseMatrix<double>& a, const Eigen::MatrixXd& rhs,
-                                const Eigen::MatrixXd& guess, double tolerance, int max_iterations,
-                                Eigen::MatrixXd& sol) {
-  if (a.outerIndexPtr() == nullptr || a.rows() == 0) return IterativeOutcome::kFailed;
-  Eigen::BiCGSTAB<Eigen::SparseMatrix<double>, Eigen::DiagonalPreconditioner<double>> it;
+// Solves A X = B column by column with BiCGSTAB started from `guess` (the current positions, so
+// the Picard correction is all that must be resolved), preconditioned by `mg` when given (its
+// hierarchy built for `a`), else by Jacobi. On kNotConverged `sol` holds the last iterate.
+template <typename Precond>
+IterativeOutcome SolveColumns(Eigen::BiCGSTAB<Eigen::SparseMatrix<double>, Precond>& it,
+                              const Eigen::SparseMatrix<double>& a, const Eigen::MatrixXd& rhs,
+                              const Eigen::MatrixXd& guess, double tolerance, int max_iterations,
+                              Eigen::MatrixXd& sol) {
   it.setTolerance(tolerance);
   it.setMaxIterations(max_iterations);
   it.compute(a);
@@ -55,6 +57,19 @@ IterativeOutcome SolveIterative(const Eigen::SparseMatrix<double>& a, const Eige
     converged = converged && it.info() == Eigen::Success;
   }
   return converged ? IterativeOutcome::kConverged : IterativeOutcome::kNotConverged;
+}
+
+IterativeOutcome SolveIterative(const Eigen::SparseMatrix<double>& a, const Eigen::MatrixXd& rhs,
+                                const Eigen::MatrixXd& guess, double tolerance, int max_iterations,
+                                const AggregationMultigrid* mg, Eigen::MatrixXd& sol) {
+  if (a.outerIndexPtr() == nullptr || a.rows() == 0) return IterativeOutcome::kFailed;
+  if (mg != nullptr) {
+    Eigen::BiCGSTAB<Eigen::SparseMatrix<double>, MultigridPreconditioner> it;
+    it.preconditioner().set(mg);
+    return SolveColumns(it, a, rhs, guess, tolerance, max_iterations, sol);
+  }
+  Eigen::BiCGSTAB<Eigen::SparseMatrix<double>, Eigen::DiagonalPreconditioner<double>> it;
+  return SolveColumns(it, a, rhs, guess, tolerance, max_iterations, sol);
 }
 
 // The smoothing state shared by both schemes.
@@ -117,6 +132,9 @@ class FaceSmoothRun {
   // pattern, do not change within a call; only values are refactorised).
   Eigen::SparseLU<Eigen::SparseMatrix<double>, Eigen::COLAMDOrdering<int>> lu_;
   bool lu_analysed_ = false;
+  // Global scheme, multigrid-preconditioned BiCGSTAB: the hierarchy keeps its aggregates over
+  // the call's Picard iterations (same pattern) and only refreshes its values.
+  std::optional<AggregationMultigrid> mg_;
   uint32_t stamp_value_ = 0;
 };
 
@@ -212,8 +230,14 @@ bool FaceSmoothRun::SolveGlobal(FaceSmoothResult& r, double& max_move, double& m
   if (a.nonZeros() <= o_.direct_solver_max_nonzeros) {
     if (!solve_direct()) return false;
   } else {
-    const IterativeOutcome outcome =
-        SolveIterative(a, rhs, guess, o_.iterative_tolerance, o_.iterative_max_iterations, sol);
+    const AggregationMultigrid* mg = nullptr;
+    if (o_.multigrid_min_unknowns >= 0 && dim >= o_.multigrid_min_unknowns) {
+      if (!mg_) mg_.emplace(AggregationMultigridOptions{.block_size = coupled ? 2 : 1});
+      // A hierarchy that cannot be built (a singular diagonal block): Jacobi for this solve.
+      if (mg_->Compute(a).ok()) mg = &*mg_;
+    }
+    const IterativeOutcome outcome = SolveIterative(a, rhs, guess, o_.iterative_tolerance,
+                                                    o_.iterative_max_iterations, mg, sol);
     if (outcome == IterativeOutcome::kFailed) return false;
     // Not converged: the LU when affordable, else the last iterate (validity backtracking
     // below still keeps every element valid).

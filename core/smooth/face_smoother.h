@@ -78,6 +78,11 @@ struct FaceSmoothOptions {
   // The tight tolerance 1e-11 keeps the result of a model scaled by 1000 within 1e-9 of the
   // unscaled one.
   int64_t direct_solver_max_nonzeros = 0;
+  // BiCGSTAB's preconditioner: smoothed-aggregation multigrid (aggregation_multigrid.h; hierarchy
+  // kept over the Picard iterations) when the system has at least this many unknowns (2 per
+  // free node coupled, 1 uncoupled), else Jacobi, whose iteration count grows as √n
+  // (docs/benchmarks.md "Scale"). < 0: Jacobi always; 0: multigrid always.
+  int64_t multigrid_min_unknowns = 4000;
   double iterative_tolerance = 1e-11;  // BiCGSTAB relative residual
   int iterative_max_iterations = 2000; // BiCGSTAB iteration cap
 };

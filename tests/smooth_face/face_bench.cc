@@ -63,9 +63,13 @@ int main(int argc, char** argv) {
   o.scheme = FaceSmoothScheme::kGlobalSystem;
   Run("global, default (auto solver)", p, o);
   o.direct_solver_max_nonzeros = int64_t{1} << 40;
-  Run("global, default, SuperLU forced", p, o);
+  Run("global, default, SparseLU forced", p, o);
   o.direct_solver_max_nonzeros = 0;
-  Run("global, default, BiCGSTAB forced", p, o);
+  o.multigrid_min_unknowns = -1;
+  Run("global, default, BiCGSTAB+Jacobi forced", p, o);
+  o.multigrid_min_unknowns = 0;
+  Run("global, default, BiCGSTAB+AMG forced", p, o);
+  o.multigrid_min_unknowns = FaceSmoothOptions{}.multigrid_min_unknowns;
   o.direct_solver_max_nonzeros = 1'000'000;
   o.weights = {1.0, 0.0, 0.0, 0.0, 0.0};
   Run("global, length only (n x n)", p, o);
