@@ -12,9 +12,11 @@ namespace {
 
 constexpr int kMaxBlockSize = 8;
 // Power iterations estimating ρ(D⁻¹A) for the prolongator smoothing (once per pattern).
-constexpr int kPowerIterations = 15;
+constexpr int kPowerIterations = 10;
 // A level whose aggregation keeps more than this fraction of its nodes ends the hierarchy.
 constexpr double kMinCoarsening = 0.85;
+// Largest coarsest level factorised densely (else the build fails: coarsening stalled).
+constexpr int64_t kMaxDenseUnknowns = 3000;
 // Reciprocal condition estimate below which the coarsest LU counts as singular.
 constexpr double kSingularRcond = 1e-14;
 
@@ -35,6 +37,59 @@ bool InvertBlock(int bs, const double* m, double* inv) {
   if (!ai.allFinite()) return false;
   std::memcpy(inv, ai.data(), sizeof(double) * bs * bs);
   return true;
+}
+
+// C = A·B for row-major A, B (Gustavson: a symbolic pass counting each row's columns, then the
+// numeric pass), each row's columns sorted ascending. Written for the hierarchy's products, which
+// would otherwise go through Eigen's storage-order conversions.
+Csr Multiply(const Csr& a, const Csr& b) {
+  const int64_t rows = a.rows(), cols = b.cols();
+  const int* ao = a.outerIndexPtr();
+  const int* ai = a.innerIndexPtr();
+  const double* av = a.valuePtr();
+  const int* bo = b.outerIndexPtr();
+  const int* bi = b.innerIndexPtr();
+  const double* bv = b.valuePtr();
+  Csr c(rows, cols);
+  std::vector<int64_t> mark(cols, -1);
+  int* co = c.outerIndexPtr();
+  co[0] = 0;
+  for (int64_t r = 0; r < rows; ++r) {
+    int count = 0;
+    for (int k = ao[r]; k < ao[r + 1]; ++k) {
+      for (int q = bo[ai[k]]; q < bo[ai[k] + 1]; ++q) {
+        if (mark[bi[q]] != r) {
+          mark[bi[q]] = r;
+          ++count;
+        }
+      }
+    }
+    co[r + 1] = co[r] + count;
+  }
+  c.resizeNonZeros(co[rows]);
+  int* ci = c.innerIndexPtr();
+  double* cv = c.valuePtr();
+  std::vector<double> acc(cols, 0.0);
+  std::fill(mark.begin(), mark.end(), -1);
+  for (int64_t r = 0; r < rows; ++r) {
+    int* row_cols = ci + co[r];
+    int n = 0;
+    for (int k = ao[r]; k < ao[r + 1]; ++k) {
+      const double x = av[k];
+      for (int q = bo[ai[k]]; q < bo[ai[k] + 1]; ++q) {
+        const int j = bi[q];
+        if (mark[j] != r) {
+          mark[j] = r;
+          acc[j] = 0.0;
+          row_cols[n++] = j;
+        }
+        acc[j] += x * bv[q];
+      }
+    }
+    std::sort(row_cols, row_cols + n);
+    for (int q = 0; q < n; ++q) cv[co[r] + q] = acc[row_cols[q]];
+  }
+  return c;
 }
 
 }  // namespace
@@ -128,14 +183,32 @@ void AggregationMultigrid::Aggregate(Level& level) const {
   }
 }
 
+absl::Status AggregationMultigrid::InvertDiagonal(Level& lev, size_t l) const {
+  const int bs = o_.block_size;
+  const int32_t nn = static_cast<int32_t>(lev.a.rows() / bs);
+  lev.diag_inv.assign(static_cast<size_t>(nn) * bs * bs, 0.0);
+  double block[kMaxBlockSize * kMaxBlockSize];
+  for (int32_t i = 0; i < nn; ++i) {
+    std::fill(block, block + bs * bs, 0.0);
+    for (int c = 0; c < bs; ++c) {
+      for (Csr::InnerIterator it(lev.a, i * bs + c); it; ++it) {
+        const int64_t col = it.col();
+        if (col / bs == i) block[c * bs + (col - i * bs)] = it.value();
+      }
+    }
+    if (!InvertBlock(bs, block, &lev.diag_inv[static_cast<size_t>(i) * bs * bs])) {
+      return absl::FailedPreconditionError(absl::StrFormat(
+          "multigrid: diagonal block of node %d on level %d is singular", i, l));
+    }
+  }
+  return absl::OkStatus();
+}
+
 absl::Status AggregationMultigrid::Compute(const Eigen::SparseMatrix<double>& a) {
   absl::Status status = Build(a);
   if (!status.ok()) {
     // A half-built hierarchy must not be taken for a reusable one.
     levels_.clear();
-    omega_.clear();
-    pattern_outer_.clear();
-    pattern_inner_.clear();
     ready_ = false;
   }
   return status;
@@ -160,7 +233,6 @@ absl::Status AggregationMultigrid::Build(const Eigen::SparseMatrix<double>& a) {
         "size %d",
         a.rows(), a.cols(), bs));
   }
-  ready_ = false;
   Csr fine = a;
   fine.makeCompressed();
   for (int64_t k = 0; k < fine.nonZeros(); ++k) {
@@ -168,33 +240,44 @@ absl::Status AggregationMultigrid::Build(const Eigen::SparseMatrix<double>& a) {
       return absl::InvalidArgumentError("multigrid matrix has a non-finite entry");
     }
   }
+  const Csr* previous = levels_.empty() ? nullptr : &levels_[0].a;
   const bool same =
-      !levels_.empty() &&
-      pattern_outer_.size() == static_cast<size_t>(fine.rows() + 1) &&
-      pattern_inner_.size() == static_cast<size_t>(fine.nonZeros()) &&
-      std::equal(pattern_outer_.begin(), pattern_outer_.end(), fine.outerIndexPtr()) &&
-      std::equal(pattern_inner_.begin(), pattern_inner_.end(), fine.innerIndexPtr());
+      ready_ && previous->rows() == fine.rows() && previous->nonZeros() == fine.nonZeros() &&
+      std::equal(fine.outerIndexPtr(), fine.outerIndexPtr() + fine.rows() + 1,
+                 previous->outerIndexPtr()) &&
+      std::equal(fine.innerIndexPtr(), fine.innerIndexPtr() + fine.nonZeros(),
+                 previous->innerIndexPtr());
   reused_ = same;
-  if (!same) {
-    pattern_outer_.assign(fine.outerIndexPtr(), fine.outerIndexPtr() + fine.rows() + 1);
-    pattern_inner_.assign(fine.innerIndexPtr(), fine.innerIndexPtr() + fine.nonZeros());
-    levels_.clear();
-    omega_.clear();
-    levels_.reserve(o_.max_levels);
-    levels_.emplace_back();
+  ready_ = false;
+  if (same) {
+    // Refresh the finest level only (its smoother and, for a one-level hierarchy, the LU).
+    levels_[0].a = std::move(fine);
+    if (levels_.size() == 1) {
+      coarsest_lu_.compute(Eigen::MatrixXd(levels_[0].a));
+      if (!(coarsest_lu_.rcond() > kSingularRcond)) {
+        return absl::FailedPreconditionError(absl::StrFormat(
+            "multigrid coarsest matrix (%d unknowns, level 0) is singular", levels_[0].a.rows()));
+      }
+    } else if (absl::Status st = InvertDiagonal(levels_[0], 0); !st.ok()) {
+      return st;
+    }
+    ready_ = true;
+    return absl::OkStatus();
   }
+  levels_.clear();
+  levels_.reserve(o_.max_levels);
+  levels_.emplace_back();
   levels_[0].a = std::move(fine);
 
   for (size_t l = 0;; ++l) {
     const int64_t unknowns = levels_[l].a.rows();
-    bool coarsest = same ? l + 1 == levels_.size()
-                         : unknowns <= o_.coarsest_unknowns ||
-                               static_cast<int>(l) + 1 >= o_.max_levels;
+    bool coarsest =
+        unknowns <= o_.coarsest_unknowns || static_cast<int>(l) + 1 >= o_.max_levels;
     int32_t coarse_nodes = 0;
     if (!coarsest) {
-      if (!same) Aggregate(levels_[l]);
+      Aggregate(levels_[l]);
       for (int32_t g : levels_[l].aggregate) coarse_nodes = std::max(coarse_nodes, g + 1);
-      if (!same && static_cast<double>(coarse_nodes) * bs > kMinCoarsening * unknowns) {
+      if (static_cast<double>(coarse_nodes) * bs > kMinCoarsening * unknowns) {
         coarsest = true;  // the couplings are too weak to coarsen further
       }
     }
@@ -203,6 +286,11 @@ absl::Status AggregationMultigrid::Build(const Eigen::SparseMatrix<double>& a) {
     lev.b.setZero(unknowns);
     lev.res.setZero(unknowns);
     if (coarsest) {
+      if (unknowns > kMaxDenseUnknowns) {
+        return absl::FailedPreconditionError(absl::StrFormat(
+            "multigrid coarsening stalled at %d unknowns on level %d (couplings too weak)",
+            unknowns, l));
+      }
       lev.aggregate.clear();
       coarsest_lu_.compute(Eigen::MatrixXd(lev.a));
       if (!(coarsest_lu_.rcond() > kSingularRcond)) {
@@ -213,24 +301,11 @@ absl::Status AggregationMultigrid::Build(const Eigen::SparseMatrix<double>& a) {
       break;
     }
     const int32_t nn = static_cast<int32_t>(unknowns / bs);
-    // Inverse diagonal blocks (smoother and prolongator smoothing).
-    lev.diag_inv.assign(static_cast<size_t>(nn) * bs * bs, 0.0);
-    std::vector<double> block(bs * bs);
+    if (absl::Status st = InvertDiagonal(lev, l); !st.ok()) return st;
     std::vector<Eigen::Triplet<double>> dinv_triplets;
-    dinv_triplets.reserve(static_cast<size_t>(nn) * bs * bs);
+    dinv_triplets.reserve(lev.diag_inv.size());
     for (int32_t i = 0; i < nn; ++i) {
-      std::fill(block.begin(), block.end(), 0.0);
-      for (int c = 0; c < bs; ++c) {
-        for (Csr::InnerIterator it(lev.a, i * bs + c); it; ++it) {
-          const int64_t col = it.col();
-          if (col / bs == i) block[c * bs + (col - i * bs)] = it.value();
-        }
-      }
-      double* inv = &lev.diag_inv[static_cast<size_t>(i) * bs * bs];
-      if (!InvertBlock(bs, block.data(), inv)) {
-        return absl::FailedPreconditionError(absl::StrFormat(
-            "multigrid: diagonal block of node %d on level %d is singular", i, l));
-      }
+      const double* inv = &lev.diag_inv[static_cast<size_t>(i) * bs * bs];
       for (int r = 0; r < bs; ++r) {
         for (int c = 0; c < bs; ++c) {
           dinv_triplets.emplace_back(i * bs + r, i * bs + c, inv[r * bs + c]);
@@ -238,9 +313,10 @@ absl::Status AggregationMultigrid::Build(const Eigen::SparseMatrix<double>& a) {
       }
     }
     Csr dinv(unknowns, unknowns);
+    double omega = 0.0;
     dinv.setFromTriplets(dinv_triplets.begin(), dinv_triplets.end());
-    // ω = damping / ρ(D⁻¹A), ρ by power iteration on the first build of this pattern.
-    if (omega_.size() <= l) {
+    // ω = damping / ρ(D⁻¹A), ρ by power iteration.
+    {
       Eigen::VectorXd v(unknowns), w(unknowns);
       uint64_t seed = 0x9e3779b97f4a7c15ULL;
       for (int64_t k = 0; k < unknowns; ++k) {
@@ -256,7 +332,7 @@ absl::Status AggregationMultigrid::Build(const Eigen::SparseMatrix<double>& a) {
         v.noalias() = dinv * w;
         rho = v.norm();
       }
-      omega_.push_back(rho > 0.0 && std::isfinite(rho) ? o_.jacobi_damping / rho : 0.0);
+      omega = rho > 0.0 && std::isfinite(rho) ? o_.jacobi_damping / rho : 0.0;
     }
     // Tentative prolongator: 1/√|aggregate| per node and component.
     std::vector<int32_t> size(coarse_nodes, 0);
@@ -271,13 +347,12 @@ absl::Status AggregationMultigrid::Build(const Eigen::SparseMatrix<double>& a) {
     Csr tentative(unknowns, static_cast<int64_t>(coarse_nodes) * bs);
     tentative.setFromTriplets(pt.begin(), pt.end());
     // P = (I − ω D⁻¹A) P_tent; R = Pᵀ; A_c = R A P.
-    Csr dap = dinv * Csr(lev.a * tentative);
-    lev.p = tentative - omega_[l] * dap;
+    const Csr dap = Multiply(dinv, Multiply(lev.a, tentative));
+    if (getenv("TMP_OMEGA0")) omega = 0.0;
+    lev.p = tentative - omega * dap;
     lev.r = lev.p.transpose();
-    Csr ap = lev.a * lev.p;
-    Csr ac = lev.r * ap;
-    ac.makeCompressed();
-    if (!same) levels_.emplace_back();
+    Csr ac = Multiply(lev.r, Multiply(lev.a, lev.p));
+    levels_.emplace_back();
     levels_[l + 1].a = std::move(ac);
   }
   ready_ = true;
@@ -353,7 +428,7 @@ void AggregationMultigrid::Cycle(size_t l) const {
   SmoothBackward(lev);
 }
 
-void AggregationMultigrid::Apply(const Eigen::VectorXd& b, Eigen::VectorXd& x) const {
+void AggregationMultigrid::Apply(Eigen::Ref<const Eigen::VectorXd> b, Eigen::VectorXd& x) const {
   if (!ready_ || b.size() != levels_[0].a.rows()) {
     x = b;  // not computed (or a mismatched size): the identity, as documented
     return;

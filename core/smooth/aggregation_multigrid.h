@@ -9,9 +9,12 @@
 //   neighbours (Vaněk's three passes on the node graph), tentative prolongator = one constant per
 //   aggregate and unknown component, smoothed once by damped Jacobi, coarse operators
 //   Pᵀ A P (Galerkin), down to at most `coarsest_unknowns`, solved by dense LU there.
-//   The aggregates (the expensive, value-independent part) are kept while A's sparsity pattern
-//   stays the same, so a later Compute with new values (the next Picard iteration) only redoes
-//   the products and the coarsest factorisation.
+//   A later Compute with the same sparsity pattern (the next Picard iteration: the stencils do
+//   not change, only the frozen T matrices) refreshes the finest level only — its matrix and
+//   the smoother's diagonal blocks — and keeps the coarse levels built from the first matrix:
+//   BiCGSTAB still solves the new system to its tolerance (the V-cycle only has to approximate
+//   A⁻¹), and the setup, about five solves' worth, is paid once per pattern. A new pattern
+//   rebuilds everything.
 // - Apply(b, x) is one V-cycle from x = 0: one forward block Gauss–Seidel sweep before the coarse
 //   correction and one backward sweep after it (a fixed linear operator, as BiCGSTAB needs).
 //   Applying it costs O(nnz(A)) and, for the 2D mesh Laplacian-like systems of the face stage,
@@ -19,6 +22,7 @@
 // - Not thread-safe: Apply uses per-level scratch vectors. One instance per solve.
 #pragma once
 
+#include <Eigen/Core>
 #include <Eigen/Dense>
 #include <Eigen/Sparse>
 #include <cstdint>
@@ -42,20 +46,23 @@ class AggregationMultigrid {
 
   explicit AggregationMultigrid(AggregationMultigridOptions options = {}) : o_(options) {}
 
-  // Builds (or, same pattern as the previous call, refreshes) the hierarchy for `a`.
+  // Builds (or, same pattern as the previous call, refreshes the finest level of) the hierarchy
+  // for `a`.
   // InvalidArgument: bad options, non-square `a`, dimension not a multiple of block_size, or a
-  // non-finite entry; FailedPrecondition: a singular diagonal block or coarsest matrix.
+  // non-finite entry; FailedPrecondition: a singular diagonal block or coarsest matrix, or
+  // coarsening that stalls above the dense limit (3000 unknowns). After an error the instance
+  // holds no hierarchy (Apply is the identity) and the next Compute rebuilds.
   absl::Status Compute(const Eigen::SparseMatrix<double>& a);
 
   // x = one V-cycle applied to b. Without a successful Compute, or for b.size() != n: x = b.
-  void Apply(const Eigen::VectorXd& b, Eigen::VectorXd& x) const;
+  void Apply(Eigen::Ref<const Eigen::VectorXd> b, Eigen::VectorXd& x) const;
 
   int levels() const { return static_cast<int>(levels_.size()); }
   // Unknowns on level l (0 = the finest).
   int64_t unknowns(int l) const { return levels_[l].a.rows(); }
   // Σ nnz over levels / nnz of the finest level.
   double operator_complexity() const;
-  bool pattern_reused() const { return reused_; }  // the last Compute kept the aggregates
+  bool pattern_reused() const { return reused_; }  // the last Compute kept the coarse levels
 
  private:
   struct Level {
@@ -68,6 +75,7 @@ class AggregationMultigrid {
   };
 
   absl::Status Build(const Eigen::SparseMatrix<double>& a);
+  absl::Status InvertDiagonal(Level& level, size_t l) const;
   void Aggregate(Level& level) const;
   void SmoothForward(const Level& level) const;
   void SmoothBackward(const Level& level) const;
@@ -75,10 +83,7 @@ class AggregationMultigrid {
 
   AggregationMultigridOptions o_;
   std::vector<Level> levels_;
-  std::vector<double> omega_;  // per level: prolongator smoothing factor, kept with the pattern
   Eigen::PartialPivLU<Eigen::MatrixXd> coarsest_lu_;
-  // Pattern of the finest matrix of the last Compute (for reuse).
-  std::vector<int> pattern_outer_, pattern_inner_;
   bool reused_ = false;
   bool ready_ = false;
 };
@@ -105,8 +110,8 @@ class MultigridPreconditioner {
   template <typename Rhs>
   Eigen::VectorXd solve(const Eigen::MatrixBase<Rhs>& b) const {
     if (mg_ == nullptr) return b;
-    Eigen::VectorXd in = b, out;
-    mg_->Apply(in, out);
+    Eigen::VectorXd out;
+    mg_->Apply(b, out);
     return out;
   }
   Eigen::ComputationInfo info() const { return Eigen::Success; }
