@@ -1,5 +1,5 @@
 // Smoothed-aggregation algebraic multigrid (AMG) V-cycle, used as the preconditioner of the face
-// stage's BiCGSTAB solves (docs/algorithms.md §2.6; measurements in docs/benchmarks.md "Scale").
+// stage's BiCGSTAB solves (docs/algorithms.md §2.5; measurements in docs/benchmarks.md "Scale").
 //
 // Contract:
 // - Input: a square sparse matrix A of dimension n = block_size × #nodes whose unknowns are
