@@ -348,7 +348,6 @@ absl::Status AggregationMultigrid::Build(const Eigen::SparseMatrix<double>& a) {
     tentative.setFromTriplets(pt.begin(), pt.end());
     // P = (I − ω D⁻¹A) P_tent; R = Pᵀ; A_c = R A P.
     const Csr dap = Multiply(dinv, Multiply(lev.a, tentative));
-    if (getenv("TMP_OMEGA0")) omega = 0.0;
     lev.p = tentative - omega * dap;
     lev.r = lev.p.transpose();
     Csr ac = Multiply(lev.r, Multiply(lev.a, lev.p));
