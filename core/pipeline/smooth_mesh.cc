@@ -2,7 +2,9 @@
 
 #include <algorithm>
 #include <array>
+#include <optional>
 #include <utility>
+#include <vector>
 
 #include "absl/strings/str_cat.h"
 #include "core/common/status_macros.h"
@@ -35,15 +37,46 @@ std::vector<double> InputShortestEdges(const ShellMesh& mesh) {
   return shortest;
 }
 
+// Per element, bit i set when criterion i of `set` holds on it (or does not apply to it).
+std::vector<uint32_t> CriteriaMet(const ShellMesh& mesh, const std::vector<Vec3>& normals,
+                                  const quality::CriteriaSet& set) {
+  std::vector<uint32_t> met(static_cast<size_t>(mesh.NumElements()), 0);
+  for (int32_t e = 0; e < mesh.NumElements(); ++e) {
+    const int nc = mesh.NumCorners(e);
+    std::array<Vec3, 4> c;
+    for (int k = 0; k < nc; ++k) c[k] = mesh.xyz[mesh.element_nodes[e][k]];
+    const quality::Corners p(c.data(), static_cast<size_t>(nc));
+    for (size_t i = 0; i < set.criteria.size(); ++i) {
+      const quality::Criterion& cr = set.criteria[i];
+      if (!cr.Applies(nc) || cr.Holds(MetricValue(cr.metric, p, normals[e]))) {
+        met[e] |= uint32_t{1} << i;
+      }
+    }
+  }
+  return met;
+}
+
+// The nodes as the local stage of a criteria-set run starts (after stage both's fresh
+// location), and which criteria each element meets there (CriteriaMet).
+struct LocalStart {
+  std::vector<Vec3> xyz;
+  std::vector<NodeLocation> locations;
+  const quality::CriteriaSet* criteria = nullptr;
+  std::vector<uint32_t> met;
+};
+
 // The local stage on `work` (bound by `binding`), its figures into `result` and its progress
-// events appended to `global.events`.
+// events appended to `global.events`; with `start`, the nodes as the stage
+// starts (after stage both's fresh location).
 absl::Status RunLocalStage(const ShellMesh& mesh, std::shared_ptr<const PreparedGeometry> geometry,
                            const SmoothOptions& options, const quality::QualityFloors& floors,
                            std::shared_ptr<const MoveLimit> move_limit,
                            const ProgressSink& progress,
                            const CancellationToken* cancel, ShellMesh& work, MeshBinding& binding,
                            GlobalSmoothStats& global, SmoothResult& result,
-                           std::vector<std::pair<int32_t, FailureCause>>& local_causes) {
+                           std::vector<std::pair<int32_t, FailureCause>>& local_causes,
+                           std::optional<LocalStart>* start,
+                           const quality::ReferenceNormalIndex& normal_index) {
   if (options.stage == SmoothStage::kBoth) {
     // Locate the nodes afresh, as a separate local run on the global output does, so that
     // one run with both stages equals two runs (but for the shortest-edge floor below).
@@ -53,6 +86,11 @@ absl::Status RunLocalStage(const ShellMesh& mesh, std::shared_ptr<const Prepared
     auto rebound = MeshBinding::Bind(work, geometry, options.locate);
     if (!rebound.ok()) return rebound.status();
     binding = std::move(*rebound);
+  }
+  if (start != nullptr) {
+    ASSIGN_OR_RETURN(const std::vector<Vec3> normals_start, normal_index.Compute(work));
+    *start = LocalStart{work.xyz, binding.locations(), &*options.local.criteria,
+                        CriteriaMet(work, normals_start, *options.local.criteria)};
   }
   const Stopwatch local_clock;
   // The shortest-edge floor refers to the input mesh, so that both stages together keep it
@@ -85,13 +123,20 @@ absl::Status RunLocalStage(const ShellMesh& mesh, std::shared_ptr<const Prepared
 
 // Valid in, valid out: undoes every move of an element that is invalid now but was not on
 // input (the driver's repairs should leave none; this is the last line of defence). Returns the
-// reference normals of the final positions (the last pass moves no node).
+// reference normals of the final positions (the last pass moves no node). With `local_start`
+// (a criteria-set run of a local stage), the local stage's rule — no element fails a criterion
+// it met when the stage started — is kept too: an offending element (invalid, or failing such a
+// criterion, which only putting a neighbour's corner back can cause) has its corners first put
+// back where the local stage found them, and a corner whose element offends again goes back to
+// its input position.
 absl::StatusOr<std::vector<Vec3>> RestoreValidity(const ShellMesh& mesh,
                                                   const quality::ReferenceNormalIndex& normal_index,
                                                   const std::vector<Vec3>& normals,
                                                   const std::vector<int32_t>& invalid_before,
                                                   const std::vector<NodeLocation>& locations0,
+                                                  const LocalStart* stage_start,
                                                   ShellMesh& work, MeshBinding& binding) {
+  std::vector<uint8_t> back_to_stage_start(stage_start ? work.xyz.size() : 0, 0);
   absl::StatusOr<std::vector<Vec3>> normals_now;
   for (int pass = 0; pass < 100; ++pass) {
     // Both with the input's reference normals and with those of the output (the normal of an
@@ -106,14 +151,39 @@ absl::StatusOr<std::vector<Vec3>> RestoreValidity(const ShellMesh& mesh,
     std::vector<int32_t> offending;
     std::set_difference(invalid.begin(), invalid.end(), invalid_before.begin(),
                         invalid_before.end(), std::back_inserter(offending));
-    if (offending.empty()) break;
+    bool changed = false;
     for (int32_t e : offending) {
       for (int c = 0; c < work.NumCorners(e); ++c) {
         const int32_t v = work.element_nodes[e][c];
+        changed = true;
+        if (stage_start != nullptr && !back_to_stage_start[v]) {
+          back_to_stage_start[v] = 1;
+          work.xyz[v] = stage_start->xyz[v];
+          binding.mutable_locations()[v] = stage_start->locations[v];
+          continue;
+        }
         work.xyz[v] = mesh.xyz[v];
         binding.mutable_locations()[v] = locations0[v];
       }
     }
+    // The criteria an element met as the local stage started: an element that fails one now
+    // (a neighbour's corner was put back) has its own corners put back to the stage's start
+    // too, once each, so that this part of the pass ends (no corner goes to the input for it).
+    if (stage_start != nullptr && offending.empty()) {
+      const std::vector<uint32_t> met = CriteriaMet(work, *normals_now, *stage_start->criteria);
+      for (int32_t e = 0; e < work.NumElements(); ++e) {
+        if ((stage_start->met[e] & ~met[e]) == 0) continue;
+        for (int c = 0; c < work.NumCorners(e); ++c) {
+          const int32_t v = work.element_nodes[e][c];
+          if (back_to_stage_start[v]) continue;
+          back_to_stage_start[v] = 1;
+          changed = changed || work.xyz[v] != stage_start->xyz[v];
+          work.xyz[v] = stage_start->xyz[v];
+          binding.mutable_locations()[v] = stage_start->locations[v];
+        }
+      }
+    }
+    if (!changed) break;
     if (pass == 99) {
       return absl::InternalError("SmoothMesh: could not restore a valid mesh");
     }
@@ -209,13 +279,16 @@ absl::StatusOr<SmoothResult> SmoothMesh(const ShellMesh& mesh,
     ASSIGN_OR_RETURN(global, RunGlobalSmoothing(work, binding, global_options, options.thresholds,
                                                 normals, progress, cancel, start));
   }
+  std::optional<LocalStart> local_start;
   if (options.stage != SmoothStage::kGlobal) {
+    const bool keep_start = options.local.criteria.has_value();
     RETURN_IF_ERROR(RunLocalStage(mesh, geometry, options, floors, move_limit, progress, cancel,
-                                  work, binding, global, result, local_causes));
+                                  work, binding, global, result, local_causes,
+                                  keep_start ? &local_start : nullptr, normal_index));
   }
-  ASSIGN_OR_RETURN(
-      const std::vector<Vec3> normals_now,
-      RestoreValidity(mesh, normal_index, normals, invalid_before, locations0, work, binding));
+  ASSIGN_OR_RETURN(const std::vector<Vec3> normals_now,
+                   RestoreValidity(mesh, normal_index, normals, invalid_before, locations0,
+                                   local_start ? &*local_start : nullptr, work, binding));
 
   if (move_limit != nullptr) result.max_move = SummariseMoves(*move_limit, work, binding);
   ASSIGN_OR_RETURN(auto after,
