@@ -76,6 +76,13 @@ absl::StatusOr<v1::SmoothOptions> WireOptionsFromFlags(const SmoothFlags& o) {
   } else {
     return absl::InvalidArgumentError("--edge-weights must be capped, uniform or paper");
   }
+  if (o.size_field == "input") {
+    out.set_size_field(v1::SIZE_FIELD_INPUT);
+  } else if (o.size_field == "uniform") {
+    out.set_size_field(v1::SIZE_FIELD_UNIFORM);
+  } else if (!o.size_field.empty()) {
+    return absl::InvalidArgumentError("--size-field must be input or uniform");
+  }
   if (!o.principle.empty()) {
     if (absl::Status s = ApplyPrinciple(o.principle, out.mutable_principle()); !s.ok()) return s;
   }
@@ -184,6 +191,13 @@ void AddSmoothFlags(CLI::App* cmd, SmoothFlags* o) {
                   "Edge-stage Laplacian weights: capped (1, falling as 1/l^2 beyond sqrt(2) x "
                   "the curve spacing) | uniform (1) | paper (1/l^2)")
       ->capture_default_str();
+  cmd->add_option("--size-field", o->size_field,
+                  absl::StrCat("Global: element size the face principle aims for: input (the "
+                               "input's local size, smoothed: a graded mesh stays graded) | "
+                               "uniform (equal sizes, Knupp as published; default ",
+                               defaults.global.size_field == SizeField::kInput ? "input"
+                                                                               : "uniform",
+                               ")"));
   cmd->add_option("--principle", o->principle,
                   "Face principle weights, e.g. length=1,area=0.01,orthogonality=0.01 | winslow");
   cmd->add_option("--iterations", o->iterations,

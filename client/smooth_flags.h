@@ -19,6 +19,7 @@ namespace shellsmooth::cli {
 // Flag values as given; unset = the core's default.
 struct SmoothFlags {
   std::string stage = "global", scheme = "global", principle, edge_weights = "capped";
+  std::string size_field;  // --size-field input | uniform; empty = the core default
   // --iterations → global.iterations, --local-iterations → local.iterations (0 = default).
   int iterations = 0, local_iterations = 0;
   int layers = 0;

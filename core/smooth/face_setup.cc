@@ -243,6 +243,21 @@ absl::Status ValidateInput(const FacePatch& patch, const FaceSmoothOptions& o) {
       }
     }
   }
+  if (o.size_field == SizeField::kInput && !patch.input_uv.empty()) {
+    if (patch.input_uv.size() != nv) {
+      return absl::InvalidArgumentError(absl::StrFormat(
+          "face patch has %d uv positions but %d input positions", nv, patch.input_uv.size()));
+    }
+    for (size_t i = 0; i < nv; ++i) {
+      if (!patch.input_uv[i].allFinite()) {
+        return absl::InvalidArgumentError(
+            absl::StrFormat("face patch node %d has a non-finite input position", i));
+      }
+    }
+  }
+  if (o.size_field != SizeField::kUniform && o.size_field != SizeField::kInput) {
+    return absl::InvalidArgumentError("face smoothing size_field: unknown value");
+  }
   const KnuppWeights& w = o.weights;
   for (double v : {w.length, w.area, w.orthogonality, w.winslow, w.area_orthogonality}) {
     if (!std::isfinite(v) || v < 0.0) {

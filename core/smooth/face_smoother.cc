@@ -69,6 +69,7 @@ class FaceSmoothRun {
     for (int32_t e : p_.active_elements) was_valid_[e] = Valid(e) ? 1 : 0;
     stamp_.assign(patch.elements.size(), 0);
     node_stamp_.assign(patch.uv.size(), 0);
+    if (options.size_field == SizeField::kInput) BuildControl();
   }
 
   // One Gauss–Seidel sweep; returns the largest move (model units) and relative move.
@@ -102,6 +103,10 @@ class FaceSmoothRun {
   }
   // Frozen-T blocks of free slot s: B_m for each stencil point (into blocks_) and B_0.
   Mat2 Blocks(int32_t s);
+  // Size field (docs/algorithms.md §2.6): control_[s] = P of free slot s, from the residual of
+  // the patch's input positions smoothed over kControlSmoothingPasses passes.
+  void BuildControl();
+  std::vector<Vec2> control_;  // per free slot, reference coordinates; empty: kUniform
 
   FacePatch& patch_;
   const FaceSmoothOptions& o_;
@@ -119,6 +124,61 @@ class FaceSmoothRun {
   bool lu_analysed_ = false;
   uint32_t stamp_value_ = 0;
 };
+
+// docs/algorithms.md §2.6. The residual r_s = B_0 x_i + Σ B_m x_m of Eq. (14) at the input
+// positions (a vector in non-dimensional uv) is averaged over each free node and its free
+// stencil points, kControlSmoothingPasses times; then P = −J⁻¹ r̄ with J = [x_ξ x_η] at the
+// input, so that the smoothed input solves T-terms + P_ξ x_ξ + P_η x_η = 0. |P| is capped at
+// kMaxControl; P = 0 where the input's J is singular or inverted.
+void FaceSmoothRun::BuildControl() {
+  constexpr double kMaxControl = 2.0;
+  const int32_t n = static_cast<int32_t>(p_.free.size());
+  const std::vector<Vec2> current = x_;
+  if (!patch_.input_uv.empty()) {
+    for (size_t i = 0; i < x_.size(); ++i) x_[i] = ToLocal(patch_.input_uv[i]);
+  }
+  std::vector<Vec2> residual(n), next(n);
+  std::vector<Mat2> jacobian(n);
+  for (int32_t s = 0; s < n; ++s) {
+    const Mat2 b0 = Blocks(s);
+    Vec2 r = b0 * x_[p_.free[s]];
+    Vec2 a = p_.st_center[s][kDXi] * x_[p_.free[s]], b = p_.st_center[s][kDEta] * x_[p_.free[s]];
+    for (int32_t j = p_.st_offset[s]; j < p_.st_offset[s + 1]; ++j) {
+      const Vec2& xm = x_[p_.st_nodes[j]];
+      r += blocks_[j - p_.st_offset[s]] * xm;
+      a += p_.st_weights[j][kDXi] * xm;
+      b += p_.st_weights[j][kDEta] * xm;
+    }
+    residual[s] = r;
+    jacobian[s].col(0) = a;
+    jacobian[s].col(1) = b;
+  }
+  for (int pass = 0; pass < kControlSmoothingPasses; ++pass) {
+    for (int32_t s = 0; s < n; ++s) {
+      Vec2 sum = residual[s];
+      int count = 1;
+      for (int32_t j = p_.st_offset[s]; j < p_.st_offset[s + 1]; ++j) {
+        const int32_t m = p_.slot[p_.st_nodes[j]];
+        if (m < 0) continue;
+        sum += residual[m];
+        ++count;
+      }
+      next[s] = sum / count;
+    }
+    residual.swap(next);
+  }
+  control_.assign(n, Vec2::Zero());
+  for (int32_t s = 0; s < n; ++s) {
+    const Mat2& jac = jacobian[s];
+    if (!(jac.determinant() > kSingularBlock * jac.squaredNorm())) continue;
+    Vec2 c = -jac.inverse() * residual[s];
+    if (!c.allFinite()) continue;
+    const double norm = c.norm();
+    if (norm > kMaxControl) c *= kMaxControl / norm;
+    control_[s] = c;
+  }
+  x_ = current;
+}
 
 Mat2 FaceSmoothRun::Blocks(int32_t s) {
   const int32_t i = p_.free[s];
@@ -141,6 +201,15 @@ Mat2 FaceSmoothRun::Blocks(int32_t s) {
   for (int32_t j = begin; j < end; ++j) {
     const DerivativeWeights& w = p_.st_weights[j];
     blocks_[j - begin] = t.t11 * w[kDXiXi] + t.t12 * w[kDXiEta] + t.t22 * w[kDEtaEta];
+  }
+  if (!control_.empty()) {
+    // Size field: + P_ξ x_ξ + P_η x_η (docs/algorithms.md §2.6).
+    const Vec2& pc = control_[s];
+    b0 += (pc.x() * c[kDXi] + pc.y() * c[kDEta]) * Mat2::Identity();
+    for (int32_t j = begin; j < end; ++j) {
+      const DerivativeWeights& w = p_.st_weights[j];
+      blocks_[j - begin] += (pc.x() * w[kDXi] + pc.y() * w[kDEta]) * Mat2::Identity();
+    }
   }
   return b0;
 }

@@ -49,6 +49,10 @@ struct FacePatch {
   // #E elements: local node indices, counter-clockwise in uv; [3] = -1 for triangles.
   std::vector<std::array<int32_t, 4>> elements;
   std::vector<uint8_t> fixed;  // #V; 1 = Dirichlet (edge and vertex nodes), 0 = may move
+  // With FaceSmoothOptions::size_field == kInput: the positions whose element sizes the
+  // smoothing keeps (#V, finite, model units), e.g. the uv the caller's stage started from;
+  // empty = uv as given. Ignored with kUniform.
+  std::vector<Vec2> input_uv;
 };
 
 enum class FaceSmoothScheme : uint8_t {
@@ -56,10 +60,24 @@ enum class FaceSmoothScheme : uint8_t {
   kGlobalSystem,      // one sparse solve per Picard iteration, then validity backtracking
 };
 
+// Which element sizes the face principle aims for (FaceSmoothOptions::size_field).
+enum class SizeField : uint8_t {
+  kUniform,  // Knupp's principles as published: equal sizes (a grading is flattened)
+  kInput,    // the input's local sizes, smoothed: a graded mesh stays graded
+};
+
+// Neighbour passes that smooth the size field's input residuals (docs/algorithms.md §2.6).
+inline constexpr int kControlSmoothingPasses = 3;
+
 // Options of SmoothFace. Lengths are in model units (the units of FacePatch::uv).
 struct FaceSmoothOptions {
   KnuppWeights weights;             // principle weights, applied to uv / reference length
   double reference_length = 0.0;    // L for non-dimensionalising uv; <= 0: mean edge length
+  // kUniform: the principles as published (their ideal: equal element sizes). kInput: each
+  // free node's equation gets the control term P·∇x, P from the residual of FacePatch::
+  // input_uv smoothed over kControlSmoothingPasses neighbour passes, so that the input's
+  // element sizes (its grading) are kept and its distortion is not (docs/algorithms.md §2.6).
+  SizeField size_field = SizeField::kUniform;
   FaceSmoothScheme scheme = FaceSmoothScheme::kLocalGaussSeidel;  // solution scheme
   int picard_iterations = 10;       // maximum Picard iterations (sweeps / global solves)
   double tolerance = 0.04;          // converged when every move < tolerance × local size

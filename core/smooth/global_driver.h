@@ -97,6 +97,10 @@ class Driver {
   std::vector<EdgeChain> BuildChains();
   void BuildPairIndex();
   EdgeSmoothOptions EdgeOptions() const;
+  // Size field (GlobalSmoothOptions::size_field == kInput): every face patch's uv at the
+  // stage input (FacePatch::input_uv; empty for a face without interior nodes).
+  void BuildFaceInputUv();
+  std::vector<std::vector<Vec2>> face_input_uv_;
   // One face's face stage (global_stages.cc).
   FaceSmoothOptions FaceOptions() const;
   void SmoothOneFace(int f, const FaceSmoothOptions& fo, int& free_nodes,

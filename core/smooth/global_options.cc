@@ -35,6 +35,9 @@ absl::Status ValidateGlobalSmoothOptions(const GlobalSmoothOptions& o) {
   if (p.length + p.area + p.orthogonality + p.winslow + p.area_orthogonality <= 0) {
     return absl::InvalidArgumentError("principle: all weights are zero");
   }
+  if (o.size_field != SizeField::kInput && o.size_field != SizeField::kUniform) {
+    return absl::InvalidArgumentError("size_field: unknown value");
+  }
   if (o.layers < 0) return OutOfRange("layers", ">= 0", o.layers);
   if (!(o.distance >= 0.0) || !std::isfinite(o.distance)) {
     return OutOfRange("distance", ">= 0 (model units)", o.distance);

@@ -34,6 +34,10 @@ struct GlobalSmoothOptions {
   double theta_max_deg = 80.0;
   double beta = 0.0005;    // relative regularisation of the edge Laplacian (paper Eq. 1), >= 0
   KnuppWeights principle;  // face variational principle: finite weights >= 0, not all zero
+  // Element sizes the face principle aims for (core/smooth/face_smoother.h SizeField;
+  // docs/algorithms.md §2.6): kInput = the stage input's, smoothed (a graded mesh stays graded);
+  // kUniform = Knupp's principles as published (equal sizes; flattens a grading).
+  SizeField size_field = SizeField::kUniform;
   // Face smoothing subset: nodes within `layers` (>= 0) element layers of the face's edges (0 =
   // all interior nodes), or within `distance` (model units, >= 0, 0 = unused) of them.
   int layers = 0;

@@ -93,6 +93,7 @@ absl::Status Driver::Setup() {
     }
   }
   BuildPairIndex();
+  if (options_.size_field == SizeField::kInput) BuildFaceInputUv();
   const EdgeSmoothOptions eo = EdgeOptions();
   if (!chains.empty()) {
     NodeAdjacency adjacency{topo_.adj_off, topo_.adj_idx};
@@ -101,6 +102,21 @@ absl::Status Driver::Setup() {
     edge_.emplace(std::move(*smoother));
   }
   return absl::OkStatus();
+}
+
+// face_input_uv_: every face patch's uv at the stage input.
+void Driver::BuildFaceInputUv() {
+  const auto& patches = binding_.patches();
+  face_input_uv_.assign(patches.size(), {});
+  tbb::parallel_for(0, static_cast<int>(patches.size()), [&](int f) {
+    const FaceMeshPatch& P = patches[f];
+    if (P.elements.empty() || P.interior_nodes == 0) return;
+    std::vector<Vec2>& uv = face_input_uv_[f];
+    uv.resize(P.nodes.size());
+    for (size_t v = 0; v < uv.size(); ++v) {
+      uv[v] = binding_.UvOnFace(P.nodes[v].node, f).uv[P.nodes[v].side];
+    }
+  });
 }
 
 absl::Status Driver::CheckOptions() const {

@@ -82,6 +82,7 @@ FaceSmoothOptions Driver::FaceOptions() const {
   fo.scheme = options_.scheme == SmoothScheme::kGlobal ? FaceSmoothScheme::kGlobalSystem
                                                        : FaceSmoothScheme::kLocalGaussSeidel;
   fo.picard_iterations = options_.face_picard_iterations;
+  fo.size_field = options_.size_field;
   fo.tolerance = options_.convergence * 0.25;
   // Over-relaxed Gauss–Seidel (SOR): the plain sweeps diffuse too slowly on large faces. Each
   // call stops once a sweep moves < fo.tolerance; how close to the face's fixed point that is
@@ -208,6 +209,7 @@ void Driver::SmoothOneFace(int f, const FaceSmoothOptions& fo, int& free_nodes,
   fp.elements = P.corners;
   fp.fixed = P.fixed;
   for (size_t v = 0; v < nv; ++v) fp.fixed[v] = fp.fixed[v] || held_[P.nodes[v].node];
+  if (fo.size_field == SizeField::kInput) fp.input_uv = face_input_uv_[f];
   const std::vector<Vec2> uv0 = fp.uv;
   FaceMap map{P,
               *geometry_.uv_locators[f],

@@ -73,6 +73,12 @@ absl::StatusOr<SmoothOptions> FromProto(const v1::SmoothOptions& in) {
       break;
     default: return absl::InvalidArgumentError("options.edge_weights: unknown value");
   }
+  switch (in.size_field()) {
+    case v1::SIZE_FIELD_UNSPECIFIED: break;  // the core default
+    case v1::SIZE_FIELD_INPUT: out.global.size_field = SizeField::kInput; break;
+    case v1::SIZE_FIELD_UNIFORM: out.global.size_field = SizeField::kUniform; break;
+    default: return absl::InvalidArgumentError("options.size_field: unknown value");
+  }
   if (in.has_principle()) {
     const v1::Principle& p = in.principle();
     out.global.principle = {p.length(), p.area(), p.orthogonality(), p.winslow(),
@@ -136,6 +142,8 @@ void ToProto(const SmoothOptions& in, v1::SmoothOptions* out) {
       out->set_edge_weights(v1::EDGE_WEIGHTS_INVERSE_SQUARE);
       break;
   }
+  out->set_size_field(in.global.size_field == SizeField::kInput ? v1::SIZE_FIELD_INPUT
+                                                                 : v1::SIZE_FIELD_UNIFORM);
   v1::Principle* p = out->mutable_principle();
   p->set_length(in.global.principle.length);
   p->set_area(in.global.principle.area);

@@ -8,3 +8,5 @@ shellsmooth_add_test(face_smoother_test face_smoother_test.cc
 # Timing per node per Picard iteration on a 40k-node patch (not a ctest).
 add_executable(face_bench face_bench.cc)
 target_link_libraries(face_bench PRIVATE shellsmooth_face_smoother shellsmooth_warnings)
+shellsmooth_add_test(size_field_test size_field_test.cc
+  LIBS shellsmooth_face_smoother)
