@@ -66,6 +66,30 @@ TEST_F(CliSmooth, EdgeWeightsReachTheCoreAndTheReport) {
   }
 }
 
+TEST_F(CliSmooth, SizeFieldReachesTheCoreAndTheReport) {
+  for (const char* name : {"default", "uniform", "input"}) {
+    const std::string flag =
+        std::string(name) == "default" ? "" : "--size-field " + std::string(name);
+    const CliResult r = Smooth(name, flag);
+    ASSERT_EQ(r.exit_code, 0) << name << ": " << r.err;
+  }
+  const std::string uniform = testing::ReadFileContent(scratch_ / "uniform.msh");
+  ASSERT_FALSE(uniform.empty());
+  EXPECT_EQ(testing::ReadFileContent(scratch_ / "default.msh"), uniform);
+  EXPECT_NE(testing::ReadFileContent(scratch_ / "input.msh"), uniform);
+  for (const auto& [name, value] :
+       {std::pair{"default", "SIZE_FIELD_UNIFORM"}, std::pair{"uniform", "SIZE_FIELD_UNIFORM"},
+        std::pair{"input", "SIZE_FIELD_INPUT"}}) {
+    std::string report = testing::ReadFileContent(scratch_ / (std::string(name) + ".json"));
+    std::erase_if(report, [](char c) { return c == ' ' || c == '\n'; });
+    EXPECT_NE(report.find(std::string("\"size_field\":\"") + value + "\""), std::string::npos)
+        << name << ": " << report.substr(0, 400);
+  }
+  const CliResult bad = Smooth("bad", "--size-field metric");
+  EXPECT_EQ(bad.exit_code, 2);
+  EXPECT_NE(bad.err.find("--size-field must be input or uniform"), std::string::npos) << bad.err;
+}
+
 TEST_F(CliSmooth, UnknownEdgeWeightsIsAUsageError) {
   const CliResult r = Smooth("bad", "--edge-weights cubic");
   EXPECT_EQ(r.exit_code, 2);

@@ -8,3 +8,8 @@ shellsmooth_add_test(global_smoothing_analytic_test analytic_test.cc
 shellsmooth_add_test(global_smoothing_slow_test global_smoothing_test.cc
   LIBS shellsmooth_pipeline shellsmooth_files LABELS slow)
 target_compile_definitions(global_smoothing_slow_test PRIVATE SHELLSMOOTH_SLOW_CASES)
+# A graded plate with a hole built by gmsh (graded_plate.py) through both size fields.
+shellsmooth_add_test(global_graded_plate_test graded_plate_test.cc
+  LIBS shellsmooth_pipeline shellsmooth_files)
+target_compile_definitions(global_graded_plate_test PRIVATE
+  SHELLSMOOTH_GLOBAL_TEST_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
