@@ -1,9 +1,11 @@
 // SmoothOptions on the wire (proto/convert/smoothing_convert.h): max_move (field 19) maps to the
 // core's SmoothOptions::max_move and back; unset or 0 is off and is not written; a value out of
 // the core's range is INVALID_ARGUMENT naming the field. The report's max_move is written only
-// when the job had a limit.
+// when the job had a limit. size_field (field 24): unspecified is the core default (uniform),
+// both values round-trip, an unknown value is INVALID_ARGUMENT.
 #include <cmath>
 #include <string>
+#include <utility>
 
 #include "gtest/gtest.h"
 #include "proto/convert/smoothing_convert.h"
@@ -21,6 +23,27 @@ TEST(ConvertOptionsTest, MaxMoveRoundTrips) {
   ToProto(*options, &written);
   ASSERT_TRUE(written.has_max_move());
   EXPECT_EQ(written.max_move(), 0.2);
+}
+
+TEST(ConvertOptionsTest, SizeFieldRoundTrips) {
+  for (const auto& [wire, core] : {std::pair{v1::SIZE_FIELD_UNSPECIFIED, SizeField::kUniform},
+                                   std::pair{v1::SIZE_FIELD_UNIFORM, SizeField::kUniform},
+                                   std::pair{v1::SIZE_FIELD_INPUT, SizeField::kInput}}) {
+    v1::SmoothOptions in;
+    in.set_size_field(wire);
+    auto options = FromProto(in);
+    ASSERT_TRUE(options.ok()) << options.status();
+    EXPECT_EQ(options->global.size_field, core);
+    v1::SmoothOptions written;
+    ToProto(*options, &written);
+    EXPECT_EQ(written.size_field(),
+              core == SizeField::kInput ? v1::SIZE_FIELD_INPUT : v1::SIZE_FIELD_UNIFORM);
+  }
+  v1::SmoothOptions bad;
+  bad.set_size_field(static_cast<v1::SizeField>(7));
+  auto options = FromProto(bad);
+  ASSERT_FALSE(options.ok());
+  EXPECT_NE(options.status().message().find("size_field"), std::string::npos);
 }
 
 TEST(ConvertOptionsTest, MaxMoveUnsetOrZeroIsOffAndNotWritten) {
