@@ -10,3 +10,5 @@ add_executable(face_bench face_bench.cc)
 target_link_libraries(face_bench PRIVATE shellsmooth_face_smoother shellsmooth_warnings)
 shellsmooth_add_test(aggregation_multigrid_test aggregation_multigrid_test.cc
   LIBS shellsmooth_face_smoother)
+shellsmooth_add_test(size_field_test size_field_test.cc
+  LIBS shellsmooth_face_smoother)
