@@ -29,3 +29,7 @@ shellsmooth_add_test(pipeline_failure_causes_test failure_causes_test.cc
 shellsmooth_add_test(pipeline_failure_causes_slow_test failure_causes_test.cc
   LIBS shellsmooth_pipeline shellsmooth_files LABELS slow)
 target_compile_definitions(pipeline_failure_causes_slow_test PRIVATE SHELLSMOOTH_SLOW_CASES)
+# The initialisation steps run at the same time equal the serial steps (reads, indexes and
+# parametrisations, errors in the serial order).
+shellsmooth_add_test(pipeline_parallel_init_test parallel_init_test.cc
+  LIBS shellsmooth_pipeline shellsmooth_files)
