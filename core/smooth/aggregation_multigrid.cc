@@ -358,56 +358,37 @@ absl::Status AggregationMultigrid::Build(const Eigen::SparseMatrix<double>& a) {
   return absl::OkStatus();
 }
 
-void AggregationMultigrid::SmoothForward(const Level& level) const {
+void AggregationMultigrid::RelaxBlock(const Level& level, int32_t i) const {
   const int bs = o_.block_size;
   const Csr& a = level.a;
-  const int32_t nn = static_cast<int32_t>(a.rows() / bs);
   const int* outer = a.outerIndexPtr();
   const int* inner = a.innerIndexPtr();
   const double* val = a.valuePtr();
   double* x = level.x.data();
   const double* b = level.b.data();
   double s[kMaxBlockSize];
-  for (int32_t i = 0; i < nn; ++i) {
-    for (int c = 0; c < bs; ++c) {
-      const int row = i * bs + c;
-      double sum = b[row];
-      for (int k = outer[row]; k < outer[row + 1]; ++k) sum -= val[k] * x[inner[k]];
-      s[c] = sum;
-    }
-    const double* inv = &level.diag_inv[static_cast<size_t>(i) * bs * bs];
-    for (int r = 0; r < bs; ++r) {
-      double d = 0.0;
-      for (int c = 0; c < bs; ++c) d += inv[r * bs + c] * s[c];
-      x[i * bs + r] += d;
-    }
+  for (int c = 0; c < bs; ++c) {
+    const int row = i * bs + c;
+    double sum = b[row];
+    for (int k = outer[row]; k < outer[row + 1]; ++k) sum -= val[k] * x[inner[k]];
+    s[c] = sum;
+  }
+  const double* inv = &level.diag_inv[static_cast<size_t>(i) * bs * bs];
+  for (int r = 0; r < bs; ++r) {
+    double d = 0.0;
+    for (int c = 0; c < bs; ++c) d += inv[r * bs + c] * s[c];
+    x[i * bs + r] += d;
   }
 }
 
+void AggregationMultigrid::SmoothForward(const Level& level) const {
+  const int32_t nn = static_cast<int32_t>(level.a.rows() / o_.block_size);
+  for (int32_t i = 0; i < nn; ++i) RelaxBlock(level, i);
+}
+
 void AggregationMultigrid::SmoothBackward(const Level& level) const {
-  const int bs = o_.block_size;
-  const Csr& a = level.a;
-  const int32_t nn = static_cast<int32_t>(a.rows() / bs);
-  const int* outer = a.outerIndexPtr();
-  const int* inner = a.innerIndexPtr();
-  const double* val = a.valuePtr();
-  double* x = level.x.data();
-  const double* b = level.b.data();
-  double s[kMaxBlockSize];
-  for (int32_t i = nn - 1; i >= 0; --i) {
-    for (int c = 0; c < bs; ++c) {
-      const int row = i * bs + c;
-      double sum = b[row];
-      for (int k = outer[row]; k < outer[row + 1]; ++k) sum -= val[k] * x[inner[k]];
-      s[c] = sum;
-    }
-    const double* inv = &level.diag_inv[static_cast<size_t>(i) * bs * bs];
-    for (int r = 0; r < bs; ++r) {
-      double d = 0.0;
-      for (int c = 0; c < bs; ++c) d += inv[r * bs + c] * s[c];
-      x[i * bs + r] += d;
-    }
-  }
+  const int32_t nn = static_cast<int32_t>(level.a.rows() / o_.block_size);
+  for (int32_t i = nn - 1; i >= 0; --i) RelaxBlock(level, i);
 }
 
 void AggregationMultigrid::Cycle(size_t l) const {

@@ -77,6 +77,9 @@ class AggregationMultigrid {
   absl::Status Build(const Eigen::SparseMatrix<double>& a);
   absl::Status InvertDiagonal(Level& level, size_t l) const;
   void Aggregate(Level& level) const;
+  // One block Gauss–Seidel update of block row i of level.x (level.b the right-hand side).
+  void RelaxBlock(const Level& level, int32_t i) const;
+  // Block Gauss–Seidel sweeps over the level's block rows, ascending / descending.
   void SmoothForward(const Level& level) const;
   void SmoothBackward(const Level& level) const;
   void Cycle(size_t l) const;

@@ -100,7 +100,7 @@ struct FaceSmoothOptions {
   // kept over the Picard iterations) when the system has at least this many unknowns (2 per
   // free node coupled, 1 uncoupled), else Jacobi, whose iteration count grows as √n
   // (docs/benchmarks.md "Scale"). < 0: Jacobi always; 0: multigrid always.
-  int64_t multigrid_min_unknowns = 4000;
+  int64_t multigrid_min_unknowns = 20000;
   double iterative_tolerance = 1e-11;  // BiCGSTAB relative residual
   int iterative_max_iterations = 2000; // BiCGSTAB iteration cap
 };

@@ -67,6 +67,23 @@ inline std::vector<std::string> AllCases() {
   return names;
 }
 
+// The large bundled case, which sweeps run in their "slow" variant only.
+inline constexpr const char* kLargeCase = "casting_ribs_large";
+
+// The cases a sweep binary runs: only kLargeCase when its translation unit is built with
+// SHELLSMOOTH_SLOW_CASES (the "slow" variant), every other case otherwise.
+inline std::vector<std::string> SweepCases() {
+  std::vector<std::string> out;
+  for (const std::string& name : AllCases()) {
+#ifdef SHELLSMOOTH_SLOW_CASES
+    if (name == kLargeCase) out.push_back(name);
+#else
+    if (name != kLargeCase) out.push_back(name);
+#endif
+  }
+  return out;
+}
+
 // The small case "smoke_bent_strip" used by the fast tests.
 inline std::filesystem::path BundledSampleDir() { return BundledDataDir() / "smoke_bent_strip"; }
 

@@ -21,7 +21,6 @@
 namespace shellsmooth {
 namespace {
 
-constexpr const char* kLargeCase = "casting_ribs_large";
 
 // Per element and criterion: the element meets it (criteria that do not apply count as met).
 std::vector<std::vector<bool>> Meets(const ShellMesh& mesh, const std::vector<Vec3>& normals,
@@ -140,17 +139,7 @@ TEST_P(CriteriaCase, NxNastranPreset) {
   }
 }
 
-std::vector<std::string> Cases() {
-  std::vector<std::string> out;
-  for (const std::string& name : testing::AllCases()) {
-#ifdef SHELLSMOOTH_SLOW_CASES
-    if (name == kLargeCase) out.push_back(name);
-#else
-    if (name != kLargeCase) out.push_back(name);
-#endif
-  }
-  return out;
-}
+std::vector<std::string> Cases() { return testing::SweepCases(); }
 
 INSTANTIATE_TEST_SUITE_P(Cases, CriteriaCase, ::testing::ValuesIn(Cases()),
                          [](const ::testing::TestParamInfo<std::string>& info) {

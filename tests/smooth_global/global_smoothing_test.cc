@@ -23,19 +23,9 @@
 namespace shellsmooth {
 namespace {
 
-constexpr const char* kLargeCase = "casting_ribs_large";
+using testing::kLargeCase;
 
-std::vector<std::string> SelectedCases() {
-  std::vector<std::string> out;
-  for (const std::string& name : testing::AllCases()) {
-#ifdef SHELLSMOOTH_SLOW_CASES
-    if (name == kLargeCase) out.push_back(name);
-#else
-    if (name != kLargeCase) out.push_back(name);
-#endif
-  }
-  return out;
-}
+std::vector<std::string> SelectedCases() { return testing::SweepCases(); }
 
 struct Loaded {
   Brep brep;
