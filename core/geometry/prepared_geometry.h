@@ -18,8 +18,6 @@
 
 namespace shellsmooth {
 
-// The index and the parametrisations are built at the same time: t_index and t_param are each
-// one's own wall time and together exceed t_total.
 struct PrepareTimings {
   double t_index = 0.0;  // curve and face locators, s
   double t_param = 0.0;  // face parametrisations + uv locators, s
@@ -41,7 +39,7 @@ struct PrepareOptions {
   ParamOptions param;
 };
 
-// Builds indexes and parametrisations (both at once, faces in parallel with oneTBB). Errors name the face or
+// Builds indexes and parametrisations (faces in parallel with oneTBB). Errors name the face or
 // curve at fault (non-bijective parametrisation, broken loops, ...); CANCELLED when `cancel`
 // is set.
 absl::StatusOr<std::shared_ptr<const PreparedGeometry>> PrepareGeometry(

@@ -4,4 +4,4 @@
 shellsmooth_core_module(shellsmooth_pipeline
   SOURCES smooth_options.cc smooth_mesh.cc smoothing_job.cc
   DEPS shellsmooth_global_smoother shellsmooth_optimise shellsmooth_files shellsmooth_geometry
-       shellsmooth_quality TBB::tbb)
+       shellsmooth_quality)

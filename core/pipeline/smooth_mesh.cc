@@ -16,7 +16,6 @@
 #include "core/quality/quality_floors.h"
 #include "core/quality/reference_normals.h"
 #include "core/smooth/global_smoother.h"
-#include "tbb/parallel_invoke.h"
 
 namespace shellsmooth {
 namespace {
@@ -242,23 +241,10 @@ absl::StatusOr<SmoothResult> SmoothMesh(const ShellMesh& mesh,
   if (IsUnclassified(work)) {
     ASSIGN_OR_RETURN(result.projection, ClassifyByProjection(work, *geometry, options.locate));
   }
-  // Locating the nodes and the reference normals both only read `work` and the geometry: run
-  // them at once (each is parallel inside but has serial parts), the binding's error first.
-  absl::StatusOr<MeshBinding> bound = absl::UnknownError("mesh not bound");
-  absl::StatusOr<quality::ReferenceNormalIndex> indexed =
-      absl::UnknownError("reference normals not indexed");
-  absl::StatusOr<std::vector<Vec3>> computed = absl::UnknownError("reference normals not computed");
-  tbb::parallel_invoke([&] { bound = MeshBinding::Bind(work, geometry, options.locate); },
-                       [&] {
-                         indexed = quality::ReferenceNormalIndex::Build(work, geometry->brep);
-                         if (indexed.ok()) computed = indexed->Compute(work);
-                       });
-  if (!bound.ok()) return bound.status();
-  if (!indexed.ok()) return indexed.status();
-  if (!computed.ok()) return computed.status();
-  MeshBinding binding = *std::move(bound);
-  const quality::ReferenceNormalIndex normal_index = *std::move(indexed);
-  const std::vector<Vec3> normals = *std::move(computed);
+  ASSIGN_OR_RETURN(MeshBinding binding, MeshBinding::Bind(work, geometry, options.locate));
+  ASSIGN_OR_RETURN(const quality::ReferenceNormalIndex normal_index,
+                   quality::ReferenceNormalIndex::Build(work, geometry->brep));
+  ASSIGN_OR_RETURN(const std::vector<Vec3> normals, normal_index.Compute(work));
   ASSIGN_OR_RETURN(auto before,
                    quality::EvaluateMeshWithNormals(work, normals, options.thresholds));
   result.before = std::move(before.report);

@@ -1,6 +1,5 @@
 #include "core/pipeline/smoothing_job.h"
 
-#include <future>
 #include <utility>
 
 #include "core/common/stopwatch.h"
@@ -12,15 +11,9 @@ absl::StatusOr<SmoothingJobInput> ReadSmoothingJobFiles(const std::filesystem::p
                                                         const std::filesystem::path& mesh) {
   const Stopwatch clock;
   SmoothingJobInput input;
-  // The two files are independent: the mesh is read on a thread of its own while this one reads
-  // the geometry (inflate and parse are serial), then the geometry's error is reported first,
-  // as a read one after the other would. A plain thread rather than a oneTBB task: it ends when
-  // its file is read, where a waiting oneTBB worker would spin for the rest of the geometry.
-  std::future<absl::StatusOr<ShellMesh>> mesh_read =
-      std::async(std::launch::async, [&mesh] { return ReadMeshFile(mesh); });
   absl::StatusOr<Brep> brep = ReadGeometryFile(geometry);
-  absl::StatusOr<ShellMesh> shell = mesh_read.get();
   if (!brep.ok()) return brep.status();
+  absl::StatusOr<ShellMesh> shell = ReadMeshFile(mesh);
   if (!shell.ok()) return shell.status();
   input.brep = std::move(*brep);
   input.mesh = std::move(*shell);

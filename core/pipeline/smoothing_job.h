@@ -29,10 +29,9 @@ struct SmoothingJobInput {
   double t_read = 0.0;  // seconds spent reading the inputs, counted in the report's t_init
 };
 
-// Reads a job's inputs from files: the geometry (.msh, ReadGeometryFile) and the mesh (.msh or
-// Nastran, ReadMeshFile), both at once, so both are checked before the costly preparation.
-// Errors name the file and line / node / element; when both files are bad, the geometry's
-// error is returned.
+// Reads a job's inputs from files: the geometry (.msh, ReadGeometryFile), then the mesh (.msh or
+// Nastran, ReadMeshFile), so both are checked before the costly preparation. Errors name the
+// file and line / node / element.
 absl::StatusOr<SmoothingJobInput> ReadSmoothingJobFiles(const std::filesystem::path& geometry,
                                                         const std::filesystem::path& mesh);
 

@@ -36,7 +36,3 @@ shellsmooth_add_test(pipeline_criteria_test criteria_sets_test.cc
 shellsmooth_add_test(pipeline_criteria_slow_test criteria_sets_test.cc
   LIBS shellsmooth_pipeline shellsmooth_files LABELS slow)
 target_compile_definitions(pipeline_criteria_slow_test PRIVATE SHELLSMOOTH_SLOW_CASES)
-# The initialisation steps run at the same time equal the serial steps (reads, indexes and
-# parametrisations, errors in the serial order).
-shellsmooth_add_test(pipeline_parallel_init_test parallel_init_test.cc
-  LIBS shellsmooth_pipeline shellsmooth_files)
